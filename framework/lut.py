@@ -1,0 +1,46 @@
+"""The optical-depth lookup table: built on the GPU once per atmosphere, then reused."""
+from __future__ import annotations
+
+import dataclasses
+
+import moderngl
+
+from .programs import ProgramCache
+from .scene import Scene
+from .uniforms import set_uniforms
+
+TABLE_PATH_SAMPLES = 512      # midpoint samples along each table path (lut_build.frag)
+
+
+class OpticalDepthTables:
+    """D(h, mu) tables as float textures, keyed by the atmosphere, planet and table size."""
+
+    def __init__(self, ctx: moderngl.Context, programs: ProgramCache):
+        self.ctx = ctx
+        self.programs = programs
+        self._tables: dict[tuple, moderngl.Texture] = {}
+        self.builds = 0          # how many tables were built (the cache is tested on it)
+
+    def get(self, scene: Scene, size: tuple[int, int]) -> moderngl.Texture:
+        program = self.programs.get("lut_build.frag")
+        key = (scene.planet.radius, dataclasses.astuple(scene.atmosphere), tuple(size), program.glo)
+        if key not in self._tables:
+            self._tables[key] = self._build(program, scene, size)
+        return self._tables[key]
+
+    def _build(self, program: moderngl.Program, scene: Scene, size: tuple[int, int]) -> moderngl.Texture:
+        a = scene.atmosphere
+        texture = self.ctx.texture(size, 1, dtype="f4")
+        texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        texture.repeat_x = texture.repeat_y = False
+        framebuffer = self.ctx.framebuffer(color_attachments=[texture])
+        set_uniforms(program, {
+            "u_resolution": (float(size[0]), float(size[1])),
+            "u_planet_radius": scene.planet.radius, "u_atmosphere_radius": a.radius,
+            "u_scale_height": a.scale_height, "u_table_samples": TABLE_PATH_SAMPLES,
+        })
+        framebuffer.use()
+        self.ctx.vertex_array(program, []).render(moderngl.TRIANGLES, vertices=3)
+        framebuffer.release()
+        self.builds += 1
+        return texture

@@ -1,0 +1,53 @@
+#version 330 core
+// The one program every scene and method runs: camera in space or in the air, sky or ground.
+//
+// Specialised by defines from the scene (framework/programs.py): METHOD_SLOW, METHOD_LUT or
+// METHOD_CLOSED_FORM picks the scattering method, and `#include SCATTERING` includes its file;
+// HAS_TERRAIN shades the surface; HAS_MIE adds Mie scattering. Writes HDR radiance.
+#include "atmosphere.glsl"
+#include "camera.glsl"
+#include "geometry.glsl"
+#include SCATTERING
+#ifdef HAS_TERRAIN
+#include "terrain.glsl"
+#endif
+
+#if defined(METHOD_SLOW)
+#define IN_SCATTERING(eye, dir, t0, t1, view_t) \
+    in_scattering_slow(eye, dir, t0, t1, u_sun_dir, u_view_samples, u_light_samples, view_t)
+#define OPTICAL_DEPTH_TO_SUN(p) optical_depth_to_sun_slow(p, u_sun_dir, u_light_samples)
+#elif defined(METHOD_LUT)
+#define IN_SCATTERING(eye, dir, t0, t1, view_t) \
+    in_scattering_lut(eye, dir, t0, t1, u_sun_dir, u_view_samples, view_t)
+#define OPTICAL_DEPTH_TO_SUN(p) optical_depth_lut(p, u_sun_dir)
+#else
+#define IN_SCATTERING(eye, dir, t0, t1, view_t) \
+    in_scattering_closed_form(eye, dir, t0, t1, u_sun_dir, u_view_samples, view_t)
+#define OPTICAL_DEPTH_TO_SUN(p) optical_depth_closed_form(p, u_sun_dir)
+#endif
+
+out vec4 radiance_out;
+
+void main() {
+    vec3 dir = camera_ray(gl_FragCoord.xy, u_resolution, u_forward, u_up, u_fov_y);
+    vec2 air = ray_sphere(u_eye, dir, u_atmosphere_radius);
+    vec3 radiance = vec3(0.0);
+    if (air.y > 0.0) {
+        // The view segment inside the air: from the camera (or where the ray enters) to
+        // where it leaves, or to the ground, which is always opaque.
+        float t_start = max(air.x, 0.0);
+        float t_ground = ground_distance(u_eye, dir);
+        float t_end = t_ground >= 0.0 ? min(t_ground, air.y) : air.y;
+        vec3 view_transmittance;
+        radiance = IN_SCATTERING(u_eye, dir, t_start, max(t_end, t_start), view_transmittance);
+#ifdef HAS_TERRAIN
+        vec3 surface = u_eye + t_ground * dir;
+        if (t_ground >= 0.0 && dot(surface, u_sun_dir) > 0.0) {
+            vec3 sunlight = transmittance(OPTICAL_DEPTH_TO_SUN(surface));
+            radiance = seen_through_air(radiance, surface_radiance(surface, u_sun_dir, sunlight),
+                                        view_transmittance);
+        }
+#endif
+    }
+    radiance_out = vec4(radiance, 1.0);
+}

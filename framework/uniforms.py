@@ -1,0 +1,26 @@
+"""Scene values into a program's uniforms (float32, as GLSL wants them)."""
+from __future__ import annotations
+
+import moderngl
+
+from .scene import Method, Scene
+
+
+def scene_uniforms(scene: Scene, method: Method, width: int, height: int) -> dict[str, object]:
+    a, c = scene.atmosphere, scene.camera
+    return {
+        "u_eye": c.position, "u_forward": c.forward, "u_up": c.up, "u_fov_y": c.fov_y,
+        "u_resolution": (float(width), float(height)),
+        "u_sun_dir": scene.sun.direction, "u_sun_intensity": a.sun_intensity,
+        "u_planet_radius": scene.planet.radius, "u_atmosphere_radius": a.radius,
+        "u_scale_height": a.scale_height, "u_wavelength": a.wavelengths,
+        "u_rayleigh": a.rayleigh, "u_mie": a.mie, "u_mie_g": a.mie_g,
+        "u_view_samples": method.view_samples, "u_light_samples": method.light_samples,
+    }
+
+
+def set_uniforms(program: moderngl.Program, values: dict[str, object]) -> None:
+    """Set the uniforms the program uses; the compiler drops unused ones, which is fine."""
+    for name, value in values.items():
+        if name in program:
+            program[name].value = value
