@@ -54,8 +54,15 @@ class ProgramCache:
 
     def get(self, fragment: str, defines: dict[str, int] | None = None,
             aliases: dict[str, str] | None = None) -> moderngl.Program:
+        """The program of fragment shader file `fragment` with the full-screen vertex shader."""
+        return self._compiled(self.loader.load(fragment, defines, aliases))
+
+    def get_text(self, fragment_text: str, label: str) -> moderngl.Program:
+        """The same for a fragment shader given as text, named `label` in messages."""
+        return self._compiled(self.loader.load_text(fragment_text, label))
+
+    def _compiled(self, fragment_source) -> moderngl.Program:
         vertex_source = self.loader.load("fullscreen.vert")
-        fragment_source = self.loader.load(fragment, defines, aliases)
         key = (vertex_source.text, fragment_source.text)
         if key not in self._programs:
             self._programs[key] = compile_program(self.ctx, vertex_source, fragment_source)

@@ -100,7 +100,9 @@ def _unit(value, where: str) -> tuple[float, float, float]:
     n = float(np.linalg.norm(v))
     if n < 1e-12:
         raise SceneError(f"{where}: zero-length direction")
-    return tuple(float(x) for x in v / n)
+    if abs(n - 1.0) > 1e-12:     # already-unit vectors are kept bit for bit (TOML round trip)
+        v = v / n
+    return tuple(float(x) for x in v)
 
 
 def _positive(value: float, where: str) -> None:

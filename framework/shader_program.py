@@ -10,7 +10,7 @@ from .shader_source import ShaderSource
 # Driver log formats: Mesa "0:12(5): error: msg", NVIDIA "0(12) : error C1008: msg",
 # AMD and Intel on Windows "ERROR: 0:12: msg".
 _MESSAGE_FORMATS = (
-    re.compile(r"^\s*(?P<src>\d+):(?P<line>\d+)\(\d+\):\s*(?P<kind>error|warning)\s*:\s*(?P<msg>.*)$", re.I),
+    re.compile(r"^\s*(?P<src>\d+):(?P<line>\d+)\(\d+\):\s*(?P<kind>error|warning)\s*:(?P<msg>.*)$", re.I),
     re.compile(r"^\s*(?P<src>\d+)\((?P<line>\d+)\)\s*:\s*(?P<kind>error|warning)\s*\w*\s*:\s*(?P<msg>.*)$", re.I),
     re.compile(r"^\s*(?P<kind>error|warning)\s*:\s*(?P<src>\d+):(?P<line>\d+):\s*(?P<msg>.*)$", re.I),
 )
@@ -35,7 +35,8 @@ def map_driver_log(log: str, source: ShaderSource) -> list[str]:
         else:
             continue
         kind = match.group("kind").lower()
-        if kind != "error":
+        # Mesa lists overload candidates as further, indented "error:" lines: skip them.
+        if kind != "error" or match.group("msg").startswith("   "):
             continue
         origin = source.origin(int(match.group("line")))
         text = match.group("msg").strip()

@@ -90,9 +90,14 @@ class ShaderLoader:
         """Assemble `name` (found like an include) with `defines` placed after `#version`.
         `#include NAME` (no quotes) includes the file aliases[NAME], e.g. the scene's method."""
         path, display = self.resolve(name, "shader")
+        return self.load_text(read_glsl(path, display), display, defines, aliases, path)
+
+    def load_text(self, text: str, display: str, defines: dict[str, object] | None = None,
+                  aliases: dict[str, str] | None = None, path: Path | None = None) -> ShaderSource:
+        """Assemble a main shader given as text (named `display` in messages)."""
         lines: list[Origin] = []
-        files: list[Path] = []
-        self._append(path, display, lines, files, [], aliases or {})
+        files: list[Path] = [path] if path else []
+        self._append_text(text, display, lines, files, [path] if path else [], aliases or {})
         define_lines = [Origin("<scene defines>", i + 1, f"#define {k} {v}")
                         for i, (k, v) in enumerate((defines or {}).items())]
         at = 1 if lines and _VERSION.match(lines[0].text) else 0
@@ -107,10 +112,14 @@ class ShaderLoader:
         if path in files:
             return      # every file is included once, like `#pragma once`
         files.append(path)
-        for number, text in enumerate(read_glsl(path, display).splitlines(), start=1):
+        self._append_text(read_glsl(path, display), display, out, files, stack + [path], aliases)
+
+    def _append_text(self, text: str, display: str, out: list[Origin], files: list[Path],
+                     stack: list[Path], aliases: dict[str, str]) -> None:
+        for number, line in enumerate(text.splitlines(), start=1):
             where = f"{display}:{number}"
-            match = _INCLUDE.match(text)
-            alias = _INCLUDE_ALIAS.match(text)
+            match = _INCLUDE.match(line)
+            alias = _INCLUDE_ALIAS.match(line)
             if alias:
                 if alias.group(1) not in aliases:
                     raise ShaderSourceError(f"{where}: #include {alias.group(1)}: not a known "
@@ -118,11 +127,11 @@ class ShaderLoader:
                 match = _INCLUDE.match(f'#include "{aliases[alias.group(1)]}"')
             if match:
                 child, child_display = self.resolve(match.group(1), where)
-                self._append(child, child_display, out, files, stack + [path], aliases)
-            elif _INCLUDE_LIKE.match(text):
+                self._append(child, child_display, out, files, stack, aliases)
+            elif _INCLUDE_LIKE.match(line):
                 raise ShaderSourceError(f'{where}: malformed #include; write #include "file.glsl"')
             else:
-                out.append(Origin(display, number, text))
+                out.append(Origin(display, number, line))
 
 
 def read_glsl(path: Path, display: str) -> str:

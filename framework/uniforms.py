@@ -5,6 +5,8 @@ import moderngl
 
 from .scene import Method, Scene
 
+ONEIL_SCALE_FIT = (-0.00287, 0.459, 3.83, -6.80, 5.25)   # GPU Gems 2, 16.4.1
+
 
 def scene_uniforms(scene: Scene, method: Method, width: int, height: int) -> dict[str, object]:
     a, c = scene.atmosphere, scene.camera
@@ -15,6 +17,7 @@ def scene_uniforms(scene: Scene, method: Method, width: int, height: int) -> dic
         "u_planet_radius": scene.planet.radius, "u_atmosphere_radius": a.radius,
         "u_scale_height": a.scale_height, "u_wavelength": a.wavelengths,
         "u_rayleigh": a.rayleigh, "u_mie": a.mie, "u_mie_g": a.mie_g,
+        "u_scale_fit": ONEIL_SCALE_FIT,
         "u_view_samples": method.view_samples, "u_light_samples": method.light_samples,
     }
 

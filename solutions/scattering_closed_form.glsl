@@ -3,18 +3,20 @@
 // O'Neil fitted the optical depth from sea level to the top along a ray at angle theta from
 // the vertical (H0 = 0.25, T / Ri = 0.025, theta in 0..90 degrees) with
 //   scale(cos) = H0 exp(-0.00287 + x (0.459 + x (3.83 + x (-6.80 + x 5.25)))),  x = 1 - cos,
-// and at altitude h the depth is about rho(h) scale(cos). Past 90 degrees the fit explodes
-// (scale ~ 310 at x = 1.3): a sample whose sun is below its horizon is thus dimmed to almost
-// nothing, which is the closed form's only, approximate, planet shadow.
+// and at altitude h the depth is about rho(h) scale(cos). The coefficients are passed in
+// u_scale_fit (atmosphere.glsl): O'Neil's by default, or refitted for another atmosphere.
+// Past 90 degrees the fit explodes (scale ~ 310 at x = 1.3): a sample whose sun is below its
+// horizon is thus dimmed to almost nothing, the closed form's only, approximate, shadow.
 #include "scattering_slow.glsl"
 
 // scale(cos): O'Neil's fit of D(0 -> top) along a ray with cosine `cos_angle` to the vertical.
 float scale(float cos_angle) {
     // BEGIN SOLUTION
-    // TODO: the polynomial fit above, with u_scale_height as H0.
+    // TODO: the polynomial above with the coefficients u_scale_fit[0..4] and u_scale_height as H0.
     // stub: return 0.0;
     float x = 1.0 - cos_angle;
-    return u_scale_height * exp(-0.00287 + x * (0.459 + x * (3.83 + x * (-6.80 + x * 5.25))));
+    return u_scale_height * exp(u_scale_fit[0] + x * (u_scale_fit[1] + x * (u_scale_fit[2]
+                                + x * (u_scale_fit[3] + x * u_scale_fit[4]))));
     // END SOLUTION
 }
 

@@ -5,6 +5,7 @@
 // Rayleigh (K_R = Kr / lambda^4, g = 0) and Mie (K_M = Km, g = u_mie_g) scattering share the
 // density rho(h) = exp(-h / H0), so one optical depth D serves both (extinction_coefficient()).
 // A sample in the planet's shadow (sun_blocked) receives no sunlight.
+#include "geometry.glsl"
 
 // F(theta, g) = 3 (1 - g^2) / (2 (2 + g^2)) * (1 + cos^2) / (1 + g^2 - 2 g cos)^(3/2)
 // theta is the angle between the direction towards the sun and the direction from the

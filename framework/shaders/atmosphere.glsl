@@ -23,6 +23,11 @@ uniform float u_rayleigh;            // Kr: K_R(lambda) = Kr / lambda^4
 uniform float u_mie;                 // Km: K_M, the same at every wavelength
 uniform float u_mie_g;               // Mie asymmetry g, O'Neil's sign convention
 
+// Coefficients c0..c4 of the closed form's scale(cos) = H0 exp(c0 + x (c1 + x (c2 + x (c3 + x c4)))),
+// x = 1 - cos: O'Neil's fit (-0.00287, 0.459, 3.83, -6.80, 5.25) unless the method asks for a
+// fit to the scene's own atmosphere (framework/scale_fit.py).
+uniform float u_scale_fit[5];
+
 uniform int   u_view_samples;        // N, samples along the view ray
 uniform int   u_light_samples;       // M, samples along each inner (sun or view) path
 

@@ -1,0 +1,117 @@
+"""The `atmos` command: a thin layer over the library; every error is one clear message."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .gl_context import ContextUnavailable
+from .scene import SceneError
+from .shader_program import ShaderCompileError
+from .shader_source import ShaderSourceError
+
+USER_ERRORS = (SceneError, ShaderSourceError, ShaderCompileError, ContextUnavailable, OSError)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, e.g. 128x96, got {text!r}") from None
+    if not (1 <= width <= 8192 and 1 <= height <= 8192):
+        raise argparse.ArgumentTypeError(f"image size must be 1..8192 pixels a side, got {text!r}")
+    return width, height
+
+
+def parse_samples(text: str) -> tuple[int, int | None]:
+    try:
+        values = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected N or N,M, e.g. 16,8, got {text!r}") from None
+    if len(values) not in (1, 2):
+        raise argparse.ArgumentTypeError(f"expected N or N,M, got {text!r}")
+    return values[0], (values[1] if len(values) == 2 else None)
+
+
+def method_from_args(name: str, samples: tuple[int, int | None] | None,
+                     table_size: tuple[int, int] | None):
+    from .scene import Method
+    view, light = samples if samples else (Method.view_samples, None)
+    return Method(name, view, light if light is not None else view,
+                  table_size or Method.table_size)
+
+
+def cmd_scenes(args) -> int:
+    from .scene import preset, preset_names
+    for name in preset_names():
+        print(f"{name:20s} {preset(name).description}")
+    return 0
+
+
+def cmd_render(args) -> int:
+    from .gl_context import create_context, renderer_name
+    from .image import save_hdr, save_png
+    from .renderer import Renderer
+    from .scene import preset
+    scene = preset(args.scene)
+    method = method_from_args(args.method, args.samples, args.table_size)
+    ctx = create_context()
+    renderer = Renderer(ctx, args.source)
+    width, height = args.size
+    frame = renderer.render(scene, method, width, height)
+    out = args.out or Path(f"{scene.name}_{method.name}.png")
+    save_png(out, frame.hdr, scene.exposure)
+    if args.hdr:
+        save_hdr(args.hdr, frame.hdr)
+    print(f"{scene.name}: {method.label}, {width}x{height}, GPU {frame.gpu_ms:.2f} ms "
+          f"on {renderer_name(ctx)} -> {out}" + (f", {args.hdr}" if args.hdr else ""))
+    return 0
+
+
+def cmd_gallery(args) -> int:
+    from .gallery import run_gallery
+    return run_gallery(args.out, args.size, args.samples, args.scenes)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="atmos", description="Real-time atmospheric scattering course framework")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("scenes", help="list the scene presets")
+    p.set_defaults(run=cmd_scenes)
+
+    p = sub.add_parser("render", help="render one scene with one method to PNG (and .npy HDR)")
+    p.add_argument("--scene", required=True, help="preset name (see `atmos scenes`) or a scene .toml")
+    p.add_argument("--method", choices=("slow", "lut", "closed"), default="slow")
+    p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light)")
+    p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
+    p.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
+    p.add_argument("--source", type=Path, help="folder of GLSL that shadows solutions/ (e.g. assignments)")
+    p.add_argument("--out", type=Path, help="PNG file (default SCENE_METHOD.png)")
+    p.add_argument("--hdr", type=Path, help="also write the HDR radiance as .npy (float32, H x W x 3)")
+    p.set_defaults(run=cmd_render)
+
+    p = sub.add_parser("gallery", help="render every preset with every method, compare with the "
+                                       "float64 reference, print times and errors")
+    p.add_argument("--out", type=Path, default=Path("gallery"), help="folder for the PNGs (default gallery/)")
+    p.add_argument("--size", type=parse_size, default=(128, 96), help="WIDTHxHEIGHT (default 128x96)")
+    p.add_argument("--samples", type=int, default=16, help="N (and M for the slow integral), default 16")
+    p.add_argument("--scenes", nargs="*", help="presets to render (default: all)")
+    p.set_defaults(run=cmd_gallery)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except USER_ERRORS as exc:
+        print(f"atmos {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"atmos {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
