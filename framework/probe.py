@@ -49,15 +49,17 @@ class Prober:
 
     def run(self, includes: list[str], body: str, inputs: list[np.ndarray],
             uniforms: dict[str, object] | None = None,
-            textures: dict[str, moderngl.Texture] | None = None) -> np.ndarray:
-        """The (n, 4) float32 results of `body` for n rows of (n, 4) inputs."""
+            textures: dict[str, moderngl.Texture] | None = None,
+            defines: dict[str, int] | None = None) -> np.ndarray:
+        """The (n, 4) float32 results of `body` for n rows of (n, 4) inputs, compiled with
+        `defines` (a scene's, e.g. HAS_MIE, so the probe computes the scene's model)."""
         if not 1 <= len(inputs) <= MAX_INPUTS:
             raise ValueError(f"a probe takes 1..{MAX_INPUTS} input arrays")
         rows = [np.asarray(a, dtype=np.float32).reshape(-1, 4) for a in inputs]
         count = len(rows[0])
         width = min(count, ROW_TEXELS)
         height = -(-count // width)
-        program = self.programs.get_text(probe_source(includes, body, len(rows)), "probe")
+        program = self.programs.get_text(probe_source(includes, body, len(rows)), "probe", defines)
         units = []
         for i, data in enumerate(rows):
             padded = np.zeros((width * height, 4), dtype=np.float32)

@@ -37,23 +37,33 @@ def _gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
     return 0.5 * (x + 1.0), 0.5 * w
 
 
-def camera_rays(camera: Camera, width: int, height: int) -> np.ndarray:
-    """Unit primary-ray directions, shape (height, width, 3); row 0 is the top of the image.
-
-    Pixel (column i, row j) has ndc_x = 2 (i + 0.5) / W - 1, ndc_y = 1 - 2 (j + 0.5) / H and
+def primary_ray(pixel, resolution, forward, up, fov_y):
+    """Unit primary-ray direction through `pixel`, as the GLSL camera computes it: pixel in
+    gl_FragCoord convention (pixel centres at +0.5, origin at the bottom-left), shape (..., 2);
+    resolution (width, height); forward and up (..., 3); fov_y in degrees (...):
     dir = normalize(forward + ndc_x aspect tan(fov_y / 2) right + ndc_y tan(fov_y / 2) up'),
-    with right = normalize(forward x up), up' = right x forward and aspect = W / H.
+    ndc = 2 pixel / resolution - 1, right = normalize(forward x up), up' = right x forward,
+    aspect = width / height.
     """
-    forward = np.asarray(camera.forward, dtype=np.float64)
-    right = _normalize(np.cross(forward, np.asarray(camera.up, dtype=np.float64)))
+    pixel = np.asarray(pixel, dtype=np.float64)
+    resolution = np.asarray(resolution, dtype=np.float64)
+    forward = np.asarray(forward, dtype=np.float64)
+    right = _normalize(np.cross(forward, np.asarray(up, dtype=np.float64)))
     true_up = np.cross(right, forward)
-    tan_half = np.tan(np.radians(camera.fov_y) / 2.0)
-    ndc_x = 2.0 * (np.arange(width) + 0.5) / width - 1.0
-    ndc_y = 1.0 - 2.0 * (np.arange(height) + 0.5) / height
-    dirs = (forward
-            + (ndc_x * (width / height) * tan_half)[None, :, None] * right
-            + (ndc_y * tan_half)[:, None, None] * true_up)
-    return _normalize(dirs)
+    tan_half = np.tan(np.radians(np.asarray(fov_y, dtype=np.float64)) / 2.0)[..., None]
+    ndc = 2.0 * pixel / resolution - 1.0
+    aspect = (resolution[..., 0] / resolution[..., 1])[..., None]
+    return _normalize(forward + ndc[..., :1] * aspect * tan_half * right
+                      + ndc[..., 1:] * tan_half * true_up)
+
+
+def camera_rays(camera: Camera, width: int, height: int) -> np.ndarray:
+    """Unit primary-ray directions, shape (height, width, 3); row 0 is the top of the image
+    (pixel row j from the top has gl_FragCoord.y = height - j - 0.5)."""
+    x = np.arange(width) + 0.5
+    y = height - (np.arange(height) + 0.5)
+    pixel = np.stack(np.broadcast_arrays(x[None, :], y[:, None]), axis=-1)
+    return primary_ray(pixel, (width, height), camera.forward, camera.up, camera.fov_y)
 
 
 def _sphere_roots(origin, direction, radius):

@@ -1,0 +1,60 @@
+"""O'Neil's closed-form model in float64: what scattering_closed_form.glsl should compute.
+
+The closed form is an approximation of the reference (README, "Accuracy of the methods"), so
+its probes compare with this model of the approximation, evaluated in float64 with a
+converged outer integral, rather than with the reference integral itself.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import reference
+from ..scene import Scene
+from ..uniforms import ONEIL_SCALE_FIT
+
+
+def scale(scene: Scene, cos_angle, coefficients=ONEIL_SCALE_FIT):
+    """scale(cos) = H0 exp(c0 + x (c1 + x (c2 + x (c3 + x c4)))), x = 1 - cos."""
+    x = 1.0 - np.asarray(cos_angle, dtype=np.float64)
+    c0, c1, c2, c3, c4 = coefficients
+    return scene.atmosphere.scale_height * np.exp(c0 + x * (c1 + x * (c2 + x * (c3 + x * c4))))
+
+
+def optical_depth(scene: Scene, p, direction):
+    """D(p -> top) ~ rho(h) scale(mu), mu the cosine between direction and the vertical at p."""
+    p = np.asarray(p, dtype=np.float64)
+    r = np.linalg.norm(p, axis=-1)
+    mu = np.sum(p * np.asarray(direction, dtype=np.float64), axis=-1) / r
+    return reference.density(scene, r) * scale(scene, mu)
+
+
+def optical_depth_between(scene: Scene, a, b):
+    """D(a b) by the subtraction trick, along the direction whose path stays in the air."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    u = reference._normalize(b - a)
+    _, far = reference.ray_sphere(a, u, scene.planet.radius)
+    towards_ground = (np.sum(a * u, axis=-1) < 0) & (far > 0)
+    forward = optical_depth(scene, a, u) - optical_depth(scene, b, u)
+    backward = optical_depth(scene, b, -u) - optical_depth(scene, a, -u)
+    return np.maximum(np.where(towards_ground, backward, forward), 0.0)
+
+
+def in_scattering(scene: Scene, eye, direction, t_start: float, t_end: float, samples: int = 4096):
+    """(radiance, view transmittance) of the closed form along one view segment, with a
+    converged midpoint sum; no explicit planet shadow, as in O'Neil's shaders."""
+    eye, direction = np.asarray(eye, dtype=np.float64), np.asarray(direction, dtype=np.float64)
+    step = (t_end - t_start) / samples
+    t = t_start + (np.arange(samples) + 0.5) * step
+    p = eye + t[:, None] * direction
+    pa = eye + t_start * direction
+    sun = np.asarray(scene.sun.direction, dtype=np.float64)
+    depth = optical_depth(scene, p, sun) + optical_depth_between(scene, np.broadcast_to(pa, p.shape), p)
+    extinction = reference.extinction(scene.atmosphere)
+    rho = reference.density(scene, np.linalg.norm(p, axis=1))
+    total = (rho[:, None] * np.exp(-depth[:, None] * extinction)).sum(axis=0) * step / scene.thickness
+    transmittance = np.exp(-extinction * optical_depth_between(scene, pa, eye + t_end * direction))
+    a = scene.atmosphere
+    cos_theta = float(np.dot(sun, -direction))
+    scattering = (reference.rayleigh_coefficients(a) * reference.phase(cos_theta, 0.0)
+                  + a.mie * reference.phase(cos_theta, a.mie_g))
+    return a.sun_intensity * scattering * total, transmittance

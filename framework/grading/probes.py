@@ -1,0 +1,477 @@
+"""Probe tests: the student's GLSL functions called directly, checked against float64 values.
+
+Each probe makes its cases (hand-picked ones and seeded random ones), the GLSL that calls the
+function under test, and the expected values from framework.reference (or, for O'Neil's
+closed form, from the float64 closed-form model in closed_form.py). Cases are deterministic:
+the random generator is seeded by the probe's name.
+"""
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .. import reference
+from ..scene import Scene, preset
+from . import closed_form
+
+
+@dataclass
+class ProbeSet:
+    includes: list[str]            # GLSL files the probe needs (the assignment's, at least)
+    body: str                      # GLSL reading in0..in3 and writing `result`
+    inputs: list[np.ndarray]       # (n, 4) arrays
+    expected: np.ndarray           # (n, k) float64: the first k components of `result`
+    calls: list[str]               # each case as a call a student can read
+    scene: Scene = field(default_factory=lambda: preset("noon_horizon"))   # uniforms
+    needs_table: bool = False      # bind the optical-depth table (LUT probes)
+    light_samples: int = 0         # M for in-scattering probes (u_light_samples)
+
+
+PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
+
+
+def probe(function: Callable[[np.random.Generator], ProbeSet]):
+    PROBES[function.__name__] = function
+    return function
+
+
+def make_probe(name: str) -> ProbeSet:
+    return PROBES[name](np.random.default_rng(zlib.crc32(name.encode())))
+
+
+def fmt(values) -> str:
+    values = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    text = ", ".join(f"{v:.6g}" for v in values)
+    return f"({text})" if len(values) > 1 else text
+
+
+def rows(*columns) -> np.ndarray:
+    """Pack columns (each (n,) or (n, k)) into an (n, 4) input array, zero padded."""
+    parts = [np.asarray(c, dtype=np.float64).reshape(len(c), -1) for c in columns]
+    packed = np.concatenate(parts, axis=1)
+    return np.pad(packed, ((0, 0), (0, 4 - packed.shape[1])))
+
+
+def unit_vectors(rng: np.random.Generator, n: int) -> np.ndarray:
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def points_in_air(rng: np.random.Generator, scene: Scene, n: int, top: float = 0.999) -> np.ndarray:
+    """Points at altitudes 0.001..top (fractions of T), random directions from the centre."""
+    h = rng.uniform(0.001, top, n)
+    return unit_vectors(rng, n) * (scene.planet.radius + h * scene.thickness)[:, None]
+
+
+def hits_planet(scene: Scene, origin, direction) -> np.ndarray:
+    """Whether rays from points in the air go on into the planet (as ground_distance says)."""
+    origin, direction = np.asarray(origin), np.asarray(direction)
+    _, far = reference.ray_sphere(origin, direction, scene.planet.radius)
+    return (np.sum(origin * direction, axis=-1) < 0) & (far > 0)
+
+
+# --- assignment 1: the camera ------------------------------------------------------------
+
+CAMERA_BODY = "result.xyz = camera_ray(in0.xy, in0.zw, in1.xyz, in2.xyz, in1.w);"
+
+
+def camera_probe(pixel, resolution, forward, up, fov) -> ProbeSet:
+    expected = reference.primary_ray(pixel, resolution, forward, up, fov)
+    calls = [f"camera_ray(pixel={fmt(p)}, resolution={fmt(r)}, forward={fmt(f)}, up={fmt(u)}, "
+             f"fov_y={v:g})" for p, r, f, u, v in zip(pixel, resolution, forward, up, fov)]
+    return ProbeSet(["camera.glsl"], CAMERA_BODY,
+                    [rows(pixel, resolution), rows(forward, fov), rows(up)], expected, calls)
+
+
+@probe
+def camera_ray_hand_picked(rng):
+    """Centre, corners and edges of landscape, portrait and square images, fov 60 and 90."""
+    cases = []
+    for width, height in ((64, 48), (48, 64), (100, 100)):
+        for px, py in ((width / 2, height / 2), (0.5, 0.5), (width - 0.5, height - 0.5),
+                       (0.5, height - 0.5), (width - 0.5, height / 2), (width / 2, 0.5)):
+            for forward, up, fov in (((0, 0, -1), (0, 1, 0), 60.0), ((0, 0, -1), (0, 1, 0), 90.0),
+                                     ((1, 0, 0), (0, 1, 0), 45.0), ((0, -0.6, -0.8), (0, 1, 0), 60.0)):
+                cases.append(((px, py), (width, height), forward, up, fov))
+    return camera_probe(*(np.array([c[i] for c in cases], dtype=np.float64) for i in range(5)))
+
+
+@probe
+def camera_ray_random(rng):
+    """Random cameras: any forward, an up that is not orthogonal to it, any fov and image."""
+    n = 160
+    resolution = np.stack([rng.integers(16, 1025, n), rng.integers(16, 1025, n)], axis=1).astype(float)
+    pixel = np.floor(rng.uniform(0, 1, (n, 2)) * resolution) + 0.5
+    forward = unit_vectors(rng, n)
+    up = unit_vectors(rng, n)
+    up = np.where((np.abs(np.sum(up * forward, axis=1)) > 0.95)[:, None], np.cross(forward, up) + up, up)
+    up = up / np.linalg.norm(up, axis=1, keepdims=True)
+    return camera_probe(pixel, resolution, forward, up, rng.uniform(10, 120, n))
+
+
+# --- assignment 2: ray-sphere -------------------------------------------------------------
+
+RAY_SPHERE_BODY = "result.xy = ray_sphere(in0.xyz, in1.xyz, in0.w);"
+
+
+def ray_sphere_probe(origin, direction, radius) -> ProbeSet:
+    t0, t1 = reference.ray_sphere(origin, direction, radius)
+    calls = [f"ray_sphere(origin={fmt(o)}, dir={fmt(d)}, radius={r:g})"
+             for o, d, r in zip(origin, direction, radius)]
+    return ProbeSet(["ray_sphere.glsl"], RAY_SPHERE_BODY, [rows(origin, radius), rows(direction)],
+                    np.stack([t0, t1], axis=1), calls)
+
+
+def well_conditioned(origin, direction, radius) -> np.ndarray:
+    """Rays that are clearly hits or clearly misses (not within 1% of tangent)."""
+    b = np.sum(origin * direction, axis=1)
+    closest = np.linalg.norm(origin - b[:, None] * direction, axis=1)
+    return np.abs(closest - radius) > 0.01 * radius
+
+
+@probe
+def ray_sphere_outside(rng):
+    """Origins outside the sphere (1.2 to 50 radii): hits, misses and spheres behind."""
+    n = 400
+    radius = rng.choice([1.0, 10.0, 10.25, 6360.0], n)
+    origin = unit_vectors(rng, n) * (radius * rng.uniform(1.2, 50, n))[:, None]
+    target = unit_vectors(rng, n) * (radius * rng.uniform(0, 0.98, n))[:, None]
+    direction = np.where(rng.uniform(size=(n, 1)) < 0.7, target - origin, unit_vectors(rng, n))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    keep = well_conditioned(origin, direction, radius)
+    return ray_sphere_probe(origin[keep][:160], direction[keep][:160], radius[keep][:160])
+
+
+@probe
+def ray_sphere_inside(rng):
+    """Origins inside the sphere (including its centre): one root behind, one ahead."""
+    n = 120
+    radius = rng.choice([1.0, 10.0, 10.25, 6420.0], n)
+    origin = unit_vectors(rng, n) * (radius * rng.uniform(0.0, 0.99, n))[:, None]
+    origin[:4] = 0.0
+    return ray_sphere_probe(origin, unit_vectors(rng, n), radius)
+
+
+@probe
+def ray_sphere_tangent_and_surface(rng):
+    """Exactly tangent rays, and origins exactly on the sphere looking in, out and along it."""
+    cases = []
+    for r in (1.0, 10.0, 4.0, 6360.0):
+        cases += [((0, r, -5 * r), (0, 0, 1), r), ((r, 0, 3 * r), (0, 0, -1), r),
+                  ((0, 0, r), (0, 0, -1), r), ((0, 0, r), (0, 0, 1), r), ((0, r, 0), (1, 0, 0), r),
+                  ((0, -r, 0), (0, 0.6, 0.8), r), ((r, 0, 0), (-0.8, 0.6, 0), r)]
+    origin, direction, radius = (np.array([c[i] for c in cases], dtype=np.float64) for i in range(3))
+    return ray_sphere_probe(origin, direction, radius)
+
+
+@probe
+def ray_sphere_far_camera(rng):
+    """A camera 1e3 to 1e4 radii away aimed at the sphere: b^2 - c cancels catastrophically
+    in float32 there, so only a stable discriminant gets the distances right."""
+    n = 80
+    radius = np.full(n, 10.0)
+    distance = radius * rng.uniform(1e3, 1e4, n)
+    axis = unit_vectors(rng, n)
+    offset = np.cross(axis, unit_vectors(rng, n))
+    offset *= (rng.uniform(0, 0.9, n) * radius / np.linalg.norm(offset, axis=1))[:, None]
+    origin = axis * distance[:, None]
+    direction = offset - origin
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    return ray_sphere_probe(origin, direction, radius)
+
+
+# --- assignment 3: terrain ---------------------------------------------------------------
+
+@probe
+def surface_radiance_lambert(rng):
+    """Ie at random surface points, suns above and below the local horizon, random sunlight."""
+    scene = preset("noon_horizon")
+    n = 160
+    normal = unit_vectors(rng, n)
+    point = normal * scene.planet.radius
+    sun = unit_vectors(rng, n)
+    sunlight = rng.uniform(0.05, 1.0, (n, 3))
+    cos_sun = np.sum(normal * sun, axis=1)
+    expected = (reference.terrain_albedo(normal) / np.pi * scene.atmosphere.sun_intensity
+                * sunlight * np.maximum(cos_sun, 0.0)[:, None])
+    calls = [f"surface_radiance(p={fmt(p)}, sun_dir={fmt(s)}, sunlight={fmt(t)})"
+             for p, s, t in zip(point, sun, sunlight)]
+    return ProbeSet(["terrain.glsl"], "result.xyz = surface_radiance(in0.xyz, in1.xyz, in2.xyz);",
+                    [rows(point), rows(sun), rows(sunlight)], expected, calls, scene)
+
+
+@probe
+def seen_through_air(rng):
+    """I'v = Iv + Ie exp(-t(Pa Pb)) on random radiances and transmittances."""
+    n = 80
+    inscattered, surface = rng.uniform(0, 3, (n, 3)), rng.uniform(0, 3, (n, 3))
+    view = rng.uniform(0, 1, (n, 3))
+    calls = [f"seen_through_air(in_scattered={fmt(a)}, surface={fmt(b)}, view_transmittance={fmt(c)})"
+             for a, b, c in zip(inscattered, surface, view)]
+    return ProbeSet(["terrain.glsl"], "result.xyz = seen_through_air(in0.xyz, in1.xyz, in2.xyz);",
+                    [rows(inscattered), rows(surface), rows(view)], inscattered + surface * view, calls)
+
+
+# --- assignment 4: the slow integral -------------------------------------------------------
+
+def phase_probe(cos_theta, g) -> ProbeSet:
+    calls = [f"phase(cos_theta={c:.6g}, g={gg:g})" for c, gg in zip(cos_theta, g)]
+    return ProbeSet(["scattering_slow.glsl"], "result.x = phase(in0.x, in0.y);",
+                    [rows(cos_theta, g)], reference.phase(cos_theta, g)[:, None], calls)
+
+
+@probe
+def phase_function(rng):
+    """F(theta, g) for Rayleigh (g = 0) and Mie (g from -0.99 to -0.5, and positive g)."""
+    g = np.repeat([0.0, -0.5, -0.75, -0.9, -0.99, 0.5, 0.75], 16)
+    cos_theta = np.concatenate([[-1.0, 1.0, 0.0], rng.uniform(-1, 1, len(g) - 3)])
+    return phase_probe(cos_theta, g)
+
+
+@probe
+def phase_near_g_minus_one(rng):
+    """F near its peak for g = -0.999 and -0.9999, where 1 + g^2 - 2 g cos cancels in float32."""
+    g = np.repeat([-0.999, -0.9999], 8)
+    cos_theta = np.tile([-1.0, -0.99999, -0.9999, -0.999, -0.99, -0.9, 0.0, 1.0], 2)
+    return phase_probe(cos_theta, g)
+
+
+@probe
+def density_profile(rng):
+    """rho(h) = exp(-h / H0) over altitudes below, inside and above the atmosphere."""
+    h = np.concatenate([[0.0, 1.0, 0.25], rng.uniform(-0.1, 1.5, 37)])
+    calls = [f"density(h={v:.6g})" for v in h]
+    scene = preset("noon_horizon")
+    return ProbeSet(["scattering_slow.glsl"], "result.x = density(in0.x);", [rows(h)],
+                    np.exp(-h / scene.atmosphere.scale_height)[:, None], calls, scene)
+
+
+def segments_in_air(rng, scene: Scene, n: int):
+    """Random segments a -> b whose straight path stays in the air."""
+    a = points_in_air(rng, scene, 4 * n)
+    u = unit_vectors(rng, 4 * n)
+    _, to_top = reference.ray_sphere(a, u, scene.atmosphere.radius)
+    clear = ~hits_planet(scene, a, u)
+    length = rng.uniform(0.02, 1.0, 4 * n) * to_top
+    return a[clear][:n], u[clear][:n], length[clear][:n]
+
+
+@probe
+def optical_depth_slow_segments(rng):
+    """D(a b) by the student's sum with 512 samples, against Gauss-Legendre in float64."""
+    scene = preset("noon_horizon")
+    a, u, length = segments_in_air(rng, scene, 60)
+    b = a + u * length[:, None]
+    samples = np.full(len(a), 512.0)
+    calls = [f"optical_depth_slow(a={fmt(p)}, b={fmt(q)}, samples=512)" for p, q in zip(a, b)]
+    expected = reference.optical_depth(scene, a, u, length, order=96)[:, None]
+    return ProbeSet(["scattering_slow.glsl"], "result.x = optical_depth_slow(in0.xyz, in1.xyz, int(in1.w));",
+                    [rows(a), rows(b, samples)], expected, calls, scene)
+
+
+@probe
+def optical_depth_to_sun_slow_paths(rng):
+    """D(P Pc) from points in the air towards suns that the planet does not hide."""
+    scene = preset("noon_horizon")
+    p = points_in_air(rng, scene, 200)
+    sun = unit_vectors(rng, 200)
+    keep = ~hits_planet(scene, p, sun)
+    p, sun = p[keep][:60], sun[keep][:60]
+    calls = [f"optical_depth_to_sun_slow(p={fmt(a)}, sun_dir={fmt(s)}, samples=512)" for a, s in zip(p, sun)]
+    expected = reference.optical_depth_to_top(scene, p, sun, order=96)[:, None]
+    return ProbeSet(["scattering_slow.glsl"], "result.x = optical_depth_to_sun_slow(in0.xyz, in1.xyz, 512);",
+                    [rows(p), rows(sun)], expected, calls, scene)
+
+
+def view_rays(rng, scene: Scene, n: int, shadowed: bool):
+    """Rays from cameras on the ground, in the air and in space, with their view segments
+    (as render.frag computes them); `shadowed` picks rays whose segment crosses the planet's
+    shadow, with suns near and below the horizon, or rays entirely in sunlight."""
+    cameras, dirs, suns, starts, ends = [], [], [], [], []
+    while len(cameras) < n:
+        kind = rng.integers(3)
+        altitude = (0.0005, rng.uniform(0.01, 0.9), rng.uniform(1.5, 40))[kind]
+        up = unit_vectors(rng, 1)[0]
+        eye = up * (scene.planet.radius + altitude * scene.thickness)
+        d = unit_vectors(rng, 1)[0]
+        if kind == 2:
+            d = -up + 0.3 * unit_vectors(rng, 1)[0]
+            d /= np.linalg.norm(d)
+        sun = unit_vectors(rng, 1)[0]
+        if shadowed:
+            sun = sun - (np.dot(sun, up) + rng.uniform(0.0, 0.3)) * up
+            sun /= np.linalg.norm(sun)
+        t0, t1 = reference.ray_sphere(eye, d, scene.atmosphere.radius)
+        if t1 <= 0:
+            continue
+        t_start, t_end = max(t0, 0.0), t1
+        if hits_planet(scene, eye, d):
+            t_end = max(reference.ray_sphere(eye, d, scene.planet.radius)[0], 0.0)
+        length = t_end - t_start
+        s_in, s_out = reference.shadow_interval(scene.with_sun(sun), eye + t_start * d, d, length)
+        lit = length - (s_out - s_in)
+        # Shadowed rays are partly lit (20% to 80%), so that both parts count.
+        if (0.2 * length < lit < 0.8 * length) != shadowed or (not shadowed and lit < length) or length < 1e-2:
+            continue
+        cameras.append(eye), dirs.append(d), suns.append(sun), starts.append(t_start), ends.append(t_end)
+    return np.array(cameras), np.array(dirs), np.array(suns), np.array(starts), np.array(ends)
+
+
+def in_scattering_probe(rng, function: str, shadowed: bool, output: str, includes: list[str],
+                        samples: int, light_samples: int = 0, model=None) -> ProbeSet:
+    """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
+    function on random rays, against the float64 reference (or `model`)."""
+    scene = preset("noon_horizon")
+    n = 40
+    eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed)
+    radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
+    for i in range(n):
+        evaluate = model or reference.in_scattering
+        radiance[i], transmittance[i] = evaluate(scene.with_sun(sun[i]), eye[i], d[i], t_start[i], t_end[i])
+    extra = f", {light_samples}" if light_samples else ""
+    call = f"{function}(eye, dir, t_start, t_end, sun_dir, {samples}{extra}, view_transmittance)"
+    target = "result.xyz = " + ("value;" if output == "radiance" else "view_transmittance;")
+    body = (f"vec3 view_transmittance;\nvec3 value = {function}(in0.xyz, in1.xyz, in0.w, in1.w, "
+            f"in2.xyz, {samples}{extra}, view_transmittance);\n{target}")
+    calls = [f"{call} with eye={fmt(e)}, dir={fmt(v)}, t_start={a:.6g}, t_end={b:.6g}, sun_dir={fmt(s)}"
+             for e, v, a, b, s in zip(eye, d, t_start, t_end, sun)]
+    expected = radiance if output == "radiance" else transmittance
+    return ProbeSet(includes, body, [rows(eye, t_start), rows(d, t_end), rows(sun)], expected, calls,
+                    scene, needs_table="scattering_lut.glsl" in includes)
+
+
+@probe
+def in_scattering_slow_sunlit(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", ["scattering_slow.glsl"], 128, 128)
+
+
+@probe
+def in_scattering_slow_shadowed(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", True, "radiance", ["scattering_slow.glsl"], 128, 128)
+
+
+@probe
+def in_scattering_slow_transmittance(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "transmittance", ["scattering_slow.glsl"], 128, 128)
+
+
+# --- assignment 5: the lookup table --------------------------------------------------------
+
+LUT = ["scattering_lut.glsl"]
+
+
+@probe
+def optical_depth_lut_paths(rng):
+    """D(p -> top) from the table, for paths that stay in the air."""
+    scene = preset("noon_horizon")
+    p = points_in_air(rng, scene, 300)
+    u = unit_vectors(rng, 300)
+    keep = ~hits_planet(scene, p, u)
+    p, u = p[keep][:80], u[keep][:80]
+    calls = [f"optical_depth_lut(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
+    expected = reference.optical_depth_to_top(scene, p, u, order=96)[:, None]
+    return ProbeSet(LUT, "result.x = optical_depth_lut(in0.xyz, in1.xyz);", [rows(p), rows(u)],
+                    expected, calls, scene, needs_table=True)
+
+
+def between_probe(rng, function: str, includes: list[str], towards_ground: bool, model=None) -> ProbeSet:
+    """D(a b) for segments whose straight continuation beyond b does (towards_ground) or does
+    not go into the planet, against the float64 integral (or `model`)."""
+    scene = preset("noon_horizon")
+    a = points_in_air(rng, scene, 800)
+    u = unit_vectors(rng, 800)
+    goes_down = hits_planet(scene, a, u)
+    far = np.where(goes_down, reference.ray_sphere(a, u, scene.planet.radius)[0],
+                   reference.ray_sphere(a, u, scene.atmosphere.radius)[1])
+    length = rng.uniform(0.05, 0.95, 800) * far
+    keep = goes_down == towards_ground
+    a, u, length = a[keep][:60], u[keep][:60], length[keep][:60]
+    b = a + u * length[:, None]
+    expected = (model(scene, a, b) if model else reference.optical_depth(scene, a, u, length, order=96))
+    calls = [f"{function}(a={fmt(p)}, b={fmt(q)})" for p, q in zip(a, b)]
+    return ProbeSet(includes, f"result.x = {function}(in0.xyz, in1.xyz);", [rows(a), rows(b)],
+                    np.asarray(expected)[:, None], calls, scene, needs_table="scattering_lut.glsl" in includes)
+
+
+@probe
+def optical_depth_between_lut_upwards(rng):
+    return between_probe(rng, "optical_depth_between_lut", LUT, towards_ground=False)
+
+
+@probe
+def optical_depth_between_lut_towards_ground(rng):
+    return between_probe(rng, "optical_depth_between_lut", LUT, towards_ground=True)
+
+
+@probe
+def in_scattering_lut_sunlit(rng):
+    return in_scattering_probe(rng, "in_scattering_lut", False, "radiance", LUT, 128)
+
+
+@probe
+def in_scattering_lut_shadowed(rng):
+    return in_scattering_probe(rng, "in_scattering_lut", True, "radiance", LUT, 128)
+
+
+@probe
+def in_scattering_lut_transmittance(rng):
+    return in_scattering_probe(rng, "in_scattering_lut", False, "transmittance", LUT, 128)
+
+
+# --- assignment 6: O'Neil's closed form -------------------------------------------------------
+
+CLOSED = ["scattering_closed_form.glsl"]
+
+
+@probe
+def scale_function(rng):
+    """scale(cos) over O'Neil's fitted range (0..90 degrees) and beyond it."""
+    scene = preset("noon_horizon")
+    cos_angle = np.concatenate([[1.0, 0.0, -1.0, 0.5], rng.uniform(-1, 1, 60)])
+    calls = [f"scale(cos_angle={c:.6g})" for c in cos_angle]
+    return ProbeSet(CLOSED, "result.x = scale(in0.x);", [rows(cos_angle)],
+                    closed_form.scale(scene, cos_angle)[:, None], calls, scene)
+
+
+@probe
+def optical_depth_closed_form_paths(rng):
+    """rho(h) scale(mu) at random points and directions (above the local horizon)."""
+    scene = preset("noon_horizon")
+    p = points_in_air(rng, scene, 80)
+    u = unit_vectors(rng, 80)
+    mu = np.sum(p * u, axis=1) / np.linalg.norm(p, axis=1)
+    u = np.where((mu < 0)[:, None], u - 2 * (mu[:, None] * p / np.linalg.norm(p, axis=1, keepdims=True)), u)
+    calls = [f"optical_depth_closed_form(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
+    return ProbeSet(CLOSED, "result.x = optical_depth_closed_form(in0.xyz, in1.xyz);", [rows(p), rows(u)],
+                    closed_form.optical_depth(scene, p, u)[:, None], calls, scene)
+
+
+@probe
+def optical_depth_between_closed_form_upwards(rng):
+    return between_probe(rng, "optical_depth_between_closed_form", CLOSED, False, closed_form.optical_depth_between)
+
+
+@probe
+def optical_depth_between_closed_form_towards_ground(rng):
+    return between_probe(rng, "optical_depth_between_closed_form", CLOSED, True, closed_form.optical_depth_between)
+
+
+@probe
+def in_scattering_closed_form_sunlit(rng):
+    return in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512,
+                               model=closed_form.in_scattering)
+
+
+@probe
+def in_scattering_closed_form_twilight(rng):
+    return in_scattering_probe(rng, "in_scattering_closed_form", True, "radiance", CLOSED, 512,
+                               model=closed_form.in_scattering)
+
+
+@probe
+def in_scattering_closed_form_transmittance(rng):
+    return in_scattering_probe(rng, "in_scattering_closed_form", False, "transmittance", CLOSED, 512,
+                               model=closed_form.in_scattering)

@@ -1,0 +1,48 @@
+"""The solution's renders that scene tests compare with: rendered on the grading machine,
+cached on disk by a hash of the assembled sources, the scene, the method and the driver."""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..gl_context import renderer_name
+from ..renderer import Renderer
+from ..scene import Method, Scene, scene_to_toml
+from ..uniforms import scene_uniforms
+
+
+def default_cache_dir() -> Path:
+    """$ATMOS_CACHE, else ~/.cache/atmos."""
+    return Path(os.environ.get("ATMOS_CACHE", Path.home() / ".cache" / "atmos"))
+
+
+class ReferenceImages:
+    def __init__(self, cache_dir: Path | None = None):
+        self.cache_dir = (cache_dir or default_cache_dir()) / "reference-images"
+
+    def key(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int) -> str:
+        program_source = renderer.programs.scene_source(scene, method, width / height).text
+        if method.name == "lut":
+            program_source += renderer.programs.loader.load("lut_build.frag").text
+        uniforms = scene_uniforms(scene, method, width, height)
+        parts = [program_source, scene_to_toml(scene), json.dumps(uniforms, sort_keys=True, default=str),
+                 repr(method), renderer_name(renderer.ctx)]
+        return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:32]
+
+    def get(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int) -> np.ndarray:
+        path = self.cache_dir / f"{self.key(renderer, scene, method, width, height)}.npy"
+        if path.exists():
+            try:
+                return np.load(path)
+            except (OSError, ValueError):
+                pass      # a damaged cache entry is rendered again
+        hdr = renderer.render(scene, method, width, height).hdr
+        self.cache_dir.mkdir(parents=True, exist_ok=True)
+        partial = path.with_suffix(f".{os.getpid()}.tmp.npy")
+        np.save(partial, hdr)
+        os.replace(partial, path)     # atomic: parallel graders never read half a file
+        return hdr
