@@ -73,6 +73,12 @@ def cmd_gallery(args) -> int:
     return run_gallery(args.out, args.size, args.samples, args.scenes)
 
 
+def cmd_demo(args) -> int:
+    from .demo import resolve_source, run_demo
+    method = method_from_args(args.method, args.samples, args.table_size)
+    return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size, args.out)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="atmos", description="Real-time atmospheric scattering course framework")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -98,6 +104,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, default=16, help="N (and M for the slow integral), default 16")
     p.add_argument("--scenes", nargs="*", help="presets to render (default: all)")
     p.set_defaults(run=cmd_gallery)
+
+    p = sub.add_parser("demo", help="the instructor's window: fly from the ground to space, move "
+                                    "the sun, compare methods (H in the window lists the keys)")
+    p.add_argument("--scene", default="noon_horizon", help="preset name or scene .toml (default noon_horizon)")
+    p.add_argument("--source", default="solutions",
+                   help="solutions (default), assignments, or a folder of GLSL that shadows solutions/")
+    p.add_argument("--method", choices=("slow", "lut", "closed"), default="slow")
+    p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light), default 16")
+    p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
+    p.add_argument("--size", type=parse_size, default=(640, 480), help="window WIDTHxHEIGHT (default 640x480)")
+    p.add_argument("--script", type=Path, help="play a script of input events and screenshots "
+                                               "(TOML or JSON, see framework/demo/script.py), then exit")
+    p.add_argument("--out", type=Path, default=Path("."),
+                   help="folder for the save key's PNG and scene TOML (default: the current folder)")
+    p.set_defaults(run=cmd_demo)
     return parser
 
 

@@ -1,0 +1,143 @@
+"""Hot reload: an edited shader recompiles; a broken one is reported once, as
+`file.glsl:LINE: error: ...`, and the last program that compiled keeps running."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable
+
+import moderngl
+
+from ..programs import ProgramCache
+from ..renderer import Renderer
+from ..scene import Method, Scene
+from ..shader_program import ShaderCompileError
+from ..shader_source import ShaderSourceError
+
+SHADER_ERRORS = (ShaderCompileError, ShaderSourceError)
+SHADER_SUFFIXES = (".glsl", ".frag", ".vert")
+
+
+def error_text(exc: Exception) -> str:
+    if isinstance(exc, ShaderCompileError):
+        return "\n".join(exc.messages)
+    return str(exc)
+
+
+class ResilientPrograms:
+    """Stands in for a Renderer's ProgramCache. When the current sources do not compile, it
+    reports why (once per distinct message) and hands out the last program that compiled for
+    the same kind of request: the scene's program for the same method, terrain and Mie
+    switches, or the same `get` call. A request that failed is not compiled again until a
+    file under the source folders changes, so a broken file costs nothing per frame."""
+
+    def __init__(self, cache: ProgramCache, report: Callable[[str], None]):
+        self.cache = cache
+        self.report = report
+        self.roots = [root.path for root in cache.loader.roots]
+        self._good: dict[tuple, moderngl.Program] = {}
+        self._good_files: dict[tuple, dict] = {}
+        self._failed: dict[tuple, tuple[dict, Exception]] = {}
+        self.errors: dict[tuple, str] = {}       # request -> its current error message
+        self.recompiles = 0                      # programs rebuilt because a file changed
+
+    def _guarded(self, request: tuple, compile_it: Callable[[], moderngl.Program]) -> moderngl.Program:
+        files = source_files(self.roots)
+        failed = self._failed.get(request)
+        try:
+            if failed is not None and failed[0] == files:
+                raise failed[1]
+            try:
+                program = compile_it()
+            except SHADER_ERRORS as exc:
+                self._failed[request] = (files, exc)
+                raise
+        except SHADER_ERRORS as exc:
+            message = error_text(exc)
+            if self.errors.get(request) != message:
+                self.errors[request] = message
+                kept = "; the last program that compiled keeps running" if request in self._good else ""
+                self.report(f"{message}\n(shader not rebuilt{kept})")
+            if request in self._good:
+                return self._good[request]
+            raise
+        self._failed.pop(request, None)
+        if request in self._good and self._good[request] is not program \
+                and self._good_files[request] != files:
+            self.recompiles += 1
+        if self.errors.pop(request, None) is not None:
+            self.report(f"{request[1]}: compiles again")
+        self._good[request], self._good_files[request] = program, files
+        return program
+
+    def scene_program(self, scene: Scene, method: Method, *args, **kwargs) -> moderngl.Program:
+        request = ("scene", f"render.frag ({method.name})", method.table_size,
+                   scene.planet.terrain, scene.atmosphere.mie > 0.0)
+        return self._guarded(request, lambda: self.cache.scene_program(scene, method, *args, **kwargs))
+
+    def get(self, fragment: str, *args, **kwargs) -> moderngl.Program:
+        request = ("get", fragment, repr(args), repr(sorted(kwargs.items())))
+        return self._guarded(request, lambda: self.cache.get(fragment, *args, **kwargs))
+
+    def __getattr__(self, name):
+        # Everything else (settings such as `specialise`, other entry points) is the cache's.
+        return getattr(self.cache, name)
+
+
+def source_files(roots: list[Path]) -> dict[Path, tuple[int, int]]:
+    """Modification time and size of every shader file under the folders."""
+    files = {}
+    for root in roots:
+        for path in root.rglob("*"):
+            if path.suffix in SHADER_SUFFIXES:
+                try:
+                    stat = path.stat()
+                except OSError:
+                    continue
+                files[path] = (stat.st_mtime_ns, stat.st_size)
+    return files
+
+
+class LiveRenderer:
+    """A Renderer whose programs hot-reload: draw() returns the GPU ms, or None when no program
+    for this scene and method has compiled yet (its message has been reported)."""
+
+    def __init__(self, ctx: moderngl.Context, source: Path | None, report: Callable[[str], None]):
+        self.renderer = Renderer(ctx, source)
+        self.programs = ResilientPrograms(self.renderer.programs, report)
+        self.renderer.programs = self.programs
+        self.renderer.tables.programs = self.programs
+
+    @property
+    def roots(self) -> list[Path]:
+        return self.programs.roots
+
+    @property
+    def errors(self) -> list[str]:
+        return list(self.programs.errors.values())
+
+    def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer) -> float | None:
+        try:
+            return self.renderer.draw(scene, method, framebuffer)
+        except SHADER_ERRORS:
+            return None
+
+
+class SourceWatcher:
+    """Notices when a shader file under the given folders is added, removed or edited, polling
+    at most every `interval` seconds."""
+
+    def __init__(self, roots: list[Path], interval: float = 0.25):
+        self.roots = list(dict.fromkeys(Path(r) for r in roots))
+        self.interval = interval
+        self._next = 0.0
+        self._snapshot = source_files(self.roots)
+
+    def changed(self, now: float | None = None) -> bool:
+        now = time.monotonic() if now is None else now
+        if now < self._next:
+            return False
+        self._next = now + self.interval
+        snapshot = source_files(self.roots)
+        changed, self._snapshot = snapshot != self._snapshot, snapshot
+        return changed

@@ -1,0 +1,126 @@
+"""What the window draws each frame: one method, two halves side by side, or their difference.
+
+Each side is rendered by framework.renderer.Renderer (the grader's code path) into an HDR float
+texture the size of the window, so the camera's aspect ratio is the window's. A split view
+renders each half only (a scissor box); the difference view renders both sides whole.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import moderngl
+import numpy as np
+
+from ..metrics import relative_error
+from .controls import DemoState
+from .display import DisplayPass, split_column
+from .hot_reload import LiveRenderer
+
+
+@dataclass
+class FrameReport:
+    gpu_ms: dict[str, float | None] = field(default_factory=dict)   # side -> GPU ms (None: not drawn)
+    difference: tuple[float, float] | None = None   # mean and max relative difference, difference view
+
+
+class Targets:
+    """The frame's framebuffers at one size: HDR float for each side, 8-bit for the display."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int]):
+        self.size = size
+        self.hdr = {side: ctx.framebuffer([ctx.texture(size, 4, dtype="f4")]) for side in ("left", "right")}
+        for fbo in self.hdr.values():
+            fbo.clear(0.0, 0.0, 0.0, 1.0)
+        self.display = ctx.framebuffer([ctx.texture(size, 4)])
+
+    def texture(self, side: str) -> moderngl.Texture:
+        return self.hdr[side].color_attachments[0]
+
+    def read_hdr(self, side: str) -> np.ndarray:
+        """(H, W, 3) float32 radiance, row 0 at the top, as Renderer.render returns it."""
+        w, h = self.size
+        data = self.hdr[side].read(components=4, dtype="f4")
+        return np.frombuffer(data, np.float32).reshape(h, w, 4)[::-1, :, :3].copy()
+
+    def read_display(self) -> np.ndarray:
+        """(H, W, 3) uint8 sRGB levels of what the window shows, row 0 at the top."""
+        w, h = self.size
+        data = self.display.read(components=3, alignment=1)
+        return np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
+
+    def release(self) -> None:
+        for fbo in (*self.hdr.values(), self.display):
+            for texture in fbo.color_attachments:
+                texture.release()
+            fbo.release()
+
+
+class Compositor:
+    def __init__(self, ctx: moderngl.Context, source: Path | None, report: Callable[[str], None]):
+        self.ctx = ctx
+        self.display = DisplayPass(ctx)
+        self.own = LiveRenderer(ctx, source, report)
+        # The solutions, for the right half when the main source is a submission.
+        self.solutions = self.own if source is None else None
+        self._report = report
+        self.targets: Targets | None = None
+
+    def renderer(self, side: str, state: DemoState) -> LiveRenderer:
+        if side == "right" and state.right_solutions:
+            if self.solutions is None:
+                self.solutions = LiveRenderer(self.ctx, None, self._report)
+            return self.solutions
+        return self.own
+
+    @property
+    def renderers(self) -> list[LiveRenderer]:
+        return [r for r in dict.fromkeys((self.own, self.solutions)) if r is not None]
+
+    def errors(self) -> list[str]:
+        return [e for r in self.renderers for e in r.errors]
+
+    def _targets(self, size: tuple[int, int]) -> Targets:
+        if self.targets is None or self.targets.size != size:
+            if self.targets is not None:
+                self.targets.release()
+            self.targets = Targets(self.ctx, size)
+        return self.targets
+
+    def draw(self, state: DemoState, size: tuple[int, int], measure: bool = False) -> FrameReport:
+        """Render the state's HDR images at `size` (framebuffer pixels). With `measure`, the
+        difference view also reports the mean and max relative difference."""
+        targets = self._targets(size)
+        width, height = size
+        split = split_column(width)
+        scene = state.current_scene()
+        boxes = {"single": {"left": None},
+                 "split": {"left": (0, 0, split, height), "right": (split, 0, width - split, height)},
+                 "difference": {"left": None, "right": None}}[state.view]
+        report = FrameReport()
+        for side, box in boxes.items():
+            fbo = targets.hdr[side]
+            fbo.scissor = box
+            report.gpu_ms[side] = self.renderer(side, state).draw(scene, state.method_of(side), fbo)
+            fbo.scissor = None
+        if measure and state.view == "difference":
+            error = relative_error(targets.read_hdr("left"), targets.read_hdr("right")).max(axis=-1)
+            report.difference = (float(error.mean()), float(error.max()))
+        return report
+
+    def show(self, state: DemoState, framebuffer: moderngl.Framebuffer) -> None:
+        """The display pass of the last drawn images into `framebuffer` (the window's size)."""
+        self.display.draw(self.targets.texture("left"), self.targets.texture("right"), state.view,
+                          state.scene.exposure, framebuffer)
+
+    def screenshot(self, state: DemoState) -> np.ndarray:
+        """What the window shows, as 8-bit sRGB levels (H, W, 3), row 0 at the top."""
+        self.show(state, self.targets.display)
+        return self.targets.read_display()
+
+    def release(self) -> None:
+        if self.targets is not None:
+            self.targets.release()
+            self.targets = None
+        self.display.release()

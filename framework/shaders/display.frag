@@ -1,0 +1,77 @@
+#version 330 core
+// The demo window's display pass: HDR radiance to the 8-bit sRGB levels of the screen.
+//
+// The same mapping as framework/image.py, so a screenshot of the window equals `atmos render`
+// of the same view (to one level, float32 here against float64 there):
+//   display value  v = 1 - exp(-exposure * max(I, 0))          (O'Neil's HDR mapping)
+//   sRGB encoding  12.92 v for v <= 0.0031308, else 1.055 v^(1/2.4) - 0.055
+// Modes: 0 shows u_left; 1 splits the screen at column u_split (left: u_left, right: u_right,
+// with a one-pixel divider on column u_split); 2 shows the heat map of the relative difference
+// |left - right| / max(|right|, 1e-3) (framework/metrics.py), the largest of the three
+// channels, on a logarithmic colour scale: black 1e-4 or less, blue 1e-3, green 1e-2,
+// yellow 1e-1, red 1 or more; NaN or Inf in the left image shows white.
+// The radiance textures are the screen's size: texel (x, y) is the pixel (x, y).
+
+uniform sampler2D u_left;       // HDR radiance of the left (or only) image
+uniform sampler2D u_right;      // HDR radiance of the right image, the difference's reference
+uniform int u_mode;             // 0 single, 1 split, 2 difference
+uniform int u_split;            // first pixel column of the right half
+uniform float u_exposure;       // display: 1 - exp(-exposure * I)
+
+out vec4 color_out;
+
+const float RADIANCE_FLOOR = 1e-3;       // metrics.RADIANCE_FLOOR
+const float HEAT_LOG10_MIN = -4.0;       // black at a relative difference of 1e-4
+const float HEAT_LOG10_MAX = 0.0;        // red at 1 (100 %)
+
+// Display value in [0, 1) from radiance, linear light.
+vec3 tone_map(vec3 radiance, float exposure) {
+    return 1.0 - exp(-exposure * max(radiance, vec3(0.0)));
+}
+
+// The sRGB transfer function (IEC 61966-2-1); mix() with a bvec selects, so pow's value at 0
+// is never used.
+vec3 srgb_encode(vec3 linear) {
+    linear = clamp(linear, 0.0, 1.0);
+    vec3 low = 12.92 * linear;
+    vec3 high = 1.055 * pow(linear, vec3(1.0 / 2.4)) - 0.055;
+    return mix(low, high, greaterThan(linear, vec3(0.0031308)));
+}
+
+// Largest per-channel |a - b| / max(|b|, floor); a non-finite `a` counts as huge.
+float relative_difference(vec3 a, vec3 b) {
+    if (any(isnan(a)) || any(isinf(a))) {
+        return 1e30;
+    }
+    vec3 error = abs(a - b) / max(abs(b), vec3(RADIANCE_FLOOR));
+    return max(error.r, max(error.g, error.b));
+}
+
+// The heat map's colour (sRGB-encoded display values) for a relative difference.
+vec3 heat_color(float difference) {
+    if (difference >= 1e29) {
+        return vec3(1.0);
+    }
+    float t = clamp((log(max(difference, 1e-30)) / log(10.0) - HEAT_LOG10_MIN)
+                    / (HEAT_LOG10_MAX - HEAT_LOG10_MIN), 0.0, 1.0) * 4.0;
+    const vec3 stops[5] = vec3[5](vec3(0.0), vec3(0.1, 0.2, 1.0), vec3(0.0, 0.8, 0.2),
+                                  vec3(1.0, 0.9, 0.0), vec3(1.0, 0.0, 0.0));
+    int i = min(int(t), 3);
+    return mix(stops[i], stops[i + 1], t - float(i));
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    vec3 left = texelFetch(u_left, pixel, 0).rgb;
+    vec3 color;
+    if (u_mode == 2) {
+        color = heat_color(relative_difference(left, texelFetch(u_right, pixel, 0).rgb));
+    } else if (u_mode == 1 && pixel.x == u_split) {
+        color = vec3(0.5);
+    } else if (u_mode == 1 && pixel.x > u_split) {
+        color = srgb_encode(tone_map(texelFetch(u_right, pixel, 0).rgb, u_exposure));
+    } else {
+        color = srgb_encode(tone_map(left, u_exposure));
+    }
+    color_out = vec4(color, 1.0);
+}
