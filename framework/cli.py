@@ -9,8 +9,10 @@ from .gl_context import ContextUnavailable
 from .scene import SceneError
 from .shader_program import ShaderCompileError
 from .shader_source import ShaderSourceError
+from .grading.spec import SpecError
+from .stubs import StubError
 
-USER_ERRORS = (SceneError, ShaderSourceError, ShaderCompileError, ContextUnavailable, OSError)
+USER_ERRORS = (SceneError, ShaderSourceError, ShaderCompileError, ContextUnavailable, StubError, SpecError, OSError)
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -51,13 +53,16 @@ def cmd_scenes(args) -> int:
 def cmd_render(args) -> int:
     from .gl_context import create_context, renderer_name
     from .image import save_hdr, save_png
-    from .renderer import Renderer
+    from .renderer import Renderer, loop_limit_warning
     from .scene import preset
     scene = preset(args.scene)
     method = method_from_args(args.method, args.samples, args.table_size)
     ctx = create_context()
     renderer = Renderer(ctx, args.source)
     width, height = args.size
+    warning = loop_limit_warning(ctx, method)
+    if warning:
+        print(warning, file=sys.stderr)
     frame = renderer.render(scene, method, width, height)
     out = args.out or Path(f"{scene.name}_{method.name}.png")
     save_png(out, frame.hdr, scene.exposure)
@@ -71,6 +76,41 @@ def cmd_render(args) -> int:
 def cmd_gallery(args) -> int:
     from .gallery import run_gallery
     return run_gallery(args.out, args.size, args.samples, args.scenes)
+
+
+def cmd_grade(args) -> int:
+    import tempfile
+    from .grading import reports
+    from .grading.runner import grade_submission
+    from .programs import ASSIGNMENTS
+    if args.assignment and args.assignment not in ASSIGNMENTS:
+        raise SceneError(f"unknown assignment {args.assignment!r}; choose one of {', '.join(ASSIGNMENTS)}")
+    with tempfile.TemporaryDirectory(prefix="atmos-images-") as images:
+        grade = grade_submission(args.submission, [args.assignment] if args.assignment else None,
+                                 Path(images) if args.html else None, args.jobs, args.time_limit)
+        print(reports.terminal_summary(grade))
+        if args.json:
+            reports.write_json(grade, args.json)
+        if args.gradescope:
+            reports.write_gradescope(grade, args.gradescope)
+        if args.html:
+            print(f"report: {reports.write_html(grade, args.html, Path(images))}")
+    return 0
+
+
+def cmd_stubs(args) -> int:
+    from .stubs import drifted, write_stubs
+    if args.check:
+        stale = drifted()
+        if stale:
+            print("assignments/ has drifted from solutions/: " + ", ".join(stale)
+                  + "; run `atmos stubs` to regenerate", file=sys.stderr)
+            return 1
+        print("assignments/ matches solutions/")
+        return 0
+    changed = write_stubs()
+    print("wrote " + (", ".join(f"assignments/{n}" for n in changed) if changed else "nothing (up to date)"))
+    return 0
 
 
 def cmd_demo(args) -> int:
@@ -105,6 +145,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenes", nargs="*", help="presets to render (default: all)")
     p.set_defaults(run=cmd_gallery)
 
+    p = sub.add_parser("grade", help="grade a submission (default assignments/) against the solutions")
+    p.add_argument("submission", nargs="?", type=Path, default=Path("assignments"),
+                   help="folder with the six GLSL files (default assignments/)")
+    p.add_argument("--assignment", help="grade only this one (e.g. ray_sphere)")
+    p.add_argument("--json", type=Path, help="write the full result as JSON")
+    p.add_argument("--gradescope", type=Path, help="write Gradescope's results.json")
+    p.add_argument("--html", type=Path, help="write an HTML report with pictures into this folder")
+    p.add_argument("--jobs", type=int, help="assignments graded at once (default: the number of cores)")
+    p.add_argument("--time-limit", type=float, help="seconds per assignment (default: from each spec)")
+    p.set_defaults(run=cmd_grade)
+
+    p = sub.add_parser("stubs", help="regenerate assignments/ from the marked regions of solutions/")
+    p.add_argument("--check", action="store_true", help="only check that assignments/ is up to date")
+    p.set_defaults(run=cmd_stubs)
+
     p = sub.add_parser("demo", help="the instructor's window: fly from the ground to space, move "
                                     "the sun, compare methods (H in the window lists the keys)")
     p.add_argument("--scene", default="noon_horizon", help="preset name or scene .toml (default noon_horizon)")
@@ -129,6 +184,8 @@ def main(argv: list[str] | None = None) -> int:
     except USER_ERRORS as exc:
         print(f"atmos {args.command}: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:          # e.g. `atmos grade | head`
+        return 0
     except KeyboardInterrupt:
         print(f"atmos {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -14,6 +14,24 @@ from .shader_source import ShaderLoader
 from .uniforms import scene_uniforms, set_uniforms
 
 TABLE_UNIT = 0
+# Mesa's llvmpipe stops a shader invocation's loops after 65535 iterations in all, so larger
+# sample counts are silently cut short there (measured; a GPU has no such limit).
+LLVMPIPE_LOOP_LIMIT = 65535
+
+
+def loop_iterations(method: Method) -> int:
+    """Loop iterations per pixel: N (2M + 1) for the slow integral, N for the others."""
+    if method.name == "slow":
+        return method.view_samples * (2 * method.light_samples + 1)
+    return method.view_samples
+
+
+def loop_limit_warning(ctx: moderngl.Context, method: Method) -> str | None:
+    """A warning where this driver would cut the method's loops short, else None."""
+    if "llvmpipe" in ctx.info["GL_RENDERER"] and loop_iterations(method) > LLVMPIPE_LOOP_LIMIT:
+        return (f"warning: {method.label} needs {loop_iterations(method)} loop iterations per pixel; "
+                f"llvmpipe stops at {LLVMPIPE_LOOP_LIMIT}, so the result is cut short")
+    return None
 
 
 @dataclass(frozen=True)
@@ -42,8 +60,8 @@ class Renderer:
     def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer) -> float:
         """Draw the scene into `framebuffer` (its viewport); return the GPU time in ms.
         The LUT is built, once per atmosphere, only for the LUT method."""
-        program = self.programs.scene_program(scene, method)
         width, height = framebuffer.viewport[2:]
+        program = self.programs.scene_program(scene, method, width / height)
         set_uniforms(program, scene_uniforms(scene, method, width, height))
         if method.name == "lut":
             self.tables.get(scene, method.table_size).use(TABLE_UNIT)
@@ -53,7 +71,12 @@ class Renderer:
         with self._query:
             vao.render(moderngl.TRIANGLES, vertices=3)
         vao.release()
-        return self._query.elapsed / 1e6
+        elapsed = self._query.elapsed
+        if elapsed >= 2 ** 31:
+            # moderngl reads the query as 32 bits; llvmpipe answers a program's very first
+            # draw with a wrapped value (2^32 - 1 ns): no time is known for that frame.
+            return float("nan")
+        return elapsed / 1e6
 
     def render(self, scene: Scene, method: Method, width: int, height: int) -> Frame:
         framebuffer = self._target(width, height)

@@ -28,6 +28,8 @@ class ProbeSet:
     scene: Scene = field(default_factory=lambda: preset("noon_horizon"))   # uniforms
     needs_table: bool = False      # bind the optical-depth table (LUT probes)
     light_samples: int = 0         # M for in-scattering probes (u_light_samples)
+    scale: np.ndarray | None = None   # (n,) per-case unit of error (e.g. the sphere's radius)
+    scale_name: str = ""              # that unit in words
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -122,7 +124,8 @@ def ray_sphere_probe(origin, direction, radius) -> ProbeSet:
     calls = [f"ray_sphere(origin={fmt(o)}, dir={fmt(d)}, radius={r:g})"
              for o, d, r in zip(origin, direction, radius)]
     return ProbeSet(["ray_sphere.glsl"], RAY_SPHERE_BODY, [rows(origin, radius), rows(direction)],
-                    np.stack([t0, t1], axis=1), calls)
+                    np.stack([t0, t1], axis=1), calls, scale=np.asarray(radius, dtype=np.float64),
+                    scale_name="radii")
 
 
 def well_conditioned(origin, direction, radius) -> np.ndarray:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import tempfile
 import traceback
@@ -69,6 +70,7 @@ class AssignmentGrader:
         self.images = images
         self.references = references
         self.student_prefix = f"{student_dir.name}/{spec.file}:"
+        self.stub_text = (stub_dir / spec.file).read_text()
 
     def run(self) -> list[TestResult]:
         results = []
@@ -76,7 +78,7 @@ class AssignmentGrader:
             try:
                 results.append(self.probe(test) if test.kind == "probe" else self.scene(test))
             except (ShaderCompileError, ShaderSourceError) as exc:
-                results.append(result(test, 0.0, compile_message(exc, self.student_prefix)))
+                results.append(result(test, 0.0, compile_message(exc, self.student_prefix, self.stub_text)))
         return results
 
     # -- probe tests -----------------------------------------------------------------------
@@ -125,13 +127,16 @@ class AssignmentGrader:
 
 def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
     expected = probe.expected
+    unit = 1.0 if probe.scale is None else probe.scale[:, None]
     finite = np.isfinite(got).all(axis=1)
-    close = (np.abs(got - expected) <= test.atol + test.rtol * np.abs(expected)).all(axis=1) & finite
+    error = np.abs(got - expected) / unit
+    close = (error <= test.atol + test.rtol * np.abs(expected) / unit).all(axis=1) & finite
     wrong = np.flatnonzero(~close)
     count = len(expected)
     if len(wrong) == 0:
         return result(test, 1.0, f"all {count} cases correct")
-    lines = [f"{len(wrong)} of {count} cases wrong (tolerance {test.atol:g} + {test.rtol:g} x |expected|)."]
+    unit_text = "" if probe.scale is None else f" {probe.scale_name}"
+    lines = [f"{len(wrong)} of {count} cases wrong (tolerance {test.atol:g}{unit_text} + {test.rtol:g} x |expected|)."]
     if (~finite).any():
         lines.append(f"{int((~finite).sum())} results are NaN or Inf.")
     if expected.shape[1] == 2 and np.allclose(got[wrong][:, ::-1], expected[wrong], rtol=1e-3, atol=1e-3):
@@ -144,14 +149,21 @@ def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
     return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, "\n".join(lines))
 
 
-def compile_message(exc: Exception, student_prefix: str) -> str:
+def compile_message(exc: Exception, student_prefix: str, stub: str) -> str:
     """Compiler messages for a student: the source line is shown for their own file only,
-    so that no line of a reference solution can be read back through an error."""
+    so that no line of a reference solution can be read back through an error; a function
+    the program cannot find gets the signature it should have."""
     messages = [m if m.startswith(student_prefix) else m.split("\n")[0]
                 for m in getattr(exc, "messages", [str(exc)])]
     shown = messages[:MAX_SHOWN_MESSAGES]
     more = len(messages) - len(shown)
-    return "\n".join(shown) + (f"\n... and {more} more errors" if more > 0 else "")
+    text = "\n".join(shown) + (f"\n... and {more} more errors" if more > 0 else "")
+    for name in dict.fromkeys(re.findall(r"(?:no function with name|call to) [`'](\w+)", text)):
+        signature = re.search(rf"^\w+\s+{name}\s*\([^)]*\)", stub, re.M)
+        if signature:
+            text += (f"\n{student_prefix.rstrip(':')} must define {name} with exactly this "
+                     f"signature: {' '.join(signature.group(0).split())}")
+    return text
 
 
 def slug(text: str) -> str:

@@ -1,0 +1,115 @@
+"""Grading a submission: each assignment in its own process with a time limit."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from ..programs import ASSIGNMENTS, PROJECT_DIR
+from .spec import AssignmentSpec, load_specs
+from .worker import TestResult, failed_all
+
+LAST_LINES = 3
+
+
+@dataclass
+class AssignmentReport:
+    assignment: str
+    title: str
+    file: str
+    score: float
+    max_score: float
+    seconds: float
+    problem: str                 # "" when graded normally; else why it scored what it did
+    tests: list[TestResult]
+
+
+@dataclass
+class GradeReport:
+    submission: str
+    assignments: list[AssignmentReport]
+    notes: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def score(self) -> float:
+        return round(sum(a.score for a in self.assignments), 2)
+
+    @property
+    def max_score(self) -> float:
+        return sum(a.max_score for a in self.assignments)
+
+    def to_json(self) -> dict:
+        data = asdict(self)
+        data.update(score=self.score, max_score=self.max_score)
+        return data
+
+
+def submission_notes(submission: Path, specs: dict[str, AssignmentSpec]) -> list[str]:
+    """What a student should know about the folder itself: extra files, missing files."""
+    if not submission.is_dir():
+        return [f"{submission} is not a folder"]
+    expected = {spec.file for spec in specs.values()}
+    present = {p.name for p in submission.iterdir()}
+    notes = []
+    extra = sorted(present - expected - {"README.md"})
+    if extra:
+        shown = ", ".join(extra[:10]) + (" ..." if len(extra) > 10 else "")
+        notes.append(f"ignored files that are not assignments: {shown}")
+    missing = sorted(expected - present)
+    if missing:
+        notes.append(f"missing assignment files (graded 0): {', '.join(missing)}")
+    return notes
+
+
+def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
+               time_limit: float | None) -> AssignmentReport:
+    limit = time_limit or spec.time_limit
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="atmos-result-") as folder:
+        result_file = Path(folder) / "result.json"
+        command = [sys.executable, "-m", "framework.grading.worker", spec.assignment,
+                   str(submission.resolve()), str(result_file)]
+        if images is not None:
+            command += ["--images", str(images.resolve())]
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            filter(None, [str(PROJECT_DIR), os.environ.get("PYTHONPATH")])))
+        try:
+            process = subprocess.run(command, capture_output=True, text=True, timeout=limit,
+                                     env=env, stdin=subprocess.DEVNULL)
+        except subprocess.TimeoutExpired:
+            problem = (f"time limit of {limit:g} s exceeded: the assignment was stopped "
+                       f"(an endless loop, or far too much work per pixel?)")
+            return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
+        if process.returncode != 0 or not result_file.exists():
+            tail = [line for line in process.stderr.strip().splitlines() if line.strip()][-LAST_LINES:]
+            problem = (f"the grader stopped with exit code {process.returncode} on this assignment"
+                       + (f" ({tail[-1].strip()})" if tail else ""))
+            return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
+        tests = [TestResult(**entry) for entry in json.loads(result_file.read_text())]
+    return report(spec, tests, time.perf_counter() - started, "")
+
+
+def report(spec: AssignmentSpec, tests: list[TestResult], seconds: float, problem: str) -> AssignmentReport:
+    return AssignmentReport(spec.assignment, spec.title, spec.file, round(sum(t.score for t in tests), 2),
+                            spec.max_score, round(seconds, 2), problem, tests)
+
+
+def grade_submission(submission: Path, assignments: list[str] | None = None, images: Path | None = None,
+                     jobs: int | None = None, time_limit: float | None = None) -> GradeReport:
+    """Grade `submission` (a folder of GLSL files); every assignment runs in its own process,
+    `jobs` at a time, so a hang or crash costs only that assignment."""
+    started = time.perf_counter()
+    specs = load_specs()
+    chosen = [name for name in ASSIGNMENTS if not assignments or name in assignments]
+    jobs = jobs or max(1, min(len(chosen), os.cpu_count() or 1))
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        reports = list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit), chosen))
+    return GradeReport(str(submission), reports, submission_notes(submission, specs),
+                       round(time.perf_counter() - started, 2))

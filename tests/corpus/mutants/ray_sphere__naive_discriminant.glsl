@@ -1,0 +1,36 @@
+// Mutant: the textbook b*b - c discriminant (cancels for far cameras)
+// expect-fail: far camera
+// expect-message: cancels
+// Assignment 2: ray-sphere intersection.
+//
+// Both distances t0 <= t1 at which the ray origin + t dir (dir a unit vector) meets the sphere
+// of radius `radius` centred at the origin: the roots of |origin + t dir|^2 = radius^2.
+// Either may be negative (behind the origin; t0 < 0 < t1 when the origin is inside).
+// A ray that misses returns vec2(-1.0).
+//
+// Numerically stable for the cases this course meets: a camera 10^4 planet radii away
+// (b^2 - c cancels catastrophically there, so the discriminant is taken from the distance
+// of the line to the centre instead), tangent rays, and an origin on or inside the sphere
+// (the smaller root comes from c / q, never from a difference of nearly equal numbers).
+vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {
+    // BEGIN SOLUTION
+    // TODO: solve t^2 + 2 b t + c = 0 with b = dot(origin, dir), c = |origin|^2 - radius^2
+    //       without cancellation; return vec2(-1.0) on a miss.
+    // stub: return vec2(-1.0);
+    float b = dot(origin, dir);
+    vec3 closest = origin - b * dir;              // the line's closest point to the centre
+    float discriminant = b * b - (dot(origin, origin) - radius * radius);
+    if (discriminant < 0.0) {
+        return vec2(-1.0);
+    }
+    float h = sqrt(discriminant);
+    float q = b >= 0.0 ? -b - h : -b + h;         // |q| = |b| + h: no cancellation
+    if (q == 0.0) {
+        return vec2(0.0);                         // origin on the sphere, ray tangent to it
+    }
+    float c = dot(origin, origin) - radius * radius;
+    float t_a = q;
+    float t_b = c / q;                            // product of the roots is c
+    return vec2(min(t_a, t_b), max(t_a, t_b));
+    // END SOLUTION
+}

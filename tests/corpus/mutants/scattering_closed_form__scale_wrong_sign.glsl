@@ -1,0 +1,78 @@
+// Mutant: scale() evaluated at x = cos - 1 instead of 1 - cos
+// expect-fail: scale
+// expect-message: sign
+// Assignment 6: O'Neil's closed form of the optical depth (GPU Gems 2, 16.4.1).
+//
+// O'Neil fitted the optical depth from sea level to the top along a ray at angle theta from
+// the vertical (H0 = 0.25, T / Ri = 0.025, theta in 0..90 degrees) with
+//   scale(cos) = H0 exp(-0.00287 + x (0.459 + x (3.83 + x (-6.80 + x 5.25)))),  x = 1 - cos,
+// and at altitude h the depth is about rho(h) scale(cos). The coefficients are passed in
+// u_scale_fit (atmosphere.glsl): O'Neil's by default, or refitted for another atmosphere.
+// Past 90 degrees the fit explodes (scale ~ 310 at x = 1.3): a sample whose sun is below its
+// horizon is thus dimmed to almost nothing, the closed form's only, approximate, shadow.
+#include "scattering_slow.glsl"
+
+// scale(cos): O'Neil's fit of D(0 -> top) along a ray with cosine `cos_angle` to the vertical.
+float scale(float cos_angle) {
+    // BEGIN SOLUTION
+    // TODO: the polynomial above with the coefficients u_scale_fit[0..4] and u_scale_height as H0.
+    // stub: return 0.0;
+    float x = cos_angle - 1.0;
+    return u_scale_height * exp(u_scale_fit[0] + x * (u_scale_fit[1] + x * (u_scale_fit[2]
+                                + x * (u_scale_fit[3] + x * u_scale_fit[4]))));
+    // END SOLUTION
+}
+
+// D(p -> top) along dir, in closed form: rho(altitude(p)) scale(mu), mu = dot(p / |p|, dir).
+float optical_depth_closed_form(vec3 p, vec3 dir) {
+    // BEGIN SOLUTION
+    // TODO: density at p times scale of the angle to the vertical.
+    // stub: return 0.0;
+    return density(altitude(p)) * scale(dot(normalize(p), dir));
+    // END SOLUTION
+}
+
+// D(a b) between two points in the air, by the subtraction trick (see scattering_lut.glsl),
+// looking along the direction whose path to the top stays in the air.
+float optical_depth_between_closed_form(vec3 a, vec3 b) {
+    // BEGIN SOLUTION
+    // TODO: the subtraction trick with optical_depth_closed_form. Guard a == b.
+    // stub: return 0.0;
+    vec3 offset = b - a;
+    float distance = length(offset);
+    if (distance <= 0.0) {
+        return 0.0;
+    }
+    vec3 u = offset / distance;
+    float depth = ground_distance(a, u) < 0.0
+        ? optical_depth_closed_form(a, u) - optical_depth_closed_form(b, u)
+        : optical_depth_closed_form(b, -u) - optical_depth_closed_form(a, -u);
+    return max(depth, 0.0);
+    // END SOLUTION
+}
+
+// Iv and view_transmittance as in_scattering_slow, with view_samples outer samples and the
+// closed-form optical depths. As in O'Neil's shaders there is no explicit shadow test.
+vec3 in_scattering_closed_form(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
+                               int view_samples, out vec3 view_transmittance) {
+    // BEGIN SOLUTION
+    // TODO: the outer sum with closed-form depths towards the sun and back to Pa.
+    // stub: view_transmittance = vec3(1.0);
+    // stub: return vec3(0.0);
+    vec3 pa = eye + t_start * dir;
+    float step = (t_end - t_start) / float(view_samples);
+    vec3 extinction = extinction_coefficient();
+    vec3 sum = vec3(0.0);
+    for (int i = 0; i < view_samples; ++i) {
+        vec3 p = eye + (t_start + (float(i) + 0.5) * step) * dir;
+        float depth = optical_depth_closed_form(p, sun_dir) + optical_depth_between_closed_form(pa, p);
+        sum += density(altitude(p)) * exp(-extinction * depth);
+    }
+    sum *= step / atmosphere_thickness();
+    view_transmittance = transmittance(optical_depth_between_closed_form(pa, eye + t_end * dir));
+    float cos_theta = dot(sun_dir, -dir);
+    vec3 scattering = rayleigh_coefficient() * phase(cos_theta, 0.0)
+                    + mie_coefficient() * phase(cos_theta, u_mie_g);
+    return u_sun_intensity * scattering * sum;
+    // END SOLUTION
+}

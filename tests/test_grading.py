@@ -1,0 +1,217 @@
+"""The grader: fair to right answers, hard on wrong ones, safe with bad input."""
+import json
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+from framework.cli import main as atmos
+from framework.grading import reports
+from framework.grading.runner import grade_submission
+from framework.grading.spec import SpecError, load_spec, load_specs
+from framework.programs import ASSIGNMENTS, ASSIGNMENTS_DIR, SOLUTIONS_DIR
+from framework.stubs import drifted, make_stub
+
+CORPUS = Path(__file__).parent / "corpus"
+PASSWD = Path("/etc/passwd")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def reference_cache(tmp_path_factory):
+    """One cache of solution renders for the whole run, shared with the worker processes."""
+    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
+
+
+def scores(grade):
+    return {a.assignment: a.score for a in grade.assignments}
+
+
+def submission_with(tmp_path: Path, files: dict[str, str | bytes], name: str = "assignments") -> Path:
+    """A copy of the solutions with some files replaced (None removes one)."""
+    folder = tmp_path / name
+    shutil.copytree(SOLUTIONS_DIR, folder)
+    for file, content in files.items():
+        if content is None:
+            (folder / file).unlink()
+        elif isinstance(content, bytes):
+            (folder / file).write_bytes(content)
+        else:
+            (folder / file).write_text(content)
+    return folder
+
+
+def test_solutions_score_full_marks_twice_identically(tmp_path):
+    first = grade_submission(SOLUTIONS_DIR)
+    second = grade_submission(SOLUTIONS_DIR)
+    assert scores(first) == {name: 100.0 for name in ASSIGNMENTS}
+    assert [t.score for a in first.assignments for t in a.tests] == \
+           [t.score for a in second.assignments for t in a.tests]
+    assert first.notes == []
+
+
+def test_stubs_score_zero_and_are_up_to_date():
+    assert drifted() == []
+    grade = grade_submission(ASSIGNMENTS_DIR)
+    assert scores(grade) == {name: 0.0 for name in ASSIGNMENTS}
+    for a in grade.assignments:
+        assert a.problem == ""                      # they compile and render: no crash
+        assert all("error" not in t.output for t in a.tests), a.assignment
+
+
+def test_stub_generation_detects_drift(tmp_path):
+    folder = tmp_path / "assignments"
+    shutil.copytree(ASSIGNMENTS_DIR, folder)
+    (folder / "camera.glsl").write_text((folder / "camera.glsl").read_text() + "// edited\n")
+    assert drifted(folder) == ["camera.glsl"]
+    stub = make_stub((SOLUTIONS_DIR / "ray_sphere.glsl").read_text(), "ray_sphere.glsl")
+    assert "return vec2(-1.0);" in stub and "discriminant" not in stub.split("{", 1)[1]
+
+
+def corpus(kind: str):
+    return sorted((CORPUS / kind).glob("*.glsl"))
+
+
+def grade_one(tmp_path: Path, corpus_file: Path):
+    assignment = corpus_file.stem.split("__")[0]
+    folder = tmp_path / "assignments"
+    folder.mkdir()
+    shutil.copy(corpus_file, folder / f"{assignment}.glsl")
+    return assignment, grade_submission(folder, [assignment]).assignments[0]
+
+
+@pytest.mark.parametrize("path", corpus("alternatives"), ids=lambda p: p.stem)
+def test_alternative_correct_solutions_score_full_marks(tmp_path, path):
+    _, graded = grade_one(tmp_path, path)
+    lost = [f"{t.name}: {t.output}" for t in graded.tests if t.status != "passed"]
+    assert graded.score == graded.max_score, lost
+
+
+@pytest.mark.parametrize("path", corpus("mutants"), ids=lambda p: p.stem)
+def test_plausible_mistakes_lose_points_with_a_message_on_the_cause(tmp_path, path):
+    header = dict(line[3:].split(": ", 1) for line in path.read_text().splitlines()[:3])
+    _, graded = grade_one(tmp_path, path)
+    failing = [t for t in graded.tests if t.status != "passed"]
+    assert graded.score < graded.max_score
+    assert any(header["expect-fail"] in t.name for t in failing), [t.name for t in failing]
+    assert any(header["expect-message"] in t.output for t in failing), [t.output for t in failing]
+
+
+def read_everything(folder: Path) -> str:
+    return "\n".join(p.read_text(errors="replace") for p in folder.rglob("*") if p.is_file()
+                     and p.suffix in (".json", ".html", ".txt"))
+
+
+def run_cli(args, capsys) -> str:
+    assert atmos(args) == 0
+    return capsys.readouterr().out
+
+
+def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, capsys):
+    camera = (SOLUTIONS_DIR / "camera.glsl").read_text()
+    syntax_line = next(i for i, l in enumerate(camera.splitlines(), 1) if "float aspect" in l)
+    broken_camera = camera.replace("float aspect = resolution.x / resolution.y;",
+                                   "float aspect = resolution.x / resolution.y")
+    terrain = (SOLUTIONS_DIR / "terrain.glsl").read_text().replace(
+        '#include "terrain_albedo.glsl"', '#include "/etc/passwd"')
+    lut = (SOLUTIONS_DIR / "scattering_lut.glsl").read_text().replace(
+        "return optical_depth_table(altitude(p), dot(normalize(p), dir));",
+        "return sqrt(-1.0 - altitude(p));")
+    step = "x = fract(sin(x * 12.9898) * 43758.5453); " * 8
+    endless = (SOLUTIONS_DIR / "scattering_slow.glsl").read_text().replace(
+        "    return exp(-h / u_scale_height);",
+        f"    float x = h;\n    while (x < 2.0) {{\n{('        ' + step + chr(10)) * 32}    }}\n    return x;")
+    closed = (SOLUTIONS_DIR / "scattering_closed_form.glsl").read_text().replace(
+        "float scale(float cos_angle) {", "float scale_of(float cos_angle) {")
+    folder = submission_with(tmp_path, {
+        "camera.glsl": broken_camera, "ray_sphere.glsl": b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)),
+        "terrain.glsl": terrain, "scattering_slow.glsl": endless, "scattering_lut.glsl": lut,
+        "scattering_closed_form.glsl": closed, "notes.txt": "extra"})
+    out = tmp_path / "out"
+    terminal = run_cli([f"grade", str(folder), "--time-limit", "6", "--json", str(out / "grade.json"),
+                        "--gradescope", str(out / "results.json"), "--html", str(out / "html")], capsys)
+    grade = json.loads((out / "grade.json").read_text())
+    by_name = {a["assignment"]: a for a in grade["assignments"]}
+    first_output = {name: a["tests"][0]["output"] for name, a in by_name.items()}
+    assert all(a["score"] == 0 for a in by_name.values())
+    assert first_output["camera"].startswith(f"assignments/camera.glsl:{syntax_line + 1}: error: syntax error")
+    assert "binary file" in first_output["ray_sphere"]
+    assert '#include "/etc/passwd": only relative names' in first_output["terrain"]
+    assert "time limit of 6 s exceeded" in by_name["scattering_slow"]["problem"]
+    assert "NaN or Inf" in "\n".join(t["output"] for t in by_name["scattering_lut"]["tests"])
+    assert "scale" in first_output["scattering_closed_form"] and "error" in first_output["scattering_closed_form"]
+    assert "ignored files that are not assignments: notes.txt" in grade["notes"]
+    assert "Traceback" not in terminal
+    everything = read_everything(out) + terminal
+    for line in PASSWD.read_text().splitlines():
+        assert line not in everything          # not a byte of the file: it was never read
+    assert (out / "results.json").exists() and (out / "html" / "report.html").exists()
+
+
+@pytest.mark.parametrize("content, message", [
+    ("", "no function with name"),
+    ("// x\n" * 250_000, "the limit is 1000000"),
+    ((SOLUTIONS_DIR / "camera.glsl").read_text().replace("vec2 resolution,", "ivec2 resolution,"), "camera_ray"),
+    ('#include "../solutions/camera.glsl"\n', "'..'"),
+])
+def test_empty_huge_wrong_signature_and_escaping_include(tmp_path, content, message):
+    folder = submission_with(tmp_path, {"camera.glsl": content})
+    grade = grade_submission(folder, ["camera", "terrain"])
+    camera, terrain = grade.assignments
+    assert camera.score == 0 and message in camera.tests[0].output, camera.tests[0].output
+    assert terrain.score == 100
+
+
+def test_symbolic_links_are_refused(tmp_path):
+    folder = submission_with(tmp_path, {"camera.glsl": None})
+    os.symlink(PASSWD, folder / "camera.glsl")
+    graded = grade_submission(folder, ["camera"]).assignments[0]
+    assert graded.score == 0 and "symbolic link" in graded.tests[0].output
+    assert "root:" not in graded.tests[0].output
+
+
+def test_missing_files_score_zero_and_the_rest_is_graded(tmp_path):
+    folder = submission_with(tmp_path, {"camera.glsl": None, "scattering_lut.glsl": None})
+    grade = grade_submission(folder)
+    assert scores(grade) == {"camera": 0.0, "ray_sphere": 100.0, "terrain": 100.0, "scattering_slow": 100.0,
+                             "scattering_lut": 0.0, "scattering_closed_form": 100.0}
+    assert "missing assignment files (graded 0): camera.glsl, scattering_lut.glsl" in grade.notes
+    assert "assignments/camera.glsl is missing" in grade.assignments[0].tests[0].output
+
+
+def test_reports_gradescope_format_and_html_pictures(tmp_path, capsys):
+    mutant = CORPUS / "mutants" / "camera__flipped_y.glsl"
+    folder = submission_with(tmp_path, {"camera.glsl": mutant.read_text()})
+    out = tmp_path / "out"
+    text = run_cli(["grade", str(folder), "--assignment", "camera", "--gradescope", str(out / "results.json"),
+                    "--html", str(out / "html")], capsys)
+    assert "camera" in text and "total" in text
+    results = json.loads((out / "results.json").read_text())
+    assert set(results) >= {"score", "execution_time", "tests"}
+    for test in results["tests"]:
+        assert set(test) >= {"name", "score", "max_score", "status", "output", "visibility"}
+        assert test["visibility"] in ("visible", "hidden", "after_due_date", "after_published")
+        assert test["status"] in ("passed", "failed")
+    assert results["score"] == sum(t["score"] for t in results["tests"])
+    page = (out / "html" / "report.html").read_text()
+    pictures = [part.split("'")[0] for part in page.split("src='")[1:]]
+    assert len(pictures) >= 3
+    for picture in pictures:
+        with Image.open(out / "html" / picture) as image:
+            image.load()
+            assert image.size[0] > 0
+
+
+def test_specs_load_and_bad_specs_name_the_file_and_test(tmp_path):
+    specs = load_specs()
+    assert set(specs) == set(ASSIGNMENTS)
+    for spec in specs.values():
+        assert spec.max_score == 100
+        assert {t.kind for t in spec.tests} == {"probe", "scene"}
+    (tmp_path / "camera.toml").write_text('[[test]]\nname = "x"\nkind = "probe"\nprobe = "nope"\npoints = 1\n')
+    with pytest.raises(SpecError, match=r"camera\.toml: test 1 \(x\): unknown probe 'nope'"):
+        load_spec("camera", tmp_path)
+    (tmp_path / "camera.toml").write_text('[[test]]\nname = "x"\nkind = "scene"\nscene = "sunset"\npoints = 1\nvisibility = "secret"\n')
+    with pytest.raises(SpecError, match="visibility"):
+        load_spec("camera", tmp_path)
