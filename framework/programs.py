@@ -1,9 +1,12 @@
 """Which GLSL files make a program, and how a scene specialises it."""
 from __future__ import annotations
 
+import math
+from functools import lru_cache
 from pathlib import Path
 
 import moderngl
+import numpy as np
 
 from .scene import Method, Scene
 from .shader_program import compile_program
@@ -34,12 +37,77 @@ def source_roots(source: Path | None = None) -> list[SourceRoot]:
     return roots
 
 
-def scene_defines(scene: Scene, method: Method) -> dict[str, int]:
-    """The defines that specialise render.frag: only the model the scene needs is compiled."""
+# Angle (radians) by which the planet's disc is widened before it is tested against the view
+# frustum: far more than float32 rounding moves a ray, so a view judged sky-only never has a
+# ground pixel.
+GROUND_TEST_MARGIN = 1e-3
+# Horizontal half-extent, in units of the vertical one, used when the image aspect is unknown:
+# the frustum is then treated as unbounded sideways (conservative for any image).
+UNKNOWN_ASPECT = 1e6
+
+
+def _largest_cosine_on_arc(a: np.ndarray, c1: np.ndarray, c2: np.ndarray) -> float:
+    """max of d.a over unit d on the great-circle arc from c1 to c2 (the cone of c1, c2)."""
+    basis = np.stack([c1, c2], axis=1)                              # 3 x 2
+    weights = np.linalg.lstsq(basis, a, rcond=None)[0]              # projection of a on the plane
+    candidates = [float(np.dot(a, c1) / np.linalg.norm(c1)), float(np.dot(a, c2) / np.linalg.norm(c2))]
+    if weights[0] >= 0.0 and weights[1] >= 0.0:
+        projected = basis @ weights
+        norm = float(np.linalg.norm(projected))
+        if norm > 0.0:
+            candidates.append(float(np.dot(a, projected) / norm))
+    return max(candidates)
+
+
+def view_may_see_planet(scene: Scene, aspect: float | None = None) -> bool:
+    """Whether any primary ray of the camera can meet the planet.
+
+    From the eye E (|E| = r >= Ri) the planet fills the cone of directions within
+    alpha = asin(Ri / r) of -E / r (a half-space at r = Ri). The view frustum is the pyramid
+    of f + x tan(fov/2) aspect right + y tan(fov/2) up', |x|, |y| <= 1; the direction of the
+    pyramid closest to -E is -E itself when it lies inside, else a point of one of its four
+    edges (great-circle arcs). The planet is seen iff that closest angle is below alpha,
+    widened by GROUND_TEST_MARGIN; with the aspect unknown, the frustum is unbounded sideways."""
+    c = scene.camera
+    return _view_may_see_sphere(c.position, c.forward, c.up, c.fov_y, scene.planet.radius,
+                                None if aspect is None else float(aspect))
+
+
+@lru_cache(maxsize=256)
+def _view_may_see_sphere(position, forward, up, fov_y, radius, aspect) -> bool:
+    eye = np.asarray(position, dtype=np.float64)
+    r = float(np.linalg.norm(eye))
+    towards_centre = -eye / r
+    sin_alpha = min(radius / r, 1.0)
+    alpha = math.asin(sin_alpha) if sin_alpha < 1.0 else 0.5 * math.pi
+    threshold = math.cos(min(alpha + GROUND_TEST_MARGIN, math.pi))
+    forward = np.asarray(forward, dtype=np.float64)
+    right = np.cross(forward, np.asarray(up, dtype=np.float64))
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    tan_half = math.tan(math.radians(fov_y) / 2.0)
+    half_x = tan_half * (UNKNOWN_ASPECT if aspect is None else float(aspect))
+    along = float(np.dot(towards_centre, forward))
+    if (along > 0.0 and abs(float(np.dot(towards_centre, right))) <= half_x * along
+            and abs(float(np.dot(towards_centre, true_up))) <= tan_half * along):
+        return True
+    corners = [forward + sx * half_x * right + sy * tan_half * true_up
+               for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    closest = max(_largest_cosine_on_arc(towards_centre, corners[i], corners[(i + 1) % 4])
+                  for i in range(4))
+    return closest > threshold
+
+
+def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
+                  specialise: bool = True) -> dict[str, int]:
+    """The defines that specialise render.frag: only the model the scene needs is compiled.
+    HAS_TERRAIN only where the planet has terrain and the view (image aspect `aspect`, width
+    over height; None: any) may meet it; HAS_MIE only where Km > 0. `specialise=False` gives
+    the unspecialised program, every feature compiled in (the benchmark's baseline)."""
     defines = {METHOD_DEFINES[method.name]: 1}
-    if scene.planet.terrain:
+    if scene.planet.terrain and (not specialise or view_may_see_planet(scene, aspect)):
         defines["HAS_TERRAIN"] = 1
-    if scene.atmosphere.mie > 0.0:
+    if scene.atmosphere.mie > 0.0 or not specialise:
         defines["HAS_MIE"] = 1
     return defines
 
@@ -57,9 +125,10 @@ class ProgramCache:
         """The program of fragment shader file `fragment` with the full-screen vertex shader."""
         return self._compiled(self.loader.load(fragment, defines, aliases))
 
-    def get_text(self, fragment_text: str, label: str) -> moderngl.Program:
+    def get_text(self, fragment_text: str, label: str,
+                 defines: dict[str, int] | None = None) -> moderngl.Program:
         """The same for a fragment shader given as text, named `label` in messages."""
-        return self._compiled(self.loader.load_text(fragment_text, label))
+        return self._compiled(self.loader.load_text(fragment_text, label, defines))
 
     def _compiled(self, fragment_source) -> moderngl.Program:
         vertex_source = self.loader.load("fullscreen.vert")
@@ -68,6 +137,13 @@ class ProgramCache:
             self._programs[key] = compile_program(self.ctx, vertex_source, fragment_source)
         return self._programs[key]
 
-    def scene_program(self, scene: Scene, method: Method) -> moderngl.Program:
-        return self.get("render.frag", scene_defines(scene, method),
-                        {"SCATTERING": SCATTERING_FILES[method.name]})
+    # False: compile every feature in, whatever the scene (the benchmark's baseline).
+    specialise = True
+
+    def scene_source(self, scene: Scene, method: Method, aspect: float | None = None):
+        """The assembled render.frag for the scene, the method and the image aspect."""
+        return self.loader.load("render.frag", scene_defines(scene, method, aspect, self.specialise),
+                                {"SCATTERING": SCATTERING_FILES[method.name]})
+
+    def scene_program(self, scene: Scene, method: Method, aspect: float | None = None) -> moderngl.Program:
+        return self._compiled(self.scene_source(scene, method, aspect))

@@ -271,6 +271,9 @@ def scene_to_toml(scene: Scene) -> str:
 
 
 METHODS = ("slow", "lut", "closed")
+# The closed form's scale() coefficients: O'Neil's (H0 = 0.25, T/Ri = 0.025), or fitted to the
+# scene's own H0 and T/Ri (framework/scale_fit.py).
+SCALE_FITS = ("oneil", "fitted")
 
 
 @dataclass(frozen=True)
@@ -280,10 +283,13 @@ class Method:
     view_samples: int = 16                    # N, outer samples along the view ray
     light_samples: int = 16                   # M, inner samples (slow integral only)
     table_size: tuple[int, int] = (64, 256)   # LUT texels: altitude x cosine (LUT only)
+    scale_fit: str = "oneil"                  # closed form: O'Neil's scale() or one fitted to the scene
 
     def __post_init__(self):
         if self.name not in METHODS:
             raise SceneError(f"method: unknown method {self.name!r}; choose one of {', '.join(METHODS)}")
+        if self.scale_fit not in SCALE_FITS:
+            raise SceneError(f"method: unknown scale fit {self.scale_fit!r}; choose one of {', '.join(SCALE_FITS)}")
         for label, value in (("view samples", self.view_samples), ("light samples", self.light_samples)):
             if not (isinstance(value, int) and 1 <= value <= 4096):
                 raise SceneError(f"method: {label} must be an integer in 1..4096, got {value!r}")
@@ -297,4 +303,6 @@ class Method:
             return f"slow N={self.view_samples} M={self.light_samples}"
         if self.name == "lut":
             return f"lut N={self.view_samples} table={self.table_size[0]}x{self.table_size[1]}"
+        if self.scale_fit != "oneil":
+            return f"closed N={self.view_samples} fit={self.scale_fit}"
         return f"closed N={self.view_samples}"

@@ -17,9 +17,17 @@ def scene_uniforms(scene: Scene, method: Method, width: int, height: int) -> dic
         "u_planet_radius": scene.planet.radius, "u_atmosphere_radius": a.radius,
         "u_scale_height": a.scale_height, "u_wavelength": a.wavelengths,
         "u_rayleigh": a.rayleigh, "u_mie": a.mie, "u_mie_g": a.mie_g,
-        "u_scale_fit": ONEIL_SCALE_FIT,
+        "u_scale_fit": scale_fit_coefficients(scene, method),
         "u_view_samples": method.view_samples, "u_light_samples": method.light_samples,
     }
+
+
+def scale_fit_coefficients(scene: Scene, method: Method) -> tuple[float, ...]:
+    """c0..c4 of the closed form's scale(): O'Neil's, or fitted to the scene's H0 and T/Ri."""
+    if method.scale_fit == "fitted":
+        from .scale_fit import fit_for_scene
+        return fit_for_scene(scene)
+    return ONEIL_SCALE_FIT
 
 
 def set_uniforms(program: moderngl.Program, values: dict[str, object]) -> None:
