@@ -181,11 +181,11 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
+    except BrokenPipeError:          # e.g. `atmos grade | head`
+        return 0
     except USER_ERRORS as exc:
         print(f"atmos {args.command}: {exc}", file=sys.stderr)
         return 2
-    except BrokenPipeError:          # e.g. `atmos grade | head`
-        return 0
     except KeyboardInterrupt:
         print(f"atmos {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -51,18 +51,18 @@ class GradeReport:
         return data
 
 
-def submission_notes(submission: Path, specs: dict[str, AssignmentSpec]) -> list[str]:
-    """What a student should know about the folder itself: extra files, missing files."""
+def submission_notes(submission: Path, specs: dict[str, AssignmentSpec], graded: list[str]) -> list[str]:
+    """What a student should know about the folder itself: extra files, missing files (of
+    the assignments graded)."""
     if not submission.is_dir():
         return [f"{submission} is not a folder"]
-    expected = {spec.file for spec in specs.values()}
     present = {p.name for p in submission.iterdir()}
     notes = []
-    extra = sorted(present - expected - {"README.md"})
+    extra = sorted(present - {spec.file for spec in specs.values()} - {"README.md"})
     if extra:
         shown = ", ".join(extra[:10]) + (" ..." if len(extra) > 10 else "")
         notes.append(f"ignored files that are not assignments: {shown}")
-    missing = sorted(expected - present)
+    missing = sorted({specs[name].file for name in graded} - present)
     if missing:
         notes.append(f"missing assignment files (graded 0): {', '.join(missing)}")
     return notes
@@ -111,5 +111,5 @@ def grade_submission(submission: Path, assignments: list[str] | None = None, ima
     jobs = jobs or max(1, min(len(chosen), os.cpu_count() or 1))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         reports = list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit), chosen))
-    return GradeReport(str(submission), reports, submission_notes(submission, specs),
+    return GradeReport(str(submission), reports, submission_notes(submission, specs, chosen),
                        round(time.perf_counter() - started, 2))
