@@ -119,6 +119,36 @@ def cmd_demo(args) -> int:
     return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size, args.out)
 
 
+def cmd_bench(args) -> int:
+    import dataclasses
+    from .bench import SECTIONS, BenchPlan, run_bench
+    plan = BenchPlan.quick() if args.quick else BenchPlan.full()
+    changes = {}
+    if args.size:
+        changes["size"] = args.size
+    if args.scenes:
+        from .scene import preset
+        for name in args.scenes:
+            preset(name)                       # an unknown name is a SceneError, said clearly
+        changes["presets"] = tuple(args.scenes)
+    if args.frames is not None:
+        if args.frames < 1:
+            print(f"atmos bench: --frames must be at least 1, got {args.frames}", file=sys.stderr)
+            return 2
+        changes["frames"] = args.frames
+    if args.validity_map:
+        changes["sections"] = ("validity",)
+    elif args.only:
+        unknown = sorted(set(args.only) - set(SECTIONS))
+        if unknown:
+            print(f"atmos bench: unknown section {unknown[0]!r}; choose from {', '.join(SECTIONS)}",
+                  file=sys.stderr)
+            return 2
+        changes["sections"] = tuple(s for s in SECTIONS if s in args.only)
+    run_bench(args.out, dataclasses.replace(plan, **changes), progress=not args.no_progress)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="atmos", description="Real-time atmospheric scattering course framework")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -174,6 +204,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("."),
                    help="folder for the save key's PNG and scene TOML (default: the current folder)")
     p.set_defaults(run=cmd_demo)
+
+    p = sub.add_parser("bench", help="measure speed against accuracy: every method and sample count "
+                                     "on the presets, timed and compared with the float64 reference")
+    p.add_argument("--quick", action="store_true", help="tiny sizes and sweep (seconds; for CI)")
+    p.add_argument("--out", type=Path, default=Path("bench_results"),
+                   help="folder for the CSV, Markdown and pictures (default bench_results/)")
+    p.add_argument("--size", type=parse_size, help="the sweep's image size (default 256x192, quick 32x24)")
+    p.add_argument("--scenes", nargs="+", help="presets to sweep (default: the six of the benchmark)")
+    p.add_argument("--frames", type=int, help="timed frames per configuration (default 7, quick 2)")
+    p.add_argument("--only", nargs="+", metavar="SECTION",
+                   help="run only these sections: sweep headline scaling specialisation validity scale_fit")
+    p.add_argument("--validity-map", action="store_true",
+                   help="only the closed form's validity map (error over camera altitude and view angle)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(run=cmd_bench)
     return parser
 
 

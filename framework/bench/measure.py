@@ -1,0 +1,106 @@
+"""One measured configuration: a scene, a method, an image size; its time and its error."""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import reference
+from ..metrics import ImageError, compare
+from ..renderer import Renderer
+from ..scene import Method, Scene
+from .config import curve_of
+from .timing import FrameTimer, FrameTimes, Job
+
+
+class ReferenceCache:
+    """Float64 reference images, rendered once per scene and size within a run."""
+
+    def __init__(self):
+        self._images: dict[tuple[Scene, int, int], np.ndarray] = {}
+        self.renders = 0
+
+    def get(self, scene: Scene, width: int, height: int) -> np.ndarray:
+        key = (scene, width, height)
+        if key not in self._images:
+            self._images[key] = reference.render(scene, width, height)
+            self.renders += 1
+        return self._images[key]
+
+
+@dataclass(frozen=True)
+class Row:
+    """A line of the benchmark's CSV."""
+    preset: str
+    curve: str                   # slow | lut | closed | closed-fitted
+    label: str
+    view_samples: int            # N
+    light_samples: int           # M (slow only; empty otherwise in the CSV)
+    table: str                   # LUT texels, e.g. 64x256 (LUT only)
+    width: int
+    height: int
+    time_ms: float               # median frame time
+    time_min_ms: float
+    time_max_ms: float
+    query_ms: float              # median timer query
+    wall_ms: float               # median wall clock to glFinish
+    clock: str                   # which of the two time_ms is
+    mean_relative: float
+    p99_relative: float
+    max_display_levels: int
+    non_finite: int
+
+    def as_csv(self) -> dict[str, object]:
+        values = dataclasses.asdict(self)
+        if self.curve != "slow":
+            values["light_samples"] = ""
+        return values
+
+
+CSV_FIELDS = [f.name for f in dataclasses.fields(Row)]
+
+
+class Bench:
+    """The renderer, the frame timer and the reference cache one run shares."""
+
+    def __init__(self, renderer: Renderer, warmup: int, frames: int):
+        self.renderer = renderer
+        self.ctx = renderer.ctx
+        self.timer = FrameTimer(self.ctx, warmup, frames)
+        self.references = ReferenceCache()
+
+    def job(self, scene: Scene, method: Method, width: int, height: int,
+            renderer: Renderer | None = None) -> Job:
+        return Job(renderer or self.renderer, scene, method, width, height)
+
+    def time(self, jobs: list[Job], progress=None, label: str = "") -> list[FrameTimes]:
+        return self.timer.time_jobs(jobs, progress, label)
+
+    def error(self, scene: Scene, method: Method, width: int, height: int) -> ImageError:
+        """Error of one frame against the reference (rendering is deterministic); this is
+        also each program's first, JIT-compiling, draw."""
+        truth = self.references.get(scene, width, height)
+        frame = self.renderer.render(scene, method, width, height)
+        return compare(frame.hdr, truth, scene.exposure)
+
+    def measure(self, preset_name: str, scene: Scene, methods: list[Method], width: int,
+                height: int, progress=None) -> list[Row]:
+        """Errors, then frame times (round robin), of the methods on one scene."""
+        errors = []
+        for method in methods:
+            errors.append(self.error(scene, method, width, height))
+            if progress:
+                progress.step(f"{preset_name} error {method.label}")
+        times = self.time([self.job(scene, m, width, height) for m in methods], progress, preset_name)
+        return [row(preset_name, m, width, height, t, e) for m, t, e in zip(methods, times, errors)]
+
+
+def row(preset_name: str, method: Method, width: int, height: int, times: FrameTimes,
+        error: ImageError) -> Row:
+    return Row(preset_name, curve_of(method), method.label, method.view_samples,
+               method.light_samples, f"{method.table_size[0]}x{method.table_size[1]}"
+               if method.name == "lut" else "", width, height,
+               times.median_ms, times.min_ms, times.max_ms, times.query_ms, times.wall_ms,
+               times.clock, error.mean_relative, error.p99_relative,
+               error.max_display_levels, error.non_finite)

@@ -1,0 +1,111 @@
+"""The benchmark's pictures (matplotlib, the optional `plot` extra)."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import pareto_front
+from .config import CURVES
+from .measure import Row
+from .scaling import Series
+from .validity import THRESHOLD, ValidityMap
+
+COLOURS = {"slow": "tab:red", "lut": "tab:blue", "closed": "tab:green", "closed-fitted": "tab:olive"}
+
+
+def matplotlib_missing() -> str | None:
+    """None if matplotlib can be imported, else the one line to print."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return "matplotlib is not installed (pip install -e '.[plot]'): no pictures, CSV and Markdown only"
+    return None
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def pareto_picture(rows: list[Row], presets, target: float, path: Path, title: str) -> Path:
+    plt = _pyplot()
+    columns = min(3, len(presets))
+    lines = math.ceil(len(presets) / columns)
+    fig, axes = plt.subplots(lines, columns, figsize=(5 * columns, 4 * lines), squeeze=False)
+    for ax, name in zip(axes.flat, presets):
+        for curve in CURVES:
+            mine = [r for r in rows if r.preset == name and r.curve == curve]
+            if not mine:
+                continue
+            floor = 1e-6
+            ax.scatter([r.time_ms for r in mine], [max(r.mean_relative, floor) for r in mine],
+                       s=8, alpha=0.3, color=COLOURS[curve])
+            front = pareto_front(mine)
+            ax.plot([r.time_ms for r in front], [max(r.mean_relative, floor) for r in front],
+                    marker="o", ms=3, color=COLOURS[curve], label=curve)
+        ax.axhline(target, color="grey", lw=0.8, ls="--")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(name)
+        ax.set_xlabel("frame time (ms)")
+        ax.set_ylabel("mean relative error")
+        ax.grid(True, which="both", alpha=0.2)
+        ax.legend(fontsize=8)
+    for ax in list(axes.flat)[len(presets):]:
+        ax.axis("off")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def scaling_picture(series: list[Series], path: Path, title: str) -> Path:
+    plt = _pyplot()
+    fig, (by_size, by_samples) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for s in series:
+        ax = by_size if s.axis == "pixels" else by_samples
+        line, = ax.plot(s.work, s.times, marker="o", label=f"{s.label} (k = {s.exponent:.2f})")
+        ax.plot(s.work, s.queries, ls=":", color=line.get_color())
+    for ax, xlabel in ((by_size, "pixels"), (by_samples, "N, M or N*M")):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("frame time (ms); dotted: timer query")
+        ax.grid(True, which="both", alpha=0.2)
+        ax.legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def validity_picture(validity: ValidityMap, path: Path, title: str) -> Path:
+    plt = _pyplot()
+    suns = list(validity.errors)
+    fig, axes = plt.subplots(1, len(suns), figsize=(6 * len(suns), 4.8), squeeze=False)
+    rows = np.arange(len(validity.altitudes) + 1) - 0.5
+    x = validity.elevations
+    edges = np.concatenate([[x[0] - (x[1] - x[0]) / 2], (x[1:] + x[:-1]) / 2, [x[-1] + (x[-1] - x[-2]) / 2]])
+    for ax, sun in zip(axes.flat, suns):
+        error = np.clip(validity.errors[sun], 1e-4, 10.0)
+        mesh = ax.pcolormesh(edges, rows, np.log10(error), cmap="viridis", vmin=-4, vmax=1, shading="flat")
+        ax.contour(x, np.arange(len(validity.altitudes)), np.log10(error), levels=[np.log10(THRESHOLD)],
+                   colors="white", linewidths=1.0)
+        ax.set_yticks(range(len(validity.altitudes)))
+        ax.set_yticklabels([f"{h:g}" for h in validity.altitudes], fontsize=7)
+        ax.axvline(0.0, color="grey", lw=0.6)
+        ax.set_xlabel("view elevation (degrees above the local horizontal)")
+        ax.set_ylabel("camera altitude h (fraction of T; > 1 is space)")
+        ax.set_title(f"{sun}; white: {THRESHOLD:.0%} contour", fontsize=9)
+        fig.colorbar(mesh, ax=ax, label="log10 relative error")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,117 @@
+"""Where O'Neil's closed form can be trusted: its error over camera altitude and view angle.
+
+The camera stands on the planet's axis at altitude h (fraction of T; above 1 it is in space)
+and looks along a vertical fan of rays from straight down to straight up (three cameras of
+60 degrees each, one pixel wide). Each ray's radiance is compared with the float64 reference;
+the slow integral at the same sample count is measured on the same rays as a control. Two
+suns: high (45 degrees, to the side of the fan) and low (5 degrees, ahead).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import reference
+from ..metrics import relative_error
+from ..scene import Method, Scene, preset, sun_direction
+from .config import BenchPlan
+from .measure import Bench
+from .progress import Progress
+
+THRESHOLD = 0.05
+CAMERA_ELEVATIONS_DEG = (-60.0, 0.0, 60.0)
+CAMERA_FOV_DEG = 60.0
+SUNS = {"sun 45 deg, to the side": (45.0, 90.0), "sun 5 deg, ahead": (5.0, 0.0)}
+
+
+@dataclass(frozen=True)
+class ValidityMap:
+    altitudes: list[float]                 # fraction of T
+    elevations: np.ndarray                 # view elevation of each column, degrees, ascending
+    errors: dict[str, np.ndarray]          # sun label -> (altitudes, elevations) closed-form error
+    slow_max: dict[str, float]             # sun label -> the slow integral's largest error
+    samples: int
+
+    def valid_above(self, sun: str) -> list[float | None]:
+        """Per altitude, the lowest view elevation above which every ray is under THRESHOLD."""
+        result = []
+        for row in self.errors[sun]:
+            bad = np.nonzero(row >= THRESHOLD)[0]
+            if len(bad) == 0:
+                result.append(float(self.elevations[0]))
+            elif bad[-1] == len(row) - 1:
+                result.append(None)
+            else:
+                result.append(float(self.elevations[bad[-1] + 1]))
+        return result
+
+    def markdown(self) -> list[str]:
+        suns = list(self.errors)
+        lines = [f"Closed form (O'Neil's scale(), N = {self.samples}) against the float64 reference: "
+                 f"per camera altitude h (fraction of T), the view elevation above which every ray "
+                 f"is within {THRESHOLD:.0%} (relative error of the radiance, mean of R, G, B), and "
+                 f"the share of all directions within it.", "",
+                 "| h | " + " | ".join(f"{s}: valid above | share" for s in suns) + " |",
+                 "|---" * (1 + 2 * len(suns)) + "|"]
+        above = {s: self.valid_above(s) for s in suns}
+        for i, h in enumerate(self.altitudes):
+            cells = []
+            for s in suns:
+                v = above[s][i]
+                cells.append("nowhere" if v is None else f"{v:+.1f} deg")
+                cells.append(f"{np.mean(self.errors[s][i] < THRESHOLD):.0%}")
+            lines.append(f"| {h:g} | " + " | ".join(cells) + " |")
+        control = ", ".join(f"{s}: {v:.2%}" for s, v in self.slow_max.items())
+        lines += ["", f"Control: the slow integral at N = M = {self.samples} on the same rays has a "
+                      f"largest error of {control}."]
+        return lines
+
+    def csv_rows(self):
+        for sun, grid in self.errors.items():
+            for h, row in zip(self.altitudes, grid):
+                for elevation, error in zip(self.elevations, row):
+                    yield {"sun": sun, "altitude": h, "view_elevation_deg": float(elevation),
+                           "closed_relative_error": float(error)}
+
+
+def validity_steps(plan: BenchPlan) -> int:
+    return len(SUNS) * len(plan.validity_altitudes)
+
+
+def _fan(scene: Scene, h: float) -> list[Scene]:
+    radius = scene.planet.radius + h * scene.thickness
+    cameras = []
+    for elevation in CAMERA_ELEVATIONS_DEG:
+        e = np.radians(elevation)
+        cameras.append(scene.with_camera(position=(0.0, radius, 0.0),
+                                         forward=(0.0, float(np.sin(e)), -float(np.cos(e))),
+                                         up=(0.0, 1.0, 0.0), fov_y=CAMERA_FOV_DEG))
+    return cameras
+
+
+def run_validity(bench: Bench, plan: BenchPlan, progress: Progress) -> ValidityMap:
+    rows, samples = plan.validity_rows, plan.validity_samples
+    closed, slow = Method("closed", samples), Method("slow", samples, samples)
+    base = preset("noon_horizon")
+    elevations = np.concatenate([
+        np.degrees(np.arcsin(reference.camera_rays(camera.camera, 1, rows)[::-1, 0, 1]))
+        for camera in _fan(base, 0.5)])
+    order = np.argsort(elevations, kind="stable")
+    errors, slow_max = {}, {}
+    for label, (sun_elevation, sun_azimuth) in SUNS.items():
+        scene = base.with_sun(sun_direction(sun_elevation, sun_azimuth))
+        grid, worst = [], 0.0
+        for h in plan.validity_altitudes:
+            progress.step(f"validity: {label}, h = {h:g}")
+            row_errors, row_slow = [], []
+            for camera in _fan(scene, h):
+                truth = reference.render(camera, 1, rows)[::-1, 0]
+                for method, out in ((closed, row_errors), (slow, row_slow)):
+                    image = bench.renderer.render(camera, method, 1, rows).hdr[::-1, 0]
+                    out.append(relative_error(image, truth).mean(axis=-1))
+            grid.append(np.concatenate(row_errors)[order])
+            worst = max(worst, float(np.concatenate(row_slow).max()))
+        errors[label] = np.array(grid)
+        slow_max[label] = worst
+    return ValidityMap(list(plan.validity_altitudes), elevations[order], errors, slow_max, samples)
