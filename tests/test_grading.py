@@ -2,6 +2,7 @@
 import json
 import os
 import shutil
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -69,33 +70,38 @@ def test_stub_generation_detects_drift(tmp_path):
     assert "return vec2(-1.0);" in stub and "discriminant" not in stub.split("{", 1)[1]
 
 
-def corpus(kind: str):
-    return sorted((CORPUS / kind).glob("*.glsl"))
+def corpus(kind: str) -> list[dict]:
+    """Entries of tests/corpus/KINDs.toml: an assignment, a name, and edits of its solution."""
+    with open(CORPUS / f"{kind}s.toml", "rb") as file:
+        return tomllib.load(file)[kind]
 
 
-def grade_one(tmp_path: Path, corpus_file: Path):
-    assignment = corpus_file.stem.split("__")[0]
+def grade_edited_solution(tmp_path: Path, entry: dict):
+    """Grade the solution of entry's assignment with entry's edits applied."""
+    text = (SOLUTIONS_DIR / f"{entry['assignment']}.glsl").read_text()
+    for edit in entry["replace"]:
+        assert edit["old"] in text, f"{entry['name']}: the solution no longer contains {edit['old']!r}"
+        text = text.replace(edit["old"], edit["new"])
     folder = tmp_path / "assignments"
     folder.mkdir()
-    shutil.copy(corpus_file, folder / f"{assignment}.glsl")
-    return assignment, grade_submission(folder, [assignment]).assignments[0]
+    (folder / f"{entry['assignment']}.glsl").write_text(text)
+    return grade_submission(folder, [entry["assignment"]]).assignments[0]
 
 
-@pytest.mark.parametrize("path", corpus("alternatives"), ids=lambda p: p.stem)
-def test_alternative_correct_solutions_score_full_marks(tmp_path, path):
-    _, graded = grade_one(tmp_path, path)
+@pytest.mark.parametrize("entry", corpus("alternative"), ids=lambda e: f"{e['assignment']}-{e['name']}")
+def test_alternative_correct_solutions_score_full_marks(tmp_path, entry):
+    graded = grade_edited_solution(tmp_path, entry)
     lost = [f"{t.name}: {t.output}" for t in graded.tests if t.status != "passed"]
     assert graded.score == graded.max_score, lost
 
 
-@pytest.mark.parametrize("path", corpus("mutants"), ids=lambda p: p.stem)
-def test_plausible_mistakes_lose_points_with_a_message_on_the_cause(tmp_path, path):
-    header = dict(line[3:].split(": ", 1) for line in path.read_text().splitlines()[:3])
-    _, graded = grade_one(tmp_path, path)
+@pytest.mark.parametrize("entry", corpus("mutant"), ids=lambda e: f"{e['assignment']}-{e['name']}")
+def test_plausible_mistakes_lose_points_with_a_message_on_the_cause(tmp_path, entry):
+    graded = grade_edited_solution(tmp_path, entry)
     failing = [t for t in graded.tests if t.status != "passed"]
     assert graded.score < graded.max_score
-    assert any(header["expect-fail"] in t.name for t in failing), [t.name for t in failing]
-    assert any(header["expect-message"] in t.output for t in failing), [t.output for t in failing]
+    assert any(entry["expect_fail"] in t.name for t in failing), [t.name for t in failing]
+    assert any(entry["expect_message"] in t.output for t in failing), [t.output for t in failing]
 
 
 def read_everything(folder: Path) -> str:
@@ -181,8 +187,9 @@ def test_missing_files_score_zero_and_the_rest_is_graded(tmp_path):
 
 
 def test_reports_gradescope_format_and_html_pictures(tmp_path, capsys):
-    mutant = CORPUS / "mutants" / "camera__flipped_y.glsl"
-    folder = submission_with(tmp_path, {"camera.glsl": mutant.read_text()})
+    flipped = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
+        "vec2 ndc = 2.0 * pixel / resolution - 1.0;", "vec2 ndc = 2.0 * pixel / resolution - 1.0;\n    ndc.y = -ndc.y;")
+    folder = submission_with(tmp_path, {"camera.glsl": flipped})
     out = tmp_path / "out"
     text = run_cli(["grade", str(folder), "--assignment", "camera", "--gradescope", str(out / "results.json"),
                     "--html", str(out / "html")], capsys)
