@@ -275,18 +275,24 @@ def optical_depth_slow_segments(rng):
                     [rows(a), rows(b, samples)], expected, calls, scene)
 
 
+def paths_to_top(rng, function: str, includes: list[str], count: int, extra: str = "") -> ProbeSet:
+    """D(p -> top) by `function(p, dir{extra})` from points in the air, along directions whose
+    path stays in the air, against Gauss-Legendre in float64."""
+    scene = preset("noon_horizon")
+    p = points_in_air(rng, scene, 4 * count)
+    u = unit_vectors(rng, 4 * count)
+    keep = ~hits_planet(scene, p, u)
+    p, u = p[keep][:count], u[keep][:count]
+    calls = [f"{function}(p={fmt(a)}, dir={fmt(b)}{extra})" for a, b in zip(p, u)]
+    expected = reference.optical_depth_to_top(scene, p, u, order=96)[:, None]
+    return ProbeSet(includes, f"result.x = {function}(in0.xyz, in1.xyz{extra});", [rows(p), rows(u)],
+                    expected, calls, scene, needs_table="scattering_lut.glsl" in includes)
+
+
 @probe
 def optical_depth_to_sun_slow_paths(rng):
     """D(P Pc) from points in the air towards suns that the planet does not hide."""
-    scene = preset("noon_horizon")
-    p = points_in_air(rng, scene, 200)
-    sun = unit_vectors(rng, 200)
-    keep = ~hits_planet(scene, p, sun)
-    p, sun = p[keep][:60], sun[keep][:60]
-    calls = [f"optical_depth_to_sun_slow(p={fmt(a)}, sun_dir={fmt(s)}, samples=512)" for a, s in zip(p, sun)]
-    expected = reference.optical_depth_to_top(scene, p, sun, order=96)[:, None]
-    return ProbeSet(["scattering_slow.glsl"], "result.x = optical_depth_to_sun_slow(in0.xyz, in1.xyz, 512);",
-                    [rows(p), rows(sun)], expected, calls, scene)
+    return paths_to_top(rng, "optical_depth_to_sun_slow", ["scattering_slow.glsl"], 60, ", 512")
 
 
 def view_rays(rng, scene: Scene, n: int, shadowed: bool):
@@ -369,15 +375,7 @@ LUT = ["scattering_lut.glsl"]
 @probe
 def optical_depth_lut_paths(rng):
     """D(p -> top) from the table, for paths that stay in the air."""
-    scene = preset("noon_horizon")
-    p = points_in_air(rng, scene, 300)
-    u = unit_vectors(rng, 300)
-    keep = ~hits_planet(scene, p, u)
-    p, u = p[keep][:80], u[keep][:80]
-    calls = [f"optical_depth_lut(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
-    expected = reference.optical_depth_to_top(scene, p, u, order=96)[:, None]
-    return ProbeSet(LUT, "result.x = optical_depth_lut(in0.xyz, in1.xyz);", [rows(p), rows(u)],
-                    expected, calls, scene, needs_table=True)
+    return paths_to_top(rng, "optical_depth_lut", LUT, 80)
 
 
 def between_probe(rng, function: str, includes: list[str], towards_ground: bool, model=None) -> ProbeSet:
