@@ -4,7 +4,8 @@
 // unit in front of the eye (a pinhole camera).
 
 // Unit world-space direction of the primary ray through the pixel at `pixel`.
-//   pixel        gl_FragCoord.xy: pixel centres at +0.5, origin at the BOTTOM-left corner
+//   pixel        position in the image, as gl_FragCoord.xy gives it: pixel centres at +0.5,
+//                origin at the BOTTOM-left corner
 //   resolution   image width and height in pixels (aspect = width / height)
 //   forward      unit view direction; up: the camera's up, not necessarily orthogonal to it
 //   fov_y        vertical field of view in DEGREES

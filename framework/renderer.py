@@ -58,11 +58,13 @@ class Renderer:
         return self._targets[(width, height)]
 
     def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer) -> float:
-        """Draw the scene into `framebuffer` (its viewport); return the GPU time in ms.
+        """Draw the scene into `framebuffer`'s viewport (which may start anywhere in it, as the
+        demo's split view does); return the GPU time in ms.
         The LUT is built, once per atmosphere, only for the LUT method."""
-        width, height = framebuffer.viewport[2:]
+        x, y, width, height = framebuffer.viewport
         program = self.programs.scene_program(scene, method, width / height)
         set_uniforms(program, scene_uniforms(scene, method, width, height))
+        set_uniforms(program, {"u_viewport_origin": (float(x), float(y))})
         if method.name == "lut":
             self.tables.get(scene, method.table_size).use(TABLE_UNIT)
             set_uniforms(program, {"u_optical_depth_table": TABLE_UNIT})

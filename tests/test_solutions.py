@@ -138,3 +138,15 @@ def test_programs_are_specialised_to_the_scene():
     assert "HAS_TERRAIN" in scene_defines(preset("from_space"), Method("slow"))
     assert "HAS_MIE" not in scene_defines(preset("sunset").with_atmosphere(mie=0.0), Method("lut"))
     assert scene_defines(preset("sunset"), Method("lut"))["METHOD_LUT"] == 1
+
+
+def test_a_viewport_anywhere_in_the_framebuffer_renders_the_same_image(ctx, solution_renderer):
+    """The demo's split view draws into viewports that do not start at (0, 0)."""
+    scene, method = preset("from_space"), Method("closed", 4)
+    full = solution_renderer.render(scene, method, 32, 24).hdr
+    target = ctx.framebuffer(color_attachments=[ctx.texture((80, 60), 4, dtype="f4")])
+    target.viewport = (20, 10, 32, 24)
+    solution_renderer.draw(scene, method, target)
+    data = target.read(viewport=(20, 10, 32, 24), components=4, dtype="f4")
+    offset = np.frombuffer(data, dtype=np.float32).reshape(24, 32, 4)[::-1, :, :3]
+    assert np.array_equal(offset, full)

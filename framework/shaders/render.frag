@@ -26,10 +26,12 @@
 #define OPTICAL_DEPTH_TO_SUN(p) optical_depth_closed_form(p, u_sun_dir)
 #endif
 
+uniform vec2 u_viewport_origin;      // lower-left corner of the viewport, window pixels
+
 out vec4 radiance_out;
 
 void main() {
-    vec3 dir = camera_ray(gl_FragCoord.xy, u_resolution, u_forward, u_up, u_fov_y);
+    vec3 dir = camera_ray(gl_FragCoord.xy - u_viewport_origin, u_resolution, u_forward, u_up, u_fov_y);
     vec2 air = ray_sphere(u_eye, dir, u_atmosphere_radius);
     vec3 radiance = vec3(0.0);
     if (air.y > 0.0) {
