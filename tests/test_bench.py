@@ -3,6 +3,8 @@ the program is specialised to what the view can see without changing the image."
 import csv
 import dataclasses
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -13,7 +15,6 @@ from framework.bench.config import curve_of
 from framework.bench.specialisation import sky_only_scene
 from framework.bench.sweep import SLOW_CONVERGED, SLOW_CONVERGED_BOUND
 from framework.bench.timing import FrameTimer, Job
-from framework.cli import main
 from framework.programs import scene_defines, view_may_see_planet
 from framework.renderer import Renderer
 from framework.scene import METHODS, Method, Scene, preset, preset_names
@@ -22,10 +23,10 @@ QUICK = BenchPlan.quick()
 
 
 @pytest.fixture(scope="module")
-def quick_run(tmp_path_factory):
+def quick_run(ctx, tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     lines = []
-    result = run_bench(out, QUICK, progress=False, log=lines.append)
+    result = run_bench(out, QUICK, progress=False, log=lines.append, ctx=ctx)
     return out, result, lines
 
 
@@ -72,19 +73,21 @@ def test_pictures_when_matplotlib_is_there(quick_run):
             assert (out / name).stat().st_size > 1000
 
 
-def test_without_matplotlib_it_says_so_in_one_line_and_still_writes_the_tables(tmp_path, monkeypatch):
+def test_without_matplotlib_it_says_so_in_one_line_and_still_writes_the_tables(ctx, tmp_path, monkeypatch):
     monkeypatch.setattr(plot, "matplotlib_missing", lambda: "matplotlib is not installed")
     plan = dataclasses.replace(QUICK, presets=("noon_horizon",), sections=("sweep",))
     lines = []
-    run_bench(tmp_path, plan, progress=False, log=lines.append)
+    run_bench(tmp_path, plan, progress=False, log=lines.append, ctx=ctx)
     assert lines.count("matplotlib is not installed") == 1
     assert (tmp_path / "bench.csv").exists() and (tmp_path / "bench.md").exists()
     assert not list(tmp_path.glob("*.png"))
 
 
-def test_errors_are_identical_on_a_rerun(quick_run, tmp_path):
+def test_errors_are_identical_on_a_rerun(ctx, quick_run, tmp_path):
+    """On a fresh renderer (programs compiled again, tables built again)."""
     out, _, _ = quick_run
-    run_bench(tmp_path, dataclasses.replace(QUICK, sections=("sweep",)), progress=False, log=lambda _: None)
+    run_bench(tmp_path, dataclasses.replace(QUICK, sections=("sweep",)), progress=False,
+              log=lambda _: None, ctx=ctx)
     first, second = _csv(out / "bench.csv"), _csv(tmp_path / "bench.csv")
     columns = ("preset", "label", "mean_relative", "p99_relative", "max_display_levels", "non_finite")
     assert [[r[c] for c in columns] for r in first] == [[r[c] for c in columns] for r in second]
@@ -129,13 +132,21 @@ def test_curves_of_methods():
     assert [curve_of(Method(m)) for m in METHODS] == list(METHODS)
 
 
-def test_cli_bench_runs_a_section(tmp_path, capsys):
-    assert main(["bench", "--quick", "--only", "headline", "--no-progress", "--out", str(tmp_path)]) == 0
+def test_cli_bench_runs_a_section(tmp_path):
+    """In a child process: the command makes its own OpenGL context."""
+    def atmos(*args):
+        return subprocess.run([sys.executable, "-m", "framework.cli", "bench", "--quick", *args,
+                               "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
+    done = atmos("--only", "headline", "--no-progress")
+    assert done.returncode == 0, done.stderr
     text = (tmp_path / "bench.md").read_text()
     assert "3x faster" in text and "Pareto" not in text
-    assert main(["bench", "--quick", "--only", "nonsense", "--out", str(tmp_path)]) == 2
-    assert main(["bench", "--quick", "--scenes", "no_such_scene", "--out", str(tmp_path)]) == 2
-    assert main(["bench", "--quick", "--frames", "0", "--out", str(tmp_path)]) == 2
+    assert "atmos bench (quick)" in done.stdout
+    for bad, message in ((("--only", "nonsense"), "unknown section"),
+                         (("--scenes", "no_such_scene"), "unknown scene"),
+                         (("--frames", "0"), "at least 1")):
+        done = atmos(*bad)
+        assert done.returncode == 2 and message in done.stderr, (bad, done.stderr)
 
 
 # --- specialisation from the view ---------------------------------------------------------

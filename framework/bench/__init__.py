@@ -58,13 +58,18 @@ def machine_description(ctx) -> str:
             f"{os.cpu_count()} cores{load}; Python {platform.python_version()}; frame time: {clock}")
 
 
-def run_bench(out: Path, plan: BenchPlan, progress: bool = True, log=None) -> BenchResult:
-    """Run the plan's sections, write the files into `out`, return what was measured."""
+def run_bench(out: Path, plan: BenchPlan, progress: bool = True, log=None, ctx=None) -> BenchResult:
+    """Run the plan's sections, write the files into `out`, return what was measured.
+
+    `ctx`: the OpenGL context to use (left open); by default one is made and released. A
+    process that already renders with a context must pass it: making another one makes that
+    one current, and draws through the first then go astray."""
     log = log or (lambda line: print(line, flush=True))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    ctx = create_context()
+    own = ctx is None
+    ctx = create_context() if own else ctx
     try:
         bench = Bench(Renderer(ctx), plan.warmup, plan.frames)
         result = BenchResult(plan, machine_description(ctx))
@@ -83,8 +88,10 @@ def run_bench(out: Path, plan: BenchPlan, progress: bool = True, log=None) -> Be
         if "scale_fit" in plan.sections:
             result.scale_fit = run_scale_fit(bench, plan, bar)
         bar.close()
+        bench.timer.release()
     finally:
-        ctx.release()
+        if own:
+            ctx.release()
     result.seconds = time.perf_counter() - started
     _write(out, result, log)
     return result
@@ -97,6 +104,8 @@ def _markdown_sections(result: BenchResult) -> list[tuple[str, list[str]]]:
         summary = SweepSummary(result.rows, plan)
         sections.append(("Equal error: the cheapest configuration reaching "
                          f"{plan.target_error:.0%}", summary.equal_error_markdown()))
+        sections.append((f"Equal error, stricter: {plan.strict_error:.1%}",
+                         summary.equal_error_markdown(plan.strict_error)))
     if result.headline:
         sections.append(("Must hold: LUT and closed form at least 3x faster at N = M = 16",
                          result.headline.markdown(plan.presets)))

@@ -53,6 +53,7 @@ class BenchPlan:
     scale_fit_scenes: tuple[str, ...]
     scale_fit_heights: tuple[float, ...]
     target_error: float = 0.01                   # "equal error": 1% mean relative error
+    strict_error: float = 0.001                  # and a stricter one, for reference-quality use
     sections: tuple[str, ...] = field(default=("sweep", "headline", "scaling", "specialisation",
                                                "validity", "scale_fit"))
 
@@ -69,7 +70,7 @@ class BenchPlan:
             scaling_views=(8, 16, 32, 64, 128),
             validity_altitudes=(0.0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9,
                                 0.99, 1.0, 1.1, 1.5, 2.0, 3.0, 5.0, 10.0, 20.0),
-            validity_rows=48, validity_samples=64,
+            validity_rows=96, validity_samples=64,
             scale_fit_size=(128, 96), scale_fit_scenes=("noon_horizon", "sunset", "from_space"),
             scale_fit_heights=(0.1, 0.25, 0.5))
 

@@ -92,7 +92,8 @@ def scaling_markdown(series: list[Series], plan: BenchPlan) -> list[str]:
              f"{SAMPLES}, sample series at {w}x{h}). k: fitted exponent of time ~ work^k over the "
              f"largest three points (expected 1 in every row: pixels, N, M or N*M); fixed: the "
              f"per-frame cost a of the affine fit time = a + b work; query k: the same exponent "
-             f"from the timer query alone.", "",
+             f"from the timer query alone (on llvmpipe only draws after a switch of framebuffer, "
+             f"as in the image-size series, get a query of the whole frame: framework/bench/timing.py).", "",
              "| series | work | times (ms) | k | fixed (ms) | query k |", "|---|---|---|---|---|---|"]
     for s in series:
         work = ", ".join(f"{v:g}" for v in s.work)

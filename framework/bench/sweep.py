@@ -42,16 +42,17 @@ class SweepSummary:
     def of(self, name: str, curve: str) -> list[Row]:
         return [r for r in self.rows if r.preset == name and r.curve == curve]
 
-    def cheapest(self, name: str, curve: str) -> Row | None:
-        return cheapest_reaching(self.of(name, curve), self.plan.target_error)
+    def cheapest(self, name: str, curve: str, target: float | None = None) -> Row | None:
+        return cheapest_reaching(self.of(name, curve), self.plan.target_error if target is None else target)
 
     def converged_slow(self, name: str) -> Row | None:
         rows = [r for r in self.of(name, "slow")
                 if (r.view_samples, r.light_samples) == SLOW_CONVERGED]
         return rows[0] if rows else None
 
-    def equal_error_markdown(self) -> list[str]:
-        target = f"{self.plan.target_error:.0%}"
+    def equal_error_markdown(self, target_error: float | None = None) -> list[str]:
+        target_error = self.plan.target_error if target_error is None else target_error
+        target = f"{target_error:.1%}".replace(".0%", "%")
         curves = [c for c in CURVES if any(r.curve == c for r in self.rows)]
         head = " | ".join(curves)
         speed = " | ".join(f"{c} speed-up" for c in curves if c != "slow")
@@ -61,7 +62,7 @@ class SweepSummary:
                  f"| preset | {head} | {speed} |",
                  "|---" * (1 + len(curves) + len(curves) - 1) + "|"]
         for name in self.plan.presets:
-            best = {c: self.cheapest(name, c) for c in curves}
+            best = {c: self.cheapest(name, c, target_error) for c in curves}
             cells = [f"{_config(b)}: {_fmt_ms(b.time_ms)} ({b.mean_relative:.2%})" if b else "never"
                      for b in best.values()]
             slow = best.get("slow")

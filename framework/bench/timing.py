@@ -4,10 +4,12 @@ A frame is one draw of the scene pass, bound exactly as Renderer.draw binds it (
 uniforms, LUT texture, framebuffer; tests/test_bench.py checks the images agree) but timed
 without the framework's per-call work on the CPU (assembling the program's source). Each draw
 is bracketed by a GL timer query and, from submission to glFinish, by the wall clock. On
-hardware GPUs the timer query is the frame time. On software rasterisers (Mesa llvmpipe) the
-query covers only part of the frame, as measured: it stays near constant while the pixel
-count grows 64-fold (the benchmark's cost-growth table), so there the wall clock, which spans
-the whole rasterisation on the CPU's threads, is the frame time.
+hardware GPUs the timer query is the frame time. On software rasterisers the wall clock,
+which spans the whole rasterisation on the CPU's threads, is the frame time, because the
+query cannot be trusted there: measured on Mesa 22.3 llvmpipe, a draw into the framebuffer
+the previous draw used gets a query of a small part of the frame (7 ms of 186 ms at 512x512,
+the same 7 ms at 256x256), while a draw right after a switch of framebuffer gets the whole
+frame (189 ms of 189 ms). The benchmark's CSV keeps both numbers.
 
 Jobs are timed round robin: after the warm-up (the first draw of a program includes the
 driver's JIT compile), every job gets one frame per round. A burst of load from elsewhere on

@@ -8,6 +8,7 @@ suns: high (45 degrees, to the side of the fan) and low (5 degrees, ahead).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +21,7 @@ from .measure import Bench
 from .progress import Progress
 
 THRESHOLD = 0.05
+COURSE_THICKNESS_RATIO = 0.025       # T / Ri of the scenes mapped (Ri = 10, Ro = 10.25)
 CAMERA_ELEVATIONS_DEG = (-60.0, 0.0, 60.0)
 CAMERA_FOV_DEG = 60.0
 SUNS = {"sun 45 deg, to the side": (45.0, 90.0), "sun 5 deg, ahead": (5.0, 0.0)}
@@ -33,34 +35,32 @@ class ValidityMap:
     slow_max: dict[str, float]             # sun label -> the slow integral's largest error
     samples: int
 
-    def valid_above(self, sun: str) -> list[float | None]:
-        """Per altitude, the lowest view elevation above which every ray is under THRESHOLD."""
-        result = []
-        for row in self.errors[sun]:
-            bad = np.nonzero(row >= THRESHOLD)[0]
-            if len(bad) == 0:
-                result.append(float(self.elevations[0]))
-            elif bad[-1] == len(row) - 1:
-                result.append(None)
-            else:
-                result.append(float(self.elevations[bad[-1] + 1]))
-        return result
+    def horizon_dip(self, h: float) -> float:
+        """Degrees below the local horizontal at which the planet's silhouette lies, seen
+        from altitude h (course proportions, T / Ri = 0.025)."""
+        return math.degrees(math.acos(1.0 / (1.0 + COURSE_THICKNESS_RATIO * h))) if h > 0 else 0.0
+
+    def failing_band(self, sun: str, i: int) -> tuple[float, float] | None:
+        """The lowest and highest view elevation (degrees) of the rays at or over THRESHOLD."""
+        bad = self.elevations[self.errors[sun][i] >= THRESHOLD]
+        return (float(bad.min()), float(bad.max())) if len(bad) else None
 
     def markdown(self) -> list[str]:
         suns = list(self.errors)
-        lines = [f"Closed form (O'Neil's scale(), N = {self.samples}) against the float64 reference: "
-                 f"per camera altitude h (fraction of T), the view elevation above which every ray "
-                 f"is within {THRESHOLD:.0%} (relative error of the radiance, mean of R, G, B), and "
-                 f"the share of all directions within it.", "",
-                 "| h | " + " | ".join(f"{s}: valid above | share" for s in suns) + " |",
-                 "|---" * (1 + 2 * len(suns)) + "|"]
-        above = {s: self.valid_above(s) for s in suns}
+        lines = [f"Closed form (O'Neil's scale(), N = {self.samples}) against the float64 reference, "
+                 f"per camera altitude h (fraction of T): the view elevations (degrees above the "
+                 f"local horizontal, {len(self.elevations)} rays from -90 to +90) where the relative "
+                 f"error of the radiance (mean of R, G, B) reaches {THRESHOLD:.0%}, beside the "
+                 f"elevation of the planet's silhouette, and the largest error.", "",
+                 "| h | silhouette | " + " | ".join(f"{s}: {THRESHOLD:.0%} or more | worst" for s in suns)
+                 + " |", "|---" * (2 + 2 * len(suns)) + "|"]
         for i, h in enumerate(self.altitudes):
-            cells = []
+            cells = [f"{0.0 - self.horizon_dip(h):+.1f}" if h > 0 else "0.0"]
             for s in suns:
-                v = above[s][i]
-                cells.append("nowhere" if v is None else f"{v:+.1f} deg")
-                cells.append(f"{np.mean(self.errors[s][i] < THRESHOLD):.0%}")
+                band = self.failing_band(s, i)
+                cells.append("none" if band is None else f"{band[0]:+.1f} .. {band[1]:+.1f}")
+                worst = int(np.argmax(self.errors[s][i]))
+                cells.append(f"{self.errors[s][i][worst]:.1%} at {self.elevations[worst]:+.1f}")
             lines.append(f"| {h:g} | " + " | ".join(cells) + " |")
         control = ", ".join(f"{s}: {v:.2%}" for s, v in self.slow_max.items())
         lines += ["", f"Control: the slow integral at N = M = {self.samples} on the same rays has a "
