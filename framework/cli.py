@@ -58,18 +58,22 @@ def cmd_render(args) -> int:
     scene = preset(args.scene)
     method = method_from_args(args.method, args.samples, args.table_size)
     ctx = create_context()
-    renderer = Renderer(ctx, args.source)
-    width, height = args.size
-    warning = loop_limit_warning(ctx, method)
-    if warning:
-        print(warning, file=sys.stderr)
-    frame = renderer.render(scene, method, width, height)
+    try:
+        renderer = Renderer(ctx, args.source)
+        width, height = args.size
+        warning = loop_limit_warning(ctx, method)
+        if warning:
+            print(warning, file=sys.stderr)
+        frame = renderer.render(scene, method, width, height)
+        name = renderer_name(ctx)
+    finally:
+        ctx.release()
     out = args.out or Path(f"{scene.name}_{method.name}.png")
     save_png(out, frame.hdr, scene.exposure)
     if args.hdr:
         save_hdr(args.hdr, frame.hdr)
     print(f"{scene.name}: {method.label}, {width}x{height}, GPU {frame.gpu_ms:.2f} ms "
-          f"on {renderer_name(ctx)} -> {out}" + (f", {args.hdr}" if args.hdr else ""))
+          f"on {name} -> {out}" + (f", {args.hdr}" if args.hdr else ""))
     return 0
 
 
@@ -87,7 +91,8 @@ def cmd_grade(args) -> int:
         raise SceneError(f"unknown assignment {args.assignment!r}; choose one of {', '.join(ASSIGNMENTS)}")
     with tempfile.TemporaryDirectory(prefix="atmos-images-") as images:
         grade = grade_submission(args.submission, [args.assignment] if args.assignment else None,
-                                 Path(images) if args.html else None, args.jobs, args.time_limit)
+                                 Path(images) if args.html else None, args.jobs, args.time_limit,
+                                 leaderboard=not args.no_leaderboard)
         print(reports.terminal_summary(grade))
         if args.json:
             reports.write_json(grade, args.json)
@@ -149,6 +154,54 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_release(args) -> int:
+    from .course.release import ReleaseError, make_release
+    try:
+        summary = make_release(args.out, replace=args.replace)
+    except ReleaseError as exc:
+        print(f"atmos release: {exc}", file=sys.stderr)
+        return 2
+    print(summary.describe())
+    return 0
+
+
+def cmd_gradescope(args) -> int:
+    from .course.gradescope import AutograderError, make_autograder
+    try:
+        names = make_autograder(args.out, leaderboard=not args.no_leaderboard)
+    except AutograderError as exc:
+        print(f"atmos gradescope: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {args.out}: setup.sh, run_autograder and {len(names) - 2} files of the project "
+          f"(solutions and every test included: for Gradescope only, never for students)")
+    return 0
+
+
+def cmd_grade_class(args) -> int:
+    from .course.class_grading import grade_class
+    from .programs import ASSIGNMENTS
+    unknown = [a for a in args.assignments or [] if a not in ASSIGNMENTS]
+    if unknown:
+        raise SceneError(f"unknown assignment {unknown[0]!r}; choose one of {', '.join(ASSIGNMENTS)}")
+    if args.jobs < 1:
+        raise SceneError("--jobs must be at least 1")
+    report = grade_class(args.submissions, args.out, jobs=args.jobs, regrade=args.regrade,
+                         leaderboard=not args.no_leaderboard, time_limit=args.time_limit,
+                         assignments=args.assignments, progress=not args.quiet, html=not args.no_html)
+    print(report.summary)
+    print(report.describe())
+    return 0
+
+
+def cmd_bench_class(args) -> int:
+    import json
+    from .course.throughput import bench
+    results = bench(args.students, args.jobs, not args.no_leaderboard)
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="atmos", description="Real-time atmospheric scattering course framework")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -184,6 +237,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--html", type=Path, help="write an HTML report with pictures into this folder")
     p.add_argument("--jobs", type=int, help="assignments graded at once (default: the number of cores)")
     p.add_argument("--time-limit", type=float, help="seconds per assignment (default: from each spec)")
+    p.add_argument("--no-leaderboard", action="store_true",
+                   help="do not measure the scattering shaders' frame time and error")
     p.set_defaults(run=cmd_grade)
 
     p = sub.add_parser("stubs", help="regenerate assignments/ from the marked regions of solutions/")
@@ -219,6 +274,40 @@ def build_parser() -> argparse.ArgumentParser:
                    help="only the closed form's validity map (error over camera altitude and view angle)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(run=cmd_bench)
+
+    p = sub.add_parser("release", help="write the repository students get: no solutions, the public "
+                                       "tests and the expected data they need (staff)")
+    p.add_argument("out", type=Path, help="folder to write (must not exist, or be empty)")
+    p.add_argument("--replace", action="store_true", help="overwrite an earlier release in that folder")
+    p.set_defaults(run=cmd_release)
+
+    p = sub.add_parser("gradescope", help="write the Gradescope autograder archive (staff)")
+    p.add_argument("out", type=Path, help="the .zip to write, e.g. autograder.zip")
+    p.add_argument("--no-leaderboard", action="store_true", help="no leaderboard in the results")
+    p.set_defaults(run=cmd_gradescope)
+
+    p = sub.add_parser("grade-class", help="grade every submission (folder or .zip) in a folder: a report "
+                                           "per student, a class CSV and a summary (staff)")
+    p.add_argument("submissions", type=Path, help="folder with one folder or .zip per student")
+    p.add_argument("--out", type=Path, required=True, help="folder for the reports, class.csv and summary.md")
+    p.add_argument("--jobs", type=int, default=1, help="assignments graded at once (default 1)")
+    p.add_argument("--regrade", action="store_true", help="grade again the submissions graded before")
+    p.add_argument("--no-leaderboard", action="store_true",
+                   help="do not measure the scattering shaders' frame time and error")
+    p.add_argument("--time-limit", type=float, help="seconds per assignment (default: from each spec)")
+    p.add_argument("--assignment", action="append", dest="assignments",
+                   help="grade only this assignment (may be given more than once)")
+    p.add_argument("--no-html", action="store_true", help="no HTML report per student (faster)")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(run=cmd_grade_class)
+
+    p = sub.add_parser("bench-class", help="measure how many submissions this machine grades per "
+                                           "minute with 1 and 2 jobs (staff: to size a machine)")
+    p.add_argument("--students", type=int, default=8, help="synthetic submissions (default 8)")
+    p.add_argument("--jobs", type=int, nargs="+", default=[1, 2], help="job counts to try (default 1 2)")
+    p.add_argument("--no-leaderboard", action="store_true", help="grade without the leaderboard's measures")
+    p.add_argument("--json", type=Path, help="also write the figures as JSON")
+    p.set_defaults(run=cmd_bench_class)
     return parser
 
 

@@ -16,6 +16,13 @@ def run_gallery(out: Path, size: tuple[int, int], samples: int, scenes: list[str
     width, height = size
     out.mkdir(parents=True, exist_ok=True)
     ctx = create_context()
+    try:
+        return _gallery(ctx, out, width, height, samples, scenes)
+    finally:
+        ctx.release()
+
+
+def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list[str] | None) -> int:
     renderer = Renderer(ctx)
     print(f"renderer: {renderer_name(ctx)}; {width}x{height}, N = M = {samples}; PNGs in {out}/")
     print(f"{'scene':20s} {'method':28s} {'GPU ms':>8s} {'mean err':>9s} {'p99 err':>9s} {'max lvl':>7s}")

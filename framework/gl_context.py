@@ -30,3 +30,11 @@ def create_context() -> moderngl.Context:
 def renderer_name(ctx: moderngl.Context) -> str:
     info = ctx.info
     return f"{info['GL_RENDERER']} (OpenGL {info['GL_VERSION']})"
+
+
+def make_current(ctx: moderngl.Context) -> None:
+    """Make `ctx` this thread's current context and leave it so. Each standalone context is
+    current once made, so in a process with several (the tests, a grader) the others' GL
+    objects would otherwise be drawn with the wrong one. moderngl's `with ctx:` restores the
+    previous context on exit, which may be none; entering alone keeps `ctx` current."""
+    ctx.__enter__()

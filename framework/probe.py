@@ -9,6 +9,7 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from .gl_context import make_current
 from .programs import ProgramCache
 from .uniforms import set_uniforms
 
@@ -53,6 +54,7 @@ class Prober:
             defines: dict[str, int] | None = None) -> np.ndarray:
         """The (n, 4) float32 results of `body` for n rows of (n, 4) inputs, compiled with
         `defines` (a scene's, e.g. HAS_MIE, so the probe computes the scene's model)."""
+        make_current(self.ctx)
         if not 1 <= len(inputs) <= MAX_INPUTS:
             raise ValueError(f"a probe takes 1..{MAX_INPUTS} input arrays")
         rows = [np.asarray(a, dtype=np.float32).reshape(-1, 4) for a in inputs]

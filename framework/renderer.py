@@ -7,6 +7,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from .gl_context import make_current
 from .lut import OpticalDepthTables
 from .programs import ProgramCache, source_roots
 from .scene import Method, Scene
@@ -61,6 +62,7 @@ class Renderer:
         """Draw the scene into `framebuffer`'s viewport (which may start anywhere in it, as the
         demo's split view does); return the GPU time in ms.
         The LUT is built, once per atmosphere, only for the LUT method."""
+        make_current(self.ctx)
         x, y, width, height = framebuffer.viewport
         program = self.programs.scene_program(scene, method, width / height)
         set_uniforms(program, scene_uniforms(scene, method, width, height))
@@ -81,6 +83,7 @@ class Renderer:
         return elapsed / 1e6
 
     def render(self, scene: Scene, method: Method, width: int, height: int) -> Frame:
+        make_current(self.ctx)
         framebuffer = self._target(width, height)
         gpu_ms = self.draw(scene, method, framebuffer)
         data = framebuffer.read(components=4, dtype="f4")
