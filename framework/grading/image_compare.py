@@ -36,15 +36,22 @@ def pixel_matches(image: np.ndarray, expected: np.ndarray, tolerance: float) -> 
 
 
 def compare_images(image: np.ndarray, expected: np.ndarray, stub: np.ndarray,
-                   tolerance: float) -> ImageMatch:
+                   tolerance: float, baseline: np.ndarray | None = None) -> ImageMatch:
     """Match the student's image with the solution's on the pixels the assignment decides:
     where the solution differs from what the stub renders, or the student's image from the
-    solution's. So the stub scores nothing, and sky pixels say nothing about terrain."""
+    solution's. So the stub scores nothing, and sky pixels say nothing about terrain.
+
+    `baseline`, in a student release: the render of the untouched release (every file a
+    stub). There the student's own files stand in for the other assignments, so pixels the
+    untouched release already gets right (black space, when every file is a stub) are not
+    the assignment's to decide either, and the stubs still score nothing."""
     image = np.asarray(image, dtype=np.float64)
     expected = np.asarray(expected, dtype=np.float64)
     finite = np.isfinite(image).all(axis=-1)
     good = pixel_matches(image, expected, tolerance)
     decided = ~pixel_matches(np.asarray(stub, dtype=np.float64), expected, tolerance)
+    if baseline is not None:
+        decided &= ~pixel_matches(np.asarray(baseline, dtype=np.float64), expected, tolerance)
     informative = decided | ~good
     mismatch = informative & ~good
     count = int(informative.sum())

@@ -6,6 +6,7 @@ import json
 import shutil
 from pathlib import Path
 
+from .leaderboard import describe, entries
 from .runner import GradeReport
 
 OUTPUT_LINES_IN_TABLE = 4
@@ -19,6 +20,7 @@ def terminal_summary(grade: GradeReport, details: bool = True) -> str:
     percent = 100.0 * grade.score / grade.max_score if grade.max_score else 0.0
     lines.append(f"{'total':28s} {grade.score:6.1f} / {grade.max_score:5.1f}   {grade.seconds:5.1f}s   ({percent:.1f}%)")
     lines += [f"note: {note}" for note in grade.notes]
+    lines += [f"{a.assignment}: {describe(a.measurement)}" for a in grade.assignments if a.measurement]
     if details:
         for a in grade.assignments:
             failing = [t for t in a.tests if t.status != "passed"]
@@ -47,6 +49,11 @@ def write_json(grade: GradeReport, path: Path) -> None:
     path.write_text(json.dumps(grade.to_json(), indent=1))
 
 
+def leaderboard_entries(grade: GradeReport) -> list[dict]:
+    """Gradescope's leaderboard: [{"name", "value", "order"}] for the measured assignments."""
+    return [entry for a in grade.assignments for entry in entries(a.title, a.measurement)]
+
+
 def gradescope_results(grade: GradeReport) -> dict:
     """Gradescope's results.json: per-test name, score, max_score, status, output, visibility."""
     tests = []
@@ -55,8 +62,12 @@ def gradescope_results(grade: GradeReport) -> dict:
             tests.append({"name": f"{a.title}: {t.name}", "score": t.score, "max_score": t.max_score,
                           "status": t.status, "output": t.output, "visibility": t.visibility})
     output = "\n".join(grade.notes)
-    return {"score": grade.score, "execution_time": grade.seconds, "output": output,
-            "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
+    results = {"score": grade.score, "execution_time": grade.seconds, "output": output,
+               "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
+    board = leaderboard_entries(grade)
+    if board:
+        results["leaderboard"] = board
+    return results
 
 
 def write_gradescope(grade: GradeReport, path: Path, extra: dict | None = None) -> None:

@@ -28,6 +28,7 @@ class AssignmentReport:
     seconds: float
     problem: str                 # "" when graded normally; else why it scored what it did
     tests: list[TestResult]
+    measurement: dict | None = None   # the leaderboard's (leaderboard.Measurement), if measured
 
 
 @dataclass
@@ -68,8 +69,19 @@ def submission_notes(submission: Path, specs: dict[str, AssignmentSpec], graded:
     return notes
 
 
+def read_result(result_file: Path) -> tuple[list[TestResult], dict | None] | None:
+    """The tests and measurement a worker wrote, or None if it wrote nothing readable."""
+    try:
+        data = json.loads(result_file.read_text())
+    except (OSError, ValueError):
+        return None
+    if isinstance(data, list):          # the tests alone
+        data = {"tests": data, "measurement": None}
+    return [TestResult(**entry) for entry in data["tests"]], data.get("measurement")
+
+
 def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
-               time_limit: float | None) -> AssignmentReport:
+               time_limit: float | None, leaderboard: bool = False) -> AssignmentReport:
     limit = time_limit or spec.time_limit
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="atmos-result-") as folder:
@@ -78,38 +90,72 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
                    str(submission.resolve()), str(result_file)]
         if images is not None:
             command += ["--images", str(images.resolve())]
+        if leaderboard and spec.leaderboard is not None:
+            command.append("--leaderboard")
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             filter(None, [str(PROJECT_DIR), os.environ.get("PYTHONPATH")])))
         try:
             process = subprocess.run(command, capture_output=True, text=True, timeout=limit,
                                      env=env, stdin=subprocess.DEVNULL)
         except subprocess.TimeoutExpired:
+            written = read_result(result_file)
+            if written is not None:      # the tests were done; the leaderboard's measurement was not
+                measurement = None
+                if leaderboard and spec.leaderboard is not None:
+                    from .leaderboard import Measurement, board_method
+                    board = spec.leaderboard
+                    measurement = Measurement(board.scene, board_method(board).label, board.size, None, None,
+                                              board.max_error, f"not measured: the time limit of {limit:g} s "
+                                              f"ran out").to_json()
+                return report(spec, written[0], time.perf_counter() - started, "", measurement)
             problem = (f"time limit of {limit:g} s exceeded: the assignment was stopped "
                        f"(an endless loop, or far too much work per pixel?)")
             return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
-        if process.returncode != 0 or not result_file.exists():
+        written = read_result(result_file) if process.returncode == 0 else None
+        if written is None:
             tail = [line for line in process.stderr.strip().splitlines() if line.strip()][-LAST_LINES:]
             problem = (f"the grader stopped with exit code {process.returncode} on this assignment"
                        + (f" ({tail[-1].strip()})" if tail else ""))
             return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
-        tests = [TestResult(**entry) for entry in json.loads(result_file.read_text())]
-    return report(spec, tests, time.perf_counter() - started, "")
+    return report(spec, written[0], time.perf_counter() - started, "", written[1])
 
 
-def report(spec: AssignmentSpec, tests: list[TestResult], seconds: float, problem: str) -> AssignmentReport:
+def report(spec: AssignmentSpec, tests: list[TestResult], seconds: float, problem: str,
+           measurement: dict | None = None) -> AssignmentReport:
     return AssignmentReport(spec.assignment, spec.title, spec.file, round(sum(t.score for t in tests), 2),
-                            spec.max_score, round(seconds, 2), problem, tests)
+                            spec.max_score, round(seconds, 2), problem, tests, measurement)
+
+
+def release_note() -> str | None:
+    """In a student release (no solutions/), what the local grade is and is not."""
+    from .expected import ExpectedDataError, default_source
+    try:
+        source = default_source()
+    except ExpectedDataError as exc:
+        return str(exc)
+    if not source.stored:
+        return None
+    return ("graded with the public tests and the stored expected data of this release; with no "
+            "reference solutions here, each assignment runs with your own files for the others it "
+            "uses, so a mistake in one can cost points in another. The official grade (Gradescope) "
+            "grades each assignment with the reference solutions of the others, and has more tests.")
 
 
 def grade_submission(submission: Path, assignments: list[str] | None = None, images: Path | None = None,
-                     jobs: int | None = None, time_limit: float | None = None) -> GradeReport:
+                     jobs: int | None = None, time_limit: float | None = None,
+                     leaderboard: bool = False) -> GradeReport:
     """Grade `submission` (a folder of GLSL files); every assignment runs in its own process,
-    `jobs` at a time, so a hang or crash costs only that assignment."""
+    `jobs` at a time, so a hang or crash costs only that assignment. `leaderboard` also
+    measures the scattering shaders (leaderboard.py)."""
     started = time.perf_counter()
     specs = load_specs()
     chosen = [name for name in ASSIGNMENTS if not assignments or name in assignments]
     jobs = jobs or max(1, min(len(chosen), os.cpu_count() or 1))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
-        reports = list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit), chosen))
-    return GradeReport(str(submission), reports, submission_notes(submission, specs, chosen),
-                       round(time.perf_counter() - started, 2))
+        reports = list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit,
+                                                        leaderboard), chosen))
+    notes = submission_notes(submission, specs, chosen)
+    note = release_note()
+    if note:
+        notes.append(note)
+    return GradeReport(str(submission), reports, notes, round(time.perf_counter() - started, 2))

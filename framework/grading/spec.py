@@ -43,6 +43,26 @@ class TestSpec:
     zero_marks_fraction: float = 0.5    # and the share at or below which it earns none
 
 
+# Tests a student release ships (framework/course/release.py): the others are graded on
+# Gradescope only, and neither they nor their expected data leave the staff's repository.
+PUBLIC_VISIBILITIES = ("visible",)
+
+
+@dataclass(frozen=True)
+class LeaderboardSpec:
+    """How a scattering assignment's shader is measured for Gradescope's leaderboard: the
+    median GPU time of `frames` draws of `scene` (after `warmup` draws), and the mean relative
+    error of that image against the float64 reference. The frame time is posted only for a
+    shader whose error is at most `max_error`, so that speed never pays for a wrong answer."""
+    scene: str
+    method: str
+    samples: tuple[int, int] = (16, 16)
+    size: tuple[int, int] = (128, 96)
+    warmup: int = 3
+    frames: int = 15
+    max_error: float = 0.02
+
+
 @dataclass(frozen=True)
 class AssignmentSpec:
     assignment: str
@@ -50,10 +70,16 @@ class AssignmentSpec:
     file: str
     time_limit: float                   # seconds for the whole assignment, in its own process
     tests: tuple[TestSpec, ...]
+    leaderboard: LeaderboardSpec | None = None
 
     @property
     def max_score(self) -> float:
         return sum(t.points for t in self.tests)
+
+    def public(self) -> "AssignmentSpec":
+        """The same assignment with only the tests a student release ships."""
+        return dataclasses.replace(self, tests=tuple(t for t in self.tests
+                                                     if t.visibility in PUBLIC_VISIBILITIES))
 
 
 def _test(table: dict, where: str) -> TestSpec:
@@ -90,6 +116,33 @@ def _test(table: dict, where: str) -> TestSpec:
     return test
 
 
+def _leaderboard(table: dict, where: str) -> LeaderboardSpec:
+    from ..scene import preset_names
+    fields = {f.name for f in dataclasses.fields(LeaderboardSpec)}
+    unknown = sorted(set(table) - fields)
+    if unknown:
+        raise SpecError(f"{where}: unknown key {unknown[0]!r}")
+    for required in ("scene", "method"):
+        if required not in table:
+            raise SpecError(f"{where}: missing {required!r}")
+    values = dict(table)
+    for key in ("samples", "size"):
+        if key in values:
+            values[key] = tuple(values[key])
+    board = LeaderboardSpec(**values)
+    if board.scene not in preset_names():
+        raise SpecError(f"{where}: unknown scene {board.scene!r}")
+    if board.method not in METHODS:
+        raise SpecError(f"{where}: unknown method {board.method!r}")
+    if not (isinstance(board.frames, int) and board.frames >= 1 and isinstance(board.warmup, int)
+            and board.warmup >= 1):
+        raise SpecError(f"{where}: frames and warmup must be integers >= 1 (the first draw of a "
+                        f"program has no time)")
+    if not board.max_error > 0:
+        raise SpecError(f"{where}: max_error must be > 0")
+    return board
+
+
 def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
     path = spec_dir / f"{assignment}.toml"
     try:
@@ -100,8 +153,10 @@ def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
     names = [t.name for t in tests]
     if len(set(names)) != len(names):
         raise SpecError(f"{path.name}: test names must be unique")
+    board = data.get("leaderboard")
+    board = _leaderboard(board, f"{path.name}: [leaderboard]") if board is not None else None
     return AssignmentSpec(assignment, data.get("title", assignment), data.get("file", f"{assignment}.glsl"),
-                          float(data.get("time_limit", 30.0)), tests)
+                          float(data.get("time_limit", 30.0)), tests, board)
 
 
 def load_specs(spec_dir: Path = SPEC_DIR) -> dict[str, AssignmentSpec]:

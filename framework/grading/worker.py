@@ -1,15 +1,19 @@
 """Grades one assignment of one submission, in a process of its own (see runner.py).
 
 The student's file for the assignment is copied alone into a private folder that shadows
-`solutions/`, so every other assignment uses the reference solution. Results are written as
-JSON; nothing a student sees is a traceback.
+`solutions/`, so every other assignment uses the reference solution. In a student release,
+which has no solutions/, the folder gets the student's own files for the other assignments
+(the stub where one is missing) and the tests compare with the release's stored expected data
+(expected.py); a test that fails then says which of those other files it ran. Results are
+written as JSON ({"tests": [...], "measurement": ...}); nothing a student sees is a traceback.
 
-    python -m framework.grading.worker ASSIGNMENT SUBMISSION_DIR RESULT.json [--images DIR]
+    python -m framework.grading.worker ASSIGNMENT SUBMISSION_DIR RESULT.json [--images DIR] [--leaderboard]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 import tempfile
@@ -20,18 +24,18 @@ from pathlib import Path
 import numpy as np
 
 from ..gl_context import ContextUnavailable, create_context
-from ..probe import Prober
+from ..probe import Prober, probe_source
 from ..programs import scene_defines
 from ..renderer import Renderer
 from ..scene import Method, preset
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError, read_glsl
-from ..stubs import expected_stubs
 from ..uniforms import scene_uniforms
+from .expected import ExpectedDataError, ExpectedSource, default_source
 from .image_compare import compare_images
 from .probes import ProbeSet, fmt, make_probe
 from .reference_images import ReferenceImages
-from .spec import AssignmentSpec, TestSpec, load_spec
+from .spec import AssignmentSpec, TestSpec, load_spec, load_specs
 
 MAX_SHOWN_CASES = 3
 MAX_SHOWN_MESSAGES = 6
@@ -60,26 +64,74 @@ def failed_all(spec: AssignmentSpec, message: str) -> list[TestResult]:
 
 class AssignmentGrader:
     def __init__(self, spec: AssignmentSpec, student_dir: Path, stub_dir: Path, images: Path | None,
-                 references: ReferenceImages):
+                 references: ReferenceImages, source: ExpectedSource | None = None):
         self.spec = spec
+        self.source = source or ExpectedSource(None)
         self.ctx = create_context()
+        self.student_dir = student_dir
         self.student = Renderer(self.ctx, student_dir)
-        self.solution = Renderer(self.ctx)
-        self.stub = Renderer(self.ctx, stub_dir)
+        self.expected = self.source.open(self.ctx, stub_dir, references)
         self.prober = Prober(self.ctx, self.student.programs)
         self.images = images
-        self.references = references
         self.student_prefix = f"{student_dir.name}/{spec.file}:"
         self.stub_text = (stub_dir / spec.file).read_text()
+        # In a release the other assignments' files are the student's too: their compiler
+        # messages may be shown in full, as no line of a solution can be among them.
+        self.shown_prefixes = ((f"{student_dir.name}/",) if self.source.stored else (self.student_prefix,))
 
     def run(self) -> list[TestResult]:
         results = []
         for test in self.spec.tests:
             try:
-                results.append(self.probe(test) if test.kind == "probe" else self.scene(test))
+                graded = self.probe(test) if test.kind == "probe" else self.scene(test)
             except (ShaderCompileError, ShaderSourceError) as exc:
-                results.append(result(test, 0.0, compile_message(exc, self.student_prefix, self.stub_text)))
+                graded = result(test, 0.0, compile_message(exc, self.student_prefix, self.stub_text,
+                                                           self.shown_prefixes))
+            except ExpectedDataError as exc:
+                graded = result(test, 0.0, f"the grader cannot run this test: {exc}")
+            results.append(self.with_borrowed_note(test, graded))
         return results
+
+    def borrowed_files(self, test: TestSpec) -> list[str]:
+        """The student's files for other assignments that a test's program includes (in a
+        release, where they stand in for the reference solutions)."""
+        if not self.source.stored:
+            return []
+        loader = self.student.programs.loader
+        try:
+            if test.kind == "probe":
+                probe = make_probe(test.probe)
+                files = list(loader.load_text(probe_source(probe.includes, probe.body, len(probe.inputs)),
+                                              "probe").files)
+            else:
+                scene, method = preset(test.scene), Method(test.method, test.samples[0], test.samples[1])
+                files = list(self.student.programs.scene_source(scene, method, test.size[0] / test.size[1]).files)
+                if method.name == "lut":
+                    files += loader.load("lut_build.frag").files
+        except ShaderSourceError:
+            return []
+        own = self.student_dir.resolve()
+        return sorted({p.name for p in files if p.parent == own and p.name != self.spec.file})
+
+    def with_borrowed_note(self, test: TestSpec, graded: TestResult) -> TestResult:
+        borrowed = self.borrowed_files(test) if graded.status != "passed" else []
+        if borrowed:
+            graded.output += (f"\nThis test also ran your own {', '.join(borrowed)}: this copy of the course "
+                              f"has no reference solutions, so a mistake there shows here too (the official "
+                              f"grade uses the reference solutions for the other assignments).")
+        return graded
+
+    # -- the leaderboard --------------------------------------------------------------------
+    def measure(self) -> dict:
+        """Frame time and error of the student's program at the spec's leaderboard view."""
+        from .leaderboard import Measurement, board_method, measure
+        board = self.spec.leaderboard
+        try:
+            return measure(self.student, board).to_json()
+        except (ShaderCompileError, ShaderSourceError):
+            note = "not on the leaderboard: the program does not compile (see the tests)"
+        return Measurement(board.scene, board_method(board).label, board.size, None, None,
+                           board.max_error, note).to_json()
 
     # -- probe tests -----------------------------------------------------------------------
     def probe(self, test: TestSpec) -> TestResult:
@@ -87,7 +139,7 @@ class AssignmentGrader:
         method = Method("slow", light_samples=max(probe.light_samples, 1))
         textures = None
         if probe.needs_table:
-            textures = {"u_optical_depth_table": self.solution.tables.get(probe.scene, Method.table_size)}
+            textures = {"u_optical_depth_table": self.expected.table(probe.scene, Method.table_size)}
         got = self.prober.run(probe.includes, probe.body, probe.inputs,
                               scene_uniforms(probe.scene, method, 1, 1), textures,
                               scene_defines(probe.scene, method))
@@ -98,10 +150,10 @@ class AssignmentGrader:
         scene = preset(test.scene)
         method = Method(test.method, test.samples[0], test.samples[1])
         width, height = test.size
-        expected = self.references.get(self.solution, scene, method, width, height)
-        stub = self.references.get(self.stub, scene, method, width, height)
+        expected, stub, baseline = self.expected.images(self.spec.assignment, test.name, scene, method,
+                                                        width, height)
         actual = self.student.render(scene, method, width, height).hdr
-        match = compare_images(actual, expected, stub, test.tolerance)
+        match = compare_images(actual, expected, stub, test.tolerance, baseline)
         if match.informative == 0:
             return result(test, 1.0, "this scene does not depend on the assignment (check the spec)")
         span = test.full_marks_fraction - test.zero_marks_fraction
@@ -149,15 +201,25 @@ def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
     return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, "\n".join(lines))
 
 
-def compile_message(exc: Exception, student_prefix: str, stub: str) -> str:
-    """Compiler messages for a student: the source line is shown for their own file only,
-    so that no line of a reference solution can be read back through an error; a function
-    the program cannot find gets the signature it should have."""
-    messages = [m if m.startswith(student_prefix) else m.split("\n")[0]
-                for m in getattr(exc, "messages", [str(exc)])]
+def compile_message(exc: Exception, student_prefix: str, stub: str,
+                    shown_prefixes: tuple[str, ...] | None = None) -> str:
+    """Compiler messages for a student: the source line is shown for their own file only
+    (`shown_prefixes`, by default the assignment's file), so that no line of a reference
+    solution can be read back through an error; a function the program cannot find gets the
+    signature it should have; an error in the student's file of another assignment (in a
+    release, where those stand in for the solutions) says so."""
+    shown_prefixes = shown_prefixes or (student_prefix,)
+    raw = getattr(exc, "messages", [str(exc)])
+    messages = [m if m.startswith(shown_prefixes) else m.split("\n")[0] for m in raw]
     shown = messages[:MAX_SHOWN_MESSAGES]
     more = len(messages) - len(shown)
     text = "\n".join(shown) + (f"\n... and {more} more errors" if more > 0 else "")
+    others = sorted({m.split(":", 1)[0] for m in raw
+                     if m.startswith(shown_prefixes) and not m.startswith(student_prefix)})
+    if others:
+        text += (f"\nThe error is in {', '.join(others)}, another assignment's file that this one uses: "
+                 f"this copy of the course has no reference solutions, so your own is compiled with it "
+                 f"(the official grade uses the reference solutions for the other assignments).")
     for name in dict.fromkeys(re.findall(r"(?:no function with name|call to) [`'](\w+)", text)):
         signature = re.search(rf"^\w+\s+{name}\s*\([^)]*\)", stub, re.M)
         if signature:
@@ -202,23 +264,69 @@ def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, st
         return None, str(exc)
 
 
-def grade_assignment(assignment: str, submission: Path, images: Path | None = None,
-                     references: ReferenceImages | None = None) -> list[TestResult]:
+def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir: Path,
+                 source: ExpectedSource) -> None:
+    """The folder the student's program is assembled from: their file for this assignment,
+    and, in a release (no solutions to fall back on), their files for the others, or the
+    pristine stub where theirs is missing or unreadable."""
+    student_dir.mkdir(parents=True)
+    (student_dir / spec.file).write_text(text, encoding="utf-8")
+    if not source.stored:
+        return
+    for other in load_specs().values():
+        if other.file == spec.file:
+            continue
+        other_text, _ = student_file(other, submission)
+        if other_text is None:
+            other_text = source.stub_text(other.file)
+        (student_dir / other.file).write_text(other_text, encoding="utf-8")
+
+
+def run_assignment(assignment: str, submission: Path, images: Path | None = None,
+                   references: ReferenceImages | None = None, source: ExpectedSource | None = None,
+                   leaderboard: bool = False, on_tests=None) -> tuple[list[TestResult], dict | None]:
+    """The test results of one assignment and, with `leaderboard`, the leaderboard's
+    measurement (None where the spec has none). `on_tests(results)` is called before the
+    measurement starts, so that a measurement cut short by the time limit costs no points."""
     spec = load_spec(assignment)
     text, problem = student_file(spec, submission)
     if text is None:
-        return failed_all(spec, problem)
+        return failed_all(spec, problem), None
+    try:
+        source = source or default_source()
+    except ExpectedDataError as exc:
+        return failed_all(spec, f"the grader cannot run: {exc}"), None
     with tempfile.TemporaryDirectory(prefix="atmos-grade-") as private:
         student_dir = Path(private) / "student" / submission.resolve().name
         stub_dir = Path(private) / "stub"
-        for folder, source in ((student_dir, text), (stub_dir, expected_stubs()[spec.file])):
-            folder.mkdir(parents=True)
-            (folder / spec.file).write_text(source, encoding="utf-8")
         try:
-            grader = AssignmentGrader(spec, student_dir, stub_dir, images, references or ReferenceImages())
+            private_copy(spec, text, submission, student_dir, source)
+            stub_dir.mkdir(parents=True)
+            (stub_dir / spec.file).write_text(source.stub_text(spec.file), encoding="utf-8")
+        except ExpectedDataError as exc:
+            return failed_all(spec, f"the grader cannot run: {exc}"), None
+        try:
+            grader = AssignmentGrader(spec, student_dir, stub_dir, images, references or ReferenceImages(), source)
         except ContextUnavailable as exc:
-            return failed_all(spec, f"the grader could not start: {exc}")
-        return grader.run()
+            return failed_all(spec, f"the grader could not start: {exc}"), None
+        results = grader.run()
+        if on_tests is not None:
+            on_tests(results)
+        if not (leaderboard and spec.leaderboard):
+            return results, None
+        return results, grader.measure()
+
+
+def grade_assignment(assignment: str, submission: Path, images: Path | None = None,
+                     references: ReferenceImages | None = None,
+                     source: ExpectedSource | None = None) -> list[TestResult]:
+    return run_assignment(assignment, submission, images, references, source)[0]
+
+
+def write_atomically(path: Path, data: dict) -> None:
+    partial = path.with_name(path.name + ".partial")
+    partial.write_text(json.dumps(data, indent=1))
+    os.replace(partial, path)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -227,15 +335,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("submission", type=Path)
     parser.add_argument("result", type=Path)
     parser.add_argument("--images", type=Path)
+    parser.add_argument("--leaderboard", action="store_true",
+                        help="also measure the shader for the leaderboard (scattering assignments)")
     args = parser.parse_args(argv)
+
+    def write(results, measurement=None):
+        write_atomically(args.result, {"tests": [asdict(r) for r in results], "measurement": measurement})
+
     try:
-        results = grade_assignment(args.assignment, args.submission, args.images)
+        results, measurement = run_assignment(args.assignment, args.submission, args.images,
+                                              leaderboard=args.leaderboard, on_tests=write)
     except Exception:     # a grader bug: staff get the traceback on stderr, students a message
         traceback.print_exc()
         return 3
-    args.result.write_text(json.dumps([asdict(r) for r in results], indent=1))
+    write(results, measurement)
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,0 +1,337 @@
+"""`atmos grade-class DIR --jobs N --out OUT`: every submission of a class.
+
+Every folder or .zip directly under DIR is one student's submission (the name, less .zip, is
+the student's id): an export of Gradescope's submissions, or a folder of uploads. Each is made
+into a folder of assignment files (submission_upload.py), then each of its assignments is
+graded in its own process with its time limit (grading/runner.py), N at a time across the
+class, so a submission that crashes, hangs or is malformed costs only itself.
+
+OUT gets, per student, students/ID/grade.json (the full grade, with the submission's
+fingerprint) and students/ID/report.html (with the comparison pictures), and for the class
+class.csv (one row per student: status, a column per assignment, the total, the time taken,
+the leaderboard's measures, and what went wrong), summary.md and two summary CSV files
+(summary.py). A rerun skips every student whose grade.json has the same fingerprint (the same
+files, graded by the same grader with the same options) unless `regrade`.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import os
+import shutil
+import sys
+import threading
+import time
+import traceback
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..programs import ASSIGNMENTS, PROJECT_DIR, SHADER_DIR
+
+GRADE_FILE = "grade.json"
+HIDDEN_PREFIXES = (".", "_")
+
+
+@dataclass
+class Student:
+    student: str
+    source: Path
+    fingerprint: str = ""
+    folder: Path | None = None          # the prepared assignment files
+    notes: list[str] = field(default_factory=list)
+    failure: str = ""                   # why nothing could be graded
+    reports: dict = field(default_factory=dict)     # assignment -> AssignmentReport
+    started: float = 0.0
+
+
+# -- finding and fingerprinting submissions ----------------------------------------------------------
+
+def discover(root: Path) -> list[tuple[str, Path]]:
+    """(student id, path) for every folder and .zip directly under `root`, sorted; names
+    starting with '.' or '_' (e.g. __MACOSX) are not submissions; ids are made unique."""
+    if not root.is_dir():
+        raise FileNotFoundError(f"{root}: no such folder")
+    found, seen = [], set()
+    for path in sorted(root.iterdir()):
+        if path.name.startswith(HIDDEN_PREFIXES) or path.is_symlink():
+            continue
+        if path.is_dir():
+            name = path.name
+        elif path.is_file() and path.suffix.lower() == ".zip":
+            name = path.stem
+        else:
+            continue
+        name = "".join(c if c.isalnum() or c in "-_.@" else "_" for c in name) or "student"
+        unique, n = name, 2
+        while unique in seen:
+            unique, n = f"{name}-{n}", n + 1
+        seen.add(unique)
+        found.append((unique, path))
+    return found
+
+
+def content_digest(path: Path) -> str:
+    """SHA-256 of a submission's content: a file's bytes, or a folder's names and bytes
+    (links by their target, never followed)."""
+    digest = hashlib.sha256()
+    if path.is_file():
+        digest.update(path.read_bytes())
+        return digest.hexdigest()
+    for here, folders, files in os.walk(path, followlinks=False):
+        folders.sort()
+        for name in sorted(files) + [f for f in folders if (Path(here) / f).is_symlink()]:
+            item = Path(here) / name
+            digest.update(item.relative_to(path).as_posix().encode() + b"\0")
+            if item.is_symlink():
+                digest.update(b"link:" + os.readlink(item).encode())
+            elif item.is_file():
+                digest.update(hashlib.sha256(item.read_bytes()).digest())
+    return digest.hexdigest()
+
+
+def grader_digest(options: dict) -> str:
+    """What else decides a grade: the specs, the solutions, the fixed shaders, the grader's
+    code and the options. Changing any of them regrades everybody on the next run."""
+    digest = hashlib.sha256(json.dumps(options, sort_keys=True).encode())
+    folders = [PROJECT_DIR / "solutions", SHADER_DIR, PROJECT_DIR / "framework" / "grading",
+               PROJECT_DIR / "framework" / "grading" / "specs"]
+    for folder in folders:
+        for path in sorted(folder.glob("*")):
+            if path.is_file() and path.suffix in (".glsl", ".frag", ".vert", ".py", ".toml"):
+                digest.update(path.name.encode() + hashlib.sha256(path.read_bytes()).digest())
+    return digest.hexdigest()
+
+
+# -- progress ------------------------------------------------------------------------------------------
+
+class Progress:
+    """A progress bar with the time left, on stderr: redrawn in place on a terminal, one line
+    per finished student otherwise."""
+
+    def __init__(self, tasks: int, students: int, stream=None, enabled: bool = True):
+        self.tasks, self.students = tasks, students
+        self.done_tasks = self.done_students = 0
+        self.started = time.perf_counter()
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = enabled
+        self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
+
+    def line(self) -> str:
+        elapsed = time.perf_counter() - self.started
+        share = self.done_tasks / self.tasks if self.tasks else 1.0
+        filled = int(30 * share)
+        if self.done_tasks and self.done_tasks < self.tasks:
+            left = f"~{format_duration(elapsed / self.done_tasks * (self.tasks - self.done_tasks))} left"
+        elif self.done_tasks >= self.tasks:
+            left = "done"
+        else:
+            left = "estimating the time left"
+        return (f"[{'#' * filled}{'.' * (30 - filled)}] {self.done_students}/{self.students} submissions, "
+                f"{self.done_tasks}/{self.tasks} assignments, {format_duration(elapsed)} elapsed, {left}")
+
+    def task_done(self) -> None:
+        self.done_tasks += 1
+        if self.tty:
+            self.stream.write("\r" + self.line())
+            self.stream.flush()
+
+    def student_done(self, student: str, summary: str) -> None:
+        self.done_students += 1
+        if not self.enabled:
+            return
+        if self.tty:
+            self.stream.write("\r\033[K" + f"{student}: {summary}\n" + self.line())
+        else:
+            self.stream.write(f"{student}: {summary}  |  {self.line()}\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def format_duration(seconds: float) -> str:
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}" if seconds >= 3600 \
+        else f"{seconds // 60}:{seconds % 60:02d}"
+
+
+# -- grading -------------------------------------------------------------------------------------------
+
+@dataclass
+class ClassReport:
+    out: Path
+    students: int
+    graded: int          # graded in this run
+    skipped: int         # already graded with the same fingerprint
+    failed: int          # malformed or a grader error
+    seconds: float
+    summary: str         # the Markdown summary
+
+    def describe(self) -> str:
+        return (f"{self.students} submissions: {self.graded} graded now, {self.skipped} already graded "
+                f"(skipped), {self.failed} could not be graded; {format_duration(self.seconds)}. "
+                f"Reports in {self.out}/students/, the class in {self.out}/class.csv, "
+                f"the summary in {self.out}/summary.md")
+
+
+def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, leaderboard: bool = True,
+                time_limit: float | None = None, assignments: list[str] | None = None,
+                progress: bool = True, html: bool = True) -> ClassReport:
+    """Grade every submission under `root` into `out` (see the module docstring)."""
+    from ..grading.spec import load_specs
+    from .submission_upload import SubmissionError, prepare
+    started = time.perf_counter()
+    specs = load_specs()
+    chosen = [name for name in ASSIGNMENTS if not assignments or name in assignments]
+    options = {"leaderboard": leaderboard, "time_limit": time_limit, "assignments": chosen}
+    grader = grader_digest(options)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "students").mkdir(exist_ok=True)
+    work = out / "work"
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir()
+    students, skipped = [], 0
+    for name, path in discover(root):
+        student = Student(name, path)
+        try:
+            student.fingerprint = hashlib.sha256((content_digest(path) + grader).encode()).hexdigest()[:32]
+        except OSError as exc:
+            student.failure = f"cannot read the submission ({exc})"
+        previous = read_grade(out / "students" / name)
+        if (not regrade and previous and previous.get("fingerprint") == student.fingerprint
+                and previous.get("status") != "error"):
+            skipped += 1
+            continue
+        if not student.failure:
+            try:
+                prepared = prepare(path, work / name)
+                student.folder, student.notes = prepared.folder, prepared.notes
+            except SubmissionError as exc:
+                student.failure = str(exc)
+            except Exception as exc:          # a damaged upload must not stop the class
+                student.failure = f"the upload could not be read ({type(exc).__name__}: {exc})"
+        students.append(student)
+    tasks = [(s, name) for s in students if s.folder is not None for name in chosen]
+    bar = Progress(len(tasks), len(students) + skipped, enabled=progress)
+    bar.done_students = skipped
+    lock = threading.Lock()
+    failed = 0
+    for s in students:
+        if s.folder is None:
+            finish(s, specs, chosen, out, html)
+            failed += 1
+            bar.student_done(s.student, f"not graded: {s.failure}")
+
+    def grade_task(student: Student, assignment: str):
+        from ..grading.runner import report, run_worker
+        from ..grading.worker import failed_all
+        if not student.started:
+            student.started = time.perf_counter()
+        images = work / student.student / "images"
+        try:
+            result = run_worker(specs[assignment], student.folder, images if html else None, time_limit, leaderboard)
+        except Exception as exc:            # the grader's own failure: recorded, never fatal
+            problem = f"the grader failed on this assignment ({type(exc).__name__}: {exc})"
+            traceback.print_exc()
+            result = report(specs[assignment], failed_all(specs[assignment], problem), 0.0, problem)
+        with lock:
+            student.reports[assignment] = result
+            bar.task_done()
+            complete = len(student.reports) == len(chosen)
+        if complete:
+            summary = finish(student, specs, chosen, out, html)
+            with lock:
+                bar.student_done(student.student, summary)
+
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        for future in [pool.submit(grade_task, s, name) for s, name in tasks]:
+            future.result()
+    bar.close()
+    shutil.rmtree(work, ignore_errors=True)
+    grades = write_class_csv(out, chosen, sum(specs[n].max_score for n in chosen))
+    from .summary import write_summary
+    text = write_summary(grades, out)
+    return ClassReport(out, len(students) + skipped, len(students) - failed, skipped, failed,
+                       time.perf_counter() - started, text)
+
+
+def read_grade(folder: Path) -> dict | None:
+    try:
+        return json.loads((folder / GRADE_FILE).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def finish(student: Student, specs: dict, chosen: list[str], out: Path, html: bool) -> str:
+    """Write the student's grade.json and report.html; return a one-line summary."""
+    from ..grading import reports
+    from ..grading.runner import GradeReport
+    folder = out / "students" / student.student
+    shutil.rmtree(folder, ignore_errors=True)
+    folder.mkdir(parents=True)
+    seconds = round(time.perf_counter() - student.started, 2) if student.started else 0.0
+    record = {"student": student.student, "source": str(student.source), "fingerprint": student.fingerprint}
+    try:
+        if student.failure:
+            record.update(status="malformed", failure=student.failure, seconds=0.0, assignments=[],
+                          notes=student.notes)
+            (folder / GRADE_FILE).write_text(json.dumps(record, indent=1))
+            return f"not graded: {student.failure}"
+        grade = GradeReport(student.student, [student.reports[n] for n in chosen],
+                            student.notes + [n for n in _folder_notes(student, specs, chosen)], seconds)
+        record.update(status="graded", failure="", **grade.to_json())
+        record["submission"] = student.student
+        (folder / GRADE_FILE).write_text(json.dumps(record, indent=1))
+        if html:
+            reports.write_html(grade, folder, out / "work" / student.student / "images")
+        problems = [f"{a.assignment}: {a.problem}" for a in grade.assignments if a.problem]
+        return (f"{grade.score:g} / {grade.max_score:g} in {seconds:.1f} s"
+                + (f" ({'; '.join(problems)})" if problems else ""))
+    except Exception as exc:               # never let one student's report stop the class
+        traceback.print_exc()
+        record.update(status="error", failure=f"the report could not be written ({type(exc).__name__}: {exc})",
+                      assignments=[], seconds=seconds)
+        (folder / GRADE_FILE).write_text(json.dumps(record, indent=1, default=str))
+        return record["failure"]
+
+
+def _folder_notes(student: Student, specs: dict, chosen: list[str]) -> list[str]:
+    from ..grading.runner import submission_notes
+    return [n for n in submission_notes(student.folder, specs, chosen) if not n.startswith("ignored files")]
+
+
+def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict]:
+    """class.csv from every students/*/grade.json (this run's and earlier ones); returns them."""
+    grades = [g for g in (read_grade(p) for p in sorted((out / "students").iterdir()) if p.is_dir()) if g]
+    measured = sorted({a["assignment"] for g in grades for a in g.get("assignments", []) if a.get("measurement")},
+                      key=ASSIGNMENTS.index)
+    fields = (["student", "status"] + chosen + ["total", "max", "percent", "seconds"]
+              + [f"{name} {kind}" for name in measured for kind in ("frame ms", "error %")]
+              + ["problems", "source"])
+    with open(out / "class.csv", "w", newline="", encoding="utf-8") as file:
+        writer = csv.DictWriter(file, fieldnames=fields, extrasaction="ignore")
+        writer.writeheader()
+        for g in grades:
+            by_name = {a["assignment"]: a for a in g.get("assignments", [])}
+            row = {"student": g.get("student"), "status": g.get("status"), "seconds": g.get("seconds", 0.0),
+                   "source": g.get("source", "")}
+            problems = [g["failure"]] if g.get("failure") else []
+            for name in chosen:
+                a = by_name.get(name)
+                row[name] = a["score"] if a else 0.0
+                if a and a.get("problem"):
+                    problems.append(f"{name}: {a['problem']}")
+            for name in measured:
+                m = (by_name.get(name) or {}).get("measurement") or {}
+                row[f"{name} frame ms"] = "" if m.get("frame_ms") is None else round(m["frame_ms"], 3)
+                row[f"{name} error %"] = "" if m.get("error") is None else round(100 * m["error"], 4)
+            row["total"] = round(sum(row[n] for n in chosen), 2)
+            row["max"] = float(g.get("max_score", max_total))
+            row["percent"] = round(100.0 * row["total"] / row["max"], 1) if row["max"] else 0.0
+            row["problems"] = "; ".join(problems)
+            writer.writerow(row)
+    return grades

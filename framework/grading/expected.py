@@ -1,0 +1,250 @@
+"""What the tests compare a student's work with, where it comes from.
+
+Probe tests compare with float64 values computed on the spot (probes.py), except the LUT
+probes, which bind the optical-depth table built by the reference solution. Scene tests compare
+with the solution's render, on the pixels where it differs from the render of the stub
+(image_compare.py). Those come from one of two sources:
+
+- the reference solutions (`solutions/`, the staff's repository and Gradescope): rendered on
+  the grading machine and cached (reference_images.py); every other assignment of the program
+  is the reference solution, so each assignment is graded in isolation;
+- the stored expected data of a student release (framework/grading/expected/, written by
+  `atmos release`): the solution's and the stub's renders of every public scene test, and the
+  solution's optical-depth tables, as float32 arrays. There is no solution to use for the other
+  assignments there, so the program is made of the student's own files (see worker.py).
+
+Stored layout: manifest.json (format, the renderer that made the data, a fingerprint and the
+file of each scene test, the tables, a SHA-256 of every file), scenes/ASSIGNMENT/TEST.npz
+(arrays, H x W x 3: `expected` the solution's render, `stub` the render with the stub of the
+assignment and the solutions of the others, `baseline` the render with every file a stub),
+tables/KEY.npy (H x W), stubs/FILE.glsl (the pristine stubs, for the students' own use and the
+compiler's signature hints).
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from ..programs import SOLUTIONS_DIR
+from ..renderer import Renderer
+from ..scene import Method, Scene, scene_to_toml
+from .reference_images import ReferenceImages
+
+EXPECTED_DIR = Path(__file__).resolve().parent / "expected"
+FORMAT = 1
+MANIFEST = "manifest.json"
+
+
+class ExpectedDataError(RuntimeError):
+    """Missing, damaged or out-of-date expected data; the message says what to do."""
+
+
+def scene_fingerprint(scene: Scene, method: Method, width: int, height: int) -> str:
+    """What a stored scene image was rendered for: the scene, the method and the size."""
+    text = "\n".join([scene_to_toml(scene), repr(method), f"{width}x{height}"])
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def table_key(scene: Scene, size: tuple[int, int]) -> str:
+    """The optical-depth table depends on the planet, the atmosphere and the table size only."""
+    text = repr((scene.planet.radius, dataclasses.astuple(scene.atmosphere), tuple(size)))
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def slug(text: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in text).strip("_")[:60]
+
+
+@dataclass(frozen=True)
+class ExpectedSource:
+    """Where expected data comes from: `folder` None means the live reference solutions."""
+    folder: Path | None = None
+
+    @property
+    def stored(self) -> bool:
+        return self.folder is not None
+
+    def describe(self) -> str:
+        return "the reference solutions" if self.folder is None else f"the stored expected data in {self.folder}"
+
+    def stub_text(self, file: str) -> str:
+        """The pristine stub of an assignment file (the signatures a student must keep)."""
+        if self.folder is None:
+            from ..stubs import expected_stubs
+            return expected_stubs()[file]
+        path = self.folder / "stubs" / file
+        try:
+            return path.read_text(encoding="utf-8")
+        except OSError:
+            raise ExpectedDataError(f"{path} is missing: the expected data is incomplete") from None
+
+    def open(self, ctx: moderngl.Context, stub_dir: Path, references: ReferenceImages):
+        if self.folder is None:
+            return LiveExpected(ctx, stub_dir, references)
+        return StoredExpected(ctx, self.folder)
+
+
+def default_source() -> ExpectedSource:
+    """$ATMOS_EXPECTED (a folder of stored data) if set; else the reference solutions where
+    the project has solutions/; else the stored data of a student release."""
+    override = os.environ.get("ATMOS_EXPECTED")
+    if override:
+        return ExpectedSource(Path(override).resolve())
+    if SOLUTIONS_DIR.is_dir():
+        return ExpectedSource(None)
+    if (EXPECTED_DIR / MANIFEST).is_file():
+        return ExpectedSource(EXPECTED_DIR)
+    raise ExpectedDataError("there is nothing to grade against: neither solutions/ nor the stored "
+                            f"expected data of a release ({EXPECTED_DIR / MANIFEST})")
+
+
+class LiveExpected:
+    """The reference solutions, rendered on this machine (cached by ReferenceImages)."""
+
+    def __init__(self, ctx: moderngl.Context, stub_dir: Path, references: ReferenceImages):
+        self.solution = Renderer(ctx)
+        self.stub = Renderer(ctx, stub_dir)
+        self.references = references
+
+    def table(self, scene: Scene, size: tuple[int, int]) -> moderngl.Texture:
+        return self.solution.tables.get(scene, size)
+
+    def images(self, assignment: str, test_name: str, scene: Scene, method: Method,
+               width: int, height: int) -> tuple[np.ndarray, np.ndarray, None]:
+        """(the solution's render, the stub's render, no baseline), HDR float32; see
+        image_compare.compare_images."""
+        return (self.references.get(self.solution, scene, method, width, height),
+                self.references.get(self.stub, scene, method, width, height), None)
+
+
+class StoredExpected:
+    """The expected data of a release: nothing is rendered with a solution."""
+
+    def __init__(self, ctx: moderngl.Context, folder: Path):
+        self.ctx = ctx
+        self.folder = folder
+        self.manifest = read_manifest(folder)
+        self._tables: dict[str, moderngl.Texture] = {}
+
+    def table(self, scene: Scene, size: tuple[int, int]) -> moderngl.Texture:
+        key = table_key(scene, size)
+        if key not in self._tables:
+            if key not in self.manifest["tables"]:
+                raise ExpectedDataError(f"no stored optical-depth table for this atmosphere and size "
+                                        f"{size[0]}x{size[1]}: make the release again")
+            data = np.load(self.folder / self.manifest["tables"][key])
+            texture = self.ctx.texture((data.shape[1], data.shape[0]), 1,
+                                       np.ascontiguousarray(data, dtype=np.float32).tobytes(), dtype="f4")
+            texture.filter = (moderngl.LINEAR, moderngl.LINEAR)     # as lut.py builds it
+            texture.repeat_x = texture.repeat_y = False
+            self._tables[key] = texture
+        return self._tables[key]
+
+    def images(self, assignment: str, test_name: str, scene: Scene, method: Method,
+               width: int, height: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(the solution's render, the stub's render, the untouched release's render)."""
+        entry = self.manifest["scenes"].get(assignment, {}).get(test_name)
+        if entry is None:
+            raise ExpectedDataError(f"no stored images for {assignment}: {test_name!r}: the spec and "
+                                    f"the expected data are from different releases")
+        if entry["fingerprint"] != scene_fingerprint(scene, method, width, height):
+            raise ExpectedDataError(f"the stored images for {assignment}: {test_name!r} were made for "
+                                    f"another scene, method or size than the spec now asks for")
+        with np.load(self.folder / entry["file"]) as data:
+            return data["expected"], data["stub"], data["baseline"]
+
+
+def sha256_file(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def read_manifest(folder: Path) -> dict:
+    path = folder / MANIFEST
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ExpectedDataError(f"cannot read {path} ({exc})") from None
+    if manifest.get("format") != FORMAT:
+        raise ExpectedDataError(f"{path}: format {manifest.get('format')!r}, this grader reads {FORMAT}")
+    return manifest
+
+
+def verify(folder: Path) -> list[str]:
+    """Problems with a stored data set: missing files, checksums that do not match."""
+    try:
+        manifest = read_manifest(folder)
+    except ExpectedDataError as exc:
+        return [str(exc)]
+    problems = []
+    for name, digest in sorted(manifest["files"].items()):
+        path = folder / name
+        if not path.is_file():
+            problems.append(f"{name} is missing")
+        elif sha256_file(path) != digest:
+            problems.append(f"{name} has been changed (checksum)")
+    return problems
+
+
+def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references: ReferenceImages) -> dict:
+    """Store what the tests of `specs` (the public tests, for a release) need in place of the
+    solutions: the solution's and the stub's render of every scene test, the optical-depth
+    tables the probes bind, and the pristine stubs. Returns the manifest."""
+    import tempfile
+    from ..gl_context import renderer_name
+    from ..scene import preset
+    from ..stubs import expected_stubs
+    from .probes import make_probe
+    stubs = expected_stubs()
+    folder.mkdir(parents=True, exist_ok=True)
+    manifest = {"format": FORMAT, "renderer": renderer_name(ctx), "scenes": {}, "tables": {}, "files": {}}
+    solution = Renderer(ctx)
+    for name, text in stubs.items():
+        (folder / "stubs").mkdir(exist_ok=True)
+        (folder / "stubs" / name).write_text(text, encoding="utf-8")
+    untouched = Renderer(ctx, folder / "stubs")
+    with tempfile.TemporaryDirectory(prefix="atmos-stub-") as private:
+        for assignment, spec in specs.items():
+            stub_dir = Path(private) / assignment / "stub"
+            stub_dir.mkdir(parents=True)
+            (stub_dir / spec.file).write_text(stubs[spec.file], encoding="utf-8")
+            stub = Renderer(ctx, stub_dir)
+            for test in spec.tests:
+                if test.kind == "probe":
+                    probe = make_probe(test.probe)
+                    if probe.needs_table:
+                        key = table_key(probe.scene, Method.table_size)
+                        if key not in manifest["tables"]:
+                            texture = solution.tables.get(probe.scene, Method.table_size)
+                            width, height = texture.size
+                            data = np.frombuffer(texture.read(), dtype=np.float32).reshape(height, width)
+                            relative = f"tables/{key}.npy"
+                            (folder / "tables").mkdir(exist_ok=True)
+                            np.save(folder / relative, data)
+                            manifest["tables"][key] = relative
+                    continue
+                scene = preset(test.scene)
+                method = Method(test.method, test.samples[0], test.samples[1])
+                width, height = test.size
+                expected = references.get(solution, scene, method, width, height)
+                stub_image = references.get(stub, scene, method, width, height)
+                baseline = references.get(untouched, scene, method, width, height)
+                relative = f"scenes/{assignment}/{slug(test.name)}.npz"
+                (folder / relative).parent.mkdir(parents=True, exist_ok=True)
+                with open(folder / relative, "wb") as file:
+                    np.savez_compressed(file, expected=expected.astype(np.float32),
+                                        stub=stub_image.astype(np.float32),
+                                        baseline=baseline.astype(np.float32))
+                manifest["scenes"].setdefault(assignment, {})[test.name] = {
+                    "file": relative, "fingerprint": scene_fingerprint(scene, method, width, height)}
+    for path in sorted(folder.rglob("*")):
+        if path.is_file() and path.name != MANIFEST:
+            manifest["files"][path.relative_to(folder).as_posix()] = sha256_file(path)
+    (folder / MANIFEST).write_text(json.dumps(manifest, indent=1, sort_keys=True), encoding="utf-8")
+    return manifest

@@ -1,0 +1,400 @@
+"""Running a course: the student release, the Gradescope autograder, uploads, a whole class."""
+import csv
+import json
+import os
+import shutil
+import stat
+import subprocess
+import sys
+import warnings
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from framework.course import class_grading, gradescope, release, submission_upload
+from framework.course.submission_upload import SubmissionError, prepare, safe_extract
+from framework.grading import runner
+from framework.grading.expected import verify
+from framework.grading.leaderboard import entries
+from framework.grading.spec import PUBLIC_VISIBILITIES, SPEC_DIR, load_spec, load_specs
+from framework.programs import ASSIGNMENTS, SOLUTIONS_DIR
+from framework.stubs import expected_stubs
+
+ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
+    "    float aspect = resolution.x / resolution.y;",
+    "    float x = pixel.x;\n    while (x < 2.0) {\n"
+    + ("        " + "x = fract(sin(x * 12.9898) * 43758.5453); " * 8 + "\n") * 32
+    + "    }\n    float aspect = resolution.x / resolution.y + x;")
+BROKEN_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
+    "float aspect = resolution.x / resolution.y;", "float aspect = resolution.x / resolution.y")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def reference_cache(tmp_path_factory):
+    """One cache of solution renders for these tests, shared with every process they start."""
+    previous = os.environ.get("ATMOS_CACHE")
+    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
+    yield
+    if previous is None:
+        os.environ.pop("ATMOS_CACHE", None)
+    else:
+        os.environ["ATMOS_CACHE"] = previous
+
+
+def folder_of(path: Path, files: dict[str, str]) -> Path:
+    path.mkdir(parents=True)
+    for name, text in files.items():
+        (path / name).write_text(text)
+    return path
+
+
+def solutions() -> dict[str, str]:
+    return {p.name: p.read_text() for p in SOLUTIONS_DIR.glob("*.glsl")}
+
+
+def atmos_in(folder: Path, *args: str, env: dict | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+    """`atmos ARGS` run the way a student runs it in `folder` (its own framework, its cwd)."""
+    return subprocess.run([sys.executable, "-m", "framework.cli", *args], cwd=folder, capture_output=True,
+                          text=True, timeout=timeout,
+                          env={**os.environ, "PYTHONPATH": str(folder), **(env or {})})
+
+
+def scores(grade: dict) -> dict[str, float]:
+    return {a["assignment"]: a["score"] for a in grade["assignments"]}
+
+
+# -- the student release -----------------------------------------------------------------------
+
+def test_public_specs_keep_only_public_tests_and_the_rest_of_the_file():
+    for name in ASSIGNMENTS:
+        text = (SPEC_DIR / f"{name}.toml").read_text()
+        public = release.public_spec_text(text)
+        assert "after_due_date" not in public
+        assert public.splitlines()[0] == text.splitlines()[0]          # the header comment stays
+        spec = load_spec(name)
+        assert ("[leaderboard]" in public) == (spec.leaderboard is not None)
+        assert all(t.visibility in PUBLIC_VISIBILITIES for t in spec.public().tests)
+        assert len(spec.public().tests) < len(spec.tests)
+
+
+def test_the_leak_check_finds_solution_lines(tmp_path):
+    secret = release.secret_lines()
+    assert len(secret) > 40
+    assert "return vec2(-1.0);" not in secret and "}" not in secret     # the stub has these
+    line = next(s for s in sorted(secret) if "discriminant" in s)
+    folder_of(tmp_path / "leaky", {"notes.md": f"try this:\n    {line}\n", "blob": "\0binary"})
+    problems = release.check_release(tmp_path / "leaky")
+    assert any("notes.md contains a line of a solution" in p for p in problems)
+    assert any("blob is not source text" in p for p in problems)
+
+
+def test_release_ships_no_solution_and_grades_without_one(tmp_path):
+    out = tmp_path / "release"
+    summary = release.make_release(out)
+    assert summary.public["camera"][1] < 100 and summary.hidden["camera"][0] >= 1
+    # What ships, and what does not.
+    assert not (out / "solutions").exists()
+    assert sorted(p.name for p in (out / "tests").iterdir()) == ["test_release_smoke.py"]
+    assert not list(out.rglob("*.pyc")) and not list(out.rglob("__pycache__"))
+    assert release.check_release(out) == []
+    assert verify(out / "framework" / "grading" / "expected") == []
+    for name in ASSIGNMENTS:
+        assert (out / "assignments" / f"{name}.glsl").read_text() == expected_stubs()[f"{name}.glsl"]
+        shipped = load_spec(name, out / "framework" / "grading" / "specs")
+        assert shipped == load_spec(name).public()
+    with pytest.raises(release.ReleaseError, match="not empty"):
+        release.make_release(out)
+
+    # In the release, without solutions/: the stubs score 0 and the solutions full marks.
+    stubs = atmos_in(out, "grade", "--json", str(tmp_path / "stubs.json"), "--no-leaderboard")
+    assert stubs.returncode == 0, stubs.stderr
+    grade = json.loads((tmp_path / "stubs.json").read_text())
+    assert scores(grade) == {name: 0.0 for name in ASSIGNMENTS}
+    assert all(a["problem"] == "" for a in grade["assignments"])
+    assert any("stored expected data of this release" in n for n in grade["notes"])
+    submission = folder_of(tmp_path / "mine" / "assignments", solutions())
+    graded = atmos_in(out, "grade", str(submission), "--json", str(tmp_path / "solutions.json"))
+    assert graded.returncode == 0, graded.stderr
+    grade = json.loads((tmp_path / "solutions.json").read_text())
+    assert scores(grade) == {name: load_spec(name).public().max_score for name in ASSIGNMENTS}
+    assert "leaderboard (sunset" in graded.stdout
+
+    # Without the solutions the other files are the student's own, and the messages say so.
+    partial = folder_of(tmp_path / "partial" / "assignments",
+                        {**expected_stubs(), "camera.glsl": solutions()["camera.glsl"],
+                         "ray_sphere.glsl": solutions()["ray_sphere.glsl"].replace("float b = dot", "float b = dot(")})
+    run = atmos_in(out, "grade", str(partial), "--json", str(tmp_path / "partial.json"), "--no-leaderboard")
+    grade = json.loads((tmp_path / "partial.json").read_text())
+    by_name = {a["assignment"]: a for a in grade["assignments"]}
+    camera = {t["name"]: t for t in by_name["camera"]["tests"]}
+    assert camera["camera_ray: random cameras"]["status"] == "passed"
+    assert "also ran your own" in camera["scene: noon_horizon"]["output"]
+    slow = by_name["scattering_slow"]["tests"][3]["output"]
+    assert "The error is in assignments/ray_sphere.glsl, another assignment's file" in slow, slow
+
+    # The release's own tests pass there (the README's test command).
+    tests = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"], cwd=out,
+                           capture_output=True, text=True, timeout=300,
+                           env={**os.environ, "PYTHONPATH": str(out)})
+    assert tests.returncode == 0, tests.stdout + tests.stderr
+    assert "4 passed" in tests.stdout
+
+    # Expected data rendered by llvmpipe holds on another driver (Mesa's softpipe: other
+    # arithmetic, other transcendental functions).
+    soft = atmos_in(out, "grade", str(submission), "--assignment", "camera", "--json", str(tmp_path / "soft.json"),
+                    env={"GALLIUM_DRIVER": "softpipe"})
+    grade = json.loads((tmp_path / "soft.json").read_text())
+    if "could not start" in grade["assignments"][0]["problem"] + grade["assignments"][0]["tests"][0]["output"]:
+        pytest.skip("no softpipe driver here")
+    assert scores(grade) == {"camera": load_spec("camera").public().max_score}, soft.stdout
+
+
+# -- uploads -----------------------------------------------------------------------------------
+
+def make_zip(path: Path, members: list[tuple[str, bytes, int | None]]) -> Path:
+    """A zip with exactly these (name, data, unix mode or None) members, written by hand."""
+    with zipfile.ZipFile(path, "w") as zf, warnings.catch_warnings():
+        warnings.simplefilter("ignore")            # duplicate names are on purpose
+        for name, data, mode in members:
+            info = zipfile.ZipInfo(name)
+            if mode is not None:
+                info.external_attr = mode << 16
+            zf.writestr(info, data)
+    return path
+
+
+def test_malicious_zips_write_nothing_outside_their_folder(tmp_path):
+    camera = solutions()["camera.glsl"].encode()
+    archive = make_zip(tmp_path / "evil.zip", [
+        ("../evil.txt", b"escaped", None),
+        ("assignments/../../evil2.txt", b"escaped", None),
+        ("/tmp/absolute_evil.txt", b"escaped", None),
+        ("C:\\evil3.txt", b"escaped", None),
+        ("..\\evil4.txt", b"escaped", None),
+        ("assignments/link", b"/etc", stat.S_IFLNK | 0o777),
+        ("assignments/link/passwd_copy", b"through the link", None),
+        ("assignments/camera.glsl", camera, stat.S_IFREG | 0o644),
+        ("assignments/camera.glsl", b"a second copy", None),
+        ("assignments/fifo", b"", stat.S_IFIFO | 0o644),
+        ("__MACOSX/assignments/._camera.glsl", b"metadata", None),
+        ("assignments/bomb.bin", bytes(submission_upload.MAX_MEMBER_BYTES + 1), None),
+    ])
+    dest = tmp_path / "box" / "out"
+    before = sorted(p.name for p in tmp_path.iterdir())
+    notes = safe_extract(archive, dest)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before + ["box"] or \
+        sorted(p.name for p in tmp_path.iterdir()) == sorted(before + ["box"])
+    assert sorted(p.name for p in (tmp_path / "box").iterdir()) == ["out"]
+    assert not Path("/tmp/absolute_evil.txt").exists()
+    written = sorted(p.relative_to(dest).as_posix() for p in dest.rglob("*"))
+    assert written == ["assignments", "assignments/camera.glsl", "assignments/link",
+                       "assignments/link/passwd_copy"]
+    assert (dest / "assignments" / "link").is_dir() and not (dest / "assignments" / "link").is_symlink()
+    assert (dest / "assignments" / "camera.glsl").read_bytes() == camera
+    joined = "\n".join(notes)
+    for name, why in [("../evil.txt", "'..'"), ("assignments/../../evil2.txt", "'..'"),
+                      ("/tmp/absolute_evil.txt", "absolute"), ("C:\\\\evil3.txt", "absolute"),
+                      ("..\\\\evil4.txt", "'..'"), ("assignments/link", "symbolic link"),
+                      ("assignments/camera.glsl", "second entry"), ("assignments/fifo", "not a regular file"),
+                      ("assignments/bomb.bin", "larger than")]:
+        assert any(f"'{name}'" in note and why in note for note in notes), (name, joined)
+    assert "MACOSX" not in joined
+
+
+def test_uploads_as_files_a_folder_or_a_zip(tmp_path):
+    files = solutions()
+    # Files at the top level, as Gradescope stores loose uploads.
+    loose = folder_of(tmp_path / "loose", {"camera.glsl": files["camera.glsl"], "notes.txt": "hi"})
+    prepared = prepare(loose, tmp_path / "w1")
+    assert prepared.found == ["camera.glsl"] and prepared.folder.name == "assignments"
+    # A zip with the files inside one folder, uploaded alone or inside the submission folder.
+    archive = make_zip(tmp_path / "upload.zip", [(f"my-work/assignments/{n}", t.encode(), None)
+                                                for n, t in files.items()])
+    assert sorted(prepare(archive, tmp_path / "w2").found) == sorted(files)
+    nested = tmp_path / "submission"
+    nested.mkdir()
+    shutil.copy(archive, nested / "upload.zip")
+    assert sorted(prepare(nested, tmp_path / "w3").found) == sorted(files)
+    # A zip with the files at its top level, and one file uploaded alone.
+    top = make_zip(tmp_path / "top.zip", [("terrain.glsl", files["terrain.glsl"].encode(), None)])
+    assert prepare(top, tmp_path / "w4").found == ["terrain.glsl"]
+    single = folder_of(tmp_path / "one", {"ray_sphere.glsl": files["ray_sphere.glsl"]}) / "ray_sphere.glsl"
+    assert prepare(single, tmp_path / "w5").found == ["ray_sphere.glsl"]
+    # A link in place of a file is named, and nothing is read through it.
+    linked = folder_of(tmp_path / "linked", {"terrain.glsl": files["terrain.glsl"]})
+    os.symlink("/etc/passwd", linked / "camera.glsl")
+    prepared = prepare(linked, tmp_path / "w6")
+    assert prepared.found == ["terrain.glsl"] and any("symbolic link" in n for n in prepared.notes)
+    # Nothing gradable, and a .zip that is not one.
+    with pytest.raises(SubmissionError, match="no assignment files found"):
+        prepare(folder_of(tmp_path / "empty", {"README.md": "x"}), tmp_path / "w7")
+    (tmp_path / "fake.zip").write_text("not a zip")
+    with pytest.raises(SubmissionError, match="not a readable zip"):
+        prepare(tmp_path / "fake.zip", tmp_path / "w8")
+
+
+# -- Gradescope -----------------------------------------------------------------------------------
+
+def run_autograder(root: Path, submission: dict[str, bytes]) -> dict:
+    """Lay out root/submission like Gradescope, run root/run_autograder, read the results."""
+    for folder in ("submission", "results"):
+        shutil.rmtree(root / folder, ignore_errors=True)
+        (root / folder).mkdir()
+    for name, data in submission.items():
+        (root / "submission" / name).write_bytes(data)
+    process = subprocess.run([str(root / "run_autograder")], cwd=root, capture_output=True, text=True,
+                             timeout=600, env={**os.environ, "AUTOGRADER_ROOT": str(root),
+                                               "ATMOS_PYTHON": sys.executable})
+    assert process.returncode == 0, process.stdout + process.stderr
+    return json.loads((root / "results" / "results.json").read_text())
+
+
+def zipped(members: dict[str, str]) -> bytes:
+    path = Path(os.environ["ATMOS_CACHE"]) / "upload.zip"
+    with zipfile.ZipFile(path, "w") as zf:
+        for name, text in members.items():
+            zf.writestr(name, text)
+    return path.read_bytes()
+
+
+def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
+    archive = tmp_path / "autograder.zip"
+    names = gradescope.make_autograder(archive)
+    assert names[:2] == ["setup.sh", "run_autograder"]
+    assert "solutions/ray_sphere.glsl" in names and "framework/grading/specs/camera.toml" in names
+    assert not any(n.startswith("tests/") or "__pycache__" in n for n in names)
+    setup = (gradescope.FILES_DIR / "setup.sh").read_text()
+    assert subprocess.run(["bash", "-n", str(gradescope.FILES_DIR / "setup.sh")]).returncode == 0
+    for needed in ("libegl1 libegl-mesa0 libgl1-mesa-dri python3-venv python3-pip", "python3.11",
+                   "-m venv", "pip install --quiet -e", "framework.course.gradescope selfcheck", "set -euo pipefail"):
+        assert needed in setup, needed
+
+    # Unpacked as Gradescope does: the archive in source/, run_autograder copied beside it.
+    root = tmp_path / "autograder"
+    with zipfile.ZipFile(archive) as zf:
+        zf.extractall(root / "source")
+        for info in zf.infolist():
+            os.chmod(root / "source" / info.filename, (info.external_attr >> 16) & 0o777)
+    shutil.copy2(root / "source" / "run_autograder", root / "run_autograder")
+    assert os.access(root / "run_autograder", os.X_OK)
+
+    specs = load_specs()
+    hidden = {(s.title, t.name) for s in specs.values() for t in s.tests if t.visibility != "visible"}
+    results = run_autograder(root, {n: t.encode() for n, t in solutions().items()})
+    assert results["score"] == 600 and all(t["status"] == "passed" for t in results["tests"])
+    assert len(results["tests"]) == sum(len(s.tests) for s in specs.values())
+    assert {(t["name"].split(": ", 1)[0], t["name"].split(": ", 1)[1]) for t in results["tests"]
+            if t["visibility"] != "visible"} == hidden
+    assert 0 < results["execution_time"] < 600
+    board = results["leaderboard"]
+    assert [e["name"] for e in board] == [f"{specs[a].title}: {kind}" for a in
+                                          ("scattering_slow", "scattering_lut", "scattering_closed_form")
+                                          for kind in ("error (%)", "frame time (ms)")]
+    for entry in board:
+        assert set(entry) == {"name", "value", "order"} and entry["order"] in ("asc", "desc")
+        assert isinstance(entry["value"], (int, float)) and entry["value"] >= 0
+
+    stubs = run_autograder(root, {"work.zip": zipped({f"assignments/{n}": t for n, t in expected_stubs().items()})})
+    assert stubs["score"] == 0 and len(stubs["tests"]) == len(results["tests"])
+    assert all(e["name"].endswith("error (%)") for e in stubs.get("leaderboard", []))   # no speed for wrong work
+
+    broken = run_autograder(root, {"work.zip": zipped({"camera.glsl": BROKEN_CAMERA, "../escape.glsl": "x",
+                                                       **{n: t for n, t in solutions().items() if n != "camera.glsl"}})})
+    camera = [t for t in broken["tests"] if t["name"].startswith(specs["camera"].title)]
+    assert sum(t["score"] for t in camera) == 0 and "syntax error" in camera[0]["output"]
+    assert broken["score"] == 500
+    assert "skipped '../escape.glsl'" in broken["output"]
+    assert not (root / "escape.glsl").exists() and not (tmp_path / "escape.glsl").exists()
+
+    nothing = run_autograder(root, {"notes.txt": b"I did not finish"})
+    assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]
+    assert all("no assignment files found" in t["output"] for t in nothing["tests"])
+
+
+def test_leaderboard_entries_post_speed_only_for_right_answers():
+    measured = {"scene": "sunset", "method": "slow N=32 M=32", "size": [128, 96], "frame_ms": 12.5,
+                "error": 0.001, "max_error": 0.01, "note": ""}
+    assert entries("Slow", measured) == [{"name": "Slow: error (%)", "value": 0.1, "order": "asc"},
+                                         {"name": "Slow: frame time (ms)", "value": 12.5, "order": "asc"}]
+    assert [e["name"] for e in entries("Slow", {**measured, "error": 0.5})] == ["Slow: error (%)"]
+    assert entries("Slow", {**measured, "error": None, "frame_ms": None}) == []
+    assert entries("Slow", None) == []
+
+
+# -- the whole class ---------------------------------------------------------------------------------
+
+def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(tmp_path, monkeypatch, capsys):
+    files = solutions()
+    root = tmp_path / "class"
+    folder_of(root / "alice", files)
+    make_zip(root / "bob.zip", [(f"assignments/{n}", t.encode(), None) for n, t in expected_stubs().items()])
+    folder_of(root / "carol", {**files, "camera.glsl": ENDLESS_CAMERA})
+    folder_of(root / "dave", files)
+    folder_of(root / "erin", {"essay.txt": "no code"})
+    (root / "frank.zip").write_text("not a zip")
+    (root / "__MACOSX").mkdir()
+    original = runner.run_worker
+
+    def crashing(spec, submission, *args, **kwargs):
+        if "dave" in str(submission):
+            raise RuntimeError("simulated grader crash")
+        return original(spec, submission, *args, **kwargs)
+
+    monkeypatch.setattr(runner, "run_worker", crashing)
+    out = tmp_path / "out"
+    chosen = ["camera", "ray_sphere"]
+    report = class_grading.grade_class(root, out, jobs=2, time_limit=4, assignments=chosen, leaderboard=False)
+    assert (report.students, report.graded, report.skipped, report.failed) == (6, 4, 0, 2)
+    progress = capsys.readouterr().err
+    assert "alice: 200 / 200" in progress and "assignments" in progress and "elapsed" in progress
+
+    rows = {r["student"]: r for r in csv.DictReader((out / "class.csv").open())}
+    assert list(rows) == ["alice", "bob", "carol", "dave", "erin", "frank"]
+    assert (rows["alice"]["status"], rows["alice"]["total"], rows["alice"]["max"]) == ("graded", "200.0", "200.0")
+    assert rows["bob"]["camera"] == "0.0" and rows["bob"]["source"].endswith("bob.zip")
+    assert rows["carol"]["camera"] == "0.0" and rows["carol"]["ray_sphere"] == "100.0"
+    assert "camera: time limit of 4 s exceeded" in rows["carol"]["problems"]
+    assert "simulated grader crash" in rows["dave"]["problems"] and rows["dave"]["total"] == "0.0"
+    assert rows["erin"]["status"] == "malformed" and "no assignment files" in rows["erin"]["problems"]
+    assert rows["frank"]["status"] == "malformed" and "not a readable zip" in rows["frank"]["problems"]
+    for student in ("alice", "bob", "carol"):
+        assert json.loads((out / "students" / student / "grade.json").read_text())["status"] == "graded"
+        assert (out / "students" / student / "report.html").is_file()
+    assert list((out / "students" / "bob" / "images").glob("*.png"))      # failing scenes, pictured
+
+    summary = (out / "summary.md").read_text()
+    assert "| camera | 4 |" in summary and "## Most common failing tests" in summary and "- erin:" in summary
+    failing = list(csv.DictReader((out / "summary_failing_tests.csv").open()))
+    assert failing[0]["assignment"] == "camera" and int(failing[0]["failed"]) == 3
+    assert {r["assignment"] for r in csv.DictReader((out / "summary_assignments.csv").open())} == set(chosen)
+
+    # A rerun grades only what changed; --regrade grades everything again.
+    monkeypatch.setattr(runner, "run_worker", original)
+    options = {"jobs": 2, "time_limit": 4, "assignments": chosen, "leaderboard": False, "progress": False}
+    assert class_grading.grade_class(root, out, **options).graded == 0
+    (root / "bob.zip").unlink()
+    make_zip(root / "bob.zip", [(n, t.encode(), None) for n, t in files.items()])
+    again = class_grading.grade_class(root, out, **options)
+    assert (again.graded, again.skipped) == (1, 5)
+    assert {r["student"]: r["total"] for r in csv.DictReader((out / "class.csv").open())}["bob"] == "200.0"
+    forced = class_grading.grade_class(root, out, **{**options, "assignments": ["ray_sphere"]}, regrade=True,
+                                       html=False)
+    assert (forced.graded, forced.skipped) == (4, 0)
+
+
+def test_progress_estimates_the_time_left():
+    class Stream(list):
+        def write(self, text):
+            self.append(text)
+
+        def flush(self):
+            pass
+
+    stream = Stream()
+    bar = class_grading.Progress(tasks=4, students=2, stream=stream)
+    assert "estimating" in bar.line()
+    bar.task_done()
+    bar.task_done()
+    bar.student_done("alice", "100 / 100")
+    assert "1/2 submissions, 2/4 assignments" in stream[-1] and "left" in stream[-1]
