@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..gl_context import create_context, renderer_name
+from ..gl_context import create_context, make_current, renderer_name
 from ..renderer import Renderer
 from . import plot, report
 from .config import BenchPlan
@@ -49,8 +49,8 @@ class BenchResult:
 
 
 def machine_description(ctx) -> str:
-    clock = ("wall clock to glFinish (software rasteriser: the timer query covers only part "
-             "of the frame)" if is_software_renderer(ctx) else "GL timer query")
+    clock = ("wall clock to glFinish (software rasteriser: its timer query is not the frame "
+             "time, see framework/bench/timing.py)" if is_software_renderer(ctx) else "GL timer query")
     load = ""
     if hasattr(os, "getloadavg"):
         load = f", load average {os.getloadavg()[0]:.1f} at start"
@@ -61,15 +61,14 @@ def machine_description(ctx) -> str:
 def run_bench(out: Path, plan: BenchPlan, progress: bool = True, log=None, ctx=None) -> BenchResult:
     """Run the plan's sections, write the files into `out`, return what was measured.
 
-    `ctx`: the OpenGL context to use (left open); by default one is made and released. A
-    process that already renders with a context must pass it: making another one makes that
-    one current, and draws through the first then go astray."""
+    `ctx`: the OpenGL context to use (left open); by default one is made and released."""
     log = log or (lambda line: print(line, flush=True))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     own = ctx is None
     ctx = create_context() if own else ctx
+    make_current(ctx)
     try:
         bench = Bench(Renderer(ctx), plan.warmup, plan.frames)
         result = BenchResult(plan, machine_description(ctx))

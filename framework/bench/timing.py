@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import moderngl
 
+from ..gl_context import make_current
 from ..renderer import TABLE_UNIT, Renderer
 from ..scene import Method, Scene
 from ..uniforms import scene_uniforms, set_uniforms
@@ -76,6 +77,7 @@ class FrameTimer:
 
     def _bind(self, job: Job) -> moderngl.VertexArray:
         """The state Renderer.draw sets up for the job, and the vertex array to draw."""
+        make_current(self.ctx)
         framebuffer = self.framebuffer(job.width, job.height)
         program = job.renderer.programs.scene_program(job.scene, job.method, job.width / job.height)
         set_uniforms(program, scene_uniforms(job.scene, job.method, job.width, job.height))
