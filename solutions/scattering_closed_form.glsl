@@ -59,10 +59,17 @@ vec3 in_scattering_closed_form(vec3 eye, vec3 dir, float t_start, float t_end, v
     vec3 pa = eye + t_start * dir;
     float step = (t_end - t_start) / float(view_samples);
     vec3 extinction = extinction_coefficient();
+    // D(Pa P) by the subtraction trick along the whole ray: the direction whose table path
+    // stays in the air is the same for every sample, so Pa's lookup is made once.
+    bool towards_ground = ground_distance(pa, dir) >= 0.0;
+    vec3 away = towards_ground ? -dir : dir;
+    float depth_at_camera = optical_depth_closed_form(pa, away);
     vec3 sum = vec3(0.0);
     for (int i = 0; i < view_samples; ++i) {
         vec3 p = eye + (t_start + (float(i) + 0.5) * step) * dir;
-        float depth = optical_depth_closed_form(p, sun_dir) + optical_depth_between_closed_form(pa, p);
+        float depth_here = optical_depth_closed_form(p, away);
+        float view_depth = towards_ground ? depth_here - depth_at_camera : depth_at_camera - depth_here;
+        float depth = optical_depth_closed_form(p, sun_dir) + max(view_depth, 0.0);
         sum += density(altitude(p)) * exp(-extinction * depth);
     }
     sum *= step / atmosphere_thickness();
