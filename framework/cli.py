@@ -183,9 +183,11 @@ def cmd_grade_class(args) -> int:
     unknown = [a for a in args.assignments or [] if a not in ASSIGNMENTS]
     if unknown:
         raise SceneError(f"unknown assignment {unknown[0]!r}; choose one of {', '.join(ASSIGNMENTS)}")
-    if args.jobs < 1:
+    from .course.gradescope import available_cores
+    jobs = args.jobs if args.jobs is not None else available_cores()
+    if jobs < 1:
         raise SceneError("--jobs must be at least 1")
-    report = grade_class(args.submissions, args.out, jobs=args.jobs, regrade=args.regrade,
+    report = grade_class(args.submissions, args.out, jobs=jobs, regrade=args.regrade,
                          leaderboard=not args.no_leaderboard, time_limit=args.time_limit,
                          assignments=args.assignments, progress=not args.quiet, html=not args.no_html)
     print(report.summary)
@@ -290,7 +292,8 @@ def build_parser() -> argparse.ArgumentParser:
                                            "per student, a class CSV and a summary (staff)")
     p.add_argument("submissions", type=Path, help="folder with one folder or .zip per student")
     p.add_argument("--out", type=Path, required=True, help="folder for the reports, class.csv and summary.md")
-    p.add_argument("--jobs", type=int, default=1, help="assignments graded at once (default 1)")
+    p.add_argument("--jobs", type=int, help="assignments graded at once (default: the cores this process "
+                                            "may use)")
     p.add_argument("--regrade", action="store_true", help="grade again the submissions graded before")
     p.add_argument("--no-leaderboard", action="store_true",
                    help="do not measure the scattering shaders' frame time and error")

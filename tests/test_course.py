@@ -398,3 +398,21 @@ def test_progress_estimates_the_time_left():
     bar.task_done()
     bar.student_done("alice", "100 / 100")
     assert "1/2 submissions, 2/4 assignments" in stream[-1] and "left" in stream[-1]
+
+
+def test_the_staff_commands(tmp_path, capsys):
+    from framework.cli import main as atmos
+    folder_of(tmp_path / "class" / "alice", solutions())
+    assert atmos(["grade-class", str(tmp_path / "class"), "--out", str(tmp_path / "out"), "--assignment", "camera",
+                  "--no-html", "--quiet", "--jobs", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "# Class summary" in printed and "1 graded now" in printed
+    assert (tmp_path / "out" / "class.csv").read_text().splitlines()[1].startswith("alice,graded,100.0")
+    assert atmos(["gradescope", str(tmp_path / "autograder.zip"), "--no-leaderboard"]) == 0
+    with zipfile.ZipFile(tmp_path / "autograder.zip") as zf:
+        assert json.loads(zf.read("autograder.json"))["leaderboard"] is False
+    (tmp_path / "busy").mkdir()
+    (tmp_path / "busy" / "thesis.tex").write_text("mine")
+    assert atmos(["release", str(tmp_path / "busy"), "--replace"]) == 2
+    assert "does not look like an earlier release; refusing to delete it" in capsys.readouterr().err
+    assert (tmp_path / "busy" / "thesis.tex").exists()

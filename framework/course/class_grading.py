@@ -218,6 +218,9 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
     tasks = [(s, name) for s in students if s.folder is not None for name in chosen]
     bar = Progress(len(tasks), len(students) + skipped, enabled=progress)
     bar.done_students = skipped
+    if skipped and progress:
+        print(f"{skipped} submissions graded before with the same files and grader: skipped "
+              f"(--regrade grades them again)", file=sys.stderr)
     lock = threading.Lock()
     failed = 0
     for s in students:

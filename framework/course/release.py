@@ -59,7 +59,7 @@ class ReleaseSummary:
             (pn, pp), (hn, hp) = self.public[name], self.hidden[name]
             lines.append(f"{name:24s} {pn:4d} ({pp:5.1f} pts) {hn:14d} ({hp:5.1f} pts)")
         if self.skipped:
-            lines.append("left out (not source text): " + ", ".join(self.skipped))
+            lines.append("left out (not Python, GLSL, TOML or Markdown): " + ", ".join(self.skipped))
         return "\n".join(lines)
 
 

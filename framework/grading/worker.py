@@ -309,6 +309,8 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
             grader = AssignmentGrader(spec, student_dir, stub_dir, images, references or ReferenceImages(), source)
         except ContextUnavailable as exc:
             return failed_all(spec, f"the grader could not start: {exc}"), None
+        except ExpectedDataError as exc:
+            return failed_all(spec, f"the grader cannot run: {exc}"), None
         results = grader.run()
         if on_tests is not None:
             on_tests(results)
