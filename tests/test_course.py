@@ -130,6 +130,8 @@ def test_release_ships_no_solution_and_grades_without_one(tmp_path):
     camera = {t["name"]: t for t in by_name["camera"]["tests"]}
     assert camera["camera_ray: random cameras"]["status"] == "passed"
     assert "also ran your own" in camera["scene: noon_horizon"]["output"]
+    assert "scattering_closed_form.glsl, scattering_slow.glsl, terrain.glsl are still the stub" in \
+        camera["scene: noon_horizon"]["output"], camera["scene: noon_horizon"]["output"]
     slow = by_name["scattering_slow"]["tests"][3]["output"]
     assert "The error is in assignments/ray_sphere.glsl, another assignment's file" in slow, slow
 

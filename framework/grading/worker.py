@@ -119,6 +119,12 @@ class AssignmentGrader:
             graded.output += (f"\nThis test also ran your own {', '.join(borrowed)}: this copy of the course "
                               f"has no reference solutions, so a mistake there shows here too (the official "
                               f"grade uses the reference solutions for the other assignments).")
+            untouched = [name for name in borrowed
+                         if (self.student_dir / name).read_text(encoding="utf-8") == self.source.stub_text(name)]
+            if untouched:
+                graded.output += (f" {', '.join(untouched)} {'is' if len(untouched) == 1 else 'are'} still "
+                                  f"the stub: this test cannot pass here before "
+                                  f"{'it is' if len(untouched) == 1 else 'they are'} done.")
         return graded
 
     # -- the leaderboard --------------------------------------------------------------------
