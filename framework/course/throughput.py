@@ -55,7 +55,7 @@ def make_class(root: Path, students: int) -> list[str]:
         folder = root / name
         shutil.copytree(SOLUTIONS_DIR, folder)
         if choice == 2 and edits:              # one plausible mistake
-            entry = edits[(i // 4) * 7 % len(edits)]     # spread over the assignments
+            entry = edits[(i // 4) * 5 % len(edits)]     # spread over the assignments
             path = folder / f"{entry['assignment']}.glsl"
             text = path.read_text()
             for edit in entry["replace"]:
