@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -72,7 +73,8 @@ def cmd_render(args) -> int:
     save_png(out, frame.hdr, scene.exposure)
     if args.hdr:
         save_hdr(args.hdr, frame.hdr)
-    print(f"{scene.name}: {method.label}, {width}x{height}, GPU {frame.gpu_ms:.2f} ms "
+    gpu = "GPU time unknown (first draw)" if math.isnan(frame.gpu_ms) else f"GPU {frame.gpu_ms:.2f} ms"
+    print(f"{scene.name}: {method.label}, {width}x{height}, {gpu} "
           f"on {name} -> {out}" + (f", {args.hdr}" if args.hdr else ""))
     return 0
 

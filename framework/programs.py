@@ -27,8 +27,11 @@ METHOD_DEFINES = {"slow": "METHOD_SLOW", "lut": "METHOD_LUT", "closed": "METHOD_
 
 def source_roots(source: Path | None = None) -> list[SourceRoot]:
     """Where includes are looked up, in order: `source` (a submission, `assignments/`), then
-    `solutions/` where the project has it, then the framework's fixed shaders."""
+    `solutions/` where the project has it, then the framework's fixed shaders. Without a
+    source, a student's release (no solutions/) renders the student's own assignments/."""
     roots = []
+    if source is None and not SOLUTIONS_DIR.is_dir():
+        source = ASSIGNMENTS_DIR
     if source is not None:
         roots.append(SourceRoot.of(source))
     if SOLUTIONS_DIR.is_dir() and (source is None or Path(source).resolve() != SOLUTIONS_DIR):
