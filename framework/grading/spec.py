@@ -82,21 +82,25 @@ class AssignmentSpec:
                                                      if t.visibility in PUBLIC_VISIBILITIES))
 
 
-def _test(table: dict, where: str) -> TestSpec:
-    from .probes import PROBES
-    from ..scene import preset_names
-    fields = {f.name: f for f in dataclasses.fields(TestSpec)}
-    unknown = sorted(set(table) - set(fields))
+def _from_table(cls, table: dict, where: str, required: tuple[str, ...]):
+    """A spec dataclass from its TOML table: unknown or missing keys named, lists as tuples."""
+    unknown = sorted(set(table) - {f.name for f in dataclasses.fields(cls)})
     if unknown:
         raise SpecError(f"{where}: unknown key {unknown[0]!r}")
-    for required in ("name", "kind", "points"):
-        if required not in table:
-            raise SpecError(f"{where}: missing {required!r}")
+    for key in required:
+        if key not in table:
+            raise SpecError(f"{where}: missing {key!r}")
     values = dict(table)
     for key in ("samples", "size"):
         if key in values:
             values[key] = tuple(values[key])
-    test = TestSpec(**values)
+    return cls(**values)
+
+
+def _test(table: dict, where: str) -> TestSpec:
+    from .probes import PROBES
+    from ..scene import preset_names
+    test = _from_table(TestSpec, table, where, ("name", "kind", "points"))
     where = f"{where} ({test.name})"
     if test.kind not in ("probe", "scene"):
         raise SpecError(f"{where}: kind must be 'probe' or 'scene', got {test.kind!r}")
@@ -118,18 +122,7 @@ def _test(table: dict, where: str) -> TestSpec:
 
 def _leaderboard(table: dict, where: str) -> LeaderboardSpec:
     from ..scene import preset_names
-    fields = {f.name for f in dataclasses.fields(LeaderboardSpec)}
-    unknown = sorted(set(table) - fields)
-    if unknown:
-        raise SpecError(f"{where}: unknown key {unknown[0]!r}")
-    for required in ("scene", "method"):
-        if required not in table:
-            raise SpecError(f"{where}: missing {required!r}")
-    values = dict(table)
-    for key in ("samples", "size"):
-        if key in values:
-            values[key] = tuple(values[key])
-    board = LeaderboardSpec(**values)
+    board = _from_table(LeaderboardSpec, table, where, ("scene", "method"))
     if board.scene not in preset_names():
         raise SpecError(f"{where}: unknown scene {board.scene!r}")
     if board.method not in METHODS:
