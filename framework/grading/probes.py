@@ -295,10 +295,12 @@ def optical_depth_to_sun_slow_paths(rng):
     return paths_to_top(rng, "optical_depth_to_sun_slow", ["scattering_slow.glsl"], 60, ", 512")
 
 
-def view_rays(rng, scene: Scene, n: int, shadowed: bool):
+def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False):
     """Rays from cameras on the ground, in the air and in space, with their view segments
     (as render.frag computes them); `shadowed` picks rays whose segment crosses the planet's
-    shadow, with suns near and below the horizon, or rays entirely in sunlight."""
+    shadow, with suns near and below the horizon, or rays entirely in sunlight; `aligned`
+    sunlit rays within a few degrees of the sun or of the opposite direction (where the Mie
+    phase function tells the two apart)."""
     cameras, dirs, suns, starts, ends = [], [], [], [], []
     while len(cameras) < n:
         kind = rng.integers(3)
@@ -313,6 +315,9 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool):
         if shadowed:
             sun = sun - (np.dot(sun, up) + rng.uniform(0.0, 0.3)) * up
             sun /= np.linalg.norm(sun)
+        if aligned:
+            d = rng.choice([-1.0, 1.0]) * sun + 0.05 * unit_vectors(rng, 1)[0]
+            d /= np.linalg.norm(d)
         t0, t1 = reference.ray_sphere(eye, d, scene.atmosphere.radius)
         if t1 <= 0:
             continue
@@ -330,12 +335,12 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool):
 
 
 def in_scattering_probe(rng, function: str, shadowed: bool, output: str, includes: list[str],
-                        samples: int, light_samples: int = 0, model=None) -> ProbeSet:
+                        samples: int, light_samples: int = 0, model=None, aligned: bool = False) -> ProbeSet:
     """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
-    function on random rays, against the float64 reference (or `model`)."""
+    function on random rays (see view_rays), against the float64 reference (or `model`)."""
     scene = preset("noon_horizon")
     n = 40
-    eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed)
+    eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed, aligned)
     radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
     for i in range(n):
         evaluate = model or reference.in_scattering
@@ -360,6 +365,12 @@ def in_scattering_slow_sunlit(rng):
 @probe
 def in_scattering_slow_shadowed(rng):
     return in_scattering_probe(rng, "in_scattering_slow", True, "radiance", ["scattering_slow.glsl"], 128, 128)
+
+
+@probe
+def in_scattering_slow_towards_and_away_from_the_sun(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", ["scattering_slow.glsl"], 128, 128,
+                               aligned=True)
 
 
 @probe
