@@ -29,6 +29,10 @@ from .timing import is_software_renderer
 from .validity import ValidityMap, run_validity, validity_steps
 
 SECTIONS = ("sweep", "headline", "scaling", "specialisation", "validity", "scale_fit")
+# Each section: the BenchResult field it fills and the function that runs it.
+_RUNS = {"sweep": ("rows", run_sweep), "headline": ("headline", run_headline),
+         "scaling": ("scaling", run_scaling), "specialisation": ("specialisation", run_specialisation),
+         "validity": ("validity", run_validity), "scale_fit": ("scale_fit", run_scale_fit)}
 _STEPS = {"sweep": sweep_steps, "headline": headline_steps, "scaling": scaling_steps,
           "specialisation": specialisation_steps, "validity": validity_steps,
           "scale_fit": scale_fit_steps}
@@ -74,18 +78,9 @@ def run_bench(out: Path, plan: BenchPlan, progress: bool = True, log=None, ctx=N
         result = BenchResult(plan, machine_description(ctx))
         log(f"atmos bench ({plan.name}): {result.machine}")
         bar = Progress(sum(_STEPS[s](plan) for s in plan.sections), enabled=progress)
-        if "sweep" in plan.sections:
-            result.rows = run_sweep(bench, plan, bar)
-        if "headline" in plan.sections:
-            result.headline = run_headline(bench, plan, bar)
-        if "scaling" in plan.sections:
-            result.scaling = run_scaling(bench, plan, bar)
-        if "specialisation" in plan.sections:
-            result.specialisation = run_specialisation(bench, plan, bar)
-        if "validity" in plan.sections:
-            result.validity = run_validity(bench, plan, bar)
-        if "scale_fit" in plan.sections:
-            result.scale_fit = run_scale_fit(bench, plan, bar)
+        for section, (attribute, run) in _RUNS.items():
+            if section in plan.sections:
+                setattr(result, attribute, run(bench, plan, bar))
         bar.close()
         bench.timer.release()
     finally:
