@@ -111,7 +111,7 @@ def test_release_ships_no_solution_and_grades_without_one(tmp_path):
     assert stubs.returncode == 0, stubs.stderr
     grade = json.loads((tmp_path / "stubs.json").read_text())
     assert scores(grade) == {name: 0.0 for name in ASSIGNMENTS}
-    assert all(a["problem"] == "" for a in grade["assignments"])
+    assert all(a["problem"] == f"not started: {a['file']} is still the stub" for a in grade["assignments"])
     assert any("stored expected data of this release" in n for n in grade["notes"])
     submission = folder_of(tmp_path / "mine" / "assignments", solutions())
     graded = atmos_in(out, "grade", str(submission), "--json", str(tmp_path / "solutions.json"))

@@ -57,7 +57,7 @@ def test_stubs_score_zero_and_are_up_to_date():
     grade = grade_submission(ASSIGNMENTS_DIR)
     assert scores(grade) == {name: 0.0 for name in ASSIGNMENTS}
     for a in grade.assignments:
-        assert a.problem == ""                      # they compile and render: no crash
+        assert a.problem == f"not started: {a.file} is still the stub"     # compiled and rendered
         assert all("error" not in t.output for t in a.tests), a.assignment
 
 

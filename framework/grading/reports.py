@@ -7,7 +7,7 @@ import shutil
 from pathlib import Path
 
 from .leaderboard import describe, entries
-from .runner import GradeReport
+from .runner import NOT_STARTED, GradeReport
 
 OUTPUT_LINES_IN_TABLE = 4
 
@@ -20,11 +20,14 @@ def terminal_summary(grade: GradeReport, details: bool = True) -> str:
     percent = 100.0 * grade.score / grade.max_score if grade.max_score else 0.0
     lines.append(f"{'total':28s} {grade.score:6.1f} / {grade.max_score:5.1f}   {grade.seconds:5.1f}s   ({percent:.1f}%)")
     lines += [f"note: {note}" for note in grade.notes]
-    lines += [f"{a.assignment}: {describe(a.measurement)}" for a in grade.assignments if a.measurement]
+    lines += [f"{a.assignment}: {describe(a.measurement)}" for a in grade.assignments
+              if a.measurement and not a.problem.startswith(NOT_STARTED)]
     if details:
         for a in grade.assignments:
             failing = [t for t in a.tests if t.status != "passed"]
             if not failing or a.problem:
+                if a.problem.startswith(NOT_STARTED):
+                    continue       # the table says so; the tests' failures say nothing new
                 if a.problem:
                     lines += ["", f"{a.assignment}: {a.problem}"]
                     first = a.tests[0].output if a.tests else ""

@@ -117,7 +117,23 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
             problem = (f"the grader stopped with exit code {process.returncode} on this assignment"
                        + (f" ({tail[-1].strip()})" if tail else ""))
             return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
-    return report(spec, written[0], time.perf_counter() - started, "", written[1])
+    return report(spec, written[0], time.perf_counter() - started, not_started(spec, submission), written[1])
+
+
+NOT_STARTED = "not started"
+
+
+def not_started(spec: AssignmentSpec, submission: Path) -> str:
+    """A note when the student's file is still the untouched stub, else ""."""
+    from .expected import ExpectedDataError, default_source
+    path = submission / spec.file
+    try:
+        if path.is_symlink() or not path.is_file() or path.stat().st_size > 1_000_000:
+            return ""
+        untouched = path.read_text(encoding="utf-8") == default_source().stub_text(spec.file)
+    except (OSError, UnicodeDecodeError, ExpectedDataError):
+        return ""
+    return f"{NOT_STARTED}: {spec.file} is still the stub" if untouched else ""
 
 
 def report(spec: AssignmentSpec, tests: list[TestResult], seconds: float, problem: str,

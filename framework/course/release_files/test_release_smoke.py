@@ -47,5 +47,6 @@ def test_the_grader_runs_and_gives_the_stubs_nothing(tmp_path):
     assert process.returncode == 0, process.stderr
     grade = json.loads(report.read_text())
     for assignment in grade["assignments"]:
-        assert assignment["problem"] == "", assignment["problem"]
+        assert assignment["problem"] == f"not started: {assignment['file']} is still the stub", \
+            assignment["problem"]
         assert assignment["score"] == 0, assignment["assignment"]
