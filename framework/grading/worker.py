@@ -31,7 +31,7 @@ from ..scene import Method, preset
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError, read_glsl
 from ..uniforms import scene_uniforms
-from .expected import ExpectedDataError, ExpectedSource, default_source
+from .expected import ExpectedDataError, ExpectedSource, default_source, slug
 from .image_compare import compare_images
 from .probes import ProbeSet, fmt, make_probe
 from .reference_images import ReferenceImages
@@ -232,10 +232,6 @@ def compile_message(exc: Exception, student_prefix: str, stub: str,
             text += (f"\n{student_prefix.rstrip(':')} must define {name} with exactly this "
                      f"signature: {' '.join(signature.group(0).split())}")
     return text
-
-
-def slug(text: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in text).strip("_")[:60]
 
 
 def save_comparison(folder: Path, stem: str, actual, expected, exposure: float) -> dict[str, str]:
