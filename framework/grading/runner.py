@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..programs import ASSIGNMENTS, PROJECT_DIR
 from .spec import AssignmentSpec, load_specs
-from .worker import TestResult, failed_all
+from .worker import Status, TestResult, failed_all
 
 LAST_LINES = 3
 
@@ -29,6 +29,11 @@ class AssignmentReport:
     problem: str                 # "" when graded normally; else why it scored what it did
     tests: list[TestResult]
     measurement: dict | None = None   # the leaderboard's (leaderboard.Measurement), if measured
+
+    @property
+    def blocked_points(self) -> float:
+        """Points of tests blocked by another assignment: not earned, not lost."""
+        return round(sum(t.max_score for t in self.tests if t.status == Status.BLOCKED), 2)
 
 
 @dataclass
@@ -46,9 +51,15 @@ class GradeReport:
     def max_score(self) -> float:
         return sum(a.max_score for a in self.assignments)
 
+    @property
+    def blocked_points(self) -> float:
+        return round(sum(a.blocked_points for a in self.assignments), 2)
+
     def to_json(self) -> dict:
         data = asdict(self)
-        data.update(score=self.score, max_score=self.max_score)
+        data.update(score=self.score, max_score=self.max_score, blocked_points=self.blocked_points)
+        for entry, assignment in zip(data["assignments"], self.assignments):
+            entry["blocked_points"] = assignment.blocked_points
         return data
 
 

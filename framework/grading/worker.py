@@ -41,20 +41,31 @@ MAX_SHOWN_CASES = 3
 MAX_SHOWN_MESSAGES = 6
 
 
+class Status:
+    """What became of a test: PASSED (full points), FAILED (points lost to this assignment's
+    own work) or BLOCKED (it needs another assignment's file, which still fails its own tests:
+    its points are neither earned nor lost until that is fixed)."""
+    PASSED = "passed"
+    FAILED = "failed"
+    BLOCKED = "blocked"
+
+
 @dataclass
 class TestResult:
     name: str
     score: float
     max_score: float
-    status: str              # "passed" or "failed"
+    status: str              # a Status value
     output: str
     visibility: str
     images: dict[str, str] | None = None   # expected / actual / difference PNGs, relative paths
+    blocked_by: str = ""     # with Status.BLOCKED: the assignment to fix first
+    number: str = ""         # "5.3": assignment 5 of the handout, its third test
 
 
 def result(test: TestSpec, score: float, output: str, images=None) -> TestResult:
     score = round(min(max(score, 0.0), 1.0) * test.points, 2)
-    status = "passed" if score >= test.points else "failed"
+    status = Status.PASSED if score >= test.points else Status.FAILED
     return TestResult(test.name, score, float(test.points), status, output, test.visibility, images)
 
 
