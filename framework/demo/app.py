@@ -9,6 +9,7 @@ from typing import Callable
 
 from PIL import Image
 
+from ..heat_scale import LEGEND
 from ..scene import Method, SceneError, scene_to_toml
 from . import controls
 from .controls import DemoState
@@ -76,9 +77,7 @@ class DemoApp:
                 if state != self.state:
                     self.state, self.dirty = state, True
                     if name == "view" and state.view == "difference":
-                        self.log("difference view: |left - right| / max(|right|, 1e-3), largest "
-                                 "channel: black <= 0.01 %, blue 0.1 %, green 1 %, yellow 10 %, "
-                                 "red >= 100 %, white NaN/Inf")
+                        self.log(f"difference view: |left - right| / max(|right|, 1e-3); {LEGEND}")
             elif name == "save":
                 self.save_numbered()
             elif name == "help":

@@ -5,15 +5,13 @@ from __future__ import annotations
 import moderngl
 import numpy as np
 
+from ..heat_scale import heat_colors
 from ..metrics import relative_error
 from ..programs import SHADER_DIR
 from ..shader_program import compile_program
 from ..shader_source import ShaderLoader, SourceRoot
 
 MODES = {"single": 0, "split": 1, "difference": 2}
-HEAT_STOPS = np.array([[0.0, 0.0, 0.0], [0.1, 0.2, 1.0], [0.0, 0.8, 0.2],
-                       [1.0, 0.9, 0.0], [1.0, 0.0, 0.0]])
-HEAT_LOG10_RANGE = (-4.0, 0.0)
 LEFT_UNIT, RIGHT_UNIT = 1, 2       # texture units (the renderer's table uses unit 0)
 
 
@@ -49,13 +47,4 @@ class DisplayPass:
 
 def heat_map(left_hdr: np.ndarray, right_hdr: np.ndarray) -> np.ndarray:
     """What the difference view shows, computed on the CPU: 8-bit sRGB levels (H, W, 3)."""
-    difference = relative_error(left_hdr, right_hdr).max(axis=-1)
-    low, high = HEAT_LOG10_RANGE
-    with np.errstate(divide="ignore"):
-        t = np.clip((np.log10(np.maximum(difference, 1e-30)) - low) / (high - low), 0.0, 1.0) * 4.0
-    i = np.minimum(t.astype(int), 3)
-    f = (t - i)[..., None]
-    color = HEAT_STOPS[i] * (1.0 - f) + HEAT_STOPS[i + 1] * f
-    color[difference >= 1e29] = 1.0
-    return np.round(color * 255.0).astype(np.uint8)
-
+    return heat_colors(relative_error(left_hdr, right_hdr).max(axis=-1))

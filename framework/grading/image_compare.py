@@ -5,7 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..metrics import RADIANCE_FLOOR
+from ..heat_scale import heat_colors
+from ..metrics import RADIANCE_FLOOR, relative_error
 
 
 @dataclass(frozen=True)
@@ -66,14 +67,5 @@ def compare_images(image: np.ndarray, expected: np.ndarray, stub: np.ndarray,
 
 
 def heat_map(image: np.ndarray, expected: np.ndarray) -> np.ndarray:
-    """uint8 RGB picture of the relative difference: black 0, through red, to yellow at 100%
-    and beyond; NaN and Inf in magenta."""
-    image = np.asarray(image, dtype=np.float64)
-    expected = np.asarray(expected, dtype=np.float64)
-    finite = np.isfinite(image).all(axis=-1)
-    diff = np.abs(np.where(np.isfinite(image), image, 0.0) - expected)
-    relative = (diff / np.maximum(np.abs(expected), RADIANCE_FLOOR)).max(axis=-1)
-    level = np.clip(np.log10(np.maximum(relative, 1e-3)) / 3.0 + 1.0, 0.0, 1.0)   # 0.1% .. 100%
-    rgb = np.stack([np.clip(2 * level, 0, 1), np.clip(2 * level - 1, 0, 1), np.zeros_like(level)], axis=-1)
-    rgb[~finite] = (1.0, 0.0, 1.0)
-    return np.round(rgb * 255).astype(np.uint8)
+    """uint8 RGB picture of the relative difference, on the scale of heat_scale.py (LEGEND)."""
+    return heat_colors(relative_error(image, expected).max(axis=-1))
