@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from .gl_context import ContextUnavailable
+from .methods import names as method_names
 from .scene import SceneError
 from .shader_program import ShaderCompileError
 from .shader_source import ShaderSourceError
@@ -51,6 +52,13 @@ def cmd_scenes(args) -> int:
     return 0
 
 
+def cmd_methods(args) -> int:
+    from .methods import listing
+    for line in listing():
+        print(line)
+    return 0
+
+
 def cmd_render(args) -> int:
     from .gl_context import create_context, renderer_name
     from .image import save_hdr, save_png
@@ -81,7 +89,35 @@ def cmd_render(args) -> int:
 
 def cmd_gallery(args) -> int:
     from .gallery import run_gallery
-    return run_gallery(args.out, args.size, args.samples, args.scenes)
+    return run_gallery(args.out, args.size, args.samples, args.scenes, args.method)
+
+
+def is_release() -> bool:
+    """True in the student release, which has no solutions/."""
+    from .programs import SOLUTIONS_DIR
+    return not SOLUTIONS_DIR.is_dir()
+
+
+def staff_only(command: str) -> int | None:
+    """Exit status 2, said in one line, for a staff command run in the student release."""
+    if not is_release():
+        return None
+    print(f"atmos {command}: needs the staff repository (with solutions/); this copy of the course "
+          f"is the student release", file=sys.stderr)
+    return 2
+
+
+def submission_problem(folder: Path) -> str | None:
+    """Why `folder` cannot be graded at all (missing, not a folder, no GLSL file), else None."""
+    from .programs import ASSIGNMENTS
+    if not folder.exists():
+        return f"{folder}: no such folder"
+    if not folder.is_dir():
+        return f"{folder} is not a folder; give the folder that holds your .glsl files"
+    if not any((folder / f"{name}.glsl").exists() for name in ASSIGNMENTS):
+        return (f"{folder} has none of the assignment files ({', '.join(f'{n}.glsl' for n in ASSIGNMENTS)}); "
+                f"give the folder that holds them")
+    return None
 
 
 def cmd_grade(args) -> int:
@@ -91,22 +127,46 @@ def cmd_grade(args) -> int:
     from .programs import ASSIGNMENTS
     if args.assignment and args.assignment not in ASSIGNMENTS:
         raise SceneError(f"unknown assignment {args.assignment!r}; choose one of {', '.join(ASSIGNMENTS)}")
-    with tempfile.TemporaryDirectory(prefix="atmos-images-") as images:
-        grade = grade_submission(args.submission, [args.assignment] if args.assignment else None,
-                                 Path(images) if args.html else None, args.jobs, args.time_limit,
-                                 leaderboard=not args.no_leaderboard)
-        print(reports.terminal_summary(grade))
-        if args.json:
-            reports.write_json(grade, args.json)
-        if args.gradescope:
-            reports.write_gradescope(grade, args.gradescope)
-        if args.html:
-            print(f"report: {reports.write_html(grade, args.html, Path(images))}")
+    if args.fail_under is not None and not 0 <= args.fail_under <= 100:
+        raise SceneError(f"--fail-under is a percentage from 0 to 100, got {args.fail_under:g}")
+    problem = submission_problem(args.submission)
+    if problem:
+        raise SceneError(problem)
+    percent = [0.0]
+
+    def grade_once() -> None:
+        with tempfile.TemporaryDirectory(prefix="atmos-images-") as images:
+            grade = grade_submission(args.submission, [args.assignment] if args.assignment else None,
+                                     Path(images) if args.html else None, args.jobs, args.time_limit,
+                                     leaderboard=not args.no_leaderboard)
+            print(reports.terminal_summary(grade), flush=True)
+            if args.json:
+                reports.write_json(grade, args.json)
+                print(f"JSON report: {args.json.resolve()}")
+            if args.gradescope:
+                reports.write_gradescope(grade, args.gradescope)
+                print(f"Gradescope results: {args.gradescope.resolve()}")
+            if args.html:
+                path = reports.write_html(grade, args.html, Path(images))
+                print(f"HTML report: {path.resolve()} (open it in a browser)")
+        percent[0] = 100.0 * grade.score / grade.max_score if grade.max_score else 0.0
+
+    if args.watch:
+        from .grading.watch import watch
+        watch(args.submission, grade_once)
+        return 0
+    grade_once()
+    if args.fail_under is not None and percent[0] < args.fail_under:
+        print(f"atmos grade: {percent[0]:.1f}% is below --fail-under {args.fail_under:g}%", file=sys.stderr)
+        return 1
     return 0
 
 
 def cmd_stubs(args) -> int:
     from .stubs import drifted, write_stubs
+    refused = staff_only("stubs")
+    if refused:
+        return refused
     if args.check:
         stale = drifted()
         if stale:
@@ -122,6 +182,10 @@ def cmd_stubs(args) -> int:
 
 def cmd_demo(args) -> int:
     from .demo import resolve_source, run_demo
+    if args.source == "solutions":
+        refused = staff_only("demo --source solutions")
+        if refused:
+            return refused
     method = method_from_args(args.method, args.samples, args.table_size)
     return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size, args.out)
 
@@ -157,6 +221,9 @@ def cmd_bench(args) -> int:
 
 
 def cmd_release(args) -> int:
+    refused = staff_only("release")
+    if refused:
+        return refused
     from .course.release import ReleaseError, make_release
     try:
         summary = make_release(args.out, replace=args.replace)
@@ -168,6 +235,9 @@ def cmd_release(args) -> int:
 
 
 def cmd_gradescope(args) -> int:
+    refused = staff_only("gradescope")
+    if refused:
+        return refused
     from .course.gradescope import AutograderError, make_autograder
     try:
         names = make_autograder(args.out, leaderboard=not args.no_leaderboard)
@@ -180,6 +250,9 @@ def cmd_gradescope(args) -> int:
 
 
 def cmd_grade_class(args) -> int:
+    refused = staff_only("grade-class")
+    if refused:
+        return refused
     from .course.class_grading import grade_class
     from .programs import ASSIGNMENTS
     unknown = [a for a in args.assignments or [] if a not in ASSIGNMENTS]
@@ -213,9 +286,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("scenes", help="list the scene presets")
     p.set_defaults(run=cmd_scenes)
 
+    p = sub.add_parser("methods", help="list the scattering methods: what each models, its cost per pixel")
+    p.set_defaults(run=cmd_methods)
+
     p = sub.add_parser("render", help="render one scene with one method to PNG (and .npy HDR)")
     p.add_argument("--scene", required=True, help="preset name (see `atmos scenes`) or a scene .toml")
-    p.add_argument("--method", choices=("slow", "lut", "closed"), default="slow")
+    p.add_argument("--method", choices=method_names(), default="slow", help="see `atmos methods`")
     p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light)")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
@@ -230,6 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=parse_size, default=(128, 96), help="WIDTHxHEIGHT (default 128x96)")
     p.add_argument("--samples", type=int, default=16, help="N (and M for the slow integral), default 16")
     p.add_argument("--scenes", nargs="*", help="presets to render (default: all)")
+    p.add_argument("--method", nargs="+", choices=method_names(), metavar="NAME",
+                   help="methods to render (default: the course's three; see `atmos methods`)")
     p.set_defaults(run=cmd_gallery)
 
     p = sub.add_parser("grade", help="grade a submission (default assignments/) against the solutions")
@@ -243,6 +321,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, help="seconds per assignment (default: from each spec)")
     p.add_argument("--no-leaderboard", action="store_true",
                    help="do not measure the scattering shaders' frame time and error")
+    p.add_argument("--fail-under", type=float, metavar="PCT",
+                   help="exit with status 1 when the total is below PCT percent (for a pre-commit hook or CI)")
+    p.add_argument("--watch", action="store_true",
+                   help="grade again whenever a file in the folder changes (Ctrl-C stops)")
     p.set_defaults(run=cmd_grade)
 
     p = sub.add_parser("stubs", help="regenerate assignments/ from the marked regions of solutions/")
@@ -252,9 +334,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="the instructor's window: fly from the ground to space, move "
                                     "the sun, compare methods (H in the window lists the keys)")
     p.add_argument("--scene", default="noon_horizon", help="preset name or scene .toml (default noon_horizon)")
-    p.add_argument("--source", default="solutions",
-                   help="solutions (default), assignments, or a folder of GLSL that shadows solutions/")
-    p.add_argument("--method", choices=("slow", "lut", "closed"), default="slow")
+    p.add_argument("--source", help="solutions (the default in the staff repository), assignments "
+                                    "(the default in the student release), or a folder of GLSL that "
+                                    "shadows solutions/")
+    p.add_argument("--method", choices=method_names(), default="slow", help="see `atmos methods`")
     p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light), default 16")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="window WIDTHxHEIGHT (default 640x480)")
