@@ -175,7 +175,7 @@ def cmd_stubs(args) -> int:
             return 1
         print("assignments/ matches solutions/")
         return 0
-    changed = write_stubs()
+    changed = write_stubs(force=args.force)
     print("wrote " + (", ".join(f"assignments/{n}" for n in changed) if changed else "nothing (up to date)"))
     return 0
 
@@ -329,6 +329,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("stubs", help="regenerate assignments/ from the marked regions of solutions/")
     p.add_argument("--check", action="store_true", help="only check that assignments/ is up to date")
+    p.add_argument("--force", action="store_true",
+                   help="also replace files edited since they were generated (keeping NAME.bak)")
     p.set_defaults(run=cmd_stubs)
 
     p = sub.add_parser("demo", help="the instructor's window: fly from the ground to space, move "

@@ -8,20 +8,27 @@ In `solutions/`, each function body a student writes is marked:
     ...the reference code...
     // END SOLUTION
 
-`atmos stubs` writes `assignments/` from them; `atmos stubs --check` says which files differ.
+`atmos stubs` writes `assignments/` from them (a file edited since it was generated is kept
+unless --force); `atmos stubs --check` says which files differ.
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import re
+import shutil
 from pathlib import Path
 
-from .programs import ASSIGNMENTS, ASSIGNMENTS_DIR, SOLUTIONS_DIR
+from .programs import ASSIGNMENTS, ASSIGNMENTS_DIR, PACKAGE_DIR, SOLUTIONS_DIR
 
 BEGIN = re.compile(r"^\s*// BEGIN SOLUTION\s*$")
 END = re.compile(r"^\s*// END SOLUTION\s*$")
 TODO = re.compile(r"^(\s*)// TODO:")
 STUB = re.compile(r"^(\s*)// stub: (.*)$")
 CONTINUATION = re.compile(r"^\s*//\s{2,}\S")
+# The SHA-256 of each stub `atmos stubs` last wrote, so that it can tell a stub that is only out
+# of date (replaced) from a file with someone's work in it (kept unless --force).
+STUB_RECORD = PACKAGE_DIR / "stubs_generated.json"
 
 
 class StubError(ValueError):
@@ -66,15 +73,47 @@ def expected_stubs(solutions: Path = SOLUTIONS_DIR) -> dict[str, str]:
             for name in ASSIGNMENTS}
 
 
-def write_stubs(assignments: Path = ASSIGNMENTS_DIR, solutions: Path = SOLUTIONS_DIR) -> list[str]:
-    """Write every stub; return the names of the files that changed."""
+def text_digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def read_record(record: Path) -> dict[str, str]:
+    """file name -> SHA-256 of the stub last written for it."""
+    try:
+        data = json.loads(record.read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def write_stubs(assignments: Path = ASSIGNMENTS_DIR, solutions: Path = SOLUTIONS_DIR, force: bool = False,
+                record: Path = STUB_RECORD) -> list[str]:
+    """Write every stub; return the names of the files that changed. A file that is neither
+    the stub last written for it nor the current stub has someone's work in it: StubError,
+    unless `force`, which keeps that file as NAME.bak before replacing it."""
     assignments.mkdir(parents=True, exist_ok=True)
-    changed = []
-    for name, text in expected_stubs(solutions).items():
+    written = read_record(record)
+    stubs = expected_stubs(solutions)
+    edited = []
+    for name, text in stubs.items():
         path = assignments / name
-        if not path.exists() or path.read_text() != text:
-            path.write_text(text)
+        if path.exists():
+            current = path.read_text(encoding="utf-8")
+            if current != text and text_digest(current) != written.get(name):
+                edited.append(name)
+    if edited and not force:
+        raise StubError(f"{', '.join(edited)} in {assignments} {'differs' if len(edited) == 1 else 'differ'} "
+                        f"from the stub last generated; give --force to replace "
+                        f"{'it' if len(edited) == 1 else 'them'} (the old text is kept as .bak)")
+    changed = []
+    for name, text in stubs.items():
+        path = assignments / name
+        if not path.exists() or path.read_text(encoding="utf-8") != text:
+            if name in edited:
+                shutil.copyfile(path, path.with_name(name + ".bak"))
+            path.write_text(text, encoding="utf-8")
             changed.append(name)
+    record.write_text(json.dumps({name: text_digest(text) for name, text in stubs.items()}, indent=1) + "\n")
     return changed
 
 
