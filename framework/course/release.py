@@ -1,8 +1,9 @@
 """`atmos release OUT_DIR`: the repository students get.
 
 What it holds: the framework, assignments/ (the stubs, generated afresh from the solutions, and
-the handout assignments/README.md), README.md, pyproject.toml, the public tests (the specs with
-only the tests whose visibility is "visible"), the expected data those tests need in place of
+the handout assignments/README.md), a README.md written for students (release_files/README.md:
+setup, their commands, how the local grade works, how to submit), pyproject.toml, the public
+tests (the specs with only the tests whose visibility is "visible"), the expected data those tests need in place of
 the solutions (framework/grading/expected/: the solution's and the stub's render of every
 public scene test, the solution's optical-depth table for the LUT probes; the probes' other
 expected values come from the float64 reference, which ships), and a tests/ folder whose
@@ -10,13 +11,14 @@ tests pass there (a smoke test of the installation; students run the README's te
 
 What it does not hold: solutions/, the hidden tests and their data, the staff's tests (their
 corpus of alternative solutions and mutants is made of solution code), anything compiled, and
-no line of a solution. `check_release` verifies the last on the written tree: every line that
-a solution has inside `// BEGIN SOLUTION ... // END SOLUTION` and its stub does not (that is,
-the solution's own code and comments), unless it is a line of the public GLSL anyway, must
-appear in no file of the release.
+no line of a solution, and no Markdown link to a file it leaves out. `check_release` verifies
+both on the written tree: every line that a solution has inside `// BEGIN SOLUTION ... // END
+SOLUTION` and its stub does not (that is, the solution's own code and comments), unless it is
+a line of the public GLSL anyway, must appear in no file of the release.
 """
 from __future__ import annotations
 
+import re
 import shutil
 import tomllib
 from dataclasses import dataclass, field
@@ -25,7 +27,10 @@ from pathlib import Path
 from ..programs import ASSIGNMENTS, ASSIGNMENTS_DIR, PROJECT_DIR, SHADER_DIR, SOLUTIONS_DIR
 from ..stubs import BEGIN, CONTINUATION, END, STUB, TODO, expected_stubs
 
-TOP_LEVEL_FILES = ("pyproject.toml", "README.md", ".gitignore", "LICENSE")
+TOP_LEVEL_FILES = ("pyproject.toml", ".gitignore", "LICENSE")
+# The release's README is written for students (release_files/README.md), not the staff's.
+STUDENT_README = Path(__file__).parent / "release_files" / "README.md"
+MARKDOWN_LINK = re.compile(r"\]\(([^)\s]+)\)|<img[^>]*\ssrc=['\"]([^'\"]+)")
 # What may be copied from framework/: source and data in text form only (no caches, no binaries).
 TEXT_SUFFIXES = {".py", ".glsl", ".vert", ".frag", ".toml", ".md", ".txt", ".json"}
 SKIPPED_PARTS = {"__pycache__", ".pytest_cache"}
@@ -127,7 +132,23 @@ def check_release(folder: Path, solutions: Path = SOLUTIONS_DIR) -> list[str]:
         for line in secret:
             if line in text:
                 problems.append(f"{relative} contains a line of a solution: {line[:40]!r}...")
+        if path.suffix == ".md":
+            problems += [f"{relative} links {target}, which the release does not have"
+                         for target in broken_links(path, folder)]
     return problems
+
+
+def broken_links(markdown: Path, folder: Path) -> list[str]:
+    """The relative links and pictures of a Markdown file that lead to nothing in `folder`."""
+    broken = []
+    for match in MARKDOWN_LINK.finditer(markdown.read_text(encoding="utf-8", errors="replace")):
+        target = (match.group(1) or match.group(2)).split("#")[0]
+        if not target or re.match(r"^[a-z]+:", target):
+            continue          # a web address, a mail address or an anchor in the same page
+        resolved = (markdown.parent / target).resolve()
+        if not resolved.is_relative_to(folder.resolve()) or not resolved.exists():
+            broken.append(target)
+    return broken
 
 
 # -- the public specs ----------------------------------------------------------------------------
@@ -225,6 +246,7 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
         for name in TOP_LEVEL_FILES:
             if (project / name).is_file():
                 shutil.copyfile(project / name, partial / name)
+        shutil.copyfile(STUDENT_README, partial / "README.md")
         skipped = _copy_framework(project / "framework", partial / "framework")
         write_public_specs(partial / SPECS_RELATIVE, SPEC_DIR)
         (partial / "assignments").mkdir()
