@@ -12,17 +12,20 @@ from .renderer import Renderer
 from .scene import METHODS, Method, preset, preset_names
 
 
-def run_gallery(out: Path, size: tuple[int, int], samples: int, scenes: list[str] | None) -> int:
+def run_gallery(out: Path, size: tuple[int, int], samples: int, scenes: list[str] | None,
+                methods: list[str] | None = None) -> int:
+    """`methods`: names of framework/methods.py (default: the course's three)."""
     width, height = size
     out.mkdir(parents=True, exist_ok=True)
     ctx = create_context()
     try:
-        return _gallery(ctx, out, width, height, samples, scenes)
+        return _gallery(ctx, out, width, height, samples, scenes, methods or list(METHODS))
     finally:
         ctx.release()
 
 
-def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list[str] | None) -> int:
+def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list[str] | None,
+             methods: list[str]) -> int:
     renderer = Renderer(ctx)
     print(f"renderer: {renderer_name(ctx)}; {width}x{height}, N = M = {samples}; PNGs in {out}/")
     print(f"{'scene':20s} {'method':28s} {'GPU ms':>8s} {'mean err':>9s} {'p99 err':>9s} {'max lvl':>7s}")
@@ -33,7 +36,7 @@ def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list
         save_png(out / f"{scene.name}_reference.png", truth, scene.exposure)
         print(f"{scene.name:20s} {'float64 reference':28s} {'':>8s} "
               f"{'':>9s} {'':>9s} {'':>7s}  ({time.perf_counter() - started:.1f} s on the CPU)")
-        for method_name in METHODS:
+        for method_name in methods:
             method = Method(method_name, samples, samples)
             renderer.render(scene, method, width, height)        # compile and warm up
             frame = renderer.render(scene, method, width, height)

@@ -9,7 +9,7 @@ from .programs import ProgramCache
 from .scene import Scene
 from .uniforms import set_uniforms
 
-TABLE_PATH_SAMPLES = 512      # midpoint samples along each table path (lut_build.frag)
+TABLE_PATH_SAMPLES = 512      # midpoint samples along each table path (the builders)
 
 
 class OpticalDepthTables:
@@ -21,8 +21,9 @@ class OpticalDepthTables:
         self._tables: dict[tuple, moderngl.Texture] = {}
         self.builds = 0          # how many tables were built (the cache is tested on it)
 
-    def get(self, scene: Scene, size: tuple[int, int]) -> moderngl.Texture:
-        program = self.programs.get("lut_build.frag")
+    def get(self, scene: Scene, size: tuple[int, int], builder: str = "lut_build.frag") -> moderngl.Texture:
+        """The table `builder` (a fragment shader in framework/shaders) writes for the scene."""
+        program = self.programs.get(builder)
         key = (scene.planet.radius, dataclasses.astuple(scene.atmosphere), tuple(size), program.glo)
         if key not in self._tables:
             self._tables[key] = self._build(program, scene, size)

@@ -8,6 +8,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from .methods import method_info
 from .scene import Method, Scene
 from .shader_program import compile_program
 from .shader_source import ShaderLoader, SourceRoot
@@ -20,9 +21,6 @@ SOLUTIONS_DIR = PROJECT_DIR / "solutions"
 
 ASSIGNMENTS = ("camera", "ray_sphere", "terrain", "scattering_slow", "scattering_lut",
                "scattering_closed_form")
-SCATTERING_FILES = {"slow": "scattering_slow.glsl", "lut": "scattering_lut.glsl",
-                    "closed": "scattering_closed_form.glsl"}
-METHOD_DEFINES = {"slow": "METHOD_SLOW", "lut": "METHOD_LUT", "closed": "METHOD_CLOSED_FORM"}
 
 
 def source_roots(source: Path | None = None) -> list[SourceRoot]:
@@ -107,7 +105,7 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
     HAS_TERRAIN only where the planet has terrain and the view (image aspect `aspect`, width
     over height; None: any) may meet it; HAS_MIE only where Km > 0. `specialise=False` gives
     the unspecialised program, every feature compiled in (the benchmark's baseline)."""
-    defines = {METHOD_DEFINES[method.name]: 1}
+    defines = {method_info(method.name).define: 1}
     if scene.planet.terrain and (not specialise or view_may_see_planet(scene, aspect)):
         defines["HAS_TERRAIN"] = 1
     if scene.atmosphere.mie > 0.0 or not specialise:
@@ -146,7 +144,7 @@ class ProgramCache:
     def scene_source(self, scene: Scene, method: Method, aspect: float | None = None):
         """The assembled render.frag for the scene, the method and the image aspect."""
         return self.loader.load("render.frag", scene_defines(scene, method, aspect, self.specialise),
-                                {"SCATTERING": SCATTERING_FILES[method.name]})
+                                {"SCATTERING": method_info(method.name).scattering_file})
 
     def scene_program(self, scene: Scene, method: Method, aspect: float | None = None) -> moderngl.Program:
         return self._compiled(self.scene_source(scene, method, aspect))

@@ -9,6 +9,7 @@ import numpy as np
 
 from .gl_context import make_current
 from .lut import OpticalDepthTables
+from .methods import method_info
 from .programs import ProgramCache, source_roots
 from .scene import Method, Scene
 from .shader_source import ShaderLoader
@@ -21,10 +22,8 @@ LLVMPIPE_LOOP_LIMIT = 65535
 
 
 def loop_iterations(method: Method) -> int:
-    """Loop iterations per pixel: N (2M + 1) for the slow integral, N for the others."""
-    if method.name == "slow":
-        return method.view_samples * (2 * method.light_samples + 1)
-    return method.view_samples
+    """Loop iterations per pixel: N (2M + 1) with nested sums (the slow integrals), else N."""
+    return method_info(method.name).loop_iterations(method.view_samples, method.light_samples)
 
 
 def loop_limit_warning(ctx: moderngl.Context, method: Method) -> str | None:
@@ -61,15 +60,13 @@ class Renderer:
     def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer) -> float:
         """Draw the scene into `framebuffer`'s viewport (which may start anywhere in it, as the
         demo's split view does); return the GPU time in ms.
-        The LUT is built, once per atmosphere, only for the LUT method."""
+        An optical-depth table is built, once per atmosphere, only for a method that reads one."""
         make_current(self.ctx)
         x, y, width, height = framebuffer.viewport
         program = self.programs.scene_program(scene, method, width / height)
         set_uniforms(program, scene_uniforms(scene, method, width, height))
         set_uniforms(program, {"u_viewport_origin": (float(x), float(y))})
-        if method.name == "lut":
-            self.tables.get(scene, method.table_size).use(TABLE_UNIT)
-            set_uniforms(program, {"u_optical_depth_table": TABLE_UNIT})
+        self.bind_table(program, scene, method)
         framebuffer.use()
         vao = self.ctx.vertex_array(program, [])
         with self._query:
@@ -81,6 +78,13 @@ class Renderer:
             # draw with a wrapped value (2^32 - 1 ns): no time is known for that frame.
             return float("nan")
         return elapsed / 1e6
+
+    def bind_table(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
+        """Bind the method's optical-depth table (built on first use), if it reads one."""
+        builder = method_info(method.name).table_builder
+        if builder is not None:
+            self.tables.get(scene, method.table_size, builder).use(TABLE_UNIT)
+            set_uniforms(program, {"u_optical_depth_table": TABLE_UNIT})
 
     def render(self, scene: Scene, method: Method, width: int, height: int) -> Frame:
         make_current(self.ctx)

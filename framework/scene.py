@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .methods import COURSE_METHODS, method_info, names as method_names
+
 PRESET_DIR = Path(__file__).parent / "scenes"
 
 
@@ -270,7 +272,8 @@ def scene_to_toml(scene: Scene) -> str:
     ])
 
 
-METHODS = ("slow", "lut", "closed")
+# The course's methods (the assignments'); framework/methods.py lists every method.
+METHODS = COURSE_METHODS
 # The closed form's scale() coefficients: O'Neil's (H0 = 0.25, T/Ri = 0.025), or fitted to the
 # scene's own H0 and T/Ri (framework/scale_fit.py).
 SCALE_FITS = ("oneil", "fitted")
@@ -279,15 +282,15 @@ SCALE_FITS = ("oneil", "fitted")
 @dataclass(frozen=True)
 class Method:
     """How the scattering integral is evaluated, and with how much work."""
-    name: str = "slow"                        # slow | lut | closed
+    name: str = "slow"                        # a name of framework/methods.py
     view_samples: int = 16                    # N, outer samples along the view ray
     light_samples: int = 16                   # M, inner samples (slow integral only)
     table_size: tuple[int, int] = (64, 256)   # LUT texels: altitude x cosine (LUT only)
     scale_fit: str = "oneil"                  # closed form: O'Neil's scale() or one fitted to the scene
 
     def __post_init__(self):
-        if self.name not in METHODS:
-            raise SceneError(f"method: unknown method {self.name!r}; choose one of {', '.join(METHODS)}")
+        if self.name not in method_names():
+            raise SceneError(f"method: unknown method {self.name!r}; choose one of {', '.join(method_names())}")
         if self.scale_fit not in SCALE_FITS:
             raise SceneError(f"method: unknown scale fit {self.scale_fit!r}; choose one of {', '.join(SCALE_FITS)}")
         for label, value in (("view samples", self.view_samples), ("light samples", self.light_samples)):
@@ -299,10 +302,11 @@ class Method:
 
     @property
     def label(self) -> str:
-        if self.name == "slow":
-            return f"slow N={self.view_samples} M={self.light_samples}"
-        if self.name == "lut":
-            return f"lut N={self.view_samples} table={self.table_size[0]}x{self.table_size[1]}"
-        if self.scale_fit != "oneil":
-            return f"closed N={self.view_samples} fit={self.scale_fit}"
-        return f"closed N={self.view_samples}"
+        info = method_info(self.name)
+        if info.light_samples:
+            return f"{self.name} N={self.view_samples} M={self.light_samples}"
+        if info.needs_table:
+            return f"{self.name} N={self.view_samples} table={self.table_size[0]}x{self.table_size[1]}"
+        if info.scale_fit and self.scale_fit != "oneil":
+            return f"{self.name} N={self.view_samples} fit={self.scale_fit}"
+        return f"{self.name} N={self.view_samples}"

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import moderngl
 
 from ..gl_context import make_current
-from ..renderer import TABLE_UNIT, Renderer
+from ..renderer import Renderer
 from ..scene import Method, Scene
 from ..uniforms import scene_uniforms, set_uniforms
 
@@ -81,9 +81,7 @@ class FrameTimer:
         framebuffer = self.framebuffer(job.width, job.height)
         program = job.renderer.programs.scene_program(job.scene, job.method, job.width / job.height)
         set_uniforms(program, scene_uniforms(job.scene, job.method, job.width, job.height))
-        if job.method.name == "lut":
-            job.renderer.tables.get(job.scene, job.method.table_size).use(TABLE_UNIT)
-            set_uniforms(program, {"u_optical_depth_table": TABLE_UNIT})
+        job.renderer.bind_table(program, job.scene, job.method)
         framebuffer.use()
         if program.glo not in self._vaos:
             self._vaos[program.glo] = self.ctx.vertex_array(program, [])

@@ -1,8 +1,8 @@
 #version 330 core
 // The one program every scene and method runs: camera in space or in the air, sky or ground.
 //
-// Specialised by defines from the scene (framework/programs.py): METHOD_SLOW, METHOD_LUT or
-// METHOD_CLOSED_FORM picks the scattering method, and `#include SCATTERING` includes its file;
+// Specialised by defines from the scene (framework/programs.py): the method's define (its entry
+// in framework/methods.py) picks the scattering method, `#include SCATTERING` includes its file;
 // HAS_TERRAIN shades the surface; HAS_MIE adds Mie scattering. Writes HDR radiance.
 #include "atmosphere.glsl"
 #include "camera.glsl"
@@ -20,10 +20,14 @@
 #define IN_SCATTERING(eye, dir, t0, t1, view_t) \
     in_scattering_lut(eye, dir, t0, t1, u_sun_dir, u_view_samples, view_t)
 #define OPTICAL_DEPTH_TO_SUN(p) optical_depth_lut(p, u_sun_dir)
-#else
+#elif defined(METHOD_CLOSED_FORM)
 #define IN_SCATTERING(eye, dir, t0, t1, view_t) \
     in_scattering_closed_form(eye, dir, t0, t1, u_sun_dir, u_view_samples, view_t)
 #define OPTICAL_DEPTH_TO_SUN(p) optical_depth_closed_form(p, u_sun_dir)
+#endif
+// The framework's own methods (framework/methods.py) define both macros in their files.
+#if !defined(IN_SCATTERING) || !defined(OPTICAL_DEPTH_TO_SUN)
+#error "the method's file must define IN_SCATTERING and OPTICAL_DEPTH_TO_SUN (framework/methods.py)"
 #endif
 
 uniform vec2 u_viewport_origin;      // lower-left corner of the viewport, window pixels

@@ -1,0 +1,72 @@
+"""The registry of scattering methods: everything the framework needs to know about each one.
+
+A method is a GLSL file that render.frag includes as SCATTERING, selected by a define. The
+course's three (the assignments' slow integral, lookup table and O'Neil's closed form) keep
+their `#if defined(METHOD_...)` branch in render.frag; every other method's file defines
+the two macros render.frag calls itself:
+
+    IN_SCATTERING(eye, dir, t_start, t_end, view_transmittance) -> vec3 radiance
+    OPTICAL_DEPTH_TO_SUN(p) -> float D(p -> top) towards the sun
+
+A method that reads an optical-depth table names the fragment shader that builds it
+(framework/lut.py builds and caches the table; the renderer binds it as u_optical_depth_table).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class MethodInfo:
+    name: str                     # what --method takes
+    scattering_file: str          # included by render.frag as SCATTERING
+    define: str                   # the define that selects it in render.frag
+    models: str                   # what it models, one line
+    cost: str                     # its cost per pixel, one line (N view, M light samples)
+    table_builder: str | None = None   # fragment shader building its optical-depth table
+    light_samples: bool = False   # whether M (inner samples) is used
+    scale_fit: bool = False       # whether it evaluates scale() (O'Neil's or a fitted one)
+    course: bool = False          # one of the assignments' methods (solutions/)
+
+    @property
+    def needs_table(self) -> bool:
+        return self.table_builder is not None
+
+    def loop_iterations(self, view_samples: int, light_samples: int) -> int:
+        """Loop iterations per pixel: N (2M + 1) with nested sums, N otherwise."""
+        return view_samples * (2 * light_samples + 1) if self.light_samples else view_samples
+
+
+REGISTRY: tuple[MethodInfo, ...] = (
+    MethodInfo("slow", "scattering_slow.glsl", "METHOD_SLOW",
+               "Nishita's nested sums, midpoint rule, shadow tested per sample",
+               "N (2M + 1) density evaluations", light_samples=True, course=True),
+    MethodInfo("lut", "scattering_lut.glsl", "METHOD_LUT",
+               "outer sum with optical depths from a D(h, mu) table, mu uniform",
+               "N density evaluations, 2N + 2 table reads", table_builder="lut_build.frag",
+               course=True),
+    MethodInfo("closed", "scattering_closed_form.glsl", "METHOD_CLOSED_FORM",
+               "O'Neil's scale() closed form; no planet shadow, valid up to 90 degrees",
+               "N density evaluations, 2N + 2 scale() calls", scale_fit=True, course=True),
+)
+
+
+def names() -> tuple[str, ...]:
+    return tuple(info.name for info in REGISTRY)
+
+
+COURSE_METHODS = tuple(info.name for info in REGISTRY if info.course)
+
+
+def method_info(name: str) -> MethodInfo:
+    """The registry entry of `name`; KeyError names the known methods."""
+    for info in REGISTRY:
+        if info.name == name:
+            return info
+    raise KeyError(f"unknown method {name!r}; choose one of {', '.join(names())}")
+
+
+def listing() -> list[str]:
+    """One line per method for `atmos methods`: name, what it models, its cost per pixel."""
+    width = max(len(n) for n in names())
+    return [f"{info.name:{width}s}  {info.models}; per pixel: {info.cost}" for info in REGISTRY]
