@@ -14,6 +14,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
+from .glsl_interface import interface_view
+
 MAX_FILE_BYTES = 1_000_000
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]*)"\s*(//.*)?$')
 _INCLUDE_ALIAS = re.compile(r'^\s*#\s*include\s+([A-Za-z_]\w*)\s*(//.*)?$')
@@ -57,10 +59,14 @@ class ShaderSource:
 
 
 class ShaderLoader:
-    def __init__(self, roots: list[SourceRoot]):
+    """`views`: include name -> the functions a program may see of that file (its interface,
+    glsl_interface.py); a file not named there is included whole."""
+
+    def __init__(self, roots: list[SourceRoot], views: dict[str, frozenset[str]] | None = None):
         if not roots:
             raise ValueError("at least one source root is needed")
         self.roots = list(roots)
+        self.views = dict(views or {})
 
     def resolve(self, name: str, where: str) -> tuple[Path, str]:
         """The file an include names, and its display name; refuses names that leave the roots."""
@@ -105,14 +111,17 @@ class ShaderLoader:
         return ShaderSource("\n".join(o.text for o in lines) + "\n", tuple(lines), tuple(files))
 
     def _append(self, path: Path, display: str, out: list[Origin], files: list[Path],
-                stack: list[Path], aliases: dict[str, str]) -> None:
+                stack: list[Path], aliases: dict[str, str], view: frozenset[str] | None = None) -> None:
         if path in stack:
             chain = " -> ".join(str(p.name) for p in stack + [path])
             raise ShaderSourceError(f"{display}: circular #include ({chain})")
         if path in files:
             return      # every file is included once, like `#pragma once`
         files.append(path)
-        self._append_text(read_glsl(path, display), display, out, files, stack + [path], aliases)
+        text = read_glsl(path, display)
+        if view is not None:
+            text = interface_view(text, view)
+        self._append_text(text, display, out, files, stack + [path], aliases)
 
     def _append_text(self, text: str, display: str, out: list[Origin], files: list[Path],
                      stack: list[Path], aliases: dict[str, str]) -> None:
@@ -127,7 +136,7 @@ class ShaderLoader:
                 match = _INCLUDE.match(f'#include "{aliases[alias.group(1)]}"')
             if match:
                 child, child_display = self.resolve(match.group(1), where)
-                self._append(child, child_display, out, files, stack, aliases)
+                self._append(child, child_display, out, files, stack, aliases, self.views.get(match.group(1)))
             elif _INCLUDE_LIKE.match(line):
                 raise ShaderSourceError(f'{where}: malformed #include; write #include "file.glsl"')
             else:

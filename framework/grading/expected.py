@@ -36,6 +36,8 @@ from ..programs import SOLUTIONS_DIR
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
 from .reference_images import ReferenceImages
+from .spec import interface_views, load_specs
+from .standins import RECORDS, STANDINS, render_record, render_standin
 
 EXPECTED_DIR = Path(__file__).resolve().parent / "expected"
 FORMAT = 1
@@ -85,9 +87,11 @@ class ExpectedSource:
         except OSError:
             raise ExpectedDataError(f"{path} is missing: the expected data is incomplete") from None
 
-    def open(self, ctx: moderngl.Context, stub_dir: Path, references: ReferenceImages):
+    def open(self, ctx: moderngl.Context, stub_dir: Path, references: ReferenceImages,
+             views: dict[str, frozenset[str]] | None = None):
+        """`views`: what the stub's program sees of the other files (spec.interface_views)."""
         if self.folder is None:
-            return LiveExpected(ctx, stub_dir, references)
+            return LiveExpected(ctx, stub_dir, references, views)
         return StoredExpected(ctx, self.folder)
 
 
@@ -108,18 +112,33 @@ def default_source() -> ExpectedSource:
 class LiveExpected:
     """The reference solutions, rendered on this machine (cached by ReferenceImages)."""
 
-    def __init__(self, ctx: moderngl.Context, stub_dir: Path, references: ReferenceImages):
+    def __init__(self, ctx: moderngl.Context, stub_dir: Path, references: ReferenceImages,
+                 views: dict[str, frozenset[str]] | None = None):
         self.solution = Renderer(ctx)
-        self.stub = Renderer(ctx, stub_dir)
+        self.stub = Renderer(ctx, stub_dir, views)
         self.references = references
+        self._records: dict[tuple, dict[str, np.ndarray]] = {}
 
     def table(self, scene: Scene, size: tuple[int, int]) -> moderngl.Texture:
         return self.solution.tables.get(scene, size)
 
+    def records(self, assignment: str, test_name: str, scene: Scene, method: Method,
+                width: int, height: int) -> dict[str, np.ndarray]:
+        """The reference's records for a stand-in scene test (standins.py)."""
+        key = (scene_fingerprint(scene, method, width, height),)
+        if key not in self._records:
+            self._records[key] = render_record(self.solution, scene, method, width, height)
+        return self._records[key]
+
     def images(self, assignment: str, test_name: str, scene: Scene, method: Method,
                width: int, height: int) -> tuple[np.ndarray, np.ndarray, None]:
         """(the solution's render, the stub's render, no baseline), HDR float32; see
-        image_compare.compare_images."""
+        image_compare.compare_images. The first three assignments draw on a record of the
+        reference instead of the later assignments (standins.py)."""
+        if assignment in STANDINS:
+            records = self.records(assignment, test_name, scene, method, width, height)
+            return tuple(render_standin(renderer, assignment, records, scene, method, width, height)
+                         for renderer in (self.solution, self.stub)) + (None,)
         return (self.references.get(self.solution, scene, method, width, height),
                 self.references.get(self.stub, scene, method, width, height), None)
 
@@ -159,6 +178,18 @@ class StoredExpected:
                                     f"another scene, method or size than the spec now asks for")
         with np.load(self.folder / entry["file"]) as data:
             return data["expected"], data["stub"], data["baseline"]
+
+    def records(self, assignment: str, test_name: str, scene: Scene, method: Method,
+                width: int, height: int) -> dict[str, np.ndarray]:
+        """The stored records of the reference for a stand-in scene test (standins.py)."""
+        self.images(assignment, test_name, scene, method, width, height)     # checks the entry
+        entry = self.manifest["scenes"][assignment][test_name]
+        with np.load(self.folder / entry["file"]) as data:
+            missing = [name for name in RECORDS if f"record_{name}" not in data]
+            if missing:
+                raise ExpectedDataError(f"the stored data for {assignment}: {test_name!r} has no record "
+                                        f"{missing[0]!r}: make the release again")
+            return {name: data[f"record_{name}"] for name in RECORDS}
 
 
 def sha256_file(path: Path) -> str:
@@ -208,13 +239,16 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
     for name, text in stubs.items():
         (folder / "stubs").mkdir(exist_ok=True)
         (folder / "stubs" / name).write_text(text, encoding="utf-8")
-    untouched = Renderer(ctx, folder / "stubs")
+    specs_all = load_specs()
     with tempfile.TemporaryDirectory(prefix="atmos-stub-") as private:
         for assignment, spec in specs.items():
             stub_dir = Path(private) / assignment / "stub"
             stub_dir.mkdir(parents=True)
             (stub_dir / spec.file).write_text(stubs[spec.file], encoding="utf-8")
-            stub = Renderer(ctx, stub_dir)
+            views = interface_views(assignment, specs_all)
+            live = LiveExpected(ctx, stub_dir, references, views)
+            stub = live.stub
+            untouched = Renderer(ctx, folder / "stubs", views)
             for test in spec.tests:
                 if test.kind == "probe":
                     probe = make_probe(test.probe)
@@ -232,15 +266,22 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                 scene = preset(test.scene)
                 method = Method(test.method, test.samples[0], test.samples[1])
                 width, height = test.size
-                expected = references.get(solution, scene, method, width, height)
-                stub_image = references.get(stub, scene, method, width, height)
-                baseline = references.get(untouched, scene, method, width, height)
+                arrays = {}
+                if assignment in STANDINS:
+                    records = live.records(assignment, test.name, scene, method, width, height)
+                    arrays.update({f"record_{name}": records[name] for name in RECORDS})
+                    expected, stub_image, baseline = (
+                        render_standin(renderer, assignment, records, scene, method, width, height)
+                        for renderer in (solution, stub, untouched))
+                else:
+                    expected, stub_image, baseline = (references.get(renderer, scene, method, width, height)
+                                                      for renderer in (solution, stub, untouched))
                 relative = f"scenes/{assignment}/{slug(test.name)}.npz"
                 (folder / relative).parent.mkdir(parents=True, exist_ok=True)
                 with open(folder / relative, "wb") as file:
                     np.savez_compressed(file, expected=expected.astype(np.float32),
                                         stub=stub_image.astype(np.float32),
-                                        baseline=baseline.astype(np.float32))
+                                        baseline=baseline.astype(np.float32), **arrays)
                 manifest["scenes"].setdefault(assignment, {})[test.name] = {
                     "file": relative, "fingerprint": scene_fingerprint(scene, method, width, height)}
     for path in sorted(folder.rglob("*")):

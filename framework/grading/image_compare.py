@@ -5,8 +5,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import reference
 from ..heat_scale import heat_colors
 from ..metrics import RADIANCE_FLOOR, relative_error
+from ..scene import Scene
 
 
 @dataclass(frozen=True)
@@ -19,25 +21,54 @@ class ImageMatch:
     flipped_fraction: float  # the same measure with the student's image upside down
 
 
-def pixel_matches(image: np.ndarray, expected: np.ndarray, tolerance: float) -> np.ndarray:
+def geometry_classes(scene: Scene, width: int, height: int) -> np.ndarray:
+    """What each pixel's ray meets in the solution's geometry, in float64 (row 0 at the top):
+    0 nothing (space), 1 air only (sky), 2 the ground."""
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    dirs = reference.camera_rays(scene.camera, width, height)
+    in_air = reference.ray_sphere(eye, dirs, scene.atmosphere.radius)[1] > 0.0
+    ground = (dirs @ eye < 0.0) & (reference.ray_sphere(eye, dirs, scene.planet.radius)[1] > 0.0)
+    return np.where(ground, 2, np.where(in_air, 1, 0)).astype(np.int8)
+
+
+def geometry_edges(classes: np.ndarray) -> np.ndarray:
+    """Pixels whose 3x3 neighbourhood holds more than one class: where a silhouette one pixel
+    off in float32 may put the solution's value beside the pixel rather than on it."""
+    height, width = classes.shape
+    padded = np.pad(classes, 1, mode="edge")
+    edge = np.zeros((height, width), dtype=bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            edge |= padded[1 + dy:1 + dy + height, 1 + dx:1 + dx + width] != classes
+    return edge
+
+
+def pixel_matches(image: np.ndarray, expected: np.ndarray, tolerance: float,
+                  edges: np.ndarray | None = None) -> np.ndarray:
     """Per pixel: all channels within `tolerance` relative (absolute below the radiance floor)
-    of the expected pixel or of one of its 8 neighbours, so that a silhouette (the planet's
-    edge) one pixel off in float32 does not count against a correct submission."""
+    of the expected pixel, or, on the solution's geometric edges (`edges`, see
+    geometry_edges), of one of its 8 neighbours. Only a change of what the ray meets is
+    forgiven; a radiance that merely varies (the rim glow, the sun's halo) is not."""
     height, width, _ = expected.shape
     padded = np.pad(expected, ((1, 1), (1, 1), (0, 0)), mode="edge")
-    good = np.zeros((height, width), dtype=bool)
     finite = np.isfinite(image).all(axis=-1)
     safe = np.where(np.isfinite(image), image, 0.0)
-    for dy in (0, -1, 1):
-        for dx in (0, -1, 1):
-            neighbour = padded[1 + dy:1 + dy + height, 1 + dx:1 + dx + width]
-            scale = np.maximum(np.abs(neighbour), RADIANCE_FLOOR)
-            good |= (np.abs(safe - neighbour) <= tolerance * scale).all(axis=-1)
+
+    def close(neighbour):
+        return (np.abs(safe - neighbour) <= tolerance * np.maximum(np.abs(neighbour), RADIANCE_FLOOR)).all(axis=-1)
+
+    good = close(expected)
+    if edges is not None and edges.any():
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                if dy or dx:
+                    good |= edges & close(padded[1 + dy:1 + dy + height, 1 + dx:1 + dx + width])
     return good & finite
 
 
 def compare_images(image: np.ndarray, expected: np.ndarray, stub: np.ndarray,
-                   tolerance: float, baseline: np.ndarray | None = None) -> ImageMatch:
+                   tolerance: float, baseline: np.ndarray | None = None,
+                   edges: np.ndarray | None = None) -> ImageMatch:
     """Match the student's image with the solution's on the pixels the assignment decides:
     where the solution differs from what the stub renders, or the student's image from the
     solution's. So the stub scores nothing, and sky pixels say nothing about terrain.
@@ -49,15 +80,15 @@ def compare_images(image: np.ndarray, expected: np.ndarray, stub: np.ndarray,
     image = np.asarray(image, dtype=np.float64)
     expected = np.asarray(expected, dtype=np.float64)
     finite = np.isfinite(image).all(axis=-1)
-    good = pixel_matches(image, expected, tolerance)
-    decided = ~pixel_matches(np.asarray(stub, dtype=np.float64), expected, tolerance)
+    good = pixel_matches(image, expected, tolerance, edges)
+    decided = ~pixel_matches(np.asarray(stub, dtype=np.float64), expected, tolerance, edges)
     if baseline is not None:
-        decided &= ~pixel_matches(np.asarray(baseline, dtype=np.float64), expected, tolerance)
+        decided &= ~pixel_matches(np.asarray(baseline, dtype=np.float64), expected, tolerance, edges)
     informative = decided | ~good
     mismatch = informative & ~good
     count = int(informative.sum())
     fraction = 1.0 if count == 0 else 1.0 - float(mismatch.sum()) / count
-    flipped = pixel_matches(image[::-1], expected, tolerance)
+    flipped = pixel_matches(image[::-1], expected, tolerance, edges)
     flipped_fraction = 1.0 if count == 0 else float((flipped & informative).sum()) / count
     band = max(1, image.shape[0] // 8)
     per_band = [mismatch[i:i + band].sum() for i in range(0, image.shape[0], band)]

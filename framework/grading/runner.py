@@ -33,7 +33,7 @@ class AssignmentReport:
     @property
     def blocked_points(self) -> float:
         """Points of tests blocked by another assignment: not earned, not lost."""
-        return round(sum(t.max_score for t in self.tests if t.status == Status.BLOCKED), 2)
+        return round(sum(t.max_score - t.score for t in self.tests if t.status == Status.BLOCKED), 2)
 
 
 @dataclass
@@ -162,10 +162,31 @@ def release_note() -> str | None:
         return str(exc)
     if not source.stored:
         return None
-    return ("graded with the public tests and the stored expected data of this release; with no "
-            "reference solutions here, each assignment runs with your own files for the others it "
-            "uses, so a mistake in one can cost points in another. The official grade (Gradescope) "
-            "grades each assignment with the reference solutions of the others, and has more tests.")
+    return ("graded with the public tests and the stored expected data of this release. With no "
+            "reference solutions here, a test of an assignment runs your own files for the "
+            "assignments before it in the handout (never the later ones): a test that fails while one "
+            "of those still fails its own tests is shown as blocked by it. The official grade "
+            "(Gradescope) uses the reference solutions for the earlier assignments, and has more tests.")
+
+
+def mark_blocked(reports: list[AssignmentReport], grades: dict[str, AssignmentReport]) -> None:
+    """In a release a test runs the student's own files for the earlier assignments: a test
+    that failed while one of those fails its own tests is blocked by the first such one in
+    the handout's order (its points neither earned nor lost until that is fixed)."""
+    failing = {name for name, a in grades.items() if any(t.status != Status.PASSED for t in a.tests)}
+    for a in reports:
+        for t in a.tests:
+            culprits = [name for name in ASSIGNMENTS if name in t.uses and name in failing]
+            if t.status == Status.FAILED and culprits:
+                t.status, t.blocked_by = Status.BLOCKED, culprits[0]
+                t.output = f"blocked by {culprits[0]}: fix it first (it fails its own tests)\n" + t.output
+
+
+def numbered(reports: list[AssignmentReport]) -> None:
+    """Each test's number in the handout's order: "5.3" is assignment 5's third test."""
+    for a in reports:
+        for index, t in enumerate(a.tests, start=1):
+            t.number = f"{ASSIGNMENTS.index(a.assignment) + 1}.{index}"
 
 
 def grade_submission(submission: Path, assignments: list[str] | None = None, images: Path | None = None,
@@ -179,8 +200,16 @@ def grade_submission(submission: Path, assignments: list[str] | None = None, ima
     chosen = [name for name in ASSIGNMENTS if not assignments or name in assignments]
     jobs = jobs or max(1, min(len(chosen), os.cpu_count() or 1))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
-        reports = list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit,
-                                                        leaderboard), chosen))
+        def grade(names):
+            return list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit,
+                                                         leaderboard), names))
+        reports = grade(chosen)
+        # A failing test that ran an earlier assignment not graded here needs that grade too.
+        needed = sorted({name for a in reports for t in a.tests for name in t.uses} - set(chosen),
+                        key=ASSIGNMENTS.index)
+        prerequisites = {a.assignment: a for a in reports + grade(needed)}
+    mark_blocked(reports, prerequisites)
+    numbered(reports)
     notes = submission_notes(submission, specs, chosen)
     note = release_note()
     if note:

@@ -71,6 +71,10 @@ class AssignmentSpec:
     time_limit: float                   # seconds for the whole assignment, in its own process
     tests: tuple[TestSpec, ...]
     leaderboard: LeaderboardSpec | None = None
+    # The functions of this file that other assignments' programs may see (None: all). The
+    # slow integral's file exports phase() and density() but not its integrators, so the LUT
+    # and the closed form, which include it, cannot call them (glsl_interface.py).
+    exports: tuple[str, ...] | None = None
 
     @property
     def max_score(self) -> float:
@@ -148,9 +152,20 @@ def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
         raise SpecError(f"{path.name}: test names must be unique")
     board = data.get("leaderboard")
     board = _leaderboard(board, f"{path.name}: [leaderboard]") if board is not None else None
+    exports = data.get("exports")
+    if exports is not None and not (isinstance(exports, list) and all(isinstance(e, str) for e in exports)):
+        raise SpecError(f"{path.name}: exports must be a list of function names")
     return AssignmentSpec(assignment, data.get("title", assignment), data.get("file", f"{assignment}.glsl"),
-                          float(data.get("time_limit", 30.0)), tests, board)
+                          float(data.get("time_limit", 30.0)), tests, board,
+                          None if exports is None else tuple(exports))
 
 
 def load_specs(spec_dir: Path = SPEC_DIR) -> dict[str, AssignmentSpec]:
     return {name: load_spec(name, spec_dir) for name in ASSIGNMENTS}
+
+
+def interface_views(assignment: str, specs: dict[str, AssignmentSpec]) -> dict[str, frozenset[str]]:
+    """What a program graded for `assignment` sees of the other assignments' files: the
+    exported functions of those that declare exports (shader_source.ShaderLoader's views)."""
+    return {spec.file: frozenset(spec.exports) for name, spec in specs.items()
+            if name != assignment and spec.exports is not None}

@@ -18,24 +18,27 @@ import re
 import sys
 import tempfile
 import traceback
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..gl_context import ContextUnavailable, create_context
 from ..probe import Prober, probe_source
-from ..programs import scene_defines
+from ..glsl_interface import defined_functions
+from ..methods import method_info
+from ..programs import ASSIGNMENTS, scene_defines
 from ..renderer import Renderer
 from ..scene import Method, preset
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError, read_glsl
 from ..uniforms import scene_uniforms
 from .expected import ExpectedDataError, ExpectedSource, default_source, slug
-from .image_compare import compare_images
+from .image_compare import compare_images, geometry_classes, geometry_edges
 from .probes import ProbeSet, fmt, make_probe
 from .reference_images import ReferenceImages
-from .spec import AssignmentSpec, TestSpec, load_spec, load_specs
+from .spec import AssignmentSpec, TestSpec, interface_views, load_spec, load_specs
+from .standins import STANDINS, render_standin
 
 MAX_SHOWN_CASES = 3
 MAX_SHOWN_MESSAGES = 6
@@ -59,6 +62,7 @@ class TestResult:
     output: str
     visibility: str
     images: dict[str, str] | None = None   # expected / actual / difference PNGs, relative paths
+    uses: list[str] = field(default_factory=list)   # in a release: the student's other assignments it ran
     blocked_by: str = ""     # with Status.BLOCKED: the assignment to fix first
     number: str = ""         # "5.3": assignment 5 of the handout, its third test
 
@@ -80,13 +84,15 @@ class AssignmentGrader:
         self.source = source or ExpectedSource(None)
         self.ctx = create_context()
         self.student_dir = student_dir
-        self.student = Renderer(self.ctx, student_dir)
-        self.expected = self.source.open(self.ctx, stub_dir, references)
+        # The other assignments' files are seen through their interfaces only (spec exports).
+        self.views = interface_views(spec.assignment, load_specs())
+        self.student = Renderer(self.ctx, student_dir, self.views)
+        self.expected = self.source.open(self.ctx, stub_dir, references, self.views)
         self.prober = Prober(self.ctx, self.student.programs)
         self.images = images
         self.student_prefix = f"{student_dir.name}/{spec.file}:"
         self.stub_text = (stub_dir / spec.file).read_text()
-        # In a release the other assignments' files are the student's too: their compiler
+        # In a release the earlier assignments' files are the student's too: their compiler
         # messages may be shown in full, as no line of a solution can be among them.
         self.shown_prefixes = ((f"{student_dir.name}/",) if self.source.stored else (self.student_prefix,))
 
@@ -97,15 +103,16 @@ class AssignmentGrader:
                 graded = self.probe(test) if test.kind == "probe" else self.scene(test)
             except (ShaderCompileError, ShaderSourceError) as exc:
                 graded = result(test, 0.0, compile_message(exc, self.student_prefix, self.stub_text,
-                                                           self.shown_prefixes))
+                                                           self.shown_prefixes)
+                                + outside_interface_note(exc, self.spec, self.views))
             except ExpectedDataError as exc:
                 graded = result(test, 0.0, f"the grader cannot run this test: {exc}")
             results.append(self.with_borrowed_note(test, graded))
         return results
 
     def borrowed_files(self, test: TestSpec) -> list[str]:
-        """The student's files for other assignments that a test's program includes (in a
-        release, where they stand in for the reference solutions)."""
+        """The student's files for other (earlier) assignments that a test's program includes
+        (in a release, where they stand in for the reference solutions)."""
         if not self.source.stored:
             return []
         loader = self.student.programs.loader
@@ -114,28 +121,24 @@ class AssignmentGrader:
                 probe = make_probe(test.probe)
                 files = list(loader.load_text(probe_source(probe.includes, probe.body, len(probe.inputs)),
                                               "probe").files)
+            elif self.spec.assignment in STANDINS:
+                files = list(loader.load("standin.frag", {STANDINS[self.spec.assignment]: 1}).files)
             else:
                 scene, method = preset(test.scene), Method(test.method, test.samples[0], test.samples[1])
                 files = list(self.student.programs.scene_source(scene, method, test.size[0] / test.size[1]).files)
-                if method.name == "lut":
-                    files += loader.load("lut_build.frag").files
+                builder = method_info(method.name).table_builder
+                if builder is not None:
+                    files += loader.load(builder).files
         except ShaderSourceError:
             return []
         own = self.student_dir.resolve()
         return sorted({p.name for p in files if p.parent == own and p.name != self.spec.file})
 
     def with_borrowed_note(self, test: TestSpec, graded: TestResult) -> TestResult:
-        borrowed = self.borrowed_files(test) if graded.status != "passed" else []
-        if borrowed:
-            graded.output += (f"\nThis test also ran your own {', '.join(borrowed)}: this copy of the course "
-                              f"has no reference solutions, so a mistake there shows here too (the official "
-                              f"grade uses the reference solutions for the other assignments).")
-            untouched = [name for name in borrowed
-                         if (self.student_dir / name).read_text(encoding="utf-8") == self.source.stub_text(name)]
-            if untouched:
-                graded.output += (f" {', '.join(untouched)} {'is' if len(untouched) == 1 else 'are'} still "
-                                  f"the stub: this test cannot pass here before "
-                                  f"{'it is' if len(untouched) == 1 else 'they are'} done.")
+        """A failing test records the student's other files it ran (in a release): where one
+        of them fails its own tests, the runner marks this test blocked (runner.py)."""
+        if graded.status != Status.PASSED:
+            graded.uses = [file_assignment(name) for name in self.borrowed_files(test)]
         return graded
 
     # -- the leaderboard --------------------------------------------------------------------
@@ -169,8 +172,13 @@ class AssignmentGrader:
         width, height = test.size
         expected, stub, baseline = self.expected.images(self.spec.assignment, test.name, scene, method,
                                                         width, height)
-        actual = self.student.render(scene, method, width, height).hdr
-        match = compare_images(actual, expected, stub, test.tolerance, baseline)
+        if self.spec.assignment in STANDINS:
+            records = self.expected.records(self.spec.assignment, test.name, scene, method, width, height)
+            actual = render_standin(self.student, self.spec.assignment, records, scene, method, width, height)
+        else:
+            actual = self.student.render(scene, method, width, height).hdr
+        edges = geometry_edges(geometry_classes(scene, width, height))
+        match = compare_images(actual, expected, stub, test.tolerance, baseline, edges)
         if match.informative == 0:
             return result(test, 1.0, "this scene does not depend on the assignment (check the spec)")
         span = test.full_marks_fraction - test.zero_marks_fraction
@@ -184,6 +192,10 @@ class AssignmentGrader:
                          f"of {height} (row 0 is the top).")
             if match.flipped_fraction >= test.full_marks_fraction:
                 lines.append("Your image matches the solution's upside down: check the y axis.")
+            if self.spec.assignment == "ray_sphere" and (actual < 0).any():
+                lines.append(f"{int((actual < 0).any(axis=-1).sum())} pixels show -1: there your ray_sphere "
+                             f"finds another view segment (where the ray enters and leaves the air, or "
+                             f"meets the ground) than the solution's.")
             if test.hint:
                 lines.append("Hint: " + test.hint)
             if self.images is not None:
@@ -280,19 +292,47 @@ def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, st
 def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir: Path,
                  source: ExpectedSource) -> None:
     """The folder the student's program is assembled from: their file for this assignment,
-    and, in a release (no solutions to fall back on), their files for the others, or the
-    pristine stub where theirs is missing or unreadable."""
+    and, in a release (no solutions to fall back on), their files for the assignments before
+    it in the handout (the pristine stub where theirs is missing or unreadable). The later
+    assignments' files are never in it: nothing graded here can run them."""
     student_dir.mkdir(parents=True)
     (student_dir / spec.file).write_text(text, encoding="utf-8")
     if not source.stored:
         return
-    for other in load_specs().values():
-        if other.file == spec.file:
-            continue
+    specs = load_specs()
+    for name in ASSIGNMENTS[:ASSIGNMENTS.index(spec.assignment)]:
+        other = specs[name]
         other_text, _ = student_file(other, submission)
         if other_text is None:
             other_text = source.stub_text(other.file)
         (student_dir / other.file).write_text(other_text, encoding="utf-8")
+
+
+def file_assignment(file: str) -> str:
+    """The assignment whose file is `file`."""
+    return next(spec.assignment for spec in load_specs().values() if spec.file == file)
+
+
+def outside_interface_note(exc: Exception, spec: AssignmentSpec, views: dict[str, frozenset[str]]) -> str:
+    """Why a function the compiler cannot find is missing, when it belongs to another
+    assignment's file but not to what this assignment may call (its exports)."""
+    from .expected import default_source
+    text = "\n".join(getattr(exc, "messages", [str(exc)]))
+    notes = []
+    for name in dict.fromkeys(re.findall(r"(?:no function with name|call to) [`'](\w+)", text)):
+        for other in load_specs().values():
+            if other.file not in views or name in views[other.file]:
+                continue
+            try:
+                defined = defined_functions(default_source().stub_text(other.file))
+            except ExpectedDataError:
+                continue
+            if name in defined:
+                allowed = ", ".join(sorted(views[other.file])) or "none of its functions"
+                notes.append(f"{name}() belongs to {other.file} (assignment '{other.assignment}') and is not "
+                             f"part of what {spec.file} may call from it ({allowed}): do this assignment's "
+                             f"own work instead (the handout lists what each assignment may call).")
+    return "".join("\n" + note for note in notes)
 
 
 def run_assignment(assignment: str, submission: Path, images: Path | None = None,

@@ -32,12 +32,26 @@
 
 uniform vec2 u_viewport_origin;      // lower-left corner of the viewport, window pixels
 
-out vec4 radiance_out;
+layout(location = 0) out vec4 radiance_out;
+#ifdef RECORD
+// What the grader records of the reference along each view ray (grading/standins.py), for the
+// scene tests of the camera, ray-sphere and terrain assignments.
+layout(location = 1) out vec4 segment_out;              // t_start, t_end, t_ground (-1: none), 1 if in air
+layout(location = 2) out vec4 in_scattered_out;         // Iv along the view segment
+layout(location = 3) out vec4 view_transmittance_out;   // exp(-t(Pa Pb))
+layout(location = 4) out vec4 sunlight_out;             // exp(-t(P Pc)) at the sunlit ground point, else 0
+#endif
 
 void main() {
     vec3 dir = camera_ray(gl_FragCoord.xy - u_viewport_origin, u_resolution, u_forward, u_up, u_fov_y);
     vec2 air = ray_sphere(u_eye, dir, u_atmosphere_radius);
     vec3 radiance = vec3(0.0);
+#ifdef RECORD
+    segment_out = vec4(0.0, 0.0, -1.0, 0.0);
+    in_scattered_out = vec4(0.0, 0.0, 0.0, 1.0);
+    view_transmittance_out = vec4(1.0);
+    sunlight_out = vec4(0.0, 0.0, 0.0, 1.0);
+#endif
     if (air.y > 0.0) {
         // The view segment inside the air: from the camera (or where the ray enters) to
         // where it leaves, or to the ground, which is always opaque.
@@ -46,10 +60,18 @@ void main() {
         float t_end = t_ground >= 0.0 ? min(t_ground, air.y) : air.y;
         vec3 view_transmittance;
         radiance = IN_SCATTERING(u_eye, dir, t_start, max(t_end, t_start), view_transmittance);
+#ifdef RECORD
+        segment_out = vec4(t_start, max(t_end, t_start), t_ground, 1.0);
+        in_scattered_out = vec4(radiance, 1.0);
+        view_transmittance_out = vec4(view_transmittance, 1.0);
+#endif
 #ifdef HAS_TERRAIN
         vec3 surface = u_eye + t_ground * dir;
         if (t_ground >= 0.0 && dot(surface, u_sun_dir) > 0.0) {
             vec3 sunlight = transmittance(OPTICAL_DEPTH_TO_SUN(surface));
+#ifdef RECORD
+            sunlight_out = vec4(sunlight, 1.0);
+#endif
             radiance = seen_through_air(radiance, surface_radiance(surface, u_sun_dir, sunlight),
                                         view_transmittance);
         }
