@@ -9,8 +9,9 @@ class, so a submission that crashes, hangs or is malformed costs only itself.
 OUT gets, per student, students/ID/grade.json (the full grade, with the submission's
 fingerprint) and students/ID/report.html (with the comparison pictures), and for the class
 class.csv (one row per student: status, a column per assignment, the total, the time taken,
-the leaderboard's measures, and what went wrong), summary.md and two summary CSV files
-(summary.py). A rerun skips every student whose grade.json has the same fingerprint (the same
+the leaderboard's measures, the points blocked by another assignment, and what went wrong:
+compile errors, missing files, time limits, blocked tests), summary.md, summary.html and two
+summary CSV files (summary.py). A rerun skips every student whose grade.json has the same fingerprint (the same
 files, graded by the same grader with the same options) unless `regrade`.
 """
 from __future__ import annotations
@@ -40,6 +41,7 @@ class Student:
     source: Path
     fingerprint: str = ""
     folder: Path | None = None          # the prepared assignment files
+    prepared: object = None             # their submission_upload.PreparedSubmission
     notes: list[str] = field(default_factory=list)
     failure: str = ""                   # why nothing could be graded
     reports: dict = field(default_factory=dict)     # assignment -> AssignmentReport
@@ -175,7 +177,7 @@ class ClassReport:
         return (f"{self.students} submissions: {self.graded} graded now, {self.skipped} already graded "
                 f"(skipped), {self.failed} could not be graded; {format_duration(self.seconds)}. "
                 f"Reports in {self.out}/students/, the class in {self.out}/class.csv, "
-                f"the summary in {self.out}/summary.md")
+                f"the summary in {self.out}/summary.md and {self.out}/summary.html")
 
 
 def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, leaderboard: bool = True,
@@ -209,7 +211,7 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
         if not student.failure:
             try:
                 prepared = prepare(path, work / name)
-                student.folder, student.notes = prepared.folder, prepared.notes
+                student.folder, student.notes, student.prepared = prepared.folder, prepared.notes, prepared
             except SubmissionError as exc:
                 student.failure = str(exc)
             except Exception as exc:          # a damaged upload must not stop the class
@@ -273,6 +275,7 @@ def finish(student: Student, specs: dict, chosen: list[str], out: Path, html: bo
     """Write the student's grade.json and report.html; return a one-line summary."""
     from ..grading import reports
     from ..grading.runner import GradeReport
+    from .submission_upload import with_own_names
     folder = out / "students" / student.student
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
@@ -286,12 +289,14 @@ def finish(student: Student, specs: dict, chosen: list[str], out: Path, html: bo
             return f"not graded: {student.failure}"
         grade = GradeReport(student.student, [student.reports[n] for n in chosen],
                             student.notes + [n for n in _folder_notes(student, specs, chosen)], seconds)
-        record.update(status="graded", failure="", **grade.to_json())
+        if student.prepared is not None:
+            with_own_names(grade, student.prepared)
+        record.update(status="graded", failure="", **reports.grade_json(grade))
         record["submission"] = student.student
         (folder / GRADE_FILE).write_text(json.dumps(record, indent=1))
         if html:
             reports.write_html(grade, folder, out / "work" / student.student / "images")
-        problems = [f"{a.assignment}: {a.problem}" for a in grade.assignments if a.problem]
+        problems = [f"{a.assignment}: {p}" for a in grade.assignments for p in reports.problems(a)]
         return (f"{grade.score:g} / {grade.max_score:g} in {seconds:.1f} s"
                 + (f" ({'; '.join(problems)})" if problems else ""))
     except Exception as exc:               # never let one student's report stop the class
@@ -307,6 +312,14 @@ def _folder_notes(student: Student, specs: dict, chosen: list[str]) -> list[str]
     return [n for n in submission_notes(student.folder, specs, chosen) if not n.startswith("ignored files")]
 
 
+def assignment_problems(entry: dict) -> list[str]:
+    """An assignment's problems from its grade.json entry (reports.problems; an entry written
+    before problems were recorded gives its one problem)."""
+    if "problems" in entry:
+        return list(entry["problems"])
+    return [entry["problem"]] if entry.get("problem") else []
+
+
 def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict]:
     """class.csv from every students/*/grade.json (this run's and earlier ones); returns them."""
     grades = [g for g in (read_grade(p) for p in sorted((out / "students").iterdir()) if p.is_dir()) if g]
@@ -314,7 +327,7 @@ def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict
                       key=ASSIGNMENTS.index)
     fields = (["student", "status"] + chosen + ["total", "max", "percent", "seconds"]
               + [f"{name} {kind}" for name in measured for kind in ("frame ms", "error %")]
-              + ["problems", "source"])
+              + ["blocked", "problems", "source"])
     with open(out / "class.csv", "w", newline="", encoding="utf-8") as file:
         writer = csv.DictWriter(file, fieldnames=fields, extrasaction="ignore")
         writer.writeheader()
@@ -326,8 +339,8 @@ def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict
             for name in chosen:
                 a = by_name.get(name)
                 row[name] = a["score"] if a else 0.0
-                if a and a.get("problem"):
-                    problems.append(f"{name}: {a['problem']}")
+                for problem in assignment_problems(a) if a else []:
+                    problems.append(f"{name}: {problem}")
             for name in measured:
                 m = (by_name.get(name) or {}).get("measurement") or {}
                 row[f"{name} frame ms"] = "" if m.get("frame_ms") is None else round(m["frame_ms"], 3)
@@ -335,6 +348,7 @@ def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict
             row["total"] = round(sum(row[n] for n in chosen), 2)
             row["max"] = float(g.get("max_score", max_total))
             row["percent"] = round(100.0 * row["total"] / row["max"], 1) if row["max"] else 0.0
+            row["blocked"] = round(sum(a.get("blocked_points", 0.0) for a in by_name.values()), 2)
             row["problems"] = "; ".join(problems)
             writer.writerow(row)
     return grades

@@ -127,20 +127,25 @@ def read_config(source: Path) -> dict:
 
 
 def failed_grade(message: str, seconds: float):
-    """A grade with every test at 0 and `message`, for an upload with nothing to grade."""
+    """A grade with every test at 0, for an upload with nothing to grade: `message` (what the
+    upload holds, what to upload) once, at the top; each test says where to look."""
     from ..grading.runner import GradeReport, report
     from ..grading.spec import load_specs
     from ..grading.worker import failed_all
     specs = load_specs()
-    return GradeReport("submission", [report(specs[n], failed_all(specs[n], message), 0.0, message)
-                                      for n in ASSIGNMENTS], [message], round(seconds, 2))
+    short = message.split(":", 1)[0]
+    reports = []
+    for n in ASSIGNMENTS:
+        why = f"{specs[n].file} not graded: {short} in the upload (the message at the top says what it holds)"
+        reports.append(report(specs[n], failed_all(specs[n], why), 0.0, why))
+    return GradeReport("submission", reports, [message], round(seconds, 2))
 
 
 def run(root: Path) -> int:
     """Grade root/submission into root/results/results.json (see the module docstring)."""
     from ..grading import reports
     from ..grading.runner import grade_submission
-    from .submission_upload import SubmissionError, prepare
+    from .submission_upload import SubmissionError, prepare, with_own_names
     started = time.perf_counter()
     results = root / "results" / "results.json"
     config = read_config(PROJECT_DIR)
@@ -156,6 +161,7 @@ def run(root: Path) -> int:
                 grade = grade_submission(prepared.folder, jobs=cores,
                                          leaderboard=bool(config.get("leaderboard", True)))
                 grade.notes = prepared.notes + grade.notes
+                with_own_names(grade, prepared)
         grade.submission = "submission"
         grade.seconds = round(time.perf_counter() - started, 2)
         reports.write_gradescope(grade, results)

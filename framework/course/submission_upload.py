@@ -3,8 +3,10 @@
 Students upload either the GLSL files they changed or a .zip of them; a zip may hold the files
 at its top level or inside one folder (e.g. assignments/). Gradescope puts the upload into
 /autograder/submission (a zip as is, or unpacked); a class folder has one folder or one .zip
-per student. `prepare` finds the assignment files in any of these and copies them, as regular
-files, into a folder named assignments/ (so messages read `assignments/camera.glsl:12`).
+per student. `prepare` finds the assignment files in any of these, by name (forgiving capitals,
+copy suffixes like " (1)" and, for GLSL content, another extension), and copies them, as
+regular files, into a folder named assignments/; `own_names` turns the grader's messages about
+that folder back into the names the student uploaded.
 
 Zip archives are extracted by `safe_extract`, never by zipfile's own extractall: a member whose
 name is absolute, has a drive letter, `..` or a NUL, a symbolic link or other special file, an
@@ -31,10 +33,70 @@ MAX_NOTES = 12
 SEARCH_DEPTH = 4                          # folders below the upload searched for assignment files
 IGNORED_PARTS = {"__MACOSX", ".git", ".venv", "__pycache__", "node_modules"}
 CHUNK = 1 << 16
+PREPARED_PATH = re.compile(r"(?<![\w/.-])assignments/(\w+\.glsl)\b")
+
+
+# Suffixes that copying a file adds to its name: "ray_sphere (1)", "camera-1", "terrain copy",
+# "terrain - Copy (2)", "camera_2".
+COPY_SUFFIX = re.compile(r"(?:\s*\(\d+\)|[-_ ]\d+|\s*-?\s*copy(?:\s*\(?\d+\)?)?)+$", re.I)
+# A GLSL function definition, e.g. `vec3 camera_ray(vec2 pixel) {`: a file with another
+# extension is graded as GLSL only when it has one.
+GLSL_FUNCTION = re.compile(r"\b(?:void|float|bool|int|vec[234]|mat[234])\s+\w+\s*\([^;{}]*\)\s*\{")
+NEAR_MISS_CUTOFF = 0.7
+SHOWN_FOUND = 12
 
 
 class SubmissionError(ValueError):
     """Nothing gradable in the upload; the message is for the student."""
+
+
+def stem_and_extension(name: str) -> tuple[str, str]:
+    """("ray_sphere (1)", ".glsl") from "Ray_Sphere (1).GLSL": lower case, the name cut at
+    its first dot."""
+    stem, dot, extension = name.lower().partition(".")
+    return stem.strip(), dot + extension
+
+
+def assignment_stem(name: str) -> str:
+    """The name less its extension, capitals and copy suffixes: "ray_sphere" for
+    "Ray_Sphere (1).glsl"."""
+    stem = stem_and_extension(name)[0]
+    return COPY_SUFFIX.sub("", stem).strip() or stem
+
+
+def looks_like_glsl(path: Path) -> bool:
+    try:
+        with open(path, "rb") as file:
+            text = file.read(MAX_MEMBER_BYTES).decode("utf-8")
+    except (OSError, UnicodeDecodeError):
+        return False
+    return bool(GLSL_FUNCTION.search(text))
+
+
+def match_assignment(path: Path) -> tuple[str | None, str]:
+    """The assignment file an uploaded file is (None if none), and why, for a note ("" when
+    the name is exact): capitals and copy suffixes are forgiven, and another extension when
+    the file holds GLSL."""
+    if path.name in ASSIGNMENT_FILES:
+        return path.name, ""
+    stem, extension = stem_and_extension(path.name)
+    target = f"{assignment_stem(path.name)}.glsl"
+    if target not in ASSIGNMENT_FILES:
+        return None, ""
+    if extension == ".glsl":
+        return target, f"{path.name} graded as {target}"
+    if path.is_file() and not path.is_symlink() and looks_like_glsl(path):
+        return target, f"{path.name} graded as {target} (it holds GLSL; name it {target} next time)"
+    return None, ""
+
+
+def near_miss(name: str) -> str | None:
+    """The assignment file a name probably meant ("camera.glsl" for "camra.glsl"), if any."""
+    import difflib
+    stems = [f.removesuffix(".glsl") for f in ASSIGNMENT_FILES]
+    close = difflib.get_close_matches(assignment_stem(name).replace(" ", "_").replace("-", "_"), stems, n=1,
+                                      cutoff=NEAR_MISS_CUTOFF)
+    return f"{close[0]}.glsl" if close else None
 
 
 @dataclass
@@ -42,6 +104,13 @@ class PreparedSubmission:
     folder: Path                          # .../assignments, the assignment files found
     found: list[str]                      # their names
     notes: list[str] = field(default_factory=list)   # what was skipped or chosen, and why
+    uploaded: dict[str, str] = field(default_factory=dict)   # assignment file -> the student's path
+
+    def own_names(self, text: str) -> str:
+        """A grader's message with the student's own paths: `assignments/camera.glsl` (the
+        prepared folder, which the student never named) becomes the file they uploaded."""
+        text = text.replace(f"{self.folder}{os.sep}", "")
+        return PREPARED_PATH.sub(lambda m: self.uploaded.get(m.group(1), m.group(1)), text)
 
 
 def _is_link_or_special(mode: int) -> str | None:
@@ -166,9 +235,11 @@ def _walk(root: Path, depth: int = SEARCH_DEPTH):
 
 
 def prepare(upload: Path, work: Path) -> PreparedSubmission:
-    """Find the assignment files in `upload` (a folder, a .zip or one .glsl file) and copy them
-    into work/assignments; `work` is a folder of the caller's (created if needed). Raises
-    SubmissionError when nothing gradable is found."""
+    """Find the assignment files in `upload` (a folder, a .zip or one file) and copy them into
+    work/assignments; `work` is a folder of the caller's (created if needed). A file counts
+    when its name is an assignment file's, forgiving capitals, copy suffixes (" (1)", "-1",
+    " copy") and, for a file that holds GLSL, another extension (match_assignment). Raises
+    SubmissionError, saying what the upload holds, when nothing gradable is found."""
     work.mkdir(parents=True, exist_ok=True)
     unpacked = work / "unpacked"
     notes: list[str] = []
@@ -181,14 +252,15 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
             roots.append((unpacked / upload.stem, upload.name))
         elif upload.suffix.lower() == ".zip":
             raise SubmissionError(f"{upload.name} is not a readable zip archive")
-        elif upload.name in ASSIGNMENT_FILES:
+        elif match_assignment(upload)[0]:
             single = work / "single"
             single.mkdir(exist_ok=True)
             _copy_regular(upload, single / upload.name)
             roots.append((single, ""))
         else:
+            guess = near_miss(upload.name)
             raise SubmissionError(f"{upload.name} is neither an assignment file ({', '.join(ASSIGNMENT_FILES)}) "
-                                  f"nor a .zip of them")
+                                  f"nor a .zip of them" + (f": did you mean {guess}?" if guess else ""))
     elif upload.is_dir():
         roots.append((upload, ""))
         for path in _walk(upload, depth=1):
@@ -200,45 +272,79 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
                     notes.append(f"{path.name} is not a readable zip archive")
     else:
         raise SubmissionError(f"{upload} does not exist")
-    candidates: dict[Path, list[Path]] = {}
+    candidates: dict[Path, dict[str, tuple[Path, str, str]]] = {}   # folder -> file -> (path, shown, why)
     links: list[str] = []
+    others: list[str] = []                     # what else the upload holds, as the student named it
     for root, label in roots:
         if not root.is_dir():
             continue
         for path in _walk(root):
-            if path.name not in ASSIGNMENT_FILES:
+            shown = path.relative_to(root).as_posix()
+            if path.suffix.lower() == ".zip" and root == upload and len(path.relative_to(root).parts) == 1:
+                continue                       # unpacked above
+            file, why = match_assignment(path)
+            if file is None:
+                guess = near_miss(path.name)
+                others.append(shown + (f" (did you mean {guess}?)" if guess else ""))
                 continue
-            shown = "/".join(filter(None, [label, path.relative_to(root).as_posix()]))
             if path.is_symlink() or not path.is_file():
                 links.append(f"{shown} is a symbolic link or not a regular file; submit the file itself")
                 continue
-            candidates.setdefault(path.parent, []).append(path)
+            chosen = candidates.setdefault(path.parent, {})
+            if file in chosen:
+                first = chosen[file]
+                keep_first = first[0].name == file or path.name != file
+                kept, dropped = (first, (path, shown, why)) if keep_first else ((path, shown, why), first)
+                chosen[file] = kept
+                notes.append(f"{dropped[1]} ignored: {kept[1]} is graded as {file}")
+            else:
+                chosen[file] = (path, shown, why)
     notes += links
     if not candidates:
-        raise SubmissionError("no assignment files found: upload " + ", ".join(ASSIGNMENT_FILES)
+        held = (f"the upload holds {', '.join(others[:SHOWN_FOUND])}"
+                + (f" and {len(others) - SHOWN_FOUND} more files" if len(others) > SHOWN_FOUND else "")
+                if others else "the upload holds no files")
+        raise SubmissionError(f"no assignment files found: {held}. Upload " + ", ".join(ASSIGNMENT_FILES)
                               + " (any of them), or a .zip with them at its top level or in one folder"
                               + (f" ({'; '.join(notes[:3])})" if notes else ""))
 
     def rank(folder: Path):
         return (-len(candidates[folder]), len(folder.parts), str(folder))
 
-    chosen = sorted(candidates, key=rank)[0]
-    others = [p for folder, paths in candidates.items() if folder != chosen for p in paths]
-    if others:
-        notes.append(f"ignored {len(others)} other copies of assignment files outside the folder that "
+    chosen_folder = sorted(candidates, key=rank)[0]
+    ignored = [p for folder, files in candidates.items() if folder != chosen_folder for p in files]
+    if ignored:
+        notes.append(f"ignored {len(ignored)} other copies of assignment files outside the folder that "
                      f"has the most of them")
+    guesses = [o for o in others if "did you mean" in o]
+    if guesses:
+        notes.append(f"not assignment files, not graded: {', '.join(guesses[:SHOWN_FOUND])}")
     target = work / "assignments"
     target.mkdir(exist_ok=True)
-    found = []
-    for path in sorted(candidates[chosen]):
-        problem = _copy_regular(path, target / path.name)
+    found, uploaded = [], {}
+    for file, (path, shown, why) in sorted(candidates[chosen_folder].items()):
+        problem = _copy_regular(path, target / file)
         if problem:
-            notes.append(f"{path.name}: {problem}")
-        else:
-            found.append(path.name)
+            notes.append(f"{shown}: {problem}")
+            continue
+        found.append(file)
+        uploaded[file] = shown
+        if why:
+            notes.append(why)
     if len(notes) > MAX_NOTES:
         notes = notes[:MAX_NOTES] + [f"... and {len(notes) - MAX_NOTES} more"]
-    return PreparedSubmission(target, found, notes)
+    return PreparedSubmission(target, found, notes, uploaded)
+
+
+def with_own_names(grade, prepared: PreparedSubmission):
+    """The grade (a runner.GradeReport, changed in place and returned) with every message in
+    the student's own file names (PreparedSubmission.own_names)."""
+    for a in grade.assignments:
+        a.problem = prepared.own_names(a.problem)
+        for t in a.tests:
+            t.output = prepared.own_names(t.output)
+    grade.notes = [prepared.own_names(n) for n in grade.notes]
+    return grade
 
 
 def _copy_regular(source: Path, target: Path) -> str | None:

@@ -2,7 +2,8 @@
 fail most often (what to explain again in the next lecture).
 
 Read from the per-student grade.json files that class_grading.py writes; written as Markdown
-(summary.md, also printed) and CSV (summary_assignments.csv, summary_failing_tests.csv).
+(summary.md, also printed), HTML (summary.html: each student's total, blocked points and
+problems, linked to their report) and CSV (summary_assignments.csv, summary_failing_tests.csv).
 """
 from __future__ import annotations
 
@@ -48,11 +49,22 @@ class FailingTest:
     failed: int
     students: int
     points_lost: float          # summed over the students who failed it
+    blocked: int = 0            # students for whom another assignment blocked it (not failures)
 
     def row(self) -> dict:
         return {"assignment": self.assignment, "test": self.test, "failed": self.failed,
                 "students": self.students, "share": round(self.failed / self.students, 3) if self.students else "",
-                "mean_points_lost": round(self.points_lost / self.failed, 2) if self.failed else 0.0}
+                "mean_points_lost": round(self.points_lost / self.failed, 2) if self.failed else 0.0,
+                "blocked": self.blocked}
+
+
+def student_problems(grade: dict) -> list[str]:
+    """What went wrong for one student (the problems class.csv lists)."""
+    from .class_grading import assignment_problems
+    found = [grade["failure"]] if grade.get("failure") else []
+    for a in grade.get("assignments", []):
+        found += [f"{a['assignment']}: {p}" for p in assignment_problems(a)]
+    return found
 
 
 def summarise(grades: list[dict]) -> tuple[list[AssignmentStats], list[FailingTest], list[tuple[str, str]]]:
@@ -73,7 +85,9 @@ def summarise(grades: list[dict]) -> tuple[list[AssignmentStats], list[FailingTe
                 key = (a["assignment"], t["name"])
                 test = failing.setdefault(key, FailingTest(a["assignment"], t["name"], 0, 0, 0.0))
                 test.students += 1
-                if t["status"] != "passed":
+                if t["status"] == "blocked":
+                    test.blocked += 1
+                elif t["status"] != "passed":
                     test.failed += 1
                     test.points_lost += t["max_score"] - t["score"]
     ranked = sorted((t for t in failing.values() if t.failed), key=lambda t: (-t.failed, -t.points_lost, t.test))
@@ -104,21 +118,54 @@ def markdown(stats: list[AssignmentStats], failing: list[FailingTest], ungraded:
             lines.append(f"{label} {n:4d} {_bar(n, most)}")
         lines.append("```")
     lines += ["", f"## Most common failing tests (top {TOP_FAILING})", "",
-              "| assignment | test | students failing | share | mean points lost |", "|---|---|---:|---:|---:|"]
+              "| assignment | test | students failing | share | mean points lost | blocked |",
+              "|---|---|---:|---:|---:|---:|"]
     for t in failing[:TOP_FAILING]:
         r = t.row()
         lines.append(f"| {t.assignment} | {t.test} | {t.failed} of {t.students} | {r['share']:.0%} | "
-                     f"{r['mean_points_lost']} |")
+                     f"{r['mean_points_lost']} | {t.blocked} |")
     if ungraded:
         lines += ["", "## Not graded", ""] + [f"- {student}: {why}" for student, why in ungraded]
     return "\n".join(lines) + "\n"
 
 
+def problems_markdown(grades: list[dict]) -> str:
+    """Per graded student with problems (compile errors, missing files, blocked tests...), one line each."""
+    lines = [f"- {g.get('student', '?')}: " + "; ".join(student_problems(g))
+             for g in grades if g.get("status") == "graded" and student_problems(g)]
+    return "\n".join(["", "## Problems per student", ""] + lines) + "\n" if lines else ""
+
+
+def html_summary(grades: list[dict]) -> str:
+    """summary.html: one row per student (status, total, blocked points, problems), linking
+    each graded student's report."""
+    import html
+    esc = html.escape
+    rows = []
+    for g in grades:
+        student = str(g.get("student", "?"))
+        graded = g.get("status") == "graded"
+        total = sum(a.get("score", 0.0) for a in g.get("assignments", []))
+        blocked = sum(a.get("blocked_points", 0.0) for a in g.get("assignments", []))
+        name = (f"<a href='students/{esc(student)}/report.html'>{esc(student)}</a>" if graded
+                else esc(student))
+        rows.append(f"<tr><td>{name}</td><td>{esc(str(g.get('status', '')))}</td>"
+                    f"<td>{total:g} / {g.get('max_score', 0):g}</td><td>{f'{blocked:g}' if blocked else ''}</td>"
+                    f"<td>{'<br>'.join(esc(p) for p in student_problems(g))}</td></tr>")
+    return ("<!doctype html><html><head><meta charset='utf-8'><title>Class summary</title><style>"
+            "body { font-family: system-ui, sans-serif; margin: 2em; } table { border-collapse: collapse; } "
+            "td, th { padding: 0.3em 0.8em; border-bottom: 1px solid #ddd; vertical-align: top; }</style>"
+            "</head><body><h1>Class summary</h1><p>The statistics are in summary.md.</p><table>"
+            "<tr><th>student</th><th>status</th><th>total</th><th>blocked</th><th>problems</th></tr>"
+            + "\n".join(rows) + "</table></body></html>\n")
+
+
 def write_summary(grades: list[dict], out: Path) -> str:
     """Write summary.md and the two CSV files into `out`; return the Markdown."""
     stats, failing, ungraded = summarise(grades)
-    text = markdown(stats, failing, ungraded, len(grades))
+    text = markdown(stats, failing, ungraded, len(grades)) + problems_markdown(grades)
     (out / "summary.md").write_text(text, encoding="utf-8")
+    (out / "summary.html").write_text(html_summary(grades), encoding="utf-8")
     for name, rows in (("summary_assignments.csv", [s.row() for s in stats]),
                        ("summary_failing_tests.csv", [t.row() for t in failing])):
         with open(out / name, "w", newline="", encoding="utf-8") as file:
