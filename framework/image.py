@@ -1,4 +1,13 @@
-"""From HDR radiance to what a screen shows, and the files that hold either."""
+"""From HDR radiance to what a screen shows, and the files that hold either.
+
+Tone mapping is display only: every test and grade compares the HDR radiance, never these levels.
+Three mappings (`--tone-map`), each of the exposed radiance x = exposure * I:
+  oneil   1 - exp(-x), written to the screen as it is, as O'Neil's demo did (the default: the
+          screen's own gamma darkens the mid-tones, which keeps skies deep and hues saturated)
+  filmic  Narkowicz's fit of the ACES filmic curve, x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14),
+          then the sRGB encoding
+  srgb    1 - exp(-x), then the sRGB encoding (the first version's mapping; pales every picture)
+"""
 from __future__ import annotations
 
 from pathlib import Path
@@ -6,10 +15,19 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+TONE_MAPS = ("oneil", "filmic", "srgb")
+DEFAULT_TONE_MAP = "oneil"
+
 
 def tone_map(hdr: np.ndarray, exposure: float) -> np.ndarray:
-    """Display value in [0, 1), linear light: 1 - exp(-exposure * I) (O'Neil's HDR mapping)."""
+    """O'Neil's HDR mapping, in [0, 1): 1 - exp(-exposure * I)."""
     return 1.0 - np.exp(-exposure * np.maximum(np.asarray(hdr, dtype=np.float64), 0.0))
+
+
+def filmic(hdr: np.ndarray, exposure: float) -> np.ndarray:
+    """The ACES filmic curve (Narkowicz 2015 fit) of exposure * I, linear light in [0, 1]."""
+    x = exposure * np.maximum(np.asarray(hdr, dtype=np.float64), 0.0)
+    return np.clip(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0)
 
 
 def srgb_encode(linear: np.ndarray) -> np.ndarray:
@@ -18,13 +36,36 @@ def srgb_encode(linear: np.ndarray) -> np.ndarray:
     return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * np.power(linear, 1 / 2.4) - 0.055)
 
 
-def display_levels(hdr: np.ndarray, exposure: float) -> np.ndarray:
-    """8-bit sRGB levels (uint8) of an HDR image, as written to PNG."""
-    return np.round(srgb_encode(tone_map(hdr, exposure)) * 255.0).astype(np.uint8)
+def display_values(hdr: np.ndarray, exposure: float, mapping: str = DEFAULT_TONE_MAP) -> np.ndarray:
+    """What the screen is sent, in [0, 1], for one of TONE_MAPS."""
+    if mapping == "oneil":
+        return tone_map(hdr, exposure)
+    if mapping == "filmic":
+        return srgb_encode(filmic(hdr, exposure))
+    if mapping == "srgb":
+        return srgb_encode(tone_map(hdr, exposure))
+    raise ValueError(f"tone map: unknown mapping {mapping!r}; choose one of {', '.join(TONE_MAPS)}")
 
 
-def save_png(path: str | Path, hdr: np.ndarray, exposure: float) -> None:
-    Image.fromarray(display_levels(hdr, exposure), "RGB").save(path)
+TILE_PIXELS = 2 ** 20       # pixels mapped at once: bounds the float64 temporaries
+
+
+def display_levels(hdr: np.ndarray, exposure: float, mapping: str = DEFAULT_TONE_MAP,
+                   tile_pixels: int = TILE_PIXELS) -> np.ndarray:
+    """8-bit levels (uint8) of an HDR image, as written to PNG. Rows are mapped in tiles of
+    about `tile_pixels`, so that a large image needs little more than its own memory."""
+    hdr = np.asarray(hdr)
+    levels = np.empty(hdr.shape, dtype=np.uint8)
+    rows = max(1, tile_pixels // max(1, int(np.prod(hdr.shape[1:-1], dtype=np.int64))))
+    for row in range(0, hdr.shape[0], rows):
+        tile = slice(row, row + rows)
+        levels[tile] = np.round(display_values(hdr[tile], exposure, mapping) * 255.0)
+    return levels
+
+
+def save_png(path: str | Path, hdr: np.ndarray, exposure: float,
+             mapping: str = DEFAULT_TONE_MAP) -> None:
+    Image.fromarray(display_levels(hdr, exposure, mapping), "RGB").save(path)
 
 
 def save_hdr(path: str | Path, hdr: np.ndarray) -> None:

@@ -3,6 +3,7 @@ the real window under Xvfb driven by a script (tests/demo_scripts/tour.toml), wh
 must equal `atmos render` of the scenes the window saves."""
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -21,7 +22,7 @@ from framework.demo import controls, keymap
 from framework.demo import rig as rigs
 from framework.demo.input import Input
 from framework.demo.script import ScriptError, parse_script
-from framework.image import display_levels
+from framework.image import TONE_MAPS, display_levels
 from framework.scene import Method, load_scene, preset, preset_names, validated
 
 PROJECT = Path(__file__).resolve().parent.parent
@@ -304,13 +305,13 @@ def test_display_pass_matches_image_py(gl):
     hdr = np.exp(rng.uniform(np.log(1e-6), np.log(50.0), size=(48, 64, 3))).astype(np.float32)
     hdr[0, :8] = 0.0
     hdr[1, :8] = -1.0                                  # negative radiance shows black
-    for exposure in (2.0, 0.37):
+    for exposure, mapping in itertools.product((2.0, 0.37), TONE_MAPS):
         texture = gl.texture((64, 48), 4, np.dstack([hdr, np.ones((48, 64), np.float32)]).tobytes(), dtype="f4")
         out = gl.framebuffer([gl.texture((64, 48), 4)])
         display = DisplayPass(gl)
-        display.draw(texture, texture, "single", exposure, out)
+        display.draw(texture, texture, "single", exposure, out, mapping)
         shown = np.frombuffer(out.read(components=3, alignment=1), np.uint8).reshape(48, 64, 3)
-        expected = display_levels(hdr, exposure)
+        expected = display_levels(hdr, exposure, mapping)
         difference = np.abs(shown.astype(int) - expected.astype(int))
         assert difference.max() <= 1 and (difference == 0).mean() > 0.99
         display.release()

@@ -6,13 +6,15 @@ import moderngl
 import numpy as np
 
 from ..heat_scale import heat_colors
+from ..image import DEFAULT_TONE_MAP, TONE_MAPS
 from ..metrics import relative_error
 from ..programs import SHADER_DIR
 from ..shader_program import compile_program
 from ..shader_source import ShaderLoader, SourceRoot
 
 MODES = {"single": 0, "split": 1, "difference": 2}
-LEFT_UNIT, RIGHT_UNIT = 1, 2       # texture units (the renderer's table uses unit 0)
+TONE_MAP_CODES = {name: code for code, name in enumerate(TONE_MAPS)}     # display.frag's u_tone_map
+LEFT_UNIT, RIGHT_UNIT, HUD_UNIT = 1, 2, 3     # texture units (the renderer's table uses unit 0)
 
 
 def split_column(width: int) -> int:
@@ -29,11 +31,18 @@ class DisplayPass:
         self.vao = ctx.vertex_array(self.program, [])
 
     def draw(self, left: moderngl.Texture, right: moderngl.Texture, mode: str, exposure: float,
-             framebuffer: moderngl.Framebuffer) -> None:
+             framebuffer: moderngl.Framebuffer, tone_map: str = DEFAULT_TONE_MAP, scale: int = 1,
+             hud: moderngl.Texture | None = None) -> None:
+        """`scale`: the images were rendered that many times smaller (progressive rendering);
+        `hud`: an RGBA texture the framebuffer's size blended on top, or None."""
         left.use(LEFT_UNIT)
         right.use(RIGHT_UNIT)
-        values = {"u_left": LEFT_UNIT, "u_right": RIGHT_UNIT, "u_mode": MODES[mode],
-                  "u_split": split_column(framebuffer.viewport[2]), "u_exposure": float(exposure)}
+        if hud is not None:
+            hud.use(HUD_UNIT)
+        values = {"u_left": LEFT_UNIT, "u_right": RIGHT_UNIT, "u_hud": HUD_UNIT,
+                  "u_mode": MODES[mode], "u_split": split_column(framebuffer.viewport[2]),
+                  "u_exposure": float(exposure), "u_tone_map": TONE_MAP_CODES[tone_map],
+                  "u_scale": int(scale), "u_hud_on": int(hud is not None)}
         for name, value in values.items():
             if name in self.program:
                 self.program[name].value = value

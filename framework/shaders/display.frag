@@ -1,22 +1,33 @@
 #version 330 core
-// The demo window's display pass: HDR radiance to the 8-bit sRGB levels of the screen.
+// The demo window's display pass: HDR radiance to the 8-bit levels of the screen, with the
+// heads-up display blended on top.
 //
-// The same mapping as framework/image.py, so a screenshot of the window equals `atmos render`
-// of the same view (to one level, float32 here against float64 there):
-//   display value  v = 1 - exp(-exposure * max(I, 0))          (O'Neil's HDR mapping)
-//   sRGB encoding  12.92 v for v <= 0.0031308, else 1.055 v^(1/2.4) - 0.055
+// The same mappings as framework/image.py, so a screenshot of the window (HUD off) equals
+// `atmos render` of the same view (to one level, float32 here against float64 there), for the
+// exposed radiance x = exposure * max(I, 0):
+//   0 oneil   1 - exp(-x), sent to the screen as it is (O'Neil's demo)
+//   1 filmic  ACES fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), then sRGB
+//   2 srgb    1 - exp(-x), then sRGB (12.92 v for v <= 0.0031308, else 1.055 v^(1/2.4) - 0.055)
 // Modes: 0 shows u_left; 1 splits the screen at column u_split (left: u_left, right: u_right,
 // with a one-pixel divider on column u_split); 2 shows the heat map of the relative difference
 // |left - right| / max(|right|, 1e-3) (framework/metrics.py), the largest of the three
 // channels, on a logarithmic colour scale: black 1e-4 or less, blue 1e-3, green 1e-2,
 // yellow 1e-1, red 1 or more; NaN or Inf in the left image shows white.
-// The radiance textures are the screen's size: texel (x, y) is the pixel (x, y).
+// The radiance textures are the screen's size. At full resolution (u_scale 1) texel (x, y) is
+// the pixel (x, y); while the view moves the images are rendered u_scale times smaller into the
+// textures' lower-left corner, and pixel (x, y) shows texel (x, y) / u_scale.
+// u_hud is the heads-up display, an RGBA image the screen's size (row 0 at the bottom), blended
+// over the picture by its alpha.
 
 uniform sampler2D u_left;       // HDR radiance of the left (or only) image
 uniform sampler2D u_right;      // HDR radiance of the right image, the difference's reference
+uniform sampler2D u_hud;        // the heads-up display, 8-bit RGBA
 uniform int u_mode;             // 0 single, 1 split, 2 difference
 uniform int u_split;            // first pixel column of the right half
-uniform float u_exposure;       // display: 1 - exp(-exposure * I)
+uniform float u_exposure;       // x = exposure * I
+uniform int u_tone_map;         // 0 oneil, 1 filmic, 2 srgb
+uniform int u_scale;            // pixels per rendered texel along each axis (1: full resolution)
+uniform int u_hud_on;           // 1: blend u_hud over the picture
 
 out vec4 color_out;
 
@@ -24,9 +35,14 @@ const float RADIANCE_FLOOR = 1e-3;       // metrics.RADIANCE_FLOOR
 const float HEAT_LOG10_MIN = -4.0;       // black at a relative difference of 1e-4
 const float HEAT_LOG10_MAX = 0.0;        // red at 1 (100 %)
 
-// Display value in [0, 1) from radiance, linear light.
-vec3 tone_map(vec3 radiance, float exposure) {
-    return 1.0 - exp(-exposure * max(radiance, vec3(0.0)));
+// O'Neil's HDR mapping, in [0, 1), linear light.
+vec3 exponential(vec3 x) {
+    return 1.0 - exp(-x);
+}
+
+// Narkowicz's fit of the ACES filmic curve, linear light in [0, 1].
+vec3 filmic(vec3 x) {
+    return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
 }
 
 // The sRGB transfer function (IEC 61966-2-1); mix() with a bvec selects, so pow's value at 0
@@ -36,6 +52,18 @@ vec3 srgb_encode(vec3 linear) {
     vec3 low = 12.92 * linear;
     vec3 high = 1.055 * pow(linear, vec3(1.0 / 2.4)) - 0.055;
     return mix(low, high, greaterThan(linear, vec3(0.0031308)));
+}
+
+// The value sent to the screen for a radiance, by the chosen mapping.
+vec3 display_value(vec3 radiance) {
+    vec3 x = u_exposure * max(radiance, vec3(0.0));
+    if (u_tone_map == 1) {
+        return srgb_encode(filmic(x));
+    }
+    if (u_tone_map == 2) {
+        return srgb_encode(exponential(x));
+    }
+    return exponential(x);
 }
 
 // Largest per-channel |a - b| / max(|b|, floor); a non-finite `a` counts as huge.
@@ -62,16 +90,21 @@ vec3 heat_color(float difference) {
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    vec3 left = texelFetch(u_left, pixel, 0).rgb;
+    ivec2 texel = pixel / max(u_scale, 1);
+    vec3 left = texelFetch(u_left, texel, 0).rgb;
     vec3 color;
     if (u_mode == 2) {
-        color = heat_color(relative_difference(left, texelFetch(u_right, pixel, 0).rgb));
+        color = heat_color(relative_difference(left, texelFetch(u_right, texel, 0).rgb));
     } else if (u_mode == 1 && pixel.x == u_split) {
         color = vec3(0.5);
     } else if (u_mode == 1 && pixel.x > u_split) {
-        color = srgb_encode(tone_map(texelFetch(u_right, pixel, 0).rgb, u_exposure));
+        color = display_value(texelFetch(u_right, texel, 0).rgb);
     } else {
-        color = srgb_encode(tone_map(left, u_exposure));
+        color = display_value(left);
+    }
+    if (u_hud_on == 1) {
+        vec4 hud = texelFetch(u_hud, pixel, 0);
+        color = mix(color, hud.rgb, hud.a);
     }
     color_out = vec4(color, 1.0);
 }

@@ -1,0 +1,98 @@
+"""The pictures `atmos render` writes at its default settings show what the presets promise:
+noon ground not clipped, a red-orange sky around the setting sun, a planet from space with dark
+oceans and a blue rim (not a white disc). Which pixel is sky, ground or planet, and where the sun
+is, comes from the float64 reference's camera rays and ray-sphere test, not from the renderer.
+Also the tone maps' formulas and the silhouette's anti-aliasing."""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from framework import reference
+from framework.image import TONE_MAPS, display_values
+from framework.scene import Scene, preset
+
+PROJECT = Path(__file__).resolve().parent.parent
+SIZE = (256, 192)
+SUN_BAND_DEGREES = 8.0        # the sky within this angle of the sun is "around the sun"
+WHITE_CORE = 250              # a pixel with every channel at least this is the sun's white core
+
+
+def render_png(name: str, folder: Path, *options: str) -> np.ndarray:
+    """`atmos render` of a preset at its default method, samples, exposure and tone map."""
+    out = folder / f"{name}.png"
+    result = subprocess.run([sys.executable, "-m", "framework.cli", "render", "--scene", name,
+                             "--size", f"{SIZE[0]}x{SIZE[1]}", "--out", str(out), *options],
+                            cwd=PROJECT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    return np.asarray(Image.open(out).convert("RGB")).astype(np.float64)
+
+
+def rays(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """The camera's position and each pixel's unit ray direction (H, W, 3), row 0 at the top."""
+    return np.asarray(scene.camera.position, dtype=np.float64), \
+        reference.camera_rays(scene.camera, *SIZE)
+
+
+def ground_mask(scene: Scene) -> np.ndarray:
+    """Pixels whose ray (through the pixel's centre) meets the planet."""
+    eye, directions = rays(scene)
+    near, far = reference.ray_sphere(eye, directions, scene.planet.radius)
+    return np.isfinite(far) & (far > 0.0)
+
+
+def interior(mask: np.ndarray) -> np.ndarray:
+    """The pixels of `mask` whose whole 3x3 neighbourhood is in it (the silhouette left out)."""
+    padded = np.pad(mask, 1, constant_values=False)
+    h, w = mask.shape
+    return np.logical_and.reduce([padded[dy:dy + h, dx:dx + w] for dy in range(3) for dx in range(3)])
+
+
+def saturation(pixels: np.ndarray) -> np.ndarray:
+    """(max - min) / max per pixel; 0 for black."""
+    top = pixels.max(axis=-1)
+    return np.where(top > 0.0, (top - pixels.min(axis=-1)) / np.maximum(top, 1e-12), 0.0)
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    return tmp_path_factory.mktemp("pictures")
+
+
+def test_noon_ground_is_not_clipped(folder):
+    image = render_png("noon_horizon", folder)
+    clipped = (image == 255).any(axis=-1)
+    assert clipped.mean() < 0.02, f"{clipped.mean():.1%} of pixels have a channel at 255"
+    ground = interior(ground_mask(preset("noon_horizon")))
+    assert ground.mean() > 0.2                                  # the ground is in the picture
+    assert image[ground].std(axis=0).max() > 0.5                # and shows shading, not one level
+
+
+def test_sunset_sky_around_the_sun_is_red_orange(folder):
+    scene = preset("sunset")
+    image = render_png("sunset", folder)
+    eye, directions = rays(scene)
+    angle = np.degrees(np.arccos(np.clip(directions @ np.asarray(scene.sun.direction), -1.0, 1.0)))
+    band = (angle < SUN_BAND_DEGREES) & ~ground_mask(scene) & (image.min(axis=-1) < WHITE_CORE)
+    assert band.sum() > 0.01 * band.size                        # the sun's surroundings are in view
+    red, blue = image[band][:, 0].mean(), image[band][:, 2].mean()
+    assert red >= 1.25 * blue, f"mean R {red:.1f} / mean B {blue:.1f} = {red / blue:.2f} near the sun"
+
+
+def test_planet_from_space_has_dark_oceans_and_colour(folder):
+    image = render_png("from_space", folder)
+    planet = interior(ground_mask(preset("from_space")))
+    assert planet.mean() > 0.1
+    pixels = image[planet]
+    white = (pixels > 200).all(axis=-1).mean()
+    assert white <= 0.15, f"{white:.1%} of planet pixels have every channel above 200"
+    assert saturation(pixels).mean() >= 0.3
+    # Oceans (blue the largest channel) are dark: most of them below 60% of the full level.
+    ocean = pixels[:, 2] > pixels[:, :2].max(axis=-1)
+    assert ocean.mean() > 0.2 and np.median(pixels[ocean].max(axis=-1)) < 0.6 * 255
