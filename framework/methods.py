@@ -48,6 +48,29 @@ REGISTRY: tuple[MethodInfo, ...] = (
     MethodInfo("closed", "scattering_closed_form.glsl", "METHOD_CLOSED_FORM",
                "O'Neil's scale() closed form; no planet shadow, valid up to 90 degrees",
                "N density evaluations, 2N + 2 scale() calls", scale_fit=True, course=True),
+    MethodInfo("slow_split", "scattering_slow_split.glsl", "METHOD_SLOW_SPLIT",
+               "nested sums over the sunlit parts of the view ray (shadow split in closed form), "
+               "two-point Gauss-Legendre panels",
+               "N (2M + 1) density evaluations and one shadow interval", light_samples=True),
+    MethodInfo("lut_split", "scattering_lut_split.glsl", "METHOD_LUT_SPLIT",
+               "the lookup table (mu uniform) with the outer sum over the sunlit parts of the view ray",
+               "N density evaluations, 2N + 2 table reads, one shadow interval",
+               table_builder="lut_build.frag"),
+    MethodInfo("precomputed", "precomputed_scattering.glsl", "METHOD_PRECOMPUTED",
+               "Bruneton's precomputed single-scattering table J(r, mu, mu_s, nu), built once per "
+               "atmosphere; transmittance from the D(h, mu) table",
+               "2 scattering-table reads (4 for a segment ending in the air), 2-4 optical-depth "
+               "reads", table_builder="lut_build.frag"),
+    MethodInfo("skyview", "skyview_scattering.glsl", "METHOD_SKYVIEW",
+               "Hillaire's sky-view table, ray-marched (N samples) every frame for the camera "
+               "inside the atmosphere; from space, the ray march per pixel",
+               "1 sky-view read, 2-4 optical-depth reads (from space: the LUT's march)",
+               table_builder="lut_build.frag"),
+    MethodInfo("lut_horizon", "scattering_lut_horizon.glsl", "METHOD_LUT_HORIZON",
+               "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "
+               "the air only, outer sum over the sunlit parts of the view ray",
+               "N density evaluations, 2N + 2 table reads, one shadow interval",
+               table_builder="lut_build_horizon.frag"),
 )
 
 
