@@ -418,3 +418,135 @@ def test_the_staff_commands(tmp_path, capsys):
     assert atmos(["release", str(tmp_path / "busy"), "--replace"]) == 2
     assert "does not look like an earlier release; refusing to delete it" in capsys.readouterr().err
     assert (tmp_path / "busy" / "thesis.tex").exists()
+
+
+# -- feedback that says what to do next ------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def student_release(tmp_path_factory):
+    """One student release for the tests below (making one takes a while)."""
+    return release.make_release(tmp_path_factory.mktemp("student") / "release").folder
+
+
+STAFF_ONLY = [("release", "again"), ("gradescope", "autograder.zip"), ("stubs", "--check"), ("stubs",),
+              ("grade-class", "class", "--out", "out"), ("demo", "--source", "solutions")]
+
+
+def test_the_release_readme_is_written_for_students(student_release):
+    readme = (student_release / "README.md").read_text()
+    assert readme == (Path(release.__file__).parent / "release_files" / "README.md").read_text()
+    for staff in ("atmos release", "atmos gradescope", "stubs --check", "grade-class", "solutions/"):
+        assert staff not in readme, staff
+    for student in ("pip install", "python -m pytest -q", "atmos grade", "--watch", "--fail-under",
+                    "assignments/README.md", "blocked by X: fix it first", "Gradescope", "hidden"):
+        assert student in readme, student
+    assert release.broken_links(student_release / "README.md", student_release) == []
+    assert release.check_release(student_release) == []
+
+
+def test_the_release_check_finds_links_to_files_it_leaves_out(tmp_path):
+    staff = (Path(release.__file__).parents[2] / "README.md").read_text()
+    folder = folder_of(tmp_path / "release", {"README.md": staff})
+    problems = release.check_release(folder)
+    assert any("README.md links framework/bench/results/pareto.png" in p for p in problems), problems
+    assert any("README.md links assignments/README.md" in p for p in problems)
+
+
+def test_staff_commands_in_the_release_need_the_staff_repository(student_release):
+    (student_release / "class").mkdir(exist_ok=True)
+    for command in STAFF_ONLY:
+        run = atmos_in(student_release, *command, timeout=60)
+        err = run.stderr.strip()
+        assert run.returncode == 2, (command, run.stdout, err)
+        assert len(err.splitlines()) == 1 and "needs the staff repository" in err, (command, err)
+        assert "Errno" not in err and "Traceback" not in err
+    assert not (student_release / "again").exists() and not (student_release / "autograder.zip").exists()
+    missing = atmos_in(student_release, "grade", "no_such_folder", timeout=60)
+    assert missing.returncode == 2 and missing.stderr.strip() == "atmos grade: no_such_folder: no such folder"
+
+
+def test_uploads_are_matched_by_name_and_say_what_they_hold(tmp_path):
+    files = solutions()
+    upload = folder_of(tmp_path / "upload", {
+        "Terrain.glsl": files["terrain.glsl"], "ray_sphere (1).glsl": files["ray_sphere.glsl"],
+        "camera.txt": files["camera.glsl"], "scattering_lut-1.glsl": files["scattering_lut.glsl"],
+        "scattering_slow copy.glsl": files["scattering_slow.glsl"], "closedform.glsl": "x",
+        "notes.txt": "not GLSL at all", "scattering_closed_form.txt": "my notes on the closed form"})
+    prepared = prepare(upload, tmp_path / "w1")
+    assert prepared.found == sorted(["camera.glsl", "ray_sphere.glsl", "terrain.glsl", "scattering_lut.glsl",
+                                     "scattering_slow.glsl"])
+    assert prepared.uploaded["camera.glsl"] == "camera.txt" and prepared.uploaded["terrain.glsl"] == "Terrain.glsl"
+    for name in prepared.found:
+        assert (prepared.folder / name).read_text() == files[name]
+    notes = "\n".join(prepared.notes)
+    assert "camera.txt graded as camera.glsl (it holds GLSL" in notes
+    assert "ray_sphere (1).glsl graded as ray_sphere.glsl" in notes
+    assert "closedform.glsl (did you mean scattering_closed_form.glsl?)" in notes
+    assert prepared.own_names(f"assignments/terrain.glsl:3: error: x\n{prepared.folder}/camera.glsl is missing; "
+                              f"see assignments/scattering_closed_form.glsl") == \
+        "Terrain.glsl:3: error: x\ncamera.txt is missing; see scattering_closed_form.glsl"
+
+    # Nothing gradable: the message says what the upload holds and what it probably is.
+    with pytest.raises(SubmissionError) as caught:
+        prepare(folder_of(tmp_path / "nothing", {"camra.glsl": "x", "essay.txt": "no code"}), tmp_path / "w2")
+    message = str(caught.value)
+    assert message.startswith("no assignment files found: the upload holds camra.glsl (did you mean "
+                              "camera.glsl?), essay.txt. Upload camera.glsl"), message
+    grade = gradescope.failed_grade(message, 0.1)
+    from framework.grading import reports
+    results = reports.gradescope_results(grade)
+    assert results["score"] == 0 and "camra.glsl (did you mean camera.glsl?)" in results["output"]
+    assert all("no assignment files found" in t["output"] and "camra" not in t["output"] for t in results["tests"])
+    assert [t["number"] for t in results["tests"]][:2] == ["1.1", "1.2"]
+
+
+def test_messages_name_the_file_the_student_uploaded(tmp_path):
+    from framework.course.submission_upload import with_own_names
+    from framework.grading.reports import terminal_summary
+    prepared = prepare(folder_of(tmp_path / "upload", {"Camera.GLSL": BROKEN_CAMERA}), tmp_path / "work")
+    grade = with_own_names(runner.grade_submission(prepared.folder, ["camera", "ray_sphere"]), prepared)
+    messages = [t.output for a in grade.assignments for t in a.tests] + [a.problem for a in grade.assignments]
+    text = terminal_summary(grade) + "\n".join(messages + grade.notes)
+    assert "Camera.GLSL:" in text and "ray_sphere.glsl is missing from the submission" in text
+    assert "assignments/" not in text and str(tmp_path) not in text
+
+
+def test_class_csv_and_summaries_name_compile_errors_missing_files_and_blocked_tests(tmp_path):
+    from framework.course.summary import write_summary
+    from framework.grading.worker import Status, TestResult
+    specs = load_specs()
+    chosen = ["camera", "ray_sphere"]
+
+    def assignment(name, outputs, statuses=None, blocked_by=""):
+        tests = [TestResult(t.name, 0.0, t.points, (statuses or {}).get(i, Status.FAILED), outputs, t.visibility,
+                            blocked_by=blocked_by if (statuses or {}).get(i) == Status.BLOCKED else "")
+                 for i, t in enumerate(specs[name].tests)]
+        return runner.report(specs[name], tests, 0.1, "")
+
+    compile_error = "camera.glsl:7: error: syntax error, unexpected identifier\n    7 |     vec3 x"
+    blocked = {i: Status.BLOCKED for i in range(len(specs["ray_sphere"].tests))}
+    students = {
+        "cara": {"camera": assignment("camera", compile_error), "ray_sphere": assignment("ray_sphere", "fine")},
+        "max": {"camera": assignment("camera", "camera.glsl is missing from the submission"),
+                "ray_sphere": assignment("ray_sphere", "x", blocked, "camera")}}
+    out = tmp_path / "out"
+    (out / "students").mkdir(parents=True)
+    for name, reports_ in students.items():
+        student = class_grading.Student(name, tmp_path / name, folder=tmp_path, reports=reports_)
+        class_grading.finish(student, specs, chosen, out, html=False)
+    grades = class_grading.write_class_csv(out, chosen, 200.0)
+    rows = {r["student"]: r for r in csv.DictReader((out / "class.csv").open())}
+    assert "camera: camera.glsl:7: error: syntax error, unexpected identifier" in rows["cara"]["problems"]
+    assert "camera: camera.glsl is missing from the submission" in rows["max"]["problems"]
+    blocked_points = specs["ray_sphere"].max_score
+    assert f"ray_sphere: {len(blocked)} tests ({blocked_points:g} points) blocked by camera: fix it first" \
+        in rows["max"]["problems"]
+    assert float(rows["max"]["blocked"]) == blocked_points and float(rows["cara"]["blocked"]) == 0.0
+    write_summary(grades, out)
+    page = (out / "summary.html").read_text()
+    assert "camera.glsl:7: error: syntax error" in page and "blocked by camera: fix it first" in page
+    summary = (out / "summary.md").read_text()
+    assert "## Problems per student" in summary and "- max: camera: camera.glsl is missing" in summary
+    failing = {r["test"]: r for r in csv.DictReader((out / "summary_failing_tests.csv").open())
+               if r["assignment"] == "ray_sphere"}
+    assert all(r["failed"] == "1" and r["blocked"] == "1" for r in failing.values())    # cara's, max's

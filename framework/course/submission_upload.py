@@ -91,12 +91,21 @@ def match_assignment(path: Path) -> tuple[str | None, str]:
 
 
 def near_miss(name: str) -> str | None:
-    """The assignment file a name probably meant ("camera.glsl" for "camra.glsl"), if any."""
+    """The assignment file a name probably meant, if any: "camera.glsl" for "camra.glsl",
+    "scattering_closed_form.glsl" for "ClosedForm.glsl" (the letters of a name alone, a part
+    of them, or a spelling close to them)."""
     import difflib
-    stems = [f.removesuffix(".glsl") for f in ASSIGNMENT_FILES]
-    close = difflib.get_close_matches(assignment_stem(name).replace(" ", "_").replace("-", "_"), stems, n=1,
-                                      cutoff=NEAR_MISS_CUTOFF)
-    return f"{close[0]}.glsl" if close else None
+
+    def letters(text: str) -> str:
+        return re.sub(r"[^a-z0-9]", "", text.lower())
+
+    guess = letters(assignment_stem(name))
+    stems = {letters(f.removesuffix(".glsl")): f for f in ASSIGNMENT_FILES}
+    containing = [file for compact, file in stems.items() if len(guess) >= 4 and guess in compact]
+    if len(containing) == 1:
+        return containing[0]
+    close = difflib.get_close_matches(guess, list(stems), n=1, cutoff=NEAR_MISS_CUTOFF)
+    return stems[close[0]] if close else None
 
 
 @dataclass
@@ -109,7 +118,7 @@ class PreparedSubmission:
     def own_names(self, text: str) -> str:
         """A grader's message with the student's own paths: `assignments/camera.glsl` (the
         prepared folder, which the student never named) becomes the file they uploaded."""
-        text = text.replace(f"{self.folder}{os.sep}", "")
+        text = text.replace(f"{self.folder}{os.sep}", "assignments/")
         return PREPARED_PATH.sub(lambda m: self.uploaded.get(m.group(1), m.group(1)), text)
 
 
