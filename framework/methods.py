@@ -26,6 +26,7 @@ class MethodInfo:
     table_builder: str | None = None   # fragment shader building its optical-depth table
     light_samples: bool = False   # whether M (inner samples) is used
     scale_fit: bool = False       # whether it evaluates scale() (O'Neil's or a fitted one)
+    fitted_scale: bool = False    # whether its scale() is always the one fitted to the scene
     course: bool = False          # one of the assignments' methods (solutions/)
 
     @property
@@ -71,6 +72,15 @@ REGISTRY: tuple[MethodInfo, ...] = (
                "the air only, outer sum over the sunlit parts of the view ray",
                "N density evaluations, 2N + 2 table reads, one shadow interval",
                table_builder="lut_build_horizon.frag"),
+    MethodInfo("closed_all", "scattering_closed_all.glsl", "METHOD_CLOSED_ALL",
+               "scale() fitted to the atmosphere, downward rays by the Chapman identity, "
+               "the planet's shadow split in closed form",
+               "N density evaluations, 2N + 2 closed-form depths, one shadow interval",
+               fitted_scale=True),
+    MethodInfo("closed_chapman", "scattering_closed_chapman.glsl", "METHOD_CLOSED_CHAPMAN",
+               "the Chapman function (Gaussian integral, erfcx) for any atmosphere, top and "
+               "downward rays by subtraction, the planet's shadow split in closed form",
+               "N density evaluations, 2N + 2 closed-form depths (three exp each), one shadow interval"),
 )
 
 

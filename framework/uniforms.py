@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import moderngl
 
+from .methods import method_info
 from .scene import Method, Scene
 
 ONEIL_SCALE_FIT = (-0.00287, 0.459, 3.83, -6.80, 5.25)   # GPU Gems 2, 16.4.1
@@ -23,8 +24,9 @@ def scene_uniforms(scene: Scene, method: Method, width: int, height: int) -> dic
 
 
 def scale_fit_coefficients(scene: Scene, method: Method) -> tuple[float, ...]:
-    """c0..c4 of the closed form's scale(): O'Neil's, or fitted to the scene's H0 and T/Ri."""
-    if method.scale_fit == "fitted":
+    """c0..c4 of the closed form's scale(): O'Neil's, or fitted to the scene's H0 and T/Ri
+    (asked for, or always for a method of framework/methods.py with fitted_scale)."""
+    if method.scale_fit == "fitted" or method_info(method.name).fitted_scale:
         from .scale_fit import fit_for_scene
         return fit_for_scene(scene)
     return ONEIL_SCALE_FIT
