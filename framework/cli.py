@@ -37,6 +37,13 @@ def parse_samples(text: str) -> tuple[int, int | None]:
     return values[0], (values[1] if len(values) == 2 else None)
 
 
+def add_picture_options(p: argparse.ArgumentParser) -> None:
+    from .image import DEFAULT_TONE_MAP, TONE_MAPS
+    p.add_argument("--tone-map", choices=TONE_MAPS, default=DEFAULT_TONE_MAP,
+                   help="display mapping of the radiance: oneil (1 - exp(-exposure I), O'Neil's, "
+                        "the default), filmic (ACES curve + sRGB), srgb (1 - exp(-exposure I) + sRGB)")
+
+
 def method_from_args(name: str, samples: tuple[int, int | None] | None,
                      table_size: tuple[int, int] | None):
     from .scene import Method
@@ -61,6 +68,7 @@ def cmd_methods(args) -> int:
 
 def cmd_render(args) -> int:
     from .gl_context import create_context, renderer_name
+    from .antialias import antialiased
     from .image import save_hdr, save_png
     from .renderer import Renderer, loop_limit_warning
     from .scene import preset
@@ -74,11 +82,13 @@ def cmd_render(args) -> int:
         if warning:
             print(warning, file=sys.stderr)
         frame = renderer.render(scene, method, width, height)
+        # The picture's silhouette is supersampled; the .npy keeps the radiance as rendered.
+        picture = frame.hdr if args.no_antialias else antialiased(renderer, scene, method, frame.hdr)
         name = renderer_name(ctx)
     finally:
         ctx.release()
     out = args.out or Path(f"{scene.name}_{method.name}.png")
-    save_png(out, frame.hdr, scene.exposure)
+    save_png(out, picture, scene.exposure, args.tone_map)
     if args.hdr:
         save_hdr(args.hdr, frame.hdr)
     gpu = "GPU time unknown (first draw)" if math.isnan(frame.gpu_ms) else f"GPU {frame.gpu_ms:.2f} ms"
@@ -298,6 +308,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--source", type=Path, help="folder of GLSL that shadows solutions/ (e.g. assignments)")
     p.add_argument("--out", type=Path, help="PNG file (default SCENE_METHOD.png)")
     p.add_argument("--hdr", type=Path, help="also write the HDR radiance as .npy (float32, H x W x 3)")
+    add_picture_options(p)
+    p.add_argument("--no-antialias", action="store_true",
+                   help="one sample per pixel on the planet's silhouette too (the PNG only)")
     p.set_defaults(run=cmd_render)
 
     p = sub.add_parser("gallery", help="render every preset with every method, compare with the "

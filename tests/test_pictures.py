@@ -96,3 +96,70 @@ def test_planet_from_space_has_dark_oceans_and_colour(folder):
     # Oceans (blue the largest channel) are dark: most of them below 60% of the full level.
     ocean = pixels[:, 2] > pixels[:, :2].max(axis=-1)
     assert ocean.mean() > 0.2 and np.median(pixels[ocean].max(axis=-1)) < 0.6 * 255
+
+
+# --- tone maps and anti-aliasing ---------------------------------------------------------
+
+def test_tone_maps_follow_their_formulas():
+    exposure = 0.8
+    half = np.full((1, 1, 3), math.log(2.0) / exposure)          # 1 - exp(-exposure I) = 1/2
+    assert display_values(half, exposure, "oneil") == pytest.approx(0.5)
+    assert display_values(half, exposure, "srgb") == pytest.approx(1.055 * 0.5 ** (1 / 2.4) - 0.055)
+    unit = np.full((1, 1, 3), 1.0 / exposure)                    # ACES fit at x = 1: 2.54 / 3.16
+    assert display_values(unit, exposure, "filmic") == pytest.approx(
+        1.055 * (2.54 / 3.16) ** (1 / 2.4) - 0.055)
+    for mapping in TONE_MAPS:
+        assert display_values(np.array([[[-1.0, 0.0, 1e6]]]), exposure, mapping).tolist() == \
+            [[[0.0, 0.0, pytest.approx(1.0)]]]
+
+
+def test_silhouette_is_where_the_3x3_neighbourhood_is_mixed():
+    from framework.antialias import runs, silhouette
+    y, x = np.mgrid[:20, :30]
+    disc = (x - 14.3) ** 2 + (y - 9.6) ** 2 < 36.0
+    expected = np.zeros_like(disc)
+    for j in range(20):
+        for i in range(30):
+            window = disc[max(j - 1, 0):j + 2, max(i - 1, 0):i + 2]
+            expected[j, i] = window.any() and not window.all()
+    assert np.array_equal(silhouette(disc), expected)
+    assert runs(np.array([0, 1, 1, 0, 1], bool)) == [(1, 3), (4, 5)]
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    from framework.gl_context import ContextUnavailable, create_context
+    from framework.renderer import Renderer
+    try:
+        ctx = create_context()
+    except ContextUnavailable as exc:
+        pytest.skip(str(exc))
+    yield Renderer(ctx)
+    ctx.release()
+
+
+def test_antialiasing_averages_nine_samples_on_the_silhouette_only(renderer):
+    from framework.antialias import FACTOR, antialiased, planet_mask, silhouette
+    from framework.scene import Method
+    scene, method, (w, h) = preset("from_space"), Method("closed", 4), (48, 36)
+    plain = renderer.render(scene, method, w, h).hdr
+    fine = renderer.render(scene, method, w * FACTOR, h * FACTOR).hdr
+    blocks = fine.reshape(h, FACTOR, w, FACTOR, 3).mean(axis=(1, 3))
+    edge = silhouette(planet_mask(scene, w, h))
+    smooth = antialiased(renderer, scene, method, plain)
+    assert 0 < edge.sum() < 0.3 * edge.size
+    assert np.array_equal(smooth[~edge], plain[~edge])
+    np.testing.assert_allclose(smooth[edge], blocks[edge], rtol=1e-5, atol=1e-7)
+    assert np.abs(smooth[edge] - plain[edge]).max() > 0.01       # the edge did change
+
+
+def test_the_hdr_file_is_the_radiance_as_rendered(renderer, tmp_path):
+    from framework.scene import Method
+    out, npy = tmp_path / "a.png", tmp_path / "a.npy"
+    result = subprocess.run([sys.executable, "-m", "framework.cli", "render", "--scene", "from_space",
+                             "--method", "closed", "--samples", "4", "--size", "48x36", "--out",
+                             str(out), "--hdr", str(npy)], cwd=PROJECT, capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    expected = renderer.render(preset("from_space"), Method("closed", 4), 48, 36).hdr
+    assert np.array_equal(np.load(npy), expected)
