@@ -56,7 +56,7 @@ def problems(a: AssignmentReport) -> list[str]:
         if t.status == Status.BLOCKED:
             by.setdefault(t.blocked_by, []).append(t)
     for name, tests in by.items():
-        points = sum(t.max_score for t in tests)
+        points = round(sum(t.max_score - t.score for t in tests), 2)
         found.append(f"{len(tests)} {'test' if len(tests) == 1 else 'tests'} ({points:g} points) "
                      f"{blocked_text(name)}")
     return found
@@ -129,7 +129,7 @@ def assignment_details(a: AssignmentReport) -> list[str]:
             lines.append(f"  - {t.number} {t.name}: {t.score:g} / {t.max_score:g}")
             lines += ["      " + line for line in test_lines(t)]
         elif t.status == Status.BLOCKED:
-            lines.append(f"  - {t.number} {t.name}: {blocked_text(t.blocked_by)} ({t.max_score:g} points)")
+            lines.append(f"  - {t.number} {t.name}: {blocked_text(t.blocked_by)} ({t.max_score - t.score:g} points)")
     return lines
 
 
@@ -160,10 +160,12 @@ def gradescope_results(grade: GradeReport) -> dict:
     for a in grade.assignments:
         for t in a.tests:
             blocked = t.status == Status.BLOCKED
+            output = t.output
+            if blocked and not output.startswith("blocked by"):
+                output = (blocked_text(t.blocked_by) + "\n" + output).rstrip()
             tests.append({"number": t.number, "name": f"{a.title}: {t.name}", "score": t.score,
                           "max_score": t.max_score, "status": "failed" if blocked else t.status,
-                          "output": (blocked_text(t.blocked_by) + "\n" + t.output).rstrip() if blocked else t.output,
-                          "visibility": t.visibility})
+                          "output": output, "visibility": t.visibility})
     output = "\n".join(grade.notes)
     results = {"score": grade.score, "execution_time": grade.seconds, "output": output,
                "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
@@ -210,7 +212,7 @@ def write_html(grade: GradeReport, folder: Path, images: Path | None) -> Path:
     for a in grade.assignments:
         parts.append(f"<h2 id='{a.assignment}'>{esc(a.title)}: {a.score:g} / {a.max_score:g}</h2>")
         for t in a.tests:
-            verdict = (f"{blocked_text(t.blocked_by)} ({t.max_score:g} points)" if t.status == Status.BLOCKED
+            verdict = (f"{blocked_text(t.blocked_by)} ({t.max_score - t.score:g} points)" if t.status == Status.BLOCKED
                        else f"{t.score:g} / {t.max_score:g}")
             parts.append(f"<h3 class='{t.status}'>{MARKS.get(t.status, '')} {esc(t.number)} "
                          f"{esc(t.name)}: {esc(verdict)}</h3><pre>{esc(t.output)}</pre>")
