@@ -211,7 +211,9 @@ def cmd_bench(args) -> int:
         from .scene import preset
         for name in args.scenes:
             preset(name)                       # an unknown name is a SceneError, said clearly
-        changes["presets"] = tuple(args.scenes)
+        changes["presets"] = changes["methods_presets"] = tuple(args.scenes)
+    if args.method:
+        changes["methods"] = tuple(args.method)
     if args.frames is not None:
         if args.frames < 1:
             print(f"atmos bench: --frames must be at least 1, got {args.frames}", file=sys.stderr)
@@ -371,7 +373,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenes", nargs="+", help="presets to sweep (default: the six of the benchmark)")
     p.add_argument("--frames", type=int, help="timed frames per configuration (default 7, quick 2)")
     p.add_argument("--only", nargs="+", metavar="SECTION",
-                   help="run only these sections: sweep headline scaling specialisation validity scale_fit")
+                   help="run only these sections: sweep headline scaling specialisation validity scale_fit "
+                        "methods")
+    p.add_argument("--method", nargs="+", choices=method_names(), metavar="NAME",
+                   help="the methods section's methods (default: all, see `atmos methods`)")
     p.add_argument("--validity-map", action="store_true",
                    help="only the closed form's validity map (error over camera altitude and view angle)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")

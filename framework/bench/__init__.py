@@ -20,6 +20,7 @@ from ..renderer import Renderer
 from . import plot, report
 from .config import BenchPlan
 from .measure import Bench, Row
+from .own_methods import MethodsReport, methods_steps, run_methods
 from .progress import Progress
 from .scale_fit_report import ScaleFitReport, run_scale_fit, scale_fit_steps
 from .scaling import Series, run_scaling, scaling_markdown, scaling_steps
@@ -28,14 +29,15 @@ from .sweep import Headline, SweepSummary, headline_steps, run_headline, run_swe
 from .timing import is_software_renderer
 from .validity import ValidityMap, run_validity, validity_steps
 
-SECTIONS = ("sweep", "headline", "scaling", "specialisation", "validity", "scale_fit")
+SECTIONS = ("sweep", "headline", "scaling", "specialisation", "validity", "scale_fit", "methods")
 # Each section: the BenchResult field it fills and the function that runs it.
 _RUNS = {"sweep": ("rows", run_sweep), "headline": ("headline", run_headline),
          "scaling": ("scaling", run_scaling), "specialisation": ("specialisation", run_specialisation),
-         "validity": ("validity", run_validity), "scale_fit": ("scale_fit", run_scale_fit)}
+         "validity": ("validity", run_validity), "scale_fit": ("scale_fit", run_scale_fit),
+         "methods": ("methods", run_methods)}
 _STEPS = {"sweep": sweep_steps, "headline": headline_steps, "scaling": scaling_steps,
           "specialisation": specialisation_steps, "validity": validity_steps,
-          "scale_fit": scale_fit_steps}
+          "scale_fit": scale_fit_steps, "methods": methods_steps}
 
 
 @dataclass
@@ -48,6 +50,7 @@ class BenchResult:
     specialisation: Specialisation | None = None
     validity: ValidityMap | None = None
     scale_fit: ScaleFitReport | None = None
+    methods: MethodsReport | None = None
     files: list[Path] = field(default_factory=list)
     seconds: float = 0.0
 
@@ -114,6 +117,8 @@ def _markdown_sections(result: BenchResult) -> list[tuple[str, list[str]]]:
         sections.append(("Where the closed form is valid", result.validity.markdown()))
     if result.scale_fit:
         sections.append(("Fitted scale() against O'Neil's", result.scale_fit.markdown()))
+    if result.methods:
+        sections.append(("The framework's own methods", result.methods.markdown()))
     if result.rows:
         sections.append(("Pareto fronts", summary.pareto_markdown()))
     return sections

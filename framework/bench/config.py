@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..scene import Method
+from ..methods import names as method_names
+from ..scene import Method, preset_names
 
 PRESETS = ("noon_horizon", "sunset", "into_the_sun", "from_space", "grazing", "real_earth")
 
@@ -55,7 +56,12 @@ class BenchPlan:
     target_error: float = 0.01                   # "equal error": 1% mean relative error
     strict_error: float = 0.001                  # and a stricter one, for reference-quality use
     sections: tuple[str, ...] = field(default=("sweep", "headline", "scaling", "specialisation",
-                                               "validity", "scale_fit"))
+                                               "validity", "scale_fit", "methods"))
+    # The section of every method of framework/methods.py (bench/own_methods.py).
+    methods: tuple[str, ...] = field(default_factory=method_names)
+    methods_presets: tuple[str, ...] = field(default_factory=lambda: tuple(preset_names()))
+    methods_size: tuple[int, int] = (256, 256)
+    methods_samples: int = 16
 
     @classmethod
     def full(cls) -> "BenchPlan":
@@ -87,4 +93,4 @@ class BenchPlan:
             validity_altitudes=(0.0, 0.5, 1.0, 2.0),
             validity_rows=8, validity_samples=16,
             scale_fit_size=(32, 24), scale_fit_scenes=("noon_horizon",),
-            scale_fit_heights=(0.25,))
+            scale_fit_heights=(0.25,), methods_size=(32, 24))
