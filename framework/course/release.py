@@ -203,7 +203,7 @@ def _copy_framework(source: Path, target: Path) -> list[str]:
     skipped = []
     for path in sorted(source.rglob("*")):
         relative = path.relative_to(source)
-        if SKIPPED_PARTS & set(relative.parts) or path.is_dir() or path == STUDENT_README:
+        if SKIPPED_PARTS & set(relative.parts) or path.is_dir() or path.resolve() == STUDENT_README.resolve():
             continue          # (the students' README is written at the top of the release)
         in_repo = Path("framework") / relative
         if in_repo.is_relative_to(EXPECTED_RELATIVE) or in_repo.is_relative_to(SPECS_RELATIVE):
