@@ -133,7 +133,8 @@ def failed_grade(message: str, seconds: float):
     from ..grading.spec import load_specs
     from ..grading.worker import failed_all
     specs = load_specs()
-    short = message.split(":", 1)[0]
+    short = ("no assignment files found" if message.startswith("no assignment files found")
+             else "nothing gradable")
     reports = []
     for n in ASSIGNMENTS:
         why = f"{specs[n].file} not graded: {short} in the upload (the message at the top says what it holds)"
