@@ -97,9 +97,15 @@ def phase(cos_theta, g: float):
 
     theta lies between the direction towards the sun and the direction from the scattering
     point towards the camera; g = 0 is Rayleigh's 0.75 (1 + cos^2), g -> -1 peaks at cos = -1
-    (looking into the sun)."""
+    (looking into the sun).
+
+    Written without cancellation for g near -1 or 1 (as solutions/scattering_slow.glsl):
+    1 - g^2 = (1 - g)(1 + g), and 1 + g^2 - 2 g cos = (1 + g)^2 - 2 g (1 + cos) for g <= 0,
+    = (1 - g)^2 + 2 g (1 - cos) for g > 0, whose two terms are never of opposite sign."""
     c = np.asarray(cos_theta, dtype=np.float64)
-    return 1.5 * (1 - g * g) / (2 + g * g) * (1 + c * c) / (1 + g * g - 2 * g * c) ** 1.5
+    g = np.asarray(g, dtype=np.float64)      # a number, or one per cosine (the probes)
+    denominator = np.where(g <= 0.0, (1 + g) * (1 + g) - 2 * g * (1 + c), (1 - g) * (1 - g) + 2 * g * (1 - c))
+    return 1.5 * (1 - g) * (1 + g) / (2 + g * g) * (1 + c * c) / denominator ** 1.5
 
 
 def rayleigh_coefficients(atmosphere: Atmosphere) -> np.ndarray:

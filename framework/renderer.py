@@ -16,6 +16,7 @@ from .shader_source import ShaderLoader
 from .uniforms import scene_uniforms, set_uniforms
 
 TABLE_UNIT = 0
+READ_BYTES = 16 * 2 ** 20       # framebuffer read-back strip size
 # Mesa's llvmpipe stops a shader invocation's loops after 65535 iterations in all, so larger
 # sample counts are silently cut short there (measured; a GPU has no such limit).
 LLVMPIPE_LOOP_LIMIT = 65535
@@ -90,6 +91,16 @@ class Renderer:
         make_current(self.ctx)
         framebuffer = self._target(width, height)
         gpu_ms = self.draw(scene, method, framebuffer)
-        data = framebuffer.read(components=4, dtype="f4")
-        hdr = np.frombuffer(data, dtype=np.float32).reshape(height, width, 4)[::-1, :, :3]
-        return Frame(np.ascontiguousarray(hdr), gpu_ms)
+        return Frame(read_radiance(framebuffer, width, height), gpu_ms)
+
+
+def read_radiance(framebuffer: moderngl.Framebuffer, width: int, height: int) -> np.ndarray:
+    """The framebuffer's RGB as float32 (height, width, 3), row 0 at the top. Read in strips
+    of READ_BYTES straight into the result, so a large image costs its own size and no more."""
+    hdr = np.empty((height, width, 3), dtype=np.float32)
+    rows = max(1, READ_BYTES // (width * hdr.itemsize * 3))
+    for y in range(0, height, rows):          # y: OpenGL's row, counted from the bottom
+        n = min(rows, height - y)
+        strip = framebuffer.read(viewport=(0, y, width, n), components=3, dtype="f4")
+        hdr[height - y - n:height - y] = np.frombuffer(strip, dtype=np.float32).reshape(n, width, 3)[::-1]
+    return hdr

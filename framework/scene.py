@@ -7,9 +7,11 @@ files are degrees. Directions are normalised on load; a zero-length one is rejec
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
+import numbers
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,10 +27,99 @@ class SceneError(ValueError):
     """An impossible or malformed scene; the message names the file and the field."""
 
 
+# What the float32 shaders can represent and resolve (README, "Stability at the extremes").
+# Distances are squared in the ray-sphere tests, so radii stay well inside float32's range.
+RADIUS_RANGE = (1e-3, 1e9)             # planet and atmosphere radii, world units
+# The altitude h = (|P| - Ri) / T of a float32 position near the ground is resolved to
+# 2^-23 Ri / T: T >= 1e-4 Ri keeps that step below 1.2e-3 T, and a scale height in world
+# units H0 T >= 1e-5 Ri keeps the density's rounding below about 1%.
+MIN_THICKNESS = 1e-4                   # T / Ri
+MIN_SCALE_HEIGHT = 1e-5                # H0 T / Ri
+# Rayleigh's 1 / lambda^4 law holds from the ultraviolet to the thermal infrared (um).
+WAVELENGTH_RANGE = (0.1, 10.0)
+MAX_COEFFICIENT = 1e3                  # Kr and Km: 4 pi K / lambda^4 stays far below float32's limit
+MAX_SUN_INTENSITY = 1e6                # ESun: the radiance stays below about 1e21
+# float32 holds g to 6e-8; the Mie peak 2 / (1 + g)^2 needs 1 - |g| resolved to 0.1%.
+MAX_MIE_G = 1.0 - 1e-4
+FOV_RANGE = (0.01, 180.0)              # degrees; narrower, float32 rays cannot tell pixels apart
+# Farther than this, the float32 ray-sphere test (o - (o.d) d cancels to |o| 6e-8) cannot
+# place the planet to better than 1% of its radius.
+MAX_CAMERA_DISTANCE = 1e5              # atmosphere radii from the centre
+MAX_QUOTED = 100                       # characters of a bad value quoted in a message
+
+
+def _short(text: str) -> str:
+    """text cut to MAX_QUOTED characters, so that a huge value makes a short message."""
+    return text if len(text) <= MAX_QUOTED else f"{text[:MAX_QUOTED]}... ({len(text)} characters)"
+
+
+def _quote(value) -> str:
+    try:
+        return _short(repr(value))
+    except ValueError:             # an int too long for Python to print (over 4300 digits)
+        return f"an {type(value).__name__} too long to print"
+
+
+def _key(name: str) -> str:
+    """A TOML key as a message shows it: bare if it reads as a name, else quoted."""
+    return name if name.isidentifier() else _quote(name)
+
+
+def _number(value, where: str) -> float:
+    """The one type rule for numbers: int or float (numpy's too), never a string or a bool."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise SceneError(f"{where}: expected a number, got {_quote(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
+    if not math.isfinite(number):
+        raise SceneError(f"{where}: expected a finite number, got {_quote(value)}")
+    return number
+
+
+def _in_range(value, where: str, low: float, high: float, why: str = "",
+              low_open: bool = False, high_open: bool = False) -> float:
+    number = _number(value, where)
+    if number < low or number > high or (low_open and number == low) or (high_open and number == high):
+        interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+        raise SceneError(f"{where}: must lie in {interval}{why}, got {_quote(value)}")
+    return number
+
+
+def _vector(value, where: str) -> tuple[float, float, float]:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise SceneError(f"{where}: expected three numbers, got {_quote(value)}")
+    return tuple(_number(x, f"{where}[{i}]") for i, x in enumerate(value))
+
+
+def _unit(value, where: str) -> tuple[float, float, float]:
+    v = np.asarray(_vector(value, where))
+    n = float(np.linalg.norm(v))
+    if n < 1e-12:
+        raise SceneError(f"{where}: zero-length direction")
+    if abs(n - 1.0) > 1e-12:     # already-unit vectors are kept bit for bit (TOML round trip)
+        v = v / n
+    return tuple(float(x) for x in v)
+
+
+def _set(obj, **values) -> None:
+    """Store checked, normalised values in a frozen dataclass (from its __post_init__)."""
+    for name, value in values.items():
+        object.__setattr__(obj, name, value)
+
+
 @dataclass(frozen=True)
 class Planet:
     radius: float = 10.0          # Ri, world units
     terrain: bool = True          # shade the surface (albedo, Lambert); False: a black ground
+
+    def __post_init__(self):
+        if not isinstance(self.terrain, bool):
+            raise SceneError(f"planet.terrain: expected true or false, got {_quote(self.terrain)}")
+        _set(self, radius=_in_range(self.radius, "planet.radius", *RADIUS_RANGE, " world units"))
 
 
 @dataclass(frozen=True)
@@ -41,10 +132,27 @@ class Atmosphere:
     wavelengths: tuple[float, float, float] = (0.650, 0.570, 0.475)   # red, green, blue, um
     sun_intensity: float = 20.0                   # ESun
 
+    def __post_init__(self):
+        _set(self,
+             radius=_in_range(self.radius, "atmosphere.radius", *RADIUS_RANGE, " world units"),
+             scale_height=_in_range(self.scale_height, "atmosphere.scale_height", 0.0, math.inf,
+                                    " (a fraction of Ro - Ri)", low_open=True),
+             rayleigh=_in_range(self.rayleigh, "atmosphere.rayleigh", 0.0, MAX_COEFFICIENT),
+             mie=_in_range(self.mie, "atmosphere.mie", 0.0, MAX_COEFFICIENT),
+             mie_g=_in_range(self.mie_g, "atmosphere.mie_g", -MAX_MIE_G, MAX_MIE_G,
+                             " (float32 rounds g closer to -1 or 1 onto a singular phase function)"),
+             wavelengths=tuple(_in_range(w, f"atmosphere.wavelengths[{i}]", *WAVELENGTH_RANGE, " um")
+                               for i, w in enumerate(_vector(self.wavelengths, "atmosphere.wavelengths"))),
+             sun_intensity=_in_range(self.sun_intensity, "atmosphere.sun_intensity", 0.0,
+                                     MAX_SUN_INTENSITY, low_open=True))
+
 
 @dataclass(frozen=True)
 class Sun:
     direction: tuple[float, float, float] = (0.0, 1.0, 0.0)   # unit vector towards the sun
+
+    def __post_init__(self):
+        _set(self, direction=_unit(self.direction, "sun.direction"))
 
 
 @dataclass(frozen=True)
@@ -53,6 +161,13 @@ class Camera:
     forward: tuple[float, float, float] = (0.0, 0.0, -1.0)    # unit view direction
     up: tuple[float, float, float] = (0.0, 1.0, 0.0)          # need not be orthogonal to forward
     fov_y: float = 60.0                                       # vertical field of view, degrees
+
+    def __post_init__(self):
+        forward, up = _unit(self.forward, "camera.forward"), _unit(self.up, "camera.up")
+        if abs(float(np.dot(forward, up))) > 1.0 - 1e-9:
+            raise SceneError("camera.up: parallel to camera.forward, the camera's roll is undefined")
+        _set(self, position=_vector(self.position, "camera.position"), forward=forward, up=up,
+             fov_y=_in_range(self.fov_y, "camera.fov_y", *FOV_RANGE, " degrees", high_open=True))
 
 
 @dataclass(frozen=True)
@@ -65,6 +180,31 @@ class Scene:
     camera: Camera = field(default_factory=Camera)
     exposure: float = 2.0          # display: 1 - exp(-exposure * I)
 
+    def __post_init__(self):
+        """What no single section can check: the sections against each other."""
+        for name, cls in (("planet", Planet), ("atmosphere", Atmosphere), ("sun", Sun), ("camera", Camera)):
+            if not isinstance(getattr(self, name), cls):
+                raise SceneError(f"{name}: expected a {cls.__name__}, got {_quote(getattr(self, name))}")
+        for name in ("name", "description"):
+            if not isinstance(getattr(self, name), str):
+                raise SceneError(f"{name}: expected a string, got {_quote(getattr(self, name))}")
+        _set(self, exposure=_in_range(self.exposure, "exposure", 0.0, math.inf, low_open=True))
+        ri, ro, h0 = self.planet.radius, self.atmosphere.radius, self.atmosphere.scale_height
+        if ro <= ri * (1.0 + MIN_THICKNESS):
+            raise SceneError(f"atmosphere.radius ({ro!r}) must exceed planet.radius ({ri!r}) by at least "
+                             f"{MIN_THICKNESS:g} of it, so that float32 resolves altitude")
+        if h0 * (ro - ri) < MIN_SCALE_HEIGHT * ri:
+            raise SceneError(f"atmosphere.scale_height: H0 (Ro - Ri) must be at least {MIN_SCALE_HEIGHT:g} "
+                             f"planet.radius, so that float32 resolves the density; got H0 = {h0!r}")
+        distance = float(np.linalg.norm(self.camera.position))
+        if distance < ri * (1.0 - 1e-9):
+            where = "at the planet's centre" if distance == 0.0 else "inside the planet"
+            raise SceneError(f"camera.position: the camera is {where} (|position| = {distance:g}, "
+                             f"must be at least planet.radius = {ri:g})")
+        if distance > MAX_CAMERA_DISTANCE * ro:
+            raise SceneError(f"camera.position: |position| = {distance:g} is more than {MAX_CAMERA_DISTANCE:g} "
+                             f"atmosphere radii away; float32 cannot place the planet there")
+
     @property
     def thickness(self) -> float:
         """T = Ro - Ri, the unit in which optical depths are measured."""
@@ -76,14 +216,13 @@ class Scene:
         return (float(np.linalg.norm(self.camera.position)) - self.planet.radius) / self.thickness
 
     def with_camera(self, **changes) -> "Scene":
-        return validated(dataclasses.replace(self, camera=dataclasses.replace(self.camera, **changes)))
+        return dataclasses.replace(self, camera=dataclasses.replace(self.camera, **changes))
 
     def with_sun(self, direction) -> "Scene":
-        return validated(dataclasses.replace(self, sun=Sun(tuple(direction))))
+        return dataclasses.replace(self, sun=Sun(tuple(direction)))
 
     def with_atmosphere(self, **changes) -> "Scene":
-        return validated(dataclasses.replace(
-            self, atmosphere=dataclasses.replace(self.atmosphere, **changes)))
+        return dataclasses.replace(self, atmosphere=dataclasses.replace(self.atmosphere, **changes))
 
 
 def sun_direction(elevation_deg: float, azimuth_deg: float) -> tuple[float, float, float]:
@@ -93,146 +232,96 @@ def sun_direction(elevation_deg: float, azimuth_deg: float) -> tuple[float, floa
     return (math.cos(el) * math.sin(az), math.sin(el), -math.cos(el) * math.cos(az))
 
 
-# --- validation -------------------------------------------------------------------------
-
-def _unit(value, where: str) -> tuple[float, float, float]:
-    v = np.asarray(value, dtype=np.float64)
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise SceneError(f"{where}: expected three finite numbers, got {value!r}")
-    n = float(np.linalg.norm(v))
-    if n < 1e-12:
-        raise SceneError(f"{where}: zero-length direction")
-    if abs(n - 1.0) > 1e-12:     # already-unit vectors are kept bit for bit (TOML round trip)
-        v = v / n
-    return tuple(float(x) for x in v)
-
-
-def _positive(value: float, where: str) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise SceneError(f"{where}: must be a positive number, got {value!r}")
-
-
 def validated(scene: Scene, source: str = "scene") -> Scene:
-    """Return the scene with unit directions, or raise SceneError naming the field."""
-    p, a, c = scene.planet, scene.atmosphere, scene.camera
-    _positive(p.radius, f"{source}: planet.radius")
-    _positive(a.radius, f"{source}: atmosphere.radius")
-    if a.radius <= p.radius:
-        raise SceneError(f"{source}: atmosphere.radius ({a.radius}) must exceed planet.radius ({p.radius})")
-    _positive(a.scale_height, f"{source}: atmosphere.scale_height")
-    _positive(a.sun_intensity, f"{source}: atmosphere.sun_intensity")
-    for name in ("rayleigh", "mie"):
-        value = getattr(a, name)
-        if not (math.isfinite(value) and value >= 0):
-            raise SceneError(f"{source}: atmosphere.{name}: must be >= 0, got {value!r}")
-    if not (-1.0 < a.mie_g < 1.0):
-        raise SceneError(f"{source}: atmosphere.mie_g: must lie strictly inside (-1, 1), got {a.mie_g!r}")
-    if len(a.wavelengths) != 3 or not all(math.isfinite(w) and w > 0 for w in a.wavelengths):
-        raise SceneError(f"{source}: atmosphere.wavelengths: expected three positive numbers (um)")
-    if not (0.0 < c.fov_y < 180.0):
-        raise SceneError(f"{source}: camera.fov_y: must lie in (0, 180) degrees, got {c.fov_y!r}")
-    _positive(scene.exposure, f"{source}: exposure")
-    position = np.asarray(c.position, dtype=np.float64)
-    if position.shape != (3,) or not np.all(np.isfinite(position)):
-        raise SceneError(f"{source}: camera.position: expected three finite numbers")
-    if np.linalg.norm(position) < p.radius * (1.0 - 1e-9):
-        raise SceneError(f"{source}: camera.position: the camera is inside the planet "
-                         f"(|position| = {np.linalg.norm(position):g} < planet.radius = {p.radius:g})")
-    forward = _unit(c.forward, f"{source}: camera.forward")
-    up = _unit(c.up, f"{source}: camera.up")
-    if abs(float(np.dot(forward, up))) > 1.0 - 1e-9:
-        raise SceneError(f"{source}: camera.up: parallel to camera.forward, the camera's roll is undefined")
-    camera = dataclasses.replace(c, position=tuple(float(x) for x in position), forward=forward, up=up)
-    sun = Sun(_unit(scene.sun.direction, f"{source}: sun.direction"))
-    return dataclasses.replace(scene, camera=camera, sun=sun)
+    """The scene, checked again with `source` named in the message. Every Scene, Planet,
+    Atmosphere, Sun and Camera checks its fields when it is made (__post_init__), from the
+    Python API and from TOML alike, and stores directions normalised."""
+    with _named(source):
+        return dataclasses.replace(scene)
+
+
+@contextlib.contextmanager
+def _named(source: str):
+    """Prefix the SceneErrors raised inside with the file (or other source) they come from."""
+    try:
+        yield
+    except SceneError as exc:
+        raise SceneError(f"{source}: {exc}") from None
 
 
 # --- TOML -------------------------------------------------------------------------------
 
+MAX_SCENE_FILE_BYTES = 64 * 1024       # a scene file holds a few dozen numbers
+
+
 def _section(cls, table: dict, where: str):
+    """A section from its TOML table: unknown keys are refused here, values by cls itself."""
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(table) - known)
     if unknown:
-        raise SceneError(f"{where}.{unknown[0]}: unknown key (known: {', '.join(sorted(known))})")
-    values = {}
-    for f in dataclasses.fields(cls):
-        if f.name not in table:
-            continue
-        value = table[f.name]
-        default = f.default
-        if isinstance(default, bool):
-            if not isinstance(value, bool):
-                raise SceneError(f"{where}.{f.name}: expected true or false, got {value!r}")
-        elif isinstance(default, float):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise SceneError(f"{where}.{f.name}: expected a number, got {value!r}")
-            value = float(value)
-        elif isinstance(default, tuple):
-            if not isinstance(value, list) or not all(
-                    isinstance(x, (int, float)) and not isinstance(x, bool) for x in value):
-                raise SceneError(f"{where}.{f.name}: expected a list of numbers, got {value!r}")
-            value = tuple(float(x) for x in value)
-        values[f.name] = value
-    return cls(**values)
+        raise SceneError(f"{where}.{_key(unknown[0])}: unknown key (known: {', '.join(sorted(known))})")
+    return cls(**table)
+
+
+def _sun_table(sun: dict) -> dict:
+    """The [sun] table with `elevation` and `azimuth` (degrees) turned into `direction`."""
+    if "elevation" not in sun and "azimuth" not in sun:
+        return sun
+    if "direction" in sun:
+        raise SceneError("sun: give either direction or elevation/azimuth, not both")
+    elevation = _number(sun.pop("elevation", 90.0), "sun.elevation")
+    azimuth = _number(sun.pop("azimuth", 0.0), "sun.azimuth")
+    return {**sun, "direction": sun_direction(elevation, azimuth)}
+
+
+def _camera_table(camera: dict) -> dict:
+    """The [camera] table with a `look_at` point turned into `forward`."""
+    if "look_at" not in camera:
+        return camera
+    if "forward" in camera:
+        raise SceneError("camera: give either forward or look_at, not both")
+    target = np.asarray(_vector(camera.pop("look_at"), "camera.look_at"))
+    position = np.asarray(_vector(camera.get("position", Camera.position), "camera.position"))
+    return {**camera, "forward": tuple(target - position)}
 
 
 def scene_from_dict(data: dict, source: str = "scene") -> Scene:
-    """Build a validated Scene from parsed TOML. The sun may be given as `direction` or as
-    `elevation` and `azimuth` in degrees (see sun_direction); the camera may be given a
-    `look_at` point instead of `forward`."""
-    data = dict(data)
-    top = {"name", "description", "exposure", "planet", "atmosphere", "sun", "camera"}
-    unknown = sorted(set(data) - top)
-    if unknown:
-        raise SceneError(f"{source}: {unknown[0]}: unknown key (known: {', '.join(sorted(top))})")
-    for key in ("planet", "atmosphere", "sun", "camera"):
-        if not isinstance(data.get(key, {}), dict):
-            raise SceneError(f"{source}: {key}: expected a table [{key}]")
-    sun = dict(data.get("sun", {}))
-    if "elevation" in sun or "azimuth" in sun:
-        if "direction" in sun:
-            raise SceneError(f"{source}: sun: give either direction or elevation/azimuth, not both")
-        try:
-            sun["direction"] = list(sun_direction(float(sun.pop("elevation", 90.0)),
-                                                  float(sun.pop("azimuth", 0.0))))
-        except (TypeError, ValueError):
-            raise SceneError(f"{source}: sun.elevation/azimuth: expected numbers (degrees)") from None
-    camera = dict(data.get("camera", {}))
-    if "look_at" in camera:
-        if "forward" in camera:
-            raise SceneError(f"{source}: camera: give either forward or look_at, not both")
-        target = camera.pop("look_at")
-        try:
-            camera["forward"] = list(np.asarray(target, float) - np.asarray(camera.get(
-                "position", Camera.position), float))
-        except (TypeError, ValueError):
-            raise SceneError(f"{source}: camera.look_at: expected three numbers") from None
-    name = data.get("name", "custom")
-    description = data.get("description", "")
-    exposure = data.get("exposure", 2.0)
-    if not isinstance(name, str) or not isinstance(description, str):
-        raise SceneError(f"{source}: name and description must be strings")
-    if isinstance(exposure, bool) or not isinstance(exposure, (int, float)):
-        raise SceneError(f"{source}: exposure: expected a number, got {exposure!r}")
-    scene = Scene(
-        name=name, description=description, exposure=float(exposure),
-        planet=_section(Planet, data.get("planet", {}), f"{source}: planet"),
-        atmosphere=_section(Atmosphere, data.get("atmosphere", {}), f"{source}: atmosphere"),
-        sun=_section(Sun, sun, f"{source}: sun"),
-        camera=_section(Camera, camera, f"{source}: camera"),
-    )
-    return validated(scene, source)
+    """Build a validated Scene from parsed TOML; errors name `source` and the field. The sun
+    may be given as `direction` or as `elevation` and `azimuth` in degrees (see
+    sun_direction); the camera may be given a `look_at` point instead of `forward`."""
+    with _named(source):
+        data = dict(data)
+        top = {"name", "description", "exposure", "planet", "atmosphere", "sun", "camera"}
+        unknown = sorted(set(data) - top)
+        if unknown:
+            raise SceneError(f"{_key(unknown[0])}: unknown key (known: {', '.join(sorted(top))})")
+        for key in ("planet", "atmosphere", "sun", "camera"):
+            if not isinstance(data.get(key, {}), dict):
+                raise SceneError(f"{key}: expected a table [{key}]")
+        return Scene(
+            name=data.get("name", "custom"), description=data.get("description", ""),
+            exposure=data.get("exposure", Scene.exposure),
+            planet=_section(Planet, data.get("planet", {}), "planet"),
+            atmosphere=_section(Atmosphere, data.get("atmosphere", {}), "atmosphere"),
+            sun=_section(Sun, _sun_table(dict(data.get("sun", {}))), "sun"),
+            camera=_section(Camera, _camera_table(dict(data.get("camera", {}))), "camera"))
 
 
 def load_scene(path: str | Path) -> Scene:
-    """Load a scene TOML file; errors name the file and the field."""
+    """Load a scene TOML file (at most MAX_SCENE_FILE_BYTES); errors name the file and the field."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        with path.open("rb") as file:
+            raw = file.read(MAX_SCENE_FILE_BYTES + 1)
     except OSError as exc:
         raise SceneError(f"{path}: cannot read ({exc.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise SceneError(f"{path}: not valid TOML ({exc})") from None
+    if len(raw) > MAX_SCENE_FILE_BYTES:
+        raise SceneError(f"{path}: larger than {MAX_SCENE_FILE_BYTES // 1024} KiB, too large for a "
+                         f"scene file (a few dozen numbers)")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (ValueError, RecursionError) as exc:   # TOML or UTF-8 errors, huge ints, deep nesting
+        raise SceneError(f"{path}: not valid TOML ({_short(str(exc))})") from None
     data.setdefault("name", path.stem)
     return scene_from_dict(data, str(path))
 
@@ -279,6 +368,11 @@ METHODS = COURSE_METHODS
 SCALE_FITS = ("oneil", "fitted")
 
 
+def _is_count(value) -> bool:
+    """A whole number of samples or texels: an int, never a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
 @dataclass(frozen=True)
 class Method:
     """How the scattering integral is evaluated, and with how much work."""
@@ -294,9 +388,9 @@ class Method:
         if self.scale_fit not in SCALE_FITS:
             raise SceneError(f"method: unknown scale fit {self.scale_fit!r}; choose one of {', '.join(SCALE_FITS)}")
         for label, value in (("view samples", self.view_samples), ("light samples", self.light_samples)):
-            if not (isinstance(value, int) and 1 <= value <= 4096):
+            if not (_is_count(value) and 1 <= value <= 4096):
                 raise SceneError(f"method: {label} must be an integer in 1..4096, got {value!r}")
-        if len(self.table_size) != 2 or not all(isinstance(v, int) and 2 <= v <= 8192
+        if len(self.table_size) != 2 or not all(_is_count(v) and 2 <= v <= 8192
                                                 for v in self.table_size):
             raise SceneError(f"method: table size must be two integers in 2..8192, got {self.table_size!r}")
 

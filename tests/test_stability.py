@@ -21,12 +21,14 @@ Views whose rays graze the planet's silhouette are left out of the continuity ch
 the ground, which is opaque, appears or disappears behind a ray, a true discontinuity.
 """
 import dataclasses
+import functools
 import math
 
 import numpy as np
 import pytest
 
 from framework import reference
+from framework import scene as scene_module
 from framework.scene import Method, Scene, preset, sun_direction
 
 SIZE = (31, 23)
@@ -245,3 +247,82 @@ def test_the_bounds_hold_for_the_float64_reference():
                       for r in (RO * (1 - 1e-6), RO, RO * (1 + 1e-6))]
             for largest, mean in _changes(images):
                 assert largest <= TOP_MAX_CHANGE and mean <= TOP_MEAN_CHANGE, (view, elevation)
+
+
+# --- Fine sweeps: every method against the float64 reference over the same steps ----------
+#
+# The sun through the horizon in SUN_SWEEP_STEP_DEG steps and the camera through the top of the
+# atmosphere in TOP_SWEEP_STEP Ro steps (about one float32 ulp of Ro = 10.25), on 16 x 12
+# images. Per step, no pixel may change by more than
+#   SWEEP_RATIO * (the reference's largest change) + SWEEP_FLOOR * (the reference's largest pixel),
+# the floor being float32's rounding when the camera moves by one ulp. Measured (6 samples,
+# llvmpipe): the sun sweeps stay within 1.3 times the reference's change for every method; the
+# camera sweeps within 3.5 times, except where the bright ground is in view (looking 30 degrees
+# down or at the nadir, sun 45 degrees up), where a one-ulp move changes a pixel by up to 8.5e-6
+# of the largest one, 30 to 70 times the reference's change.
+SWEEP_SIZE = (16, 12)
+SWEEP_STEPS = 4
+SUN_SWEEP_STEP_DEG = 1e-4
+TOP_SWEEP_STEP = 1e-7
+SWEEP_RATIO = 4.0
+SWEEP_FLOOR = 3e-5
+SWEEP_METHODS = {name: Method(name, SAMPLES, SAMPLES) for name in scene_module.METHODS}
+SUN_WINDOWS = [(azimuth, centre) for azimuth in (90.0, 180.0) for centre in (0.0, 0.5, -0.5, -2.0)]
+TOP_WINDOWS = [(view, elevation) for view in CONTINUITY_VIEWS for elevation in (45.0, -10.0)]
+# The slow integral and the LUT test the shadow per sample: as the sun sinks 1e-4 degrees
+# from -2.0021 to -2.0020 (azimuth 90), a sample on the view ray passes into the planet's
+# shadow and a pixel jumps from 0.236 to 0.143, where the reference changes by 1.1e-5.
+SHADOW_FLICKER_WINDOW = (90.0, -2.00205)
+PER_SAMPLE_SHADOW = ("slow", "lut")
+
+
+def _sun_sweep(azimuth: float, centre: float) -> list[Scene]:
+    base = Scene().with_camera(position=(0.0, RI + 0.002, 0.0), forward=(0.0, 0.1, -1.0),
+                               up=(0.0, 1.0, 0.0))
+    elevations = centre + SUN_SWEEP_STEP_DEG * (np.arange(SWEEP_STEPS + 1) - SWEEP_STEPS / 2)
+    return [base.with_sun(sun_direction(float(e), azimuth)) for e in elevations]
+
+
+def _top_sweep(view: str, elevation: float) -> list[Scene]:
+    base = Scene().with_sun(sun_direction(elevation, 30.0))
+    radii = RO * (1.0 + TOP_SWEEP_STEP * (np.arange(SWEEP_STEPS + 1) - SWEEP_STEPS / 2))
+    return [_camera(base, float(r), view, CONTINUITY_VIEWS[view]) for r in radii]
+
+
+@functools.lru_cache(maxsize=None)
+def _reference_bound(sweep: str, *window) -> float:
+    """The largest per-step change the method may make over this sweep (see SWEEP_RATIO)."""
+    scenes = (_sun_sweep if sweep == "sun" else _top_sweep)(*window)
+    images = [reference.render(s, *SWEEP_SIZE) for s in scenes]
+    return SWEEP_RATIO * max(largest for largest, _ in _changes(images)) + SWEEP_FLOOR * max(
+        float(i.max()) for i in images)
+
+
+def _check_sweep(renderer, method: Method, sweep: str, window) -> None:
+    scenes = (_sun_sweep if sweep == "sun" else _top_sweep)(*window)
+    images = [renderer.render(s, method, *SWEEP_SIZE).hdr for s in scenes]
+    problems = [p for p in map(_problems, images) if p]
+    assert not problems, (method.label, sweep, window, problems)
+    largest = max(change for change, _ in _changes(images))
+    assert largest <= _reference_bound(sweep, *window), (method.label, sweep, window, largest)
+
+
+@pytest.mark.parametrize("name", SWEEP_METHODS)
+def test_sun_through_the_horizon_in_fine_steps(solution_renderer, name):
+    for window in SUN_WINDOWS:
+        _check_sweep(solution_renderer, SWEEP_METHODS[name], "sun", window)
+
+
+@pytest.mark.parametrize("name", SWEEP_METHODS)
+def test_camera_through_the_top_in_fine_steps(solution_renderer, name):
+    for window in TOP_WINDOWS:
+        _check_sweep(solution_renderer, SWEEP_METHODS[name], "top", window)
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(name, marks=pytest.mark.xfail(
+        strict=True, reason="finding: the per-sample shadow test jumps as a sample crosses "
+                            "the shadow's edge (README, findings)")) if name in PER_SAMPLE_SHADOW
+    else name for name in SWEEP_METHODS])
+def test_sun_sweep_where_a_sample_crosses_the_shadow(solution_renderer, name):
+    _check_sweep(solution_renderer, SWEEP_METHODS[name], "sun", SHADOW_FLICKER_WINDOW)
