@@ -93,4 +93,5 @@ class BenchPlan:
             validity_altitudes=(0.0, 0.5, 1.0, 2.0),
             validity_rows=8, validity_samples=16,
             scale_fit_size=(32, 24), scale_fit_scenes=("noon_horizon",),
-            scale_fit_heights=(0.25,), methods_size=(32, 24))
+            scale_fit_heights=(0.25,), methods_size=(32, 24),
+            methods_presets=("twilight", "terminator", "from_space", "real_earth"))

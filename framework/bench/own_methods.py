@@ -28,7 +28,7 @@ from .progress import Progress
 TANGENT_BAND = 1e-2                  # mu - mu_horizon of the rays that just miss the planet
 TANGENT_RAYS = 64                    # rays per altitude in that band
 DEPTH_ALTITUDES = (0.0, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99)
-SILHOUETTE_BAND = 0.05               # closest approach above the ground, fraction of T
+SILHOUETTE_BAND = 0.1                # closest approach above the ground, fraction of T
 SILHOUETTE_SCENE = "from_space"
 # The depth functions compared, the file that declares each and how the probe calls it.
 DEPTH_FUNCTIONS = {

@@ -1,0 +1,171 @@
+"""The framework's own methods (framework/methods.py) against the float64 reference."""
+import math
+
+import numpy as np
+import pytest
+
+from framework import reference
+from framework.bench.own_methods import silhouette_mask, tangent_rays
+from framework.cli import main as atmos
+from framework.methods import REGISTRY, method_info, names
+from framework.metrics import compare, relative_error
+from framework.probe import Prober
+from framework.programs import SHADER_DIR, SOLUTIONS_DIR
+from framework.scene import Method, preset, preset_names
+
+SIZE = (48, 36)
+SAMPLES = 16
+PRESETS = ("twilight", "terminator", "from_space", "real_earth", "sunset", "noon_horizon")
+# Mean relative error bound per method at N = M = 16 on PRESETS, about twice the largest
+# measured on llvmpipe at 64x48 (README, "The framework's own methods"); closed_all is
+# bounded per preset, as its fitted scale() is far better for some atmospheres than others.
+BOUND = {"slow_split": 2e-4, "lut_split": 3e-3, "lut_horizon": 6e-4, "closed_chapman": 5e-3}
+CLOSED_ALL_BOUND = {"twilight": 0.025, "terminator": 0.006, "from_space": 0.003,
+                    "real_earth": 0.06, "sunset": 0.012, "noon_horizon": 0.008}
+OWN = tuple(BOUND) + ("closed_all",)
+
+
+@pytest.fixture(scope="module")
+def truths():
+    return {name: reference.render(preset(name), *SIZE) for name in PRESETS}
+
+
+def test_registry_names_files_and_defines_are_consistent():
+    assert len(set(names())) == len(names())
+    assert len({m.define for m in REGISTRY}) == len(REGISTRY)
+    for info in REGISTRY:
+        root = SOLUTIONS_DIR if info.course else SHADER_DIR
+        assert (root / info.scattering_file).is_file(), info.name
+        if info.table_builder:
+            assert (SHADER_DIR / info.table_builder).is_file(), info.name
+        assert info.models and info.cost
+    assert set(OWN) <= set(names())
+    assert [m.name for m in REGISTRY if m.course] == ["slow", "lut", "closed"]
+
+
+def test_atmos_methods_lists_every_method(capsys):
+    assert atmos(["methods"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == list(names())
+    for line, info in zip(lines, REGISTRY):
+        assert info.models in line and info.cost in line
+
+
+def test_unknown_method_is_one_clear_line(capsys):
+    with pytest.raises(SystemExit) as refused:
+        atmos(["render", "--scene", "sunset", "--method", "no_such_method"])
+    assert refused.value.code == 2
+    assert "no_such_method" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("method", OWN)
+@pytest.mark.parametrize("name", PRESETS)
+def test_own_method_matches_the_float64_reference(solution_renderer, truths, name, method):
+    scene = preset(name)
+    frame = solution_renderer.render(scene, Method(method, SAMPLES, SAMPLES), *SIZE)
+    error = compare(frame.hdr, truths[name], scene.exposure)
+    bound = CLOSED_ALL_BOUND[name] if method == "closed_all" else BOUND[method]
+    assert error.non_finite == 0
+    assert error.mean_relative < bound, f"{name} {method}: {error}"
+
+
+def test_shadow_split_beats_the_per_sample_shadow_test(solution_renderer, truths):
+    """The course's slow integral loses an order at the shadow's edge; the split does not."""
+    scene = preset("twilight")
+    errors = {m: compare(solution_renderer.render(scene, Method(m, SAMPLES, SAMPLES), *SIZE).hdr,
+                         truths["twilight"], scene.exposure).mean_relative
+              for m in ("slow", "slow_split")}
+    assert errors["slow_split"] < 0.01 * errors["slow"], errors
+
+
+@pytest.mark.parametrize("samples", [1, 2, 16])
+@pytest.mark.parametrize("method", OWN)
+def test_no_nan_inf_or_negative_radiance_on_any_preset(solution_renderer, method, samples):
+    for name in preset_names():
+        hdr = solution_renderer.render(preset(name), Method(method, samples, samples), 24, 18).hdr
+        assert np.isfinite(hdr).all(), f"{name} {method} N={samples}"
+        assert (hdr >= 0).all(), f"{name} {method} N={samples}"
+
+
+def _random_segments(rng, scene, count):
+    """Segments from points in and around the air, in random directions, of random lengths."""
+    directions = rng.normal(size=(count, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    radius = scene.planet.radius + scene.thickness * rng.uniform(-2.0, 3.0, count)
+    points = rng.normal(size=(count, 3))
+    points *= (radius / np.linalg.norm(points, axis=1))[:, None]
+    lengths = rng.uniform(0.0, 3.0 * scene.planet.radius, count)
+    return points, directions, lengths
+
+
+@pytest.mark.parametrize("name", ["twilight", "terminator"])
+def test_shadow_interval_is_the_reference_one(ctx, solution_renderer, name):
+    scene = preset(name)
+    points, directions, lengths = _random_segments(np.random.default_rng(7), scene, 2000)
+    s_in, s_out = reference.shadow_interval(scene, points, directions, lengths)
+    got = Prober(ctx, solution_renderer.programs).run(
+        ["shadow_split.glsl"], "result = vec4(shadow_interval(in0.xyz, in1.xyz, in0.w, u_sun_dir), 0.0, 0.0);",
+        [np.hstack([points, lengths[:, None]]), np.hstack([directions, np.zeros((len(points), 1))])],
+        {"u_planet_radius": scene.planet.radius, "u_sun_dir": scene.sun.direction})
+    # float32 geometry: distances to within 1e-4 of the segment's scale
+    tolerance = 1e-4 * (np.linalg.norm(points, axis=1) + lengths)
+    assert np.all(np.abs(got[:, 0] - s_in) <= tolerance)
+    assert np.all(np.abs(got[:, 1] - s_out) <= tolerance)
+    assert np.any(s_out > s_in)                       # some segments do cross the shadow
+
+
+def _depth_probe(ctx, renderer, scene, method, include, function, points, directions):
+    info = method_info(method)
+    textures = {}
+    if info.table_builder:
+        textures["u_optical_depth_table"] = renderer.tables.get(scene, (64, 256), info.table_builder)
+    pad = np.zeros((len(points), 1))
+    return Prober(ctx, renderer.programs).run(
+        [include], f"result = vec4({function}(in0.xyz, in1.xyz));",
+        [np.hstack([points, pad]), np.hstack([directions, pad])],
+        {"u_planet_radius": scene.planet.radius, "u_atmosphere_radius": scene.atmosphere.radius,
+         "u_scale_height": scene.atmosphere.scale_height}, textures)[:, 0]
+
+
+@pytest.mark.parametrize("altitude", [0.0, 0.01, 0.1, 0.5, 0.9, 0.99])
+def test_horizon_table_is_accurate_beside_the_tangent(ctx, solution_renderer, altitude):
+    """64x256 texels: D within 3e-3 for rays within 1e-2 (in mu) above the tangent."""
+    scene = preset("noon_horizon")
+    points, directions = tangent_rays(scene, altitude)
+    truth = reference.optical_depth_to_top(scene, points, directions, 512)
+    got = _depth_probe(ctx, solution_renderer, scene, "lut_horizon", "optical_depth_horizon_table.glsl",
+                       "optical_depth_horizon", points, directions)
+    assert np.max(np.abs(got / truth - 1.0)) < 3e-3
+
+
+@pytest.mark.parametrize("name, bound", [("noon_horizon", 4e-3), ("real_earth", 2e-3)])
+def test_chapman_depth_for_every_ray_in_the_air(ctx, solution_renderer, name, bound):
+    """Every direction from points in the air whose ray misses the planet, up and down."""
+    scene = preset(name)
+    rng = np.random.default_rng(3)
+    points, directions, _ = _random_segments(rng, scene, 4000)
+    r = np.linalg.norm(points, axis=1)
+    inside = (r > scene.planet.radius) & (r < scene.atmosphere.radius)
+    along = np.sum(points * directions, axis=1)
+    closest = np.linalg.norm(points - along[:, None] * directions, axis=1)
+    in_air = inside & ((along >= 0.0) | (closest > scene.planet.radius))
+    points, directions = points[in_air], directions[in_air]
+    truth = reference.optical_depth_to_top(scene, points, directions, 512)
+    got = _depth_probe(ctx, solution_renderer, scene, "closed_chapman", "scattering_closed_chapman.glsl",
+                       "optical_depth_chapman", points, directions)
+    relevant = truth > 1e-3                  # near the top along an upward ray D is ~0
+    assert np.max(np.abs(got - truth)[relevant] / truth[relevant]) < bound
+    assert np.max(np.abs(got - truth)) < 1e-3 + bound * truth.max()
+
+
+def test_horizon_table_at_the_silhouette(solution_renderer):
+    """From space, the rays that just miss the planet: the uniform table's subtraction errs
+    by percent there, the horizon table's does not."""
+    scene = preset("from_space")
+    width, height = 128, 128
+    mask = silhouette_mask(scene, width, height)
+    assert mask.sum() > 50
+    truth = reference.render(scene, width, height)
+    error = {m: float(relative_error(solution_renderer.render(scene, Method(m, SAMPLES), width, height).hdr,
+                                     truth)[mask].mean()) for m in ("lut", "lut_horizon")}
+    assert error["lut_horizon"] < 3e-3 and error["lut_horizon"] < 0.5 * error["lut"], error
