@@ -20,26 +20,27 @@ def scale(scene: Scene, cos_angle, coefficients=ONEIL_SCALE_FIT):
     return scene.atmosphere.scale_height * np.exp(c0 + x * (c1 + x * (c2 + x * (c3 + x * c4))))
 
 
-def optical_depth(scene: Scene, p, direction):
+def optical_depth(scene: Scene, p, direction, coefficients=ONEIL_SCALE_FIT):
     """D(p -> top) ~ rho(h) scale(mu), mu the cosine between direction and the vertical at p."""
     p = np.asarray(p, dtype=np.float64)
     r = np.linalg.norm(p, axis=-1)
     mu = np.sum(p * np.asarray(direction, dtype=np.float64), axis=-1) / r
-    return reference.density(scene, r) * scale(scene, mu)
+    return reference.density(scene, r) * scale(scene, mu, coefficients)
 
 
-def optical_depth_between(scene: Scene, a, b):
+def optical_depth_between(scene: Scene, a, b, coefficients=ONEIL_SCALE_FIT):
     """D(a b) by the subtraction trick, along the direction whose path stays in the air."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     u = reference._normalize(b - a)
     _, far = reference.ray_sphere(a, u, scene.planet.radius)
     towards_ground = (np.sum(a * u, axis=-1) < 0) & (far > 0)
-    forward = optical_depth(scene, a, u) - optical_depth(scene, b, u)
-    backward = optical_depth(scene, b, -u) - optical_depth(scene, a, -u)
+    forward = optical_depth(scene, a, u, coefficients) - optical_depth(scene, b, u, coefficients)
+    backward = optical_depth(scene, b, -u, coefficients) - optical_depth(scene, a, -u, coefficients)
     return np.maximum(np.where(towards_ground, backward, forward), 0.0)
 
 
-def in_scattering(scene: Scene, eye, direction, t_start: float, t_end: float, samples: int = 4096):
+def in_scattering(scene: Scene, eye, direction, t_start: float, t_end: float, samples: int = 4096,
+                  coefficients=ONEIL_SCALE_FIT):
     """(radiance, view transmittance) of the closed form along one view segment, with a
     converged midpoint sum; no explicit planet shadow, as in O'Neil's shaders."""
     eye, direction = np.asarray(eye, dtype=np.float64), np.asarray(direction, dtype=np.float64)
@@ -48,11 +49,12 @@ def in_scattering(scene: Scene, eye, direction, t_start: float, t_end: float, sa
     p = eye + t[:, None] * direction
     pa = eye + t_start * direction
     sun = np.asarray(scene.sun.direction, dtype=np.float64)
-    depth = optical_depth(scene, p, sun) + optical_depth_between(scene, np.broadcast_to(pa, p.shape), p)
+    depth = (optical_depth(scene, p, sun, coefficients)
+             + optical_depth_between(scene, np.broadcast_to(pa, p.shape), p, coefficients))
     extinction = reference.extinction(scene.atmosphere)
     rho = reference.density(scene, np.linalg.norm(p, axis=1))
     total = (rho[:, None] * np.exp(-depth[:, None] * extinction)).sum(axis=0) * step / scene.thickness
-    transmittance = np.exp(-extinction * optical_depth_between(scene, pa, eye + t_end * direction))
+    transmittance = np.exp(-extinction * optical_depth_between(scene, pa, eye + t_end * direction, coefficients))
     a = scene.atmosphere
     cos_theta = float(np.dot(sun, -direction))
     scattering = (reference.rayleigh_coefficients(a) * reference.phase(cos_theta, 0.0)

@@ -21,25 +21,26 @@ class ImageMatch:
     flipped_fraction: float  # the same measure with the student's image upside down
 
 
-def geometry_classes(scene: Scene, width: int, height: int) -> np.ndarray:
-    """What each pixel's ray meets in the solution's geometry, in float64 (row 0 at the top):
-    0 nothing (space), 1 air only (sky), 2 the ground."""
+# How close to tangent a ray's line may pass the planet or the top of the atmosphere for
+# float32 rounding to change what it meets, relative to the lengths involved (the eye's
+# distance from the centre and the distance to the closest approach): float32 resolves 6e-8,
+# so this is more than a hundred times what rounding can move a line.
+TANGENT_MARGIN = 1e-5
+
+
+def geometry_edges(scene: Scene, width: int, height: int) -> np.ndarray:
+    """Pixels whose ray, in float64, passes within TANGENT_MARGIN of tangent to the planet or
+    the top of the atmosphere: only there may a correct float32 render meet something else
+    than the solution's (sky for ground, space for air), so only there a neighbour's value is
+    accepted."""
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     dirs = reference.camera_rays(scene.camera, width, height)
-    in_air = reference.ray_sphere(eye, dirs, scene.atmosphere.radius)[1] > 0.0
-    ground = (dirs @ eye < 0.0) & (reference.ray_sphere(eye, dirs, scene.planet.radius)[1] > 0.0)
-    return np.where(ground, 2, np.where(in_air, 1, 0)).astype(np.int8)
-
-
-def geometry_edges(classes: np.ndarray) -> np.ndarray:
-    """Pixels whose 3x3 neighbourhood holds more than one class: where a silhouette one pixel
-    off in float32 may put the solution's value beside the pixel rather than on it."""
-    height, width = classes.shape
-    padded = np.pad(classes, 1, mode="edge")
+    along = dirs @ eye
+    closest = np.linalg.norm(eye - along[..., None] * dirs, axis=-1)
+    margin = TANGENT_MARGIN * (np.abs(along) + np.linalg.norm(eye))
     edge = np.zeros((height, width), dtype=bool)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            edge |= padded[1 + dy:1 + dy + height, 1 + dx:1 + dx + width] != classes
+    for radius in (scene.planet.radius, scene.atmosphere.radius):
+        edge |= np.abs(closest - radius) <= margin
     return edge
 
 
@@ -47,8 +48,8 @@ def pixel_matches(image: np.ndarray, expected: np.ndarray, tolerance: float,
                   edges: np.ndarray | None = None) -> np.ndarray:
     """Per pixel: all channels within `tolerance` relative (absolute below the radiance floor)
     of the expected pixel, or, on the solution's geometric edges (`edges`, see
-    geometry_edges), of one of its 8 neighbours. Only a change of what the ray meets is
-    forgiven; a radiance that merely varies (the rim glow, the sun's halo) is not."""
+    geometry_edges), of one of its 8 neighbours. Only a ray that float32 may send to another
+    object is forgiven; a radiance that merely varies (the rim glow, the sun's halo) is not."""
     height, width, _ = expected.shape
     padded = np.pad(expected, ((1, 1), (1, 1), (0, 0)), mode="edge")
     finite = np.isfinite(image).all(axis=-1)

@@ -14,6 +14,8 @@ from typing import Callable
 import numpy as np
 
 from .. import reference
+import dataclasses
+
 from ..scene import Scene, preset
 from . import closed_form
 
@@ -30,6 +32,9 @@ class ProbeSet:
     light_samples: int = 0         # M for in-scattering probes (u_light_samples)
     scale: np.ndarray | None = None   # (n,) per-case unit of error (e.g. the sphere's radius)
     scale_name: str = ""              # that unit in words
+    # Metamorphic probes change what the method reads and expect its answer to follow:
+    table_factor: float = 1.0         # every texel of the optical-depth table multiplied by this
+    scale_fit: tuple[float, ...] | None = None   # u_scale_fit other than the scene's
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -295,20 +300,35 @@ def optical_depth_to_sun_slow_paths(rng):
     return paths_to_top(rng, "optical_depth_to_sun_slow", ["scattering_slow.glsl"], 60, ", 512")
 
 
-def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False):
+def limb_direction(rng, scene: Scene, eye: np.ndarray) -> np.ndarray:
+    """A unit direction from `eye` (outside the atmosphere) whose line passes the planet's
+    centre at a distance between Ri and Ro: a ray that grazes the limb through the air."""
+    r = np.linalg.norm(eye)
+    closest = rng.uniform(scene.planet.radius + 0.01 * scene.thickness, scene.atmosphere.radius - 0.01 * scene.thickness)
+    side = unit_vectors(rng, 1)[0]
+    side -= np.dot(side, eye) / r * eye / r
+    side /= np.linalg.norm(side)
+    sin_angle = closest / r
+    return np.sqrt(1.0 - sin_angle ** 2) * (-eye / r) + sin_angle * side
+
+
+def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, limb: bool = False):
     """Rays from cameras on the ground, in the air and in space, with their view segments
     (as render.frag computes them); `shadowed` picks rays whose segment crosses the planet's
     shadow, with suns near and below the horizon, or rays entirely in sunlight; `aligned`
     sunlit rays within a few degrees of the sun or of the opposite direction (where the Mie
-    phase function tells the two apart)."""
+    phase function tells the two apart); `limb` rays from cameras in space that graze the
+    planet's limb (the eye is not Pa, and the segment passes below its ends)."""
     cameras, dirs, suns, starts, ends = [], [], [], [], []
     while len(cameras) < n:
-        kind = rng.integers(3)
+        kind = 2 if limb else rng.integers(3)
         altitude = (0.0005, rng.uniform(0.01, 0.9), rng.uniform(1.5, 40))[kind]
         up = unit_vectors(rng, 1)[0]
         eye = up * (scene.planet.radius + altitude * scene.thickness)
         d = unit_vectors(rng, 1)[0]
-        if kind == 2:
+        if limb:
+            d = limb_direction(rng, scene, eye)
+        elif kind == 2:
             d = -up + 0.3 * unit_vectors(rng, 1)[0]
             d /= np.linalg.norm(d)
         sun = unit_vectors(rng, 1)[0]
@@ -335,12 +355,13 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False):
 
 
 def in_scattering_probe(rng, function: str, shadowed: bool, output: str, includes: list[str],
-                        samples: int, light_samples: int = 0, model=None, aligned: bool = False) -> ProbeSet:
+                        samples: int, light_samples: int = 0, model=None, aligned: bool = False,
+                        limb: bool = False) -> ProbeSet:
     """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
     function on random rays (see view_rays), against the float64 reference (or `model`)."""
     scene = preset("noon_horizon")
     n = 40
-    eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed, aligned)
+    eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed, aligned, limb)
     radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
     for i in range(n):
         evaluate = model or reference.in_scattering
@@ -371,6 +392,12 @@ def in_scattering_slow_shadowed(rng):
 def in_scattering_slow_towards_and_away_from_the_sun(rng):
     return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", ["scattering_slow.glsl"], 128, 128,
                                aligned=True)
+
+
+@probe
+def in_scattering_slow_limb(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", ["scattering_slow.glsl"], 128, 128,
+                               limb=True)
 
 
 @probe
@@ -429,8 +456,46 @@ def in_scattering_lut_shadowed(rng):
 
 
 @probe
+def in_scattering_lut_limb(rng):
+    return in_scattering_probe(rng, "in_scattering_lut", False, "radiance", LUT, 128, limb=True)
+
+
+@probe
 def in_scattering_lut_transmittance(rng):
     return in_scattering_probe(rng, "in_scattering_lut", False, "transmittance", LUT, 128)
+
+
+# A table whose every texel is doubled is the table of an atmosphere with twice the extinction
+# (D enters only as 4 pi K D): a method that reads the table follows it, one that integrates
+# the depths itself does not.
+TABLE_FACTOR = 2.0
+
+
+def thicker(scene: Scene, factor: float) -> Scene:
+    """The scene with every scattering coefficient multiplied by `factor`."""
+    a = scene.atmosphere
+    return dataclasses.replace(scene, atmosphere=dataclasses.replace(a, rayleigh=a.rayleigh * factor,
+                                                                     mie=a.mie * factor))
+
+
+def lut_with_doubled_table(scene: Scene, *ray):
+    """(radiance, view transmittance) of the LUT method reading a doubled table: the
+    reference with twice the extinction, its scattering coefficients as they were."""
+    radiance, transmittance = reference.in_scattering(thicker(scene, TABLE_FACTOR), *ray)
+    return radiance / TABLE_FACTOR, transmittance
+
+
+@probe
+def optical_depth_lut_follows_the_table(rng):
+    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 40)
+    return dataclasses.replace(probe_set, expected=probe_set.expected * TABLE_FACTOR, table_factor=TABLE_FACTOR)
+
+
+@probe
+def in_scattering_lut_follows_the_table(rng):
+    probe_set = in_scattering_probe(rng, "in_scattering_lut", False, "radiance", LUT, 128,
+                                    model=lut_with_doubled_table)
+    return dataclasses.replace(probe_set, table_factor=TABLE_FACTOR)
 
 
 # --- assignment 6: O'Neil's closed form -------------------------------------------------------
@@ -481,6 +546,33 @@ def in_scattering_closed_form_sunlit(rng):
 def in_scattering_closed_form_twilight(rng):
     return in_scattering_probe(rng, "in_scattering_closed_form", True, "radiance", CLOSED, 512,
                                model=closed_form.in_scattering)
+
+
+# scale() coefficients other than O'Neil's (his c0 raised by 0.3, c2 lowered by 10%): a
+# closed form built on scale() follows them, one that integrates the depths does not.
+PERTURBED_SCALE_FIT = (0.3 - 0.00287, 0.459, 0.9 * 3.83, -6.80, 5.25)
+
+
+@probe
+def optical_depth_closed_form_follows_scale(rng):
+    probe_set = optical_depth_closed_form_paths(rng)
+    p, u = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
+    expected = closed_form.optical_depth(probe_set.scene, p, u, PERTURBED_SCALE_FIT)[:, None]
+    return dataclasses.replace(probe_set, expected=expected, scale_fit=PERTURBED_SCALE_FIT)
+
+
+@probe
+def in_scattering_closed_form_follows_scale(rng):
+    def model(scene, *ray):
+        return closed_form.in_scattering(scene, *ray, coefficients=PERTURBED_SCALE_FIT)
+    probe_set = in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512, model=model)
+    return dataclasses.replace(probe_set, scale_fit=PERTURBED_SCALE_FIT)
+
+
+@probe
+def in_scattering_closed_form_limb(rng):
+    return in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512,
+                               model=closed_form.in_scattering, limb=True)
 
 
 @probe

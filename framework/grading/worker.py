@@ -31,14 +31,15 @@ from ..programs import ASSIGNMENTS, scene_defines
 from ..renderer import Renderer
 from ..scene import Method, preset
 from ..shader_program import ShaderCompileError
-from ..shader_source import ShaderSourceError, read_glsl
+from ..shader_source import ShaderSourceError
 from ..uniforms import scene_uniforms
 from .expected import ExpectedDataError, ExpectedSource, default_source, slug
-from .image_compare import compare_images, geometry_classes, geometry_edges
+from .image_compare import compare_images, geometry_edges
 from .probes import ProbeSet, fmt, make_probe
 from .reference_images import ReferenceImages
 from .spec import AssignmentSpec, TestSpec, interface_views, load_spec, load_specs
 from .standins import STANDINS, render_standin
+from .submission_rules import MAX_BYTES, SubmissionRuleError, check_student_source, shorten
 
 MAX_SHOWN_CASES = 3
 MAX_SHOWN_MESSAGES = 6
@@ -159,9 +160,14 @@ class AssignmentGrader:
         method = Method("slow", light_samples=max(probe.light_samples, 1))
         textures = None
         if probe.needs_table:
-            textures = {"u_optical_depth_table": self.expected.table(probe.scene, Method.table_size)}
-        got = self.prober.run(probe.includes, probe.body, probe.inputs,
-                              scene_uniforms(probe.scene, method, 1, 1), textures,
+            table = self.expected.table(probe.scene, Method.table_size)
+            if probe.table_factor != 1.0:
+                table = scaled_texture(self.ctx, table, probe.table_factor)
+            textures = {"u_optical_depth_table": table}
+        uniforms = scene_uniforms(probe.scene, method, 1, 1)
+        if probe.scale_fit is not None:
+            uniforms["u_scale_fit"] = probe.scale_fit
+        got = self.prober.run(probe.includes, probe.body, probe.inputs, uniforms, textures,
                               scene_defines(probe.scene, method))
         return judge_probe(test, probe, got[:, :probe.expected.shape[1]].astype(np.float64))
 
@@ -177,7 +183,7 @@ class AssignmentGrader:
             actual = render_standin(self.student, self.spec.assignment, records, scene, method, width, height)
         else:
             actual = self.student.render(scene, method, width, height).hdr
-        edges = geometry_edges(geometry_classes(scene, width, height))
+        edges = geometry_edges(scene, width, height)
         match = compare_images(actual, expected, stub, test.tolerance, baseline, edges)
         if match.informative == 0:
             return result(test, 1.0, "this scene does not depend on the assignment (check the spec)")
@@ -204,6 +210,16 @@ class AssignmentGrader:
         if match.non_finite:
             lines.append(f"{match.non_finite} pixels are NaN or Inf (counted as wrong).")
         return result(test, score, "\n".join(lines), images)
+
+
+def scaled_texture(ctx, texture, factor: float):
+    """A copy of a one-channel float texture with every texel multiplied by `factor`."""
+    import moderngl
+    data = np.frombuffer(texture.read(), dtype=np.float32) * np.float32(factor)
+    copy = ctx.texture(texture.size, 1, data.astype(np.float32).tobytes(), dtype="f4")
+    copy.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    copy.repeat_x = copy.repeat_y = False
+    return copy
 
 
 def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
@@ -240,6 +256,7 @@ def compile_message(exc: Exception, student_prefix: str, stub: str,
     shown_prefixes = shown_prefixes or (student_prefix,)
     raw = getattr(exc, "messages", [str(exc)])
     messages = [m if m.startswith(shown_prefixes) else m.split("\n")[0] for m in raw]
+    messages = ["\n".join(shorten(line) for line in m.split("\n")) for m in messages]
     shown = messages[:MAX_SHOWN_MESSAGES]
     more = len(messages) - len(shown)
     text = "\n".join(shown) + (f"\n... and {more} more errors" if more > 0 else "")
@@ -274,7 +291,8 @@ def save_comparison(folder: Path, stem: str, actual, expected, exposure: float) 
 
 
 def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, str]:
-    """The student's source text, or None and why not."""
+    """The student's source text as the submission rules let it be compiled, with their notes
+    on what reading it changed (lines of text, "" if none); or None and why not."""
     path = submission / spec.file
     display = f"{submission.name}/{spec.file}"
     if path.is_symlink():
@@ -284,9 +302,14 @@ def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, st
     if not path.is_file():
         return None, f"{display} is not a regular file"
     try:
-        return read_glsl(path, display), ""
-    except ShaderSourceError as exc:
+        with path.open("rb") as file:
+            data = file.read(MAX_BYTES + 1)         # a larger file is refused unread
+        checked = check_student_source(data, display, default_source().stub_text(spec.file))
+    except OSError as exc:
+        return None, f"{display}: cannot read ({exc.strerror})"
+    except (SubmissionRuleError, ExpectedDataError) as exc:
         return None, str(exc)
+    return checked.text, "\n".join(checked.notes)
 
 
 def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir: Path,
@@ -365,6 +388,8 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
         except ExpectedDataError as exc:
             return failed_all(spec, f"the grader cannot run: {exc}"), None
         results = grader.run()
+        if problem and results:     # the submission rules' notes on reading the file
+            results[0].output = f"{problem}\n{results[0].output}"
         if on_tests is not None:
             on_tests(results)
         if not (leaderboard and spec.leaderboard):

@@ -74,12 +74,14 @@ void main() {
         vec4 segment = texelFetch(u_record_segment, texel, 0);
 #endif
 #ifdef STANDIN_RAY_SPHERE
-        bool same_air = in_air == (segment.w > 0.5);
+        // The same stretch of air (a zero-length one counts as none) and the same ground.
+        float tolerance = u_segment_tolerance;
+        float air_length = in_air ? max(t_end, t_start) - t_start : 0.0;
+        float recorded_length = segment.w > 0.5 ? segment.y - segment.x : 0.0;
+        bool no_air = air_length <= tolerance && recorded_length <= tolerance;
+        bool same_ends = abs(t_start - segment.x) <= tolerance && abs(max(t_end, t_start) - segment.y) <= tolerance;
         bool same_ground = (t_ground >= 0.0) == (segment.z >= 0.0);
-        bool same_ends = !in_air || (abs(t_start - segment.x) <= u_segment_tolerance
-                                     && abs(max(t_end, t_start) - segment.y) <= u_segment_tolerance
-                                     && abs(t_ground - segment.z) <= u_segment_tolerance);
-        if (!(same_air && same_ground && same_ends)) {
+        if (!(no_air || (same_ends && same_ground))) {
             radiance = WRONG;
         }
 #endif
