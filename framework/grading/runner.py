@@ -2,10 +2,15 @@
 from __future__ import annotations
 
 import json
+import math
 import os
+import re
+import resource
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -91,9 +96,111 @@ def read_result(result_file: Path) -> tuple[list[TestResult], dict | None] | Non
     return [TestResult(**entry) for entry in data["tests"]], data.get("measurement")
 
 
+# Limits of one worker process, the same whatever else the machine runs: CPU seconds (the
+# spec's time_limit, RLIMIT_CPU) and address space (RLIMIT_AS). The wall clock is only a
+# backstop, WALL_CLOCK_FACTOR times the CPU limit, for a worker that waits instead of working.
+# A worker grading the scattering assignments peaks at about 0.8-1.0 GiB of address space with
+# llvmpipe (measured, VmPeak), most of it reserved and never touched (RSS 0.13-0.3 GB).
+MEMORY_LIMIT_GIB = 1.5               # ATMOS_WORKER_MEMORY_GIB overrides it
+WALL_CLOCK_FACTOR = 4
+CPU_GRACE_SECONDS = 5                # from SIGXCPU (the soft limit) to SIGKILL (the hard one)
+# Thread counts pinned so that the address space a worker needs does not grow with the
+# machine's cores (each thread reserves a stack and a malloc arena: with llvmpipe's default of
+# one thread per core, 16 cores need 1.7 GiB). CPU time is the same with 1 or 2 threads.
+WORKER_THREADS = {"LP_NUM_THREADS": "2", "OPENBLAS_NUM_THREADS": "1"}
+# A worker that crashes after using this share of its memory limit (resident) ran out of it:
+# llvmpipe's GLSL compiler does not check its allocations and dies of SIGSEGV.
+OUT_OF_MEMORY_SHARE = 1 / 3
+STDERR_TAIL_BYTES = 64 * 1024
+TEMPORARY_PATH = re.compile(re.escape(tempfile.gettempdir()) + r"/\S*")
+
+
+def memory_limit_gib() -> float:
+    text = os.environ.get("ATMOS_WORKER_MEMORY_GIB", "")
+    try:
+        value = float(text) if text else MEMORY_LIMIT_GIB
+    except ValueError:
+        raise ValueError(f"ATMOS_WORKER_MEMORY_GIB={text!r}: expected a number of GiB") from None
+    if not value > 0:
+        raise ValueError(f"ATMOS_WORKER_MEMORY_GIB={text!r}: must be > 0")
+    return value
+
+
+@dataclass
+class WorkerExit:
+    """How a worker process ended."""
+    code: int                # exit code, or -signal
+    cpu_seconds: float
+    peak_resident_bytes: int
+    wall_clock_expired: bool
+    stderr_tail: str
+
+
+def run_limited(command: list[str], env: dict, cpu_seconds: float, memory_bytes: int,
+                wall_seconds: float, stderr_file: Path) -> WorkerExit:
+    """Run `command` under RLIMIT_CPU and RLIMIT_AS, killed after `wall_seconds`; the limits
+    are set on the child right after it starts (Python's start-up is far below them), as
+    preexec_fn is unsafe beside the grading threads."""
+    with stderr_file.open("wb") as stderr:
+        process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                   stderr=stderr, env=env)
+    cpu = max(1, math.ceil(cpu_seconds))
+    try:
+        resource.prlimit(process.pid, resource.RLIMIT_CPU, (cpu, cpu + CPU_GRACE_SECONDS))
+        resource.prlimit(process.pid, resource.RLIMIT_AS, (memory_bytes, memory_bytes))
+    except (ProcessLookupError, PermissionError):
+        pass          # it has already exited
+    expired = threading.Event()
+    reaped = threading.Lock()
+
+    def backstop():
+        with reaped:       # the pid is still this child's: it is reaped under the same lock
+            if process.returncode is None:
+                expired.set()
+                os.kill(process.pid, signal.SIGKILL)
+
+    timer = threading.Timer(wall_seconds, backstop)
+    timer.start()
+    os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOWAIT)     # exited, not yet reaped
+    with reaped:
+        timer.cancel()
+        _, status, usage = os.wait4(process.pid, 0)
+        process.returncode = os.waitstatus_to_exitcode(status)
+    with stderr_file.open("rb") as stderr:
+        stderr.seek(max(0, stderr_file.stat().st_size - STDERR_TAIL_BYTES))
+        tail = stderr.read().decode("utf-8", "replace")
+    return WorkerExit(process.returncode, usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024,
+                      expired.is_set(), tail)
+
+
+def exit_problem(end: WorkerExit, cpu_limit: float, memory_gib: float) -> str:
+    """One line on why a worker wrote no complete result; never a temporary path."""
+    if end.wall_clock_expired:
+        return (f"time limit of {cpu_limit:g} s exceeded: the assignment was stopped after "
+                f"{WALL_CLOCK_FACTOR * cpu_limit:g} s of waiting (an endless loop, or far too much work per pixel?)")
+    if end.code == -signal.SIGXCPU or (end.code == -signal.SIGKILL and end.cpu_seconds >= cpu_limit):
+        return (f"time limit of {cpu_limit:g} s exceeded: stopped after {math.ceil(cpu_limit)} CPU seconds "
+                f"(an endless loop, or far too much work per pixel?)")
+    crashed = end.code < 0 or "MemoryError" in end.stderr_tail
+    if ("MemoryError" in end.stderr_tail or "out of memory" in end.stderr_tail.lower()
+            or (crashed and end.peak_resident_bytes >= OUT_OF_MEMORY_SHARE * memory_gib * 2 ** 30)):
+        return (f"ran out of memory (limit {memory_gib:g} GiB): a macro, or functions that call "
+                f"each other, expanding without bound?")
+    if end.code < 0:
+        return f"the grader stopped with signal {signal.Signals(-end.code).name} on this assignment"
+    tail = [line.strip() for line in end.stderr_tail.splitlines() if line.strip()][-LAST_LINES:]
+    last = f" ({TEMPORARY_PATH.sub('<temporary file>', tail[-1])})" if tail else ""
+    return f"the grader stopped with exit code {end.code} on this assignment{last}"
+
+
 def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
                time_limit: float | None, leaderboard: bool = False) -> AssignmentReport:
+    """Grade one assignment in a worker process limited to `time_limit` (else the spec's) CPU
+    seconds and memory_limit_gib() of address space, so that its grade does not depend on what
+    else the machine runs. A worker stopped by a limit scores 0 with a one-line problem; one
+    stopped while measuring for the leaderboard keeps the test results it had written."""
     limit = time_limit or spec.time_limit
+    memory_gib = memory_limit_gib()
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="atmos-result-") as folder:
         result_file = Path(folder) / "result.json"
@@ -101,34 +208,26 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
                    str(submission.resolve()), str(result_file)]
         if images is not None:
             command += ["--images", str(images.resolve())]
-        if leaderboard and spec.leaderboard is not None:
+        measuring = leaderboard and spec.leaderboard is not None
+        if measuring:
             command.append("--leaderboard")
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             filter(None, [str(PROJECT_DIR), os.environ.get("PYTHONPATH")])))
-        try:
-            process = subprocess.run(command, capture_output=True, text=True, timeout=limit,
-                                     env=env, stdin=subprocess.DEVNULL)
-        except subprocess.TimeoutExpired:
-            written = read_result(result_file)
-            if written is not None:      # the tests were done; the leaderboard's measurement was not
-                measurement = None
-                if leaderboard and spec.leaderboard is not None:
-                    from .leaderboard import Measurement, board_method
-                    board = spec.leaderboard
-                    measurement = Measurement(board.scene, board_method(board).label, board.size, None, None,
-                                              board.max_error, f"not measured: the time limit of {limit:g} s "
-                                              f"ran out").to_json()
-                return report(spec, written[0], time.perf_counter() - started, "", measurement)
-            problem = (f"time limit of {limit:g} s exceeded: the assignment was stopped "
-                       f"(an endless loop, or far too much work per pixel?)")
-            return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
-        written = read_result(result_file) if process.returncode == 0 else None
-        if written is None:
-            tail = [line for line in process.stderr.strip().splitlines() if line.strip()][-LAST_LINES:]
-            problem = (f"the grader stopped with exit code {process.returncode} on this assignment"
-                       + (f" ({tail[-1].strip()})" if tail else ""))
-            return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
-    return report(spec, written[0], time.perf_counter() - started, not_started(spec, submission), written[1])
+        env.update({name: os.environ.get(name, count) for name, count in WORKER_THREADS.items()})
+        end = run_limited(command, env, limit, int(memory_gib * 2 ** 30), WALL_CLOCK_FACTOR * limit,
+                          Path(folder) / "stderr.txt")
+        written = read_result(result_file)
+        if end.code == 0 and written is not None:
+            return report(spec, written[0], time.perf_counter() - started, not_started(spec, submission),
+                          written[1])
+        problem = exit_problem(end, limit, memory_gib)
+        if written is not None and measuring:     # the tests were done; the measurement was not
+            from .leaderboard import Measurement, board_method
+            board = spec.leaderboard
+            measurement = Measurement(board.scene, board_method(board).label, board.size, None, None,
+                                      board.max_error, f"not measured: {problem}").to_json()
+            return report(spec, written[0], time.perf_counter() - started, "", measurement)
+        return report(spec, failed_all(spec, problem), time.perf_counter() - started, problem)
 
 
 NOT_STARTED = "not started"

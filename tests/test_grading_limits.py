@@ -1,0 +1,76 @@
+"""The grader's limits on a worker: CPU seconds and address space, the same under any load."""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from framework.grading.runner import grade_submission
+from framework.programs import SOLUTIONS_DIR
+
+# Each function calls the one before twice: the compiler inlines 2^20 copies of sin(), which
+# needs far more memory than a worker has (2^16 copies already do, measured with llvmpipe).
+DOUBLINGS = 20
+MEMORY_BOMB = ("float f0(float x) { return sin(x); }\n"
+               + "".join(f"float f{i}(float x) {{ return f{i - 1}(x) + f{i - 1}(1.5 * x); }}\n"
+                         for i in range(1, DOUBLINGS + 1))
+               + (SOLUTIONS_DIR / "ray_sphere.glsl").read_text().replace(
+                   "vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {",
+                   f"vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {{\n"
+                   f"    radius += 1e-30 * f{DOUBLINGS}(radius);"))
+# A loop that llvmpipe cuts after 65535 iterations, each of 256 sin(): minutes per frame.
+ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
+    "    float aspect = resolution.x / resolution.y;",
+    "    float x = pixel.x;\n    while (x < 2.0) {\n"
+    + ("        " + "x = fract(sin(x * 12.9898) * 43758.5453); " * 8 + "\n") * 32
+    + "    }\n    float aspect = resolution.x / resolution.y + x;")
+# The camera with the aspect ratio left out: some tests pass, some fail.
+NO_ASPECT_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
+    "float aspect = resolution.x / resolution.y;", "float aspect = 1.0;")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def reference_cache(tmp_path_factory):
+    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
+
+
+def submission(tmp_path: Path, files: dict[str, str]) -> Path:
+    folder = tmp_path / "assignments"
+    shutil.copytree(SOLUTIONS_DIR, folder)
+    for name, text in files.items():
+        assert text != (SOLUTIONS_DIR / name).read_text()       # the replacement took place
+        (folder / name).write_text(text)
+    return folder
+
+
+def test_scores_are_the_same_alone_and_beside_two_cpu_burners(tmp_path):
+    folder = submission(tmp_path, {"camera.glsl": NO_ASPECT_CAMERA})
+    # A CPU limit of 2 s: about 4x what the camera needs, less than its wall time under load.
+    alone = grade_submission(folder, ["camera"], time_limit=2)
+    burners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        loaded = grade_submission(folder, ["camera"], time_limit=2)
+    finally:
+        for burner in burners:
+            burner.kill()
+            burner.wait()
+    tests = lambda grade: [(t.name, t.score, t.status) for a in grade.assignments for t in a.tests]
+    assert tests(loaded) == tests(alone)
+    assert [a.problem for a in loaded.assignments] == [a.problem for a in alone.assignments] == [""]
+    assert 0 < alone.score < 100                     # the mutant is graded, not stopped
+
+
+def test_memory_bomb_and_endless_loop_get_one_line_each_and_the_rest_is_graded(tmp_path):
+    folder = submission(tmp_path, {"ray_sphere.glsl": MEMORY_BOMB, "camera.glsl": ENDLESS_CAMERA})
+    grade = grade_submission(folder, ["camera", "ray_sphere", "terrain"], time_limit=3)
+    by_name = {a.assignment: a for a in grade.assignments}
+    assert by_name["camera"].problem == ("time limit of 3 s exceeded: stopped after 3 CPU seconds "
+                                         "(an endless loop, or far too much work per pixel?)")
+    assert by_name["ray_sphere"].problem == ("ran out of memory (limit 1.5 GiB): a macro, or functions "
+                                             "that call each other, expanding without bound?")
+    assert (by_name["camera"].score, by_name["ray_sphere"].score, by_name["terrain"].score) == (0, 0, 100)
+    for name in ("camera", "ray_sphere"):
+        assert "\n" not in by_name[name].problem and "/tmp" not in by_name[name].problem
+        assert {t.output for t in by_name[name].tests} == {by_name[name].problem}
