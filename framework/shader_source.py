@@ -17,6 +17,8 @@ from pathlib import Path, PurePosixPath
 from .glsl_interface import interface_view
 
 MAX_FILE_BYTES = 1_000_000
+MAX_PROGRAM_BYTES = 2_000_000     # an assembled program; the largest the framework makes is under 100 KB
+MAX_INCLUDE_NAME = 128            # characters of an include name
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]*)"\s*(//.*)?$')
 _INCLUDE_ALIAS = re.compile(r'^\s*#\s*include\s+([A-Za-z_]\w*)\s*(//.*)?$')
 _INCLUDE_LIKE = re.compile(r'^\s*#\s*include\b')
@@ -70,6 +72,9 @@ class ShaderLoader:
 
     def resolve(self, name: str, where: str) -> tuple[Path, str]:
         """The file an include names, and its display name; refuses names that leave the roots."""
+        if len(name) > MAX_INCLUDE_NAME:
+            raise ShaderSourceError(f"{where}: #include \"{name[:40]}...\": an include name has at most "
+                                    f"{MAX_INCLUDE_NAME} characters (this one {len(name)})")
         pure = PurePosixPath(name)
         if not name or pure.is_absolute() or name.startswith(("/", "\\")) or re.match(r"^[A-Za-z]:", name):
             raise ShaderSourceError(f"{where}: #include \"{name}\": only relative names inside "
@@ -79,9 +84,13 @@ class ShaderLoader:
                                     f"allowed in include names")
         for root in self.roots:
             candidate = root.path.joinpath(*pure.parts)
-            if not (candidate.exists() or candidate.is_symlink()):
-                continue
-            real = candidate.resolve()
+            try:
+                if not (candidate.exists() or candidate.is_symlink()):
+                    continue
+                real = candidate.resolve()
+            except OSError as exc:      # e.g. a name too long for the file system; no path shown
+                raise ShaderSourceError(f"{where}: #include \"{name}\": cannot be read "
+                                        f"({exc.strerror or 'invalid name'})") from None
             if not real.is_relative_to(root.path):
                 raise ShaderSourceError(f"{where}: #include \"{name}\": {root.label}/{name} is a "
                                         f"link that leads outside {root.label}/; refused")
@@ -108,7 +117,11 @@ class ShaderLoader:
                         for i, (k, v) in enumerate((defines or {}).items())]
         at = 1 if lines and _VERSION.match(lines[0].text) else 0
         lines[at:at] = define_lines
-        return ShaderSource("\n".join(o.text for o in lines) + "\n", tuple(lines), tuple(files))
+        assembled = "\n".join(o.text for o in lines) + "\n"
+        if len(assembled) > MAX_PROGRAM_BYTES:
+            raise ShaderSourceError(f"{display}: the assembled program has {len(assembled)} characters; the "
+                                    f"limit is {MAX_PROGRAM_BYTES}")
+        return ShaderSource(assembled, tuple(lines), tuple(files))
 
     def _append(self, path: Path, display: str, out: list[Origin], files: list[Path],
                 stack: list[Path], aliases: dict[str, str], view: frozenset[str] | None = None) -> None:

@@ -143,7 +143,7 @@ def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, caps
     assert all(a["score"] == 0 for a in by_name.values())
     assert first_output["camera"].startswith(f"assignments/camera.glsl:{syntax_line + 1}: error: syntax error")
     assert "binary file" in first_output["ray_sphere"]
-    assert '#include "/etc/passwd": only relative names' in first_output["terrain"]
+    assert '#include "/etc/passwd": a submission may include only' in first_output["terrain"]
     assert "time limit of 6 s exceeded" in by_name["scattering_slow"]["problem"]
     assert "NaN or Inf" in "\n".join(t["output"] for t in by_name["scattering_lut"]["tests"])
     assert "scale" in first_output["scattering_closed_form"] and "error" in first_output["scattering_closed_form"]
@@ -157,9 +157,9 @@ def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, caps
 
 @pytest.mark.parametrize("content, message", [
     ("", "no function with name"),
-    ("// x\n" * 250_000, "the limit is 1000000"),
+    ("// x\n" * 250_000, "the file is over 262144 bytes"),
     ((SOLUTIONS_DIR / "camera.glsl").read_text().replace("vec2 resolution,", "ivec2 resolution,"), "camera_ray"),
-    ('#include "../solutions/camera.glsl"\n', "'..'"),
+    ('#include "../solutions/camera.glsl"\n', "may include only the files its stub includes"),
 ])
 def test_empty_huge_wrong_signature_and_escaping_include(tmp_path, content, message):
     folder = submission_with(tmp_path, {"camera.glsl": content})

@@ -1,0 +1,564 @@
+"""What a student's GLSL file must be before the grader compiles it.
+
+A student's file is compiled inside programs the framework assembles (render.frag, the probes,
+the table builder), so the preprocessor would let it reach code that is not the student's:
+undefine the scene's method and draw another, move compiler messages to another file with
+`#line`, leave a comment or an `#if` open into the framework's code that follows. The rules
+here keep a file's preprocessor effects inside the file, bound the work it can ask of the
+compiler, and read its text the same way on every system:
+
+1. bounds first: at most MAX_BYTES, MAX_LINES lines, MAX_LINE_CHARS characters a line;
+2. UTF-8 without NUL bytes or control characters (a byte-order mark is removed, CRLF and lone
+   CR line ends are read as LF, each with a note); outside comments only ASCII;
+3. directives: only #define, #undef, #if, #ifdef, #ifndef, #elif, #else, #endif, #error and the
+   stub's own `#include "..."` lines (at the top level, before the file's first #define);
+   no macro of the framework's names; conditionals and comments closed inside the file; a
+   `\\` line end only inside a directive; every macro the file defines is undefined at its end;
+4. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
+   whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS.
+
+Every message is one line, "<file>:<line>: <the rule, what to do>", quoting at most
+QUOTE_CHARS characters of any line (shorten()).
+"""
+from __future__ import annotations
+
+import re
+import unicodedata
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from ..methods import REGISTRY
+from ..programs import SHADER_DIR, SOLUTIONS_DIR
+
+MAX_BYTES = 256 * 1024          # the largest reference solution is under 5 KB
+MAX_LINES = 5000                # ... and under 100 lines
+MAX_LINE_CHARS = 1000           # ... of at most 105 characters
+MAX_NESTING = 64                # ( [ { open at once; the solutions need fewer than 10
+MAX_MACRO_TOKENS = 10_000       # tokens one macro may expand to
+MAX_EXPANDED_TOKENS = 200_000   # tokens the whole file may expand to (more than 256 KB holds)
+MAX_MACRO_DEPTH = 100           # macros expanding into each other
+MAX_CHECK_STEPS = 500_000       # tokens the expansion estimate may visit (about a second)
+QUOTE_CHARS = 200
+
+ALLOWED_DIRECTIVES = ("define", "undef", "if", "ifdef", "ifndef", "elif", "else", "endif",
+                      "error", "include")
+FORBIDDEN_DIRECTIVES = {
+    "version": "the framework sets the GLSL version (each program starts with #version 330 core)",
+    "line": "#line would make compiler messages name the wrong file and line",
+    "extension": "the programs are GLSL 330 core, without extensions",
+    "pragma": "a #pragma can change how the framework's code around the file is compiled",
+}
+RESERVED_PREFIXES = {"METHOD_": "the scene's method", "HAS_": "the scene's features",
+                     "GL_": "GLSL", "__": "GLSL", "gl_": "GLSL"}
+
+_IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
+_TOKEN = re.compile(r"[A-Za-z_]\w*|\d[\w.]*|\S")
+_DIRECTIVE = re.compile(r"^\s*#\s*(\w*)(.*)$")
+_DEFINE = re.compile(r"^\s*([A-Za-z_]\w*)(\([^)]*\))?(.*)$")
+_INCLUDE_RAW = re.compile(r'^\s*#\s*include\s+"([^"]*)"\s*(//.*)?$')
+_INCLUDE_LIKE = re.compile(r"^\s*#\s*include\b")
+_STUB_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+# Characters a file may not hold anywhere: controls (tab and newline aside), line and
+# paragraph separators (Python would split lines there, the compiler would not) and the
+# bidirectional controls that make text read differently from how it compiles.
+_FORBIDDEN_CHARACTER = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f"
+                                  "\u202a-\u202e\u2066-\u2069\ufeff]")
+
+
+class SubmissionRuleError(Exception):
+    """A student's file breaks a rule; the message is one line naming the file and line."""
+
+
+@dataclass(frozen=True)
+class StudentSource:
+    text: str                   # what gets compiled
+    notes: tuple[str, ...]      # what was changed on reading, e.g. the line ends
+
+
+@dataclass(frozen=True)
+class Directive:
+    line: int                   # 1-based line of the `#`
+    last: int                   # its last line (after `\` continuations)
+    name: str                   # "define", "if", ... ("" for a lone `#`)
+    rest: str                   # the text after the name, comments blanked, continuations joined
+    raw: str                    # the first physical line as written
+
+
+@dataclass
+class Macro:
+    params: tuple[str, ...] | None   # None: object-like
+    body: list[str]                  # tokens
+
+
+def shorten(line: str, limit: int = QUOTE_CHARS) -> str:
+    """`line` cut to about `limit` characters, saying how long it was."""
+    if len(line) <= limit:
+        return line
+    return f"{line[:limit]}... ({len(line)} characters)"
+
+
+def check_student_source(data: bytes, display: str, stub_text: str) -> StudentSource:
+    """The text to compile from the bytes of a student's file `display` whose pristine stub is
+    `stub_text`, or SubmissionRuleError naming the first rule the file breaks."""
+    text, notes = decode(data, display)
+    lines = text.split("\n")
+    if lines[-1] == "":
+        lines.pop()
+    check_bounds(lines, display)
+    check_characters(lines, display)
+    code, open_after = blank_comments(lines, display)
+    directives = find_directives(lines, code, open_after, display)
+    defined = check_directives(directives, display, stub_includes(stub_text), reserved_names(stub_text))
+    check_nesting(code, display)
+    check_expansion(code, directives, display)
+    undefines = "".join(f"#undef {name}\n" for name in defined)
+    return StudentSource("\n".join(lines) + "\n" + undefines, tuple(notes))
+
+
+# -- 1, 2: bounds and encoding ------------------------------------------------------------------
+def decode(data: bytes, display: str) -> tuple[str, list[str]]:
+    """The file's text with LF line ends, and notes on what was changed."""
+    if len(data) > MAX_BYTES:
+        raise SubmissionRuleError(f"{display}:1: the file is over {MAX_BYTES} bytes (256 KiB), the limit; "
+                                  f"an assignment needs a few KB")
+    if b"\0" in data:
+        line = data.count(b"\n", 0, data.index(b"\0")) + 1
+        raise SubmissionRuleError(f"{display}:{line}: NUL byte: this is a binary file, not GLSL source; "
+                                  f"save the file as plain text")
+    notes = []
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+        notes.append(f"{display}: a UTF-8 byte-order mark was removed")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise SubmissionRuleError(f"{display}:{line}: not UTF-8 text (byte {exc.start}); save the file "
+                                  f"as UTF-8") from None
+    if "\r\n" in text:
+        text = text.replace("\r\n", "\n")
+        notes.append(f"{display}: Windows line ends (CRLF) read as LF")
+    if "\r" in text:
+        text = text.replace("\r", "\n")
+        notes.append(f"{display}: old Mac line ends (CR) read as LF")
+    return text, notes
+
+
+def check_bounds(lines: list[str], display: str) -> None:
+    if len(lines) > MAX_LINES:
+        raise SubmissionRuleError(f"{display}:{MAX_LINES + 1}: the file has {len(lines)} lines; the "
+                                  f"limit is {MAX_LINES}")
+    for number, line in enumerate(lines, start=1):
+        if len(line) > MAX_LINE_CHARS:
+            raise SubmissionRuleError(f"{display}:{number}: the line has {len(line)} characters; the "
+                                      f"limit is {MAX_LINE_CHARS}: split it")
+
+
+def check_characters(lines: list[str], display: str) -> None:
+    for number, line in enumerate(lines, start=1):
+        bad = _FORBIDDEN_CHARACTER.search(line)
+        if bad:
+            char = bad.group(0)
+            name = unicodedata.name(char, "a control character")
+            raise SubmissionRuleError(f"{display}:{number}: character U+{ord(char):04X} ({name}) is not "
+                                      f"allowed in a source file; delete it")
+
+
+# -- 3: comments and directives -----------------------------------------------------------------
+def blank_comments(lines: list[str], display: str) -> tuple[list[str], set[int]]:
+    """Each line with its comments replaced by spaces, and the lines that end inside a block
+    comment; refuses a comment left open at the end of the file (it would swallow the
+    framework's code that follows) and non-ASCII code."""
+    code = []
+    open_after = set()
+    in_block = 0        # line where the open block comment began, 0 when none
+    for number, line in enumerate(lines, start=1):
+        out = []
+        i = 0
+        while i < len(line):
+            if in_block:
+                end = line.find("*/", i)
+                if end < 0:
+                    out.append(" " * (len(line) - i))
+                    break
+                out.append(" " * (end + 2 - i))
+                i, in_block = end + 2, 0
+                continue
+            slash = line.find("/", i)
+            if slash < 0 or slash + 1 >= len(line):
+                out.append(line[i:])
+                break
+            out.append(line[i:slash])
+            if line.startswith("//", slash):
+                out.append(" " * (len(line) - slash))
+                break
+            if line.startswith("/*", slash):
+                in_block = number
+                out.append("  ")
+                i = slash + 2
+            else:
+                out.append("/")
+                i = slash + 1
+        blanked = "".join(out)
+        if not blanked.isascii():
+            char = next(c for c in blanked if not c.isascii())
+            raise SubmissionRuleError(f"{display}:{number}: character {char!r} (U+{ord(char):04X}) outside "
+                                      f"a comment; GLSL source is ASCII")
+        code.append(blanked)
+        if in_block:
+            open_after.add(number)
+    if in_block:
+        raise SubmissionRuleError(f"{display}:{in_block}: this /* comment is not closed in the file; "
+                                  f"close it with */")
+    return code, open_after
+
+
+def find_directives(lines: list[str], code: list[str], open_after: set[int],
+                    display: str) -> list[Directive]:
+    """The directives, continuation lines joined. A `\\` line end is allowed only inside a
+    directive, not on a line with a comment, and not before a line that starts with `#`
+    (compilers that do not join lines would read a directive there); a block comment that
+    starts on a directive's line ends on it (else the directive would go on after it)."""
+    directives = []
+    number = 0
+    while number < len(lines):
+        first = number
+        match = _DIRECTIVE.match(code[number])
+        if _INCLUDE_LIKE.match(lines[number]) and not (match and match.group(1) == "include"):
+            raise SubmissionRuleError(f"{display}:{number + 1}: an #include inside a comment is still read; "
+                                      f"delete the line")
+        parts = [code[number]]
+        while lines[number].rstrip().endswith("\\"):
+            where = f"{display}:{number + 1}"
+            if not match:
+                raise SubmissionRuleError(f"{where}: a line may end in \\ only to continue a # directive")
+            if code[number] != lines[number] or lines[number].rstrip().endswith("/\\"):
+                raise SubmissionRuleError(f"{where}: a line that ends in \\ may not hold a comment")
+            if not lines[number].endswith("\\"):
+                raise SubmissionRuleError(f"{where}: spaces after the \\ that ends the line; remove them")
+            if number + 1 >= len(lines) or code[number + 1].lstrip().startswith("#"):
+                raise SubmissionRuleError(f"{where}: the \\ at the end of the line must be followed by "
+                                          f"the rest of the directive")
+            parts[-1] = parts[-1][:-1]
+            number += 1
+            parts.append(code[number])
+        if match:
+            if number + 1 in open_after:
+                raise SubmissionRuleError(f"{display}:{number + 1}: a /* comment that starts on a # line "
+                                          f"must end on that line")
+            directive = _DIRECTIVE.match(" ".join(parts))
+            directives.append(Directive(first + 1, number + 1, directive.group(1),
+                                        directive.group(2).strip(), lines[first]))
+        number += 1
+    return directives
+
+
+def check_directives(directives: list[Directive], display: str, includes: set[str], reserved: dict[str, str]) -> list[str]:
+    """Checks every directive; returns the names of the macros the file defines, in order."""
+    defined: dict[str, None] = {}      # in order of definition
+    open_conditions: list[tuple[int, bool]] = []     # (line of the #if, whether #else was seen)
+    for d in directives:
+        where = f"{display}:{d.line}"
+        quoted = shorten(d.raw.strip())
+        if d.name in FORBIDDEN_DIRECTIVES:
+            raise SubmissionRuleError(f"{where}: #{d.name} is not allowed: {FORBIDDEN_DIRECTIVES[d.name]}; "
+                                      f"delete the line")
+        if d.name not in ALLOWED_DIRECTIVES:
+            raise SubmissionRuleError(f"{where}: `{quoted}` is not a directive a submission may use "
+                                      f"(allowed: #{', #'.join(ALLOWED_DIRECTIVES[:-1])} and the "
+                                      f"stub's #include lines)")
+        if d.name == "include":
+            check_include(d, where, quoted, includes, bool(open_conditions), bool(defined))
+        elif d.name in ("define", "undef"):
+            name = _IDENTIFIER.match(d.rest)
+            if not name:
+                raise SubmissionRuleError(f"{where}: `{quoted}`: #{d.name} needs a macro name")
+            name = name.group(0)
+            problem = reserved_problem(name, reserved)
+            if problem:
+                raise SubmissionRuleError(f"{where}: #{d.name} {name}: {problem}; a submission may not "
+                                          f"define or undefine it: use a name of your own")
+            if d.name == "undef":
+                if name not in defined:
+                    raise SubmissionRuleError(f"{where}: #undef {name}: a file may undefine only the "
+                                              f"macros it defines itself")
+            else:
+                parse_define(d, where)
+                defined[name] = None
+        elif d.name in ("if", "ifdef", "ifndef"):
+            open_conditions.append((d.line, False))
+        elif d.name in ("elif", "else"):
+            if not open_conditions or open_conditions[-1][1]:
+                after = "without an #if" if not open_conditions else "after the #else"
+                raise SubmissionRuleError(f"{where}: #{d.name} {after} of the same file")
+            if d.name == "else":
+                open_conditions[-1] = (open_conditions[-1][0], True)
+        elif d.name == "endif":
+            if not open_conditions:
+                raise SubmissionRuleError(f"{where}: #endif without an #if in the same file")
+            open_conditions.pop()
+    if open_conditions:
+        raise SubmissionRuleError(f"{display}:{open_conditions[-1][0]}: this #if is not closed with #endif "
+                                  f"in the same file")
+    return list(defined)
+
+
+def check_include(d: Directive, where: str, quoted: str, includes: set[str],
+                  conditional: bool, after_define: bool) -> None:
+    match = _INCLUDE_RAW.match(d.raw)
+    if not match:
+        raise SubmissionRuleError(f'{where}: `{quoted}`: write #include "file.glsl" alone on its line')
+    name = match.group(1)
+    if name not in includes:
+        allowed = ", ".join(f'"{n}"' for n in sorted(includes)) or "none"
+        raise SubmissionRuleError(f'{where}: #include "{shorten(name, 60)}": a submission may include only '
+                                  f'the files its stub includes ({allowed})')
+    if conditional:
+        raise SubmissionRuleError(f'{where}: #include "{name}" inside #if: keep the stub\'s includes at the '
+                                  f'top level')
+    if after_define:
+        raise SubmissionRuleError(f'{where}: #include "{name}" after a #define: the includes must come '
+                                  f'first, so that no macro of the file changes the included code')
+
+
+def parse_define(d: Directive, where: str) -> Macro:
+    """The macro of a #define: `NAME body` or `NAME(params) body` (no space before the `(`)."""
+    match = _DEFINE.match(d.rest)
+    name, params, body = match.group(1), match.group(2), match.group(3)
+    if "#" in body:
+        raise SubmissionRuleError(f"{where}: #define {name}: # and ## (token pasting) are not allowed in a "
+                                  f"macro body")
+    if params is not None:
+        names = [p.strip() for p in params[1:-1].split(",")] if params[1:-1].strip() else []
+        if not all(_IDENTIFIER.fullmatch(p) for p in names):
+            raise SubmissionRuleError(f"{where}: #define {name}: the parameters must be names separated by "
+                                      f"commas")
+        return Macro(tuple(names), _TOKEN.findall(body))
+    return Macro(None, _TOKEN.findall(body))
+
+
+def stub_includes(stub_text: str) -> set[str]:
+    return set(_STUB_INCLUDE.findall(stub_text))
+
+
+def reserved_problem(name: str, reserved: dict[str, str]) -> str:
+    """Why `name` may not be a student's macro, or "" if it may."""
+    if name == "defined":
+        return "`defined` is the preprocessor's operator"
+    for prefix, owner in RESERVED_PREFIXES.items():
+        if name.startswith(prefix):
+            return f"names that begin with {prefix} are reserved for {owner}"
+    if name in reserved:
+        return f"{name} is {reserved[name]}"
+    return ""
+
+
+# -- the framework's names ----------------------------------------------------------------------
+_DEFINED = re.compile(r"^\s*#\s*(?:define|undef|ifdef|ifndef)\s+([A-Za-z_]\w*)", re.M)
+_TESTED = re.compile(r"\bdefined\s*\(?\s*([A-Za-z_]\w*)")
+_ALIAS = re.compile(r"^\s*#\s*include\s+([A-Za-z_]\w*)", re.M)
+# A declaration at the top level (column 0): qualifiers, a type, the name, then ( [ = ; or ,.
+_DECLARED = re.compile(r"^(?:(?:uniform|const|in|out|flat|smooth|noperspective|highp|mediump|lowp|"
+                       r"layout\s*\([^)]*\))\s+)*[A-Za-z_]\w*\s+([A-Za-z_]\w*)\s*([(\[=;,])", re.M)
+_STRUCT = re.compile(r"^struct\s+([A-Za-z_]\w*)", re.M)
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+
+
+def names_of(text: str) -> dict[str, str]:
+    """The macros a GLSL text defines or tests, and the functions, uniforms and constants it
+    declares at the top level: {name: what it is}."""
+    code = _COMMENT.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    names = {}
+    for name, after in _DECLARED.findall(code):
+        names.setdefault(name, "a function" if after == "(" else "a global variable or constant")
+    for pattern, kind in ((_STRUCT, "a struct"), (_DEFINED, "a macro"), (_TESTED, "a macro"),
+                          (_ALIAS, "an include alias")):
+        for name in pattern.findall(code):
+            names.setdefault(name, kind)
+    return names
+
+
+@lru_cache(maxsize=1)
+def framework_names() -> dict[str, str]:
+    """The names of the framework's shaders, the reference solutions (where the project has
+    them) and the stubs a release ships: {name: "the framework's NAME_KIND (file)"}."""
+    from .expected import EXPECTED_DIR
+    files = sorted(SHADER_DIR.glob("*.*"))
+    for folder in (SOLUTIONS_DIR, EXPECTED_DIR / "stubs"):
+        if folder.is_dir():
+            files += sorted(folder.glob("*.glsl"))
+    reserved = {info.define: f"the define that selects the method {info.name} (framework/methods.py)"
+                for info in REGISTRY}
+    for path in files:
+        where = f"framework/shaders/{path.name}" if path.parent == SHADER_DIR else f"assignment file {path.name}"
+        for name, kind in names_of(path.read_text(encoding="utf-8")).items():
+            reserved.setdefault(name, f"{kind} of the framework ({where})")
+    return reserved
+
+
+def reserved_names(stub_text: str) -> dict[str, str]:
+    reserved = dict(framework_names())
+    for name, kind in names_of(stub_text).items():
+        reserved.setdefault(name, f"{kind} of the stub")
+    return reserved
+
+
+# -- 4: expansion -------------------------------------------------------------------------------
+class Expansion:
+    """A conservative estimate of how many tokens macros expand to (C preprocessor rules).
+
+    A macro M followed by `(args)` costs base(M) + repeat(M) x (the tokens of args, expanded):
+    base counts its body with every other macro expanded and each parameter as no token,
+    repeat how many times the body can copy its arguments (at least 1, and at least the
+    repeat of any macro in the body, whose own `(` may follow). Every branch of an #if counts;
+    a macro met again inside its own expansion counts 1 token, as it is not expanded again."""
+
+    def __init__(self, steps: int = MAX_CHECK_STEPS):
+        self.macros: dict[str, Macro] = {}
+        self.steps_left = steps
+        self._weights: dict[str, tuple[int, int]] = {}
+        self._visiting: list[str] = []
+        self._mentioned: set[str] = set()       # every token of every macro body so far
+
+    def define(self, name: str, macro: Macro | None) -> None:
+        if name in self._mentioned or name in self.macros:
+            self._weights.clear()       # the estimates of the macros that use `name` change
+        if macro is None:
+            self.macros.pop(name, None)
+        else:
+            self.macros[name] = macro
+            self._mentioned.update(macro.body)
+
+    def weight(self, name: str) -> tuple[int, int]:
+        """(base, repeat) of macro `name`."""
+        if name in self._weights:
+            return self._weights[name]
+        if len(self._visiting) >= MAX_MACRO_DEPTH:
+            raise MacroTooIntricate(f"macro {name} expands through more than {MAX_MACRO_DEPTH} other macros")
+        macro = self.macros[name]
+        self._visiting.append(name)
+        params = set(macro.params or ())
+        base = self.size(macro.body, params, 0)
+        copies = self.size(macro.body, params, 1) - base
+        self.steps_left -= len(macro.body) + 8      # about the cost of the two size() calls
+        inner = [self.weight(t)[1] for t in macro.body
+                 if t in self.macros and t not in params and t not in self._visiting]
+        self._visiting.pop()
+        cap = MAX_EXPANDED_TOKENS + 1
+        self._weights[name] = (min(base, cap), min(max([1, copies] + inner), cap))
+        return self._weights[name]
+
+    def size(self, tokens: list[str], params: set[str] = frozenset(), param_size: int = 1) -> int:
+        """How many tokens `tokens` expand to, each parameter counting `param_size`."""
+        total = 0
+        i = 0
+        self.steps_left -= len(tokens) + 4
+        if self.steps_left < 0:
+            raise MacroTooIntricate("the file's macros take too long to check")
+        while i < len(tokens) and total <= MAX_EXPANDED_TOKENS:
+            token = tokens[i]
+            if token in params:
+                total += param_size
+            elif token in self.macros and token not in self._visiting:
+                base, repeat = self.weight(token)
+                if i + 1 < len(tokens) and tokens[i + 1] == "(":
+                    close = _matching(tokens, i + 1)
+                    total += base + repeat * self.size(tokens[i + 2:close], params, param_size)
+                    i = close
+                elif self.macros[token].params is None:
+                    total += base
+                else:
+                    total += 1      # a function-like macro's name without ( is not expanded
+            else:
+                total += 1
+            i += 1
+        return total
+
+
+class MacroTooIntricate(Exception):
+    """Macros nested too deep, or too many to estimate in MAX_CHECK_STEPS."""
+
+
+def _matching(tokens: list[str], open_at: int) -> int:
+    """Index of the `)` that closes tokens[open_at] (len(tokens) if none)."""
+    depth = 0
+    for i in range(open_at, len(tokens)):
+        depth += {"(": 1, ")": -1}.get(tokens[i], 0)
+        if depth == 0:
+            return i
+    return len(tokens)
+
+
+TOO_MUCH_EXPANSION = (f"with its macros the file would expand to more than {MAX_EXPANDED_TOKENS} tokens; "
+                      f"use functions instead of macros that repeat their arguments")
+
+
+def check_expansion(code: list[str], directives: list[Directive], display: str) -> None:
+    """Refuses a macro, or a stretch of code, whose expansion could exceed the bounds."""
+    expansion = Expansion()
+    total = 0
+    line = 1                        # the first line of the code before the next directive
+    for d in directives + [None]:
+        stop = d.line if d else len(code) + 1
+        starts = []                 # where each line's tokens begin
+        tokens: list[str] = []
+        for number in range(line, stop):
+            starts.append(len(tokens))
+            tokens += _TOKEN.findall(code[number - 1])
+        try:
+            grown = expansion.size(tokens)
+            if total + grown > MAX_EXPANDED_TOKENS:
+                over = line + _first_line_over(expansion, tokens, starts, MAX_EXPANDED_TOKENS - total)
+                raise SubmissionRuleError(f"{display}:{over}: {TOO_MUCH_EXPANSION}")
+            total += grown
+            if d is None:
+                break
+            line = d.line
+            if d.name == "define":
+                name = _IDENTIFIER.match(d.rest).group(0)
+                expansion.define(name, parse_define(d, f"{display}:{d.line}"))
+                if max(expansion.weight(name)) > MAX_MACRO_TOKENS:
+                    raise SubmissionRuleError(
+                        f"{display}:{d.line}: #define {name} could expand to more than {MAX_MACRO_TOKENS} "
+                        f"tokens (macros that use other macros several times each grow exponentially); "
+                        f"write a function instead")
+            elif d.name == "undef":
+                expansion.define(_IDENTIFIER.match(d.rest).group(0), None)
+            elif d.name in ("if", "elif"):
+                total += expansion.size(_TOKEN.findall(d.rest))
+                if total > MAX_EXPANDED_TOKENS:
+                    raise SubmissionRuleError(f"{display}:{d.line}: {TOO_MUCH_EXPANSION}")
+        except MacroTooIntricate as exc:
+            raise SubmissionRuleError(f"{display}:{line}: {exc}; write functions instead") from None
+        line = d.last + 1
+
+
+def _first_line_over(expansion: Expansion, tokens: list[str], starts: list[int], budget: int) -> int:
+    """The offset of the first line at which `tokens` (lines beginning at `starts`) expand to
+    more than `budget` tokens, by bisection (a line cut inside a macro's arguments counts the
+    arguments up to the cut)."""
+    expansion.steps_left = MAX_CHECK_STEPS * 20
+    low, high = 0, len(starts) - 1
+    while low < high:
+        middle = (low + high) // 2
+        end = starts[middle + 1] if middle + 1 < len(starts) else len(tokens)
+        if expansion.size(tokens[:end]) > budget:
+            high = middle
+        else:
+            low = middle + 1
+    return low
+
+
+def check_nesting(code: list[str], display: str) -> None:
+    """Refuses brackets nested deeper than MAX_NESTING (the compiler's parser recurses)."""
+    depth = 0
+    for number, line in enumerate(code, start=1):
+        for char in line:
+            if char in "([{":
+                depth += 1
+                if depth > MAX_NESTING:
+                    raise SubmissionRuleError(f"{display}:{number}: brackets nested more than {MAX_NESTING} "
+                                              f"deep; split the expression")
+            elif char in ")]}":
+                depth = max(depth - 1, 0)

@@ -1,0 +1,294 @@
+"""The rules a student's GLSL file must follow before it is compiled (grading/submission_rules.py)."""
+import os
+import tempfile
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from framework.grading.runner import grade_submission
+from framework.grading.spec import load_spec
+from framework.grading.submission_rules import (MAX_BYTES, MAX_EXPANDED_TOKENS, MAX_LINE_CHARS, MAX_LINES,
+                                                MAX_MACRO_TOKENS, MAX_NESTING, QUOTE_CHARS, Expansion,
+                                                StudentSource, SubmissionRuleError, check_student_source,
+                                                parse_define, Directive, shorten)
+from framework.programs import SOLUTIONS_DIR
+from framework.stubs import expected_stubs
+
+HOSTILE = Path(__file__).parent / "corpus" / "hostile"
+STUBS = expected_stubs()
+LUT_STUB = STUBS["scattering_lut.glsl"]
+DISPLAY = "assignments/scattering_lut.glsl"
+
+
+def check(text: str | bytes, stub: str = LUT_STUB) -> StudentSource:
+    data = text if isinstance(text, bytes) else text.encode("utf-8")
+    return check_student_source(data, DISPLAY, stub)
+
+
+def refusal(text: str | bytes, stub: str = LUT_STUB) -> str:
+    with pytest.raises(SubmissionRuleError) as caught:
+        check(text, stub)
+    message = str(caught.value)
+    assert "\n" not in message and len(message) < 2 * QUOTE_CHARS + 150, message
+    return message
+
+
+# -- the reference files pass, far inside the bounds ----------------------------------------------
+@pytest.mark.parametrize("file", sorted(STUBS))
+def test_solutions_and_stubs_pass_unchanged_far_inside_the_bounds(file):
+    for text in ((SOLUTIONS_DIR / file).read_text(encoding="utf-8"), STUBS[file]):
+        checked = check_student_source(text.encode("utf-8"), file, STUBS[file])
+        assert checked.text == text and checked.notes == ()
+        lines = text.splitlines()
+        assert len(text.encode()) * 20 < MAX_BYTES and len(lines) * 20 < MAX_LINES
+        assert max(len(line) for line in lines) * 5 < MAX_LINE_CHARS
+
+
+# -- 1. bounds ----------------------------------------------------------------------------------
+def test_bounds_on_size_lines_and_line_length():
+    assert refusal(b"//" * (MAX_BYTES // 2 + 1)).startswith(f"{DISPLAY}:1: the file is over {MAX_BYTES} bytes")
+    assert refusal("\n" * (MAX_LINES + 1)).startswith(f"{DISPLAY}:{MAX_LINES + 1}: the file has {MAX_LINES + 1} lines")
+    long_line = "float x = 1.0;\n" + "x" * (MAX_LINE_CHARS + 1) + "\n"
+    message = refusal(long_line)
+    assert message.startswith(f"{DISPLAY}:2: the line has {MAX_LINE_CHARS + 1} characters")
+    assert "xxxxxxxxxx" not in message          # the line itself is not quoted
+    check("x" * MAX_LINE_CHARS + "\n" + "\n" * (MAX_LINES - 2))
+
+
+# -- 2. encoding --------------------------------------------------------------------------------
+def test_byte_order_mark_and_line_ends_are_read_with_a_note():
+    checked = check(b"\xef\xbb\xbffloat a;\r\nfloat b;\r\n")
+    assert checked.text == "float a;\nfloat b;\n"
+    assert checked.notes == (f"{DISPLAY}: a UTF-8 byte-order mark was removed",
+                             f"{DISPLAY}: Windows line ends (CRLF) read as LF")
+    assert check(b"float a;\rfloat b;\r").text == "float a;\nfloat b;\n"
+    assert check(b"float a;\rfloat b;").notes == (f"{DISPLAY}: old Mac line ends (CR) read as LF",)
+
+
+@pytest.mark.parametrize("data, line, message", [
+    (b"float a;\nfloat\0 b;\n", 2, "NUL byte"),
+    (b"float a;\n\n// \xff\xfe\n", 3, "not UTF-8"),
+    (b"float a; \x1b[2J\n", 1, "U+001B"),
+    ("float a;\n// x\u2028#define B 1\n".encode(), 2, "U+2028 (LINE SEPARATOR)"),
+    ("// \u202e reversed\n".encode(), 1, "U+202E"),
+    ("float caf\u00e9 = 1.0;\n".encode(), 1, "outside a comment; GLSL source is ASCII"),
+    (b"\xef\xbb\xbf\xef\xbb\xbffloat a;\n", 1, "U+FEFF"),
+])
+def test_binary_non_utf8_control_and_non_ascii_code_are_refused(data, line, message):
+    text = refusal(data)
+    assert text.startswith(f"{DISPLAY}:{line}: ") and message in text, text
+
+
+def test_non_ascii_in_comments_is_accepted():
+    assert check("float a; // caf\u00e9, 10 \u00b5m\n").notes == ()
+
+
+# -- 3. directives ------------------------------------------------------------------------------
+@pytest.mark.parametrize("line, rule", [
+    ("#version 330 core", "#version is not allowed"),
+    ("  #  version 330", "#version is not allowed"),
+    ("#line 40 7", "#line is not allowed"),
+    ("#extension GL_ARB_gpu_shader5 : enable", "#extension is not allowed"),
+    ("#pragma optimize(off)", "#pragma is not allowed"),
+    ("/* hidden */ #pragma debug(on)", "#pragma is not allowed"),
+    ("#import \"x\"", "is not a directive a submission may use"),
+    ("#", "is not a directive a submission may use"),
+])
+def test_forbidden_and_unknown_directives_name_file_line_and_rule(line, rule):
+    message = refusal(f"float a;\n{line}\nfloat b;\n")
+    assert message.startswith(f"{DISPLAY}:2: ") and rule in message, message
+
+
+def test_only_the_stubs_includes_at_the_top_before_any_define():
+    head = '#include "scattering_slow.glsl"\n#include "optical_depth_table.glsl" // the table\n'
+    assert check(head + "#define N 4\nfloat f() { return float(N); }\n").text.endswith("#undef N\n")
+    other = refusal('#include "camera.glsl"\n')
+    assert other.startswith(f'{DISPLAY}:1: #include "camera.glsl": a submission may include only the files '
+                            f'its stub includes ("optical_depth_table.glsl", "scattering_slow.glsl")')
+    assert "(none)" in refusal('#include "geometry.glsl"\n', STUBS["camera.glsl"])
+    assert "after a #define" in refusal('#define A 1\n#include "scattering_slow.glsl"\n')
+    assert "inside #if" in refusal('#ifdef HAS_MIE\n#include "scattering_slow.glsl"\n#endif\n')
+    assert "alone on its line" in refusal('#include "scattering_slow.glsl" /* x */\n')
+    assert "alone on its line" in refusal("#include SCATTERING\n")
+    hidden = refusal('/*\n#include "scattering_slow.glsl"\n*/\n')
+    assert hidden.startswith(f"{DISPLAY}:2: an #include inside a comment is still read")
+
+
+def test_a_long_include_name_is_quoted_short():
+    message = refusal('#include "' + "a" * 300 + '"\n')
+    assert message.startswith(f'{DISPLAY}:1: #include "aaaa') and "(300 characters)" in message
+    assert "a" * 100 not in message
+
+
+@pytest.mark.parametrize("name, owner", [
+    ("METHOD_SLOW", "reserved for the scene's method"),
+    ("METHOD_ANYTHING", "reserved for the scene's method"),
+    ("HAS_TERRAIN", "reserved for the scene's features"),
+    ("GL_ES", "reserved for GLSL"), ("__VERSION__", "reserved for GLSL"), ("gl_FragCoord", "reserved for GLSL"),
+    ("SCATTERING", "an include alias of the framework"),
+    ("IN_SCATTERING", "a macro of the framework"),
+    ("OPTICAL_DEPTH_TO_SUN", "a macro of the framework"),
+    ("ray_sphere", "a function of the framework"),
+    ("camera_ray", "a function of the framework"),
+    ("u_view_samples", "a global variable or constant of the framework (framework/shaders/atmosphere.glsl)"),
+    ("PI", "a global variable or constant of the framework"),
+    ("optical_depth_lut", "a function"),
+    ("defined", "the preprocessor's operator"),
+])
+def test_the_frameworks_names_cannot_be_defined_or_undefined(name, owner):
+    head = '#include "scattering_slow.glsl"\n'
+    for directive in (f"#define {name} 3", f"#define {name}(x) x", f"#undef {name}"):
+        message = refusal(f"{head}{directive}\n")
+        assert message.startswith(f"{DISPLAY}:2: #{directive.split()[0][1:]} {name}: ") and owner in message, message
+
+
+def test_a_file_undefines_only_its_own_macros_and_all_of_them_at_its_end():
+    assert "only the macros it defines itself" in refusal("#undef SOMETHING_ELSE\n")
+    checked = check("#define B 2\n#define A(x) (x + B)\n#undef B\n#define B 3\nfloat f() { return A(1.0); }\n")
+    assert checked.text.endswith("float f() { return A(1.0); }\n#undef B\n#undef A\n")
+    assert check("float f;").text == "float f;\n"
+    assert "needs a macro name" in refusal("#define\n")
+    assert "parameters must be names" in refusal("#define F(a, 1) a\n")
+    assert "token pasting" in refusal("#define CAT(a, b) a ## b\n")
+
+
+@pytest.mark.parametrize("text, line, rule", [
+    ("#if 1\nfloat a;\n", 1, "this #if is not closed with #endif"),
+    ("#ifdef A\n#if 0\n#endif\n", 1, "this #if is not closed"),
+    ("#endif\n", 1, "#endif without an #if"),
+    ("#else\n", 1, "#else without an #if"),
+    ("#if 1\n#else\n#else\n#endif\n", 3, "#else after the #else"),
+    ("#if 1\n#else\n#elif 0\n#endif\n", 3, "#elif after the #else"),
+])
+def test_conditionals_balance_inside_the_file(text, line, rule):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: ") and rule in message, message
+
+
+def test_balanced_conditionals_are_accepted():
+    check("#ifndef A\n#  if defined(METHOD_LUT) && 1\n#  elif 0\n#  else\n#  endif\n#endif\n#error no\n")
+
+
+@pytest.mark.parametrize("text, line, rule", [
+    ("float a;\n/* not closed\nfloat b;\n", 2, "this /* comment is not closed in the file"),
+    ("float a = 1.0 + \\\n  2.0;\n", 1, "only to continue a # directive"),
+    ("// note \\\n#define A 1\n", 1, "only to continue a # directive"),
+    ("#define A 1 // one \\\n#define B 2\n", 1, "may not hold a comment"),
+    ("#define A 1 /\\\n/ comment\n", 1, "may not hold a comment"),
+    ("#define A 1 \\  \n+ 2\n", 1, "spaces after the \\"),
+    ("#define A 1 \\\n#pragma x\n", 1, "must be followed by the rest of the directive"),
+    ("#define A 1 \\", 1, "must be followed by the rest of the directive"),
+    ("#define A /* runs\n */ B B\n", 1, "must end on that line"),
+])
+def test_comments_and_continuations_cannot_hide_or_extend_directives(text, line, rule):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: ") and rule in message, message
+
+
+def test_continued_defines_and_comments_in_directives_are_accepted():
+    checked = check("#define SUM(a, b) \\\n    ((a) + (b))  // sum\n#define C /* c */ 3\n"
+                    "/* a\n  #version 1 (in a comment)\n*/ float f() { return SUM(C, 1.0); }\n")
+    assert checked.text.endswith("#undef SUM\n#undef C\n")
+
+
+# -- 4. expansion -------------------------------------------------------------------------------
+def expansion(defines: str) -> Expansion:
+    """An Expansion with the #defines of `defines` (one a line)."""
+    e = Expansion()
+    for number, line in enumerate(defines.splitlines(), start=1):
+        rest = line.split("define", 1)[1].strip()
+        e.define(rest.split("(")[0].split()[0], parse_define(Directive(number, number, "define", rest, line), "t"))
+    return e
+
+
+def test_expansion_estimates_match_hand_counts():
+    # ((x)*(x)): 7 tokens of its own and two copies of the argument.
+    square = expansion("#define SQR(x) ((x)*(x))")
+    assert square.size(["SQR", "(", "a", ")"]) == 9
+    assert square.size(["SQR", "(", "SQR", "(", "a", ")", ")"]) == 7 + 2 * 9
+    assert square.size(["SQR", "+", "1"]) == 3         # a function-like name without ( stays
+    doubling = expansion("#define A0 x\n#define A1 A0 A0\n#define A2 A1 A1\n#define D(x) x x")
+    assert doubling.size(["A2"]) == 4
+    assert doubling.size("D ( D ( D ( A1 ) ) )".split()) == 2 ** 3 * 2
+    # A macro met inside its own expansion is not expanded again: A -> B B -> (A A) (A A).
+    assert expansion("#define A B B\n#define B A A").size(["A"]) == 4
+    # An object-like macro naming a function-like one passes the call's argument on: E(E(y))
+    # is y y y y; the estimate counts the name D as well, base 1 and repeat 2 at each level.
+    assert expansion("#define D(x) x x\n#define E D").size("E ( E ( y ) )".split()) == 1 + 2 * (1 + 2 * 1)
+
+
+def test_macro_bombs_are_refused_in_one_line():
+    doubling = "#define A0 x\n" + "".join(f"#define A{i} A{i - 1} A{i - 1}\n" for i in range(1, 22))
+    first_over = next(i for i in range(22) if 2 ** i > MAX_MACRO_TOKENS)
+    message = refusal(doubling)
+    assert message.startswith(f"{DISPLAY}:{first_over + 1}: #define A{first_over} could expand to more than")
+    nested = "#define D(x) x x\nfloat a = D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(1.0))))))))))))))))));\n"
+    assert refusal(nested).startswith(f"{DISPLAY}:2: with its macros the file would expand to more than "
+                                      f"{MAX_EXPANDED_TOKENS} tokens")
+    across_lines = "#define D(x) x x\nfloat a = " + "D(\n" * 18 + "1.0" + ")" * 18 + ";\n"
+    assert f"would expand to more than {MAX_EXPANDED_TOKENS}" in refusal(across_lines)
+    condition = "#define A0 1\n" + "".join(f"#define A{i} A{i - 1}+A{i - 1}\n" for i in range(1, 13))
+    assert refusal(condition + "#if " + " + ".join(["A12"] * 60) + "\n#endif\n").startswith(f"{DISPLAY}:14: ")
+    chain = "".join(f"#define B{i} B{i + 1}\n" for i in range(150)) + "float b = B0;\n"
+    assert "expands through more than" in refusal(chain)
+
+
+def test_moderate_macros_are_accepted():
+    check("#define SQR(x) ((x)*(x))\n#define N 8\nfloat f(float a) { return SQR(SQR(a)) * float(N); }\n"
+          "#define A B\n#define B A\nfloat g() { return 0.0; }\n")
+
+
+def test_brackets_nested_too_deep_are_refused():
+    check("float a = " + "(" * MAX_NESTING + "1.0" + ")" * MAX_NESTING + ";\n")
+    message = refusal("float a = " + "(" * (MAX_NESTING + 1) + "1.0" + ")" * (MAX_NESTING + 1) + ";\n")
+    assert message.startswith(f"{DISPLAY}:1: brackets nested more than {MAX_NESTING} deep")
+
+
+def test_shorten_cuts_long_lines_and_says_how_long():
+    assert shorten("short") == "short"
+    assert shorten("x" * QUOTE_CHARS) == "x" * QUOTE_CHARS
+    cut = shorten("y" * 400_000)
+    assert cut == "y" * QUOTE_CHARS + "... (400000 characters)"
+    assert shorten("z" * 50, limit=10) == "z" * 10 + "... (50 characters)"
+
+
+# -- end to end: the hostile corpus through the grader --------------------------------------------
+@pytest.fixture(scope="session", autouse=True)
+def reference_cache(tmp_path_factory):
+    """One cache of solution renders for the whole run, shared with the worker processes."""
+    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
+
+
+def hostile_cases() -> list[dict]:
+    with open(HOSTILE / "index.toml", "rb") as file:
+        return tomllib.load(file)["case"]
+
+
+def case_bytes(case: dict) -> bytes:
+    if case.get("solution"):
+        data = (SOLUTIONS_DIR / load_spec(case["assignment"]).file).read_bytes()
+    else:
+        data = (HOSTILE / case["file"]).read_bytes()
+    if case.get("crlf"):
+        data = data.replace(b"\n", b"\r\n")
+    if case.get("bom"):
+        data = b"\xef\xbb\xbf" + data
+    return data
+
+
+@pytest.mark.parametrize("case", hostile_cases(), ids=lambda case: case["name"])
+def test_hostile_submissions_score_as_listed_with_a_clear_message(tmp_path, case):
+    spec = load_spec(case["assignment"])
+    folder = tmp_path / "assignments"
+    folder.mkdir()
+    data = case_bytes(case)
+    (folder / spec.file).write_bytes(data)
+    graded = grade_submission(folder, [case["assignment"]]).assignments[0]
+    everything = "\n".join([graded.problem] + [t.output for t in graded.tests])
+    assert graded.score == case["score"], everything
+    for fragment in case["messages"]:
+        assert fragment in graded.tests[0].output, graded.tests[0].output
+    for line in data.decode("utf-8", "replace").splitlines():
+        assert line[:QUOTE_CHARS + 10] not in everything or len(line) <= QUOTE_CHARS + 10
+    assert "atmos-grade" not in everything and tempfile.gettempdir() + "/" not in everything
