@@ -10,9 +10,11 @@ import numpy as np
 from .gl_context import make_current
 from .lut import OpticalDepthTables
 from .methods import method_info
+from .precomputed import ScatteringTables
 from .programs import ProgramCache, source_roots
 from .scene import Method, Scene
 from .shader_source import ShaderLoader
+from .skyview import SkyView
 from .uniforms import scene_uniforms, set_uniforms
 
 TABLE_UNIT = 0
@@ -49,6 +51,9 @@ class Renderer:
         self.ctx = ctx
         self.programs = ProgramCache(ctx, ShaderLoader(source_roots(source)))
         self.tables = OpticalDepthTables(ctx, self.programs)
+        # The passes some methods run before the scene pass (their own tables), by method name.
+        self.pre_passes = {"precomputed": ScatteringTables(ctx, self.programs, TABLE_UNIT),
+                           "skyview": SkyView(ctx, self.programs, TABLE_UNIT)}
         self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
         self._query = ctx.query(time=True)
 
@@ -81,11 +86,15 @@ class Renderer:
         return elapsed / 1e6
 
     def bind_table(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
-        """Bind the method's optical-depth table (built on first use), if it reads one."""
+        """Bind the method's optical-depth table (built on first use), if it reads one, then
+        run its pre-pass, if it has one (which may draw into a framebuffer of its own)."""
         builder = method_info(method.name).table_builder
         if builder is not None:
             self.tables.get(scene, method.table_size, builder).use(TABLE_UNIT)
             set_uniforms(program, {"u_optical_depth_table": TABLE_UNIT})
+        pre_pass = self.pre_passes.get(method.name)
+        if pre_pass is not None:
+            pre_pass.bind(program, scene, method)
 
     def render(self, scene: Scene, method: Method, width: int, height: int) -> Frame:
         make_current(self.ctx)

@@ -1,0 +1,151 @@
+"""Measure the precomputed methods (Bruneton's table, Hillaire's sky-view table) against the
+float64 reference and against the slow integral at N = 8, M = 4, and print Markdown tables.
+
+    python -m framework.bench.precomputed [--size W H] [--frames K] [--quick]
+
+Errors: every preset at --size (the float64 reference is rendered once per preset). Table
+size against error and build time: a few sizes of the precomputed table. Frame times: 512x512
+and 1280x720 on four presets, the methods drawn round robin in one process, each frame timed
+from glFinish to glFinish; the precomputed table is built before the timed frames, the
+sky-view table is part of every frame (it is rendered per frame).
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import moderngl
+import numpy as np
+
+from .. import reference
+from ..gl_context import create_context, make_current, renderer_name
+from ..metrics import compare
+from ..precomputed import BUILD_SAMPLES, DEFAULT_TABLE, TableSize
+from ..renderer import Renderer
+from ..scene import Method, preset, preset_names
+from ..skyview import path as skyview_path
+from ..uniforms import scene_uniforms, set_uniforms
+
+BASELINE = Method("slow", view_samples=8, light_samples=4)
+METHODS = (Method("precomputed"), Method("skyview"), Method("lut"), BASELINE)
+TIMED_PRESETS = ("noon_horizon", "sunset", "twilight", "from_space")
+TIMED_SIZES = ((512, 512), (1280, 720))
+TABLE_SIZES = (TableSize(16, 32, 32, 8), TableSize(32, 64, 32, 8), TableSize(32, 128, 32, 8),
+               DEFAULT_TABLE, TableSize(32, 64, 64, 16), TableSize(32, 64, 128, 8))
+SPEED_TARGET = 5.0     # precomputed and sky-view at least this much faster than BASELINE at 512x512
+
+
+def error_table(renderer: Renderer, references: dict, names, methods) -> list[str]:
+    lines = ["| preset | method | mean | p99 | max levels | NaN/Inf | negative |",
+             "|---|---|---|---|---|---|---|"]
+    for name in names:
+        scene = preset(name)
+        for method in methods:
+            frame = renderer.render(scene, method, *references[name].shape[1::-1])
+            e = compare(frame.hdr, references[name], scene.exposure)
+            label = {"precomputed": f"precomputed {renderer.pre_passes['precomputed'].size}",
+                     "skyview": f"skyview N={method.view_samples}, {skyview_path(scene)}"}.get(
+                         method.name, method.label)
+            lines.append(f"| {name} | {label} | {e.mean_relative:.2%} | {e.p99_relative:.2%} | "
+                         f"{e.max_display_levels} | {e.non_finite} | {int((frame.hdr < 0).sum())} |")
+    return lines
+
+
+def table_size_table(renderer: Renderer, references: dict, names) -> list[str]:
+    tables = renderer.pre_passes["precomputed"]
+    lines = ["| table r x mu x mu_s x nu | texels | build s | worst preset mean | mean over presets | "
+             + " | ".join(names) + " |", "|---" * (5 + len(names)) + "|"]
+    method = Method("precomputed")
+    for size in TABLE_SIZES:
+        tables.size = size
+        errors = []
+        for name in names:
+            scene = preset(name)
+            frame = renderer.render(scene, method, *references[name].shape[1::-1])
+            errors.append(compare(frame.hdr, references[name], scene.exposure).mean_relative)
+        lines.append(f"| {size} | {size.texels} | {tables.last_build_s:.2f} | {max(errors):.2%} | "
+                     f"{statistics.mean(errors):.2%} | " + " | ".join(f"{e:.2%}" for e in errors) + " |")
+    tables.size = DEFAULT_TABLE
+    return lines
+
+
+class RoundRobin:
+    """Frames of several (scene, method) jobs at one size, timed glFinish to glFinish."""
+
+    def __init__(self, renderer: Renderer, width: int, height: int):
+        self.renderer = renderer
+        self.ctx = renderer.ctx
+        self.size = (width, height)
+        self.framebuffer = self.ctx.framebuffer(color_attachments=[self.ctx.texture(self.size, 4, dtype="f4")])
+
+    def frame_ms(self, scene, method) -> float:
+        r, ctx = self.renderer, self.ctx
+        make_current(ctx)
+        program = r.programs.scene_program(scene, method, self.size[0] / self.size[1])
+        set_uniforms(program, scene_uniforms(scene, method, *self.size))
+        set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
+        vao = ctx.vertex_array(program, [])
+        ctx.finish()
+        started = time.perf_counter()
+        r.bind_table(program, scene, method)      # the sky-view table: rendered in the frame
+        self.framebuffer.use()
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.finish()
+        elapsed = (time.perf_counter() - started) * 1e3
+        vao.release()
+        return elapsed
+
+    def median_ms(self, jobs, frames: int) -> list[float]:
+        for scene, method in jobs:               # warm-up: JIT compile, tables built
+            self.frame_ms(scene, method)
+        times = [[] for _ in jobs]
+        for _ in range(frames):
+            for i, (scene, method) in enumerate(jobs):
+                times[i].append(self.frame_ms(scene, method))
+        return [statistics.median(t) for t in times]
+
+
+def timing_table(renderer: Renderer, frames: int) -> list[str]:
+    timed = (Method("precomputed"), Method("skyview"), BASELINE)
+    lines = ["| preset | size | precomputed ms | skyview ms | slow N=8 M=4 ms | slow / precomputed | "
+             "slow / skyview | skyview path |", "|---|---|---|---|---|---|---|---|"]
+    for width, height in TIMED_SIZES:
+        robin = RoundRobin(renderer, width, height)
+        jobs = [(preset(name), m) for name in TIMED_PRESETS for m in timed]
+        medians = robin.median_ms(jobs, frames)
+        for k, name in enumerate(TIMED_PRESETS):
+            pre, sky, slow = medians[3 * k:3 * k + 3]
+            lines.append(f"| {name} | {width}x{height} | {pre:.1f} | {sky:.1f} | {slow:.1f} | "
+                         f"{slow / pre:.1f}x | {slow / sky:.1f}x | {skyview_path(preset(name))} |")
+    return lines
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", type=int, nargs=2, default=(128, 96), metavar=("W", "H"))
+    parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="errors only, at 64x48")
+    args = parser.parse_args(argv)
+    width, height = (64, 48) if args.quick else args.size
+    ctx = create_context()
+    renderer = Renderer(ctx)
+    names = preset_names()
+    print(f"# Precomputed methods\n\n- machine: {renderer_name(ctx)}\n- default table {DEFAULT_TABLE} "
+          f"(r x mu x mu_s x nu), {BUILD_SAMPLES} samples per table ray; errors at {width}x{height}\n")
+    started = time.perf_counter()
+    references = {name: reference.render(preset(name), width, height) for name in names}
+    print(f"(references rendered in {time.perf_counter() - started:.0f} s)\n", flush=True)
+    print("## Error against the float64 reference\n")
+    print("\n".join(error_table(renderer, references, names, METHODS)) + "\n", flush=True)
+    if args.quick:
+        return 0
+    print("## Table size against error and build time\n")
+    print("\n".join(table_size_table(renderer, references, names)) + "\n", flush=True)
+    print(f"## Frame time against the slow integral at N = 8, M = 4 (target: {SPEED_TARGET:g}x at 512x512)\n")
+    print("\n".join(timing_table(renderer, args.frames)) + "\n", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

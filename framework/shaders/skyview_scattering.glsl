@@ -1,0 +1,26 @@
+// In-scattering from the per-frame sky-view table (Hillaire 2020; skyview_table.glsl) for a
+// camera inside the atmosphere; from above it, where one table of directions cannot hold rays
+// that enter the air at different points, the ray march of assignment 5 (in_scattering_lut).
+// Transmittance, for the ground and the aerial perspective, from the optical-depth table.
+#include "scattering_lut.glsl"
+#include "scattered_sunlight.glsl"
+#include "skyview_table.glsl"
+
+uniform int u_skyview_in_use;        // 1: the table was built for this camera; 0: ray march
+
+vec3 in_scattering_skyview(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
+                           int view_samples, out vec3 view_transmittance) {
+    if (u_skyview_in_use == 0) {
+        return in_scattering_lut(eye, dir, t_start, t_end, sun_dir, view_samples, view_transmittance);
+    }
+    view_transmittance = transmittance(optical_depth_between_lut(eye + t_start * dir, eye + t_end * dir));
+    if (t_end <= t_start) {
+        return vec3(0.0);
+    }
+    bool meets_ground = ground_distance(eye, dir) >= 0.0;
+    return scattered_sunlight(dir, sun_dir) * skyview_table(eye, dir, sun_dir, meets_ground);
+}
+
+#define IN_SCATTERING(eye, dir, t0, t1, view_t) \
+    in_scattering_skyview(eye, dir, t0, t1, u_sun_dir, u_view_samples, view_t)
+#define OPTICAL_DEPTH_TO_SUN(p) optical_depth_lut(p, u_sun_dir)

@@ -1,0 +1,77 @@
+"""The sky-view table (Hillaire 2020): the sky's in-scattering by direction for the current
+camera position, rendered every frame by a ray march and looked up per pixel.
+
+One table of directions serves every pixel only while all rays start at the camera, so it is
+used for a camera inside the atmosphere, below SKYVIEW_MAX_ALTITUDE; above it the method falls
+back to the ray march of assignment 5 (in_scattering_lut) per pixel. `path(scene)` says which.
+"""
+from __future__ import annotations
+
+import moderngl
+from .programs import ProgramCache
+from .scene import Method, Scene
+from .uniforms import scene_uniforms, set_uniforms
+
+SKYVIEW_SIZE = (192, 108)      # texels: longitude x latitude (Hillaire's; latitude even)
+SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth table is unit 0)
+# Highest camera altitude h (fraction of T) for the table. Near the top, the sky above the
+# camera turns black at the local horizontal (the rays upwards leave the air at once), a step
+# the table's latitudes do not resolve: measured at 64x64 on top_of_atmosphere's view, the
+# mean error is 0.23% at h = 0.8, 0.42% at 0.95, 0.80% at 0.99, 2.9% at 1.
+SKYVIEW_MAX_ALTITUDE = 0.9
+TABLE_PATH = "sky-view table"
+MARCH_PATH = "ray march (camera above the table's altitude)"
+
+
+def path(scene: Scene) -> str:
+    """Which way the sky-view method renders this scene."""
+    return TABLE_PATH if scene.camera_altitude <= SKYVIEW_MAX_ALTITUDE else MARCH_PATH
+
+
+class SkyView:
+    """The per-frame pre-pass of the sky-view method. `builds` counts the tables rendered."""
+
+    def __init__(self, ctx: moderngl.Context, programs: ProgramCache, optical_depth_unit: int,
+                 size: tuple[int, int] = SKYVIEW_SIZE):
+        if size[1] % 2:
+            raise ValueError(f"sky-view table: latitude size must be even, got {size[1]}")
+        self.ctx = ctx
+        self.programs = programs
+        self.optical_depth_unit = optical_depth_unit
+        self.size = tuple(size)
+        self._table: moderngl.Texture | None = None          # made on first use
+        self._framebuffer: moderngl.Framebuffer | None = None
+        self.builds = 0
+        self.last_path = ""
+
+    def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
+        """Render the table for the scene's camera (with the optical-depth table bound at
+        optical_depth_unit) and bind it to `program`; from above the atmosphere, select the ray march."""
+        self.last_path = path(scene)
+        in_use = self.last_path == TABLE_PATH
+        if in_use:
+            self._render(scene, method)
+        self.table().use(SKYVIEW_UNIT)
+        set_uniforms(program, {"u_skyview_in_use": int(in_use), "u_skyview_table": SKYVIEW_UNIT,
+                               "u_skyview_size": tuple(float(s) for s in self.size)})
+
+    def table(self) -> moderngl.Texture:
+        if self._table is None:
+            self._table = self.ctx.texture(self.size, 4, dtype="f4")
+            self._table.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            self._table.repeat_x = self._table.repeat_y = False
+            self._framebuffer = self.ctx.framebuffer(color_attachments=[self._table])
+        return self._table
+
+    def _render(self, scene: Scene, method: Method) -> None:
+        defines = {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {}
+        program = self.programs.get("skyview_build.frag", defines)
+        set_uniforms(program, scene_uniforms(scene, method, *self.size))
+        set_uniforms(program, {"u_skyview_size": tuple(float(s) for s in self.size),
+                               "u_optical_depth_table": self.optical_depth_unit})
+        self.table()
+        self._framebuffer.use()
+        vao = self.ctx.vertex_array(program, [])
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        vao.release()
+        self.builds += 1

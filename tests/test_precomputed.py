@@ -1,0 +1,145 @@
+"""The precomputed methods (Bruneton's single-scattering table, Hillaire's sky-view table)
+against the float64 reference."""
+import math
+
+import numpy as np
+import pytest
+
+from framework import reference
+from framework.gl_context import make_current
+from framework.metrics import compare
+from framework.precomputed import DEFAULT_TABLE, smallest_sun_cosine, table_uniforms
+from framework.probe import Prober
+from framework.renderer import Renderer, TABLE_UNIT
+from framework.scene import Method, preset, preset_names
+from framework.skyview import MARCH_PATH, TABLE_PATH, path
+from framework.uniforms import scene_uniforms
+
+SIZE = (64, 48)
+# The stated bound of both methods: 1% mean relative error. Measured at 64x48 on llvmpipe
+# (framework/bench/precomputed.py): precomputed 0.04% (from_space) to 0.47% (twilight),
+# sky-view 0.08% (sunset) to 0.54% (twilight).
+BOUND = 0.01
+PRECOMPUTED_PRESETS = ("noon_horizon", "twilight", "terminator", "from_space", "real_earth")
+SKYVIEW_PRESETS = ("noon_horizon", "sunset", "twilight", "into_the_sun")
+
+
+@pytest.fixture(scope="module")
+def truths():
+    names = sorted(set(PRECOMPUTED_PRESETS) | set(SKYVIEW_PRESETS))
+    return {name: reference.render(preset(name), *SIZE) for name in names}
+
+
+@pytest.mark.parametrize("name", PRECOMPUTED_PRESETS)
+def test_precomputed_table_matches_the_float64_reference(solution_renderer, truths, name):
+    scene = preset(name)
+    frame = solution_renderer.render(scene, Method("precomputed"), *SIZE)
+    error = compare(frame.hdr, truths[name], scene.exposure)
+    assert error.non_finite == 0
+    assert error.mean_relative < BOUND, f"{name}: {error}"
+
+
+@pytest.mark.parametrize("name", SKYVIEW_PRESETS)
+def test_skyview_table_matches_the_float64_reference_on_the_ground(solution_renderer, truths, name):
+    scene = preset(name)
+    assert path(scene) == TABLE_PATH
+    frame = solution_renderer.render(scene, Method("skyview"), *SIZE)
+    error = compare(frame.hdr, truths[name], scene.exposure)
+    assert error.mean_relative < BOUND, f"{name}: {error}"
+
+
+@pytest.mark.parametrize("method", ("precomputed", "skyview"))
+def test_no_nan_inf_or_negative_radiance_on_any_preset(solution_renderer, method):
+    for name in preset_names():
+        hdr = solution_renderer.render(preset(name), Method(method), 32, 24).hdr
+        assert np.isfinite(hdr).all() and (hdr >= 0.0).all(), name
+
+
+def test_skyview_from_space_is_the_ray_march(solution_renderer):
+    """Above the table's altitude the sky-view method is the LUT's ray march, pixel for pixel."""
+    scene = preset("from_space")
+    assert path(scene) == MARCH_PATH
+    skyview = solution_renderer.render(scene, Method("skyview"), 32, 24).hdr
+    assert solution_renderer.pre_passes["skyview"].last_path == MARCH_PATH
+    march = solution_renderer.render(scene, Method("lut"), 32, 24).hdr
+    np.testing.assert_array_equal(skyview, march)
+
+
+def test_scattering_table_is_built_once_per_atmosphere(ctx):
+    renderer = Renderer(ctx)
+    tables = renderer.pre_passes["precomputed"]
+    renderer.render(preset("noon_horizon"), Method("slow", 2, 2), 8, 8)
+    assert tables.builds == 0
+    for name in ("noon_horizon", "sunset", "twilight"):       # one atmosphere, three views
+        renderer.render(preset(name), Method("precomputed"), 8, 8)
+    assert tables.builds == 1
+    renderer.render(preset("real_earth"), Method("precomputed"), 8, 8)
+    assert tables.builds == 2
+    renderer.render(preset("sunset"), Method("precomputed"), 8, 8)
+    assert tables.builds == 2
+
+
+def test_skyview_table_is_rendered_every_frame_only_in_the_air(ctx):
+    renderer = Renderer(ctx)
+    skyview = renderer.pre_passes["skyview"]
+    for name in ("noon_horizon", "noon_horizon", "from_space"):
+        renderer.render(preset(name), Method("skyview"), 8, 8)
+    assert skyview.builds == 2
+
+
+def test_smallest_sun_cosine_by_hand():
+    # Ri / Ro = cos 10 deg: the sun's zenith angle may reach 90 + 3 * 10 = 120 degrees.
+    assert smallest_sun_cosine(math.cos(math.radians(10.0)), 1.0) == pytest.approx(-0.5, abs=1e-12)
+    assert smallest_sun_cosine(0.1, 1.0) == -1.0
+
+
+def test_rays_with_the_sun_below_the_smallest_cosine_are_dark():
+    """No sample of a ray that starts with mu_s under the bound is sunlit (float64 reference)."""
+    scene = preset("noon_horizon")
+    ri, ro = scene.planet.radius, scene.atmosphere.radius
+    sun = np.asarray(scene.sun.direction)
+    bound = smallest_sun_cosine(ri, ro)
+    rng = np.random.default_rng(7)
+    dirs = rng.normal(size=(400, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    # Start points at random altitudes with the sun's cosine just under the bound.
+    side = np.cross(sun, [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    mu_s = bound - 1e-3
+    up = mu_s * sun + math.sqrt(1.0 - mu_s * mu_s) * side
+    eye = up * rng.uniform(ri, ro, size=(400, 1))
+    t_air = reference.ray_sphere(eye, dirs, ro)[1]
+    t_ground = reference.ray_sphere(eye, dirs, ri)[0]
+    hits = np.isfinite(t_ground) & (t_ground > 0)
+    t_end = np.where(hits, t_ground, t_air)
+    radiance, _ = reference.in_scattering(scene, eye, dirs, np.zeros(400), np.maximum(t_end, 0.0))
+    assert np.all(radiance == 0.0)
+
+
+def test_segment_ending_in_the_air_by_the_subtraction_trick(ctx, solution_renderer):
+    """J(pa -> pb) = J(pa -> end) - exp(-t(pa pb)) J(pb -> end), against the reference's
+    integral over the same segments (rays up, down to the ground and along the horizon)."""
+    scene = preset("sunset")
+    make_current(ctx)
+    renderer = solution_renderer
+    method = Method("precomputed")
+    optical_depth = renderer.tables.get(scene, method.table_size, "lut_build.frag")
+    optical_depth.use(TABLE_UNIT)        # the table's build reads it
+    table = renderer.pre_passes["precomputed"].get(scene, method.table_size)
+    eye = np.array([0.0, 10.02, 0.0])
+    dirs = np.array([[0.0, 1.0, 0.0], [0.3, 0.5, -0.8], [0.0, 0.02, -1.0], [0.0, -0.03, -1.0],
+                     [0.5, -0.4, -0.7], [-0.9, 0.1, 0.3]])
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    t_air = reference.ray_sphere(eye, dirs, scene.atmosphere.radius)[1]
+    t_ground = reference.ray_sphere(eye, dirs, scene.planet.radius)[0]
+    t_full = np.where(np.isfinite(t_ground) & (t_ground > 0), t_ground, t_air)
+    t_end = 0.4 * t_full
+    expected, _ = reference.in_scattering(scene, eye, dirs, np.zeros(len(dirs)), t_end)
+    inputs = [np.c_[np.tile(eye, (len(dirs), 1)), np.zeros(len(dirs))], np.c_[dirs, t_end]]
+    uniforms = {**scene_uniforms(scene, method, 1, 1), **table_uniforms(scene, DEFAULT_TABLE)}
+    got = Prober(ctx, renderer.programs).run(
+        ["precomputed_scattering.glsl"],
+        "vec3 view_transmittance;\n"
+        "result = vec4(in_scattering_precomputed(in0.xyz, in1.xyz, 0.0, in1.w, u_sun_dir, view_transmittance), 1.0);",
+        inputs, uniforms, {"u_optical_depth_table": optical_depth, "u_scattering_table": table}, defines={"HAS_MIE": 1})[:, :3]
+    np.testing.assert_allclose(got, expected, rtol=0.01)
