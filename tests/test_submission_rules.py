@@ -1,4 +1,5 @@
 """The rules a student's GLSL file must follow before it is compiled (grading/submission_rules.py)."""
+import errno
 import os
 import tempfile
 import tomllib
@@ -9,10 +10,14 @@ import pytest
 from framework.grading.runner import grade_submission
 from framework.grading.spec import load_spec
 from framework.grading.submission_rules import (MAX_BYTES, MAX_EXPANDED_TOKENS, MAX_LINE_CHARS, MAX_LINES,
-                                                MAX_MACRO_TOKENS, MAX_NESTING, QUOTE_CHARS, Expansion,
-                                                StudentSource, SubmissionRuleError, check_student_source,
-                                                parse_define, Directive, shorten)
+                                                MAX_MACRO_TOKENS, MAX_NESTING, QUOTE_CHARS, Directive,
+                                                Expansion, StudentSource, SubmissionRuleError,
+                                                check_student_source, parse_define, shorten)
+from framework.grading.worker import compile_message
 from framework.programs import SOLUTIONS_DIR
+from framework.shader_program import ShaderCompileError
+from framework.shader_source import (MAX_INCLUDE_NAME, MAX_PROGRAM_BYTES, ShaderLoader, ShaderSourceError,
+                                     SourceRoot)
 from framework.stubs import expected_stubs
 
 HOSTILE = Path(__file__).parent / "corpus" / "hostile"
@@ -292,3 +297,38 @@ def test_hostile_submissions_score_as_listed_with_a_clear_message(tmp_path, case
     for line in data.decode("utf-8", "replace").splitlines():
         assert line[:QUOTE_CHARS + 10] not in everything or len(line) <= QUOTE_CHARS + 10
     assert "atmos-grade" not in everything and tempfile.gettempdir() + "/" not in everything
+
+
+# -- the loader and the compile messages ----------------------------------------------------------
+def test_include_names_are_bounded_and_unreadable_ones_name_no_path(tmp_path, monkeypatch):
+    loader = ShaderLoader([SourceRoot.of(tmp_path, "assignments")])
+    with pytest.raises(ShaderSourceError) as caught:
+        loader.resolve("a" * 300, "assignments/camera.glsl:1")
+    assert str(caught.value) == (f'assignments/camera.glsl:1: #include "{"a" * 40}...": an include name has '
+                                 f'at most {MAX_INCLUDE_NAME} characters (this one 300)')
+
+    def too_long(path):
+        raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG), str(path))
+    monkeypatch.setattr(Path, "exists", too_long)
+    with pytest.raises(ShaderSourceError) as caught:
+        loader.resolve("b.glsl", "assignments/camera.glsl:2")
+    assert str(caught.value) == ('assignments/camera.glsl:2: #include "b.glsl": cannot be read '
+                                 f'({os.strerror(errno.ENAMETOOLONG)})')
+
+
+def test_assembled_programs_are_bounded(tmp_path):
+    loader = ShaderLoader([SourceRoot.of(tmp_path, "assignments")])
+    assert loader.load_text("// x\n" * 1000, "probe").text == "// x\n" * 1000
+    with pytest.raises(ShaderSourceError, match=f"probe: the assembled program has {MAX_PROGRAM_BYTES + 1} "
+                                                f"characters; the limit is {MAX_PROGRAM_BYTES}"):
+        loader.load_text("x" * MAX_PROGRAM_BYTES, "probe")
+
+
+def test_compile_messages_quote_a_shortened_line():
+    quoted = "       3 | " + "x" * 5000
+    exc = ShaderCompileError([f"assignments/camera.glsl:3: error: syntax error\n{quoted}",
+                              "framework/shaders/render.frag:9: error: " + "y" * 5000])
+    text = compile_message(exc, "assignments/camera.glsl:", STUBS["camera.glsl"])
+    assert text.splitlines() == ["assignments/camera.glsl:3: error: syntax error",
+                                 quoted[:QUOTE_CHARS] + "... (5011 characters)",
+                                 shorten("framework/shaders/render.frag:9: error: " + "y" * 5000)]

@@ -254,7 +254,8 @@ def find_directives(lines: list[str], code: list[str], open_after: set[int],
     return directives
 
 
-def check_directives(directives: list[Directive], display: str, includes: set[str], reserved: dict[str, str]) -> list[str]:
+def check_directives(directives: list[Directive], display: str, includes: set[str],
+                     reserved: dict[str, str]) -> list[str]:
     """Checks every directive; returns the names of the macros the file defines, in order."""
     defined: dict[str, None] = {}      # in order of definition
     open_conditions: list[tuple[int, bool]] = []     # (line of the #if, whether #else was seen)
@@ -290,8 +291,8 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
             open_conditions.append((d.line, False))
         elif d.name in ("elif", "else"):
             if not open_conditions or open_conditions[-1][1]:
-                after = "without an #if" if not open_conditions else "after the #else"
-                raise SubmissionRuleError(f"{where}: #{d.name} {after} of the same file")
+                after = "without an #if in the same file" if not open_conditions else "after the #else"
+                raise SubmissionRuleError(f"{where}: #{d.name} {after}")
             if d.name == "else":
                 open_conditions[-1] = (open_conditions[-1][0], True)
         elif d.name == "endif":
