@@ -27,6 +27,7 @@ class MethodInfo:
     light_samples: bool = False   # whether M (inner samples) is used
     scale_fit: bool = False       # whether it evaluates scale() (O'Neil's or a fitted one)
     fitted_scale: bool = False    # whether its scale() is always the one fitted to the scene
+    shadow_split: bool = False    # splits the view ray at the planet's shadow (HAS_SHADOW)
     course: bool = False          # one of the assignments' methods (solutions/)
 
     @property
@@ -52,11 +53,12 @@ REGISTRY: tuple[MethodInfo, ...] = (
     MethodInfo("slow_split", "scattering_slow_split.glsl", "METHOD_SLOW_SPLIT",
                "nested sums over the sunlit parts of the view ray (shadow split in closed form), "
                "two-point Gauss-Legendre panels",
-               "N (2M + 1) density evaluations and one shadow interval", light_samples=True),
+               "N (2M + 1) density evaluations and one shadow interval", light_samples=True,
+               shadow_split=True),
     MethodInfo("lut_split", "scattering_lut_split.glsl", "METHOD_LUT_SPLIT",
                "the lookup table (mu uniform) with the outer sum over the sunlit parts of the view ray",
                "N density evaluations, 2N + 2 table reads, one shadow interval",
-               table_builder="lut_build.frag"),
+               table_builder="lut_build.frag", shadow_split=True),
     MethodInfo("precomputed", "precomputed_scattering.glsl", "METHOD_PRECOMPUTED",
                "Bruneton's precomputed single-scattering table J(r, mu, mu_s, nu), built once per "
                "atmosphere; transmittance from the D(h, mu) table",
@@ -71,16 +73,17 @@ REGISTRY: tuple[MethodInfo, ...] = (
                "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "
                "the air only, outer sum over the sunlit parts of the view ray",
                "N density evaluations, 2N + 2 table reads, one shadow interval",
-               table_builder="lut_build_horizon.frag"),
+               table_builder="lut_build_horizon.frag", shadow_split=True),
     MethodInfo("closed_all", "scattering_closed_all.glsl", "METHOD_CLOSED_ALL",
                "scale() fitted to the atmosphere, downward rays by the Chapman identity, "
                "the planet's shadow split in closed form",
                "N density evaluations, 2N + 2 closed-form depths, one shadow interval",
-               fitted_scale=True),
+               fitted_scale=True, shadow_split=True),
     MethodInfo("closed_chapman", "scattering_closed_chapman.glsl", "METHOD_CLOSED_CHAPMAN",
                "the Chapman function (Gaussian integral, erfcx) for any atmosphere, top and "
                "downward rays by subtraction, the planet's shadow split in closed form",
-               "N density evaluations, 2N + 2 closed-form depths (three exp each), one shadow interval"),
+               "N density evaluations, 2N + 2 closed-form depths (three exp each), one shadow interval",
+               shadow_split=True),
 )
 
 

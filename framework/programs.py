@@ -99,17 +99,49 @@ def _view_may_see_sphere(position, forward, up, fov_y, radius, aspect) -> bool:
     return closest > threshold
 
 
+# Angle (radians) by which the lit region is narrowed before deciding that no point of the view
+# is in the planet's shadow: far more than float32 rounding moves a point.
+SHADOW_TEST_MARGIN = 1e-3
+
+
+def view_may_see_shadow(scene: Scene) -> bool:
+    """Whether a point of a view segment can lie in the planet's shadow (P.s < 0 and within Ri
+    of the sun axis), decided by the sun's angle from the camera's zenith alone.
+
+    A shadowed point P has P.s < 0: it lies more than 90 degrees from the sun's direction.
+    Every point of a view segment lies within alpha of the camera's direction E / |E|: from a
+    camera in the air (|E| <= Ro) a chord that misses the ground spans at most
+    acos(Ri / |E|) + acos(Ri / Ro) of the planet's circumference; from space, the segment
+    starts within acos(Ro / |E|) of E's direction and spans at most 2 acos(Ri / Ro). So no
+    point is in shadow when angle(E, s) + alpha < 90 degrees (less SHADOW_TEST_MARGIN)."""
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    r = float(np.linalg.norm(eye))
+    ri, ro = scene.planet.radius, scene.atmosphere.radius
+    shell = math.acos(min(ri / ro, 1.0))
+    if r <= ro:
+        alpha = math.acos(min(ri / r, 1.0)) + shell
+    else:
+        alpha = math.acos(ro / r) + 2.0 * shell
+    zenith = math.acos(max(-1.0, min(1.0, float(np.dot(eye / r, scene.sun.direction)))))
+    return zenith + alpha >= 0.5 * math.pi - SHADOW_TEST_MARGIN
+
+
 def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
                   specialise: bool = True) -> dict[str, int]:
     """The defines that specialise render.frag: only the model the scene needs is compiled.
     HAS_TERRAIN only where the planet has terrain and the view (image aspect `aspect`, width
-    over height; None: any) may meet it; HAS_MIE only where Km > 0. `specialise=False` gives
+    over height; None: any) may meet it; HAS_MIE only where Km > 0; HAS_SHADOW, for a method
+    that splits the view ray at the planet's shadow, only where a point of the view may be in
+    it (view_may_see_shadow). `specialise=False` gives
     the unspecialised program, every feature compiled in (the benchmark's baseline)."""
-    defines = {method_info(method.name).define: 1}
+    info = method_info(method.name)
+    defines = {info.define: 1}
     if scene.planet.terrain and (not specialise or view_may_see_planet(scene, aspect)):
         defines["HAS_TERRAIN"] = 1
     if scene.atmosphere.mie > 0.0 or not specialise:
         defines["HAS_MIE"] = 1
+    if info.shadow_split and (not specialise or view_may_see_shadow(scene)):
+        defines["HAS_SHADOW"] = 1
     return defines
 
 

@@ -10,7 +10,8 @@ from framework.cli import main as atmos
 from framework.methods import REGISTRY, method_info, names
 from framework.metrics import compare, relative_error
 from framework.probe import Prober
-from framework.programs import SHADER_DIR, SOLUTIONS_DIR
+from framework.programs import SHADER_DIR, SOLUTIONS_DIR, scene_defines, view_may_see_shadow
+from framework.renderer import Renderer
 from framework.scene import Method, preset, preset_names
 
 SIZE = (48, 36)
@@ -169,3 +170,50 @@ def test_horizon_table_at_the_silhouette(solution_renderer):
     error = {m: float(relative_error(solution_renderer.render(scene, Method(m, SAMPLES), width, height).hdr,
                                      truth)[mask].mean()) for m in ("lut", "lut_horizon")}
     assert error["lut_horizon"] < 3e-3 and error["lut_horizon"] < 0.5 * error["lut"], error
+
+
+@pytest.mark.parametrize("name", ["noon_horizon", "grazing", "into_the_sun", "top_of_atmosphere"])
+def test_leaving_the_shadow_out_is_bit_identical(ctx, solution_renderer, name):
+    """Where no point of the view can be in shadow, the program without HAS_SHADOW draws the
+    same image as the one that looks for the shadow (specialise=False compiles it in)."""
+    scene = preset(name)
+    generic = Renderer(ctx)
+    generic.programs.specialise = False
+    for method_name in ("slow_split", "lut_horizon", "closed_chapman"):
+        method = Method(method_name, 8, 8)
+        specialised = scene_defines(scene, method, SIZE[0] / SIZE[1])
+        assert "HAS_SHADOW" not in specialised
+        assert set(scene_defines(scene, method, SIZE[0] / SIZE[1], specialise=False)) - set(specialised) \
+            == {"HAS_SHADOW"}
+        assert np.array_equal(generic.render(scene, method, *SIZE).hdr,
+                              solution_renderer.render(scene, method, *SIZE).hdr), method_name
+
+
+def test_shadow_is_looked_for_wherever_the_reference_finds_one():
+    """Random cameras in the air and in space, random suns: where view_may_see_shadow says
+    no, no camera ray's segment meets the planet's shadow in the float64 reference."""
+    rng = np.random.default_rng(11)
+    base = preset("noon_horizon")
+    said_no = 0
+    for _ in range(300):
+        up = rng.normal(size=3)
+        up /= np.linalg.norm(up)
+        r = base.planet.radius + base.thickness * rng.choice([0.0, 0.3, 1.0, 2.0, 40.0])
+        sun = rng.normal(size=3)
+        scene = base.with_camera(position=tuple(r * up), forward=tuple(rng.normal(size=3)),
+                                 up=(0.0, 1.0, 0.0) if abs(up[1]) < 0.9 else (1.0, 0.0, 0.0),
+                                 fov_y=120.0).with_sun(tuple(sun))
+        if view_may_see_shadow(scene):
+            continue
+        said_no += 1
+        eye = np.asarray(scene.camera.position)
+        dirs = reference.camera_rays(scene.camera, 24, 24).reshape(-1, 3)
+        t0, t1 = reference.ray_sphere(eye, dirs, scene.atmosphere.radius)
+        start = np.maximum(t0, 0.0)
+        seen = t1 > 0.0
+        ground_near, ground_far = reference.ray_sphere(eye, dirs, scene.planet.radius)
+        end = np.where((dirs @ eye < 0.0) & (ground_far > 0.0), np.maximum(ground_near, 0.0), t1)
+        s_in, s_out = reference.shadow_interval(scene, eye + start[:, None] * dirs, dirs,
+                                                np.maximum(end - start, 0.0))
+        assert not np.any(seen & (s_out > s_in))
+    assert said_no > 30

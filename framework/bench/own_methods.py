@@ -19,6 +19,7 @@ from .. import reference
 from ..methods import method_info
 from ..metrics import compare, relative_error
 from ..probe import Prober
+from ..renderer import Renderer
 from ..scene import Method, Scene, preset
 from ..uniforms import scale_fit_coefficients
 from .config import BenchPlan
@@ -30,6 +31,7 @@ TANGENT_RAYS = 64                    # rays per altitude in that band
 DEPTH_ALTITUDES = (0.0, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99)
 SILHOUETTE_BAND = 0.1                # closest approach above the ground, fraction of T
 SILHOUETTE_SCENE = "from_space"
+SHADOW_FREE_SCENE = "noon_horizon"
 # The depth functions compared, the file that declares each and how the probe calls it.
 DEPTH_FUNCTIONS = {
     "lut": ("scattering_lut.glsl", "optical_depth_lut"),
@@ -58,6 +60,8 @@ class MethodsReport:
     depth_errors: dict[str, list[float]]        # method -> largest relative error of D per altitude
     silhouette: dict[str, float]                # method -> mean relative error in the band
     silhouette_pixels: int
+    # method -> frame time (ms) with and without HAS_SHADOW, on SHADOW_FREE_SCENE
+    shadow_times: dict[str, tuple[float, float]]
 
     def markdown(self) -> list[str]:
         w, h = self.size
@@ -86,12 +90,18 @@ class MethodsReport:
                           f"{self.silhouette_pixels} pixels whose ray passes less than "
                           f"{SILHOUETTE_BAND:g} T above the ground): " + ", ".join(
                               f"{m} {e:.3%}" for m, e in self.silhouette.items()) + "."]
+        if self.shadow_times:
+            lines += ["", f"{SHADOW_FREE_SCENE}, where no point of the view can be in shadow: frame "
+                          f"time looking for the shadow (HAS_SHADOW) and not (the same image): " + ", ".join(
+                              f"{m} {a:.3g} ms -> {b:.3g} ms" for m, (a, b) in self.shadow_times.items())
+                      + "."]
         return lines
 
 
 def methods_steps(plan: BenchPlan) -> int:
     """Progress steps: an image, then the timed draws, per preset and method; two more."""
-    return len(plan.methods_presets) * len(plan.methods) * (1 + plan.warmup + plan.frames) + 2
+    shadow = sum(method_info(m).shadow_split for m in plan.methods)
+    return (len(plan.methods_presets) * len(plan.methods) + 2 * shadow) * (1 + plan.warmup + plan.frames) + 2
 
 
 def tangent_rays(scene: Scene, altitude: float, count: int = TANGENT_RAYS):
@@ -173,4 +183,22 @@ def run_methods(bench: Bench, plan: BenchPlan, progress: Progress) -> MethodsRep
                 hdr = bench.renderer.render(scene, method, width, height).hdr
                 silhouette[method.name] = float(relative_error(hdr, truth)[mask].mean())
     progress.step("methods: silhouette")
-    return MethodsReport((width, height), n, rows, depth, silhouette, int(mask.sum()))
+    return MethodsReport((width, height), n, rows, depth, silhouette, int(mask.sum()),
+                         shadow_times(bench, [m for m in methods if method_info(m.name).shadow_split],
+                                      width, height, progress))
+
+
+def shadow_times(bench: Bench, methods: list[Method], width: int, height: int,
+                 progress: Progress) -> dict[str, tuple[float, float]]:
+    """Frame times of the program with HAS_SHADOW (unspecialised) and without, round robin."""
+    scene = preset(SHADOW_FREE_SCENE)
+    generic = Renderer(bench.ctx)
+    generic.programs.specialise = False
+    jobs = []
+    for method in methods:
+        for renderer in (generic, bench.renderer):
+            renderer.render(scene, method, width, height)
+            progress.step(f"methods: {method.label} with and without the shadow")
+            jobs.append(bench.job(scene, method, width, height, renderer))
+    times = bench.time(jobs, progress, "shadow")
+    return {m.name: (times[2 * i].median_ms, times[2 * i + 1].median_ms) for i, m in enumerate(methods)}

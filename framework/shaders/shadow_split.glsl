@@ -45,10 +45,13 @@ vec2 shadow_interval(vec3 origin, vec3 dir, float length_, vec3 sun_dir) {
     return s_in < s_out ? vec2(s_in, s_out) : vec2(length_);
 }
 
-// The sunlit parts of a view segment, [first.x, first.y] and [second.x, second.y] (distances
-// along the ray), and how many of the n quadrature nodes each gets: in proportion to its
-// length, at least one for a piece that is not empty.
+// The sunlit parts of a view segment: distances [first.x, first.y] and [second.x, second.y]
+// along the ray from its start t_start, and how many of the n quadrature nodes the first one
+// gets: in proportion to its length, at least one for a piece that is not empty. Without
+// HAS_SHADOW (framework/programs.py: no point of the view can be in the planet's shadow) the
+// shadow is not looked for, and the pieces are those of an empty shadow, bit for bit.
 struct LitPieces {
+    float t_start;
     vec2 first;
     vec2 second;
     int first_nodes;
@@ -56,12 +59,18 @@ struct LitPieces {
 };
 
 LitPieces lit_pieces(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir, int n) {
-    vec2 shadow = t_start + shadow_interval(eye + t_start * dir, dir, t_end - t_start, sun_dir);
+    float length_ = t_end - t_start;
+#ifdef HAS_SHADOW
+    vec2 shadow = shadow_interval(eye + t_start * dir, dir, length_, sun_dir);
+#else
+    vec2 shadow = vec2(length_);
+#endif
     LitPieces lit;
-    lit.first = vec2(t_start, shadow.x);
-    lit.second = vec2(shadow.y, t_end);
-    float first = lit.first.y - lit.first.x;
-    float second = lit.second.y - lit.second.x;
+    lit.t_start = t_start;
+    lit.first = vec2(0.0, shadow.x);
+    lit.second = vec2(shadow.y, length_);
+    float first = shadow.x;
+    float second = length_ - shadow.y;
     float total = first + second;
     int share = total > 0.0 ? int(floor(float(n) * first / total + 0.5)) : n;
     if (second > 0.0 && n > 1) {
@@ -75,15 +84,15 @@ LitPieces lit_pieces(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_di
     return lit;
 }
 
-// Node i of the lit pieces (0 <= i < lit.nodes): its distance t along the ray and its weight
-// (world units; the weights sum to the lit length).
+// Node i of the lit pieces (0 <= i < lit.nodes): its distance t along the ray (from the ray's
+// origin, as t_start) and its weight (world units; the weights sum to the lit length).
 vec2 lit_node(LitPieces lit, int i) {
     bool first = i < lit.first_nodes;
     vec2 piece = first ? lit.first : lit.second;
     int n = first ? lit.first_nodes : lit.nodes - lit.first_nodes;
     int k = first ? i : i - lit.first_nodes;
     float width = piece.y - piece.x;
-    return vec2(piece.x + width * quadrature_node(k, n), width / float(n));
+    return vec2(lit.t_start + piece.x + width * quadrature_node(k, n), width / float(n));
 }
 
 // ESun [K_R F(theta, 0) + K_M F(theta, g)] times the integral, cos(theta) = sun . (-dir).
