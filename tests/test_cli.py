@@ -236,3 +236,13 @@ def test_stubs_keep_a_file_edited_since_they_were_generated(tmp_path):
                                   "terrain.glsl": hashlib.sha256(b"// an older stub\n").hexdigest()}))
     assert write_stubs(folder, record=record) == ["terrain.glsl"]
     assert not (folder / "terrain.glsl.bak").exists()
+
+
+def test_grade_watch_runs_the_grade_from_the_command_line(tmp_path, monkeypatch, capsys):
+    import functools
+    from framework.grading import watch
+    from framework.stubs import expected_stubs
+    monkeypatch.setattr(watch, "watch", functools.partial(watch.watch, max_rounds=1))
+    (tmp_path / "camera.glsl").write_text(expected_stubs()["camera.glsl"])
+    assert atmos(["grade", str(tmp_path), "--assignment", "camera", "--no-leaderboard", "--watch"]) == 0
+    assert "not started: camera.glsl is still the stub" in capsys.readouterr().out
