@@ -129,7 +129,8 @@ def assignment_details(a: AssignmentReport) -> list[str]:
             lines.append(f"  - {t.number} {t.name}: {t.score:g} / {t.max_score:g}")
             lines += ["      " + line for line in test_lines(t)]
         elif t.status == Status.BLOCKED:
-            lines.append(f"  - {t.number} {t.name}: {blocked_text(t.blocked_by)} ({t.max_score - t.score:g} points)")
+            waiting = t.max_score - t.score
+            lines.append(f"  - {t.number} {t.name}: {blocked_text(t.blocked_by)} ({waiting:g} points)")
     return lines
 
 
@@ -206,14 +207,15 @@ def write_html(grade: GradeReport, folder: Path, images: Path | None) -> Path:
     parts.append("<table><tr><th>assignment</th><th>score</th><th>blocked</th><th>problems</th></tr>")
     for a in grade.assignments:
         parts.append(f"<tr><td><a href='#{a.assignment}'>{esc(a.title)}</a> (<code>{esc(a.file)}</code>)</td>"
-                     f"<td>{a.score:g} / {a.max_score:g}</td><td>{f'{a.blocked_points:g}' if a.blocked_points else ''}</td>"
+                     f"<td>{a.score:g} / {a.max_score:g}</td>"
+                     f"<td>{f'{a.blocked_points:g}' if a.blocked_points else ''}</td>"
                      f"<td>{'<br>'.join(esc(p) for p in problems(a))}</td></tr>")
     parts.append("</table>")
     for a in grade.assignments:
         parts.append(f"<h2 id='{a.assignment}'>{esc(a.title)}: {a.score:g} / {a.max_score:g}</h2>")
         for t in a.tests:
-            verdict = (f"{blocked_text(t.blocked_by)} ({t.max_score - t.score:g} points)" if t.status == Status.BLOCKED
-                       else f"{t.score:g} / {t.max_score:g}")
+            verdict = (f"{blocked_text(t.blocked_by)} ({t.max_score - t.score:g} points)"
+                       if t.status == Status.BLOCKED else f"{t.score:g} / {t.max_score:g}")
             parts.append(f"<h3 class='{t.status}'>{MARKS.get(t.status, '')} {esc(t.number)} "
                          f"{esc(t.name)}: {esc(verdict)}</h3><pre>{esc(t.output)}</pre>")
             if t.images and images is not None:
