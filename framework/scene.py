@@ -28,8 +28,11 @@ class SceneError(ValueError):
 
 
 # What the float32 shaders can represent and resolve (README, "Stability at the extremes").
-# Distances are squared in the ray-sphere tests, so radii stay well inside float32's range.
-RADIUS_RANGE = (1e-3, 1e9)             # planet and atmosphere radii, world units
+# Distances are squared in the ray-sphere tests: with these radii and MAX_CAMERA_DISTANCE the
+# squares stay below 1e34 and above 1e-22 (float32: 1e-38 to 3e38). Measured: the images are the
+# same at every scale from Ri = 1e-13 to 1e16; the LUT breaks at Ri = 1e-15, squares overflow
+# for a camera 1e20 away.
+RADIUS_RANGE = (1e-6, 1e12)            # planet and atmosphere radii, world units
 # The altitude h = (|P| - Ri) / T of a float32 position near the ground is resolved to
 # 2^-23 Ri / T: T >= 1e-4 Ri keeps that step below 1.2e-3 T, and a scale height in world
 # units H0 T >= 1e-5 Ri keeps the density's rounding below about 1%.
@@ -39,8 +42,11 @@ MIN_SCALE_HEIGHT = 1e-5                # H0 T / Ri
 WAVELENGTH_RANGE = (0.1, 10.0)
 MAX_COEFFICIENT = 1e3                  # Kr and Km: 4 pi K / lambda^4 stays far below float32's limit
 MAX_SUN_INTENSITY = 1e6                # ESun: the radiance stays below about 1e21
-# float32 holds g to 6e-8; the Mie peak 2 / (1 + g)^2 needs 1 - |g| resolved to 0.1%.
-MAX_MIE_G = 1.0 - 1e-4
+# The Mie peak 2 / (1 + g)^2 needs 1 - |g| well above float32's 6e-8, and float32 rounds
+# cos theta of two unit vectors a few ulps past -1 or 1, where the phase function's base
+# (1 + g)^2 - 2 g (1 + cos) must stay positive: measured, g = -0.9999 gives NaN looking exactly
+# into the sun with every method, g = -0.999 does not.
+MAX_MIE_G = 1.0 - 1e-3
 FOV_RANGE = (0.01, 180.0)              # degrees; narrower, float32 rays cannot tell pixels apart
 # Farther than this, the float32 ray-sphere test (o - (o.d) d cancels to |o| 6e-8) cannot
 # place the planet to better than 1% of its radius.
@@ -62,7 +68,7 @@ def _quote(value) -> str:
 
 def _key(name: str) -> str:
     """A TOML key as a message shows it: bare if it reads as a name, else quoted."""
-    return name if name.isidentifier() else _quote(name)
+    return _short(name) if name.isidentifier() else _quote(name)
 
 
 def _number(value, where: str) -> float:
@@ -140,7 +146,7 @@ class Atmosphere:
              rayleigh=_in_range(self.rayleigh, "atmosphere.rayleigh", 0.0, MAX_COEFFICIENT),
              mie=_in_range(self.mie, "atmosphere.mie", 0.0, MAX_COEFFICIENT),
              mie_g=_in_range(self.mie_g, "atmosphere.mie_g", -MAX_MIE_G, MAX_MIE_G,
-                             " (float32 rounds g closer to -1 or 1 onto a singular phase function)"),
+                             " (closer to -1 or 1, the float32 phase function turns NaN at its peak)"),
              wavelengths=tuple(_in_range(w, f"atmosphere.wavelengths[{i}]", *WAVELENGTH_RANGE, " um")
                                for i, w in enumerate(_vector(self.wavelengths, "atmosphere.wavelengths"))),
              sun_intensity=_in_range(self.sun_intensity, "atmosphere.sun_intensity", 0.0,

@@ -1,11 +1,14 @@
 """Scenes: presets load, impossible scenes are refused naming the field, TOML round-trips."""
+import json
 import math
+import re
 
 import numpy as np
 import pytest
 
-from framework.scene import (Method, SceneError, load_scene, preset, preset_names, scene_from_dict,
-                             scene_to_toml, sun_direction)
+from framework.scene import (MAX_SCENE_FILE_BYTES, Atmosphere, Camera, Method, Planet, Scene, SceneError, Sun,
+                             load_scene, preset, preset_names, scene_from_dict, scene_to_toml, sun_direction,
+                             validated)
 
 REQUIRED_PRESETS = {"noon_horizon", "sunset", "twilight", "into_the_sun", "from_space", "terminator",
                     "top_of_atmosphere", "grazing", "far_away", "real_earth"}
@@ -102,3 +105,166 @@ def test_method_validation():
         Method("fast")
     with pytest.raises(SceneError, match="view samples"):
         Method("slow", 0)
+
+
+# --- What float32 cannot hold, strict types, the Python API, huge values ---------------------
+
+def _toml(data: dict) -> str:
+    """A scene dict as TOML (numbers, strings and lists of numbers; one level of tables)."""
+    top = [f"{key} = {json.dumps(value)}" for key, value in data.items() if not isinstance(value, dict)]
+    tables = [f"[{key}]\n" + "\n".join(f"{k} = {json.dumps(v)}" for k, v in value.items())
+              for key, value in data.items() if isinstance(value, dict)]
+    return "\n".join(top + tables) + "\n"
+
+
+@pytest.mark.parametrize("data, field, accepted", [
+    ({"atmosphere": {"radius": 10.000001}}, "atmosphere.radius", "by at least 0.0001 of it"),
+    ({"atmosphere": {"wavelengths": [1e-10, 0.57, 0.475]}}, "atmosphere.wavelengths[0]", "[0.1, 10] um"),
+    ({"planet": {"radius": 1e-30}, "atmosphere": {"radius": 1.025e-30}}, "planet.radius", "[1e-06, 1e+12]"),
+    ({"planet": {"radius": 1e39}}, "planet.radius", "[1e-06, 1e+12]"),
+    ({"atmosphere": {"radius": 1e13}}, "atmosphere.radius", "[1e-06, 1e+12]"),
+    ({"atmosphere": {"mie_g": -0.9999999999}}, "atmosphere.mie_g", "[-0.999, 0.999]"),
+    ({"atmosphere": {"mie_g": -0.9999}}, "atmosphere.mie_g", "[-0.999, 0.999]"),
+    ({"atmosphere": {"scale_height": 1e-6}}, "atmosphere.scale_height", "at least 1e-05 planet.radius"),
+    ({"atmosphere": {"rayleigh": 1e20}}, "atmosphere.rayleigh", "[0, 1000]"),
+    ({"atmosphere": {"sun_intensity": 1e30}}, "atmosphere.sun_intensity", "(0, 1e+06]"),
+    ({"camera": {"position": [0.0, 2e6, 0.0]}}, "camera.position", "100000 atmosphere radii"),
+    ({"camera": {"fov_y": 1e-5}}, "camera.fov_y", "[0.01, 180) degrees"),
+    ({"exposure": 0}, "exposure", "(0, inf]"),
+])
+def test_what_float32_cannot_hold_is_refused_with_the_accepted_range(tmp_path, data, field, accepted):
+    path = tmp_path / "extreme.toml"
+    path.write_text(_toml(data))
+    with pytest.raises(SceneError) as error:
+        load_scene(path)
+    message = str(error.value)
+    assert message.startswith(f"{path}: {field}") and accepted in message and "\n" not in message, message
+
+
+@pytest.mark.parametrize("text, field", [
+    ("[planet]\nradius = nan\n", "planet.radius"),
+    ("[atmosphere]\nmie = inf\n", "atmosphere.mie"),
+    ("[camera]\nposition = [0.0, -inf, 0.0]\n", "camera.position[1]"),
+    ("[sun]\nelevation = nan\n", "sun.elevation"),
+])
+def test_non_finite_numbers_are_refused(tmp_path, text, field):
+    path = tmp_path / "nan.toml"
+    path.write_text(text)
+    with pytest.raises(SceneError, match=rf"nan\.toml: {re.escape(field)}: expected a finite number"):
+        load_scene(path)
+
+
+def test_the_range_ends_are_accepted():
+    scenes = [
+        Scene(planet=Planet(1e-6), atmosphere=Atmosphere(1.025e-6), camera=Camera(position=(0.0, 1.0001e-6, 0.0))),
+        Scene(planet=Planet(0.99e12), atmosphere=Atmosphere(1e12), camera=Camera(position=(0.0, 1e17, 0.0))),
+        Scene(atmosphere=Atmosphere(radius=10.0011)),
+        Scene(atmosphere=Atmosphere(scale_height=4e-4)),        # H0 T = 1e-5 Ri
+        Scene(atmosphere=Atmosphere(mie_g=-0.999, wavelengths=(0.1, 10.0, 0.5), rayleigh=1e3, mie=1e3,
+                                    sun_intensity=1e6)),
+        Scene(atmosphere=Atmosphere(mie_g=0.999), camera=Camera(fov_y=0.01), exposure=1e9),
+    ]
+    assert [s.atmosphere.mie_g for s in scenes[4:]] == [-0.999, 0.999]   # kept as given
+
+
+NUMBERS = [("planet", "radius"), ("atmosphere", "radius"), ("atmosphere", "scale_height"),
+           ("atmosphere", "rayleigh"), ("atmosphere", "mie"), ("atmosphere", "mie_g"),
+           ("atmosphere", "sun_intensity"), ("camera", "fov_y"), ("sun", "elevation"), ("sun", "azimuth"),
+           (None, "exposure")]
+VECTORS = [("atmosphere", "wavelengths"), ("sun", "direction"), ("camera", "position"),
+           ("camera", "forward"), ("camera", "up"), ("camera", "look_at")]
+
+
+def _set_field(section, key, value) -> dict:
+    return {key: value} if section is None else {section: {key: value}}
+
+
+@pytest.mark.parametrize("section, key", NUMBERS + VECTORS)
+@pytest.mark.parametrize("bad", ["2", True, False], ids=["string", "true", "false"])
+def test_no_string_or_boolean_is_a_number(tmp_path, section, key, bad):
+    """One rule for every number in a scene file, plain or in a list."""
+    field = key if section is None else f"{section}.{key}"
+    value = [bad, 1.0, 0.0] if (section, key) in VECTORS else bad
+    if (section, key) in VECTORS:
+        field += "[0]"
+    path = tmp_path / "types.toml"
+    path.write_text(_toml(_set_field(section, key, value)))
+    with pytest.raises(SceneError, match=rf"types\.toml: {re.escape(field)}: expected a number, got"):
+        load_scene(path)
+
+
+def test_ints_are_accepted_as_floats():
+    scene = scene_from_dict({"exposure": 2, "planet": {"radius": 10}, "atmosphere": {"radius": 11, "mie_g": 0},
+                             "sun": {"elevation": 90, "azimuth": 0}, "camera": {"position": [0, 10, 0], "fov_y": 60}})
+    expected = Scene(planet=Planet(10.0), atmosphere=Atmosphere(radius=11.0, mie_g=0.0),
+                     sun=Sun(sun_direction(90.0, 0.0)), camera=Camera(position=(0.0, 10.0, 0.0), fov_y=60.0))
+    assert scene == expected
+    assert all(type(v) is float for v in (scene.exposure, scene.planet.radius, scene.atmosphere.mie_g,
+                                          scene.camera.fov_y, *scene.camera.position, *scene.sun.direction))
+
+
+@pytest.mark.parametrize("make, field", [
+    (lambda: Planet(radius="10"), "planet.radius: expected a number"),
+    (lambda: Planet(terrain=1), "planet.terrain: expected true or false"),
+    (lambda: Atmosphere(mie_g=True), "atmosphere.mie_g: expected a number"),
+    (lambda: Atmosphere(mie_g=-0.9999999999), "atmosphere.mie_g: must lie in"),
+    (lambda: Atmosphere(wavelengths=(0.65, 0.57)), "atmosphere.wavelengths: expected three numbers"),
+    (lambda: Atmosphere(wavelengths="0.65"), "atmosphere.wavelengths: expected three numbers"),
+    (lambda: Sun(direction=(0.0, float("nan"), 0.0)), "sun.direction[1]: expected a finite number"),
+    (lambda: Camera(fov_y="60"), "camera.fov_y: expected a number"),
+    (lambda: Camera(forward=(0.0, 1.0, 0.0)), "camera.up: parallel to camera.forward"),
+    (lambda: Scene(exposure="2"), "exposure: expected a number"),
+    (lambda: Scene(name=None), "name: expected a string"),
+    (lambda: Scene(planet=10.0), "planet: expected a Planet"),
+    (lambda: Scene(camera=Camera(position=(0, 0, 0))), "camera.position: the camera is at the planet's centre"),
+    (lambda: Scene(camera=Camera(position=(0.0, 9.0, 0.0))), "camera.position: the camera is inside the planet"),
+    (lambda: Scene(planet=Planet(radius=6360.0), atmosphere=Atmosphere(radius=6420.0)),
+     "camera.position: the camera is inside the planet"),
+    (lambda: Scene().with_camera(position=(0.0, 0.0, 0.0)), "camera.position: the camera is at the planet's centre"),
+    (lambda: Scene().with_atmosphere(radius=10.0000001), "atmosphere.radius (10.0000001) must exceed"),
+    (lambda: Method("slow", True), "view samples must be an integer"),
+    (lambda: Method("lut", table_size=(64, 256.0)), "table size must be two integers"),
+])
+def test_the_python_api_is_validated_as_toml_is(make, field):
+    with pytest.raises(SceneError, match=re.escape(field)):
+        make()
+
+
+def test_validated_names_the_source():
+    with pytest.raises(SceneError, match=r"^lecture\.py: camera\.position: the camera is inside the planet"):
+        scene = Scene()
+        object.__setattr__(scene, "camera", Camera(position=(0.0, 1.0, 0.0)))
+        validated(scene, "lecture.py")
+
+
+@pytest.mark.parametrize("data", [
+    {"planet": {"radius": "x" * 1_000_000}},
+    {"camera": {"position": list(range(100_000))}},
+    {"camera": {"look_at": ["y" * 1_000_000, 0, 0]}},
+    {"atmosphere": {"radius": 10 ** 4000}},
+    {"q" * 1_000_000: 1.0},
+])
+def test_a_huge_value_makes_a_short_message(data):
+    with pytest.raises(SceneError) as error:
+        scene_from_dict(data, "huge.toml")
+    message = str(error.value)
+    assert len(message) < 100 + 150 and "\n" not in message, message[:300]
+
+
+def test_a_huge_scene_file_is_refused_before_it_is_parsed(tmp_path):
+    path = tmp_path / "huge.toml"
+    path.write_text(f'description = "{"x" * (MAX_SCENE_FILE_BYTES + 1)}"\n')
+    with pytest.raises(SceneError, match=r"huge\.toml: larger than 64 KiB") as error:
+        load_scene(path)
+    assert len(str(error.value)) < 200
+    path.write_text(f'description = "{"x" * (MAX_SCENE_FILE_BYTES - 100)}"\n')   # just under the bound
+    assert len(load_scene(path).description) == MAX_SCENE_FILE_BYTES - 100
+
+
+@pytest.mark.parametrize("text", ["a = " + "1" * 5000, "a = " + "[" * 5000 + "]" * 5000, "\xff"])
+def test_files_tomllib_cannot_read_are_one_line_messages(tmp_path, text):
+    path = tmp_path / "odd.toml"
+    path.write_bytes(text.encode("latin-1"))
+    with pytest.raises(SceneError, match=r"odd\.toml: not valid TOML") as error:
+        load_scene(path)
+    assert "\n" not in str(error.value) and len(str(error.value)) < 300

@@ -1,0 +1,145 @@
+"""The extremes a scene may reach: the stable phase function, large images, the ends of the
+accepted ranges (framework/scene.py) rendered by every method."""
+import dataclasses
+from decimal import Decimal, getcontext
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from framework import image, reference
+from framework import renderer as renderer_module
+from framework import scene as scene_module
+from framework.scene import Atmosphere, Camera, Method, Planet, Scene, preset, sun_direction
+
+SIZE = (16, 12)
+SAMPLES = 6
+METHODS = [Method(name, SAMPLES, SAMPLES) for name in scene_module.METHODS]
+
+
+# --- The phase function, against exact arithmetic ------------------------------------------
+
+def _exact_phase(cos_theta: float, g: float) -> Decimal:
+    """F(theta, g) = 3 (1 - g^2) / (2 (2 + g^2)) (1 + c^2) / (1 + g^2 - 2 g c)^(3/2) of the
+    exact binary values of c and g: rational arithmetic, one square root in 60 digits."""
+    getcontext().prec = 60
+    c, g = Fraction(cos_theta), Fraction(g)
+    rational = Fraction(3) * (1 - g * g) / (2 * (2 + g * g)) * (1 + c * c)
+    base = 1 + g * g - 2 * g * c
+
+    def decimal(f: Fraction) -> Decimal:
+        return Decimal(f.numerator) / Decimal(f.denominator)
+    return decimal(rational) / (decimal(base) * decimal(base).sqrt())
+
+
+G_NEAR_ONE = [-1.0 + 1e-9, -0.9999, -0.99, -0.5, 0.0, 0.5, 0.99, 1.0 - 1e-9]
+COS_NEAR_ONE = [-1.0, -1.0 + 1e-12, -1.0 + 1e-6, -0.5, 0.0, 0.5, 1.0 - 1e-12, 1.0]
+
+
+@pytest.mark.parametrize("g", G_NEAR_ONE)
+def test_phase_matches_exact_arithmetic(g):
+    values = reference.phase(np.array(COS_NEAR_ONE), g)
+    for c, value in zip(COS_NEAR_ONE, values):
+        exact = float(_exact_phase(c, g))
+        assert np.isfinite(value) and value == pytest.approx(exact, rel=1e-12), (c, g, value, exact)
+
+
+def test_phase_peak_for_g_near_minus_one_by_hand():
+    """At cos = -1 the base is (1 + g)^2 exactly: F = 3 (1 - g) / ((2 + g^2) (1 + g)^2)."""
+    g = -1.0 + 1e-9
+    exact = Fraction(3) * (1 - Fraction(g)) / ((2 + Fraction(g) ** 2) * (1 + Fraction(g)) ** 2)
+    assert reference.phase(-1.0, g) == pytest.approx(float(exact), rel=1e-13)
+    assert float(exact) == pytest.approx(2e18, rel=1e-6)
+
+
+# --- Large images: tiled tone mapping and read-back in strips --------------------------------
+
+@pytest.mark.parametrize("mapping", image.TONE_MAPS)
+@pytest.mark.parametrize("tile_pixels", [1, 13, 5 * 13, 10 ** 9])
+def test_tiled_tone_mapping_equals_the_whole_image(mapping, tile_pixels):
+    rng = np.random.default_rng(7)
+    hdr = (rng.random((11, 13, 3)) ** 3 * 40.0).astype(np.float32)
+    hdr[0, 0], hdr[-1, -1] = 0.0, 1e30
+    whole = np.round(image.display_values(hdr, 2.0, mapping) * 255.0).astype(np.uint8)
+    tiled = image.display_levels(hdr, 2.0, mapping, tile_pixels=tile_pixels)
+    assert tiled.dtype == np.uint8 and np.array_equal(tiled, whole)
+
+
+def test_read_back_in_strips_equals_one_read(solution_renderer, monkeypatch):
+    scene, method = preset("sunset"), METHODS[0]
+    width, height = 17, 9
+    solution_renderer.render(scene, method, width, height)
+    framebuffer = solution_renderer._target(width, height)
+    whole = np.frombuffer(framebuffer.read(components=3, dtype="f4"), np.float32).reshape(height, width, 3)[::-1]
+    monkeypatch.setattr(renderer_module, "READ_BYTES", 2 * width * 12)      # strips of two rows
+    strips = renderer_module.read_radiance(framebuffer, width, height)
+    assert strips.dtype == np.float32 and np.array_equal(strips, whole) and whole.max() > 0
+
+
+# --- The ends of the accepted ranges, rendered -------------------------------------------------
+
+def _problems(hdr) -> str | None:
+    if not np.isfinite(hdr).all():
+        return f"{int((~np.isfinite(hdr)).any(axis=-1).sum())} pixels NaN or Inf"
+    if (hdr < 0).any():
+        return f"negative radiance down to {hdr.min():.3g}"
+    return None
+
+
+def _scaled(scene: Scene, factor: float) -> Scene:
+    """The same scene with every length multiplied by `factor`."""
+    return dataclasses.replace(
+        scene, planet=dataclasses.replace(scene.planet, radius=scene.planet.radius * factor),
+        atmosphere=dataclasses.replace(scene.atmosphere, radius=scene.atmosphere.radius * factor),
+        camera=dataclasses.replace(scene.camera, position=tuple(factor * x for x in scene.camera.position)))
+
+
+@pytest.mark.parametrize("method", METHODS, ids=lambda m: m.name)
+def test_the_smallest_and_largest_planets_give_the_same_image(solution_renderer, method):
+    """Optical depths are in units of T, so the image does not depend on the unit of length;
+    float32 keeps that true at both ends of scene.RADIUS_RANGE (measured: within 2e-5 of the
+    largest pixel)."""
+    low, high = scene_module.RADIUS_RANGE
+    for name in ("sunset", "far_away", "top_of_atmosphere"):
+        base = preset(name)
+        course = solution_renderer.render(base, method, *SIZE).hdr.astype(np.float64)
+        for factor in (low / base.planet.radius, high / base.atmosphere.radius):
+            hdr = solution_renderer.render(_scaled(base, factor), method, *SIZE).hdr.astype(np.float64)
+            assert _problems(hdr) is None, (name, factor, _problems(hdr))
+            assert np.abs(hdr - course).max() <= 1e-3 * course.max(), (name, factor)
+
+
+def _limit_scenes():
+    into_the_sun = preset("into_the_sun")
+    sun = into_the_sun.sun.direction
+    ri, ro = scene_module.RADIUS_RANGE[1] * 0.975, scene_module.RADIUS_RANGE[1]
+    far = scene_module.MAX_CAMERA_DISTANCE * ro
+    yield "thinnest atmosphere", Scene(atmosphere=Atmosphere(radius=10.0011),
+                                       camera=Camera(position=(0.0, 10.0005, 0.0), forward=(0.0, 0.05, -1.0)))
+    yield "lowest scale height", Scene(atmosphere=Atmosphere(scale_height=4e-4))
+    # The centre pixel looks exactly into the sun (g < 0 peaks there) or away from it (g > 0).
+    g = scene_module.MAX_MIE_G
+    yield f"into the sun, g = {-g}", into_the_sun.with_atmosphere(mie_g=-g).with_camera(forward=sun)
+    yield f"away from the sun, g = {g}", into_the_sun.with_atmosphere(mie_g=g).with_camera(
+        forward=tuple(-x for x in sun))
+    # Optically thick everywhere: no sunlight reaches the air the camera sees, black is right.
+    yield "every coefficient at its largest (black)", into_the_sun.with_atmosphere(
+        rayleigh=scene_module.MAX_COEFFICIENT, mie=scene_module.MAX_COEFFICIENT,
+        wavelengths=(0.1, 10.0, 0.1), sun_intensity=scene_module.MAX_SUN_INTENSITY, mie_g=-scene_module.MAX_MIE_G)
+    yield "narrowest view", preset("noon_horizon").with_camera(fov_y=scene_module.FOV_RANGE[0])
+    yield "farthest camera, largest planet", Scene(
+        planet=Planet(ri), atmosphere=Atmosphere(ro), sun=scene_module.Sun(sun_direction(30.0, 180.0)),
+        camera=Camera(position=(0.0, 0.0, far), forward=(0.0, 0.0, -1.0), fov_y=scene_module.FOV_RANGE[0]))
+
+
+@pytest.mark.parametrize("method", METHODS, ids=lambda m: m.name)
+def test_every_limit_renders_finite_and_non_negative(solution_renderer, method):
+    """On an odd-sized image, whose centre pixel looks along the camera's forward direction
+    (at the planet's centre from the farthest camera, where the disc is 1.4 pixels wide)."""
+    failures = []
+    for label, scene in _limit_scenes():
+        hdr = solution_renderer.render(scene, method, 17, 13).hdr
+        problem = _problems(hdr) or (None if hdr.max() > 0 or "(black)" in label else "black image")
+        if problem:
+            failures.append(f"{label}: {problem}")
+    assert not failures, f"{method.label}: " + "; ".join(failures)
