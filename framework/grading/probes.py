@@ -35,6 +35,9 @@ class ProbeSet:
     # Metamorphic probes change what the method reads and expect its answer to follow:
     table_factor: float = 1.0         # every texel of the optical-depth table multiplied by this
     scale_fit: tuple[float, ...] | None = None   # u_scale_fit other than the scene's
+    # Sample counts to run the body with ("{samples}" in it): the answers must converge
+    # towards `expected` as a quadrature does, not be the same at every count.
+    sample_ladder: tuple[int, ...] = ()
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -398,6 +401,14 @@ def in_scattering_slow_towards_and_away_from_the_sun(rng):
 def in_scattering_slow_limb(rng):
     return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", ["scattering_slow.glsl"], 128, 128,
                                limb=True)
+
+
+@probe
+def in_scattering_slow_follows_its_samples(rng):
+    """Sunlit rays at N = M = 2 and N = M = 8 against the converged float64 integral."""
+    probe_set = in_scattering_probe(rng, "in_scattering_slow", False, "radiance", ["scattering_slow.glsl"], 0)
+    body = probe_set.body.replace("in2.xyz, 0, view_transmittance", "in2.xyz, {samples}, {samples}, view_transmittance")
+    return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
 
 
 @probe

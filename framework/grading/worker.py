@@ -167,6 +167,11 @@ class AssignmentGrader:
         uniforms = scene_uniforms(probe.scene, method, 1, 1)
         if probe.scale_fit is not None:
             uniforms["u_scale_fit"] = probe.scale_fit
+        if probe.sample_ladder:
+            answers = [self.prober.run(probe.includes, probe.body.format(samples=n), probe.inputs, uniforms,
+                                       textures, scene_defines(probe.scene, method))[:, :probe.expected.shape[1]]
+                       for n in probe.sample_ladder]
+            return judge_convergence(test, probe, [a.astype(np.float64) for a in answers])
         got = self.prober.run(probe.includes, probe.body, probe.inputs, uniforms, textures,
                               scene_defines(probe.scene, method))
         return judge_probe(test, probe, got[:, :probe.expected.shape[1]].astype(np.float64))
@@ -220,6 +225,33 @@ def scaled_texture(ctx, texture, factor: float):
     copy.filter = (moderngl.LINEAR, moderngl.LINEAR)
     copy.repeat_x = copy.repeat_y = False
     return copy
+
+
+# A quadrature of the integral improves by at least this factor from the first sample count
+# of a probe's ladder to the last (the midpoint rule by (8 / 2)^2 = 16 on smooth rays), and
+# errs by at least this much at the first: a function whose answer does not depend on the
+# sample counts it is given fails both.
+CONVERGENCE_GAIN = 2.0
+COARSE_ERROR = 1e-3
+
+
+def judge_convergence(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray]) -> TestResult:
+    expected = probe.expected
+    errors = [float(np.mean(np.abs(a - expected) / (np.abs(expected) + test.atol))) if np.isfinite(a).all()
+              else float("inf") for a in answers]
+    first, last = probe.sample_ladder[0], probe.sample_ladder[-1]
+    summary = ", ".join(f"{e:.3%} with {n} samples" for n, e in zip(probe.sample_ladder, errors))
+    if errors[-1] <= test.rtol and errors[0] >= COARSE_ERROR and errors[0] >= CONVERGENCE_GAIN * errors[-1]:
+        return result(test, 1.0, f"converges as a quadrature does: mean error {summary}")
+    lines = [f"Mean error against the converged float64 integral: {summary}."]
+    if errors[-1] > test.rtol:
+        lines.append(f"With {last} samples it should be within {test.rtol:.0%}.")
+    else:
+        lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
+                     f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")
+    if test.hint:
+        lines.append("Hint: " + test.hint)
+    return result(test, 0.0, "\n".join(lines))
 
 
 def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
