@@ -217,3 +217,21 @@ def test_shadow_is_looked_for_wherever_the_reference_finds_one():
                                                 np.maximum(end - start, 0.0))
         assert not np.any(seen & (s_out > s_in))
     assert said_no > 30
+
+
+def test_no_jump_where_a_sample_crosses_the_shadow(solution_renderer):
+    """The sun sinking 1e-4 degrees at a time where the course's per-sample shadow test makes
+    a pixel jump by 0.09 (README, findings): the split methods change like the reference."""
+    from framework.scene import Scene, sun_direction
+    base = Scene().with_camera(position=(0.0, 10.002, 0.0), forward=(0.0, 0.1, -1.0), up=(0.0, 1.0, 0.0))
+    scenes = [base.with_sun(sun_direction(-2.00205 + 1e-4 * k, 90.0)) for k in (-2, -1, 0, 1, 2)]
+
+    def largest_step(images):
+        return max(float(np.max(np.abs(b.astype(np.float64) - a))) for a, b in zip(images, images[1:]))
+
+    truth = largest_step([reference.render(s, 16, 12) for s in scenes])        # 1.1e-5
+    assert largest_step([solution_renderer.render(s, Method("slow", 6, 6), 16, 12).hdr
+                         for s in scenes]) > 0.05                                  # the jump
+    for name in OWN:
+        step = largest_step([solution_renderer.render(s, Method(name, 6, 6), 16, 12).hdr for s in scenes])
+        assert step < 3.0 * truth + 1e-5, (name, step, truth)
