@@ -210,17 +210,23 @@ def expansion(defines: str) -> Expansion:
 def test_expansion_estimates_match_hand_counts():
     # ((x)*(x)): 7 tokens of its own and two copies of the argument.
     square = expansion("#define SQR(x) ((x)*(x))")
-    assert square.size(["SQR", "(", "a", ")"]) == 9
-    assert square.size(["SQR", "(", "SQR", "(", "a", ")", ")"]) == 7 + 2 * 9
-    assert square.size(["SQR", "+", "1"]) == 3         # a function-like name without ( stays
+    assert square.size(["SQR", "(", "a", ")"]) == (9, False)
+    assert square.size(["SQR", "(", "SQR", "(", "a", ")", ")"])[0] == 7 + 2 * 9
+    assert square.size(["SQR", "+", "1"])[0] == 3       # a function-like name without ( stays
     doubling = expansion("#define A0 x\n#define A1 A0 A0\n#define A2 A1 A1\n#define D(x) x x")
-    assert doubling.size(["A2"]) == 4
-    assert doubling.size("D ( D ( D ( A1 ) ) )".split()) == 2 ** 3 * 2
+    assert doubling.size(["A2"]) == (4, False)
+    assert doubling.size("D ( D ( D ( A1 ) ) )".split())[0] == 2 ** 3 * 2
     # A macro met inside its own expansion is not expanded again: A -> B B -> (A A) (A A).
-    assert expansion("#define A B B\n#define B A A").size(["A"]) == 4
-    # An object-like macro naming a function-like one passes the call's argument on: E(E(y))
-    # is y y y y; the estimate counts the name D as well, base 1 and repeat 2 at each level.
-    assert expansion("#define D(x) x x\n#define E D").size("E ( E ( y ) )".split()) == 1 + 2 * (1 + 2 * 1)
+    assert expansion("#define A B B\n#define B A A").size(["A"])[0] == 4
+    # An expansion ending with a function-like name takes the (...) after it: E(E(y)) is
+    # D(D(y)), y y y y; the estimate counts the name D too: 1 + (0 + 2 x (1 + (0 + 2 x 1))).
+    assert expansion("#define D(x) x x\n#define E D").size("E ( E ( y ) )".split())[0] == 1 + 2 * (1 + 2 * 1)
+    # F(y)(z) is y D(z), y z z (3 tokens). The estimate: F(y), its D and y, then the (z) after
+    # it as a call of the largest function-like macro: largest base 1 (F's), repeat 2 (D's).
+    trailing = expansion("#define D(x) x x\n#define F(x) x D")
+    assert trailing.size("F ( y ) ( z )".split())[0] == 2 + (1 + 2 * 1)
+    # ... nested, it doubles at each level like D itself.
+    assert trailing.size("F ( y ) ( F ( y ) ( z ) )".split())[0] == 2 + (1 + 2 * (2 + (1 + 2 * 1)))
 
 
 def test_macro_bombs_are_refused_in_one_line():
@@ -237,6 +243,18 @@ def test_macro_bombs_are_refused_in_one_line():
     assert refusal(condition + "#if " + " + ".join(["A12"] * 60) + "\n#endif\n").startswith(f"{DISPLAY}:14: ")
     chain = "".join(f"#define B{i} B{i + 1}\n" for i in range(150)) + "float b = B0;\n"
     assert "expands through more than" in refusal(chain)
+    trailing = "#define D(x) x x\n#define F(x) x D\nfloat c = " + "F(c)(" * 40 + "1.0" + ")" * 40 + ";\n"
+    assert f"would expand to more than {MAX_EXPANDED_TOKENS}" in refusal(trailing)
+
+
+def test_macro_bodies_and_calls_keep_their_parentheses_together():
+    assert "close every parenthesis" in refusal("#define OPEN D(\n")
+    assert "close every parenthesis" in refusal("#define CLOSE )\n")
+    assert "close every parenthesis" in refusal("#define TURN ) (\n")
+    message = refusal("#define D(x) x x\nfloat a = D(1.0\n#define B 2\n);\n")
+    assert message.startswith(f"{DISPLAY}:3: a macro's arguments would go on past this line")
+    assert "would go on past" in refusal("#define D(x) x x\n#define E D\nfloat a = E\n#define B 2\n(1.0);\n")
+    check("float f(float a, float b) { return a; }\nfloat a = f(1.0,\n#ifdef HAS_MIE\n  2.0\n#else\n 3.0\n#endif\n);\n")
 
 
 def test_moderate_macros_are_accepted():

@@ -330,6 +330,14 @@ def parse_define(d: Directive, where: str) -> Macro:
     if "#" in body:
         raise SubmissionRuleError(f"{where}: #define {name}: # and ## (token pasting) are not allowed in a "
                                   f"macro body")
+    depth = 0
+    for char in body:
+        depth += {"(": 1, ")": -1}.get(char, 0)
+        if depth < 0:
+            break
+    if depth != 0:
+        raise SubmissionRuleError(f"{where}: #define {name}: the body must close every parenthesis it opens, "
+                                  f"and only those")
     if params is not None:
         names = [p.strip() for p in params[1:-1].split(",")] if params[1:-1].strip() else []
         if not all(_IDENTIFIER.fullmatch(p) for p in names):
@@ -411,14 +419,16 @@ class Expansion:
 
     A macro M followed by `(args)` costs base(M) + repeat(M) x (the tokens of args, expanded):
     base counts its body with every other macro expanded and each parameter as no token,
-    repeat how many times the body can copy its arguments (at least 1, and at least the
-    repeat of any macro in the body, whose own `(` may follow). Every branch of an #if counts;
-    a macro met again inside its own expansion counts 1 token, as it is not expanded again."""
+    repeat how many times the body copies its parameters (at least 1). A macro met again inside
+    its own expansion counts 1 token, as it is not expanded again. An expansion that may end
+    with the name of a function-like macro (a parameter may be one) takes the `(...)` that
+    follows as that macro's arguments: it costs the largest base plus the largest repeat of
+    the file's function-like macros times those arguments. Every branch of an #if counts."""
 
     def __init__(self, steps: int = MAX_CHECK_STEPS):
         self.macros: dict[str, Macro] = {}
         self.steps_left = steps
-        self._weights: dict[str, tuple[int, int]] = {}
+        self._weights: dict[str, Weight] = {}
         self._visiting: list[str] = []
         self._mentioned: set[str] = set()       # every token of every macro body so far
 
@@ -431,8 +441,7 @@ class Expansion:
             self.macros[name] = macro
             self._mentioned.update(macro.body)
 
-    def weight(self, name: str) -> tuple[int, int]:
-        """(base, repeat) of macro `name`."""
+    def weight(self, name: str) -> Weight:
         if name in self._weights:
             return self._weights[name]
         if len(self._visiting) >= MAX_MACRO_DEPTH:
@@ -440,45 +449,75 @@ class Expansion:
         macro = self.macros[name]
         self._visiting.append(name)
         params = set(macro.params or ())
-        base = self.size(macro.body, params, 0)
-        copies = self.size(macro.body, params, 1) - base
-        self.steps_left -= len(macro.body) + 8      # about the cost of the two size() calls
-        inner = [self.weight(t)[1] for t in macro.body
-                 if t in self.macros and t not in params and t not in self._visiting]
+        base, callable_end = self.size(macro.body, params, 0)
+        copies = self.size(macro.body, params, 1)[0] - base
         self._visiting.pop()
         cap = MAX_EXPANDED_TOKENS + 1
-        self._weights[name] = (min(base, cap), min(max([1, copies] + inner), cap))
+        self._weights[name] = Weight(min(base, cap), min(max(copies, 1), cap), callable_end)
         return self._weights[name]
 
-    def size(self, tokens: list[str], params: set[str] = frozenset(), param_size: int = 1) -> int:
-        """How many tokens `tokens` expand to, each parameter counting `param_size`."""
-        total = 0
-        i = 0
+    def largest_call(self) -> Weight:
+        """The largest base and repeat of the function-like macros (those not being expanded)."""
+        names = [n for n, m in self.macros.items() if m.params is not None and n not in self._visiting]
+        self.steps_left -= len(names)
+        weights = [self.weight(n) for n in names] or [Weight(0, 1, False)]
+        return Weight(max(w.base for w in weights), max(w.repeat for w in weights), True)
+
+    def size(self, tokens: list[str], params: set[str] = frozenset(), param_size: int = 1) -> tuple[int, bool]:
+        """How many tokens `tokens` expand to, each parameter counting `param_size`, and whether
+        the expansion may end with the name of a function-like macro."""
         self.steps_left -= len(tokens) + 4
         if self.steps_left < 0:
             raise MacroTooIntricate("the file's macros take too long to check")
+        total = 0
+        callable_end = False
+        i = 0
         while i < len(tokens) and total <= MAX_EXPANDED_TOKENS:
             token = tokens[i]
+            called = None                   # the macro whose arguments follow, if any
             if token in params:
                 total += param_size
+                callable_end = True         # the argument may end with a macro's name
+            elif token == "(" and callable_end:
+                called = self.largest_call()
+                i -= 1                      # the arguments begin at this `(`
             elif token in self.macros and token not in self._visiting:
-                base, repeat = self.weight(token)
-                if i + 1 < len(tokens) and tokens[i + 1] == "(":
-                    close = _matching(tokens, i + 1)
-                    total += base + repeat * self.size(tokens[i + 2:close], params, param_size)
-                    i = close
-                elif self.macros[token].params is None:
-                    total += base
+                weight = self.weight(token)
+                if self.macros[token].params is None:
+                    total += weight.base
+                    callable_end = weight.callable_end
+                elif i + 1 < len(tokens) and tokens[i + 1] == "(":
+                    called = weight
                 else:
-                    total += 1      # a function-like macro's name without ( is not expanded
+                    total += 1              # a function-like macro's name without ( is not expanded
+                    callable_end = True
             else:
                 total += 1
+                callable_end = False
+            if called is not None:
+                close = _matching(tokens, i + 1)
+                if close == len(tokens):
+                    raise UnclosedArguments()
+                total += called.base + called.repeat * self.size(tokens[i + 2:close], params, param_size)[0]
+                callable_end = called.callable_end
+                i = close
             i += 1
-        return total
+        return total, callable_end
+
+
+@dataclass(frozen=True)
+class Weight:
+    base: int                   # tokens of the body, other macros expanded, parameters as none
+    repeat: int                 # copies the body makes of its arguments (at least 1)
+    callable_end: bool          # whether the expansion may end with a function-like macro's name
 
 
 class MacroTooIntricate(Exception):
     """Macros nested too deep, or too many to estimate in MAX_CHECK_STEPS."""
+
+
+class UnclosedArguments(Exception):
+    """A macro's `(` whose `)` is not among the tokens estimated."""
 
 
 def _matching(tokens: list[str], open_at: int) -> int:
@@ -496,7 +535,9 @@ TOO_MUCH_EXPANSION = (f"with its macros the file would expand to more than {MAX_
 
 
 def check_expansion(code: list[str], directives: list[Directive], display: str) -> None:
-    """Refuses a macro, or a stretch of code, whose expansion could exceed the bounds."""
+    """Refuses a macro, or a stretch of code, whose expansion could exceed the bounds, and a
+    macro call whose arguments would go on past a directive (each stretch of code between
+    directives is estimated with the macros defined at its start)."""
     expansion = Expansion()
     total = 0
     line = 1                        # the first line of the code before the next directive
@@ -508,18 +549,21 @@ def check_expansion(code: list[str], directives: list[Directive], display: str) 
             starts.append(len(tokens))
             tokens += _TOKEN.findall(code[number - 1])
         try:
-            grown = expansion.size(tokens)
+            grown, callable_end = expansion.size(tokens)
             if total + grown > MAX_EXPANDED_TOKENS:
                 over = line + _first_line_over(expansion, tokens, starts, MAX_EXPANDED_TOKENS - total)
                 raise SubmissionRuleError(f"{display}:{over}: {TOO_MUCH_EXPANSION}")
             total += grown
             if d is None:
                 break
+            if callable_end:
+                raise UnclosedArguments()
             line = d.line
             if d.name == "define":
                 name = _IDENTIFIER.match(d.rest).group(0)
                 expansion.define(name, parse_define(d, f"{display}:{d.line}"))
-                if max(expansion.weight(name)) > MAX_MACRO_TOKENS:
+                weight = expansion.weight(name)
+                if max(weight.base, weight.repeat) > MAX_MACRO_TOKENS:
                     raise SubmissionRuleError(
                         f"{display}:{d.line}: #define {name} could expand to more than {MAX_MACRO_TOKENS} "
                         f"tokens (macros that use other macros several times each grow exponentially); "
@@ -527,24 +571,31 @@ def check_expansion(code: list[str], directives: list[Directive], display: str) 
             elif d.name == "undef":
                 expansion.define(_IDENTIFIER.match(d.rest).group(0), None)
             elif d.name in ("if", "elif"):
-                total += expansion.size(_TOKEN.findall(d.rest))
+                total += expansion.size(_TOKEN.findall(d.rest))[0]
                 if total > MAX_EXPANDED_TOKENS:
                     raise SubmissionRuleError(f"{display}:{d.line}: {TOO_MUCH_EXPANSION}")
         except MacroTooIntricate as exc:
             raise SubmissionRuleError(f"{display}:{line}: {exc}; write functions instead") from None
+        except UnclosedArguments:
+            raise SubmissionRuleError(f"{display}:{d.line if d else line}: a macro's arguments would go on "
+                                      f"past this line; close the macro call before any # line") from None
         line = d.last + 1
 
 
 def _first_line_over(expansion: Expansion, tokens: list[str], starts: list[int], budget: int) -> int:
     """The offset of the first line at which `tokens` (lines beginning at `starts`) expand to
-    more than `budget` tokens, by bisection (a line cut inside a macro's arguments counts the
-    arguments up to the cut)."""
+    more than `budget` tokens, by bisection (a line that ends inside a macro's arguments counts
+    as over)."""
     expansion.steps_left = MAX_CHECK_STEPS * 20
     low, high = 0, len(starts) - 1
     while low < high:
         middle = (low + high) // 2
         end = starts[middle + 1] if middle + 1 < len(starts) else len(tokens)
-        if expansion.size(tokens[:end]) > budget:
+        try:
+            over = expansion.size(tokens[:end])[0] > budget
+        except UnclosedArguments:
+            over = True
+        if over:
             high = middle
         else:
             low = middle + 1
