@@ -133,6 +133,7 @@ def submission_problem(folder: Path) -> str | None:
 def cmd_grade(args) -> int:
     import tempfile
     from .grading import reports
+    from .course.submission_upload import misnamed
     from .grading.runner import grade_submission
     from .programs import ASSIGNMENTS
     if args.assignment and args.assignment not in ASSIGNMENTS:
@@ -149,6 +150,7 @@ def cmd_grade(args) -> int:
             grade = grade_submission(args.submission, [args.assignment] if args.assignment else None,
                                      Path(images) if args.html else None, args.jobs, args.time_limit,
                                      leaderboard=not args.no_leaderboard)
+            grade.notes += misnamed(args.submission)
             print(reports.terminal_summary(grade), flush=True)
             if args.json:
                 reports.write_json(grade, args.json)

@@ -550,3 +550,17 @@ def test_class_csv_and_summaries_name_compile_errors_missing_files_and_blocked_t
     failing = {r["test"]: r for r in csv.DictReader((out / "summary_failing_tests.csv").open())
                if r["assignment"] == "ray_sphere"}
     assert all(r["failed"] == "1" and r["blocked"] == "1" for r in failing.values())    # cara's, max's
+
+
+def test_near_misses_are_named_where_the_file_is_missing(tmp_path):
+    from framework.course.submission_upload import misnamed
+    files = solutions()
+    prepared = prepare(folder_of(tmp_path / "upload", {"camera.glsl": files["camera.glsl"], "Raysphere.glsl": "x"}),
+                       tmp_path / "work")
+    assert prepared.found == ["camera.glsl"] and prepared.meant == {"ray_sphere.glsl": "Raysphere.glsl"}
+    assert prepared.own_names("assignments/ray_sphere.glsl is missing from the submission") == \
+        "ray_sphere.glsl is missing from the submission (you uploaded Raysphere.glsl: name it ray_sphere.glsl)"
+    # A folder graded as it is (atmos grade): the files that are probably assignments, renamed.
+    local = folder_of(tmp_path / "assignments", {"camera.glsl": "x", "camra.glsl": "x", "Terrain.glsl": "x",
+                                                 "notes.txt": "x"})
+    assert misnamed(local) == ["Terrain.glsl is not graded: did you mean terrain.glsl? (rename it)"]

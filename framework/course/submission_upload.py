@@ -33,6 +33,7 @@ MAX_NOTES = 12
 SEARCH_DEPTH = 4                          # folders below the upload searched for assignment files
 IGNORED_PARTS = {"__MACOSX", ".git", ".venv", "__pycache__", "node_modules"}
 CHUNK = 1 << 16
+MISSING = "is missing from the submission"       # the grader's words (worker.student_file)
 PREPARED_PATH = re.compile(r"(?<![\w/.-])assignments/(\w+\.glsl)\b")
 
 
@@ -114,12 +115,18 @@ class PreparedSubmission:
     found: list[str]                      # their names
     notes: list[str] = field(default_factory=list)   # what was skipped or chosen, and why
     uploaded: dict[str, str] = field(default_factory=dict)   # assignment file -> the student's path
+    meant: dict[str, str] = field(default_factory=dict)      # assignment file -> a near miss uploaded
 
     def own_names(self, text: str) -> str:
         """A grader's message with the student's own paths: `assignments/camera.glsl` (the
         prepared folder, which the student never named) becomes the file they uploaded."""
         text = text.replace(f"{self.folder}{os.sep}", "assignments/")
-        return PREPARED_PATH.sub(lambda m: self.uploaded.get(m.group(1), m.group(1)), text)
+        text = PREPARED_PATH.sub(lambda m: self.uploaded.get(m.group(1), m.group(1)), text)
+        for file, near in self.meant.items():
+            missing = f"{file} {MISSING}"
+            if missing in text and near not in text:
+                text = text.replace(missing, f"{missing} (you uploaded {near}: name it {file})")
+        return text
 
 
 def _is_link_or_special(mode: int) -> str | None:
@@ -284,6 +291,7 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
     candidates: dict[Path, dict[str, tuple[Path, str, str]]] = {}   # folder -> file -> (path, shown, why)
     links: list[str] = []
     others: list[str] = []                     # what else the upload holds, as the student named it
+    meant: dict[str, str] = {}
     for root, label in roots:
         if not root.is_dir():
             continue
@@ -295,6 +303,8 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
             if file is None:
                 guess = near_miss(path.name)
                 others.append(shown + (f" (did you mean {guess}?)" if guess else ""))
+                if guess:
+                    meant.setdefault(guess, shown)
                 continue
             if path.is_symlink() or not path.is_file():
                 links.append(f"{shown} is a symbolic link or not a regular file; submit the file itself")
@@ -342,7 +352,22 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
             notes.append(why)
     if len(notes) > MAX_NOTES:
         notes = notes[:MAX_NOTES] + [f"... and {len(notes) - MAX_NOTES} more"]
-    return PreparedSubmission(target, found, notes, uploaded)
+    return PreparedSubmission(target, found, notes, uploaded,
+                              {file: near for file, near in meant.items() if file not in found})
+
+
+def misnamed(folder: Path) -> list[str]:
+    """Notes on the files of a folder graded as is (`atmos grade`) that are probably assignment
+    files under another name ("Terrain.glsl: not graded; did you mean terrain.glsl?")."""
+    notes = []
+    for path in sorted(folder.iterdir()) if folder.is_dir() else []:
+        if path.name in ASSIGNMENT_FILES or not path.is_file():
+            continue
+        file, _ = match_assignment(path)
+        guess = file or near_miss(path.name)
+        if guess and not (folder / guess).exists():
+            notes.append(f"{path.name} is not graded: did you mean {guess}? (rename it)")
+    return notes
 
 
 def with_own_names(grade, prepared: PreparedSubmission):
