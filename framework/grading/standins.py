@@ -29,6 +29,11 @@ from ..uniforms import scene_uniforms, set_uniforms
 
 # Which assignments' scene tests run on a record, and the define that says what is looked up.
 STANDINS = {"camera": "STANDIN_CAMERA", "ray_sphere": "STANDIN_RAY_SPHERE", "terrain": "STANDIN_TERRAIN"}
+# The files each one's program includes besides the camera (the loader includes whatever a
+# file names, so the choice is made here, not by #ifdef).
+STANDIN_FILES = {"camera": {"GEOMETRY": "nothing.glsl", "SURFACE": "nothing.glsl"},
+                 "ray_sphere": {"GEOMETRY": "geometry.glsl", "SURFACE": "nothing.glsl"},
+                 "terrain": {"GEOMETRY": "geometry.glsl", "SURFACE": "terrain.glsl"}}
 RECORDS = ("radiance", "segment", "in_scattered", "view_transmittance", "sunlight")
 # Largest difference between a view segment's ends found by a graded ray_sphere and the
 # recorded ones, in units of the atmosphere's radius: far above float32 rounding along a
@@ -96,7 +101,7 @@ def render_standin(renderer: Renderer, assignment: str, records: dict[str, np.nd
     ctx = renderer.ctx
     make_current(ctx)
     view = record_view(scene, width, height)
-    program = renderer.programs.get("standin.frag", {STANDINS[assignment]: 1})
+    program = renderer.programs.get("standin.frag", {STANDINS[assignment]: 1}, STANDIN_FILES[assignment])
     set_uniforms(program, scene_uniforms(scene, method, width, height))
     right, up, forward = view.basis
     set_uniforms(program, {"u_viewport_origin": (0.0, 0.0), "u_record_right": right, "u_record_up": up,

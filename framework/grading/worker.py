@@ -38,7 +38,7 @@ from .image_compare import compare_images, geometry_edges
 from .probes import ProbeSet, fmt, make_probe
 from .reference_images import ReferenceImages
 from .spec import AssignmentSpec, TestSpec, interface_views, load_spec, load_specs
-from .standins import STANDINS, render_standin
+from .standins import STANDIN_FILES, STANDINS, render_standin
 from .submission_rules import MAX_BYTES, SubmissionRuleError, check_student_source, shorten
 
 MAX_SHOWN_CASES = 3
@@ -123,7 +123,8 @@ class AssignmentGrader:
                 files = list(loader.load_text(probe_source(probe.includes, probe.body, len(probe.inputs)),
                                               "probe").files)
             elif self.spec.assignment in STANDINS:
-                files = list(loader.load("standin.frag", {STANDINS[self.spec.assignment]: 1}).files)
+                files = list(loader.load("standin.frag", {STANDINS[self.spec.assignment]: 1},
+                                         STANDIN_FILES[self.spec.assignment]).files)
             else:
                 scene, method = preset(test.scene), Method(test.method, test.samples[0], test.samples[1])
                 files = list(self.student.programs.scene_source(scene, method, test.size[0] / test.size[1]).files)

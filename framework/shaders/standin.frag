@@ -10,15 +10,13 @@
 //   STANDIN_RAY_SPHERE  the radiance where ray_sphere finds the recorded view segment (and
 //                       ground), else a wrong-by-construction -1
 //   STANDIN_TERRAIN     the ground shaded by terrain.glsl with the recorded light
-// No scattering code of the later assignments is in the program.
+// No code of the later assignments is in the program: GEOMETRY and SURFACE name
+// geometry.glsl (ray_sphere) and terrain.glsl only for the assignments that come after them,
+// else nothing.glsl.
 #include "atmosphere.glsl"
 #include "camera.glsl"
-#ifndef STANDIN_CAMERA
-#include "geometry.glsl"
-#endif
-#ifdef STANDIN_TERRAIN
-#include "terrain.glsl"
-#endif
+#include GEOMETRY
+#include SURFACE
 
 uniform vec2 u_viewport_origin;
 uniform sampler2D u_record_radiance;

@@ -1,0 +1,41 @@
+"""The record the first three assignments' scene tests draw on adds no error of its own."""
+import numpy as np
+import pytest
+
+from framework.gl_context import create_context
+from framework.grading.standins import STANDINS, render_record, render_standin
+from framework.metrics import RADIANCE_FLOOR
+from framework.renderer import Renderer
+from framework.scene import Method, preset
+
+
+@pytest.fixture(scope="module")
+def reference():
+    ctx = create_context()
+    yield Renderer(ctx)
+    ctx.release()
+
+
+@pytest.mark.parametrize("assignment", sorted(STANDINS))
+@pytest.mark.parametrize("name, size", [("from_space", (64, 48)), ("grazing", (64, 48)),
+                                        ("top_of_atmosphere", (48, 64)), ("noon_horizon", (40, 30))])
+def test_the_stand_in_with_the_reference_is_the_reference_render(reference, assignment, name, size):
+    scene, method = preset(name), Method("slow", 8, 8)
+    records = render_record(reference, scene, method, *size)
+    through_record = render_standin(reference, assignment, records, scene, method, *size)
+    rendered = reference.render(scene, method, *size).hdr
+    relative = np.abs(through_record - rendered) / np.maximum(np.abs(rendered), RADIANCE_FLOOR)
+    assert relative.max() < 1e-3          # measured: 4e-4 at worst (float32 rays of two cameras)
+
+
+def test_a_wrong_ray_sphere_is_marked_where_its_segment_differs(reference, tmp_path):
+    folder = tmp_path / "assignments"
+    folder.mkdir()
+    source = (reference.programs.loader.resolve("ray_sphere.glsl", "test")[0]).read_text()
+    (folder / "ray_sphere.glsl").write_text(source.replace("float b = dot(origin, dir);",
+                                                           "float b = dot(origin, dir) * 1.01;"))
+    student = Renderer(reference.ctx, folder)
+    scene, method = preset("from_space"), Method("slow", 8, 8)
+    records = render_record(reference, scene, method, 64, 48)
+    image = render_standin(student, "ray_sphere", records, scene, method, 64, 48)
+    assert (image < 0).all(axis=-1).sum() > 100
