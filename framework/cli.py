@@ -198,8 +198,20 @@ def cmd_demo(args) -> int:
         refused = staff_only("demo --source solutions")
         if refused:
             return refused
-    method = method_from_args(args.method, args.samples, args.table_size)
-    return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size, args.out)
+    from .demo.app import DemoOptions
+    if not 0.0 < args.max_error < 1.0:
+        raise SceneError(f"--max-error: expected a fraction in (0, 1), e.g. 0.01 for 1%, "
+                         f"got {args.max_error}")
+    if args.record_fps <= 0.0:
+        raise SceneError(f"--record-fps: expected a positive number of frames a second, "
+                         f"got {args.record_fps}")
+    chosen = args.method is None and args.samples is None and args.table_size is None
+    method = None if chosen else method_from_args(args.method or "slow", args.samples, args.table_size)
+    options = DemoOptions(hud=not args.no_hud, max_error=args.max_error,
+                          progressive=not args.no_progressive, stats=args.stats,
+                          record=args.record, record_fps=args.record_fps, tone_map=args.tone_map)
+    return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size,
+                    args.out, options)
 
 
 def cmd_bench(args) -> int:
@@ -356,12 +368,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--source", help="solutions (the default in the staff repository), assignments "
                                     "(the default in the student release), or a folder of GLSL that "
                                     "shadows solutions/")
-    p.add_argument("--method", choices=method_names(), default="slow", help="see `atmos methods`")
+    p.add_argument("--method", choices=method_names(),
+                   help="see `atmos methods` (default: the fastest within --max-error, measured at "
+                        "start; with --samples or --table-size alone, slow)")
+    p.add_argument("--max-error", type=float, default=0.01,
+                   help="the automatic method's target mean relative error (default 0.01, 1%%)")
     p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light), default 16")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="window WIDTHxHEIGHT (default 640x480)")
     p.add_argument("--script", type=Path, help="play a script of input events and screenshots "
                                                "(TOML or JSON, see framework/demo/script.py), then exit")
+    p.add_argument("--stats", type=Path, help="write every frame's time (ms) and more as JSON on exit")
+    p.add_argument("--record", type=Path, help="with --script: every frame into a video (MP4 with "
+                                               "ffmpeg, else animated WebP; .gif or .webp by name)")
+    p.add_argument("--record-fps", type=float, default=30.0,
+                   help="the recording's frame rate, whatever the machine's speed (default 30)")
+    p.add_argument("--no-hud", action="store_true", help="start with the heads-up display off (U)")
+    add_picture_options(p)
+    p.add_argument("--no-progressive", action="store_true",
+                   help="full resolution while the view moves too")
     p.add_argument("--out", type=Path, default=Path("."),
                    help="folder for the save key's PNG and scene TOML (default: the current folder)")
     p.set_defaults(run=cmd_demo)

@@ -163,7 +163,9 @@ def test_state_starts_at_the_presets_view():
     assert np.allclose(scene.camera.forward, original.camera.forward, atol=1e-9)
     elevation, azimuth = state.sun_angles()
     assert math.isclose(elevation, 65.0, abs_tol=1e-9) and math.isclose(azimuth, 150.0, abs_tol=1e-9)
-    assert state.right == Method("slow", 32, 32) and not state.right_solutions
+    # The right half: another course method of the same speed class, not a slow reference.
+    assert state.right == Method("closed", 16, 16) and not state.right_solutions
+    assert controls.initial_state("noon_horizon", Method("closed", 8), True).right == Method("lut", 8)
     student = _state(source_is_solutions=False)
     assert student.right == student.left and student.right_solutions
 
@@ -191,7 +193,7 @@ def test_altitude_stays_above_sea_level_and_camera_valid_everywhere():
 def test_method_samples_and_sides():
     state = _state()
     state = controls.apply(state, keymap.command_for(keymap.key_code("2"), 0, False), 120)
-    assert state.left.name == "lut" and state.right.name == "slow"
+    assert state.left.name == "lut" and state.right.name == "closed"
     state = controls.apply(state, ("next_method",), 120)
     assert state.left.name == "closed"
     for _ in range(10):
@@ -383,7 +385,7 @@ def _demo(xvfb_run, args, cwd, timeout=120):
 def tour(xvfb_run, tmp_path_factory):
     folder = tmp_path_factory.mktemp("tour")
     result = _demo(xvfb_run, ["--samples", str(SAMPLES), "--script", str(SCRIPTS / "tour.toml"),
-                              "--out", "saved"], folder)
+                              "--out", "saved", "--no-hud"], folder)
     assert result.returncode == 0, result.stderr
     return folder, result
 
@@ -491,7 +493,7 @@ def test_window_save_key_writes_a_scene_atmos_render_accepts(tour, tmp_path):
     out = tmp_path / "cli.png"
     cli = subprocess.run([sys.executable, "-m", "framework.cli", "render", "--scene", str(toml),
                           "--method", "lut", "--samples", f"{SAMPLES},{SAMPLES}", "--size", "200x100",
-                          "--out", str(out)], capture_output=True, text=True, cwd=PROJECT, timeout=120)
+                          "--no-antialias", "--out", str(out)], capture_output=True, text=True, cwd=PROJECT, timeout=120)
     assert cli.returncode == 0, cli.stderr
     shown = np.asarray(Image.open(png).convert("RGB")).astype(int)
     assert np.abs(shown - np.asarray(Image.open(out).convert("RGB")).astype(int)).max() <= 1
@@ -507,7 +509,8 @@ def test_window_with_a_broken_submission_reports_the_line_and_keeps_running(xvfb
     script.write_text(json.dumps({"size": [64, 48], "step": [
         {"wait": 2}, {"key": "v"}, {"screenshot": "split.png"}, {"status": "broken.json"},
         {"key": "escape"}, {"screenshot": "after_quit.png"}]}))
-    result = _demo(xvfb_run, ["--source", str(student), "--samples", "2", "--script", str(script)], tmp_path)
+    result = _demo(xvfb_run, ["--source", str(student), "--samples", "2", "--script", str(script),
+                              "--no-hud"], tmp_path)
     assert result.returncode == 0, result.stderr
     assert "student/camera.glsl:4: error" in result.stderr
     assert result.stderr.count("student/camera.glsl:4: error") == 1          # once, not per frame
@@ -528,3 +531,187 @@ def test_no_display_is_one_line_that_suggests_atmos_render(tmp_path):
     assert "Traceback" not in result.stderr and result.stdout == ""
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("atmos demo: ") and "atmos render" in lines[0]
+
+
+# --- the heads-up display --------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def hud_tour(xvfb_run, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("hud")
+    result = _demo(xvfb_run, ["--method", "closed", "--samples", str(SAMPLES), "--script",
+                              str(SCRIPTS / "hud.toml")], folder)
+    assert result.returncode == 0, result.stderr
+    return folder
+
+
+@pytest.mark.parametrize("name,without", [("single", "single"), ("split", "split"),
+                                          ("difference", "difference"), ("help", "single")])
+def test_hud_on_the_screen_is_its_image_blended_over_the_picture(hud_tour, name, without):
+    from framework.demo.hud import HudContent, blend, draw_hud
+    status = _status(hud_tour, f"{name}_on")
+    shown, picture = _shot(hud_tour, f"{name}_on"), _shot(hud_tour, f"{without}_off")
+    width, height = status["size"]
+    hud = draw_hud(HudContent.from_dict(status["hud"]), (width, height))
+    assert (hud[..., 3] > 0).mean() > 0.02                          # there is something to read
+    expected = blend(picture.astype(np.uint8), hud).astype(int)
+    assert np.abs(shown - expected).max() <= 1
+    assert np.abs(shown - picture).max() > 100                     # white text on the picture
+    assert np.array_equal(shown[hud[..., 3] == 0], picture[hud[..., 3] == 0])
+
+
+def test_hud_says_what_the_window_shows(hud_tour):
+    single, split = _status(hud_tour, "single_on"), _status(hud_tour, "split_on")
+    difference, help_on = _status(hud_tour, "difference_on"), _status(hud_tour, "help_on")
+    lines = single["hud"]["lines"]
+    assert lines[0].endswith(" ms") and " fps " in lines[0]
+    assert lines[1] == single["left"]["label"] == "closed N=4"
+    elevation = single["sun"]["elevation"]
+    assert f"sun {elevation:.1f} up" in " ".join(lines) and "alt 0.002" in " ".join(lines)
+    labels = dict(split["hud"]["labels"])
+    assert labels[0] == f"*left: {split['left']['label']}"          # * the half the keys change
+    assert labels[split["size"][0] // 2 + 1] == f"right: {split['right']['label']}"
+    assert split["right"]["label"] != split["left"]["label"]
+    mean = difference["difference"][0]
+    assert f"mean {mean:.2%}" in difference["hud"]["legend"][1]
+    assert help_on["hud"]["help"] == keymap.help_lines()
+
+
+def test_hud_legend_marks_the_heat_scales_decades():
+    from framework.demo.hud import legend_ticks
+    from framework.heat_scale import heat_colors
+    ticks = legend_ticks()
+    assert [label for _, label in ticks] == ["0.01%", "0.1%", "1%", "10%", "100%"]
+    assert [fraction for fraction, _ in ticks] == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert heat_colors(np.array([0.01])).tolist() == [[0, 204, 51]]     # 1 %: green, mid-bar
+
+
+def test_look_at_planet_key_turns_from_the_horizon_to_the_planet(hud_tour):
+    status = _status(hud_tour, "planet")
+    assert status["altitude_fraction"] > 20.0                     # 37 notches: far above the top
+    shot = _shot(hud_tour, "planet")
+    height, width = shot.shape[:2]
+    assert shot[height // 2, width // 2].sum() > 200              # the planet in the middle
+    assert shot[-4:, -4:].max() == 0                              # space at the corner
+
+
+# --- the automatic method, progressive levels, frame statistics -------------------------
+
+def test_max_error_key_steps_and_chooses_again():
+    state = _state()
+    assert not state.auto and state.max_error == 0.01
+    up = controls.apply(state, keymap.command_for(keymap.key_code("e"), 0, False), 120)
+    assert up.auto and up.max_error == 0.02
+    down = controls.apply(up, keymap.command_for(keymap.key_code("e"), keymap.MODIFIERS["shift"], False), 120)
+    assert down.max_error == 0.01
+    lowest = state
+    for _ in range(20):
+        lowest = controls.step_max_error(lowest, -1)
+    assert lowest.max_error == 0.001
+    # Choosing a method or samples by hand ends the automatic choice.
+    assert not controls.set_method(up, "lut").auto and not controls.scale_samples(up, 2.0).auto
+
+
+def test_method_key_cycles_through_the_registry_and_other_keys():
+    from framework.methods import names
+    state, seen = _state(), []
+    for _ in names():
+        seen.append(state.left.name)
+        state = controls.cycle_method(state)
+    assert seen == list(names()) and state.left.name == names()[0]
+    assert controls.cycle_tone_map(_state()).tone_map == "filmic"
+    assert not controls.apply(_state(), ("hud",), 120).hud
+    assert controls.apply(_state(), ("help",), 120).key_help
+
+
+def test_look_at_planet_points_the_camera_at_the_centre():
+    state = controls.climb(_state(), 37)
+    assert abs(state.rig.pitch) < 20.0                          # still at the horizon
+    scene = controls.look_at_planet(state).current_scene()
+    position = np.array(scene.camera.position)
+    assert np.allclose(scene.camera.forward, -position / np.linalg.norm(position), atol=1e-12)
+
+
+def test_progressive_scale_fits_the_frame_budget():
+    from framework.demo.frames import coarse_scale
+    assert coarse_scale(None) == 1 and coarse_scale(20.0, 33.0) == 1
+    assert coarse_scale(100.0, 33.0) == 2           # 100 / 4 = 25 ms
+    assert coarse_scale(400.0, 33.0) == 4           # 400 / 16 = 25 ms
+    assert coarse_scale(1e6, 33.0) == 8             # the coarsest there is
+
+
+def test_frame_stats_summary_and_rate():
+    from framework.demo.frames import FrameRecord, FrameStats
+    stats = FrameStats()
+    for i, ms in enumerate((40.0, 20.0, 30.0)):
+        stats.add(FrameRecord(ms, ms / 2, 2 if i == 0 else 1, "closed N=4", None, 0.0, 10.0), now=i * 0.6)
+    summary = stats.summary()
+    assert summary["frames"] == 3 and summary["mean_ms"] == pytest.approx(30.0)
+    assert summary["fps"] == pytest.approx(1000.0 / 30.0)
+    assert summary["full_resolution_fps"] == pytest.approx(1000.0 / 25.0)
+    assert stats.fps() == pytest.approx(1000.0 / 25.0)          # the last second: 20 and 30 ms
+
+
+def test_automatic_choice_meets_the_target_measured_against_the_reference(gl):
+    from framework import reference
+    from framework.demo.choice import ERROR_SIZE, ranked
+    from framework.metrics import compare
+    from framework.renderer import Renderer
+    renderer, scene = Renderer(gl), preset("from_space")
+    methods = [Method("closed", 1), Method("lut", 8), Method("slow", 8, 8)]
+    choices = ranked(renderer, scene, 0.01, methods)
+    assert sorted(c.method.label for c in choices) == sorted(m.label for m in methods)
+    truth = reference.render(scene, *ERROR_SIZE)
+    for c in choices:
+        frame = renderer.render(scene, c.method, *ERROR_SIZE)
+        assert c.mean_error == pytest.approx(compare(frame.hdr, truth, scene.exposure).mean_relative)
+    met = [c for c in choices if c.met]
+    assert met and all(c.mean_error <= 0.01 for c in met) and choices[:len(met)] == met
+    assert [c.ms for c in met] == sorted(c.ms for c in met)
+    nothing = ranked(renderer, scene, 1e-12, methods)
+    assert not nothing[0].met and nothing[0].mean_error == min(c.mean_error for c in choices)
+
+
+def test_stats_and_recording_hold_every_frame_at_a_fixed_rate(xvfb_run, tmp_path):
+    script = tmp_path / "record.json"
+    script.write_text(json.dumps({"size": [64, 48], "step": [
+        {"wait": 2}, {"key": "down", "repeat": 3}, {"drag": [10, 0], "moves": 4}, {"scroll": 2.5}]}))
+    result = _demo(xvfb_run, ["--method", "closed", "--samples", "2", "--script", str(script),
+                              "--stats", "stats.json", "--record", "tour.mp4", "--record-fps", "10"],
+                   tmp_path)
+    assert result.returncode == 0, result.stderr
+    # One frame per wait, key press, cursor move and wheel notch: 2 + 3 + 4 + 3.
+    stats = json.loads((tmp_path / "stats.json").read_text())
+    frames = stats["frames"]
+    assert len(frames) == stats["summary"]["frames"] == 12
+    assert all(f["ms"] > 0.0 and f["scale"] == 1 and f["method"] == "closed N=2" for f in frames)
+    assert frames[2]["sun_elevation"] == pytest.approx(frames[0]["sun_elevation"] - 2.0)
+    assert frames[-1]["altitude"] > frames[-4]["altitude"]
+    video = tmp_path / ("tour.mp4" if shutil.which("ffmpeg") else "tour.webp")
+    assert video.exists()
+    if video.suffix == ".webp":
+        with Image.open(video) as movie:
+            assert movie.n_frames == 12 and movie.size == (64, 48)
+            movie.seek(11)
+            movie.load()
+            assert movie.info["timestamp"] == 11 * 100              # 10 frames a second
+
+
+def test_stats_show_progressive_levels_refining_to_full_resolution(xvfb_run, tmp_path):
+    script = tmp_path / "fly.json"
+    script.write_text(json.dumps({"size": [128, 96], "step": [
+        {"wait": 1}, {"scroll": 1}, {"wait": 5}, {"drag": [0, 20], "moves": 1}, {"wait": 5}]}))
+    result = _demo(xvfb_run, ["--method", "slow", "--samples", "8", "--script", str(script),
+                              "--stats", "stats.json"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    scales = [f["scale"] for f in json.loads((tmp_path / "stats.json").read_text())["frames"]]
+    assert set(scales) <= {1, 2, 4, 8} and scales[0] == 1 and scales[-1] == 1
+    for before, after in zip(scales, scales[1:]):       # coarse on a move, then halved a frame
+        assert after == 1 or after == before // 2 or before == 1
+
+
+def test_max_error_must_be_a_fraction(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "framework.cli", "demo", "--max-error", "5"],
+                            cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(PROJECT)},
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "--max-error: expected a fraction" in result.stderr

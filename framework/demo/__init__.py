@@ -33,11 +33,11 @@ def resolve_source(text: str | None) -> Path | None:
 
 def run_demo(scene: str = "noon_horizon", source: Path | None = None, method=None,
              script: Path | None = None, size: tuple[int, int] = (640, 480),
-             out_dir: Path = Path(".")) -> int:
-    """Open the window (or play `script` in it) and return the exit status."""
+             out_dir: Path = Path("."), options=None) -> int:
+    """Open the window (or play `script` in it) and return the exit status. `method` None: the
+    fastest within the target error (options.max_error); `options`: app.DemoOptions."""
     import sys
 
-    from ..scene import Method
     from .script import ScriptError, load_script
     try:
         script_data = load_script(script) if script is not None else None
@@ -45,12 +45,13 @@ def run_demo(scene: str = "noon_horizon", source: Path | None = None, method=Non
         print(f"atmos demo: {exc}", file=sys.stderr)
         return 2
     try:
-        from .app import run
+        from .app import DemoOptions, run
+        from .frames import RecordingError
     except ImportError as exc:      # glfw, or the shared library it wraps, is missing
         raise DemoUnavailable(f"cannot open a window ({exc}); render images instead with "
                               f"`atmos render --scene NAME`") from None
     try:
-        return run(scene, source, method or Method(), script_data, size, out_dir)
-    except ScriptError as exc:
+        return run(scene, source, method, script_data, size, out_dir, options or DemoOptions())
+    except (ScriptError, RecordingError) as exc:
         print(f"atmos demo: {exc}", file=sys.stderr)
         return 2

@@ -4,16 +4,23 @@ from __future__ import annotations
 import dataclasses
 import json
 import sys
+import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from PIL import Image
 
 from ..heat_scale import LEGEND
+from ..image import DEFAULT_TONE_MAP
 from ..scene import Method, SceneError, scene_to_toml
 from . import controls
+from .choice import DEFAULT_MAX_ERROR, Choice, pair, ranked
 from .controls import DemoState
+from .display import split_column
+from .frames import FrameRecord, FrameStats, Recording, coarse_scale
 from .hot_reload import SourceWatcher
+from .hud import HudContent
 from .input import Input
 from .keymap import help_lines
 from .views import Compositor, FrameReport
@@ -21,13 +28,30 @@ from .window import Window
 
 IDLE_WAIT = 0.25        # seconds between checks for edited shaders while nothing happens
 TIMER_CEILING_MS = 4294.0   # 2^32 ns, less a little: the most a 32-bit timer query can say
+MOTION_COMMANDS = ("climb", "look", "orbit", "sun", "look_at_planet")   # progressive while these act
 
 
-def render_command(path: Path, method: Method, size: tuple[int, int], source: Path | None) -> str:
-    """The `atmos render` command line that renders a saved view the way the window shows it."""
+@dataclass(frozen=True)
+class DemoOptions:
+    hud: bool = True                    # the heads-up display starts on
+    auto: bool = False                  # choose the method: the fastest within max_error
+    max_error: float = DEFAULT_MAX_ERROR
+    progressive: bool = True            # reduced resolution while the view moves
+    stats: Path | None = None           # --stats: per-frame times as JSON
+    record: Path | None = None          # --record: the frames as a video at record_fps
+    record_fps: float = 30.0
+    tone_map: str = DEFAULT_TONE_MAP
+
+
+def render_command(path: Path, method: Method, size: tuple[int, int], source: Path | None,
+                   tone_map: str = DEFAULT_TONE_MAP) -> str:
+    """The `atmos render` command line that renders a saved view the way the window shows it
+    (with the planet's silhouette anti-aliased, which the window does not do)."""
     samples = f"{method.view_samples},{method.light_samples}"
     parts = ["atmos", "render", "--scene", str(path), "--method", method.name, "--samples", samples,
              "--size", f"{size[0]}x{size[1]}"]
+    if tone_map != DEFAULT_TONE_MAP:
+        parts += ["--tone-map", tone_map]
     if method.table_size != Method.table_size:
         parts += ["--table-size", f"{method.table_size[0]}x{method.table_size[1]}"]
     if source is not None:
@@ -41,9 +65,12 @@ def _known(ms: float | None) -> float | None:
 
 class DemoApp:
     def __init__(self, window: Window, state: DemoState, source: Path | None,
-                 out_dir: Path = Path("."), log: Callable[[str], None] | None = None):
+                 out_dir: Path = Path("."), log: Callable[[str], None] | None = None,
+                 options: DemoOptions = DemoOptions()):
         self.window = window
-        self.state = state
+        self.options = options
+        self.state = dataclasses.replace(state, hud=options.hud, max_error=options.max_error,
+                                         auto=options.auto, tone_map=options.tone_map)
         self.source = source
         self.out_dir = out_dir
         self.log = log or (lambda text: print(text, file=sys.stderr, flush=True))
@@ -53,6 +80,14 @@ class DemoApp:
         self.dirty = True
         self.frames = 0
         self.report = FrameReport()
+        self.stats = FrameStats()
+        self.recording = Recording(options.record, options.record_fps) if options.record else None
+        self.moved = False              # a motion command since the last frame
+        self.full_render_ms: float | None = None    # the last full-resolution render's time
+        self.hud_shown: HudContent | None = None    # what the last frame's HUD said
+        self.choices: tuple[Choice, Choice] | None = None
+        if self.state.auto:
+            self.state = self.choose(self.state)
         window.on_key = lambda key, action, mods: self.handle(self.input.key(key, action, mods))
         window.on_button = lambda button, action, mods, x, y: self.handle(
             self.input.mouse_button(button, action, mods, x, y))
@@ -74,35 +109,117 @@ class DemoApp:
                 except SceneError as exc:
                     self.log(f"atmos demo: {exc}")
                     continue
+                if state.auto and (name in ("auto", "max_error") or state.preset != self.state.preset):
+                    state = self.choose(state)
                 if state != self.state:
+                    self.moved |= name in MOTION_COMMANDS
                     self.state, self.dirty = state, True
                     if name == "view" and state.view == "difference":
                         self.log(f"difference view: |left - right| / max(|right|, 1e-3); {LEGEND}")
             elif name == "save":
                 self.save_numbered()
-            elif name == "help":
-                print("\n".join(help_lines()), flush=True)
+            elif name == "fullscreen":
+                self.window.toggle_fullscreen()
+                self.dirty = True
             elif name == "quit":
                 self.window.close_soon()
 
+    def choose(self, state: DemoState) -> DemoState:
+        """The state with the automatic choice of methods for its scene and target error."""
+        started = time.perf_counter()
+        choices = ranked(self.compositor.own.renderer, state.current_scene(), state.max_error)
+        self.choices = pair(choices)
+        left, right = self.choices
+        verdict = (f"the fastest of {len(choices)} within {state.max_error:.2g}" if left.met else
+                   f"none of {len(choices)} is within {state.max_error:.2g}; the most accurate")
+        self.log(f"atmos demo: method {left.method.label} (mean error {left.mean_error:.2%}, "
+                 f"{left.ms:.1f} ms at 160x120), {verdict}; the split's right half "
+                 f"{right.method.label}; measured in {time.perf_counter() - started:.1f} s")
+        # Against the solutions (a student's source), the right half runs the same method.
+        return dataclasses.replace(state, left=left.method, auto=True,
+                                   right=left.method if state.right_solutions else right.method)
+
     # --- frames -----------------------------------------------------------------------
+
+    def _scale(self) -> int:
+        """The progressive level of the next frame (see framework/demo/frames.py)."""
+        if not self.options.progressive or self.recording is not None:
+            return 1
+        if self.moved:
+            return coarse_scale(self.full_render_ms)
+        return max(self.compositor.scale // 2, 1)
 
     def draw(self) -> bool:
         """Render and show the current state; False when the window has no area (minimised)."""
         size = self.window.framebuffer_size
         if size[0] < 1 or size[1] < 1:
             return False
-        self.report = self.compositor.draw(self.state, size, measure=True)
+        started = time.perf_counter()
+        scale = self._scale()
+        self.moved = False
+        self.report = self.compositor.draw(self.state, size, measure=True, scale=scale)
+        self.window.ctx.finish()
+        render_ms = (time.perf_counter() - started) * 1000.0
+        if scale == 1:
+            self.full_render_ms = render_ms
         for side, ms in self.report.gpu_ms.items():
             # A 32-bit nanosecond timer result cannot exceed 2^32 ns; Mesa's llvmpipe answers
             # exactly that for some first draws. Such a time is unknown, not 4.3 seconds.
             if ms is not None and ms >= TIMER_CEILING_MS:
                 self.report.gpu_ms[side] = float("nan")
-        self.window.present(lambda screen: self.compositor.show(self.state, screen))
+        self.hud_shown = self.hud_content(size)
+        self.window.present(lambda screen: self.compositor.show(self.state, screen, self.hud_shown))
         self.window.set_title(self.title())
+        self.window.ctx.finish()
+        ended = time.perf_counter()
+        s = self.state
+        self.stats.add(FrameRecord((ended - started) * 1000.0, render_ms, scale, s.left.label,
+                                   s.right.label if s.view != "single" else None, s.altitude,
+                                   s.sun_angles()[0]), ended)
+        if self.recording is not None:
+            self.recording.add(self.compositor.screenshot(self.state, self.hud_shown))
         self.frames += 1
-        self.dirty = False
+        self.dirty = scale > 1          # keep refining until the full resolution is shown
         return True
+
+    def hud_content(self, size: tuple[int, int]) -> HudContent | None:
+        """What the HUD says about the frame being drawn (None: HUD and key help off)."""
+        s = self.state
+        if not (s.hud or s.key_help):
+            return None
+        keys = tuple(help_lines()) if s.key_help else ()
+        if not s.hud:
+            return HudContent(help=keys)
+        fps, last = self.stats.fps(), self.stats.last_ms()
+        rate = "-- fps" if fps is None else f"{fps:.1f} fps  {last:.1f} ms"
+        level = self.compositor.scale
+        if level > 1:
+            rate += f"  1/{level} res"
+        lines = [rate, s.left.label if s.view == "single" else f"{s.view} view"]
+        if s.auto and self.choices is not None and self.choices[0].method == s.left:
+            choice = self.choices[0]
+            lines.append(f"auto: error {choice.mean_error:.2%} {'<=' if choice.met else '>'} "
+                         f"{s.max_error:.2g}")
+        elevation, azimuth = s.sun_angles()
+        lines += [f"alt {s.altitude:.4g} ({s.altitude_fraction:.3g} T)",
+                  f"sun {elevation:.1f} up, az {azimuth:.0f}",
+                  f"exp {s.scene.exposure:.3g} {s.tone_map}  H: keys"]
+        lines = tuple(lines)
+        label = Method.label.fget
+        right = label(s.right) + (" (solutions)" if s.right_solutions else "")
+        labels, legend = (), None
+        if s.view == "split":
+            mark = {"left": "*" if s.active == "left" else "", "right": "*" if s.active == "right" else ""}
+            labels = ((0, f"{mark['left']}left: {label(s.left)}"),
+                      (split_column(size[0]) + 1, f"{mark['right']}right: {right}"))
+        elif s.view == "difference":
+            figures = f"{label(s.left)} against {right}"
+            if self.report.difference is not None:
+                mean, largest = self.report.difference
+                figures += f": mean {mean:.2%}, max {largest:.3g}"
+            legend = ("|left - right| / max(|right|, 1e-3), largest channel; white: NaN or Inf",
+                      figures)
+        return HudContent(lines, labels, legend, keys)
 
     def update(self) -> None:
         """Draw if anything changed: input, window size, or a shader file."""
@@ -129,13 +246,14 @@ class DemoApp:
     # --- files ------------------------------------------------------------------------
 
     def _ensure_drawn(self) -> None:
-        if self.dirty or self.compositor.targets is None:
+        """Draw until the view is up to date at full resolution."""
+        while self.dirty or self.compositor.targets is None or self.compositor.scale > 1:
             self.draw()
 
     def save_screenshot(self, path: Path) -> None:
         self._ensure_drawn()
         path.parent.mkdir(parents=True, exist_ok=True)
-        Image.fromarray(self.compositor.screenshot(self.state), "RGB").save(path)
+        Image.fromarray(self.compositor.screenshot(self.state, self.hud_shown), "RGB").save(path)
 
     def saved_scene_text(self) -> str:
         scene = self.state.current_scene()
@@ -163,7 +281,13 @@ class DemoApp:
                 "exposure": s.scene.exposure, "mie": s.scene.atmosphere.mie,
                 "terrain": s.scene.planet.terrain, "size": list(self.window.framebuffer_size),
                 "difference": list(self.report.difference) if self.report.difference else None,
-                "shader_errors": self.compositor.errors(), "frames": self.frames}
+                "shader_errors": self.compositor.errors(), "frames": self.frames,
+                "tone_map": s.tone_map, "max_error": s.max_error, "auto": s.auto,
+                "choice": None if self.choices is None else {
+                    side: {"label": c.method.label, "mean_error": c.mean_error, "ms": c.ms}
+                    for side, c in zip(("left", "right"), self.choices)},
+                "fps": self.stats.fps(), "scale": self.compositor.scale,
+                "hud": None if self.hud_shown is None else self.hud_shown.as_dict()}
 
     def save_status(self, path: Path) -> None:
         self._ensure_drawn()
@@ -180,24 +304,43 @@ class DemoApp:
         png, toml = (self.out_dir / f"atmos_demo_{n:03d}{ext}" for ext in (".png", ".toml"))
         self.save_screenshot(png)
         self.save_scene(toml)
-        self.log(f"saved {png} and {toml}; render the view with: "
-                 f"{render_command(toml, self.state.left, self.window.framebuffer_size, self.source)}")
+        command = render_command(toml, self.state.left, self.window.framebuffer_size, self.source,
+                                 self.state.tone_map)
+        self.log(f"saved {png} and {toml}; render the view with: {command}")
+
+    def finish(self) -> None:
+        """Write --stats and --record, when asked for."""
+        if self.options.stats is not None:
+            self.stats.write(self.options.stats, {
+                "renderer": self.window.ctx.info["GL_RENDERER"],
+                "size": list(self.window.framebuffer_size), "progressive": self.options.progressive})
+            self.log(f"atmos demo: {self.stats.summary()['frames']} frame times in {self.options.stats}")
+        if self.recording is not None:
+            written = self.recording.write()
+            self.log(f"atmos demo: {len(self.recording.frames)} frames at "
+                     f"{self.recording.fps:g} fps in {written}")
 
     def release(self) -> None:
         self.compositor.release()
 
 
-def run(scene_name: str, source: Path | None, method: Method, script, size: tuple[int, int],
-        out_dir: Path) -> int:
-    """Open the window on the scene; play the script and exit, or run until it is closed."""
+def run(scene_name: str, source: Path | None, method: Method | None, script,
+        size: tuple[int, int], out_dir: Path, options: DemoOptions = DemoOptions()) -> int:
+    """Open the window on the scene; play the script and exit, or run until it is closed.
+    `method` None: the fastest method within options.max_error (solutions only; a student's
+    source starts with the slow integral)."""
     from .player import play
-    state = controls.initial_state(scene_name, method, source_is_solutions=source is None)
+    if method is None and source is not None:
+        method = Method()
+    options = dataclasses.replace(options, auto=method is None)
+    state = controls.initial_state(scene_name, method or Method(), source_is_solutions=source is None)
     window = Window(script.size if script and script.size else size, "atmos demo")
     app = None
     try:
-        app = DemoApp(window, state, source, out_dir)
+        app = DemoApp(window, state, source, out_dir, options=options)
         if script is not None:
             play(app, script)
+            app.finish()
             return 0
         where = "the reference solutions" if source is None else f"{source}/ over the solutions"
         print(f"atmos demo: {state.scene.name}, shaders from {where}; edits to them reload "
@@ -205,6 +348,7 @@ def run(scene_name: str, source: Path | None, method: Method, script, size: tupl
         while not window.should_close():
             window.wait_events(0.0 if app.dirty else IDLE_WAIT)
             app.update()
+        app.finish()
         return 0
     finally:
         if app is not None:

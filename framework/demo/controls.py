@@ -8,7 +8,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from ..scene import METHODS, Atmosphere, Method, Scene, preset, preset_names, sun_direction
+from ..image import DEFAULT_TONE_MAP, TONE_MAPS
+from ..methods import names as method_names
+from ..scene import Atmosphere, Method, Scene, preset, preset_names, sun_direction
+from .choice import DEFAULT_MAX_ERROR, next_max_error
 from . import rig as rigs
 
 VIEWS = ("single", "split", "difference")
@@ -29,6 +32,11 @@ class DemoState:
     view: str = "single"        # single | split | difference
     active: str = "left"        # which side the method and sample keys change
     mie_on: float = Atmosphere.mie   # Km restored when Mie scattering is switched back on
+    max_error: float = DEFAULT_MAX_ERROR   # target mean relative error of the automatic choice
+    auto: bool = False          # the methods are the automatic choice for max_error
+    tone_map: str = DEFAULT_TONE_MAP
+    hud: bool = True            # the heads-up display is drawn into the picture
+    key_help: bool = False      # the key help is drawn over the picture
 
     @property
     def altitude(self) -> float:
@@ -57,12 +65,17 @@ class DemoState:
         return self.left if side == "left" else self.right
 
 
-def initial_state(scene_name: str, method: Method, source_is_solutions: bool) -> DemoState:
+def initial_state(scene_name: str, method: Method, source_is_solutions: bool,
+                  right: Method | None = None) -> DemoState:
     """The state for a preset (or scene file). With a student's source, the right half compares
-    the same method against the solutions; otherwise it shows the slow integral with more
-    samples, the nearest thing to the truth the GPU renders quickly."""
+    the same method against the solutions; otherwise it shows `right`, by default another
+    course method of the same speed class (the same N; the slow integral's partner is the LUT)."""
     scene = preset(scene_name)
-    right = method if not source_is_solutions else Method("slow", 32, 32)
+    if not source_is_solutions:
+        right = method
+    elif right is None:
+        right = Method("closed" if method.name != "closed" else "lut", method.view_samples,
+                       method.light_samples, method.table_size)
     mie_on = scene.atmosphere.mie if scene.atmosphere.mie > 0.0 else Atmosphere.mie
     return DemoState(preset=scene_name, scene=scene,
                      rig=rigs.rig_from_camera(scene.camera, scene.planet.radius),
@@ -121,12 +134,15 @@ def _active_method(state: DemoState) -> Method:
 
 
 def set_method(state: DemoState, name: str) -> DemoState:
-    return _set_active(state, replace(_active_method(state), name=name))
+    return replace(_set_active(state, replace(_active_method(state), name=name)), auto=False)
 
 
 def cycle_method(state: DemoState, step: int = 1) -> DemoState:
+    """The next method of the registry (framework/methods.py)."""
+    names = method_names()
     current = _active_method(state).name
-    return set_method(state, METHODS[(METHODS.index(current) + step) % len(METHODS)])
+    index = names.index(current) if current in names else -1
+    return set_method(state, names[(index + step) % len(names)])
 
 
 def _scaled(samples: int, factor: float) -> int:
@@ -136,8 +152,23 @@ def _scaled(samples: int, factor: float) -> int:
 def scale_samples(state: DemoState, view_factor: float = 1.0, light_factor: float = 1.0) -> DemoState:
     """Multiply N (view samples) and M (light samples) of the active side, within 1..MAX_SAMPLES."""
     m = _active_method(state)
-    return _set_active(state, replace(m, view_samples=_scaled(m.view_samples, view_factor),
-                                      light_samples=_scaled(m.light_samples, light_factor)))
+    return replace(_set_active(state, replace(m, view_samples=_scaled(m.view_samples, view_factor),
+                                              light_samples=_scaled(m.light_samples, light_factor))),
+                   auto=False)
+
+
+def step_max_error(state: DemoState, step: int) -> DemoState:
+    """The automatic choice's target error a step up or down; the window chooses again."""
+    return replace(state, max_error=next_max_error(state.max_error, step), auto=True)
+
+
+def look_at_planet(state: DemoState) -> DemoState:
+    """Turn the camera to the planet's centre (straight down the local vertical)."""
+    return replace(state, rig=rigs.look(state.rig, 0.0, -rigs.MAX_PITCH - state.rig.pitch))
+
+
+def cycle_tone_map(state: DemoState) -> DemoState:
+    return replace(state, tone_map=TONE_MAPS[(TONE_MAPS.index(state.tone_map) + 1) % len(TONE_MAPS)])
 
 
 def toggle_mie(state: DemoState) -> DemoState:
@@ -196,6 +227,12 @@ _COMMANDS = {
     "view": lambda s, h: cycle_view(s),
     "side": lambda s, h: toggle_active(s),
     "compare": lambda s, h: toggle_compare(s),
+    "max_error": lambda s, step, h: step_max_error(s, step),
+    "auto": lambda s, h: replace(s, auto=True),
+    "look_at_planet": lambda s, h: look_at_planet(s),
+    "tone_map": lambda s, h: cycle_tone_map(s),
+    "hud": lambda s, h: replace(s, hud=not s.hud),
+    "help": lambda s, h: replace(s, key_help=not s.key_help),
 }
 
 

@@ -8,7 +8,7 @@ from typing import Callable
 
 import moderngl
 
-from ..programs import ProgramCache
+from ..programs import ProgramCache, scene_defines
 from ..renderer import Renderer
 from ..scene import Method, Scene
 from ..shader_program import ShaderCompileError
@@ -40,6 +40,10 @@ class ResilientPrograms:
         self._failed: dict[tuple, tuple[dict, Exception]] = {}
         self.errors: dict[tuple, str] = {}       # request -> its current error message
         self.recompiles = 0                      # programs rebuilt because a file changed
+        # Assembling render.frag's source costs 10 to 20 ms of CPU per call: while no file
+        # changes, a frame reuses the program that compiled for the same method and defines.
+        self._ready: dict[tuple, moderngl.Program] = {}
+        self._ready_files: dict | None = None
 
     def _guarded(self, request: tuple, compile_it: Callable[[], moderngl.Program]) -> moderngl.Program:
         files = source_files(self.roots)
@@ -70,10 +74,20 @@ class ResilientPrograms:
         self._good[request], self._good_files[request] = program, files
         return program
 
-    def scene_program(self, scene: Scene, method: Method, *args, **kwargs) -> moderngl.Program:
+    def scene_program(self, scene: Scene, method: Method, aspect: float | None = None) -> moderngl.Program:
+        files = source_files(self.roots)
+        if files != self._ready_files:
+            self._ready, self._ready_files = {}, files
+        defines = scene_defines(scene, method, aspect, self.cache.specialise)
+        key = (method.name, method.table_size, tuple(sorted(defines.items())))
+        if key in self._ready:
+            return self._ready[key]
         request = ("scene", f"render.frag ({method.name})", method.table_size,
                    scene.planet.terrain, scene.atmosphere.mie > 0.0)
-        return self._guarded(request, lambda: self.cache.scene_program(scene, method, *args, **kwargs))
+        program = self._guarded(request, lambda: self.cache.scene_program(scene, method, aspect))
+        if request not in self.errors:
+            self._ready[key] = program
+        return program
 
     def get(self, fragment: str, *args, **kwargs) -> moderngl.Program:
         request = ("get", fragment, repr(args), repr(sorted(kwargs.items())))

@@ -1,7 +1,10 @@
 """Plays a script (framework/demo/script.py) into a running demo through the window's own
-input callbacks, rendering the frames it asks for."""
+input callbacks, rendering the frames it asks for. While recording (--record), a frame is
+drawn after every input event as well: a key's repeats, a drag's cursor moves and each wheel
+notch are one frame each, so a script's motions play out smoothly at the recording's rate."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import glfw
@@ -13,11 +16,25 @@ from .script import Script, ScriptError, Step
 BUTTONS = {"left": glfw.MOUSE_BUTTON_LEFT, "right": glfw.MOUSE_BUTTON_RIGHT}
 
 
+def _recorded_frame(app: DemoApp) -> None:
+    if app.recording is not None:
+        app.draw()
+
+
+def _scroll(app: DemoApp, notches: float) -> None:
+    """The wheel; while recording, one notch (or what is left of one) a frame."""
+    steps = max(math.ceil(abs(notches)), 1) if app.recording is not None else 1
+    for _ in range(steps):
+        app.window.on_scroll(0.0, notches / steps)
+        _recorded_frame(app)
+
+
 def _press(app: DemoApp, step: Step) -> None:
     key, mods = parse_chord(step.value)
     for _ in range(step.options.get("repeat", 1)):
         app.window.on_key(key, glfw.PRESS, mods)
         app.window.on_key(key, glfw.RELEASE, mods)
+        _recorded_frame(app)
 
 
 def _drag(app: DemoApp, step: Step) -> None:
@@ -31,6 +48,7 @@ def _drag(app: DemoApp, step: Step) -> None:
     window.on_button(button, glfw.PRESS, 0, x0, y0)
     for i in range(1, moves + 1):
         window.on_cursor(x0 + dx * i / moves, y0 + dy * i / moves)
+        _recorded_frame(app)
     window.on_button(button, glfw.RELEASE, 0, x0 + dx, y0 + dy)
 
 
@@ -43,7 +61,7 @@ def play(app: DemoApp, script: Script) -> None:
         elif action == "drag":
             _drag(app, step)
         elif action == "scroll":
-            app.window.on_scroll(0.0, step.value)
+            _scroll(app, step.value)
         elif action == "resize":
             if not app.window.resize(*step.value):
                 raise ScriptError(f"step {step.number} (resize): the window did not take the "

@@ -16,6 +16,7 @@ import numpy as np
 from ..metrics import relative_error
 from .controls import DemoState
 from .display import DisplayPass, split_column
+from .hud import HudContent, HudLayer
 from .hot_reload import LiveRenderer
 
 
@@ -66,6 +67,8 @@ class Compositor:
         self.solutions = self.own if source is None else None
         self._report = report
         self.targets: Targets | None = None
+        self.scale = 1              # the last drawn images' progressive level
+        self.hud = HudLayer(ctx)
 
     def renderer(self, side: str, state: DemoState) -> LiveRenderer:
         if side == "right" and state.right_solutions:
@@ -88,35 +91,43 @@ class Compositor:
             self.targets = Targets(self.ctx, size)
         return self.targets
 
-    def draw(self, state: DemoState, size: tuple[int, int], measure: bool = False) -> FrameReport:
-        """Render the state's HDR images at `size` (framebuffer pixels). With `measure`, the
-        difference view also reports the mean and max relative difference."""
+    def draw(self, state: DemoState, size: tuple[int, int], measure: bool = False,
+             scale: int = 1) -> FrameReport:
+        """Render the state's HDR images at `size` (framebuffer pixels), or `scale` times
+        smaller into the textures' lower-left corner (progressive rendering). With `measure`,
+        the difference view at full resolution also reports the mean and max relative
+        difference."""
         targets = self._targets(size)
-        width, height = size
-        split = split_column(width)
+        width, height = (-(-n // scale) for n in size)      # rounded up: every pixel is covered
+        split = split_column(size[0]) // scale
         scene = state.current_scene()
         boxes = {"single": {"left": None},
-                 "split": {"left": (0, 0, split, height), "right": (split, 0, width - split, height)},
+                 "split": {"left": (0, 0, split + 1, height), "right": (split, 0, width - split, height)},
                  "difference": {"left": None, "right": None}}[state.view]
         report = FrameReport()
         for side, box in boxes.items():
             fbo = targets.hdr[side]
+            fbo.viewport = (0, 0, width, height)
             fbo.scissor = box
             report.gpu_ms[side] = self.renderer(side, state).draw(scene, state.method_of(side), fbo)
             fbo.scissor = None
-        if measure and state.view == "difference":
+        self.scale = scale
+        if measure and state.view == "difference" and scale == 1:
             error = relative_error(targets.read_hdr("left"), targets.read_hdr("right")).max(axis=-1)
             report.difference = (float(error.mean()), float(error.max()))
         return report
 
-    def show(self, state: DemoState, framebuffer: moderngl.Framebuffer) -> None:
-        """The display pass of the last drawn images into `framebuffer` (the window's size)."""
+    def show(self, state: DemoState, framebuffer: moderngl.Framebuffer,
+             hud: HudContent | None = None) -> None:
+        """The display pass of the last drawn images into `framebuffer` (the window's size),
+        with `hud` drawn over them (None: no HUD)."""
+        texture = None if hud is None else self.hud.update(hud, self.targets.size)
         self.display.draw(self.targets.texture("left"), self.targets.texture("right"), state.view,
-                          state.scene.exposure, framebuffer)
+                          state.scene.exposure, framebuffer, state.tone_map, self.scale, texture)
 
-    def screenshot(self, state: DemoState) -> np.ndarray:
-        """What the window shows, as 8-bit sRGB levels (H, W, 3), row 0 at the top."""
-        self.show(state, self.targets.display)
+    def screenshot(self, state: DemoState, hud: HudContent | None = None) -> np.ndarray:
+        """What the window shows, as 8-bit levels (H, W, 3), row 0 at the top."""
+        self.show(state, self.targets.display, hud)
         return self.targets.read_display()
 
     def release(self) -> None:
@@ -124,3 +135,4 @@ class Compositor:
             self.targets.release()
             self.targets = None
         self.display.release()
+        self.hud.release()

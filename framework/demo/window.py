@@ -37,6 +37,7 @@ class Window:
                             (glfw.DOUBLEBUFFER, True)):
             glfw.window_hint(hint, value)
         self.handle = glfw.create_window(size[0], size[1], title, None, None)
+        self._windowed = (0, 0, size[0], size[1])       # place and size before full screen
         if not self.handle:
             reason = self._last_error("no OpenGL 3.3 core context")
             glfw.terminate()
@@ -107,6 +108,21 @@ class Window:
                 return True
             time.sleep(0.01)
         return False
+
+    def toggle_fullscreen(self) -> None:
+        """Full screen on the primary monitor at its current mode, or back to the window's
+        former place and size."""
+        if glfw.get_window_monitor(self.handle):
+            x, y, width, height = self._windowed
+            glfw.set_window_monitor(self.handle, None, x, y, width, height, 0)
+            return
+        monitor = glfw.get_primary_monitor()
+        if not monitor:
+            return
+        self._windowed = (*glfw.get_window_pos(self.handle), *self.size)
+        mode = glfw.get_video_mode(monitor)
+        glfw.set_window_monitor(self.handle, monitor, 0, 0, mode.size.width, mode.size.height,
+                                mode.refresh_rate)
 
     def close(self) -> None:
         """Destroy the window (and its context) and end glfw."""
