@@ -15,7 +15,9 @@ compiler, and read its text the same way on every system:
    no macro of the framework's names; conditionals and comments closed inside the file; a
    `\\` line end only inside a directive; every macro the file defines is undefined at its end;
 4. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
-   whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS.
+   whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); macro
+   bodies close the parentheses they open, and a macro call's arguments end before the next
+   directive, so that every call the compiler will expand is seen whole.
 
 Every message is one line, "<file>:<line>: <the rule, what to do>", quoting at most
 QUOTE_CHARS characters of any line (shorten()).
@@ -26,7 +28,6 @@ import re
 import unicodedata
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 
 from ..methods import REGISTRY
 from ..programs import SHADER_DIR, SOLUTIONS_DIR
@@ -36,7 +37,7 @@ MAX_LINES = 5000                # ... and under 100 lines
 MAX_LINE_CHARS = 1000           # ... of at most 105 characters
 MAX_NESTING = 64                # ( [ { open at once; the solutions need fewer than 10
 MAX_MACRO_TOKENS = 10_000       # tokens one macro may expand to
-MAX_EXPANDED_TOKENS = 200_000   # tokens the whole file may expand to (more than 256 KB holds)
+MAX_EXPANDED_TOKENS = MAX_BYTES  # tokens the whole file may expand to: a file without macros is inside
 MAX_MACRO_DEPTH = 100           # macros expanding into each other
 MAX_CHECK_STEPS = 500_000       # tokens the expansion estimate may visit (about a second)
 QUOTE_CHARS = 200
@@ -247,7 +248,7 @@ def find_directives(lines: list[str], code: list[str], open_after: set[int],
             if number + 1 in open_after:
                 raise SubmissionRuleError(f"{display}:{number + 1}: a /* comment that starts on a # line "
                                           f"must end on that line")
-            directive = _DIRECTIVE.match(" ".join(parts))
+            directive = _DIRECTIVE.match("".join(parts))      # `\` and newline removed, as C does
             directives.append(Directive(first + 1, number + 1, directive.group(1),
                                         directive.group(2).strip(), lines[first]))
         number += 1
