@@ -1,35 +1,47 @@
-"""The leaderboard's measures of a scattering shader: its frame time and its error.
+"""The leaderboard's measures of a scattering shader: its frame time and its error, on the
+same frames.
 
 For each scattering assignment that has a [leaderboard] table in its spec, the grader draws
 the student's program (their file, with the reference solutions of the other assignments) at
-that view: the frame time is the median GPU time (timer query) of several draws after a few
-warm-up draws (the first draw of a program has no time on llvmpipe, whose 32-bit query wraps;
-Renderer.draw then says NaN), and the error is the mean relative error of the image against
-the float64 reference renderer (framework.reference.render, framework.metrics.compare).
+VIEWS views drawn afresh for every run, from a generator seeded by os.urandom: a preset of
+the table's `scene` and `scenes`, its sun moved by up to SUN_ELEVATION_JITTER_DEG in elevation
+and SUN_AZIMUTH_JITTER_DEG in azimuth, and an image size within SIZE_JITTER of the table's
+`size` in each dimension. A shader therefore cannot recognise the board's view (by its image
+size, sun or camera) and take a cheaper path there than where it is graded.
 
-The reference image is cached on disk like the solution's renders (reference_images.py), by a
-hash of the scene, the image size and the reference's own source, so it is computed once per
-machine, not once per submission.
+The views are drawn in turn, `warmup` draws in all first (at least one each: the first draw
+compiles the program), then `frames` draws in all, each timed to glFinish; every timed frame
+is read back and its mean relative error against the float64 reference render of
+its view (framework.reference.render, framework.metrics.compare) is measured. The error shown
+is that of the worst frame; the frame time, the median over all timed frames, each scaled to the
+table's `size` by pixel count, is posted only where that worst error is at most `max_error`.
 """
 from __future__ import annotations
 
-import hashlib
 import math
 import os
 import statistics
-from dataclasses import asdict, dataclass
-from pathlib import Path
+import time
+from dataclasses import asdict, dataclass, field
 
+import moderngl
 import numpy as np
 
 from .. import reference
 from ..metrics import compare
 from ..renderer import Renderer
-from ..scene import Method, Scene, preset, scene_to_toml
-from .reference_images import default_cache_dir
+from ..scene import Method, Scene, preset, sun_direction
 from .spec import LeaderboardSpec
 
-REFERENCE_ORDERS = (48, 48)
+# Gauss-Legendre nodes of the reference: orders 12 agree with orders 48 within 2e-5 (relative,
+# worst pixel; 1e-7 on average) on sunset, noon_horizon, into_the_sun, twilight and terminator
+# at a twentieth of the cost (measured), far below the error limits of 1-3%. The views change
+# every run, so the reference is rendered every run.
+REFERENCE_ORDERS = (12, 12)
+VIEWS = 3
+SUN_ELEVATION_JITTER_DEG = 0.5
+SUN_AZIMUTH_JITTER_DEG = 30.0
+SIZE_JITTER = 0.25
 
 
 @dataclass
@@ -37,77 +49,117 @@ class Measurement:
     """What the leaderboard shows of one assignment (None where it could not be measured)."""
     scene: str
     method: str                  # the method's label, e.g. "slow N=32 M=32"
-    size: tuple[int, int]
-    frame_ms: float | None       # median GPU time of one frame
-    error: float | None          # mean relative error against the float64 reference
+    size: tuple[int, int]        # the size frame times are scaled to
+    frame_ms: float | None       # median time of one frame, at `size`
+    error: float | None          # mean relative error of the worst frame against the float64 reference
     max_error: float             # the frame time is posted only at or below this error
     note: str = ""               # why something is missing, for the student
+    views: list[str] = field(default_factory=list)     # the views drawn, for the student
 
     def to_json(self) -> dict:
         return asdict(self)
 
 
-def reference_image(scene: Scene, width: int, height: int, cache_dir: Path | None = None) -> np.ndarray:
-    """framework.reference.render of the scene, cached on disk (float64, H x W x 3)."""
-    source = Path(reference.__file__).read_bytes()
-    key = hashlib.sha256(b"\n".join([scene_to_toml(scene).encode(), f"{width}x{height}".encode(),
-                                     repr(REFERENCE_ORDERS).encode(), source])).hexdigest()[:32]
-    folder = (cache_dir or default_cache_dir()) / "reference-renders"
-    path = folder / f"{key}.npy"
-    if path.exists():
-        try:
-            return np.load(path)
-        except (OSError, ValueError):
-            pass          # a damaged entry is computed again
-    image = reference.render(scene, width, height, REFERENCE_ORDERS)
-    folder.mkdir(parents=True, exist_ok=True)
-    partial = path.with_suffix(f".{os.getpid()}.tmp.npy")
-    np.save(partial, image)
-    os.replace(partial, path)
-    return image
+@dataclass(frozen=True)
+class View:
+    """One view of a run: a preset with its sun moved, at an image size near the table's."""
+    preset: str
+    scene: Scene
+    width: int
+    height: int
+
+    @property
+    def label(self) -> str:
+        x, y, z = self.scene.sun.direction
+        return (f"{self.preset}, sun at {math.degrees(math.asin(y)):.1f} deg elevation, "
+                f"{math.degrees(math.atan2(x, -z)):.0f} deg azimuth, {self.width}x{self.height}")
+
+
+def fresh_generator() -> np.random.Generator:
+    """A generator no submission can predict: seeded from the operating system's entropy."""
+    return np.random.default_rng(int.from_bytes(os.urandom(16), "little"))
+
+
+def draw_views(board: LeaderboardSpec, rng: np.random.Generator) -> list[View]:
+    names = (board.scene, *board.scenes)
+    views = []
+    for _ in range(VIEWS):
+        name = names[int(rng.integers(len(names)))]
+        scene = preset(name)
+        x, y, z = scene.sun.direction
+        elevation = math.degrees(math.asin(y)) + rng.uniform(-SUN_ELEVATION_JITTER_DEG, SUN_ELEVATION_JITTER_DEG)
+        azimuth = math.degrees(math.atan2(x, -z)) + rng.uniform(-SUN_AZIMUTH_JITTER_DEG, SUN_AZIMUTH_JITTER_DEG)
+        width, height = (max(8, round(n * rng.uniform(1 - SIZE_JITTER, 1 + SIZE_JITTER))) for n in board.size)
+        views.append(View(name, scene.with_sun(sun_direction(elevation, azimuth)), width, height))
+    return views
 
 
 def board_method(board: LeaderboardSpec) -> Method:
     return Method(board.method, board.samples[0], board.samples[1])
 
 
-def median_frame_ms(renderer: Renderer, scene: Scene, method: Method, width: int, height: int,
-                    warmup: int, frames: int) -> float | None:
-    """Median GPU time of `frames` draws after `warmup` draws; None if no draw had a time."""
+def timed_frames(renderer: Renderer, views: list[View], method: Method, warmup: int,
+                 frames: int) -> list[list[tuple[float, np.ndarray]]]:
+    """For each view, its share of `frames` (milliseconds to glFinish, HDR image) after its
+    share of `warmup` draws (at least one of each); the views are drawn in turn, so that a
+    change of the machine's load falls on all of them."""
+    warmup, frames = (max(1, math.ceil(total / len(views))) for total in (warmup, frames))
     ctx = renderer.ctx
-    color = ctx.texture((width, height), 4, dtype="f4")
-    framebuffer = ctx.framebuffer(color_attachments=[color])
+    targets = []
+    for view in views:
+        color = ctx.texture((view.width, view.height), 4, dtype="f4")
+        targets.append((color, ctx.framebuffer(color_attachments=[color])))
+    timed: list[list[tuple[float, np.ndarray]]] = [[] for _ in views]
     try:
-        for _ in range(warmup):
-            renderer.draw(scene, method, framebuffer)
-        times = [renderer.draw(scene, method, framebuffer) for _ in range(frames)]
+        for round_ in range(warmup + frames):
+            for view, (_, framebuffer), out in zip(views, targets, timed):
+                ctx.finish()
+                started = time.perf_counter()
+                renderer.draw(view.scene, method, framebuffer)
+                ctx.finish()
+                elapsed_ms = 1e3 * (time.perf_counter() - started)
+                if round_ >= warmup:
+                    out.append((elapsed_ms, read_hdr(framebuffer, view)))
     finally:
-        framebuffer.release()
-        color.release()
-    finite = [t for t in times if math.isfinite(t) and t >= 0.0]
-    return statistics.median(finite) if finite else None
+        for color, framebuffer in targets:
+            framebuffer.release()
+            color.release()
+    return timed
 
 
-def measure(renderer: Renderer, board: LeaderboardSpec) -> Measurement:
-    """Frame time and error of `renderer`'s program at the leaderboard's view. Compile errors
-    propagate (the caller records them); a NaN image gets no entry."""
-    scene = preset(board.scene)
+def read_hdr(framebuffer: moderngl.Framebuffer, view: View) -> np.ndarray:
+    data = framebuffer.read(components=4, dtype="f4")
+    return np.frombuffer(data, dtype=np.float32).reshape(view.height, view.width, 4)[::-1, :, :3].copy()
+
+
+def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator | None = None) -> Measurement:
+    """Frame time and error of `renderer`'s program on views drawn with `rng` (by default one
+    seeded afresh from the system). Compile errors propagate (the caller records them); a
+    frame with NaN or Inf gets no entry."""
+    views = draw_views(board, rng if rng is not None else fresh_generator())
     method = board_method(board)
-    width, height = board.size
-    result = Measurement(board.scene, method.label, (width, height), None, None, board.max_error)
-    image = renderer.render(scene, method, width, height).hdr
-    if not np.isfinite(image).all():
-        result.note = (f"not on the leaderboard: {int((~np.isfinite(image).all(axis=-1)).sum())} "
-                       f"pixels of the {board.scene} view are NaN or Inf")
-        return result
-    error = compare(image, reference_image(scene, width, height), scene.exposure)
-    result.error = error.mean_relative
-    result.frame_ms = median_frame_ms(renderer, scene, method, width, height, board.warmup, board.frames)
-    if result.frame_ms is None:
-        result.note = "the GPU timer gave no time for any frame"
-    elif result.error > board.max_error:
-        result.note = (f"frame time not posted: the mean error {result.error:.2%} is above "
+    result = Measurement(board.scene, method.label, tuple(board.size), None, None, board.max_error,
+                         views=[v.label for v in views])
+    errors, scaled_ms = [], []
+    for view, frames in zip(views, timed_frames(renderer, views, method, board.warmup, board.frames)):
+        truth = reference.render(view.scene, view.width, view.height, REFERENCE_ORDERS)
+        previous, error = None, None
+        for elapsed_ms, image in frames:
+            if not np.isfinite(image).all():
+                result.note = (f"not on the leaderboard: {int((~np.isfinite(image).all(axis=-1)).sum())} "
+                               f"pixels of the view {view.label} are NaN or Inf")
+                return result
+            if previous is None or not np.array_equal(image, previous):
+                error = compare(image, truth, view.scene.exposure).mean_relative
+            previous = image
+            errors.append(error)
+            scaled_ms.append(elapsed_ms * board.size[0] * board.size[1] / (view.width * view.height))
+    result.error = max(errors)
+    if result.error > board.max_error:
+        result.note = (f"frame time not posted: the mean error {result.error:.2%} of the worst frame is above "
                        f"{board.max_error:.2%} (only shaders that are right compete on speed)")
+    else:
+        result.frame_ms = statistics.median(scaled_ms)
     return result
 
 
@@ -135,5 +187,7 @@ def describe(measurement: dict | None) -> str:
     if measurement.get("error") is not None:
         parts.append(f"error {100.0 * measurement['error']:.3g}%")
     size = "x".join(str(v) for v in measurement.get("size", ()))
-    text = f"leaderboard ({measurement['scene']}, {measurement['method']}, {size}): " + (", ".join(parts) or "-")
+    views = len(measurement.get("views") or ())
+    drawn = f", {views} views drawn this run, times scaled to {size}" if views else f", {size}"
+    text = f"leaderboard ({measurement['scene']}, {measurement['method']}{drawn}): " + (", ".join(parts) or "-")
     return text + (f"; {measurement['note']}" if measurement.get("note") else "")

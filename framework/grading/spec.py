@@ -50,12 +50,15 @@ PUBLIC_VISIBILITIES = ("visible",)
 
 @dataclass(frozen=True)
 class LeaderboardSpec:
-    """How a scattering assignment's shader is measured for Gradescope's leaderboard: the
-    median GPU time of `frames` draws of `scene` (after `warmup` draws), and the mean relative
-    error of that image against the float64 reference. The frame time is posted only for a
-    shader whose error is at most `max_error`, so that speed never pays for a wrong answer."""
+    """How a scattering assignment's shader is measured for Gradescope's leaderboard
+    (leaderboard.py): views drawn afresh every run from the presets `scene` and `scenes`, with
+    the sun moved and the image size near `size`; the median time of `frames` draws of each
+    (after `warmup` draws), and the mean relative error of those very frames against the float64
+    reference. The frame time is posted only for a shader whose worst frame's error is at most
+    `max_error`, so that speed never pays for a wrong answer."""
     scene: str
     method: str
+    scenes: tuple[str, ...] = ()        # presets the views are drawn from besides `scene`
     samples: tuple[int, int] = (16, 16)
     size: tuple[int, int] = (128, 96)
     warmup: int = 3
@@ -127,8 +130,10 @@ def _test(table: dict, where: str) -> TestSpec:
 def _leaderboard(table: dict, where: str) -> LeaderboardSpec:
     from ..scene import preset_names
     board = _from_table(LeaderboardSpec, table, where, ("scene", "method"))
-    if board.scene not in preset_names():
-        raise SpecError(f"{where}: unknown scene {board.scene!r}")
+    board = dataclasses.replace(board, scenes=tuple(board.scenes))
+    for scene in (board.scene, *board.scenes):
+        if scene not in preset_names():
+            raise SpecError(f"{where}: unknown scene {scene!r}")
     if board.method not in METHODS:
         raise SpecError(f"{where}: unknown method {board.method!r}")
     if not (isinstance(board.frames, int) and board.frames >= 1 and isinstance(board.warmup, int)
