@@ -137,8 +137,7 @@ class ScatteringTables:
         vao.release()
         framebuffer.release()
         atlas.release()
-        rgb = np.ascontiguousarray(data.reshape(-1, 4)[:, :3])
-        table = self.ctx.texture3d((size.nu * size.mu_s, size.mu, size.r), 3, rgb.tobytes(), dtype="f4")
+        table = self.ctx.texture3d((size.nu * size.mu_s, size.mu, size.r), 4, data.tobytes(), dtype="f4")
         table.filter = (moderngl.LINEAR, moderngl.LINEAR)
         table.repeat_x = table.repeat_y = table.repeat_z = False
         self.ctx.finish()

@@ -46,13 +46,32 @@ class SkyView:
 
     def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
         """Render the table for the scene's camera (with the optical-depth table bound at
-        optical_depth_unit) and bind it to `program`; from above the atmosphere, select the ray march."""
-        self.last_path = path(scene)
-        in_use = self.last_path == TABLE_PATH
-        if in_use:
-            self._render(scene, method)
+        optical_depth_unit) and bind it to `program`; above the table's altitude, select the
+        ray march."""
+        in_use = path(scene) == TABLE_PATH
+        self.bind_with(self.build_program(scene) if in_use else None, program, scene, method)
+
+    def build_program(self, scene: Scene) -> moderngl.Program:
+        """The table's build pass for the scene's model (HAS_MIE where it has Mie)."""
+        return self.programs.get("skyview_build.frag", {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {})
+
+    def bind_with(self, build: moderngl.Program | None, program: moderngl.Program, scene: Scene,
+                  method: Method) -> None:
+        """bind() with the build pass already assembled (None: the ray march): only the
+        frame's GPU work, as the bench times it."""
+        self.last_path = TABLE_PATH if build is not None else MARCH_PATH
+        if build is not None:
+            set_uniforms(build, scene_uniforms(scene, method, *self.size))
+            set_uniforms(build, {"u_skyview_size": tuple(float(s) for s in self.size),
+                                 "u_optical_depth_table": self.optical_depth_unit})
+            self.table()
+            self._framebuffer.use()
+            vao = self.ctx.vertex_array(build, [])
+            vao.render(moderngl.TRIANGLES, vertices=3)
+            vao.release()
+            self.builds += 1
         self.table().use(SKYVIEW_UNIT)
-        set_uniforms(program, {"u_skyview_in_use": int(in_use), "u_skyview_table": SKYVIEW_UNIT,
+        set_uniforms(program, {"u_skyview_in_use": int(build is not None), "u_skyview_table": SKYVIEW_UNIT,
                                "u_skyview_size": tuple(float(s) for s in self.size)})
 
     def table(self) -> moderngl.Texture:
@@ -62,16 +81,3 @@ class SkyView:
             self._table.repeat_x = self._table.repeat_y = False
             self._framebuffer = self.ctx.framebuffer(color_attachments=[self._table])
         return self._table
-
-    def _render(self, scene: Scene, method: Method) -> None:
-        defines = {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {}
-        program = self.programs.get("skyview_build.frag", defines)
-        set_uniforms(program, scene_uniforms(scene, method, *self.size))
-        set_uniforms(program, {"u_skyview_size": tuple(float(s) for s in self.size),
-                               "u_optical_depth_table": self.optical_depth_unit})
-        self.table()
-        self._framebuffer.use()
-        vao = self.ctx.vertex_array(program, [])
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        vao.release()
-        self.builds += 1

@@ -24,7 +24,7 @@ from ..metrics import compare
 from ..precomputed import BUILD_SAMPLES, DEFAULT_TABLE, TableSize
 from ..renderer import Renderer
 from ..scene import Method, preset, preset_names
-from ..skyview import path as skyview_path
+from ..skyview import TABLE_PATH, path as skyview_path
 from ..uniforms import scene_uniforms, set_uniforms
 
 BASELINE = Method("slow", view_samples=8, light_samples=4)
@@ -80,15 +80,21 @@ class RoundRobin:
         self.framebuffer = self.ctx.framebuffer(color_attachments=[self.ctx.texture(self.size, 4, dtype="f4")])
 
     def frame_ms(self, scene, method) -> float:
+        """One frame: the scene pass and, for the sky-view method, its table's pass. The
+        programs' sources are assembled, and static tables bound, before the clock starts."""
         r, ctx = self.renderer, self.ctx
         make_current(ctx)
         program = r.programs.scene_program(scene, method, self.size[0] / self.size[1])
         set_uniforms(program, scene_uniforms(scene, method, *self.size))
         set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
+        r.bind_table(program, scene, method)
+        skyview = r.pre_passes["skyview"]
+        build = skyview.build_program(scene) if method.name == "skyview" and skyview_path(scene) == TABLE_PATH else None
         vao = ctx.vertex_array(program, [])
         ctx.finish()
         started = time.perf_counter()
-        r.bind_table(program, scene, method)      # the sky-view table: rendered in the frame
+        if method.name == "skyview":
+            skyview.bind_with(build, program, scene, method)      # rendered in every frame
         self.framebuffer.use()
         vao.render(moderngl.TRIANGLES, vertices=3)
         ctx.finish()
@@ -126,6 +132,7 @@ def main(argv=None) -> int:
     parser.add_argument("--size", type=int, nargs=2, default=(128, 96), metavar=("W", "H"))
     parser.add_argument("--frames", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="errors only, at 64x48")
+    parser.add_argument("--timing-only", action="store_true", help="frame times only")
     args = parser.parse_args(argv)
     width, height = (64, 48) if args.quick else args.size
     ctx = create_context()
@@ -133,6 +140,9 @@ def main(argv=None) -> int:
     names = preset_names()
     print(f"# Precomputed methods\n\n- machine: {renderer_name(ctx)}\n- default table {DEFAULT_TABLE} "
           f"(r x mu x mu_s x nu), {BUILD_SAMPLES} samples per table ray; errors at {width}x{height}\n")
+    if args.timing_only:
+        print("\n".join(timing_table(renderer, args.frames)) + "\n", flush=True)
+        return 0
     started = time.perf_counter()
     references = {name: reference.render(preset(name), width, height) for name in names}
     print(f"(references rendered in {time.perf_counter() - started:.0f} s)\n", flush=True)
