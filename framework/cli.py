@@ -99,7 +99,8 @@ def cmd_render(args) -> int:
 
 def cmd_gallery(args) -> int:
     from .gallery import run_gallery
-    return run_gallery(args.out, args.size, args.samples, args.scenes, args.method)
+    return run_gallery(args.out, args.size, args.samples, args.scenes, args.method, args.html,
+                       args.tone_map)
 
 
 def is_release() -> bool:
@@ -337,6 +338,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenes", nargs="*", help="presets to render (default: all)")
     p.add_argument("--method", nargs="+", choices=method_names(), metavar="NAME",
                    help="methods to render (default: the course's three; see `atmos methods`)")
+    p.add_argument("--html", action="store_true",
+                   help="also write index.html, a contact sheet with each picture's time and error "
+                        "(every method unless --method)")
+    add_picture_options(p)
     p.set_defaults(run=cmd_gallery)
 
     p = sub.add_parser("grade", help="grade a submission (default assignments/) against the solutions")

@@ -1,47 +1,113 @@
-"""The scene gallery: every preset with every method, beside the float64 reference."""
+"""The scene gallery: every preset with every method, beside the float64 reference; with
+`--html`, a contact sheet (index.html) of the pictures with each one's frame time and error.
+
+Frame times come from the benchmark's frame timer (framework/bench/timing.py: the median of a
+few frames after a warm-up, the wall clock to glFinish on software renderers, the timer query
+on GPUs); errors are against the float64 reference (framework/metrics.py).
+"""
 from __future__ import annotations
 
+import html
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from . import reference
+from .bench.timing import FrameTimer, Job
 from .gl_context import create_context, renderer_name
-from .image import save_png
-from .metrics import compare
+from .image import DEFAULT_TONE_MAP, save_png
+from .methods import names as method_names
+from .metrics import ImageError, compare
 from .renderer import Renderer
 from .scene import METHODS, Method, preset, preset_names
 
+TIMED_FRAMES = 3
+
+
+@dataclass(frozen=True)
+class Cell:
+    picture: str                    # file name in the gallery folder
+    label: str                      # the method's label, or "float64 reference"
+    ms: float | None                # median frame time (None: the CPU reference)
+    error: ImageError | None        # against the reference (None: the reference itself)
+
 
 def run_gallery(out: Path, size: tuple[int, int], samples: int, scenes: list[str] | None,
-                methods: list[str] | None = None) -> int:
-    """`methods`: names of framework/methods.py (default: the course's three)."""
+                methods: list[str] | None = None, html_page: bool = False,
+                tone_map: str = DEFAULT_TONE_MAP) -> int:
+    """`methods`: names of framework/methods.py (default: the course's three; with
+    `html_page`, every method)."""
     width, height = size
     out.mkdir(parents=True, exist_ok=True)
+    methods = methods or list(method_names() if html_page else METHODS)
     ctx = create_context()
     try:
-        return _gallery(ctx, out, width, height, samples, scenes, methods or list(METHODS))
+        rows = _gallery(ctx, out, width, height, samples, scenes, methods, tone_map)
+        name = renderer_name(ctx)
     finally:
         ctx.release()
+    if html_page:
+        page = out / "index.html"
+        page.write_text(contact_sheet(rows, name, size, samples, tone_map), encoding="utf-8")
+        print(f"contact sheet: {page}")
+    return 0
 
 
 def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list[str] | None,
-             methods: list[str]) -> int:
+             methods: list[str], tone_map: str) -> dict[str, list[Cell]]:
     renderer = Renderer(ctx)
+    timer = FrameTimer(ctx, warmup=1, frames=TIMED_FRAMES)
     print(f"renderer: {renderer_name(ctx)}; {width}x{height}, N = M = {samples}; PNGs in {out}/")
-    print(f"{'scene':20s} {'method':28s} {'GPU ms':>8s} {'mean err':>9s} {'p99 err':>9s} {'max lvl':>7s}")
+    print(f"{'scene':20s} {'method':28s} {'ms':>8s} {'mean err':>9s} {'p99 err':>9s} {'max lvl':>7s}")
+    rows = {}
     for name in scenes or preset_names():
         scene = preset(name)
         started = time.perf_counter()
         truth = reference.render(scene, width, height)
-        save_png(out / f"{scene.name}_reference.png", truth, scene.exposure)
+        seconds = time.perf_counter() - started
+        cells = [Cell(f"{scene.name}_reference.png", "float64 reference", None, None)]
+        save_png(out / cells[0].picture, truth, scene.exposure, tone_map)
         print(f"{scene.name:20s} {'float64 reference':28s} {'':>8s} "
-              f"{'':>9s} {'':>9s} {'':>7s}  ({time.perf_counter() - started:.1f} s on the CPU)")
+              f"{'':>9s} {'':>9s} {'':>7s}  ({seconds:.1f} s on the CPU)")
         for method_name in methods:
             method = Method(method_name, samples, samples)
-            renderer.render(scene, method, width, height)        # compile and warm up
-            frame = renderer.render(scene, method, width, height)
-            save_png(out / f"{scene.name}_{method_name}.png", frame.hdr, scene.exposure)
-            error = compare(frame.hdr, truth, scene.exposure)
-            print(f"{'':20s} {method.label:28s} {frame.gpu_ms:8.2f} {error.mean_relative:9.2%} "
-                  f"{error.p99_relative:9.2%} {error.max_display_levels:7d}")
-    return 0
+            frame = renderer.render(scene, method, width, height)        # compiles, warms up
+            ms = timer.time_jobs([Job(renderer, scene, method, width, height)])[0].median_ms
+            cell = Cell(f"{scene.name}_{method_name}.png", method.label, ms,
+                        compare(frame.hdr, truth, scene.exposure))
+            save_png(out / cell.picture, frame.hdr, scene.exposure, tone_map)
+            cells.append(cell)
+            e = cell.error
+            print(f"{'':20s} {method.label:28s} {ms:8.2f} {e.mean_relative:9.2%} "
+                  f"{e.p99_relative:9.2%} {e.max_display_levels:7d}")
+        rows[scene.name] = cells
+    return rows
+
+
+def contact_sheet(rows: dict[str, list[Cell]], renderer: str, size: tuple[int, int],
+                  samples: int, tone_map: str) -> str:
+    """The HTML page: a row per preset, a column per method, each picture captioned."""
+    def caption(cell: Cell) -> str:
+        if cell.error is None:
+            return "float64 reference (CPU)"
+        return (f"{cell.ms:.2f} ms<br>mean {cell.error.mean_relative:.2%}, "
+                f"p99 {cell.error.p99_relative:.2%}")
+
+    body = []
+    for scene, cells in rows.items():
+        items = "".join(
+            f'<td><img src="{html.escape(c.picture)}" alt="{html.escape(scene)} {html.escape(c.label)}">'
+            f"<br><b>{html.escape(c.label)}</b><br>{caption(c)}</td>" for c in cells)
+        body.append(f"<tr><th>{html.escape(scene)}</th>{items}</tr>")
+    return f"""<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>atmos gallery</title>
+<style>body{{font-family:sans-serif;background:#222;color:#ddd}} td,th{{padding:4px;
+vertical-align:top;font-size:12px;text-align:center}} img{{display:block;margin:auto}}</style>
+</head><body>
+<h1>atmos gallery</h1>
+<p>{size[0]}x{size[1]}, N = M = {samples}, tone map {html.escape(tone_map)}, on
+{html.escape(renderer)}. Times: median of {TIMED_FRAMES} frames after a warm-up; errors: mean
+and 99th percentile of the relative error against the float64 reference.</p>
+<table>{''.join(body)}</table>
+</body></html>
+"""

@@ -163,3 +163,26 @@ def test_the_hdr_file_is_the_radiance_as_rendered(renderer, tmp_path):
     assert result.returncode == 0, result.stderr
     expected = renderer.render(preset("from_space"), Method("closed", 4), 48, 36).hdr
     assert np.array_equal(np.load(npy), expected)
+
+
+def test_gallery_html_is_a_contact_sheet_with_times_and_errors(renderer, tmp_path):
+    import re
+    from framework.metrics import compare
+    from framework.scene import Method
+    out = tmp_path / "gallery"
+    result = subprocess.run([sys.executable, "-m", "framework.cli", "gallery", "--html", "--size",
+                             "32x24", "--samples", "2", "--scenes", "sunset", "--method", "closed",
+                             "lut", "--out", str(out)], cwd=PROJECT, capture_output=True, text=True,
+                            timeout=300)
+    assert result.returncode == 0, result.stderr
+    page = (out / "index.html").read_text()
+    pictures = re.findall(r'<img src="([^"]+)"', page)
+    assert pictures == ["sunset_reference.png", "sunset_closed.png", "sunset_lut.png"]
+    assert all((out / p).exists() for p in pictures)
+    scene = preset("sunset")
+    truth = reference.render(scene, 32, 24)
+    for method in (Method("closed", 2, 2), Method("lut", 2, 2)):
+        error = compare(renderer.render(scene, method, 32, 24).hdr, truth, scene.exposure)
+        assert f"<b>{method.label}</b><br>" in page
+        assert f"mean {error.mean_relative:.2%}, p99 {error.p99_relative:.2%}" in page
+    assert len(re.findall(r"[0-9.]+ ms<br>", page)) == 2
