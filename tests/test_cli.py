@@ -113,7 +113,8 @@ def test_json_html_and_gradescope_show_numbers_blocked_tests_and_problems(tmp_pa
     grade.assignments[1].tests[1].number = "5.9"          # a number the grader gave is kept
     reports.write_json(grade, tmp_path / "grade.json")
     data = json.loads((tmp_path / "grade.json").read_text())
-    assert data["blocked_points"] == 40.0 and data["score"] == 30.0
+    assert data["blocked_points"] == 40.0 and data["score"] == 30.0 and data["lost_points"] == 130.0
+    assert [a["lost_points"] for a in data["assignments"]] == [100.0, 30.0]
     lut = data["assignments"][1]
     assert [t["number"] for t in lut["tests"]] == ["5.1", "5.9", "5.3"]
     assert lut["tests"][2]["status"] == "blocked" and lut["tests"][2]["blocked_by"] == "ray_sphere"

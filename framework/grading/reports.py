@@ -135,12 +135,20 @@ def assignment_details(a: AssignmentReport) -> list[str]:
 
 
 def grade_json(grade: GradeReport) -> dict:
-    """The full grade as JSON: every test numbered, each assignment with its problems."""
+    """The full grade as JSON: every test numbered, each assignment with its problems and its
+    points lost apart from those blocked."""
     fill_numbers(grade)
     data = grade.to_json()
     for entry, a in zip(data["assignments"], grade.assignments):
         entry["problems"] = problems(a)
+        entry["lost_points"] = lost_points(a)
+    data["lost_points"] = round(sum(lost_points(a) for a in grade.assignments), 2)
     return data
+
+
+def lost_points(a: AssignmentReport) -> float:
+    """Points lost to the assignment's own work: neither earned nor blocked."""
+    return round(a.max_score - a.score - a.blocked_points, 2)
 
 
 def write_json(grade: GradeReport, path: Path) -> None:
