@@ -7,7 +7,8 @@ Errors: every preset at --size (the float64 reference is rendered once per prese
 size against error and build time: a few sizes of the precomputed table. Frame times: 512x512
 and 1280x720 on four presets, the methods drawn round robin in one process, each frame timed
 from glFinish to glFinish; the precomputed table is built before the timed frames, the
-sky-view table is part of every frame (it is rendered per frame).
+sky-view table is part of every frame (it is rendered per frame). The floor is the same
+program with no in-scattering at all (shaders/no_scattering.glsl): what no method can save.
 """
 from __future__ import annotations
 
@@ -20,7 +21,9 @@ import numpy as np
 
 from .. import reference
 from ..gl_context import create_context, make_current, renderer_name
+from ..methods import method_info
 from ..metrics import compare
+from ..programs import scene_defines
 from ..precomputed import BUILD_SAMPLES, DEFAULT_TABLE, TableSize
 from ..renderer import Renderer
 from ..scene import Method, preset, preset_names
@@ -79,11 +82,34 @@ class RoundRobin:
         self.size = (width, height)
         self.framebuffer = self.ctx.framebuffer(color_attachments=[self.ctx.texture(self.size, 4, dtype="f4")])
 
+    def floor_program(self, scene) -> moderngl.Program:
+        """render.frag without in-scattering (shaders/no_scattering.glsl), specialised as the
+        scene's programs are."""
+        defines = scene_defines(scene, BASELINE, self.size[0] / self.size[1])
+        defines.pop(method_info(BASELINE.name).define)
+        programs = self.renderer.programs
+        return programs._compiled(programs.loader.load("render.frag", defines,
+                                                       {"SCATTERING": "no_scattering.glsl"}))
+
     def frame_ms(self, scene, method) -> float:
         """One frame: the scene pass and, for the sky-view method, its table's pass. The
-        programs' sources are assembled, and static tables bound, before the clock starts."""
+        programs' sources are assembled, and static tables bound, before the clock starts.
+        method None: the floor (no in-scattering)."""
         r, ctx = self.renderer, self.ctx
         make_current(ctx)
+        if method is None:
+            program = self.floor_program(scene)
+            set_uniforms(program, scene_uniforms(scene, BASELINE, *self.size))
+            set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
+            vao = ctx.vertex_array(program, [])
+            ctx.finish()
+            started = time.perf_counter()
+            self.framebuffer.use()
+            vao.render(moderngl.TRIANGLES, vertices=3)
+            ctx.finish()
+            elapsed = (time.perf_counter() - started) * 1e3
+            vao.release()
+            return elapsed
         program = r.programs.scene_program(scene, method, self.size[0] / self.size[1])
         set_uniforms(program, scene_uniforms(scene, method, *self.size))
         set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
@@ -113,17 +139,17 @@ class RoundRobin:
 
 
 def timing_table(renderer: Renderer, frames: int) -> list[str]:
-    timed = (Method("precomputed"), Method("skyview"), BASELINE)
-    lines = ["| preset | size | precomputed ms | skyview ms | slow N=8 M=4 ms | slow / precomputed | "
-             "slow / skyview | skyview path |", "|---|---|---|---|---|---|---|---|"]
+    timed = (Method("precomputed"), Method("skyview"), BASELINE, None)
+    lines = ["| preset | size | precomputed ms | skyview ms | slow N=8 M=4 ms | floor ms | slow / precomputed | "
+             "slow / skyview | slow / floor | skyview path |", "|---|---|---|---|---|---|---|---|---|---|"]
     for width, height in TIMED_SIZES:
         robin = RoundRobin(renderer, width, height)
         jobs = [(preset(name), m) for name in TIMED_PRESETS for m in timed]
         medians = robin.median_ms(jobs, frames)
         for k, name in enumerate(TIMED_PRESETS):
-            pre, sky, slow = medians[3 * k:3 * k + 3]
-            lines.append(f"| {name} | {width}x{height} | {pre:.1f} | {sky:.1f} | {slow:.1f} | "
-                         f"{slow / pre:.1f}x | {slow / sky:.1f}x | {skyview_path(preset(name))} |")
+            pre, sky, slow, floor = medians[4 * k:4 * k + 4]
+            lines.append(f"| {name} | {width}x{height} | {pre:.1f} | {sky:.1f} | {slow:.1f} | {floor:.1f} | "
+                         f"{slow / pre:.1f}x | {slow / sky:.1f}x | {slow / floor:.1f}x | {skyview_path(preset(name))} |")
     return lines
 
 

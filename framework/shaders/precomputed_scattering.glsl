@@ -24,15 +24,18 @@ vec3 in_scattering_precomputed(vec3 eye, vec3 dir, float t_start, float t_end, v
                                out vec3 view_transmittance) {
     vec3 pa = eye + t_start * dir;
     vec3 pb = eye + t_end * dir;
-    view_transmittance = transmittance(optical_depth_between_lut(pa, pb));
-    if (t_end <= t_start) {
-        return vec3(0.0);
-    }
     float to_ground = ground_distance(pa, dir);
     bool meets_ground = to_ground >= 0.0;
     float to_end = meets_ground ? to_ground : max(ray_sphere(pa, dir, u_atmosphere_radius).y, 0.0);
+    bool ends_in_air = t_end - t_start < 0.9999 * to_end;
+    // A segment to the top of the atmosphere is one optical-depth lookup; any other, two.
+    view_transmittance = transmittance(meets_ground || ends_in_air ? optical_depth_between_lut(pa, pb)
+                                                                   : optical_depth_lut(pa, dir));
+    if (t_end <= t_start) {
+        return vec3(0.0);
+    }
     vec3 integral = scattering_table_at(pa, dir, sun_dir, meets_ground);
-    if (t_end - t_start < 0.9999 * to_end) {
+    if (ends_in_air) {
         integral -= view_transmittance * scattering_table_at(pb, dir, sun_dir, meets_ground);
     }
     return scattered_sunlight(dir, sun_dir) * max(integral, vec3(0.0));

@@ -13,11 +13,14 @@ vec3 in_scattering_skyview(vec3 eye, vec3 dir, float t_start, float t_end, vec3 
     if (u_skyview_in_use == 0) {
         return in_scattering_lut(eye, dir, t_start, t_end, sun_dir, view_samples, view_transmittance);
     }
-    view_transmittance = transmittance(optical_depth_between_lut(eye + t_start * dir, eye + t_end * dir));
+    bool meets_ground = ground_distance(eye, dir) >= 0.0;
+    // The camera is in the air: a segment to the top is one optical-depth lookup, to the ground two.
+    view_transmittance = transmittance(meets_ground
+        ? optical_depth_between_lut(eye + t_start * dir, eye + t_end * dir)
+        : optical_depth_lut(eye + t_start * dir, dir));
     if (t_end <= t_start) {
         return vec3(0.0);
     }
-    bool meets_ground = ground_distance(eye, dir) >= 0.0;
     return scattered_sunlight(dir, sun_dir) * skyview_table(eye, dir, sun_dir, meets_ground);
 }
 
