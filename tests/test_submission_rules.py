@@ -44,7 +44,8 @@ def refusal(text: str | bytes, stub: str = LUT_STUB) -> str:
 def test_solutions_and_stubs_pass_unchanged_far_inside_the_bounds(file):
     for text in ((SOLUTIONS_DIR / file).read_text(encoding="utf-8"), STUBS[file]):
         checked = check_student_source(text.encode("utf-8"), file, STUBS[file])
-        assert checked.text == text and checked.notes == ()
+        assert checked.text.startswith(text) and checked.notes == ()
+        assert all(line.startswith("#undef ") for line in checked.text[len(text):].splitlines())
         lines = text.splitlines()
         assert len(text.encode()) * 20 < MAX_BYTES and len(lines) * 20 < MAX_LINES
         assert max(len(line) for line in lines) * 5 < MAX_LINE_CHARS
@@ -350,3 +351,21 @@ def test_compile_messages_quote_a_shortened_line():
     assert text.splitlines() == ["assignments/camera.glsl:3: error: syntax error",
                                  quoted[:QUOTE_CHARS] + "... (5011 characters)",
                                  shorten("framework/shaders/render.frag:9: error: " + "y" * 5000)]
+
+
+def test_a_file_may_define_the_macros_of_its_own_solution_not_those_of_another(tmp_path, monkeypatch):
+    import framework.grading.submission_rules as rules
+    (tmp_path / "camera.glsl").write_text("#define CAMERA_STEPS 4\n")
+    (tmp_path / "terrain.glsl").write_text("#define TERRAIN_STEPS 4\n")
+    monkeypatch.setattr(rules, "SOLUTIONS_DIR", tmp_path)
+    rules.framework_names.cache_clear()
+    try:
+        stub = "#define CAMERA_STEPS 4\nvec3 camera_ray(vec2 pixel) { return vec3(0.0); }\n"
+        check_student_source(b"#define CAMERA_STEPS 8\n", "assignments/camera.glsl", stub)
+        with pytest.raises(SubmissionRuleError, match="TERRAIN_STEPS is a macro of the framework "
+                                                      r"\(assignment file terrain.glsl\)"):
+            check_student_source(b"#define TERRAIN_STEPS 8\n", "assignments/camera.glsl", stub)
+        with pytest.raises(SubmissionRuleError, match="camera_ray is a function of the stub"):
+            check_student_source(b"#define camera_ray(p) p\n", "assignments/camera.glsl", stub)
+    finally:
+        rules.framework_names.cache_clear()

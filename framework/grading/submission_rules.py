@@ -110,7 +110,8 @@ def check_student_source(data: bytes, display: str, stub_text: str) -> StudentSo
     check_characters(lines, display)
     code, open_after = blank_comments(lines, display)
     directives = find_directives(lines, code, open_after, display)
-    defined = check_directives(directives, display, stub_includes(stub_text), reserved_names(stub_text))
+    reserved = reserved_names(stub_text, display.rsplit("/", 1)[-1])
+    defined = check_directives(directives, display, stub_includes(stub_text), reserved)
     check_nesting(code, display)
     check_expansion(code, directives, display)
     undefines = "".join(f"#undef {name}\n" for name in defined)
@@ -389,15 +390,16 @@ def names_of(text: str) -> dict[str, str]:
     return names
 
 
-@lru_cache(maxsize=1)
-def framework_names() -> dict[str, str]:
+@lru_cache(maxsize=8)
+def framework_names(own_file: str = "") -> dict[str, str]:
     """The names of the framework's shaders, the reference solutions (where the project has
-    them) and the stubs a release ships: {name: "the framework's NAME_KIND (file)"}."""
+    them) and the stubs a release ships, but for the solution and stub of `own_file` (the
+    file being checked may define what its own solution defines): {name: what it is}."""
     from .expected import EXPECTED_DIR
     files = sorted(SHADER_DIR.glob("*.*"))
     for folder in (SOLUTIONS_DIR, EXPECTED_DIR / "stubs"):
         if folder.is_dir():
-            files += sorted(folder.glob("*.glsl"))
+            files += sorted(p for p in folder.glob("*.glsl") if p.name != own_file)
     reserved = {info.define: f"the define that selects the method {info.name} (framework/methods.py)"
                 for info in REGISTRY}
     for path in files:
@@ -407,10 +409,13 @@ def framework_names() -> dict[str, str]:
     return reserved
 
 
-def reserved_names(stub_text: str) -> dict[str, str]:
-    reserved = dict(framework_names())
+def reserved_names(stub_text: str, own_file: str) -> dict[str, str]:
+    """The names a file `own_file` with the stub `stub_text` may not define: the framework's,
+    and the functions, uniforms and constants its stub declares (not the stub's own macros)."""
+    reserved = dict(framework_names(own_file))
     for name, kind in names_of(stub_text).items():
-        reserved.setdefault(name, f"{kind} of the stub")
+        if kind != "a macro":
+            reserved.setdefault(name, f"{kind} of the stub")
     return reserved
 
 
