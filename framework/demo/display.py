@@ -12,8 +12,8 @@ from ..programs import SHADER_DIR
 from ..shader_program import compile_program
 from ..shader_source import ShaderLoader, SourceRoot
 
-MODES = {"single": 0, "split": 1, "difference": 2}
-TONE_MAP_CODES = {name: code for code, name in enumerate(TONE_MAPS)}     # display.frag's u_tone_map
+MODES = {"single": 0, "split": 1, "difference": 2}     # display.frag's MODE
+TONE_MAP_CODES = {name: code for code, name in enumerate(TONE_MAPS)}     # display.frag's TONE_MAP
 LEFT_UNIT, RIGHT_UNIT, HUD_UNIT = 1, 2, 3     # texture units (the renderer's table uses unit 0)
 
 
@@ -26,32 +26,43 @@ class DisplayPass:
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         # Only the framework's own folder: a submission cannot shadow the display shader.
-        loader = ShaderLoader([SourceRoot.of(SHADER_DIR, "framework/shaders")])
-        self.program = compile_program(ctx, loader.load("fullscreen.vert"), loader.load("display.frag"))
-        self.vao = ctx.vertex_array(self.program, [])
+        self.loader = ShaderLoader([SourceRoot.of(SHADER_DIR, "framework/shaders")])
+        self.vertex = self.loader.load("fullscreen.vert")
+        self.programs: dict[tuple, tuple[moderngl.Program, moderngl.VertexArray]] = {}
+
+    def _program(self, mode: str, tone_map: str, hud: bool):
+        """display.frag compiled for one view and tone map, with or without the HUD."""
+        key = (mode, tone_map, hud)
+        if key not in self.programs:
+            defines = {"MODE": MODES[mode], "TONE_MAP": TONE_MAP_CODES[tone_map], "HUD": int(hud)}
+            program = compile_program(self.ctx, self.vertex, self.loader.load("display.frag", defines))
+            self.programs[key] = (program, self.ctx.vertex_array(program, []))
+        return self.programs[key]
 
     def draw(self, left: moderngl.Texture, right: moderngl.Texture, mode: str, exposure: float,
              framebuffer: moderngl.Framebuffer, tone_map: str = DEFAULT_TONE_MAP, scale: int = 1,
              hud: moderngl.Texture | None = None) -> None:
         """`scale`: the images were rendered that many times smaller (progressive rendering);
         `hud`: an RGBA texture the framebuffer's size blended on top, or None."""
+        program, vao = self._program(mode, tone_map, hud is not None)
         left.use(LEFT_UNIT)
         right.use(RIGHT_UNIT)
         if hud is not None:
             hud.use(HUD_UNIT)
         values = {"u_left": LEFT_UNIT, "u_right": RIGHT_UNIT, "u_hud": HUD_UNIT,
-                  "u_mode": MODES[mode], "u_split": split_column(framebuffer.viewport[2]),
-                  "u_exposure": float(exposure), "u_tone_map": TONE_MAP_CODES[tone_map],
-                  "u_scale": int(scale), "u_hud_on": int(hud is not None)}
+                  "u_split": split_column(framebuffer.viewport[2]), "u_exposure": float(exposure),
+                  "u_texels_per_pixel": 1.0 / scale}
         for name, value in values.items():
-            if name in self.program:
-                self.program[name].value = value
+            if name in program:
+                program[name].value = value
         framebuffer.use()
-        self.vao.render(moderngl.TRIANGLES, vertices=3)
+        vao.render(moderngl.TRIANGLES, vertices=3)
 
     def release(self) -> None:
-        self.vao.release()
-        self.program.release()
+        for program, vao in self.programs.values():
+            vao.release()
+            program.release()
+        self.programs.clear()
 
 
 def heat_map(left_hdr: np.ndarray, right_hdr: np.ndarray) -> np.ndarray:

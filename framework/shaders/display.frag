@@ -8,26 +8,27 @@
 //   0 oneil   1 - exp(-x), sent to the screen as it is (O'Neil's demo)
 //   1 filmic  ACES fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), then sRGB
 //   2 srgb    1 - exp(-x), then sRGB (12.92 v for v <= 0.0031308, else 1.055 v^(1/2.4) - 0.055)
-// Modes: 0 shows u_left; 1 splits the screen at column u_split (left: u_left, right: u_right,
+// The program is compiled for one view (the define MODE), one tone map (TONE_MAP 0 oneil,
+// 1 filmic, 2 srgb) and with or without the HUD (HUD 1 or 0): llvmpipe runs every branch of a
+// pixel block, and a texture fetch of the screen's size costs milliseconds, so a view reads
+// only the textures it shows.
+// MODE 0 shows u_left; 1 splits the screen at column u_split (left: u_left, right: u_right,
 // with a one-pixel divider on column u_split); 2 shows the heat map of the relative difference
 // |left - right| / max(|right|, 1e-3) (framework/metrics.py), the largest of the three
 // channels, on a logarithmic colour scale: black 1e-4 or less, blue 1e-3, green 1e-2,
 // yellow 1e-1, red 1 or more; NaN or Inf in the left image shows white.
 // The radiance textures are the screen's size. At full resolution (u_scale 1) texel (x, y) is
 // the pixel (x, y); while the view moves the images are rendered u_scale times smaller into the
-// textures' lower-left corner, and pixel (x, y) shows texel (x, y) / u_scale.
+// textures' lower-left corner, and pixel (x, y) shows texel (x, y) / scale.
 // u_hud is the heads-up display, an RGBA image the screen's size (row 0 at the bottom), blended
 // over the picture by its alpha.
 
 uniform sampler2D u_left;       // HDR radiance of the left (or only) image
 uniform sampler2D u_right;      // HDR radiance of the right image, the difference's reference
 uniform sampler2D u_hud;        // the heads-up display, 8-bit RGBA
-uniform int u_mode;             // 0 single, 1 split, 2 difference
 uniform int u_split;            // first pixel column of the right half
 uniform float u_exposure;       // x = exposure * I
-uniform int u_tone_map;         // 0 oneil, 1 filmic, 2 srgb
-uniform int u_scale;            // pixels per rendered texel along each axis (1: full resolution)
-uniform int u_hud_on;           // 1: blend u_hud over the picture
+uniform float u_texels_per_pixel;   // 1 / scale, the rendered texels per pixel along an axis
 
 out vec4 color_out;
 
@@ -57,13 +58,13 @@ vec3 srgb_encode(vec3 linear) {
 // The value sent to the screen for a radiance, by the chosen mapping.
 vec3 display_value(vec3 radiance) {
     vec3 x = u_exposure * max(radiance, vec3(0.0));
-    if (u_tone_map == 1) {
-        return srgb_encode(filmic(x));
-    }
-    if (u_tone_map == 2) {
-        return srgb_encode(exponential(x));
-    }
+#if TONE_MAP == 1
+    return srgb_encode(filmic(x));
+#elif TONE_MAP == 2
+    return srgb_encode(exponential(x));
+#else
     return exponential(x);
+#endif
 }
 
 // Largest per-channel |a - b| / max(|b|, floor); a non-finite `a` counts as huge.
@@ -90,21 +91,22 @@ vec3 heat_color(float difference) {
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    ivec2 texel = pixel / max(u_scale, 1);
-    vec3 left = texelFetch(u_left, texel, 0).rgb;
-    vec3 color;
-    if (u_mode == 2) {
-        color = heat_color(relative_difference(left, texelFetch(u_right, texel, 0).rgb));
-    } else if (u_mode == 1 && pixel.x == u_split) {
-        color = vec3(0.5);
-    } else if (u_mode == 1 && pixel.x > u_split) {
-        color = display_value(texelFetch(u_right, texel, 0).rgb);
-    } else {
-        color = display_value(left);
-    }
-    if (u_hud_on == 1) {
-        vec4 hud = texelFetch(u_hud, pixel, 0);
-        color = mix(color, hud.rgb, hud.a);
-    }
+    // The float product is exact for the powers of two u_scale takes; an integer division
+    // would run one pixel at a time on llvmpipe.
+    ivec2 texel = ivec2((vec2(pixel) + 0.5) * u_texels_per_pixel);
+#if MODE == 2
+    vec3 color = heat_color(relative_difference(texelFetch(u_left, texel, 0).rgb,
+                                                texelFetch(u_right, texel, 0).rgb));
+#elif MODE == 1
+    vec3 color = pixel.x == u_split ? vec3(0.5)
+               : display_value(pixel.x > u_split ? texelFetch(u_right, texel, 0).rgb
+                                                 : texelFetch(u_left, texel, 0).rgb);
+#else
+    vec3 color = display_value(texelFetch(u_left, texel, 0).rgb);
+#endif
+#if HUD
+    vec4 hud = texelFetch(u_hud, pixel, 0);
+    color = mix(color, hud.rgb, hud.a);
+#endif
     color_out = vec4(color, 1.0);
 }

@@ -1,0 +1,77 @@
+"""Frame rates of the demo window, measured with `atmos demo --script ... --stats` under Xvfb:
+
+    python -m framework.bench.demo_fps [--size 640x480] [--frames 20] [--method NAME --samples N]
+
+For noon_horizon, sunset and from_space: the view held still (every frame at full resolution)
+and the sun moving (a key press a frame: progressive resolution); then a flight from sea level
+to space (a wheel notch a frame). Prints the median frame time and the frames per second of
+each, and the method the window chose. Needs xvfb-run (apt-get install xvfb).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+PROJECT = Path(__file__).resolve().parents[2]
+PRESETS = ("noon_horizon", "sunset", "from_space")
+FLIGHT_NOTCHES = 40        # sea level to about 13 T above the top of the atmosphere
+
+
+def scripts(frames: int) -> dict[str, dict]:
+    still = {"step": [{"wait": frames}]}
+    moving = {"step": [{"wait": 1}] + [{"key": "up"}, {"wait": 1}] * frames}
+    flight = {"step": [{"wait": 1}] + [{"scroll": 1}, {"wait": 1}] * FLIGHT_NOTCHES}
+    return {"still": still, "sun moving": moving, "flight": flight}
+
+
+def run(scene: str, script: dict, size: str, extra: list[str], folder: Path) -> dict:
+    path, stats = folder / "script.json", folder / "stats.json"
+    path.write_text(json.dumps(script))
+    command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", sys.executable, "-m",
+               "framework.cli", "demo", "--scene", scene, "--size", size, "--script", str(path),
+               "--stats", str(stats), *extra]
+    result = subprocess.run(command, cwd=folder, capture_output=True, text=True,
+                            env={**os.environ, "PYTHONPATH": str(PROJECT)})
+    if result.returncode != 0:
+        raise SystemExit(f"atmos demo failed: {result.stderr.strip()}")
+    data = json.loads(stats.read_text())
+    data["frames"] = data["frames"][1:]            # the first frame compiles and builds tables
+    return data
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="640x480")
+    parser.add_argument("--frames", type=int, default=20)
+    parser.add_argument("--method", help="a fixed method instead of the automatic choice")
+    parser.add_argument("--samples")
+    args = parser.parse_args()
+    if shutil.which("xvfb-run") is None:
+        print("demo_fps: needs xvfb-run (apt-get install xvfb)", file=sys.stderr)
+        return 2
+    extra = (["--method", args.method] if args.method else []) + \
+        (["--samples", args.samples] if args.samples else [])
+    print(f"atmos demo at {args.size}, load average {os.getloadavg()[0]:.1f} "
+          f"on {os.cpu_count()} CPUs")
+    print(f"{'scene':14s} {'motion':11s} {'method':28s} {'median ms':>9s} {'fps':>6s} {'scales':>10s}")
+    with tempfile.TemporaryDirectory(prefix="atmos-fps-") as tmp:
+        for name, script in scripts(args.frames).items():
+            for scene in (PRESETS if name != "flight" else ("noon_horizon",)):
+                data = run(scene, script, args.size, extra, Path(tmp))
+                times = sorted(f["ms"] for f in data["frames"])
+                median = times[len(times) // 2]
+                scales = sorted({f["scale"] for f in data["frames"]})
+                method = data["frames"][-1]["method"]
+                print(f"{scene:14s} {name:11s} {method:28s} {median:9.1f} {1000.0 / median:6.1f} "
+                      f"{','.join(map(str, scales)):>10s}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
