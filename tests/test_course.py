@@ -120,20 +120,19 @@ def test_release_ships_no_solution_and_grades_without_one(tmp_path):
     assert scores(grade) == {name: load_spec(name).public().max_score for name in ASSIGNMENTS}
     assert "leaderboard (sunset" in graded.stdout
 
-    # Without the solutions the other files are the student's own, and the messages say so.
+    # Without the solutions a test runs the student's own files for the earlier assignments:
+    # the camera alone reaches full marks, and a test needing a broken earlier file is blocked.
     partial = folder_of(tmp_path / "partial" / "assignments",
                         {**expected_stubs(), "camera.glsl": solutions()["camera.glsl"],
-                         "ray_sphere.glsl": solutions()["ray_sphere.glsl"].replace("float b = dot", "float b = dot(")})
+                         "ray_sphere.glsl": solutions()["ray_sphere.glsl"].replace("float b = dot", "float b = dot("),
+                         "scattering_slow.glsl": solutions()["scattering_slow.glsl"]})
     run = atmos_in(out, "grade", str(partial), "--json", str(tmp_path / "partial.json"), "--no-leaderboard")
     grade = json.loads((tmp_path / "partial.json").read_text())
     by_name = {a["assignment"]: a for a in grade["assignments"]}
-    camera = {t["name"]: t for t in by_name["camera"]["tests"]}
-    assert camera["camera_ray: random cameras"]["status"] == "passed"
-    assert "also ran your own" in camera["scene: noon_horizon"]["output"]
-    assert "scattering_closed_form.glsl, scattering_slow.glsl, terrain.glsl are still the stub" in \
-        camera["scene: noon_horizon"]["output"], camera["scene: noon_horizon"]["output"]
-    slow = by_name["scattering_slow"]["tests"][3]["output"]
-    assert "The error is in assignments/ray_sphere.glsl, another assignment's file" in slow, slow
+    assert by_name["camera"]["score"] == load_spec("camera").public().max_score
+    slow = by_name["scattering_slow"]["tests"][3]
+    assert slow["status"] == "blocked" and slow["blocked_by"] == "ray_sphere", slow
+    assert "The error is in assignments/ray_sphere.glsl, another assignment's file" in slow["output"], slow
 
     # The release's own tests pass there (the README's test command).
     tests = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"], cwd=out,

@@ -243,8 +243,8 @@ def judge_convergence(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray]
     first, last = probe.sample_ladder[0], probe.sample_ladder[-1]
     summary = ", ".join(f"{e:.3%} with {n} samples" for n, e in zip(probe.sample_ladder, errors))
     if errors[-1] <= test.rtol and errors[0] >= COARSE_ERROR and errors[0] >= CONVERGENCE_GAIN * errors[-1]:
-        return result(test, 1.0, f"converges as a quadrature does: mean error {summary}")
-    lines = [f"Mean error against the converged float64 integral: {summary}."]
+        return result(test, 1.0, f"converges as a quadrature does: mean deviation {summary}")
+    lines = [f"Mean deviation from the converged float64 integral: {summary}."]
     if errors[-1] > test.rtol:
         lines.append(f"With {last} samples it should be within {test.rtol:.0%}.")
     else:
