@@ -93,9 +93,10 @@ class ScatteringTables:
         self.optical_depth_unit = optical_depth_unit
         self.size = DEFAULT_TABLE
         self.build_samples = BUILD_SAMPLES
-        self._tables: dict[tuple, moderngl.Texture3D] = {}
+        self._tables: dict[tuple, tuple[moderngl.Texture3D, float]] = {}
         self.builds = 0                  # how many tables were built (the cache is tested on it)
-        self.last_build_s = math.nan     # wall-clock seconds of the last build, to glFinish
+        self.last_build_s = math.nan     # wall-clock seconds (to glFinish) that the table get()
+                                         # returned last took to build
 
     def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
         """The precomputed method's pre-pass: the scene's table (built on first use), bound."""
@@ -112,13 +113,15 @@ class ScatteringTables:
         key = (scene.planet.radius, dataclasses.astuple(scene.atmosphere), tuple(optical_depth_size),
                size, build_samples, program.glo)
         if key not in self._tables:
-            self._tables[key] = self._build(program, scene, size, build_samples)
-        return self._tables[key]
+            started = time.perf_counter()
+            table = self._build(program, scene, size, build_samples)
+            self._tables[key] = (table, time.perf_counter() - started)
+        table, self.last_build_s = self._tables[key]
+        return table
 
     def _build(self, program: moderngl.Program, scene: Scene, size: TableSize,
                build_samples: int) -> moderngl.Texture3D:
         a = scene.atmosphere
-        started = time.perf_counter()
         atlas = self.ctx.texture(size.atlas, 4, dtype="f4")
         framebuffer = self.ctx.framebuffer(color_attachments=[atlas])
         set_uniforms(program, {
@@ -141,6 +144,5 @@ class ScatteringTables:
         table.filter = (moderngl.LINEAR, moderngl.LINEAR)
         table.repeat_x = table.repeat_y = table.repeat_z = False
         self.ctx.finish()
-        self.last_build_s = time.perf_counter() - started
         self.builds += 1
         return table
