@@ -85,6 +85,8 @@ def cmd_render(args) -> int:
         # The picture's silhouette is supersampled; the .npy keeps the radiance as rendered.
         picture = frame.hdr if args.no_antialias else antialiased(renderer, scene, method, frame.hdr)
         name = renderer_name(ctx)
+        # The sky-view method says whether its table or the ray march drew the view.
+        path = f" ({renderer.pre_passes['skyview'].last_path})" if method.name == "skyview" else ""
     finally:
         ctx.release()
     out = args.out or Path(f"{scene.name}_{method.name}.png")
@@ -92,7 +94,7 @@ def cmd_render(args) -> int:
     if args.hdr:
         save_hdr(args.hdr, frame.hdr)
     gpu = "GPU time unknown (first draw)" if math.isnan(frame.gpu_ms) else f"GPU {frame.gpu_ms:.2f} ms"
-    print(f"{scene.name}: {method.label}, {width}x{height}, {gpu} "
+    print(f"{scene.name}: {method.label}{path}, {width}x{height}, {gpu} "
           f"on {name} -> {out}" + (f", {args.hdr}" if args.hdr else ""))
     return 0
 
