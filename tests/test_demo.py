@@ -633,10 +633,11 @@ def test_look_at_planet_points_the_camera_at_the_centre():
 
 def test_progressive_scale_fits_the_frame_budget():
     from framework.demo.frames import coarse_scale
-    assert coarse_scale(None) == 1 and coarse_scale(20.0, 33.0) == 1
-    assert coarse_scale(100.0, 33.0) == 2           # 100 / 4 = 25 ms
-    assert coarse_scale(400.0, 33.0) == 4           # 400 / 16 = 25 ms
-    assert coarse_scale(1e6, 33.0) == 8             # the coarsest there is
+    assert coarse_scale(None) == 1 and coarse_scale(20.0, 0.0, 33.0) == 1
+    assert coarse_scale(100.0, 0.0, 33.0) == 2      # 100 / 4 = 25 ms
+    assert coarse_scale(100.0, 10.0, 33.0) == 4     # 25 + 10 > 33; 100 / 16 + 10 = 16 ms
+    assert coarse_scale(400.0, 0.0, 33.0) == 4      # 400 / 16 = 25 ms
+    assert coarse_scale(1e6, 0.0, 33.0) == 8        # the coarsest there is
 
 
 def test_frame_stats_summary_and_rate():
@@ -690,10 +691,11 @@ def test_stats_and_recording_hold_every_frame_at_a_fixed_rate(xvfb_run, tmp_path
     assert video.exists()
     if video.suffix == ".webp":
         with Image.open(video) as movie:
-            assert movie.n_frames == 12 and movie.size == (64, 48)
-            movie.seek(11)
+            # WebP merges identical frames into one that lasts longer: the length is what counts.
+            assert movie.size == (64, 48) and 2 <= movie.n_frames <= 12
+            movie.seek(movie.n_frames - 1)
             movie.load()
-            assert movie.info["timestamp"] == 11 * 100              # 10 frames a second
+            assert movie.info["timestamp"] + movie.info["duration"] == 12 * 100   # 10 a second
 
 
 def test_stats_show_progressive_levels_refining_to_full_resolution(xvfb_run, tmp_path):

@@ -28,6 +28,8 @@ from .window import Window
 
 IDLE_WAIT = 0.25        # seconds between checks for edited shaders while nothing happens
 TIMER_CEILING_MS = 4294.0   # 2^32 ns, less a little: the most a 32-bit timer query can say
+RATE_REFRESH_S = 0.25   # the HUD's frame rate is updated four times a second
+NO_RATE = "-- fps"      # before the first frame has been timed
 MOTION_COMMANDS = ("climb", "look", "orbit", "sun", "look_at_planet")   # progressive while these act
 
 
@@ -85,6 +87,7 @@ class DemoApp:
         self.moved = False              # a motion command since the last frame
         self.full_render_ms: float | None = None    # the last full-resolution render's time
         self.hud_shown: HudContent | None = None    # what the last frame's HUD said
+        self.rate_shown = (-RATE_REFRESH_S, NO_RATE)    # when the HUD's frame rate was updated
         self.choices: tuple[Choice, Choice] | None = None
         if self.state.auto:
             self.state = self.choose(self.state)
@@ -146,7 +149,8 @@ class DemoApp:
         if not self.options.progressive or self.recording is not None:
             return 1
         if self.moved:
-            return coarse_scale(self.full_render_ms)
+            last = self.stats.records[-1] if self.stats.records else None
+            return coarse_scale(self.full_render_ms, last.ms - last.render_ms if last else 0.0)
         return max(self.compositor.scale // 2, 1)
 
     def draw(self) -> bool:
@@ -190,8 +194,12 @@ class DemoApp:
         keys = tuple(help_lines()) if s.key_help else ()
         if not s.hud:
             return HudContent(help=keys)
-        fps, last = self.stats.fps(), self.stats.last_ms()
-        rate = "-- fps" if fps is None else f"{fps:.1f} fps  {last:.1f} ms"
+        now = time.perf_counter()
+        # Updated a few times a second: a readable figure, and the HUD is not redrawn each frame.
+        if now - self.rate_shown[0] >= RATE_REFRESH_S or self.rate_shown[1] == NO_RATE:
+            fps, last = self.stats.fps(), self.stats.last_ms()
+            self.rate_shown = (now, NO_RATE if fps is None else f"{fps:.1f} fps  {last:.1f} ms")
+        rate = self.rate_shown[1]
         level = self.compositor.scale
         if level > 1:
             rate += f"  1/{level} res"

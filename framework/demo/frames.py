@@ -3,7 +3,7 @@
 
 Progressive rendering: while the camera or the sun moves, a frame is rendered `scale` times
 smaller along each axis, the smallest power of two whose estimated time (the last full frame's
-time over scale^2) fits the frame budget; once nothing moves, each frame halves the scale until
+render time over scale^2, plus the last frame's time besides rendering) fits the frame budget; once nothing moves, each frame halves the scale until
 the full resolution is back.
 
 A recording holds one picture per drawn frame and plays them at a fixed frame rate, so a tour
@@ -82,11 +82,14 @@ class FrameStats:
         path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
 
 
-def coarse_scale(full_render_ms: float | None, budget_ms: float = FRAME_BUDGET_MS) -> int:
-    """The smallest scale whose estimated render time, full_render_ms / scale^2, fits."""
+def coarse_scale(full_render_ms: float | None, overhead_ms: float = 0.0,
+                 budget_ms: float = FRAME_BUDGET_MS) -> int:
+    """The smallest scale whose estimated frame time fits the budget: the full-resolution
+    render's time over scale^2, plus what a frame costs besides rendering (display, HUD, swap)."""
     if full_render_ms is None:
         return 1
-    return next((s for s in SCALES if full_render_ms / (s * s) <= budget_ms), SCALES[-1])
+    return next((s for s in SCALES if full_render_ms / (s * s) + overhead_ms <= budget_ms),
+                SCALES[-1])
 
 
 class RecordingError(ValueError):
