@@ -274,7 +274,7 @@ def read_grade(folder: Path) -> dict | None:
 def finish(student: Student, specs: dict, chosen: list[str], out: Path, html: bool) -> str:
     """Write the student's grade.json and report.html; return a one-line summary."""
     from ..grading import reports
-    from ..grading.runner import GradeReport
+    from ..grading.runner import grade_report
     from .submission_upload import with_own_names
     folder = out / "students" / student.student
     shutil.rmtree(folder, ignore_errors=True)
@@ -287,8 +287,8 @@ def finish(student: Student, specs: dict, chosen: list[str], out: Path, html: bo
                           notes=student.notes)
             (folder / GRADE_FILE).write_text(json.dumps(record, indent=1))
             return f"not graded: {student.failure}"
-        grade = GradeReport(student.student, [student.reports[n] for n in chosen],
-                            student.notes + [n for n in _folder_notes(student, specs, chosen)], seconds)
+        grade = grade_report(student.student, [student.reports[n] for n in chosen],
+                             student.notes + [n for n in _folder_notes(student, specs, chosen)], seconds)
         if student.prepared is not None:
             with_own_names(grade, student.prepared)
         record.update(status="graded", failure="", **reports.grade_json(grade))

@@ -229,7 +229,6 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
     tables the probes bind, and the pristine stubs. Returns the manifest."""
     import tempfile
     from ..gl_context import renderer_name
-    from ..scene import preset
     from ..stubs import expected_stubs
     from .probes import make_probe
     stubs = expected_stubs()
@@ -263,8 +262,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                             np.save(folder / relative, data)
                             manifest["tables"][key] = relative
                     continue
-                scene = preset(test.scene)
-                method = Method(test.method, test.samples[0], test.samples[1])
+                scene, method = test.preset_scene, test.render_method
                 width, height = test.size
                 arrays = {}
                 if assignment in STANDINS:

@@ -307,10 +307,19 @@ def grade_submission(submission: Path, assignments: list[str] | None = None, ima
         needed = sorted({name for a in reports for t in a.tests for name in t.uses} - set(chosen),
                         key=ASSIGNMENTS.index)
         prerequisites = {a.assignment: a for a in reports + grade(needed)}
-    mark_blocked(reports, prerequisites)
-    numbered(reports)
     notes = submission_notes(submission, specs, chosen)
     note = release_note()
     if note:
         notes.append(note)
-    return GradeReport(str(submission), reports, notes, round(time.perf_counter() - started, 2))
+    return grade_report(str(submission), reports, notes, time.perf_counter() - started, prerequisites)
+
+
+def grade_report(submission: str, reports: list[AssignmentReport], notes: list[str], seconds: float,
+                 prerequisites: dict[str, AssignmentReport] | None = None) -> GradeReport:
+    """The grade of a submission from its assignments' reports, the one way every caller (the
+    command line, class grading, Gradescope, the throughput bench) makes it: tests numbered in
+    the handout's order, tests blocked by a failing earlier assignment marked (with the
+    `prerequisites`' reports, by default the graded ones)."""
+    mark_blocked(reports, prerequisites or {a.assignment: a for a in reports})
+    numbered(reports)
+    return GradeReport(submission, reports, notes, round(seconds, 2))

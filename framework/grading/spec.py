@@ -8,10 +8,11 @@ from __future__ import annotations
 import dataclasses
 import tomllib
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 from ..programs import ASSIGNMENTS
-from ..scene import METHODS
+from ..scene import METHODS, Method, Scene, preset
 
 SPEC_DIR = Path(__file__).parent / "specs"
 VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
@@ -41,6 +42,15 @@ class TestSpec:
     tolerance: float = 0.02             # per pixel, relative (absolute below the radiance floor)
     full_marks_fraction: float = 0.99   # share of informative pixels that earns full marks
     zero_marks_fraction: float = 0.5    # and the share at or below which it earns none
+
+    # A scene test's scene and method, resolved once from the names above.
+    @cached_property
+    def preset_scene(self) -> Scene:
+        return preset(self.scene)
+
+    @cached_property
+    def render_method(self) -> Method:
+        return Method(self.method, self.samples[0], self.samples[1])
 
 
 # Tests a student release ships (framework/course/release.py): the others are graded on

@@ -29,7 +29,7 @@ from ..glsl_interface import defined_functions
 from ..methods import method_info
 from ..programs import ASSIGNMENTS, scene_defines
 from ..renderer import Renderer
-from ..scene import Method, preset
+from ..scene import Method
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError
 from ..uniforms import scene_uniforms
@@ -126,7 +126,7 @@ class AssignmentGrader:
                 files = list(loader.load("standin.frag", {STANDINS[self.spec.assignment]: 1},
                                          STANDIN_FILES[self.spec.assignment]).files)
             else:
-                scene, method = preset(test.scene), Method(test.method, test.samples[0], test.samples[1])
+                scene, method = test.preset_scene, test.render_method
                 files = list(self.student.programs.scene_source(scene, method, test.size[0] / test.size[1]).files)
                 builder = method_info(method.name).table_builder
                 if builder is not None:
@@ -179,8 +179,7 @@ class AssignmentGrader:
 
     # -- scene tests -----------------------------------------------------------------------
     def scene(self, test: TestSpec) -> TestResult:
-        scene = preset(test.scene)
-        method = Method(test.method, test.samples[0], test.samples[1])
+        scene, method = test.preset_scene, test.render_method
         width, height = test.size
         expected, stub, baseline = self.expected.images(self.spec.assignment, test.name, scene, method,
                                                         width, height)
