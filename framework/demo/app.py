@@ -30,6 +30,7 @@ IDLE_WAIT = 0.25        # seconds between checks for edited shaders while nothin
 TIMER_CEILING_MS = 4294.0   # 2^32 ns, less a little: the most a 32-bit timer query can say
 RATE_REFRESH_S = 0.25   # the HUD's frame rate is updated four times a second
 NO_RATE = "-- fps"      # before the first frame has been timed
+COMPACT_HUD_HEIGHT = 200    # pixels: a lower window shows only the frame rate and the method
 MOTION_COMMANDS = ("climb", "look", "orbit", "sun", "look_at_planet")   # progressive while these act
 
 
@@ -212,7 +213,7 @@ class DemoApp:
         lines += [f"alt {s.altitude:.4g} ({s.altitude_fraction:.3g} T)",
                   f"sun {elevation:.1f} up, az {azimuth:.0f}",
                   f"exp {s.scene.exposure:.3g} {s.tone_map}  H: keys"]
-        lines = tuple(lines)
+        lines = tuple(lines if size[1] >= COMPACT_HUD_HEIGHT else lines[:2])
         label = Method.label.fget
         right = label(s.right) + (" (solutions)" if s.right_solutions else "")
         labels, legend = (), None

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from PIL import Image
+from PIL import Image, ImageOps
 
 FRAME_BUDGET_MS = 1000.0 / 30.0     # the frame time aimed at while the view moves
 SCALES = (1, 2, 4, 8)
@@ -105,7 +105,11 @@ class Recording:
         self.frames: list[Image.Image] = []
 
     def add(self, picture: np.ndarray) -> None:
-        self.frames.append(Image.fromarray(picture, "RGB"))
+        """A frame; after a resize, fitted into the first frame's size (black bars)."""
+        frame = Image.fromarray(picture, "RGB")
+        if self.frames and frame.size != self.frames[0].size:
+            frame = ImageOps.pad(frame, self.frames[0].size, color=(0, 0, 0))
+        self.frames.append(frame)
 
     def write(self) -> Path:
         """The file written: `path`, or the same name as .webp when MP4 cannot be written."""
