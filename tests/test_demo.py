@@ -717,3 +717,17 @@ def test_max_error_must_be_a_fraction(tmp_path):
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "--max-error: expected a fraction" in result.stderr
+
+
+def test_window_default_method_is_the_fastest_within_the_target(xvfb_run, tmp_path):
+    script = tmp_path / "auto.json"
+    script.write_text(json.dumps({"size": [64, 48], "step": [{"status": "auto.json"}]}))
+    result = _demo(xvfb_run, ["--scene", "from_space", "--max-error", "0.02", "--script", str(script)],
+                   tmp_path, timeout=300)
+    assert result.returncode == 0, result.stderr
+    status = _status(tmp_path, "auto")
+    assert status["auto"] and status["max_error"] == 0.02
+    left, right = status["choice"]["left"], status["choice"]["right"]
+    assert left["label"] == status["left"]["label"] and right["label"] == status["right"]["label"]
+    assert left["mean_error"] <= 0.02 and status["left"]["method"] != status["right"]["method"]
+    assert f"method {left['label']} (mean error" in result.stderr

@@ -134,8 +134,8 @@ class DemoApp:
         choices = ranked(self.compositor.own.renderer, state.current_scene(), state.max_error)
         self.choices = pair(choices)
         left, right = self.choices
-        verdict = (f"the fastest of {len(choices)} within {state.max_error:.2g}" if left.met else
-                   f"none of {len(choices)} is within {state.max_error:.2g}; the most accurate")
+        verdict = (f"the fastest of {len(choices)} within {100 * state.max_error:g}%" if left.met else
+                   f"none of {len(choices)} is within {100 * state.max_error:g}%; the most accurate")
         self.log(f"atmos demo: method {left.method.label} (mean error {left.mean_error:.2%}, "
                  f"{left.ms:.1f} ms at 160x120), {verdict}; the split's right half "
                  f"{right.method.label}; measured in {time.perf_counter() - started:.1f} s")
@@ -208,7 +208,7 @@ class DemoApp:
         if s.auto and self.choices is not None and self.choices[0].method == s.left:
             choice = self.choices[0]
             lines.append(f"auto: error {choice.mean_error:.2%} {'<=' if choice.met else '>'} "
-                         f"{s.max_error:.2g}")
+                         f"{100 * s.max_error:g}%")
         elevation, azimuth = s.sun_angles()
         lines += [f"alt {s.altitude:.4g} ({s.altitude_fraction:.3g} T)",
                   f"sun {elevation:.1f} up, az {azimuth:.0f}",
