@@ -161,7 +161,11 @@ def run_limited(command: list[str], env: dict, cpu_seconds: float, memory_bytes:
 
     timer = threading.Timer(wall_seconds, backstop)
     timer.start()
-    os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOWAIT)     # exited, not yet reaped
+    try:
+        os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOWAIT)     # exited, not yet reaped
+    except BaseException:          # interrupted: the worker must not outlive the grader
+        backstop()
+        raise
     with reaped:
         timer.cancel()
         _, status, usage = os.wait4(process.pid, 0)
