@@ -15,6 +15,12 @@ float optical_depth_split_rule(vec3 a, vec3 b, int n) {
     return sum * length(offset) / (float(n) * atmosphere_thickness());
 }
 
+// D(P Pc) from p towards the sun to the top of the atmosphere, with the same rule.
+float optical_depth_to_sun_split(vec3 p, vec3 sun_dir, int n) {
+    float to_top = max(ray_sphere(p, sun_dir, u_atmosphere_radius).y, 0.0);
+    return optical_depth_split_rule(p, p + to_top * sun_dir, n);
+}
+
 // Iv and view_transmittance as in_scattering_slow, the outer sum over the lit pieces.
 vec3 in_scattering_slow_split(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                               int view_samples, int light_samples, out vec3 view_transmittance) {
@@ -25,8 +31,7 @@ vec3 in_scattering_slow_split(vec3 eye, vec3 dir, float t_start, float t_end, ve
     for (int i = 0; i < view_samples; ++i) {
         vec2 node = lit_node(lit, i);                      // distance along the ray, weight
         vec3 p = eye + node.x * dir;
-        float to_top = max(ray_sphere(p, sun_dir, u_atmosphere_radius).y, 0.0);
-        float depth = optical_depth_split_rule(p, p + to_top * sun_dir, light_samples)
+        float depth = optical_depth_to_sun_split(p, sun_dir, light_samples)
                     + optical_depth_split_rule(pa, p, light_samples);
         sum += node.y * density(altitude(p)) * exp(-extinction * depth);
     }
@@ -36,5 +41,4 @@ vec3 in_scattering_slow_split(vec3 eye, vec3 dir, float t_start, float t_end, ve
 
 #define IN_SCATTERING(eye, dir, t0, t1, view_t) \
     in_scattering_slow_split(eye, dir, t0, t1, u_sun_dir, u_view_samples, u_light_samples, view_t)
-#define OPTICAL_DEPTH_TO_SUN(p) \
-    optical_depth_split_rule(p, p + max(ray_sphere(p, u_sun_dir, u_atmosphere_radius).y, 0.0) * u_sun_dir, u_light_samples)
+#define OPTICAL_DEPTH_TO_SUN(p) optical_depth_to_sun_split(p, u_sun_dir, u_light_samples)

@@ -47,7 +47,8 @@ vec2 shadow_interval(vec3 origin, vec3 dir, float length_, vec3 sun_dir) {
 
 // The sunlit parts of a view segment: distances [first.x, first.y] and [second.x, second.y]
 // along the ray from its start t_start, and how many of the n quadrature nodes the first one
-// gets: in proportion to its length, at least one for a piece that is not empty. Without
+// gets: in proportion to its length, at least one for a piece that is not empty (for n >= 2;
+// a single node goes to the first piece that is not empty). Without
 // HAS_SHADOW (framework/programs.py: no point of the view can be in the planet's shadow) the
 // shadow is not looked for, and the pieces are those of an empty shadow, bit for bit.
 struct LitPieces {
