@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..gl_context import renderer_name
+from ..methods import method_info
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
 from ..uniforms import scene_uniforms
@@ -26,8 +27,9 @@ class ReferenceImages:
 
     def key(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int) -> str:
         program_source = renderer.programs.scene_source(scene, method, width / height).text
-        if method.name == "lut":
-            program_source += renderer.programs.loader.load("lut_build.frag").text
+        builder = method_info(method.name).table_builder
+        if builder is not None:
+            program_source += renderer.programs.loader.load(builder).text
         uniforms = scene_uniforms(scene, method, width, height)
         parts = [program_source, scene_to_toml(scene), json.dumps(uniforms, sort_keys=True, default=str),
                  repr(method), renderer_name(renderer.ctx)]
