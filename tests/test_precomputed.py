@@ -16,12 +16,13 @@ from framework.skyview import MARCH_PATH, TABLE_PATH, path
 from framework.uniforms import scene_uniforms
 
 SIZE = (64, 48)
-# The stated bound of both methods: 1% mean relative error. Measured at 64x48 on llvmpipe
-# (framework/bench/precomputed.py): precomputed 0.04% (from_space) to 0.47% (twilight),
-# sky-view 0.08% (sunset) to 0.54% (twilight).
-BOUND = 0.01
-PRECOMPUTED_PRESETS = ("noon_horizon", "twilight", "terminator", "from_space", "real_earth")
-SKYVIEW_PRESETS = ("noon_horizon", "sunset", "twilight", "into_the_sun")
+# Mean relative error against the float64 reference at 64x48, about twice what llvmpipe gives
+# (framework/bench/precomputed.py; README, "After O'Neil"); the methods' stated bound is 1%.
+PRECOMPUTED_BOUND = {"noon_horizon": 0.0015, "twilight": 0.01, "terminator": 0.008,
+                     "from_space": 0.001, "real_earth": 0.003}
+SKYVIEW_BOUND = {"noon_horizon": 0.004, "sunset": 0.002, "twilight": 0.01, "into_the_sun": 0.004}
+PRECOMPUTED_PRESETS = tuple(PRECOMPUTED_BOUND)
+SKYVIEW_PRESETS = tuple(SKYVIEW_BOUND)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +37,7 @@ def test_precomputed_table_matches_the_float64_reference(solution_renderer, trut
     frame = solution_renderer.render(scene, Method("precomputed"), *SIZE)
     error = compare(frame.hdr, truths[name], scene.exposure)
     assert error.non_finite == 0
-    assert error.mean_relative < BOUND, f"{name}: {error}"
+    assert error.mean_relative < PRECOMPUTED_BOUND[name], f"{name}: {error}"
 
 
 @pytest.mark.parametrize("name", SKYVIEW_PRESETS)
@@ -45,7 +46,7 @@ def test_skyview_table_matches_the_float64_reference_on_the_ground(solution_rend
     assert path(scene) == TABLE_PATH
     frame = solution_renderer.render(scene, Method("skyview"), *SIZE)
     error = compare(frame.hdr, truths[name], scene.exposure)
-    assert error.mean_relative < BOUND, f"{name}: {error}"
+    assert error.mean_relative < SKYVIEW_BOUND[name], f"{name}: {error}"
 
 
 @pytest.mark.parametrize("method", ("precomputed", "skyview"))
