@@ -96,6 +96,12 @@ class Renderer:
         if pre_pass is not None:
             pre_pass.bind(program, scene, method)
 
+    def repeat_frame_passes(self, method: Method) -> bool:
+        """Run again the pass a method makes every frame (the sky-view table), after
+        bind_table, for a frame timer that binds outside its clock; True if one drew (into
+        its own framebuffer: the caller binds its framebuffer again)."""
+        return method.name == "skyview" and self.pre_passes["skyview"].redraw()
+
     def render(self, scene: Scene, method: Method, width: int, height: int) -> Frame:
         make_current(self.ctx)
         framebuffer = self._target(width, height)

@@ -43,6 +43,7 @@ class SkyView:
         self._framebuffer: moderngl.Framebuffer | None = None
         self.builds = 0
         self.last_path = ""
+        self._last_bind: tuple | None = None      # what bind_with drew last, for redraw()
 
     def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
         """Render the table for the scene's camera (with the optical-depth table bound at
@@ -60,6 +61,7 @@ class SkyView:
         """bind() with the build pass already assembled (None: the ray march): only the
         frame's GPU work, as the bench times it."""
         self.last_path = TABLE_PATH if build is not None else MARCH_PATH
+        self._last_bind = (build, program, scene, method)
         if build is not None:
             set_uniforms(build, scene_uniforms(scene, method, *self.size))
             set_uniforms(build, {"u_skyview_size": tuple(float(s) for s in self.size),
@@ -73,6 +75,14 @@ class SkyView:
         self.table().use(SKYVIEW_UNIT)
         set_uniforms(program, {"u_skyview_in_use": int(build is not None), "u_skyview_table": SKYVIEW_UNIT,
                                "u_skyview_size": tuple(float(s) for s in self.size)})
+
+    def redraw(self) -> bool:
+        """Render the last bound table again (a frame timer binds outside its clock, but the
+        table is part of every frame); False when there was none to render."""
+        if self._last_bind is None or self._last_bind[0] is None:
+            return False
+        self.bind_with(*self._last_bind)
+        return True
 
     def table(self) -> moderngl.Texture:
         if self._table is None:

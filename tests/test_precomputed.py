@@ -86,6 +86,10 @@ def test_skyview_table_is_rendered_every_frame_only_in_the_air(ctx):
     for name in ("noon_horizon", "noon_horizon", "from_space"):
         renderer.render(preset(name), Method("skyview"), 8, 8)
     assert skyview.builds == 2
+    assert not renderer.repeat_frame_passes(Method("skyview"))      # from space: nothing to draw
+    renderer.render(preset("sunset"), Method("skyview"), 8, 8)
+    assert renderer.repeat_frame_passes(Method("skyview")) and skyview.builds == 4
+    assert not renderer.repeat_frame_passes(Method("precomputed"))
 
 
 def test_smallest_sun_cosine_by_hand():
@@ -144,3 +148,18 @@ def test_segment_ending_in_the_air_by_the_subtraction_trick(ctx, solution_render
         "result = vec4(in_scattering_precomputed(in0.xyz, in1.xyz, 0.0, in1.w, u_sun_dir, view_transmittance), 1.0);",
         inputs, uniforms, {"u_optical_depth_table": optical_depth, "u_scattering_table": table}, defines={"HAS_MIE": 1})[:, :3]
     np.testing.assert_allclose(got, expected, rtol=0.01)
+
+
+def test_the_bench_timer_draws_what_the_renderer_draws(ctx, solution_renderer):
+    """atmos bench's frame timer binds outside its clock and draws the sky-view table again
+    inside it; its images must be the renderer's."""
+    from framework.bench.timing import FrameTimer, Job
+    timer = FrameTimer(ctx, warmup=1, frames=1)
+    scene = preset("sunset")
+    for method in (Method("precomputed"), Method("skyview", 6)):
+        timer.time_jobs([Job(solution_renderer, scene, method, 24, 16),
+                         Job(solution_renderer, preset("from_space"), Method("skyview", 2), 8, 8)])
+        drawn = np.frombuffer(timer.framebuffer(24, 16).read(components=4, dtype="f4"), np.float32)
+        drawn = drawn.reshape(16, 24, 4)[::-1, :, :3]
+        assert np.array_equal(drawn, solution_renderer.render(scene, method, 24, 16).hdr), method.label
+    timer.release()

@@ -105,6 +105,9 @@ class FrameTimer:
                 self.ctx.finish()
                 started = time.perf_counter()
                 with self._query:
+                    # A method's per-frame pass (the sky-view table) belongs to its frame.
+                    if job.renderer.repeat_frame_passes(job.method):
+                        self.framebuffer(job.width, job.height).use()
                     vao.render(moderngl.TRIANGLES, vertices=3)
                 self.ctx.finish()
                 walls[i].append((time.perf_counter() - started) * 1e3)
