@@ -57,7 +57,7 @@ class TableSize:
 DEFAULT_TABLE = TableSize()
 
 
-BUILD_SAMPLES = 64      # samples along each table ray (the bench measures fewer and more)
+BUILD_SAMPLES = 64      # samples of the LUT's march along each table ray
 
 
 def smallest_sun_cosine(planet_radius: float, atmosphere_radius: float) -> float:
@@ -122,6 +122,10 @@ class ScatteringTables:
     def _build(self, program: moderngl.Program, scene: Scene, size: TableSize,
                build_samples: int) -> moderngl.Texture3D:
         a = scene.atmosphere
+        largest = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
+        if max(size.atlas) > largest:
+            raise SceneError(f"precomputed table: {size} needs a {size.atlas[0]}x{size.atlas[1]} atlas; "
+                             f"this driver's textures stop at {largest} texels a side")
         atlas = self.ctx.texture(size.atlas, 4, dtype="f4")
         framebuffer = self.ctx.framebuffer(color_attachments=[atlas])
         set_uniforms(program, {

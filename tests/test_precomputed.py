@@ -8,10 +8,10 @@ import pytest
 from framework import reference
 from framework.gl_context import make_current
 from framework.metrics import compare
-from framework.precomputed import DEFAULT_TABLE, smallest_sun_cosine, table_uniforms
+from framework.precomputed import DEFAULT_TABLE, TableSize, smallest_sun_cosine, table_uniforms
 from framework.probe import Prober
 from framework.renderer import Renderer, TABLE_UNIT
-from framework.scene import Method, preset, preset_names
+from framework.scene import Method, SceneError, preset, preset_names
 from framework.skyview import MARCH_PATH, TABLE_PATH, path
 from framework.uniforms import scene_uniforms
 
@@ -163,3 +163,10 @@ def test_the_bench_timer_draws_what_the_renderer_draws(ctx, solution_renderer):
         drawn = drawn.reshape(16, 24, 4)[::-1, :, :3]
         assert np.array_equal(drawn, solution_renderer.render(scene, method, 24, 16).hdr), method.label
     timer.release()
+
+
+def test_table_sizes_are_checked_with_a_message():
+    with pytest.raises(SceneError, match="mu size must be even"):
+        TableSize(mu=63)
+    with pytest.raises(SceneError, match="nu size must be an integer"):
+        TableSize(nu=1)

@@ -43,11 +43,6 @@ float distance_to_top(float r, float mu) {
     return max(-r * mu + sqrt(max(discriminant, 0.0)), 0.0);
 }
 
-// Whether the ray from radius r with cosine mu meets the ground.
-bool ray_meets_ground(float r, float mu) {
-    return mu < 0.0 && r * r * (mu * mu - 1.0) + u_planet_radius * u_planet_radius >= 0.0;
-}
-
 // The (u_r, u_mu) texture coordinates of (r, mu), for a ray that meets the ground or not.
 vec2 table_r_mu_coordinates(float r, float mu, bool meets_ground) {
     float H = horizon_length();
