@@ -1,6 +1,7 @@
 """Running a course: the student release, the Gradescope autograder, uploads, a whole class."""
 import csv
 import json
+import tomllib
 import os
 import shutil
 import stat
@@ -26,6 +27,7 @@ ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
     "    float x = pixel.x;\n    while (x < 2.0) {\n"
     + ("        " + "x = fract(sin(x * 12.9898) * 43758.5453); " * 8 + "\n") * 32
     + "    }\n    float aspect = resolution.x / resolution.y + x;")
+CORPUS = Path(__file__).parent / "corpus"
 BROKEN_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
     "float aspect = resolution.x / resolution.y;", "float aspect = resolution.x / resolution.y")
 
@@ -307,6 +309,23 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     assert broken["score"] == 500
     assert "skipped '../escape.glsl'" in broken["output"]
     assert not (root / "escape.glsl").exists() and not (tmp_path / "escape.glsl").exists()
+
+    # The cheats of tests/corpus/cheats.toml earn nothing for what they cheat on Gradescope either.
+    cheats = {(e["assignment"], e["name"]): e for e in tomllib.loads((CORPUS / "cheats.toml").read_text())["cheat"]}
+    cheated = dict(solutions())
+    for key in (("scattering_lut", "borrows_the_slow_integrals"),
+                ("scattering_closed_form", "integrates_the_depth_itself")):
+        entry = cheats[key]
+        text = cheated[f"{entry['assignment']}.glsl"]
+        for edit in entry["replace"]:
+            text = text.replace(edit["old"], edit["new"])
+        cheated[f"{entry['assignment']}.glsl"] = text
+    cheating = run_autograder(root, {n: t.encode() for n, t in cheated.items()})
+    lut = [t for t in cheating["tests"] if t["name"].startswith(specs["scattering_lut"].title)]
+    follows = [t for t in cheating["tests"] if t["name"].startswith(specs["scattering_closed_form"].title)
+               and "follows scale()" in t["name"]]
+    assert sum(t["score"] for t in lut) == 0 and follows and all(t["score"] == 0 for t in follows)
+    assert cheating["score"] == 600 - 100 - sum(t["max_score"] for t in follows)
 
     nothing = run_autograder(root, {"notes.txt": b"I did not finish"})
     assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]
