@@ -47,9 +47,11 @@ class Renderer:
     """Renders scenes from one set of GLSL sources (a submission, `assignments/`, or None for
     the reference solutions)."""
 
-    def __init__(self, ctx: moderngl.Context, source: Path | None = None):
+    def __init__(self, ctx: moderngl.Context, source: Path | None = None,
+                 views: dict[str, frozenset[str]] | None = None):
+        """`views`: the files whose interface only is included (shader_source.ShaderLoader)."""
         self.ctx = ctx
-        self.programs = ProgramCache(ctx, ShaderLoader(source_roots(source)))
+        self.programs = ProgramCache(ctx, ShaderLoader(source_roots(source), views))
         self.tables = OpticalDepthTables(ctx, self.programs)
         # The passes some methods run before the scene pass (their own tables), by method name.
         self.pre_passes = {"precomputed": ScatteringTables(ctx, self.programs, TABLE_UNIT),
