@@ -105,14 +105,9 @@ def cmd_gallery(args) -> int:
                        args.tone_map)
 
 
-def is_release() -> bool:
-    """True in the student release, which has no solutions/."""
-    from .programs import SOLUTIONS_DIR
-    return not SOLUTIONS_DIR.is_dir()
-
-
 def staff_only(command: str) -> int | None:
     """Exit status 2, said in one line, for a staff command run in the student release."""
+    from .layout import is_release
     if not is_release():
         return None
     print(f"atmos {command}: needs the staff repository (with solutions/); this copy of the course "
@@ -122,7 +117,7 @@ def staff_only(command: str) -> int | None:
 
 def submission_problem(folder: Path) -> str | None:
     """Why `folder` cannot be graded at all (missing, not a folder, no GLSL file), else None."""
-    from .programs import ASSIGNMENTS
+    from .layout import ASSIGNMENTS
     if not folder.exists():
         return f"{folder}: no such folder"
     if not folder.is_dir():
@@ -138,7 +133,7 @@ def cmd_grade(args) -> int:
     from .grading import reports
     from .course.submission_upload import misnamed
     from .grading.runner import grade_submission
-    from .programs import ASSIGNMENTS
+    from .layout import ASSIGNMENTS
     if args.assignment and args.assignment not in ASSIGNMENTS:
         raise SceneError(f"unknown assignment {args.assignment!r}; choose one of {', '.join(ASSIGNMENTS)}")
     if args.fail_under is not None and not 0 <= args.fail_under <= 100:
@@ -283,7 +278,7 @@ def cmd_grade_class(args) -> int:
     if refused:
         return refused
     from .course.class_grading import grade_class
-    from .programs import ASSIGNMENTS
+    from .layout import ASSIGNMENTS
     unknown = [a for a in args.assignments or [] if a not in ASSIGNMENTS]
     if unknown:
         raise SceneError(f"unknown assignment {unknown[0]!r}; choose one of {', '.join(ASSIGNMENTS)}")

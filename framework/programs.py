@@ -8,19 +8,11 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from .layout import ASSIGNMENTS_DIR, SHADER_DIR, SOLUTIONS_DIR, is_release
 from .methods import method_info
 from .scene import Method, Scene
 from .shader_program import compile_program
 from .shader_source import ShaderLoader, SourceRoot
-
-PACKAGE_DIR = Path(__file__).resolve().parent
-SHADER_DIR = PACKAGE_DIR / "shaders"
-PROJECT_DIR = PACKAGE_DIR.parent
-ASSIGNMENTS_DIR = PROJECT_DIR / "assignments"
-SOLUTIONS_DIR = PROJECT_DIR / "solutions"
-
-ASSIGNMENTS = ("camera", "ray_sphere", "terrain", "scattering_slow", "scattering_lut",
-               "scattering_closed_form")
 
 
 def source_roots(source: Path | None = None) -> list[SourceRoot]:
@@ -28,11 +20,11 @@ def source_roots(source: Path | None = None) -> list[SourceRoot]:
     `solutions/` where the project has it, then the framework's fixed shaders. Without a
     source, a student's release (no solutions/) renders the student's own assignments/."""
     roots = []
-    if source is None and not SOLUTIONS_DIR.is_dir():
+    if source is None and is_release():
         source = ASSIGNMENTS_DIR
     if source is not None:
         roots.append(SourceRoot.of(source))
-    if SOLUTIONS_DIR.is_dir() and (source is None or Path(source).resolve() != SOLUTIONS_DIR):
+    if not is_release() and (source is None or Path(source).resolve() != SOLUTIONS_DIR):
         roots.append(SourceRoot.of(SOLUTIONS_DIR))
     roots.append(SourceRoot.of(SHADER_DIR, "framework/shaders"))
     return roots

@@ -19,7 +19,7 @@ import re
 import shutil
 from pathlib import Path
 
-from .programs import ASSIGNMENTS, ASSIGNMENTS_DIR, PACKAGE_DIR, SOLUTIONS_DIR
+from .layout import ASSIGNMENTS, ASSIGNMENTS_DIR, PACKAGE_DIR, SOLUTIONS_DIR
 
 BEGIN = re.compile(r"^\s*// BEGIN SOLUTION\s*$")
 END = re.compile(r"^\s*// END SOLUTION\s*$")

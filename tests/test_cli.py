@@ -155,7 +155,7 @@ def test_the_handout_states_the_probe_score_the_grader_gives():
     from framework.grading.probes import ProbeSet
     from framework.grading.spec import TestSpec
     from framework.grading.worker import judge_probe
-    from framework.programs import ASSIGNMENTS_DIR
+    from framework.layout import ASSIGNMENTS_DIR
     handout = " ".join((ASSIGNMENTS_DIR / "README.md").read_text().split())
     assert "in proportion" not in handout
     assert "40 of 72 cases right on a 30-point test gives 30 x (80/72 - 1) = 3.33 points" in handout

@@ -19,7 +19,7 @@ from framework.grading import runner
 from framework.grading.expected import verify
 from framework.grading.leaderboard import entries
 from framework.grading.spec import PUBLIC_VISIBILITIES, SPEC_DIR, load_spec, load_specs
-from framework.programs import ASSIGNMENTS, SOLUTIONS_DIR
+from framework.layout import ASSIGNMENTS, SOLUTIONS_DIR
 from framework.stubs import expected_stubs
 
 ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(

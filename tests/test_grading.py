@@ -12,7 +12,7 @@ from framework.cli import main as atmos
 from framework.grading import reports
 from framework.grading.runner import grade_submission
 from framework.grading.spec import SpecError, load_spec, load_specs
-from framework.programs import ASSIGNMENTS, ASSIGNMENTS_DIR, SOLUTIONS_DIR
+from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, SOLUTIONS_DIR
 from framework.stubs import drifted, make_stub
 
 CORPUS = Path(__file__).parent / "corpus"

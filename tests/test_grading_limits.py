@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from framework.grading.runner import grade_submission
-from framework.programs import SOLUTIONS_DIR
+from framework.layout import SOLUTIONS_DIR
 
 # Each function calls the one before twice: the compiler inlines 2^20 copies of sin(), which
 # needs far more memory than a worker has (2^16 copies already do, measured with llvmpipe).

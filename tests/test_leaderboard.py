@@ -7,7 +7,7 @@ import pytest
 
 from framework.grading import leaderboard
 from framework.grading.spec import load_spec
-from framework.programs import SOLUTIONS_DIR
+from framework.layout import SOLUTIONS_DIR
 from framework.renderer import Renderer
 from framework.scene import Method, preset
 

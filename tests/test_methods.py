@@ -10,7 +10,8 @@ from framework.cli import main as atmos
 from framework.methods import REGISTRY, method_info, names
 from framework.metrics import compare, relative_error
 from framework.probe import Prober
-from framework.programs import SHADER_DIR, SOLUTIONS_DIR, scene_defines, view_may_see_shadow
+from framework.layout import SHADER_DIR, SOLUTIONS_DIR
+from framework.programs import scene_defines, view_may_see_shadow
 from framework.renderer import Renderer
 from framework.scene import Method, preset, preset_names
 

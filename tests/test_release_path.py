@@ -9,7 +9,7 @@ import pytest
 
 from framework.course import release
 from framework.grading.spec import load_spec
-from framework.programs import ASSIGNMENTS, SOLUTIONS_DIR
+from framework.layout import ASSIGNMENTS, SOLUTIONS_DIR
 from framework.stubs import expected_stubs
 
 

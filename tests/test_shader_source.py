@@ -4,7 +4,8 @@ import os
 import moderngl
 import pytest
 
-from framework.programs import ProgramCache, SHADER_DIR, source_roots
+from framework.layout import SHADER_DIR
+from framework.programs import ProgramCache, source_roots
 from framework.shader_program import ShaderCompileError, compile_program, map_driver_log
 from framework.shader_source import MAX_FILE_BYTES, ShaderLoader, ShaderSourceError, SourceRoot
 

@@ -14,7 +14,7 @@ from framework.grading.submission_rules import (MAX_BYTES, MAX_EXPANDED_TOKENS, 
                                                 Expansion, StudentSource, SubmissionRuleError,
                                                 check_student_source, parse_define, shorten)
 from framework.grading.worker import compile_message
-from framework.programs import SOLUTIONS_DIR
+from framework.layout import SOLUTIONS_DIR
 from framework.shader_program import ShaderCompileError
 from framework.shader_source import (MAX_INCLUDE_NAME, MAX_PROGRAM_BYTES, ShaderLoader, ShaderSourceError,
                                      SourceRoot)

@@ -14,7 +14,7 @@ import os
 import time
 
 from ..gl_context import create_context, renderer_name
-from ..programs import SOLUTIONS_DIR
+from ..layout import SOLUTIONS_DIR
 from ..stubs import expected_stubs
 from ..grading.submission_rules import (MAX_BYTES, MAX_EXPANDED_TOKENS, MAX_LINES, SubmissionRuleError,
                                         check_student_source)

@@ -29,7 +29,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..programs import ASSIGNMENTS, PROJECT_DIR, SHADER_DIR
+from ..layout import ASSIGNMENTS, PROJECT_DIR, SHADER_DIR
 
 GRADE_FILE = "grade.json"
 HIDDEN_PREFIXES = (".", "_")

@@ -31,7 +31,7 @@ import traceback
 import zipfile
 from pathlib import Path
 
-from ..programs import ASSIGNMENTS, PROJECT_DIR
+from ..layout import ASSIGNMENTS, PROJECT_DIR
 
 FILES_DIR = Path(__file__).parent / "gradescope_files"
 CONFIG_NAME = "autograder.json"
@@ -183,7 +183,7 @@ def selfcheck() -> int:
     """The solutions score full marks and the stubs nothing, with every test (setup.sh)."""
     from ..grading import reports
     from ..grading.runner import grade_submission
-    from ..programs import SOLUTIONS_DIR
+    from ..layout import SOLUTIONS_DIR
     from ..stubs import expected_stubs
     solutions = grade_submission(SOLUTIONS_DIR, leaderboard=True)
     print(reports.terminal_summary(solutions, details=False))

@@ -24,7 +24,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..programs import ASSIGNMENTS, ASSIGNMENTS_DIR, PROJECT_DIR, SHADER_DIR, SOLUTIONS_DIR
+from ..layout import ASSIGNMENTS, ASSIGNMENTS_DIR, PROJECT_DIR, SHADER_DIR, SOLUTIONS_DIR
 from ..stubs import BEGIN, CONTINUATION, END, STUB, TODO, expected_stubs
 
 TOP_LEVEL_FILES = ("pyproject.toml", ".gitignore", "LICENSE")

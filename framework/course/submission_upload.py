@@ -23,7 +23,7 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from ..programs import ASSIGNMENTS
+from ..layout import ASSIGNMENTS
 
 ASSIGNMENT_FILES = tuple(f"{name}.glsl" for name in ASSIGNMENTS)
 MAX_MEMBERS = 2000

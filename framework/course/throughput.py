@@ -24,7 +24,7 @@ import tomllib
 import zipfile
 from pathlib import Path
 
-from ..programs import PROJECT_DIR, SOLUTIONS_DIR
+from ..layout import PROJECT_DIR, SOLUTIONS_DIR
 
 MUTANTS = PROJECT_DIR / "tests" / "corpus" / "mutants.toml"
 CLASS_SIZE = 200

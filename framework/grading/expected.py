@@ -32,7 +32,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from ..programs import SOLUTIONS_DIR
+from ..layout import is_release
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
 from .reference_images import ReferenceImages
@@ -101,7 +101,7 @@ def default_source() -> ExpectedSource:
     override = os.environ.get("ATMOS_EXPECTED")
     if override:
         return ExpectedSource(Path(override).resolve())
-    if SOLUTIONS_DIR.is_dir():
+    if not is_release():
         return ExpectedSource(None)
     if (EXPECTED_DIR / MANIFEST).is_file():
         return ExpectedSource(EXPECTED_DIR)

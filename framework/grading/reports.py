@@ -8,7 +8,7 @@ import shutil
 from pathlib import Path
 
 from ..heat_scale import LEGEND
-from ..programs import ASSIGNMENTS
+from ..layout import ASSIGNMENTS
 from .leaderboard import describe, entries
 from .runner import NOT_STARTED, AssignmentReport, GradeReport
 from .worker import Status, TestResult

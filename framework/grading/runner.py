@@ -16,7 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..programs import ASSIGNMENTS, PROJECT_DIR
+from ..layout import ASSIGNMENTS, PROJECT_DIR
 from .spec import AssignmentSpec, load_specs
 from .worker import Status, TestResult, failed_all
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
-from ..programs import ASSIGNMENTS
+from ..layout import ASSIGNMENTS
 from ..scene import METHODS, Method, Scene, preset
 
 SPEC_DIR = Path(__file__).parent / "specs"

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from ..methods import REGISTRY
-from ..programs import SHADER_DIR, SOLUTIONS_DIR
+from ..layout import SHADER_DIR, SOLUTIONS_DIR
 
 MAX_BYTES = 256 * 1024          # the largest reference solution is under 5 KB
 MAX_LINES = 5000                # ... and under 100 lines

@@ -27,7 +27,8 @@ from ..gl_context import ContextUnavailable, create_context
 from ..probe import Prober, probe_source
 from ..glsl_interface import defined_functions
 from ..methods import method_info
-from ..programs import ASSIGNMENTS, scene_defines
+from ..layout import ASSIGNMENTS
+from ..programs import scene_defines
 from ..renderer import Renderer
 from ..scene import Method
 from ..shader_program import ShaderCompileError
