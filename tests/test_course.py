@@ -325,7 +325,9 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     follows = [t for t in cheating["tests"] if t["name"].startswith(specs["scattering_closed_form"].title)
                and "follows scale()" in t["name"]]
     assert sum(t["score"] for t in lut) == 0 and follows and all(t["score"] == 0 for t in follows)
-    assert cheating["score"] == 600 - 100 - sum(t["max_score"] for t in follows)
+    honest = [t for t in cheating["tests"] if not t["name"].startswith((specs["scattering_lut"].title,
+                                                                         specs["scattering_closed_form"].title))]
+    assert sum(t["score"] for t in honest) == 400
 
     nothing = run_autograder(root, {"notes.txt": b"I did not finish"})
     assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]
