@@ -22,7 +22,9 @@ float optical_depth_closed_form(vec3 p, vec3 dir) {
 }
 
 // D(a b) between two points in the air, by the subtraction trick (see scattering_lut.glsl),
-// looking along the direction whose path to the top stays in the air.
+// looking along the direction whose path to the top stays in the air, clamped at 0: the fit
+// is not exact, so the difference of two fitted depths can come out negative. The same
+// clamp applies to the depth back to Pa inside in_scattering_closed_form.
 float optical_depth_between_closed_form(vec3 a, vec3 b) {
     // TODO: the subtraction trick with optical_depth_closed_form. Guard a == b.
     return 0.0;

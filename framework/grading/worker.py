@@ -159,7 +159,9 @@ class AssignmentGrader:
     # -- probe tests -----------------------------------------------------------------------
     def probe(self, test: TestSpec) -> TestResult:
         probe = make_probe(test.probe)
-        method = Method("slow", light_samples=max(probe.light_samples, 1))
+        # The assignment's own method, so that its defines say nothing a scene test would not.
+        own = {"scattering_lut": "lut", "scattering_closed_form": "closed"}.get(self.spec.assignment, "slow")
+        method = Method(own, light_samples=max(probe.light_samples, 1))
         textures = None
         if probe.needs_table:
             table = self.expected.table(probe.scene, Method.table_size)
