@@ -731,3 +731,15 @@ def test_window_default_method_is_the_fastest_within_the_target(xvfb_run, tmp_pa
     assert left["label"] == status["left"]["label"] and right["label"] == status["right"]["label"]
     assert left["mean_error"] <= 0.02 and status["left"]["method"] != status["right"]["method"]
     assert f"method {left['label']} (mean error" in result.stderr
+
+
+def test_f11_fills_the_screen_and_returns_to_the_window(xvfb_run, tmp_path):
+    script = tmp_path / "fullscreen.json"
+    script.write_text(json.dumps({"size": [64, 48], "step": [
+        {"key": "f11"}, {"wait": 3}, {"status": "on.json"}, {"key": "f11"}, {"wait": 3},
+        {"status": "off.json"}]}))
+    result = _demo(xvfb_run, ["--method", "closed", "--samples", "2", "--script", str(script)], tmp_path)
+    assert result.returncode == 0, result.stderr
+    screen = [int(v) for v in XVFB_SCREEN.split()[2].split("x")[:2]]
+    assert _status(tmp_path, "on")["size"] == screen
+    assert _status(tmp_path, "off")["size"] == [64, 48]
