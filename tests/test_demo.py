@@ -654,12 +654,13 @@ def test_frame_stats_summary_and_rate():
 
 def test_automatic_choice_meets_the_target_measured_against_the_reference(gl):
     from framework import reference
-    from framework.demo.choice import ERROR_SIZE, ranked
+    from framework.demo.choice import ERROR_SIZE, measure, ranked
     from framework.metrics import compare
     from framework.renderer import Renderer
     renderer, scene = Renderer(gl), preset("from_space")
     methods = [Method("closed", 1), Method("lut", 8), Method("slow", 8, 8)]
-    choices = ranked(renderer, scene, 0.01, methods)
+    measured = measure(renderer, scene, methods)
+    choices = ranked(measured, 0.01)
     assert sorted(c.method.label for c in choices) == sorted(m.label for m in methods)
     truth = reference.render(scene, *ERROR_SIZE)
     for c in choices:
@@ -668,7 +669,7 @@ def test_automatic_choice_meets_the_target_measured_against_the_reference(gl):
     met = [c for c in choices if c.met]
     assert met and all(c.mean_error <= 0.01 for c in met) and choices[:len(met)] == met
     assert [c.ms for c in met] == sorted(c.ms for c in met)
-    nothing = ranked(renderer, scene, 1e-12, methods)
+    nothing = ranked(measured, 1e-12)
     assert not nothing[0].met and nothing[0].mean_error == min(c.mean_error for c in choices)
 
 
@@ -721,7 +722,8 @@ def test_max_error_must_be_a_fraction(tmp_path):
 
 def test_window_default_method_is_the_fastest_within_the_target(xvfb_run, tmp_path):
     script = tmp_path / "auto.json"
-    script.write_text(json.dumps({"size": [64, 48], "step": [{"status": "auto.json"}]}))
+    script.write_text(json.dumps({"size": [64, 48], "step": [{"status": "auto.json"}, {"key": "e"},
+                                                             {"status": "looser.json"}]}))
     result = _demo(xvfb_run, ["--scene", "from_space", "--max-error", "0.02", "--script", str(script)],
                    tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
@@ -731,6 +733,10 @@ def test_window_default_method_is_the_fastest_within_the_target(xvfb_run, tmp_pa
     assert left["label"] == status["left"]["label"] and right["label"] == status["right"]["label"]
     assert left["mean_error"] <= 0.02 and status["left"]["method"] != status["right"]["method"]
     assert f"method {left['label']} (mean error" in result.stderr
+    looser = _status(tmp_path, "looser")                # E: the next target, the same figures
+    assert looser["max_error"] == 0.05 and looser["choice"]["left"]["mean_error"] <= 0.05
+    assert looser["choice"]["left"]["ms"] <= left["ms"]
+    assert result.stderr.count("atmos demo: method ") == 2
 
 
 def test_f11_fills_the_screen_and_returns_to_the_window(xvfb_run, tmp_path):

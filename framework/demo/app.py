@@ -13,9 +13,9 @@ from PIL import Image
 
 from ..heat_scale import LEGEND
 from ..image import DEFAULT_TONE_MAP
-from ..scene import Method, SceneError, scene_to_toml
+from ..scene import Method, Scene, SceneError, scene_to_toml
 from . import controls
-from .choice import DEFAULT_MAX_ERROR, Choice, pair, ranked
+from .choice import DEFAULT_MAX_ERROR, Choice, Measured, measure, pair, ranked
 from .controls import DemoState
 from .display import split_column
 from .frames import FrameRecord, FrameStats, Recording, coarse_scale
@@ -90,6 +90,7 @@ class DemoApp:
         self.hud_shown: HudContent | None = None    # what the last frame's HUD said
         self.rate_shown = (-RATE_REFRESH_S, NO_RATE)    # when the HUD's frame rate was updated
         self.choices: tuple[Choice, Choice] | None = None
+        self.measured: dict[Scene, list[Measured]] = {}     # the candidates, per view measured
         if self.state.auto:
             self.state = self.choose(self.state)
         window.on_key = lambda key, action, mods: self.handle(self.input.key(key, action, mods))
@@ -131,7 +132,10 @@ class DemoApp:
     def choose(self, state: DemoState) -> DemoState:
         """The state with the automatic choice of methods for its scene and target error."""
         started = time.perf_counter()
-        choices = ranked(self.compositor.own.renderer, state.current_scene(), state.max_error)
+        scene = state.current_scene()
+        if scene not in self.measured:
+            self.measured[scene] = measure(self.compositor.own.renderer, scene)
+        choices = ranked(self.measured[scene], state.max_error)
         self.choices = pair(choices)
         left, right = self.choices
         verdict = (f"the fastest of {len(choices)} within {100 * state.max_error:g}%" if left.met else

@@ -3,8 +3,9 @@
 Every method of the registry (framework/methods.py) at a few sample counts is rendered small,
 compared with the float64 reference (mean relative error, as the benchmark measures it) and
 timed with the benchmark's frame timer; the fastest within the target wins. Where none is,
-the most accurate is taken, and the HUD says so. The choice is made for the preset's view; the
-error changes as the camera flies, the HUD shows the one measured.
+the most accurate is taken, and the HUD says so. The measurement is made for the preset's view
+(once per view: a new target only ranks the same figures again); the error changes as the
+camera flies, the HUD shows the one measured.
 """
 from __future__ import annotations
 
@@ -24,10 +25,17 @@ MAX_ERROR_STEPS = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)   # the key's set
 
 
 @dataclass(frozen=True)
-class Choice:
+class Measured:
     method: Method
     mean_error: float               # against the reference at ERROR_SIZE
     ms: float                       # median frame time at TIMING_SIZE
+
+
+@dataclass(frozen=True)
+class Choice:
+    method: Method
+    mean_error: float
+    ms: float
     max_error: float                # the target
     met: bool                       # mean_error <= max_error
 
@@ -37,16 +45,20 @@ def candidates() -> list[Method]:
             for name in names() for n in SAMPLES]
 
 
-def ranked(renderer: Renderer, scene: Scene, max_error: float,
-           methods: list[Method] | None = None) -> list[Choice]:
-    """`methods` (default: candidates()) measured: those within max_error fastest first, then
-    the others, most accurate first."""
+def measure(renderer: Renderer, scene: Scene, methods: list[Method] | None = None) -> list[Measured]:
+    """Each of `methods` (default: candidates()): its error and its frame time on the scene."""
     bench = Bench(renderer, warmup=1, frames=5)
     methods = methods or candidates()
     errors = [bench.error(scene, m, *ERROR_SIZE).mean_relative for m in methods]
     times = [t.median_ms for t in bench.time([bench.job(scene, m, *TIMING_SIZE) for m in methods])]
-    measured = [Choice(m, e, t, max_error, e <= max_error) for m, e, t in zip(methods, errors, times)]
-    return sorted(measured, key=lambda c: (not c.met, c.ms if c.met else c.mean_error))
+    return [Measured(m, e, t) for m, e, t in zip(methods, errors, times)]
+
+
+def ranked(measured: list[Measured], max_error: float) -> list[Choice]:
+    """Those within max_error fastest first, then the others, most accurate first."""
+    choices = [Choice(m.method, m.mean_error, m.ms, max_error, m.mean_error <= max_error)
+               for m in measured]
+    return sorted(choices, key=lambda c: (not c.met, c.ms if c.met else c.mean_error))
 
 
 def pair(choices: list[Choice]) -> tuple[Choice, Choice]:
