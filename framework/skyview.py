@@ -7,7 +7,11 @@ back to the ray march of assignment 5 (in_scattering_lut) per pixel. `path(scene
 """
 from __future__ import annotations
 
+import math
+
 import moderngl
+import numpy as np
+
 from .programs import ProgramCache
 from .scene import Method, Scene
 from .uniforms import scene_uniforms, set_uniforms
@@ -21,6 +25,26 @@ SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth ta
 SKYVIEW_MAX_ALTITUDE = 0.9
 TABLE_PATH = "sky-view table"
 MARCH_PATH = "ray march (camera above the table's altitude)"
+
+
+def camera_frame(scene: Scene) -> tuple[float, ...]:
+    """The table's frame for the scene's camera, as a column-major mat3: up = eye / |eye|, the
+    horizontal direction towards the sun (any horizontal direction when the sun is at the
+    zenith or nadir, where every azimuth is the same), and up x that."""
+    up = np.asarray(scene.camera.position, dtype=np.float64)
+    up /= np.linalg.norm(up)
+    sun = np.asarray(scene.sun.direction, dtype=np.float64)
+    towards_sun = sun - np.dot(sun, up) * up
+    if np.dot(towards_sun, towards_sun) < 1e-12:
+        towards_sun = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 0.0, 1.0])
+    towards_sun /= np.linalg.norm(towards_sun)
+    return tuple(float(x) for x in np.concatenate([up, towards_sun, np.cross(up, towards_sun)]))
+
+
+def horizon_zenith_angle(scene: Scene) -> float:
+    """Z = pi - asin(Ri / |eye|): the zenith angle of the horizon seen from the camera."""
+    distance = float(np.linalg.norm(scene.camera.position))
+    return math.pi - math.asin(min(scene.planet.radius / distance, 1.0))
 
 
 def path(scene: Scene) -> str:
@@ -62,10 +86,11 @@ class SkyView:
         frame's GPU work, as the bench times it."""
         self.last_path = TABLE_PATH if build is not None else MARCH_PATH
         self._last_bind = (build, program, scene, method)
+        frame = {"u_skyview_frame": camera_frame(scene), "u_horizon_zenith_angle": horizon_zenith_angle(scene),
+                 "u_skyview_size": tuple(float(s) for s in self.size)}
         if build is not None:
             set_uniforms(build, scene_uniforms(scene, method, *self.size))
-            set_uniforms(build, {"u_skyview_size": tuple(float(s) for s in self.size),
-                                 "u_optical_depth_table": self.optical_depth_unit})
+            set_uniforms(build, {**frame, "u_optical_depth_table": self.optical_depth_unit})
             self.table()
             self._framebuffer.use()
             vao = self.ctx.vertex_array(build, [])
@@ -73,8 +98,8 @@ class SkyView:
             vao.release()
             self.builds += 1
         self.table().use(SKYVIEW_UNIT)
-        set_uniforms(program, {"u_skyview_in_use": int(build is not None), "u_skyview_table": SKYVIEW_UNIT,
-                               "u_skyview_size": tuple(float(s) for s in self.size)})
+        set_uniforms(program, {**frame, "u_skyview_in_use": int(build is not None),
+                               "u_skyview_table": SKYVIEW_UNIT})
 
     def redraw(self) -> bool:
         """Render the last bound table again (a frame timer binds outside its clock, but the

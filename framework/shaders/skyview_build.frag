@@ -16,14 +16,14 @@ void main() {
     float v = gl_FragCoord.y / size.y;
     float half_rows = 0.5 * size.y;
     float r = length(u_eye);
-    float horizon = horizon_zenith_angle(r);
+    float horizon = u_horizon_zenith_angle;
     bool meets_ground = v < 0.5;
     float theta = meets_ground
         ? horizon + (PI - horizon) * pow(texel_to_unit(1.0 - 2.0 * v, half_rows), 2.0)
         : horizon * (1.0 - pow(texel_to_unit(2.0 * v - 1.0, half_rows), 2.0));
     float cos_phi = 1.0 - 2.0 * u * u;
     float sin_phi = sqrt(max(1.0 - cos_phi * cos_phi, 0.0));
-    mat3 frame = skyview_frame(u_eye, u_sun_dir);
+    mat3 frame = u_skyview_frame;
     vec3 dir = normalize(cos(theta) * frame[0]
                          + sin(theta) * (cos_phi * frame[1] + sin_phi * frame[2]));
 

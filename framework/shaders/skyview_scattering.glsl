@@ -21,7 +21,7 @@ vec3 in_scattering_skyview(vec3 eye, vec3 dir, float t_start, float t_end, vec3 
     if (t_end <= t_start) {
         return vec3(0.0);
     }
-    return scattered_sunlight(dir, sun_dir) * skyview_table(eye, dir, sun_dir, meets_ground);
+    return scattered_sunlight(dir, sun_dir) * skyview_table(dir, meets_ground);
 }
 
 #define IN_SCATTERING(eye, dir, t0, t1, view_t) \

@@ -16,31 +16,20 @@
 uniform sampler2D u_skyview_table;
 uniform vec2 u_skyview_size;         // texels: longitude x latitude (192 x 108)
 
-// The camera's local frame: up, the horizontal direction towards the sun, and the third axis.
-mat3 skyview_frame(vec3 eye, vec3 sun_dir) {
-    vec3 up = normalize(eye);
-    vec3 towards_sun = sun_dir - dot(sun_dir, up) * up;
-    if (dot(towards_sun, towards_sun) < 1e-12) {      // sun at the zenith or nadir: any azimuth
-        towards_sun = cross(up, abs(up.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0));
-    }
-    towards_sun = normalize(towards_sun);
-    return mat3(up, towards_sun, cross(up, towards_sun));
-}
+// The camera's local frame, the same for every pixel of a frame (framework/skyview.py):
+// columns up, the horizontal direction towards the sun, and up x that.
+uniform mat3 u_skyview_frame;
+uniform float u_horizon_zenith_angle;    // Z = pi - asin(Ri / |eye|), radians
 
-// Zenith angle of the horizon from radius r.
-float horizon_zenith_angle(float r) {
-    return PI - asin(clamp(u_planet_radius / r, 0.0, 1.0));
-}
-
-// Texture coordinates of the direction dir from the camera at eye.
-vec2 skyview_coordinates(vec3 eye, vec3 dir, vec3 sun_dir, bool meets_ground) {
-    mat3 frame = skyview_frame(eye, sun_dir);
+// Texture coordinates of the direction dir from the camera.
+vec2 skyview_coordinates(vec3 dir, bool meets_ground) {
+    mat3 frame = u_skyview_frame;
     float cos_zenith = dot(dir, frame[0]);
     vec2 horizontal = vec2(dot(dir, frame[1]), dot(dir, frame[2]));
     float cos_phi = dot(horizontal, horizontal) > 1e-12 ? normalize(horizontal).x : 1.0;
     float u = sqrt(clamp(0.5 * (1.0 - cos_phi), 0.0, 1.0));
     float theta = acos(clamp(cos_zenith, -1.0, 1.0));
-    float horizon = horizon_zenith_angle(length(eye));
+    float horizon = u_horizon_zenith_angle;
     float half_rows = 0.5 * u_skyview_size.y;
     float v;
     if (meets_ground) {
@@ -53,7 +42,7 @@ vec2 skyview_coordinates(vec3 eye, vec3 dir, vec3 sun_dir, bool meets_ground) {
     return vec2(unit_to_texel(u, u_skyview_size.x), v);
 }
 
-// J of the direction dir from the camera at eye.
-vec3 skyview_table(vec3 eye, vec3 dir, vec3 sun_dir, bool meets_ground) {
-    return texture(u_skyview_table, skyview_coordinates(eye, dir, sun_dir, meets_ground)).rgb;
+// J of the direction dir from the camera.
+vec3 skyview_table(vec3 dir, bool meets_ground) {
+    return texture(u_skyview_table, skyview_coordinates(dir, meets_ground)).rgb;
 }
