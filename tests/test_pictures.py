@@ -93,6 +93,13 @@ def test_planet_from_space_has_dark_oceans_and_colour(folder):
     white = (pixels > 200).all(axis=-1).mean()
     assert white <= 0.15, f"{white:.1%} of planet pixels have every channel above 200"
     assert saturation(pixels).mean() >= 0.3
+    # The rim: rays that miss the planet but cross the atmosphere glow blue against black space.
+    scene = preset("from_space")
+    eye, directions = rays(scene)
+    _, far = reference.ray_sphere(eye, directions, scene.atmosphere.radius)
+    rim = image[np.isfinite(far) & (far > 0.0) & ~ground_mask(scene)]
+    assert len(rim) > 100 and rim[:, 2].mean() > 60.0
+    assert (rim[:, 2] > rim[:, 0]).mean() > 0.9
     # Oceans (blue the largest channel) are dark: most of them below 60% of the full level.
     ocean = pixels[:, 2] > pixels[:, :2].max(axis=-1)
     assert ocean.mean() > 0.2 and np.median(pixels[ocean].max(axis=-1)) < 0.6 * 255
