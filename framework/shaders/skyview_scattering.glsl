@@ -1,6 +1,7 @@
 // In-scattering from the per-frame sky-view table (Hillaire 2020; skyview_table.glsl) for a
-// camera inside the atmosphere; from above it, where one table of directions cannot hold rays
-// that enter the air at different points, the ray march of assignment 5 (in_scattering_lut).
+// camera in the lower air (below SKYVIEW_MAX_ALTITUDE, framework/skyview.py); higher, and from
+// space, where one table of directions cannot hold rays that enter the air at different
+// points, the ray march of assignment 5 (in_scattering_lut).
 // Transmittance, for the ground and the aerial perspective, from the optical-depth table.
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"

@@ -1,7 +1,7 @@
 // The sky-view table (after Hillaire 2020): for the current camera position, the in-scattering
 // integral J (without its phase factor, see scattered_sunlight.glsl) of every view direction,
 // by latitude and longitude in the camera's local frame. Rebuilt every frame by
-// skyview_build.frag; valid only for a camera inside the atmosphere.
+// skyview_build.frag; used only for a camera in the lower air (framework/skyview.py).
 //
 // Longitude is the azimuth phi of the view direction from the sun's vertical plane; the sky is
 // symmetric about that plane, so phi in [0, pi] covers it: u = sin(phi / 2) (Hillaire's
