@@ -20,12 +20,18 @@ MEMORY_BOMB = ("float f0(float x) { return sin(x); }\n"
                    "vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {",
                    f"vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {{\n"
                    f"    radius += 1e-30 * f{DOUBLINGS}(radius);"))
-# A loop that llvmpipe cuts after 65535 iterations, each of 256 sin(): minutes per frame.
+HEAVY_STEP = "        " + "x = fract(sin(x * 12.9898) * 43758.5453); " * 8 + "\n"
+
+
+def endless_loop(condition: str, lines: int = 32) -> str:
+    """A loop that llvmpipe cuts after 65535 iterations, each of 8 `lines` sin(): with 32 lines,
+    minutes per frame."""
+    return f"    while ({condition}) {{\n{HEAVY_STEP * lines}    }}\n"
+
+
 ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
     "    float aspect = resolution.x / resolution.y;",
-    "    float x = pixel.x;\n    while (x < 2.0) {\n"
-    + ("        " + "x = fract(sin(x * 12.9898) * 43758.5453); " * 8 + "\n") * 32
-    + "    }\n    float aspect = resolution.x / resolution.y + x;")
+    "    float x = pixel.x;\n" + endless_loop("x < 2.0") + "    float aspect = resolution.x / resolution.y + x;")
 # The camera with the aspect ratio left out: some tests pass, some fail.
 NO_ASPECT_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
     "float aspect = resolution.x / resolution.y;", "float aspect = 1.0;")
@@ -64,9 +70,11 @@ def test_scores_are_the_same_alone_and_beside_two_cpu_burners(tmp_path):
 
 def test_memory_bomb_and_endless_loop_get_one_line_each_and_the_rest_is_graded(tmp_path):
     folder = submission(tmp_path, {"ray_sphere.glsl": MEMORY_BOMB, "camera.glsl": ENDLESS_CAMERA})
-    grade = grade_submission(folder, ["camera", "ray_sphere", "terrain"], time_limit=3)
+    # CPU limits far above what the graded work needs (0.5 s for terrain, 1.5 s for the memory
+    # bomb to run out): CPU time itself grows by up to half when other work fills the caches.
+    grade = grade_submission(folder, ["camera", "ray_sphere", "terrain"], time_limit=5)
     by_name = {a.assignment: a for a in grade.assignments}
-    assert by_name["camera"].problem == ("time limit of 3 s exceeded: stopped after 3 CPU seconds "
+    assert by_name["camera"].problem == ("time limit of 5 s exceeded: stopped after 5 CPU seconds "
                                          "(an endless loop, or far too much work per pixel?)")
     assert by_name["ray_sphere"].problem == ("ran out of memory (limit 1.5 GiB): a macro, or functions "
                                              "that call each other, expanding without bound?")
@@ -74,3 +82,20 @@ def test_memory_bomb_and_endless_loop_get_one_line_each_and_the_rest_is_graded(t
     for name in ("camera", "ray_sphere"):
         assert "\n" not in by_name[name].problem and "/tmp" not in by_name[name].problem
         assert {t.output for t in by_name[name].tests} == {by_name[name].problem}
+
+
+def test_a_leaderboard_measurement_stopped_by_the_limit_keeps_the_test_results(tmp_path):
+    closed = (SOLUTIONS_DIR / "scattering_closed_form.glsl").read_text()
+    entry = "    vec3 pa = eye + t_start * dir;\n"
+    assert closed.count(entry) == 1
+    # Endless only at the leaderboard's image sizes (at least 96 pixels wide), never in a test;
+    # short, as each of the tests' programs compiles it.
+    slow_on_the_board = closed.replace(entry, "    float x = dir.x;\n" + endless_loop("u_resolution.x > 90.0 && x < 2.0", lines=1)
+                                       + "    t_end += 1e-30 * x;\n" + entry)
+    folder = submission(tmp_path, {"scattering_closed_form.glsl": slow_on_the_board})
+    grade = grade_submission(folder, ["scattering_closed_form"], time_limit=8, leaderboard=True)   # tests: 2 s
+    (closed_form,) = grade.assignments
+    assert (closed_form.score, closed_form.problem) == (100, "")
+    assert closed_form.measurement["frame_ms"] is None
+    assert closed_form.measurement["note"] == ("not measured: time limit of 8 s exceeded: stopped after 8 CPU "
+                                               "seconds (an endless loop, or far too much work per pixel?)")
