@@ -349,7 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gradescope", type=Path, help="write Gradescope's results.json")
     p.add_argument("--html", type=Path, help="write an HTML report with pictures into this folder")
     p.add_argument("--jobs", type=int, help="assignments graded at once (default: the number of cores)")
-    p.add_argument("--time-limit", type=float, help="seconds per assignment (default: from each spec)")
+    p.add_argument("--time-limit", type=float, help="CPU seconds per assignment (default: from each spec)")
     p.add_argument("--no-leaderboard", action="store_true",
                    help="do not measure the scattering shaders' frame time and error")
     p.add_argument("--fail-under", type=float, metavar="PCT",
@@ -431,7 +431,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--regrade", action="store_true", help="grade again the submissions graded before")
     p.add_argument("--no-leaderboard", action="store_true",
                    help="do not measure the scattering shaders' frame time and error")
-    p.add_argument("--time-limit", type=float, help="seconds per assignment (default: from each spec)")
+    p.add_argument("--time-limit", type=float, help="CPU seconds per assignment (default: from each spec)")
     p.add_argument("--assignment", action="append", dest="assignments",
                    help="grade only this assignment (may be given more than once)")
     p.add_argument("--no-html", action="store_true", help="no HTML report per student (faster)")
