@@ -81,7 +81,7 @@ class AssignmentSpec:
     assignment: str
     title: str
     file: str
-    time_limit: float                   # seconds for the whole assignment, in its own process
+    time_limit: float                   # CPU seconds for the whole assignment, in its own process
     tests: tuple[TestSpec, ...]
     leaderboard: LeaderboardSpec | None = None
     # The functions of this file that other assignments' programs may see (None: all). The
