@@ -252,9 +252,10 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                 if test.kind == "probe":
                     probe = make_probe(test.probe)
                     if probe.needs_table:
-                        key = table_key(probe.scene, Method.table_size)
+                        table_scene = probe.table_scene or probe.scene
+                        key = table_key(table_scene, Method.table_size)
                         if key not in manifest["tables"]:
-                            texture = solution.tables.get(probe.scene, Method.table_size)
+                            texture = solution.tables.get(table_scene, Method.table_size)
                             width, height = texture.size
                             data = np.frombuffer(texture.read(), dtype=np.float32).reshape(height, width)
                             relative = f"tables/{key}.npy"

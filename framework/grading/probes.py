@@ -33,7 +33,8 @@ class ProbeSet:
     scale: np.ndarray | None = None   # (n,) per-case unit of error (e.g. the sphere's radius)
     scale_name: str = ""              # that unit in words
     # Metamorphic probes change what the method reads and expect its answer to follow:
-    table_factor: float = 1.0         # every texel of the optical-depth table multiplied by this
+    table_scene: Scene | None = None  # whose optical-depth table is bound (None: `scene`'s)
+    note: str = ""                    # said when the probe fails, before the hint
     scale_fit: tuple[float, ...] | None = None   # u_scale_fit other than the scene's
     # Sample counts to run the body with ("{samples}" in it): the answers must converge
     # towards `expected` as a quadrature does, not be the same at every count.
@@ -420,11 +421,64 @@ def in_scattering_slow_transmittance(rng):
 
 LUT = ["scattering_lut.glsl"]
 
+# Every LUT probe binds the table of another atmosphere (scale height 0.6 instead of the
+# scene's 0.25): its depths differ from the scene's by a factor that changes with altitude
+# and angle, so a LUT that reads its table follows it, and one that integrates the depths
+# itself (rescaled by a table read or not) does not. The expected values are that
+# atmosphere's depths, with the scene's own density and coefficients for the scattering.
+OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6): "
+                    "the answer must follow the table, as a lookup-table method does.")
+
+
+def other_table_scene(scene: Scene) -> Scene:
+    return dataclasses.replace(scene, atmosphere=dataclasses.replace(scene.atmosphere, scale_height=0.6))
+
+
+def with_other_table(probe_set: ProbeSet) -> ProbeSet:
+    return dataclasses.replace(probe_set, table_scene=other_table_scene(probe_set.scene), note=OTHER_TABLE_NOTE)
+
+
+def lut_reading_another_table(scene: Scene, eye, direction, t_start: float, t_end: float, samples: int = 512):
+    """(radiance, view transmittance) of the LUT method whose table holds the depths of
+    other_table_scene(scene), with this scene's density and coefficients; the outer integral
+    converged by the midpoint rule, samples in the planet's shadow skipped."""
+    other = other_table_scene(scene)
+    eye, direction = np.asarray(eye, dtype=np.float64), np.asarray(direction, dtype=np.float64)
+    step = (t_end - t_start) / samples
+    s = (np.arange(samples) + 0.5) * step
+    p = eye + (t_start + s)[:, None] * direction
+    pa = eye + t_start * direction
+    sun_dir = np.asarray(scene.sun.direction, dtype=np.float64)
+    sun = np.broadcast_to(sun_dir, p.shape)
+    depth = (reference.optical_depth_to_top(other, p, sun)
+             + reference.optical_depth(other, np.broadcast_to(pa, p.shape), np.broadcast_to(direction, p.shape), s))
+    along = p @ sun_dir
+    lit = ~((along < 0.0) & (np.linalg.norm(p - along[:, None] * sun_dir, axis=1) < scene.planet.radius))
+    extinction = reference.extinction(scene.atmosphere)
+    rho = reference.density(scene, np.linalg.norm(p, axis=1)) * lit
+    total = (rho[:, None] * np.exp(-depth[:, None] * extinction)).sum(axis=0) * step / scene.thickness
+    transmittance = np.exp(-extinction * reference.optical_depth(other, pa, direction, t_end - t_start))
+    a = scene.atmosphere
+    cos_theta = float(np.dot(sun_dir, -direction))
+    scattering = (reference.rayleigh_coefficients(a) * reference.phase(cos_theta, 0.0)
+                  + a.mie * reference.phase(cos_theta, a.mie_g))
+    return a.sun_intensity * scattering * total, transmittance
+
+
+def other_table_depths(scene: Scene, a, b):
+    """D(a b) in other_table_scene(scene), which the table's subtraction trick gives."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    length = np.linalg.norm(b - a, axis=-1)
+    return reference.optical_depth(other_table_scene(scene), a, (b - a) / length[:, None], length, order=96)
+
 
 @probe
 def optical_depth_lut_paths(rng):
     """D(p -> top) from the table, for paths that stay in the air."""
-    return paths_to_top(rng, "optical_depth_lut", LUT, 80)
+    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 80)
+    p, u = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
+    expected = reference.optical_depth_to_top(other_table_scene(probe_set.scene), p, u, order=96)[:, None]
+    return with_other_table(dataclasses.replace(probe_set, expected=expected))
 
 
 def between_probe(rng, function: str, includes: list[str], towards_ground: bool, model=None) -> ProbeSet:
@@ -448,65 +502,37 @@ def between_probe(rng, function: str, includes: list[str], towards_ground: bool,
 
 @probe
 def optical_depth_between_lut_upwards(rng):
-    return between_probe(rng, "optical_depth_between_lut", LUT, towards_ground=False)
+    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, False, other_table_depths))
 
 
 @probe
 def optical_depth_between_lut_towards_ground(rng):
-    return between_probe(rng, "optical_depth_between_lut", LUT, towards_ground=True)
+    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, True, other_table_depths))
+
+
+def in_scattering_lut_probe(rng, shadowed: bool = False, output: str = "radiance", limb: bool = False) -> ProbeSet:
+    return with_other_table(in_scattering_probe(rng, "in_scattering_lut", shadowed, output, LUT, 128,
+                                                model=lut_reading_another_table, limb=limb))
 
 
 @probe
 def in_scattering_lut_sunlit(rng):
-    return in_scattering_probe(rng, "in_scattering_lut", False, "radiance", LUT, 128)
+    return in_scattering_lut_probe(rng)
 
 
 @probe
 def in_scattering_lut_shadowed(rng):
-    return in_scattering_probe(rng, "in_scattering_lut", True, "radiance", LUT, 128)
+    return in_scattering_lut_probe(rng, shadowed=True)
 
 
 @probe
 def in_scattering_lut_limb(rng):
-    return in_scattering_probe(rng, "in_scattering_lut", False, "radiance", LUT, 128, limb=True)
+    return in_scattering_lut_probe(rng, limb=True)
 
 
 @probe
 def in_scattering_lut_transmittance(rng):
-    return in_scattering_probe(rng, "in_scattering_lut", False, "transmittance", LUT, 128)
-
-
-# A table whose every texel is doubled is the table of an atmosphere with twice the extinction
-# (D enters only as 4 pi K D): a method that reads the table follows it, one that integrates
-# the depths itself does not.
-TABLE_FACTOR = 2.0
-
-
-def thicker(scene: Scene, factor: float) -> Scene:
-    """The scene with every scattering coefficient multiplied by `factor`."""
-    a = scene.atmosphere
-    return dataclasses.replace(scene, atmosphere=dataclasses.replace(a, rayleigh=a.rayleigh * factor,
-                                                                     mie=a.mie * factor))
-
-
-def lut_with_doubled_table(scene: Scene, *ray):
-    """(radiance, view transmittance) of the LUT method reading a doubled table: the
-    reference with twice the extinction, its scattering coefficients as they were."""
-    radiance, transmittance = reference.in_scattering(thicker(scene, TABLE_FACTOR), *ray)
-    return radiance / TABLE_FACTOR, transmittance
-
-
-@probe
-def optical_depth_lut_follows_the_table(rng):
-    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 40)
-    return dataclasses.replace(probe_set, expected=probe_set.expected * TABLE_FACTOR, table_factor=TABLE_FACTOR)
-
-
-@probe
-def in_scattering_lut_follows_the_table(rng):
-    probe_set = in_scattering_probe(rng, "in_scattering_lut", False, "radiance", LUT, 128,
-                                    model=lut_with_doubled_table)
-    return dataclasses.replace(probe_set, table_factor=TABLE_FACTOR)
+    return in_scattering_lut_probe(rng, output="transmittance")
 
 
 # --- assignment 6: O'Neil's closed form -------------------------------------------------------

@@ -164,10 +164,8 @@ class AssignmentGrader:
         method = Method(own, light_samples=max(probe.light_samples, 1))
         textures = None
         if probe.needs_table:
-            table = self.expected.table(probe.scene, Method.table_size)
-            if probe.table_factor != 1.0:
-                table = scaled_texture(self.ctx, table, probe.table_factor)
-            textures = {"u_optical_depth_table": table}
+            textures = {"u_optical_depth_table": self.expected.table(probe.table_scene or probe.scene,
+                                                                    Method.table_size)}
         uniforms = scene_uniforms(probe.scene, method, 1, 1)
         if probe.scale_fit is not None:
             uniforms["u_scale_fit"] = probe.scale_fit
@@ -220,16 +218,6 @@ class AssignmentGrader:
         return result(test, score, "\n".join(lines), images)
 
 
-def scaled_texture(ctx, texture, factor: float):
-    """A copy of a one-channel float texture with every texel multiplied by `factor`."""
-    import moderngl
-    data = np.frombuffer(texture.read(), dtype=np.float32) * np.float32(factor)
-    copy = ctx.texture(texture.size, 1, data.astype(np.float32).tobytes(), dtype="f4")
-    copy.filter = (moderngl.LINEAR, moderngl.LINEAR)
-    copy.repeat_x = copy.repeat_y = False
-    return copy
-
-
 # A quadrature of the integral improves by at least this factor from the first sample count
 # of a probe's ladder to the last (the midpoint rule by (8 / 2)^2 = 16 on smooth rays), and
 # errs by at least this much at the first: a function whose answer does not depend on the
@@ -275,6 +263,8 @@ def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
     for i in wrong[:MAX_SHOWN_CASES]:
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
+    if probe.note:
+        lines.append(probe.note)
     if test.hint:
         lines.append("Hint: " + test.hint)
     # Partial credit: none until half the cases are right, then in proportion.
