@@ -185,9 +185,8 @@ def exit_problem(end: WorkerExit, cpu_limit: float, memory_gib: float) -> str:
     if end.code == -signal.SIGXCPU or (end.code == -signal.SIGKILL and end.cpu_seconds >= cpu_limit):
         return (f"time limit of {cpu_limit:g} s exceeded: stopped after {math.ceil(cpu_limit)} CPU seconds "
                 f"(an endless loop, or far too much work per pixel?)")
-    crashed = end.code < 0 or "MemoryError" in end.stderr_tail
     if ("MemoryError" in end.stderr_tail or "out of memory" in end.stderr_tail.lower()
-            or (crashed and end.peak_resident_bytes >= OUT_OF_MEMORY_SHARE * memory_gib * 2 ** 30)):
+            or (end.code < 0 and end.peak_resident_bytes >= OUT_OF_MEMORY_SHARE * memory_gib * 2 ** 30)):
         return (f"ran out of memory (limit {memory_gib:g} GiB): a macro, or functions that call "
                 f"each other, expanding without bound?")
     if end.code < 0:
