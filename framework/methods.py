@@ -10,10 +10,17 @@ the two macros render.frag calls itself:
 
 A method that reads an optical-depth table names the fragment shader that builds it
 (framework/lut.py builds and caches the table; the renderer binds it as u_optical_depth_table).
+
+The shadow split and the closed forms for every ray are written out as the assignments'
+integrals improved: their GLSL would show a student the structure of assignments 4-6 (and
+they are the handout's bonus tasks), so they stay in the staff's repository and are not in a
+student release (course/release.py leaves their files out; here they are absent from it).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from .layout import is_release
 
 
 @dataclass(frozen=True)
@@ -29,6 +36,7 @@ class MethodInfo:
     fitted_scale: bool = False    # whether its scale() is always the one fitted to the scene
     shadow_split: bool = False    # splits the view ray at the planet's shadow (HAS_SHADOW)
     course: bool = False          # one of the assignments' methods (solutions/)
+    staff_only: bool = False      # withheld from a student release (see the module's note)
 
     @property
     def needs_table(self) -> bool:
@@ -39,7 +47,7 @@ class MethodInfo:
         return view_samples * (2 * light_samples + 1) if self.light_samples else view_samples
 
 
-REGISTRY: tuple[MethodInfo, ...] = (
+ALL_METHODS: tuple[MethodInfo, ...] = (
     MethodInfo("slow", "scattering_slow.glsl", "METHOD_SLOW",
                "Nishita's nested sums, midpoint rule, shadow tested per sample",
                "N (2M + 1) density evaluations", light_samples=True, course=True),
@@ -54,11 +62,11 @@ REGISTRY: tuple[MethodInfo, ...] = (
                "nested sums over the sunlit parts of the view ray (shadow split in closed form), "
                "two-point Gauss-Legendre panels",
                "N (2M + 1) density evaluations and one shadow interval", light_samples=True,
-               shadow_split=True),
+               shadow_split=True, staff_only=True),
     MethodInfo("lut_split", "scattering_lut_split.glsl", "METHOD_LUT_SPLIT",
                "the lookup table (mu uniform) with the outer sum over the sunlit parts of the view ray",
                "N density evaluations, 2N + 2 table reads, one shadow interval",
-               table_builder="lut_build.frag", shadow_split=True),
+               table_builder="lut_build.frag", shadow_split=True, staff_only=True),
     MethodInfo("precomputed", "precomputed_scattering.glsl", "METHOD_PRECOMPUTED",
                "Bruneton's precomputed single-scattering table J(r, mu, mu_s, nu), built once per "
                "atmosphere; transmittance from the D(h, mu) table",
@@ -73,18 +81,22 @@ REGISTRY: tuple[MethodInfo, ...] = (
                "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "
                "the air only, outer sum over the sunlit parts of the view ray",
                "N density evaluations, 2N + 2 table reads, one shadow interval",
-               table_builder="lut_build_horizon.frag", shadow_split=True),
+               table_builder="lut_build_horizon.frag", shadow_split=True, staff_only=True),
     MethodInfo("closed_all", "scattering_closed_all.glsl", "METHOD_CLOSED_ALL",
                "scale() fitted to the atmosphere, downward rays by the Chapman identity, "
                "the planet's shadow split in closed form",
                "N density evaluations, 2N + 2 closed-form depths, one shadow interval",
-               fitted_scale=True, shadow_split=True),
+               fitted_scale=True, shadow_split=True, staff_only=True),
     MethodInfo("closed_chapman", "scattering_closed_chapman.glsl", "METHOD_CLOSED_CHAPMAN",
                "the Chapman function (Gaussian integral, erfcx) for any atmosphere, top and "
                "downward rays by subtraction, the planet's shadow split in closed form",
                "N density evaluations, 2N + 2 closed-form depths (three exp each), one shadow interval",
-               shadow_split=True),
+               shadow_split=True, staff_only=True),
 )
+
+
+# The methods this copy of the course has.
+REGISTRY = tuple(info for info in ALL_METHODS if not (info.staff_only and is_release()))
 
 
 def names() -> tuple[str, ...]:

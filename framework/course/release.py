@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import subprocess
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -115,6 +116,7 @@ def check_release(folder: Path, solutions: Path = SOLUTIONS_DIR) -> list[str]:
     if (folder / "solutions").exists():
         problems.append("the release has a solutions/ folder")
     secret = secret_lines(solutions)
+    withheld = staff_only_shaders()
     for path in sorted(folder.rglob("*")):
         if path.is_symlink():
             problems.append(f"{path.relative_to(folder)} is a symbolic link")
@@ -128,6 +130,8 @@ def check_release(folder: Path, solutions: Path = SOLUTIONS_DIR) -> list[str]:
         if b"\0" in data or path.suffix not in TEXT_SUFFIXES | {""}:
             problems.append(f"{relative} is not source text (binary or compiled files must not ship)")
             continue
+        if relative.parent.as_posix() == "framework/shaders" and relative.name in withheld:
+            problems.append(f"{relative} is a staff-only method's shader (framework/methods.py)")
         text = data.decode("utf-8", errors="replace")
         for line in secret:
             if line in text:
@@ -199,12 +203,58 @@ def write_public_specs(target: Path, source: Path) -> None:
 
 # -- writing the release ---------------------------------------------------------------------------
 
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+
+
+def _included(shader_dir: Path, roots: set[str]) -> set[str]:
+    """`roots` and every framework shader they include, transitively."""
+    found, pending = set(), list(roots)
+    while pending:
+        name = pending.pop()
+        path = shader_dir / name
+        if name in found or not path.is_file():
+            continue
+        found.add(name)
+        pending += _INCLUDE.findall(path.read_text(encoding="utf-8"))
+    return found
+
+
+def staff_only_shaders(shader_dir: Path = SHADER_DIR) -> set[str]:
+    """The shaders only the staff-only methods use (framework/methods.py): their files and
+    what those include, but for what the other methods or any other shader use."""
+    from ..methods import ALL_METHODS
+
+    def files(infos):
+        return {name for info in infos for name in (info.scattering_file, info.table_builder) if name}
+    candidates = (_included(shader_dir, files(i for i in ALL_METHODS if i.staff_only))
+                  - files(i for i in ALL_METHODS if not i.staff_only))
+    others = {p.name for p in shader_dir.iterdir() if p.is_file()} - candidates
+    return candidates - _included(shader_dir, others)
+
+
+def _tracked(project: Path) -> set[str] | None:
+    """The files git tracks in the project (relative POSIX paths), or None without git: a
+    release is made of what the staff committed, never of work in progress beside it."""
+    try:
+        listed = subprocess.run(["git", "-C", str(project), "ls-files", "-z"], capture_output=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    if listed.returncode != 0:
+        return None
+    return {name for name in listed.stdout.decode("utf-8", errors="replace").split("\0") if name}
+
+
 def _copy_framework(source: Path, target: Path) -> list[str]:
     skipped = []
+    tracked = _tracked(source.parent)
+    withheld = {f"framework/shaders/{name}" for name in staff_only_shaders(source / "shaders")}
     for path in sorted(source.rglob("*")):
         relative = path.relative_to(source)
         if SKIPPED_PARTS & set(relative.parts) or path.is_dir() or path.resolve() == STUDENT_README.resolve():
             continue          # (the students' README is written at the top of the release)
+        in_project = ("framework" / relative).as_posix()
+        if in_project in withheld or (tracked is not None and in_project not in tracked):
+            continue          # the staff-only methods' shaders; files git does not track
         in_repo = Path("framework") / relative
         if in_repo.is_relative_to(EXPECTED_RELATIVE) or in_repo.is_relative_to(SPECS_RELATIVE):
             continue

@@ -29,7 +29,7 @@ import unicodedata
 from dataclasses import dataclass
 from functools import lru_cache
 
-from ..methods import REGISTRY
+from ..methods import ALL_METHODS
 from ..layout import SHADER_DIR, SOLUTIONS_DIR
 
 MAX_BYTES = 256 * 1024          # the largest reference solution is under 5 KB
@@ -401,7 +401,7 @@ def framework_names(own_file: str = "") -> dict[str, str]:
         if folder.is_dir():
             files += sorted(p for p in folder.glob("*.glsl") if p.name != own_file)
     reserved = {info.define: f"the define that selects the method {info.name} (framework/methods.py)"
-                for info in REGISTRY}
+                for info in ALL_METHODS}
     for path in files:
         where = f"framework/shaders/{path.name}" if path.parent == SHADER_DIR else f"assignment file {path.name}"
         for name, kind in names_of(path.read_text(encoding="utf-8")).items():
