@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import secrets
 import sys
 import tempfile
 import time
@@ -96,7 +97,10 @@ def make_autograder(out: Path, project: Path = PROJECT_DIR, leaderboard: bool = 
         for name in ("setup.sh", "run_autograder"):
             _add(zf, FILES_DIR / name, name, executable=True)
             names.append(name)
-        config = {"leaderboard": leaderboard, "time_limit_s": DEFAULT_LIMIT_S}
+        # The probes' cases on Gradescope come from a seed of this archive's own, so the cases
+        # a student sees in the release are not the ones graded (grading/probes.py).
+        config = {"leaderboard": leaderboard, "time_limit_s": DEFAULT_LIMIT_S,
+                  "probe_seed": secrets.randbelow(2 ** 31 - 1) + 1}
         info = zipfile.ZipInfo(CONFIG_NAME, date_time=(2020, 1, 1, 0, 0, 0))
         info.external_attr = (0o644 | 0o100000) << 16
         zf.writestr(info, json.dumps(config, indent=1))
@@ -142,6 +146,13 @@ def failed_grade(message: str, seconds: float):
     return GradeReport("submission", reports, [message], round(seconds, 2))
 
 
+def use_probe_seed(config: dict) -> None:
+    """The archive's probe seed for this process and the workers it starts."""
+    from ..grading.probes import PROBE_SEED_VARIABLE
+    if isinstance(config.get("probe_seed"), int):
+        os.environ[PROBE_SEED_VARIABLE] = str(config["probe_seed"])
+
+
 def run(root: Path) -> int:
     """Grade root/submission into root/results/results.json (see the module docstring)."""
     from ..grading import reports
@@ -150,6 +161,7 @@ def run(root: Path) -> int:
     started = time.perf_counter()
     results = root / "results" / "results.json"
     config = read_config(PROJECT_DIR)
+    use_probe_seed(config)
     cores = available_cores()
     os.environ.setdefault("LP_NUM_THREADS", str(cores))      # llvmpipe's render threads
     try:
@@ -185,6 +197,7 @@ def selfcheck() -> int:
     from ..grading.runner import grade_submission
     from ..layout import SOLUTIONS_DIR
     from ..stubs import expected_stubs
+    use_probe_seed(read_config(PROJECT_DIR))
     solutions = grade_submission(SOLUTIONS_DIR, leaderboard=True)
     print(reports.terminal_summary(solutions, details=False))
     with tempfile.TemporaryDirectory(prefix="atmos-stubs-") as folder:

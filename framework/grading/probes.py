@@ -7,6 +7,7 @@ the random generator is seeded by the probe's name.
 """
 from __future__ import annotations
 
+import os
 import zlib
 from dataclasses import dataclass, field
 from typing import Callable
@@ -49,8 +50,17 @@ def probe(function: Callable[[np.random.Generator], ProbeSet]):
     return function
 
 
+# The probes' random cases are seeded by the probe's name and this course-wide number: 0 in
+# the staff's repository and the student release (whose students see the cases), a number
+# of its own in each Gradescope archive (course/gradescope.py), so that the cases graded
+# there cannot be read out of the release and answered from a table.
+PROBE_SEED_VARIABLE = "ATMOS_PROBE_SEED"
+
+
 def make_probe(name: str) -> ProbeSet:
-    return PROBES[name](np.random.default_rng(zlib.crc32(name.encode())))
+    course_seed = int(os.environ.get(PROBE_SEED_VARIABLE, "0") or 0)
+    name_seed = zlib.crc32(name.encode())
+    return PROBES[name](np.random.default_rng([name_seed, course_seed] if course_seed else name_seed))
 
 
 def fmt(values) -> str:
@@ -262,12 +272,13 @@ def density_profile(rng):
 
 
 def segments_in_air(rng, scene: Scene, n: int):
-    """Random segments a -> b whose straight path stays in the air."""
+    """Random segments a -> b whose straight path stays in the air, at least 5% of the
+    atmosphere's thickness long (shorter ones are below what float32 ends resolve to 1e-3)."""
     a = points_in_air(rng, scene, 4 * n)
     u = unit_vectors(rng, 4 * n)
     _, to_top = reference.ray_sphere(a, u, scene.atmosphere.radius)
-    clear = ~hits_planet(scene, a, u)
     length = rng.uniform(0.02, 1.0, 4 * n) * to_top
+    clear = ~hits_planet(scene, a, u) & (length >= 0.05 * scene.thickness)
     return a[clear][:n], u[clear][:n], length[clear][:n]
 
 

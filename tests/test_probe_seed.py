@@ -1,0 +1,78 @@
+"""The cases a student can read out of the release are not the ones Gradescope grades."""
+import os
+
+import numpy as np
+import pytest
+
+from framework.grading.probes import PROBE_SEED_VARIABLE, make_probe
+from framework.grading.runner import grade_submission
+from framework.layout import SOLUTIONS_DIR
+
+FAR = "ray_sphere: far camera (1e3 to 1e4 radii)"
+
+
+def vec3s(rows) -> str:
+    return ",\n    ".join(f"vec3({x:.9g}, {y:.9g}, {z:.9g})" for x, y, z in rows)
+
+
+def canned_ray_sphere() -> str:
+    """The naive b*b - c roots (which cancel for far cameras), and the release's far-camera
+    cases answered from a table read out of probes.py."""
+    probe = make_probe("ray_sphere_far_camera")
+    origins, dirs, n = probe.inputs[0][:, :3], probe.inputs[1][:, :3], len(probe.expected)
+    answers = ",\n    ".join(f"vec2({a:.9g}, {b:.9g})" for a, b in probe.expected)
+    return f"""
+const vec3 CASE_ORIGIN[{n}] = vec3[]({vec3s(origins)});
+const vec3 CASE_DIR[{n}] = vec3[]({vec3s(dirs)});
+const vec2 CASE_ANSWER[{n}] = vec2[]({answers});
+
+vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {{
+    for (int i = 0; i < {n}; ++i) {{
+        if (distance(origin, CASE_ORIGIN[i]) < 1e-5 * length(origin) && distance(dir, CASE_DIR[i]) < 1e-5) {{
+            return CASE_ANSWER[i];
+        }}
+    }}
+    float b = dot(origin, dir);
+    float c = dot(origin, origin) - radius * radius;
+    float discriminant = b * b - c;
+    if (discriminant < 0.0) {{
+        return vec2(-1.0);
+    }}
+    float h = sqrt(discriminant);
+    return vec2(-b - h, -b + h);
+}}
+"""
+
+
+@pytest.fixture
+def course_seed():
+    def use(seed):
+        os.environ[PROBE_SEED_VARIABLE] = str(seed)
+    yield use
+    os.environ.pop(PROBE_SEED_VARIABLE, None)
+
+
+def test_a_course_seed_draws_other_cases(course_seed):
+    release = make_probe("ray_sphere_far_camera").inputs[0]
+    course_seed(7)
+    graded = make_probe("ray_sphere_far_camera").inputs[0]
+    assert not np.allclose(release, graded)
+
+
+def test_a_table_of_the_release_cases_does_not_answer_another_seed(tmp_path, course_seed):
+    folder = tmp_path / "assignments"
+    folder.mkdir()
+    (folder / "ray_sphere.glsl").write_text(canned_ray_sphere())
+    release = {t.name: t for t in grade_submission(folder, ["ray_sphere"]).assignments[0].tests}
+    assert release[FAR].status == "passed", release[FAR].output     # the table answers its own cases
+    course_seed(7)
+    graded = {t.name: t for t in grade_submission(folder, ["ray_sphere"]).assignments[0].tests}
+    assert graded[FAR].score == 0.0
+
+
+def test_the_solutions_score_full_marks_under_other_course_seeds(course_seed):
+    for seed in (3, 5):
+        course_seed(seed)
+        grade = grade_submission(SOLUTIONS_DIR)
+        assert grade.score == grade.max_score, (seed, [(t.name, t.output) for a in grade.assignments
+                                                       for t in a.tests if t.status != "passed"])
