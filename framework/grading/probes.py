@@ -63,6 +63,25 @@ def make_probe(name: str) -> ProbeSet:
     return PROBES[name](np.random.default_rng([name_seed, course_seed] if course_seed else name_seed))
 
 
+def another_world() -> Scene:
+    """noon_horizon with every constant of the model changed (radii 20 and 20.6, H0 0.3, Kr
+    0.003, Km 0.0015, g -0.95, ESun 16): a file that writes the course's numbers in where it
+    should read its uniforms gets these probes wrong."""
+    scene = preset("noon_horizon")
+    camera = scene.camera
+    lifted = tuple(2.0 * x for x in camera.position)
+    return dataclasses.replace(
+        scene, planet=dataclasses.replace(scene.planet, radius=20.0),
+        atmosphere=dataclasses.replace(scene.atmosphere, radius=20.6, scale_height=0.3, rayleigh=0.003,
+                                       mie=0.0015, mie_g=-0.95, sun_intensity=16.0),
+        camera=dataclasses.replace(camera, position=lifted))
+
+
+ANOTHER_WORLD_NOTE = ("These cases are on another world than the course's (radii 20 and 20.6, H0 0.3, Kr 0.003, "
+                      "Km 0.0015, g -0.95, ESun 16): read every constant from its uniform (u_sun_intensity, "
+                      "u_scale_height, atmosphere_thickness(), ...), never write the course's numbers in.")
+
+
 def fmt(values) -> str:
     values = np.atleast_1d(np.asarray(values, dtype=np.float64))
     text = ", ".join(f"{v:.6g}" for v in values)
@@ -209,8 +228,9 @@ def ray_sphere_far_camera(rng):
 
 @probe
 def surface_radiance_lambert(rng):
-    """Ie at random surface points, suns above and below the local horizon, random sunlight."""
-    scene = preset("noon_horizon")
+    """Ie at random surface points, suns above and below the local horizon, random sunlight,
+    on another world than the course's (another_world)."""
+    scene = another_world()
     n = 160
     normal = unit_vectors(rng, n)
     point = normal * scene.planet.radius
@@ -222,7 +242,7 @@ def surface_radiance_lambert(rng):
     calls = [f"surface_radiance(p={fmt(p)}, sun_dir={fmt(s)}, sunlight={fmt(t)})"
              for p, s, t in zip(point, sun, sunlight)]
     return ProbeSet(["terrain.glsl"], "result.xyz = surface_radiance(in0.xyz, in1.xyz, in2.xyz);",
-                    [rows(point), rows(sun), rows(sunlight)], expected, calls, scene)
+                    [rows(point), rows(sun), rows(sunlight)], expected, calls, scene, note=ANOTHER_WORLD_NOTE)
 
 
 @probe
@@ -373,8 +393,9 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
                         samples: int, light_samples: int = 0, model=None, aligned: bool = False,
                         limb: bool = False) -> ProbeSet:
     """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
-    function on random rays (see view_rays), against the float64 reference (or `model`)."""
-    scene = preset("noon_horizon")
+    function on random rays (see view_rays), against the float64 reference (or `model`). The
+    limb rays are drawn in another world than the course's (another_world)."""
+    scene = another_world() if limb else preset("noon_horizon")
     n = 40
     eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed, aligned, limb)
     radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
@@ -390,7 +411,7 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
              for e, v, a, b, s in zip(eye, d, t_start, t_end, sun)]
     expected = radiance if output == "radiance" else transmittance
     return ProbeSet(includes, body, [rows(eye, t_start), rows(d, t_end), rows(sun)], expected, calls,
-                    scene, needs_table="scattering_lut.glsl" in includes)
+                    scene, needs_table="scattering_lut.glsl" in includes, note=ANOTHER_WORLD_NOTE if limb else "")
 
 
 @probe
@@ -446,7 +467,8 @@ def other_table_scene(scene: Scene) -> Scene:
 
 
 def with_other_table(probe_set: ProbeSet) -> ProbeSet:
-    return dataclasses.replace(probe_set, table_scene=other_table_scene(probe_set.scene), note=OTHER_TABLE_NOTE)
+    note = " ".join(filter(None, [probe_set.note, OTHER_TABLE_NOTE]))
+    return dataclasses.replace(probe_set, table_scene=other_table_scene(probe_set.scene), note=note)
 
 
 def lut_reading_another_table(scene: Scene, eye, direction, t_start: float, t_end: float, samples: int = 512):
