@@ -263,7 +263,8 @@ def zipped(members: dict[str, str]) -> bytes:
 
 def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     archive = tmp_path / "autograder.zip"
-    names = gradescope.make_autograder(archive)
+    names = gradescope.make_autograder(archive, probe_seed=12345)
+    assert json.loads(zipfile.ZipFile(archive).read(gradescope.CONFIG_NAME))["probe_seed"] == 12345
     assert names[:2] == ["setup.sh", "run_autograder"]
     assert "solutions/ray_sphere.glsl" in names and "framework/grading/specs/camera.toml" in names
     assert not any(n.startswith("tests/") or "__pycache__" in n for n in names)

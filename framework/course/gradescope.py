@@ -83,8 +83,10 @@ def _add(zf: zipfile.ZipFile, path: Path, name: str, executable: bool = False) -
     zf.writestr(info, path.read_bytes())
 
 
-def make_autograder(out: Path, project: Path = PROJECT_DIR, leaderboard: bool = True) -> list[str]:
-    """Write the autograder archive; return the names it holds."""
+def make_autograder(out: Path, project: Path = PROJECT_DIR, leaderboard: bool = True,
+                    probe_seed: int | None = None) -> list[str]:
+    """Write the autograder archive; return the names it holds. `probe_seed`: the course
+    seed of the probes' cases (grading/probes.py), drawn afresh when None."""
     if not (project / "solutions").is_dir():
         raise AutograderError(f"{project / 'solutions'} is missing: the autograder is made from the "
                               f"staff's repository")
@@ -100,7 +102,7 @@ def make_autograder(out: Path, project: Path = PROJECT_DIR, leaderboard: bool = 
         # The probes' cases on Gradescope come from a seed of this archive's own, so the cases
         # a student sees in the release are not the ones graded (grading/probes.py).
         config = {"leaderboard": leaderboard, "time_limit_s": DEFAULT_LIMIT_S,
-                  "probe_seed": secrets.randbelow(2 ** 31 - 1) + 1}
+                  "probe_seed": probe_seed if probe_seed is not None else secrets.randbelow(2 ** 31 - 1) + 1}
         info = zipfile.ZipInfo(CONFIG_NAME, date_time=(2020, 1, 1, 0, 0, 0))
         info.external_attr = (0o644 | 0o100000) << 16
         zf.writestr(info, json.dumps(config, indent=1))

@@ -514,9 +514,26 @@ def optical_depth_lut_paths(rng):
     return with_other_table(dataclasses.replace(probe_set, expected=expected))
 
 
-def between_probe(rng, function: str, includes: list[str], towards_ground: bool, model=None) -> ProbeSet:
+def grazes_the_planet(scene: Scene, origin, direction, height: float = 0.1) -> np.ndarray:
+    """Rays that pass ahead of `origin` within `height` (fraction of T) above the planet
+    without meeting it: where the 64 x 256 table's uniform mu cannot resolve D (it changes
+    fastest at the tangent), so a correct LUT is off by up to 12% there."""
+    along = np.sum(origin * direction, axis=-1)
+    closest = np.linalg.norm(origin - along[:, None] * direction, axis=-1)
+    return (along < 0) & (closest >= scene.planet.radius) & (closest < scene.planet.radius + height * scene.thickness)
+
+
+# Above this altitude (fraction of T) D(h, mu) near the horizontal goes as sqrt(1 - h), which
+# the table's linear interpolation between rows 1/63 apart does not follow (1e-2 off).
+TABLE_TOP = 0.95
+
+
+def between_probe(rng, function: str, includes: list[str], towards_ground: bool, model=None,
+                  clear_of_tangent: bool = False) -> ProbeSet:
     """D(a b) for segments whose straight continuation beyond b does (towards_ground) or does
-    not go into the planet, against the float64 integral (or `model`)."""
+    not go into the planet, against the float64 integral (or `model`); `clear_of_tangent`
+    leaves out what the 64 x 256 table cannot resolve: lines that graze the planet
+    (grazes_the_planet) in either direction, and ends above TABLE_TOP."""
     scene = preset("noon_horizon")
     a = points_in_air(rng, scene, 800)
     u = unit_vectors(rng, 800)
@@ -525,6 +542,11 @@ def between_probe(rng, function: str, includes: list[str], towards_ground: bool,
                    reference.ray_sphere(a, u, scene.atmosphere.radius)[1])
     length = rng.uniform(0.05, 0.95, 800) * far
     keep = goes_down == towards_ground
+    if clear_of_tangent:
+        b = a + u * length[:, None]
+        below_the_top = np.maximum(np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)) < (
+            scene.planet.radius + TABLE_TOP * scene.thickness)
+        keep &= ~grazes_the_planet(scene, a, u) & ~grazes_the_planet(scene, b, -u) & below_the_top
     a, u, length = a[keep][:60], u[keep][:60], length[keep][:60]
     b = a + u * length[:, None]
     expected = (model(scene, a, b) if model else reference.optical_depth(scene, a, u, length, order=96))
@@ -535,12 +557,14 @@ def between_probe(rng, function: str, includes: list[str], towards_ground: bool,
 
 @probe
 def optical_depth_between_lut_upwards(rng):
-    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, False, other_table_depths))
+    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, False, other_table_depths,
+                                          clear_of_tangent=True))
 
 
 @probe
 def optical_depth_between_lut_towards_ground(rng):
-    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, True, other_table_depths))
+    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, True, other_table_depths,
+                                          clear_of_tangent=True))
 
 
 def in_scattering_lut_probe(rng, shadowed: bool = False, output: str = "radiance", limb: bool = False) -> ProbeSet:
