@@ -7,7 +7,6 @@ reference's camera rays (the same rays as the GLSL camera) and ray-sphere test.
 """
 from __future__ import annotations
 
-import moderngl
 import numpy as np
 
 from . import reference

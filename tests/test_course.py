@@ -128,7 +128,7 @@ def test_release_ships_no_solution_and_grades_without_one(tmp_path):
                         {**expected_stubs(), "camera.glsl": solutions()["camera.glsl"],
                          "ray_sphere.glsl": solutions()["ray_sphere.glsl"].replace("float b = dot", "float b = dot("),
                          "scattering_slow.glsl": solutions()["scattering_slow.glsl"]})
-    run = atmos_in(out, "grade", str(partial), "--json", str(tmp_path / "partial.json"), "--no-leaderboard")
+    atmos_in(out, "grade", str(partial), "--json", str(tmp_path / "partial.json"), "--no-leaderboard")
     grade = json.loads((tmp_path / "partial.json").read_text())
     by_name = {a["assignment"]: a for a in grade["assignments"]}
     assert by_name["camera"]["score"] == load_spec("camera").public().max_score

@@ -9,7 +9,6 @@ import pytest
 from PIL import Image
 
 from framework.cli import main as atmos
-from framework.grading import reports
 from framework.grading.runner import grade_submission
 from framework.grading.spec import SpecError, load_spec, load_specs
 from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, SOLUTIONS_DIR
@@ -135,7 +134,7 @@ def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, caps
         "terrain.glsl": terrain, "scattering_slow.glsl": endless, "scattering_lut.glsl": lut,
         "scattering_closed_form.glsl": closed, "notes.txt": "extra"})
     out = tmp_path / "out"
-    terminal = run_cli([f"grade", str(folder), "--time-limit", "6", "--json", str(out / "grade.json"),
+    terminal = run_cli(["grade", str(folder), "--time-limit", "6", "--json", str(out / "grade.json"),
                         "--gradescope", str(out / "results.json"), "--html", str(out / "html")], capsys)
     grade = json.loads((out / "grade.json").read_text())
     by_name = {a["assignment"]: a for a in grade["assignments"]}

@@ -6,7 +6,7 @@ import pytest
 
 from framework.layout import SHADER_DIR
 from framework.programs import ProgramCache, source_roots
-from framework.shader_program import ShaderCompileError, compile_program, map_driver_log
+from framework.shader_program import ShaderCompileError, map_driver_log
 from framework.shader_source import MAX_FILE_BYTES, ShaderLoader, ShaderSourceError, SourceRoot
 
 MAIN = '#version 330 core\n#include "lib.glsl"\nout vec4 c;\nvoid main() { c = vec4(f()); }\n'
@@ -129,6 +129,6 @@ def test_undeclared_identifier_in_a_student_file(ctx, tmp_path):
 def test_log_formats_of_other_drivers():
     source = ShaderLoader([SourceRoot.of(SHADER_DIR, "framework/shaders")]).load("atmosphere.glsl")
     origin = source.origin(3)
-    for log in (f"0:3(7): error: bad", f"0(3) : error C1008: bad", f"ERROR: 0:3: bad"):
+    for log in ("0:3(7): error: bad", "0(3) : error C1008: bad", "ERROR: 0:3: bad"):
         message = map_driver_log(log, source)[0]
         assert message.startswith(f"framework/shaders/atmosphere.glsl:{origin.line}: error: bad")

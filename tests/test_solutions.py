@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from framework import reference
+from framework.methods import names as method_names
 from framework.metrics import compare
 from framework.probe import Prober
 from framework.programs import scene_defines
@@ -48,7 +49,7 @@ def test_solution_matches_the_float64_reference(solution_renderer, truths, name,
 
 
 @pytest.mark.parametrize("samples", [1, 2, 16])
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", method_names())       # the course's and the framework's own
 def test_no_nan_inf_or_negative_radiance_on_any_preset(solution_renderer, method, samples):
     for name in preset_names():
         hdr = solution_renderer.render(preset(name), Method(method, samples, samples), 48, 36).hdr

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import platform
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -137,8 +136,8 @@ def _write(out: Path, result: BenchResult, log) -> None:
               f"- machine: {result.machine}",
               f"- sweep: {len(result.rows)} configurations, {plan.size[0]}x{plan.size[1]}, "
               f"{plan.warmup} warm-up draw(s) + {plan.frames} timed frames each (median [min, max])",
-              f"- errors against the float64 reference (framework/reference.py): mean and 99th "
-              f"percentile relative error of the HDR radiance, largest 8-bit display difference",
+              "- errors against the float64 reference (framework/reference.py): mean and 99th "
+              "percentile relative error of the HDR radiance, largest 8-bit display difference",
               f"- run time {result.seconds:.0f} s"]
     sections = _markdown_sections(result)
     files.append(report.write_markdown(out / "bench.md", sections, header))
@@ -155,7 +154,7 @@ def _write(out: Path, result: BenchResult, log) -> None:
             files.append(plot.scaling_picture(result.scaling, out / "scaling.png", title))
         if result.validity:
             files.append(plot.validity_picture(result.validity, out / "validity.png",
-                                               f"closed form (O'Neil's scale()) against the reference"))
+                                               "closed form (O'Neil's scale()) against the reference"))
     for title, body in sections:
         if title != "Pareto fronts":
             log("")

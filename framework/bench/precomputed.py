@@ -17,7 +17,6 @@ import statistics
 import time
 
 import moderngl
-import numpy as np
 
 from .. import reference
 from ..gl_context import create_context, make_current, renderer_name
@@ -88,8 +87,7 @@ class RoundRobin:
         defines = scene_defines(scene, BASELINE, self.size[0] / self.size[1])
         defines.pop(method_info(BASELINE.name).define)
         programs = self.renderer.programs
-        return programs._compiled(programs.loader.load("render.frag", defines,
-                                                       {"SCATTERING": "no_scattering.glsl"}))
+        return programs.get("render.frag", defines, {"SCATTERING": "no_scattering.glsl"})
 
     def frame_ms(self, scene, method) -> float:
         """One frame: the scene pass and, for the sky-view method, its table's pass. The
@@ -101,26 +99,27 @@ class RoundRobin:
             program = self.floor_program(scene)
             set_uniforms(program, scene_uniforms(scene, BASELINE, *self.size))
             set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
-            vao = ctx.vertex_array(program, [])
-            ctx.finish()
-            started = time.perf_counter()
-            self.framebuffer.use()
-            vao.render(moderngl.TRIANGLES, vertices=3)
-            ctx.finish()
-            elapsed = (time.perf_counter() - started) * 1e3
-            vao.release()
-            return elapsed
+            return self.timed_draw(program)
         program = r.programs.scene_program(scene, method, self.size[0] / self.size[1])
         set_uniforms(program, scene_uniforms(scene, method, *self.size))
         set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
         r.bind_table(program, scene, method)
         skyview = r.pre_passes["skyview"]
         build = skyview.build_program(scene) if method.name == "skyview" and skyview_path(scene) == TABLE_PATH else None
+        if method.name != "skyview":
+            return self.timed_draw(program)
+        # The sky-view table is rendered in every frame.
+        return self.timed_draw(program, lambda: skyview.bind_with(build, program, scene, method))
+
+    def timed_draw(self, program, every_frame=None) -> float:
+        """Milliseconds from glFinish to glFinish of one full-screen draw of `program`, with
+        `every_frame()` (a per-frame pre-pass) inside the timed frame."""
+        ctx = self.ctx
         vao = ctx.vertex_array(program, [])
         ctx.finish()
         started = time.perf_counter()
-        if method.name == "skyview":
-            skyview.bind_with(build, program, scene, method)      # rendered in every frame
+        if every_frame is not None:
+            every_frame()
         self.framebuffer.use()
         vao.render(moderngl.TRIANGLES, vertices=3)
         ctx.finish()
