@@ -514,10 +514,11 @@ def optical_depth_lut_paths(rng):
     return with_other_table(dataclasses.replace(probe_set, expected=expected))
 
 
-def grazes_the_planet(scene: Scene, origin, direction, height: float = 0.1) -> np.ndarray:
+def grazes_the_planet(scene: Scene, origin, direction, height: float = 0.5) -> np.ndarray:
     """Rays that pass ahead of `origin` within `height` (fraction of T) above the planet
     without meeting it: where the 64 x 256 table's uniform mu cannot resolve D (it changes
-    fastest at the tangent), so a correct LUT is off by up to 12% there."""
+    fastest at the tangent), so that a difference of two lookups is off by up to 12% at 0.05 T
+    and 3.5% at 0.2 T."""
     along = np.sum(origin * direction, axis=-1)
     closest = np.linalg.norm(origin - along[:, None] * direction, axis=-1)
     return (along < 0) & (closest >= scene.planet.radius) & (closest < scene.planet.radius + height * scene.thickness)
