@@ -315,13 +315,18 @@ def optical_depth_slow_segments(rng):
                     [rows(a), rows(b, samples)], expected, calls, scene)
 
 
-def paths_to_top(rng, function: str, includes: list[str], count: int, extra: str = "") -> ProbeSet:
+def paths_to_top(rng, function: str, includes: list[str], count: int, extra: str = "",
+                 clear_of_tangent: bool = False) -> ProbeSet:
     """D(p -> top) by `function(p, dir{extra})` from points in the air, along directions whose
-    path stays in the air, against Gauss-Legendre in float64."""
+    path stays in the air, against Gauss-Legendre in float64; `clear_of_tangent` leaves out
+    what the 64 x 256 table cannot resolve (see between_probe)."""
     scene = preset("noon_horizon")
     p = points_in_air(rng, scene, 4 * count)
     u = unit_vectors(rng, 4 * count)
     keep = ~hits_planet(scene, p, u)
+    if clear_of_tangent:
+        keep &= ~grazes_the_planet(scene, p, u) & (
+            np.linalg.norm(p, axis=1) < scene.planet.radius + TABLE_TOP * scene.thickness)
     p, u = p[keep][:count], u[keep][:count]
     calls = [f"{function}(p={fmt(a)}, dir={fmt(b)}{extra})" for a, b in zip(p, u)]
     expected = reference.optical_depth_to_top(scene, p, u, order=96)[:, None]
@@ -508,7 +513,7 @@ def other_table_depths(scene: Scene, a, b):
 @probe
 def optical_depth_lut_paths(rng):
     """D(p -> top) from the table, for paths that stay in the air."""
-    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 80)
+    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 80, clear_of_tangent=True)
     p, u = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
     expected = reference.optical_depth_to_top(other_table_scene(probe_set.scene), p, u, order=96)[:, None]
     return with_other_table(dataclasses.replace(probe_set, expected=expected))
