@@ -323,7 +323,9 @@ def paths_to_top(rng, function: str, includes: list[str], count: int, extra: str
     scene = preset("noon_horizon")
     p = points_in_air(rng, scene, 4 * count)
     u = unit_vectors(rng, 4 * count)
-    keep = ~hits_planet(scene, p, u)
+    to_top = reference.ray_sphere(p, u, scene.atmosphere.radius)[1]
+    # Paths at least 5% of the thickness long: shorter ones are below what float32 ends resolve.
+    keep = ~hits_planet(scene, p, u) & (to_top >= 0.05 * scene.thickness)
     if clear_of_tangent:
         keep &= ~grazes_the_planet(scene, p, u) & (
             np.linalg.norm(p, axis=1) < scene.planet.radius + TABLE_TOP * scene.thickness)
