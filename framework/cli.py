@@ -37,6 +37,18 @@ def parse_samples(text: str) -> tuple[int, int | None]:
     return values[0], (values[1] if len(values) == 2 else None)
 
 
+def parse_max_error(text: str) -> float:
+    """--max-error PCT as a fraction: a number of percent above 0 and at most 100."""
+    try:
+        percent = float(text)
+    except ValueError:
+        percent = math.nan
+    if not 0.0 < percent <= 100.0:
+        raise SceneError(f"--max-error: expected a percentage above 0 and at most 100, e.g. 1 "
+                         f"for 1%, got {text!r}")
+    return percent / 100.0
+
+
 def add_picture_options(p: argparse.ArgumentParser) -> None:
     from .image import DEFAULT_TONE_MAP, TONE_MAPS
     p.add_argument("--tone-map", choices=TONE_MAPS, default=DEFAULT_TONE_MAP,
@@ -72,12 +84,24 @@ def cmd_render(args) -> int:
     from .image import save_hdr, save_png
     from .renderer import Renderer, loop_limit_warning
     from .scene import preset
+    max_error = parse_max_error(args.max_error) if args.max_error is not None else None
+    if max_error is not None and args.samples is not None:
+        raise SceneError("--max-error chooses the sample counts, so it takes no --samples "
+                         "(--method NAME --max-error PCT chooses that method's samples)")
     scene = preset(args.scene)
-    method = method_from_args(args.method, args.samples, args.table_size)
+    method = method_from_args(args.method or "slow", args.samples, args.table_size)
+    met = True
     ctx = create_context()
     try:
         renderer = Renderer(ctx, args.source)
         width, height = args.size
+        if max_error is not None:
+            from .accuracy import Chooser
+            choice = Chooser(renderer).choose(scene, max_error, width, height,
+                                              [args.method] if args.method else None,
+                                              args.table_size or method.table_size)
+            print(choice.describe(scene.name), flush=True)
+            method, met = choice.method, choice.met
         warning = loop_limit_warning(ctx, method)
         if warning:
             print(warning, file=sys.stderr)
@@ -96,7 +120,7 @@ def cmd_render(args) -> int:
     gpu = "GPU time unknown (first draw)" if math.isnan(frame.gpu_ms) else f"GPU {frame.gpu_ms:.2f} ms"
     print(f"{scene.name}: {method.label}{path}, {width}x{height}, {gpu} "
           f"on {name} -> {out}" + (f", {args.hdr}" if args.hdr else ""))
-    return 0
+    return 0 if met else 1
 
 
 def cmd_gallery(args) -> int:
@@ -315,8 +339,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="render one scene with one method to PNG (and .npy HDR)")
     p.add_argument("--scene", required=True, help="preset name (see `atmos scenes`) or a scene .toml")
-    p.add_argument("--method", choices=method_names(), default="slow", help="see `atmos methods`")
-    p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light)")
+    p.add_argument("--method", choices=method_names(),
+                   help="see `atmos methods` (default slow; with --max-error, only this method's "
+                        "samples are chosen)")
+    p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light), default 16; "
+                                                         "not with --max-error")
+    p.add_argument("--max-error", metavar="PCT",
+                   help="render with the fastest method and samples whose mean relative error of "
+                        "the HDR radiance is at most PCT percent (e.g. 1), measured for this scene "
+                        "against the float64 reference on a thumbnail and checked; prints the "
+                        "choice; exit status 1 (picture written) where nothing reaches it")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
     p.add_argument("--source", type=Path, help="folder of GLSL that shadows solutions/ (e.g. assignments)")

@@ -2,63 +2,35 @@
 
 Every method of the registry (framework/methods.py) at a few sample counts is rendered small,
 compared with the float64 reference (mean relative error, as the benchmark measures it) and
-timed with the benchmark's frame timer; the fastest within the target wins. Where none is,
-the most accurate is taken, and the HUD says so. The measurement is made for the preset's view
+timed with the benchmark's frame timer; the fastest within the target wins
+(framework/accuracy.py, which `atmos render --max-error` shares). Where none is, the most
+accurate is taken, and the HUD says so. The measurement is made for the preset's view
 (once per view: a new target only ranks the same figures again); the error changes as the
 camera flies, the HUD shows the one measured.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from ..bench.measure import Bench
-from ..methods import method_info, names
+from .. import accuracy
+from ..accuracy import DEFAULT_MAX_ERROR, ERROR_SIZE, TIMING_SIZE, Choice, Measured, ranked
 from ..renderer import Renderer
 from ..scene import Method, Scene
 
-DEFAULT_MAX_ERROR = 0.01            # mean relative error against the float64 reference
+__all__ = ["DEFAULT_MAX_ERROR", "ERROR_SIZE", "TIMING_SIZE", "Choice", "Measured", "candidates",
+           "measure", "ranked", "pair", "next_max_error"]
+
 SAMPLES = (4, 8)                    # N (and M = N where the method has light samples); each
                                     # is a program to compile (about 0.3 s on llvmpipe)
-ERROR_SIZE = (64, 48)               # the reference costs about 0.7 s on the CPU at this size
-TIMING_SIZE = (160, 120)            # large enough that a frame's fixed costs do not dominate
 MAX_ERROR_STEPS = (0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1)   # the key's settings
 
 
-@dataclass(frozen=True)
-class Measured:
-    method: Method
-    mean_error: float               # against the reference at ERROR_SIZE
-    ms: float                       # median frame time at TIMING_SIZE
-
-
-@dataclass(frozen=True)
-class Choice:
-    method: Method
-    mean_error: float
-    ms: float
-    max_error: float                # the target
-    met: bool                       # mean_error <= max_error
-
-
 def candidates() -> list[Method]:
-    return [Method(name, n, n if method_info(name).light_samples else Method.light_samples)
-            for name in names() for n in SAMPLES]
+    return accuracy.candidates(SAMPLES)
 
 
 def measure(renderer: Renderer, scene: Scene, methods: list[Method] | None = None) -> list[Measured]:
-    """Each of `methods` (default: candidates()): its error and its frame time on the scene."""
-    bench = Bench(renderer, warmup=1, frames=5)
-    methods = methods or candidates()
-    errors = [bench.error(scene, m, *ERROR_SIZE).mean_relative for m in methods]
-    times = [t.median_ms for t in bench.time([bench.job(scene, m, *TIMING_SIZE) for m in methods])]
-    return [Measured(m, e, t) for m, e, t in zip(methods, errors, times)]
-
-
-def ranked(measured: list[Measured], max_error: float) -> list[Choice]:
-    """Those within max_error fastest first, then the others, most accurate first."""
-    choices = [Choice(m.method, m.mean_error, m.ms, max_error, m.mean_error <= max_error)
-               for m in measured]
-    return sorted(choices, key=lambda c: (not c.met, c.ms if c.met else c.mean_error))
+    """Each of `methods` (default: candidates()): its error at ERROR_SIZE and its frame time
+    at TIMING_SIZE on the scene."""
+    return accuracy.measure(renderer, scene, methods or candidates())
 
 
 def pair(choices: list[Choice]) -> tuple[Choice, Choice]:

@@ -1,0 +1,217 @@
+"""Speed against accuracy for one scene: the fastest method and sample counts within a target error.
+
+The error is the mean relative error of the HDR radiance against the float64 reference
+(framework/reference.py), as the benchmark measures it; the cost is the benchmark's frame
+time. Both depend on the scene (the closed form fails at the limb, the table methods stop at
+their table's error, a twilight needs many samples), so they are measured for the scene on
+the spot, not taken from a table.
+
+Two users share this module:
+- the instructor's window (framework/demo/choice.py) measures a fixed set of candidates once
+  per view with `measure` and ranks them again for each target with `ranked`;
+- `atmos render --max-error` and `render_within` (a `Chooser`) model every method's error over
+  its sample counts on a small thumbnail, time each method's cheapest configuration within the
+  target, then check the fastest on a larger thumbnail (the requested size where that is
+  smaller) and escalate, to more samples of the same method and then to the next method, until
+  a check meets the target.
+"""
+from __future__ import annotations
+
+import math
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+from .bench.measure import Bench
+from .methods import method_info, names
+from .renderer import Frame, Renderer, loop_limit_warning
+from .scene import Method, Scene
+
+DEFAULT_MAX_ERROR = 0.01            # mean relative error against the float64 reference
+ERROR_SIZE = (64, 48)               # the reference costs about 0.7 s on the CPU at this size
+TIMING_SIZE = (160, 120)            # large enough that a frame's fixed costs do not dominate
+MODEL_PIXELS = 32 * 24              # the thumbnail of the error model (reference about 0.2 s)
+CHECK_PIXELS = ERROR_SIZE[0] * ERROR_SIZE[1]
+SAMPLE_LADDER = (2, 4, 8, 16, 32, 64)   # N, and M for the nested sums (64 x 129 loop iterations
+                                        # a pixel at most: within llvmpipe's loop limit)
+ESCALATION_STEPS = 3                # more-sample configurations checked per method before the next
+
+
+@dataclass(frozen=True)
+class Measured:
+    method: Method
+    mean_error: float               # against the reference at error_size
+    ms: float                       # median frame time at timing_size
+    error_size: tuple[int, int] = ERROR_SIZE
+    timing_size: tuple[int, int] = TIMING_SIZE
+
+
+@dataclass(frozen=True)
+class Choice:
+    method: Method
+    mean_error: float               # against the reference at error_size
+    ms: float                       # median frame time at timing_size
+    max_error: float                # the target
+    met: bool                       # mean_error <= max_error
+    error_size: tuple[int, int] = ERROR_SIZE
+    timing_size: tuple[int, int] = TIMING_SIZE
+    configurations: int = 0         # configurations the choice measured (a Chooser's)
+    escalations: int = 0            # checks that failed before this one
+    seconds: float = 0.0            # how long choosing took
+
+    def describe(self, scene_name: str) -> str:
+        """One line: what was chosen, for which target, and the error measured."""
+        target = f"{100 * self.max_error:g}%"
+        verdict = (f"chose {self.method.label}" if self.met else
+                   f"no configuration reaches {target}; the most accurate checked, {self.method.label}")
+        return (f"{scene_name}: --max-error {target}: {verdict}, mean error {100 * self.mean_error:.3g}% "
+                f"at {self.error_size[0]}x{self.error_size[1]} against the float64 reference, "
+                f"{self.ms:.2f} ms a frame at {self.timing_size[0]}x{self.timing_size[1]} "
+                f"({self.configurations} configurations measured, {self.escalations} checks failed, "
+                f"{self.seconds:.1f} s)")
+
+
+def candidates(samples: tuple[int, ...]) -> list[Method]:
+    """Every method of the registry at each of `samples` (M = N where it has light samples)."""
+    return [Method(name, n, n if method_info(name).light_samples else Method.light_samples)
+            for name in names() for n in samples]
+
+
+def measure(renderer: Renderer, scene: Scene, methods: list[Method],
+            error_size: tuple[int, int] = ERROR_SIZE, timing_size: tuple[int, int] = TIMING_SIZE,
+            bench: Bench | None = None) -> list[Measured]:
+    """Each of `methods`: its error at error_size and its frame time at timing_size."""
+    bench = bench or Bench(renderer, warmup=1, frames=5)
+    errors = [bench.error(scene, m, *error_size).mean_relative for m in methods]
+    times = [t.median_ms for t in bench.time([bench.job(scene, m, *timing_size) for m in methods])]
+    return [Measured(m, e, t, error_size, timing_size) for m, e, t in zip(methods, errors, times)]
+
+
+def ranked(measured: list[Measured], max_error: float) -> list[Choice]:
+    """Those within max_error fastest first, then the others, most accurate first."""
+    choices = [Choice(m.method, m.mean_error, m.ms, max_error, m.mean_error <= max_error,
+                      m.error_size, m.timing_size) for m in measured]
+    return sorted(choices, key=lambda c: (not c.met, c.ms if c.met else c.mean_error))
+
+
+def thumbnail(width: int, height: int, pixels: int) -> tuple[int, int]:
+    """The image's aspect at about `pixels` pixels; the image itself where it is no larger."""
+    if width * height <= pixels:
+        return width, height
+    scale = math.sqrt(pixels / (width * height))
+    return max(1, round(width * scale)), max(1, round(height * scale))
+
+
+def method_configurations(name: str, table_size: tuple[int, int]) -> list[Method]:
+    """A method's configurations over SAMPLE_LADDER, cheapest first by loop iterations a
+    pixel (the registry's cost: N (2M + 1) for nested sums, N otherwise)."""
+    info = method_info(name)
+    lights = SAMPLE_LADDER if info.light_samples else (Method.light_samples,)
+    methods = [Method(name, n, m, table_size) for n in SAMPLE_LADDER for m in lights]
+    return sorted(methods, key=lambda m: (info.loop_iterations(m.view_samples, m.light_samples),
+                                          m.view_samples))
+
+
+def cheapest_within(model: list[tuple[Method, float]], max_error: float) -> tuple[Method, float]:
+    """The first (cheapest) of a method's modelled configurations within max_error, else its
+    most accurate."""
+    within = [entry for entry in model if entry[1] <= max_error]
+    return within[0] if within else min(model, key=lambda entry: entry[1])
+
+
+def check_order(ranking: list[Choice], models: dict[str, list[tuple[Method, float]]]) -> list[Method]:
+    """The configurations to check, in order: each ranked method's choice followed by up to
+    ESCALATION_STEPS of its configurations that cost more and were modelled more accurate
+    (each more accurate than the last), then the next method's."""
+    order = []
+    for choice in ranking:
+        model = models[choice.method.name]
+        start = next(i for i, (m, _) in enumerate(model) if m == choice.method)
+        error = model[start][1]
+        order.append(choice.method)
+        steps = 0
+        for method, modelled in model[start + 1:]:
+            if steps == ESCALATION_STEPS:
+                break
+            if modelled < error:
+                order.append(method)
+                error, steps = modelled, steps + 1
+    return order
+
+
+class Chooser:
+    """Chooses configurations for one renderer, keeping the float64 references it rendered."""
+
+    def __init__(self, renderer: Renderer, frames: int = 3):
+        self.renderer = renderer
+        self.bench = Bench(renderer, warmup=1, frames=frames)
+
+    def model(self, scene: Scene, name: str, size: tuple[int, int],
+              table_size: tuple[int, int]) -> list[tuple[Method, float]]:
+        """A method's error at each configuration (cheapest first) on a thumbnail of `size`;
+        configurations this driver would cut short are left out."""
+        return [(m, self.bench.error(scene, m, *size).mean_relative)
+                for m in method_configurations(name, table_size)
+                if loop_limit_warning(self.renderer.ctx, m) is None]
+
+    def choose(self, scene: Scene, max_error: float, width: int, height: int,
+               methods: list[str] | None = None,
+               table_size: tuple[int, int] = Method.table_size) -> Choice:
+        """The fastest configuration of `methods` (default: the registry's) whose mean error
+        is within max_error, checked at the check thumbnail; where none is, the most accurate
+        checked, with met False."""
+        started = time.perf_counter()
+        model_size = thumbnail(width, height, MODEL_PIXELS)
+        check_size = thumbnail(width, height, CHECK_PIXELS)
+        timing_size = thumbnail(width, height, TIMING_SIZE[0] * TIMING_SIZE[1])
+        models = {name: self.model(scene, name, model_size, table_size) for name in methods or names()}
+        best = [cheapest_within(model, max_error) for model in models.values()]
+        times = self.bench.time([self.bench.job(scene, m, *timing_size) for m, _ in best])
+        ranking = ranked([Measured(m, e, t.median_ms, model_size, timing_size)
+                          for (m, e), t in zip(best, times)], max_error)
+        checked = []
+        for method in check_order(ranking, models):
+            error = self.bench.error(scene, method, *check_size).mean_relative
+            checked.append((method, error))
+            if error <= max_error:
+                break
+        method, error = checked[-1] if checked[-1][1] <= max_error else min(checked, key=lambda c: c[1])
+        ms = next((t.median_ms for (m, _), t in zip(best, times) if m == method), None)
+        if ms is None:                      # an escalation: time it on its own
+            ms = self.bench.time([self.bench.job(scene, method, *timing_size)])[0].median_ms
+        configurations = sum(len(model) for model in models.values()) + len(checked)
+        return Choice(method, error, ms, max_error, error <= max_error, check_size, timing_size,
+                      configurations, len(checked) - 1 if error <= max_error else len(checked),
+                      time.perf_counter() - started)
+
+
+@contextmanager
+def _renderer_or_own(renderer: Renderer | None):
+    """The renderer given, else one on a headless context of its own, released after."""
+    if renderer is not None:
+        yield renderer
+        return
+    from .gl_context import create_context
+    ctx = create_context()
+    try:
+        yield Renderer(ctx)
+    finally:
+        ctx.release()
+
+
+def choose(scene: Scene, max_error: float, width: int, height: int,
+           renderer: Renderer | None = None, methods: list[str] | None = None) -> Choice:
+    """The fastest method and sample counts within max_error (mean relative error, 0.01 for
+    1%) for the scene rendered at width x height (see Chooser.choose)."""
+    with _renderer_or_own(renderer) as own:
+        return Chooser(own).choose(scene, max_error, width, height, methods)
+
+
+def render_within(scene: Scene, max_error: float, width: int, height: int,
+                  renderer: Renderer | None = None,
+                  methods: list[str] | None = None) -> tuple[Frame, Choice]:
+    """The scene at width x height rendered by the fastest configuration within max_error,
+    and that choice."""
+    with _renderer_or_own(renderer) as own:
+        choice = Chooser(own).choose(scene, max_error, width, height, methods)
+        return own.render(scene, choice.method, width, height), choice
