@@ -145,14 +145,25 @@ class Chooser:
     def __init__(self, renderer: Renderer, frames: int = 3):
         self.renderer = renderer
         self.bench = Bench(renderer, warmup=1, frames=frames)
+        # Each method's model, by scene, method, thumbnail and table size: another target
+        # for the same view ranks the same figures again.
+        self._models: dict[tuple, list[tuple[Method, float]]] = {}
 
     def model(self, scene: Scene, name: str, size: tuple[int, int],
               table_size: tuple[int, int]) -> list[tuple[Method, float]]:
         """A method's error at each configuration (cheapest first) on a thumbnail of `size`;
         configurations this driver would cut short are left out."""
-        return [(m, self.bench.error(scene, m, *size).mean_relative)
-                for m in method_configurations(name, table_size)
-                if loop_limit_warning(self.renderer.ctx, m) is None]
+        key = (scene, name, size, table_size)
+        if key not in self._models:
+            self._models[key] = [(m, self.bench.error(scene, m, *size).mean_relative)
+                                 for m in method_configurations(name, table_size)
+                                 if loop_limit_warning(self.renderer.ctx, m) is None]
+        return self._models[key]
+
+    def frame_ms(self, scene: Scene, methods: list[Method], size: tuple[int, int]) -> list[float]:
+        """Median frame times at `size`, timed round robin."""
+        times = self.bench.time([self.bench.job(scene, m, *size) for m in methods]) if methods else []
+        return [t.median_ms for t in times]
 
     def choose(self, scene: Scene, max_error: float, width: int, height: int,
                methods: list[str] | None = None,
@@ -166,9 +177,11 @@ class Chooser:
         timing_size = thumbnail(width, height, TIMING_SIZE[0] * TIMING_SIZE[1])
         models = {name: self.model(scene, name, model_size, table_size) for name in methods or names()}
         best = [cheapest_within(model, max_error) for model in models.values()]
-        times = self.bench.time([self.bench.job(scene, m, *timing_size) for m, _ in best])
-        ranking = ranked([Measured(m, e, t.median_ms, model_size, timing_size)
-                          for (m, e), t in zip(best, times)], max_error)
+        # Only those within the target are ranked by time: the others by their error.
+        within = [m for m, e in best if e <= max_error]
+        times = dict(zip(within, self.frame_ms(scene, within, timing_size)))
+        ranking = ranked([Measured(m, e, times.get(m, math.nan), model_size, timing_size)
+                          for m, e in best], max_error)
         checked = []
         for method in check_order(ranking, models):
             error = self.bench.error(scene, method, *check_size).mean_relative
@@ -176,9 +189,7 @@ class Chooser:
             if error <= max_error:
                 break
         method, error = checked[-1] if checked[-1][1] <= max_error else min(checked, key=lambda c: c[1])
-        ms = next((t.median_ms for (m, _), t in zip(best, times) if m == method), None)
-        if ms is None:                      # an escalation: time it on its own
-            ms = self.bench.time([self.bench.job(scene, method, *timing_size)])[0].median_ms
+        ms = times[method] if method in times else self.frame_ms(scene, [method], timing_size)[0]
         configurations = sum(len(model) for model in models.values()) + len(checked)
         return Choice(method, error, ms, max_error, error <= max_error, check_size, timing_size,
                       configurations, len(checked) - 1 if error <= max_error else len(checked),
