@@ -221,15 +221,13 @@ def cmd_demo(args) -> int:
         if refused:
             return refused
     from .demo.app import DemoOptions
-    if not 0.0 < args.max_error < 1.0:
-        raise SceneError(f"--max-error: expected a fraction in (0, 1), e.g. 0.01 for 1%, "
-                         f"got {args.max_error}")
+    max_error = parse_max_error(args.max_error)
     if args.record_fps <= 0.0:
         raise SceneError(f"--record-fps: expected a positive number of frames a second, "
                          f"got {args.record_fps}")
     chosen = args.method is None and args.samples is None and args.table_size is None
     method = None if chosen else method_from_args(args.method or "slow", args.samples, args.table_size)
-    options = DemoOptions(hud=not args.no_hud, max_error=args.max_error,
+    options = DemoOptions(hud=not args.no_hud, max_error=max_error,
                           progressive=not args.no_progressive, stats=args.stats,
                           record=args.record, record_fps=args.record_fps, tone_map=args.tone_map)
     return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size,
@@ -405,8 +403,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=method_names(),
                    help="see `atmos methods` (default: the fastest within --max-error, measured at "
                         "start; with --samples or --table-size alone, slow)")
-    p.add_argument("--max-error", type=float, default=0.01,
-                   help="the automatic method's target mean relative error (default 0.01, 1%%)")
+    p.add_argument("--max-error", metavar="PCT", default="1",
+                   help="the automatic method's target mean relative error of the HDR radiance, in "
+                        "percent (default 1), as for atmos render")
     p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light), default 16")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="window WIDTHxHEIGHT (default 640x480)")

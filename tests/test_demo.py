@@ -711,19 +711,19 @@ def test_stats_show_progressive_levels_refining_to_full_resolution(xvfb_run, tmp
         assert after == 1 or after == before // 2 or before == 1
 
 
-def test_max_error_must_be_a_fraction(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "framework.cli", "demo", "--max-error", "5"],
+def test_max_error_is_a_percentage_as_for_render(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "framework.cli", "demo", "--max-error", "500"],
                             cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(PROJECT)},
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and "Traceback" not in result.stderr
-    assert "--max-error: expected a fraction" in result.stderr
+    assert "--max-error: expected a percentage above 0 and at most 100" in result.stderr
 
 
 def test_window_default_method_is_the_fastest_within_the_target(xvfb_run, tmp_path):
     script = tmp_path / "auto.json"
     script.write_text(json.dumps({"size": [64, 48], "step": [{"status": "auto.json"}, {"key": "e"},
                                                              {"status": "looser.json"}]}))
-    result = _demo(xvfb_run, ["--scene", "from_space", "--max-error", "0.02", "--script", str(script)],
+    result = _demo(xvfb_run, ["--scene", "from_space", "--max-error", "2", "--script", str(script)],
                    tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
     status = _status(tmp_path, "auto")
