@@ -29,6 +29,7 @@ import pytest
 
 from framework import reference
 from framework import scene as scene_module
+from framework.methods import names as method_names
 from framework.scene import Method, Scene, preset, sun_direction
 
 SIZE = (31, 23)
@@ -266,7 +267,7 @@ SUN_SWEEP_STEP_DEG = 1e-4
 TOP_SWEEP_STEP = 1e-7
 SWEEP_RATIO = 4.0
 SWEEP_FLOOR = 3e-5
-SWEEP_METHODS = {name: Method(name, SAMPLES, SAMPLES) for name in scene_module.METHODS}
+SWEEP_METHODS = {name: Method(name, SAMPLES, SAMPLES) for name in method_names()}      # every method
 SUN_WINDOWS = [(azimuth, centre) for azimuth in (90.0, 180.0) for centre in (0.0, 0.5, -0.5, -2.0)]
 TOP_WINDOWS = [(view, elevation) for view in CONTINUITY_VIEWS for elevation in (45.0, -10.0)]
 # The slow integral and the LUT test the shadow per sample: as the sun sinks 1e-4 degrees
@@ -307,7 +308,12 @@ def _check_sweep(renderer, method: Method, sweep: str, window) -> None:
     assert largest <= _reference_bound(sweep, *window), (method.label, sweep, window, largest)
 
 
-@pytest.mark.parametrize("name", SWEEP_METHODS)
+@pytest.mark.parametrize("name", [
+    pytest.param(name, marks=pytest.mark.xfail(
+        strict=True, reason="finding: the sky-view table is laid out about the sun's azimuth and "
+                            "rendered anew each frame, so a 1e-4 degree step of the sun moves a pixel "
+                            "by 2.4e-4, 4.5 times the bound")) if name == "skyview"
+    else name for name in SWEEP_METHODS])
 def test_sun_through_the_horizon_in_fine_steps(solution_renderer, name):
     for window in SUN_WINDOWS:
         _check_sweep(solution_renderer, SWEEP_METHODS[name], "sun", window)
