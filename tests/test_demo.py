@@ -584,6 +584,32 @@ def test_hud_legend_marks_the_heat_scales_decades():
     assert heat_colors(np.array([0.01])).tolist() == [[0, 204, 51]]     # 1 %: green, mid-bar
 
 
+def test_hud_boxes_cover_each_run_of_drawn_rows():
+    from framework.demo.hud import drawn_boxes
+    alpha = np.zeros((10, 8), np.uint8)                 # row 0 at the top
+    alpha[1:3, 2:5] = 170                               # a panel at the top
+    alpha[2, 6] = 255                                   # a pixel beside it, in the same rows
+    alpha[7, 1] = 255                                   # a label low down
+    alpha[8, 3] = 1
+    # (x, y from the bottom, width, height): rows 1-2 are y 7-8, rows 7-8 are y 1-2
+    assert drawn_boxes(alpha) == ((2, 7, 5, 2), (1, 1, 3, 2))
+    assert drawn_boxes(np.zeros((4, 4), np.uint8)) == ()
+
+
+def test_hud_texture_is_written_only_when_its_text_changes(gl):
+    from framework.demo.hud import HudContent, HudLayer, draw_hud
+    layer = HudLayer(gl)
+    first, second = HudContent(("30.0 fps  33.3 ms", "closed N=4")), HudContent(("31.0 fps",))
+    for content in (first, first, first, second, second):
+        texture = layer.update(content, (64, 48))
+    assert layer.uploads == 2
+    shown = np.frombuffer(texture.read(), np.uint8).reshape(48, 64, 4)[::-1]
+    assert np.array_equal(shown, draw_hud(second, (64, 48)))
+    layer.update(second, (80, 48))                      # a new size draws again
+    assert layer.uploads == 3
+    layer.release()
+
+
 def test_look_at_planet_key_turns_from_the_horizon_to_the_planet(hud_tour):
     status = _status(hud_tour, "planet")
     assert status["altitude_fraction"] > 20.0                     # 37 notches: far above the top

@@ -12,7 +12,7 @@ from ..programs import SHADER_DIR
 from ..shader_program import compile_program
 from ..shader_source import ShaderLoader, SourceRoot
 
-MODES = {"single": 0, "split": 1, "difference": 2}     # display.frag's MODE
+MODES = {"single": 0, "split": 1, "difference": 2, "hud": 3}     # display.frag's MODE
 TONE_MAP_CODES = {name: code for code, name in enumerate(TONE_MAPS)}     # display.frag's TONE_MAP
 LEFT_UNIT, RIGHT_UNIT, HUD_UNIT = 1, 2, 3     # texture units (the renderer's table uses unit 0)
 
@@ -30,26 +30,26 @@ class DisplayPass:
         self.vertex = self.loader.load("fullscreen.vert")
         self.programs: dict[tuple, tuple[moderngl.Program, moderngl.VertexArray]] = {}
 
-    def _program(self, mode: str, tone_map: str, hud: bool):
-        """display.frag compiled for one view and tone map, with or without the HUD."""
-        key = (mode, tone_map, hud)
+    def _program(self, mode: str, tone_map: str):
+        """display.frag compiled for one view (or the HUD) and tone map."""
+        key = (mode, tone_map)
         if key not in self.programs:
-            defines = {"MODE": MODES[mode], "TONE_MAP": TONE_MAP_CODES[tone_map], "HUD": int(hud)}
+            defines = {"MODE": MODES[mode], "TONE_MAP": TONE_MAP_CODES[tone_map]}
             program = compile_program(self.ctx, self.vertex, self.loader.load("display.frag", defines))
             self.programs[key] = (program, self.ctx.vertex_array(program, []))
         return self.programs[key]
 
     def draw(self, left: moderngl.Texture, right: moderngl.Texture, mode: str, exposure: float,
              framebuffer: moderngl.Framebuffer, tone_map: str = DEFAULT_TONE_MAP, scale: int = 1,
-             hud: moderngl.Texture | None = None) -> None:
+             hud: moderngl.Texture | None = None, hud_boxes: tuple[tuple[int, int, int, int], ...] = ()
+             ) -> None:
         """`scale`: the images were rendered that many times smaller (progressive rendering);
-        `hud`: an RGBA texture the framebuffer's size blended on top, or None."""
-        program, vao = self._program(mode, tone_map, hud is not None)
+        `hud`: an RGBA texture the framebuffer's size blended on top, or None, over
+        `hud_boxes` (x, y, width, height from the bottom left: where its alpha is not 0)."""
+        program, vao = self._program(mode, tone_map)
         left.use(LEFT_UNIT)
         right.use(RIGHT_UNIT)
-        if hud is not None:
-            hud.use(HUD_UNIT)
-        values = {"u_left": LEFT_UNIT, "u_right": RIGHT_UNIT, "u_hud": HUD_UNIT,
+        values = {"u_left": LEFT_UNIT, "u_right": RIGHT_UNIT,
                   "u_split": split_column(framebuffer.viewport[2]), "u_exposure": float(exposure),
                   "u_texels_per_pixel": 1.0 / scale}
         for name, value in values.items():
@@ -57,6 +57,25 @@ class DisplayPass:
                 program[name].value = value
         framebuffer.use()
         vao.render(moderngl.TRIANGLES, vertices=3)
+        if hud is not None and hud_boxes:
+            self._draw_hud(hud, hud_boxes, framebuffer)
+
+    def _draw_hud(self, hud: moderngl.Texture, boxes, framebuffer: moderngl.Framebuffer) -> None:
+        """The HUD blended over the picture, one scissor box at a time: color = hud.rgb a +
+        picture (1 - a), as hud.blend computes it."""
+        program, vao = self._program("hud", DEFAULT_TONE_MAP)
+        hud.use(HUD_UNIT)
+        program["u_hud"].value = HUD_UNIT
+        whole = framebuffer.scissor
+        self.ctx.enable(moderngl.BLEND)
+        self.ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        try:
+            for box in boxes:
+                framebuffer.scissor = box
+                vao.render(moderngl.TRIANGLES, vertices=3)
+        finally:
+            self.ctx.disable(moderngl.BLEND)
+            framebuffer.scissor = whole
 
     def release(self) -> None:
         for program, vao in self.programs.values():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
 
@@ -42,11 +43,35 @@ class ResilientPrograms:
         self.recompiles = 0                      # programs rebuilt because a file changed
         # Assembling render.frag's source costs 10 to 20 ms of CPU per call: while no file
         # changes, a frame reuses the program that compiled for the same method and defines.
+        # The same holds for `get` (the tables' build programs, bound every frame).
         self._ready: dict[tuple, moderngl.Program] = {}
         self._ready_files: dict | None = None
+        self._frame_files: dict | None = None    # the files as one frame saw them
+
+    @contextmanager
+    def one_frame(self):
+        """Within: every request sees the shader files as they were on entry (they are
+        listed once, not once per program a frame asks for)."""
+        if self._frame_files is not None:
+            yield
+            return
+        self._frame_files = source_files(self.roots)
+        try:
+            yield
+        finally:
+            self._frame_files = None
+
+    def _files(self) -> dict:
+        return self._frame_files if self._frame_files is not None else source_files(self.roots)
+
+    def _reused(self, key: tuple, files: dict) -> moderngl.Program | None:
+        """The program that compiled for `key` while the files were as they are now."""
+        if files != self._ready_files:
+            self._ready, self._ready_files = {}, files
+        return self._ready.get(key)
 
     def _guarded(self, request: tuple, compile_it: Callable[[], moderngl.Program]) -> moderngl.Program:
-        files = source_files(self.roots)
+        files = self._files()
         failed = self._failed.get(request)
         try:
             if failed is not None and failed[0] == files:
@@ -75,13 +100,12 @@ class ResilientPrograms:
         return program
 
     def scene_program(self, scene: Scene, method: Method, aspect: float | None = None) -> moderngl.Program:
-        files = source_files(self.roots)
-        if files != self._ready_files:
-            self._ready, self._ready_files = {}, files
+        files = self._files()
         defines = scene_defines(scene, method, aspect, self.cache.specialise)
         key = (method.name, method.table_size, tuple(sorted(defines.items())))
-        if key in self._ready:
-            return self._ready[key]
+        program = self._reused(key, files)
+        if program is not None:
+            return program
         request = ("scene", f"render.frag ({method.name})", method.table_size,
                    scene.planet.terrain, scene.atmosphere.mie > 0.0)
         program = self._guarded(request, lambda: self.cache.scene_program(scene, method, aspect))
@@ -91,7 +115,13 @@ class ResilientPrograms:
 
     def get(self, fragment: str, *args, **kwargs) -> moderngl.Program:
         request = ("get", fragment, repr(args), repr(sorted(kwargs.items())))
-        return self._guarded(request, lambda: self.cache.get(fragment, *args, **kwargs))
+        program = self._reused(request, self._files())
+        if program is not None:
+            return program
+        program = self._guarded(request, lambda: self.cache.get(fragment, *args, **kwargs))
+        if request not in self.errors:
+            self._ready[request] = program
+        return program
 
     def __getattr__(self, name):
         # Everything else (settings such as `specialise`, other entry points) is the cache's.
@@ -121,6 +151,8 @@ class LiveRenderer:
         self.programs = ResilientPrograms(self.renderer.programs, report)
         self.renderer.programs = self.programs
         self.renderer.tables.programs = self.programs
+        for pre_pass in self.renderer.pre_passes.values():     # their tables' build programs
+            pre_pass.programs = self.programs
 
     @property
     def roots(self) -> list[Path]:
@@ -132,7 +164,8 @@ class LiveRenderer:
 
     def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer) -> float | None:
         try:
-            return self.renderer.draw(scene, method, framebuffer)
+            with self.programs.one_frame():
+                return self.renderer.draw(scene, method, framebuffer)
         except SHADER_ERRORS:
             return None
 

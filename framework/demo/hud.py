@@ -117,13 +117,33 @@ def blend(picture: np.ndarray, hud: np.ndarray) -> np.ndarray:
     return np.round(mixed).astype(np.uint8)
 
 
+def drawn_boxes(alpha: np.ndarray) -> tuple[tuple[int, int, int, int], ...]:
+    """Rectangles (x, y, width, height, y counted from the bottom row up as a GL scissor box)
+    that cover every pixel of `alpha` (H, W, row 0 at the top) that is not 0: one for each run
+    of consecutive rows that have any, as wide as those rows' drawn columns."""
+    height = alpha.shape[0]
+    rows = np.flatnonzero(alpha.any(axis=1))
+    if rows.size == 0:
+        return ()
+    breaks = np.flatnonzero(np.diff(rows) > 1)
+    boxes = []
+    for first, last in zip(rows[np.r_[0, breaks + 1]], rows[np.r_[breaks, rows.size - 1]]):
+        columns = np.flatnonzero(alpha[first:last + 1].any(axis=0))
+        boxes.append((int(columns[0]), int(height - 1 - last), int(columns[-1] - columns[0] + 1),
+                      int(last - first + 1)))
+    return tuple(boxes)
+
+
 class HudLayer:
-    """The HUD's texture, redrawn when its content or size changes."""
+    """The HUD's texture and the boxes where it has something, redrawn (and uploaded) only
+    when its content or size changes."""
 
     def __init__(self, ctx: moderngl.Context):
         self.ctx = ctx
         self.texture: moderngl.Texture | None = None
         self.content: HudContent | None = None
+        self.boxes: tuple[tuple[int, int, int, int], ...] = ()
+        self.uploads = 0                # how many times the texture was written
 
     def update(self, content: HudContent, size: tuple[int, int]) -> moderngl.Texture:
         if self.texture is None or self.texture.size != size:
@@ -132,8 +152,11 @@ class HudLayer:
             self.texture = self.ctx.texture(size, 4)
             self.content = None
         if content != self.content:
-            self.texture.write(np.ascontiguousarray(draw_hud(content, size)[::-1]).tobytes())
+            image = draw_hud(content, size)
+            self.texture.write(np.ascontiguousarray(image[::-1]).tobytes())
+            self.boxes = drawn_boxes(image[..., 3])
             self.content = content
+            self.uploads += 1
         return self.texture
 
     def release(self) -> None:

@@ -123,7 +123,8 @@ class Compositor:
         with `hud` drawn over them (None: no HUD)."""
         texture = None if hud is None else self.hud.update(hud, self.targets.size)
         self.display.draw(self.targets.texture("left"), self.targets.texture("right"), state.view,
-                          state.scene.exposure, framebuffer, state.tone_map, self.scale, texture)
+                          state.scene.exposure, framebuffer, state.tone_map, self.scale, texture,
+                          self.hud.boxes)
 
     def screenshot(self, state: DemoState, hud: HudContent | None = None) -> np.ndarray:
         """What the window shows, as 8-bit levels (H, W, 3), row 0 at the top."""

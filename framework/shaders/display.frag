@@ -8,10 +8,9 @@
 //   0 oneil   1 - exp(-x), sent to the screen as it is (O'Neil's demo)
 //   1 filmic  ACES fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), then sRGB
 //   2 srgb    1 - exp(-x), then sRGB (12.92 v for v <= 0.0031308, else 1.055 v^(1/2.4) - 0.055)
-// The program is compiled for one view (the define MODE), one tone map (TONE_MAP 0 oneil,
-// 1 filmic, 2 srgb) and with or without the HUD (HUD 1 or 0): llvmpipe runs every branch of a
-// pixel block, and a texture fetch of the screen's size costs milliseconds, so a view reads
-// only the textures it shows.
+// The program is compiled for one view (the define MODE) and one tone map (TONE_MAP 0 oneil,
+// 1 filmic, 2 srgb): llvmpipe runs every branch of a pixel block, and a texture fetch of the
+// screen's size costs milliseconds, so a view reads only the textures it shows.
 // MODE 0 shows u_left; 1 splits the screen at column u_split (left: u_left, right: u_right,
 // with a one-pixel divider on column u_split); 2 shows the heat map of the relative difference
 // |left - right| / max(|right|, 1e-3) (framework/metrics.py), the largest of the three
@@ -20,8 +19,10 @@
 // The radiance textures are the screen's size. At full resolution (u_scale 1) texel (x, y) is
 // the pixel (x, y); while the view moves the images are rendered u_scale times smaller into the
 // textures' lower-left corner, and pixel (x, y) shows texel (x, y) / scale.
-// u_hud is the heads-up display, an RGBA image the screen's size (row 0 at the bottom), blended
-// over the picture by its alpha.
+// MODE 3 is the heads-up display pass: u_hud, an RGBA image the screen's size (row 0 at the
+// bottom), drawn with blending (source alpha, one minus source alpha) over the picture, and
+// only over the rectangles where the HUD has something (a scissor box each), so the rest of
+// the screen costs nothing.
 
 uniform sampler2D u_left;       // HDR radiance of the left (or only) image
 uniform sampler2D u_right;      // HDR radiance of the right image, the difference's reference
@@ -91,6 +92,9 @@ vec3 heat_color(float difference) {
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
+#if MODE == 3
+    color_out = texelFetch(u_hud, pixel, 0);
+#else
     // The float product is exact for the powers of two u_scale takes; an integer division
     // would run one pixel at a time on llvmpipe.
     ivec2 texel = ivec2((vec2(pixel) + 0.5) * u_texels_per_pixel);
@@ -104,9 +108,6 @@ void main() {
 #else
     vec3 color = display_value(texelFetch(u_left, texel, 0).rgb);
 #endif
-#if HUD
-    vec4 hud = texelFetch(u_hud, pixel, 0);
-    color = mix(color, hud.rgb, hud.a);
-#endif
     color_out = vec4(color, 1.0);
+#endif
 }
