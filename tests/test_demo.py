@@ -745,6 +745,22 @@ def test_max_error_is_a_percentage_as_for_render(tmp_path):
     assert "--max-error: expected a percentage above 0 and at most 100" in result.stderr
 
 
+def test_close_race_is_decided_by_the_frame_time_at_the_windows_size():
+    from framework.demo.choice import Choice, timed_at
+    scene, size = preset("sunset"), (640, 480)
+    fast, close, slow, failed = (Method("closed", 8), Method("lut", 4), Method("slow", 8, 8),
+                                 Method("closed", 2))
+    choices = [Choice(fast, 0.009, 2.0, 0.01, True), Choice(close, 0.006, 2.4, 0.01, True),
+               Choice(slow, 0.002, 3.0, 0.01, True), Choice(failed, 0.03, 1.0, 0.01, False)]
+    # Times already measured at the window's size: nothing is timed again (no renderer needed).
+    times = {(scene, fast, size): 30.0, (scene, close, size): 25.0}
+    result = timed_at(None, scene, choices, size, times)
+    assert [c.method for c in result] == [close, fast, slow, failed]    # 2.4 <= 1.3 x 2.0 < 3.0
+    assert [c.ms for c in result[:2]] == [25.0, 30.0] and result[0].timing_size == size
+    assert result[2:] == choices[2:]                                    # outside the race: as ranked
+    assert timed_at(None, scene, choices, (160, 120), {}) == choices   # no larger than TIMING_SIZE
+
+
 def test_window_default_method_is_the_fastest_within_the_target(xvfb_run, tmp_path):
     script = tmp_path / "auto.json"
     script.write_text(json.dumps({"size": [64, 48], "step": [{"status": "auto.json"}, {"key": "e"},

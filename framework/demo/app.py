@@ -15,7 +15,7 @@ from ..heat_scale import LEGEND
 from ..image import DEFAULT_TONE_MAP
 from ..scene import Method, Scene, SceneError, scene_to_toml
 from . import controls
-from .choice import DEFAULT_MAX_ERROR, Choice, Measured, measure, pair, ranked
+from .choice import DEFAULT_MAX_ERROR, Choice, Measured, measure, pair, ranked, timed_at
 from .controls import DemoState
 from .display import split_column
 from .frames import FrameRecord, FrameStats, Recording, coarse_scale
@@ -91,6 +91,7 @@ class DemoApp:
         self.rate_shown = (-RATE_REFRESH_S, NO_RATE)    # when the HUD's frame rate was updated
         self.choices: tuple[Choice, Choice] | None = None
         self.measured: dict[Scene, list[Measured]] = {}     # the candidates, per view measured
+        self.window_times: dict[tuple, float] = {}  # the close race's times at the window's size
         if self.state.auto:
             self.state = self.choose(self.state)
         window.on_key = lambda key, action, mods: self.handle(self.input.key(key, action, mods))
@@ -135,13 +136,16 @@ class DemoApp:
         scene = state.current_scene()
         if scene not in self.measured:
             self.measured[scene] = measure(self.compositor.own.renderer, scene)
-        choices = ranked(self.measured[scene], state.max_error)
+        choices = timed_at(self.compositor.own.renderer, scene,
+                           ranked(self.measured[scene], state.max_error),
+                           self.window.framebuffer_size, self.window_times)
         self.choices = pair(choices)
         left, right = self.choices
         verdict = (f"the fastest of {len(choices)} within {100 * state.max_error:g}%" if left.met else
                    f"none of {len(choices)} is within {100 * state.max_error:g}%; the most accurate")
         self.log(f"atmos demo: method {left.method.label} (mean error {left.mean_error:.2%}, "
-                 f"{left.ms:.1f} ms at 160x120), {verdict}; the split's right half "
+                 f"{left.ms:.1f} ms at {left.timing_size[0]}x{left.timing_size[1]}), {verdict}; "
+                 f"the split's right half "
                  f"{right.method.label}; measured in {time.perf_counter() - started:.1f} s")
         # Against the solutions (a student's source), the right half runs the same method.
         return dataclasses.replace(state, left=left.method, auto=True,
