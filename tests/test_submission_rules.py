@@ -292,6 +292,11 @@ def hostile_cases() -> list[dict]:
 def case_bytes(case: dict) -> bytes:
     if case.get("solution"):
         data = (SOLUTIONS_DIR / load_spec(case["assignment"]).file).read_bytes()
+    elif case.get("stub"):
+        lines = STUBS[load_spec(case["assignment"]).file].splitlines(keepends=True)
+        last_include = max(i for i, line in enumerate(lines) if line.startswith("#include"))
+        lines[last_include + 1:last_include + 1] = [line + "\n" for line in case["after_includes"]]
+        data = "".join(lines).encode("utf-8")
     else:
         data = (HOSTILE / case["file"]).read_bytes()
     if case.get("crlf"):
