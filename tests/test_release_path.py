@@ -69,3 +69,12 @@ def test_a_test_that_needs_a_failing_earlier_assignment_is_blocked_not_lost(stud
     assert all(t["output"].startswith("blocked by camera: fix it first") for t in scenes)
     assert graded["blocked_points"] == sum(t["max_score"] for t in scenes)
     assert graded["score"] == sum(t["max_score"] for t in probes)
+
+
+def test_the_release_stores_its_probes_and_ships_no_closed_form_model(student_release):
+    """The closed form's float64 model is assignment 6 in numpy: a release stores the cases and
+    expected values of its public probes instead, and grades with those (the tests above)."""
+    assert not (student_release / "framework" / "grading" / "closed_form.py").exists()
+    manifest = json.loads((student_release / "framework" / "grading" / "expected" / "manifest.json").read_text())
+    public = {t.probe for name in ASSIGNMENTS for t in load_spec(name).public().tests if t.kind == "probe"}
+    assert public and set(manifest["probes"]) == public

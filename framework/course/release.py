@@ -132,6 +132,8 @@ def check_release(folder: Path, solutions: Path = SOLUTIONS_DIR) -> list[str]:
             continue
         if relative.parent.as_posix() == "framework/shaders" and relative.name in withheld:
             problems.append(f"{relative} is a staff-only method's shader (framework/methods.py)")
+        if relative.as_posix() in STAFF_ONLY_FILES:
+            problems.append(f"{relative} is a float64 model of an assignment, for the staff only")
         text = data.decode("utf-8", errors="replace")
         for line in secret:
             if line in text:
@@ -203,6 +205,9 @@ def write_public_specs(target: Path, source: Path) -> None:
 
 # -- writing the release ---------------------------------------------------------------------------
 
+# Python that would show a student an assignment's solution: O'Neil's closed form in float64,
+# line for line; a release stores the closed-form probes' expected values instead (expected.py).
+STAFF_ONLY_FILES = {"framework/grading/closed_form.py"}
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
@@ -247,7 +252,7 @@ def _tracked(project: Path) -> set[str] | None:
 def _copy_framework(source: Path, target: Path) -> list[str]:
     skipped = []
     tracked = _tracked(source.parent)
-    withheld = {f"framework/shaders/{name}" for name in staff_only_shaders(source / "shaders")}
+    withheld = {f"framework/shaders/{name}" for name in staff_only_shaders(source / "shaders")} | STAFF_ONLY_FILES
     for path in sorted(source.rglob("*")):
         relative = path.relative_to(source)
         if SKIPPED_PARTS & set(relative.parts) or path.is_dir() or path.resolve() == STUDENT_README.resolve():

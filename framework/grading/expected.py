@@ -1,7 +1,8 @@
 """What the tests compare a student's work with, where it comes from.
 
-Probe tests compare with float64 values computed on the spot (probes.py), except the LUT
-probes, which bind the optical-depth table built by the reference solution. Scene tests compare
+Probe tests compare with float64 values computed on the spot (probes.py) in the staff's
+repository, and with the values stored with the cases in a release; the LUT probes also bind
+an optical-depth table built by the reference solution. Scene tests compare
 with the solution's render, on the pixels where it differs from the render of the stub
 (image_compare.py). Those come from one of two sources:
 
@@ -17,8 +18,10 @@ Stored layout: manifest.json (format, the renderer that made the data, a fingerp
 file of each scene test, the tables, a SHA-256 of every file), scenes/ASSIGNMENT/TEST.npz
 (arrays, H x W x 3: `expected` the solution's render, `stub` the render with the stub of the
 assignment and the solutions of the others, `baseline` the render with every file a stub),
-tables/KEY.npy (H x W), stubs/FILE.glsl (the pristine stubs, for the students' own use and the
-compiler's signature hints).
+tables/KEY.npy (H x W), probes/PROBE.npz (each public probe's cases and expected values, so that
+no float64 model of an assignment need ship: the closed form's stays with the staff),
+stubs/FILE.glsl (the pristine stubs, for the students' own use and the compiler's signature
+hints).
 """
 from __future__ import annotations
 
@@ -230,10 +233,11 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
     import tempfile
     from ..gl_context import renderer_name
     from ..stubs import expected_stubs
-    from .probes import make_probe
+    from .probes import make_probe, probe_arrays
     stubs = expected_stubs()
     folder.mkdir(parents=True, exist_ok=True)
-    manifest = {"format": FORMAT, "renderer": renderer_name(ctx), "scenes": {}, "tables": {}, "files": {}}
+    manifest = {"format": FORMAT, "renderer": renderer_name(ctx), "scenes": {}, "tables": {}, "probes": {},
+                "files": {}}
     solution = Renderer(ctx)
     for name, text in stubs.items():
         (folder / "stubs").mkdir(exist_ok=True)
@@ -251,6 +255,11 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
             for test in spec.tests:
                 if test.kind == "probe":
                     probe = make_probe(test.probe)
+                    relative = f"probes/{test.probe}.npz"
+                    (folder / "probes").mkdir(exist_ok=True)
+                    with open(folder / relative, "wb") as file:
+                        np.savez_compressed(file, **probe_arrays(probe))
+                    manifest["probes"][test.probe] = relative
                     if probe.needs_table:
                         table_scene = probe.table_scene or probe.scene
                         key = table_key(table_scene, Method.table_size)

@@ -7,18 +7,19 @@ the random generator is seeded by the probe's name.
 """
 from __future__ import annotations
 
+import dataclasses
+import json
 import os
+import tomllib
 import zlib
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from .. import reference
-import dataclasses
-
-from ..scene import Scene, preset
-from . import closed_form
+from ..scene import Scene, preset, scene_from_dict, scene_to_toml
 
 
 @dataclass
@@ -57,7 +58,17 @@ def probe(function: Callable[[np.random.Generator], ProbeSet]):
 PROBE_SEED_VARIABLE = "ATMOS_PROBE_SEED"
 
 
+def closed_form():
+    """O'Neil's closed form in float64 (closed_form.py), which the staff's repository has and a
+    student release does not: there the closed-form probes come stored (stored_probe)."""
+    from . import closed_form as model
+    return model
+
+
 def make_probe(name: str) -> ProbeSet:
+    stored = stored_probe(name)
+    if stored is not None:
+        return stored
     course_seed = int(os.environ.get(PROBE_SEED_VARIABLE, "0") or 0)
     name_seed = zlib.crc32(name.encode())
     return PROBES[name](np.random.default_rng([name_seed, course_seed] if course_seed else name_seed))
@@ -80,6 +91,50 @@ def another_world() -> Scene:
 ANOTHER_WORLD_NOTE = ("These cases are on another world than the course's (radii 20 and 20.6, H0 0.3, Kr 0.003, "
                       "Km 0.0015, g -0.95, ESun 16): read every constant from its uniform (u_sun_intensity, "
                       "u_scale_height, atmosphere_thickness(), ...), never write the course's numbers in.")
+
+
+def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
+    """A probe set as arrays and one JSON string, as a student release stores it."""
+    meta = {"includes": probe_set.includes, "body": probe_set.body, "calls": probe_set.calls,
+            "scene": scene_to_toml(probe_set.scene), "needs_table": probe_set.needs_table,
+            "light_samples": probe_set.light_samples, "scale_name": probe_set.scale_name,
+            "table_scene": None if probe_set.table_scene is None else scene_to_toml(probe_set.table_scene),
+            "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
+            "inputs": len(probe_set.inputs)}
+    arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
+    arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
+    if probe_set.scale is not None:
+        arrays["scale"] = probe_set.scale
+    return arrays
+
+
+def probe_from_arrays(data) -> ProbeSet:
+    meta = json.loads(str(data["meta"]))
+
+    def scene(text):
+        return None if text is None else scene_from_dict(tomllib.loads(text), "stored probe")
+    return ProbeSet(meta["includes"], meta["body"], [data[f"input{i}"] for i in range(meta["inputs"])],
+                    data["expected"], meta["calls"], scene(meta["scene"]), meta["needs_table"],
+                    meta["light_samples"], data["scale"] if "scale" in data else None, meta["scale_name"],
+                    scene(meta["table_scene"]), meta["note"],
+                    None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]))
+
+
+def stored_probe(name: str) -> ProbeSet | None:
+    """The probe set a student release stores for `name` (expected.py), or None where the
+    grader compares with the reference solutions."""
+    from .expected import ExpectedDataError, default_source, read_manifest
+    try:
+        source = default_source()
+    except ExpectedDataError:
+        return None
+    if not source.stored:
+        return None
+    entry = read_manifest(source.folder).get("probes", {}).get(name)
+    if entry is None:
+        return None
+    with np.load(Path(source.folder) / entry) as data:
+        return probe_from_arrays(data)
 
 
 def fmt(values) -> str:
@@ -612,7 +667,7 @@ def scale_function(rng):
     cos_angle = np.concatenate([[1.0, 0.0, -1.0, 0.5], rng.uniform(-1, 1, 60)])
     calls = [f"scale(cos_angle={c:.6g})" for c in cos_angle]
     return ProbeSet(CLOSED, "result.x = scale(in0.x);", [rows(cos_angle)],
-                    closed_form.scale(scene, cos_angle)[:, None], calls, scene)
+                    closed_form().scale(scene, cos_angle)[:, None], calls, scene)
 
 
 @probe
@@ -625,29 +680,29 @@ def optical_depth_closed_form_paths(rng):
     u = np.where((mu < 0)[:, None], u - 2 * (mu[:, None] * p / np.linalg.norm(p, axis=1, keepdims=True)), u)
     calls = [f"optical_depth_closed_form(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
     return ProbeSet(CLOSED, "result.x = optical_depth_closed_form(in0.xyz, in1.xyz);", [rows(p), rows(u)],
-                    closed_form.optical_depth(scene, p, u)[:, None], calls, scene)
+                    closed_form().optical_depth(scene, p, u)[:, None], calls, scene)
 
 
 @probe
 def optical_depth_between_closed_form_upwards(rng):
-    return between_probe(rng, "optical_depth_between_closed_form", CLOSED, False, closed_form.optical_depth_between)
+    return between_probe(rng, "optical_depth_between_closed_form", CLOSED, False, closed_form().optical_depth_between)
 
 
 @probe
 def optical_depth_between_closed_form_towards_ground(rng):
-    return between_probe(rng, "optical_depth_between_closed_form", CLOSED, True, closed_form.optical_depth_between)
+    return between_probe(rng, "optical_depth_between_closed_form", CLOSED, True, closed_form().optical_depth_between)
 
 
 @probe
 def in_scattering_closed_form_sunlit(rng):
     return in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512,
-                               model=closed_form.in_scattering)
+                               model=closed_form().in_scattering)
 
 
 @probe
 def in_scattering_closed_form_twilight(rng):
     return in_scattering_probe(rng, "in_scattering_closed_form", True, "radiance", CLOSED, 512,
-                               model=closed_form.in_scattering)
+                               model=closed_form().in_scattering)
 
 
 # scale() coefficients other than O'Neil's (his c0 raised by 0.3, c2 lowered by 10%): a
@@ -659,14 +714,14 @@ PERTURBED_SCALE_FIT = (0.3 - 0.00287, 0.459, 0.9 * 3.83, -6.80, 5.25)
 def optical_depth_closed_form_follows_scale(rng):
     probe_set = optical_depth_closed_form_paths(rng)
     p, u = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
-    expected = closed_form.optical_depth(probe_set.scene, p, u, PERTURBED_SCALE_FIT)[:, None]
+    expected = closed_form().optical_depth(probe_set.scene, p, u, PERTURBED_SCALE_FIT)[:, None]
     return dataclasses.replace(probe_set, expected=expected, scale_fit=PERTURBED_SCALE_FIT)
 
 
 @probe
 def in_scattering_closed_form_follows_scale(rng):
     def model(scene, *ray):
-        return closed_form.in_scattering(scene, *ray, coefficients=PERTURBED_SCALE_FIT)
+        return closed_form().in_scattering(scene, *ray, coefficients=PERTURBED_SCALE_FIT)
     probe_set = in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512, model=model)
     return dataclasses.replace(probe_set, scale_fit=PERTURBED_SCALE_FIT)
 
@@ -674,10 +729,10 @@ def in_scattering_closed_form_follows_scale(rng):
 @probe
 def in_scattering_closed_form_limb(rng):
     return in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512,
-                               model=closed_form.in_scattering, limb=True)
+                               model=closed_form().in_scattering, limb=True)
 
 
 @probe
 def in_scattering_closed_form_transmittance(rng):
     return in_scattering_probe(rng, "in_scattering_closed_form", False, "transmittance", CLOSED, 512,
-                               model=closed_form.in_scattering)
+                               model=closed_form().in_scattering)
