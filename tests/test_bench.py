@@ -11,7 +11,7 @@ import pytest
 
 from framework import reference
 from framework.bench import BenchPlan, plot, run_bench
-from framework.bench.config import curve_of
+from framework.bench.config import CURVES, curve_of
 from framework.bench.specialisation import sky_only_scene
 from framework.bench.sweep import SLOW_CONVERGED, SLOW_CONVERGED_BOUND
 from framework.bench.timing import FrameTimer, Job
@@ -48,7 +48,7 @@ def test_every_configuration_has_a_finite_time_and_error(quick_run):
         for key in ("mean_relative", "p99_relative"):
             assert 0 <= float(r[key]) < math.inf, r
         assert 0 <= int(r["max_display_levels"]) <= 255 and int(r["non_finite"]) == 0, r
-        assert r["curve"] in ("slow", "lut", "closed", "closed-fitted")
+        assert r["curve"] in CURVES
         assert (r["width"], r["height"]) == tuple(str(v) for v in QUICK.size)
 
 

@@ -3,13 +3,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..methods import COURSE_METHODS, method_info
 from ..methods import names as method_names
 from ..scene import Method, preset_names
 
 PRESETS = ("noon_horizon", "sunset", "into_the_sun", "from_space", "grazing", "real_earth")
 
-# Curves of the speed/accuracy picture: the method, and O'Neil's or the fitted scale().
-CURVES = ("slow", "lut", "closed", "closed-fitted")
+# Curves of the speed/accuracy picture: the course's methods (the closed form with O'Neil's
+# and with the fitted scale()), then the framework's own methods of the registry.
+CURVES = ("slow", "lut", "closed", "closed-fitted") + tuple(
+    n for n in method_names() if n not in COURSE_METHODS)
 
 
 def curve_of(method: Method) -> str:
@@ -27,7 +30,23 @@ class Sweep:
         methods += [Method("lut", n, 16, table) for n, table in self.lut]
         methods += [Method("closed", n, 16, scale_fit=fit) for fit in ("oneil", "fitted")
                     for n in self.closed]
+        for name in method_names():
+            if name not in COURSE_METHODS:
+                methods += self.own(name)
         return methods
+
+    def own(self, name: str) -> list[Method]:
+        """A framework method's configurations, on the grid of the course method it refines:
+        (N, M) of the slow integral, (N, table) of the LUT, N of the closed form. The
+        precomputed table's frame does not depend on N: its D(h, mu) table sizes only."""
+        info = method_info(name)
+        if info.light_samples:
+            return [Method(name, n, m) for n, m in self.slow]
+        if name == "precomputed":
+            return [Method(name, 16, 16, t) for t in dict.fromkeys(t for _, t in self.lut)]
+        if info.needs_table:
+            return [Method(name, n, 16, t) for n, t in self.lut]
+        return [Method(name, n, 16) for n in self.closed]
 
 
 def _grid(views, tables):

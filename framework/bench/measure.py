@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import reference
+from ..methods import method_info
 from ..metrics import ImageError, compare
 from ..renderer import Renderer
 from ..scene import Method, Scene
@@ -33,11 +34,11 @@ class ReferenceCache:
 class Row:
     """A line of the benchmark's CSV."""
     preset: str
-    curve: str                   # slow | lut | closed | closed-fitted
+    curve: str                   # slow | lut | closed | closed-fitted | a framework method
     label: str
     view_samples: int            # N
     light_samples: int           # M (slow only; empty otherwise in the CSV)
-    table: str                   # LUT texels, e.g. 64x256 (LUT only)
+    table: str                   # optical-depth table texels, e.g. 64x256 (methods with one)
     width: int
     height: int
     time_ms: float               # median frame time
@@ -53,7 +54,7 @@ class Row:
 
     def as_csv(self) -> dict[str, object]:
         values = dataclasses.asdict(self)
-        if self.curve != "slow":
+        if not method_info(self.label.split(" ")[0]).light_samples:     # the label starts with the method
             values["light_samples"] = ""
         return values
 
@@ -100,7 +101,7 @@ def row(preset_name: str, method: Method, width: int, height: int, times: FrameT
         error: ImageError) -> Row:
     return Row(preset_name, curve_of(method), method.label, method.view_samples,
                method.light_samples, f"{method.table_size[0]}x{method.table_size[1]}"
-               if method.name == "lut" else "", width, height,
+               if method_info(method.name).needs_table else "", width, height,
                times.median_ms, times.min_ms, times.max_ms, times.query_ms, times.wall_ms,
                times.clock, error.mean_relative, error.p99_relative,
                error.max_display_levels, error.non_finite)

@@ -12,7 +12,12 @@ from .measure import Row
 from .scaling import Series
 from .validity import THRESHOLD, ValidityMap
 
-COLOURS = {"slow": "tab:red", "lut": "tab:blue", "closed": "tab:green", "closed-fitted": "tab:olive"}
+COLOURS = {"slow": "tab:red", "lut": "tab:blue", "closed": "tab:green", "closed-fitted": "tab:olive",
+           "slow_split": "tab:pink", "lut_split": "tab:cyan", "lut_horizon": "tab:purple",
+           "closed_all": "lime", "closed_chapman": "tab:brown", "precomputed": "black",
+           "skyview": "tab:orange"}
+# The course's methods solid, the framework's own dashed.
+COURSE_CURVES = ("slow", "lut", "closed", "closed-fitted")
 
 
 def matplotlib_missing() -> str | None:
@@ -35,18 +40,21 @@ def pareto_picture(rows: list[Row], presets, target: float, path: Path, title: s
     plt = _pyplot()
     columns = min(3, len(presets))
     lines = math.ceil(len(presets) / columns)
-    fig, axes = plt.subplots(lines, columns, figsize=(5 * columns, 4 * lines), squeeze=False)
+    fig, axes = plt.subplots(lines, columns, figsize=(5.5 * columns, 4.5 * lines + 1.2),
+                             squeeze=False)
     for ax, name in zip(axes.flat, presets):
         for curve in CURVES:
             mine = [r for r in rows if r.preset == name and r.curve == curve]
             if not mine:
                 continue
             floor = 1e-6
+            colour = COLOURS.get(curve, "grey")
             ax.scatter([r.time_ms for r in mine], [max(r.mean_relative, floor) for r in mine],
-                       s=8, alpha=0.3, color=COLOURS[curve])
+                       s=6, alpha=0.25, color=colour)
             front = pareto_front(mine)
             ax.plot([r.time_ms for r in front], [max(r.mean_relative, floor) for r in front],
-                    marker="o", ms=3, color=COLOURS[curve], label=curve)
+                    marker="o", ms=3, color=colour, label=curve, lw=1.2,
+                    ls="-" if curve in COURSE_CURVES else "--")
         ax.axhline(target, color="grey", lw=0.8, ls="--")
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -54,11 +62,18 @@ def pareto_picture(rows: list[Row], presets, target: float, path: Path, title: s
         ax.set_xlabel("frame time (ms)")
         ax.set_ylabel("mean relative error")
         ax.grid(True, which="both", alpha=0.2)
-        ax.legend(fontsize=8)
     for ax in list(axes.flat)[len(presets):]:
         ax.axis("off")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    # One legend for every panel, below them: the union of the curves drawn.
+    legend = {}
+    for ax in axes.flat:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(label, handle)
+    fig.legend(legend.values(), legend.keys(), loc="lower center", ncol=min(len(legend), 6),
+               fontsize=9, frameon=False)
+    fig.suptitle(title + "; Pareto front of each method (dashed: the framework's own), "
+                 "dots: every configuration", fontsize=10)
+    fig.tight_layout(rect=(0, 1.0 / (4.5 * lines + 1.2), 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

@@ -51,28 +51,28 @@ class SweepSummary:
         return rows[0] if rows else None
 
     def equal_error_markdown(self, target_error: float | None = None) -> list[str]:
+        """One line per method (curve), one column per preset: its cheapest configuration
+        reaching the target and the slow integral's cheapest time over its time."""
         target_error = self.plan.target_error if target_error is None else target_error
         target = f"{target_error:.1%}".replace(".0%", "%")
         curves = [c for c in CURVES if any(r.curve == c for r in self.rows)]
-        head = " | ".join(curves)
-        speed = " | ".join(f"{c} speed-up" for c in curves if c != "slow")
+        presets = self.plan.presets
         lines = [f"Cheapest configuration of each method that reaches {target} mean relative error "
-                 f"({self.plan.size[0]}x{self.plan.size[1]}, median frame time); speed-up = time of "
-                 f"the slow integral's cheapest / this method's cheapest.", "",
-                 f"| preset | {head} | {speed} |",
-                 "|---" * (1 + len(curves) + len(curves) - 1) + "|"]
-        for name in self.plan.presets:
-            best = {c: self.cheapest(name, c, target_error) for c in curves}
-            cells = [f"{_config(b)}: {_fmt_ms(b.time_ms)} ({b.mean_relative:.2%})" if b else "never"
-                     for b in best.values()]
-            slow = best.get("slow")
-            ups = []
-            for c in curves:
-                if c == "slow":
+                 f"({self.plan.size[0]}x{self.plan.size[1]}, median frame time, the error in "
+                 f"brackets); speed-up = time of the slow integral's cheapest / this method's "
+                 f"cheapest.", "",
+                 "| method | " + " | ".join(presets) + " |", "|---" * (1 + len(presets)) + "|"]
+        slow = {name: self.cheapest(name, "slow", target_error) for name in presets}
+        for c in curves:
+            cells = []
+            for name in presets:
+                b = self.cheapest(name, c, target_error)
+                if b is None:
+                    cells.append("never")
                     continue
-                b = best[c]
-                ups.append(f"{slow.time_ms / b.time_ms:.1f}x" if (b and slow) else "-")
-            lines.append(f"| {name} | " + " | ".join(cells) + " | " + " | ".join(ups) + " |")
+                up = f", {slow[name].time_ms / b.time_ms:.1f}x" if slow[name] and c != "slow" else ""
+                cells.append(f"{_config(b)}: {_fmt_ms(b.time_ms)} ({b.mean_relative:.2%}){up}")
+            lines.append(f"| {c} | " + " | ".join(cells) + " |")
         return lines
 
     def converged_markdown(self) -> list[str]:
