@@ -1,4 +1,4 @@
-"""`atmos bench`: the speed/accuracy trade of the three methods, measured.
+"""`atmos bench`: the speed/accuracy trade of every method of the registry, measured.
 
 Every method at every sample count on the same presets, timed per frame (framework.bench.timing)
 and compared with the float64 reference (framework.reference, cached per scene and size);
