@@ -86,8 +86,9 @@ class AssignmentGrader:
         self.source = source or ExpectedSource(None)
         self.ctx = create_context()
         self.student_dir = student_dir
+        self.specs = load_specs()
         # The other assignments' files are seen through their interfaces only (spec exports).
-        self.views = interface_views(spec.assignment, load_specs())
+        self.views = interface_views(spec.assignment, self.specs)
         self.student = Renderer(self.ctx, student_dir, self.views)
         self.expected = self.source.open(self.ctx, stub_dir, references, self.views)
         self.prober = Prober(self.ctx, self.student.programs)
@@ -106,7 +107,7 @@ class AssignmentGrader:
             except (ShaderCompileError, ShaderSourceError) as exc:
                 graded = result(test, 0.0, compile_message(exc, self.student_prefix, self.stub_text,
                                                            self.shown_prefixes)
-                                + outside_interface_note(exc, self.spec, self.views))
+                                + self.outside_interface_note(exc))
             except ExpectedDataError as exc:
                 graded = result(test, 0.0, f"the grader cannot run this test: {exc}")
             results.append(self.with_borrowed_note(test, graded))
@@ -141,8 +142,29 @@ class AssignmentGrader:
         """A failing test records the student's other files it ran (in a release): where one
         of them fails its own tests, the runner marks this test blocked (runner.py)."""
         if graded.status != Status.PASSED:
-            graded.uses = [file_assignment(name) for name in self.borrowed_files(test)]
+            assignment_of = {other.file: other.assignment for other in self.specs.values()}
+            graded.uses = [assignment_of[name] for name in self.borrowed_files(test)]
         return graded
+
+    def outside_interface_note(self, exc: Exception) -> str:
+        """Why a function the compiler cannot find is missing, when it belongs to another
+        assignment's file but not to what this assignment may call (its exports)."""
+        text = "\n".join(getattr(exc, "messages", [str(exc)]))
+        notes = []
+        for name in dict.fromkeys(re.findall(r"(?:no function with name|call to) [`'](\w+)", text)):
+            for other in self.specs.values():
+                if other.file not in self.views or name in self.views[other.file]:
+                    continue
+                try:
+                    defined = defined_functions(self.source.stub_text(other.file))
+                except ExpectedDataError:
+                    continue
+                if name in defined:
+                    allowed = ", ".join(sorted(self.views[other.file])) or "none of its functions"
+                    notes.append(f"{name}() belongs to {other.file} (assignment '{other.assignment}') and is not "
+                                 f"part of what {self.spec.file} may call from it ({allowed}): do this "
+                                 f"assignment's own work instead (the handout lists what each assignment may call).")
+        return "".join("\n" + note for note in notes)
 
     # -- the leaderboard --------------------------------------------------------------------
     def measure(self) -> dict:
@@ -354,33 +376,6 @@ def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir:
         if other_text is None:
             other_text = source.stub_text(other.file)
         (student_dir / other.file).write_text(other_text, encoding="utf-8")
-
-
-def file_assignment(file: str) -> str:
-    """The assignment whose file is `file`."""
-    return next(spec.assignment for spec in load_specs().values() if spec.file == file)
-
-
-def outside_interface_note(exc: Exception, spec: AssignmentSpec, views: dict[str, frozenset[str]]) -> str:
-    """Why a function the compiler cannot find is missing, when it belongs to another
-    assignment's file but not to what this assignment may call (its exports)."""
-    from .expected import default_source
-    text = "\n".join(getattr(exc, "messages", [str(exc)]))
-    notes = []
-    for name in dict.fromkeys(re.findall(r"(?:no function with name|call to) [`'](\w+)", text)):
-        for other in load_specs().values():
-            if other.file not in views or name in views[other.file]:
-                continue
-            try:
-                defined = defined_functions(default_source().stub_text(other.file))
-            except ExpectedDataError:
-                continue
-            if name in defined:
-                allowed = ", ".join(sorted(views[other.file])) or "none of its functions"
-                notes.append(f"{name}() belongs to {other.file} (assignment '{other.assignment}') and is not "
-                             f"part of what {spec.file} may call from it ({allowed}): do this assignment's "
-                             f"own work instead (the handout lists what each assignment may call).")
-    return "".join("\n" + note for note in notes)
 
 
 def run_assignment(assignment: str, submission: Path, images: Path | None = None,
