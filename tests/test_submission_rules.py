@@ -114,7 +114,7 @@ def test_only_the_stubs_includes_at_the_top_before_any_define():
                             f'its stub includes ("optical_depth_table.glsl", "scattering_slow.glsl")')
     assert "(none)" in refusal('#include "geometry.glsl"\n', STUBS["camera.glsl"])
     assert "after a #define" in refusal('#define A 1\n#include "scattering_slow.glsl"\n')
-    assert "inside #if" in refusal('#ifdef HAS_MIE\n#include "scattering_slow.glsl"\n#endif\n')
+    assert "inside #if" in refusal('#if 1\n#include "scattering_slow.glsl"\n#endif\n')
     assert "alone on its line" in refusal('#include "scattering_slow.glsl" /* x */\n')
     assert "alone on its line" in refusal("#include SCATTERING\n")
     hidden = refusal('/*\n#include "scattering_slow.glsl"\n*/\n')
@@ -161,7 +161,7 @@ def test_a_file_undefines_only_its_own_macros_and_all_of_them_at_its_end():
 
 @pytest.mark.parametrize("text, line, rule", [
     ("#if 1\nfloat a;\n", 1, "this #if is not closed with #endif"),
-    ("#ifdef A\n#if 0\n#endif\n", 1, "this #if is not closed"),
+    ("#define A\n#ifdef A\n#if 0\n#endif\n", 2, "this #if is not closed"),
     ("#endif\n", 1, "#endif without an #if"),
     ("#else\n", 1, "#else without an #if"),
     ("#if 1\n#else\n#else\n#endif\n", 3, "#else after the #else"),
@@ -173,7 +173,7 @@ def test_conditionals_balance_inside_the_file(text, line, rule):
 
 
 def test_balanced_conditionals_are_accepted():
-    check("#ifndef A\n#  if defined(METHOD_LUT) && 1\n#  elif 0\n#  else\n#  endif\n#endif\n#error no\n")
+    check("#define A 1\n#ifndef A\n#  if defined(A) && 1\n#  elif 0\n#  else\n#  endif\n#endif\n#error no\n")
 
 
 @pytest.mark.parametrize("text, line, rule", [
@@ -255,7 +255,7 @@ def test_macro_bodies_and_calls_keep_their_parentheses_together():
     message = refusal("#define D(x) x x\nfloat a = D(1.0\n#define B 2\n);\n")
     assert message.startswith(f"{DISPLAY}:3: a macro's arguments would go on past this line")
     assert "would go on past" in refusal("#define D(x) x x\n#define E D\nfloat a = E\n#define B 2\n(1.0);\n")
-    check("float f(float a, float b) { return a; }\nfloat a = f(1.0,\n#ifdef HAS_MIE\n  2.0\n#else\n 3.0\n#endif\n);\n")
+    check("#define B 1\nfloat f(float a, float b) { return a; }\nfloat a = f(1.0,\n#ifdef B\n  2.0\n#else\n 3.0\n#endif\n);\n")
 
 
 def test_moderate_macros_are_accepted():

@@ -1,11 +1,14 @@
 """What a student's GLSL file must be before the grader compiles it.
 
 A student's file is compiled inside programs the framework assembles (render.frag, the probes,
-the table builder), so the preprocessor would let it reach code that is not the student's:
-undefine the scene's method and draw another, move compiler messages to another file with
-`#line`, leave a comment or an `#if` open into the framework's code that follows. The rules
-here keep a file's preprocessor effects inside the file, bound the work it can ask of the
-compiler, and read its text the same way on every system:
+the scene tests' stand-ins, the table builder), so the preprocessor would let it reach code
+that is not the student's: undefine the scene's method and draw another, move compiler
+messages to another file with `#line`, leave a comment or an `#if` open into the framework's
+code that follows, or test a macro the framework defines in some of those programs only
+(METHOD_*, STANDIN_*, RECORD, HAS_*) to behave one way under the probes and another in the
+scene. The rules here keep a file's preprocessor effects inside the file, make it compile
+the same way in every program, bound the work it can ask of the compiler, and read its text
+the same way on every system:
 
 1. bounds first: at most MAX_BYTES, MAX_LINES lines, MAX_LINE_CHARS characters a line;
 2. UTF-8 without NUL bytes or control characters (a byte-order mark is removed, CRLF and lone
@@ -14,10 +17,16 @@ compiler, and read its text the same way on every system:
    stub's own `#include "..."` lines (at the top level, before the file's first #define);
    no macro of the framework's names; conditionals and comments closed inside the file; a
    `\\` line end only inside a directive; every macro the file defines is undefined at its end;
+   the condition of an #if, #elif, #ifdef or #ifndef holds only numbers, operators, `defined`
+   and the macros the file has defined above it (in whichever branch) and not undefined
+   since, and the bodies of those macros no other names either (parameters aside): never
+   __VERSION__, GL_ES or a macro of the framework's (check_condition);
 4. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
    whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); macro
    bodies close the parentheses they open, and a macro call's arguments end before the next
-   directive, so that every call the compiler will expand is seen whole.
+   directive, so that every call the compiler will expand is seen whole;
+5. no top-level declaration of a name the framework declares as a uniform (the compiler
+   would report it in the framework's file, check_uniform_declarations).
 
 Every message is one line, "<file>:<line>: <the rule, what to do>", quoting at most
 QUOTE_CHARS characters of any line (shorten()).
@@ -114,6 +123,7 @@ def check_student_source(data: bytes, display: str, stub_text: str) -> StudentSo
     defined = check_directives(directives, display, stub_includes(stub_text), reserved)
     check_nesting(code, display)
     check_expansion(code, directives, display)
+    check_uniform_declarations(code, directives, display, framework_uniforms(display.rsplit("/", 1)[-1]))
     undefines = "".join(f"#undef {name}\n" for name in defined)
     return StudentSource("\n".join(lines) + "\n" + undefines, tuple(notes))
 
@@ -261,6 +271,9 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
     """Checks every directive; returns the names of the macros the file defines, in order."""
     defined: dict[str, None] = {}      # in order of definition
     open_conditions: list[tuple[int, bool]] = []     # (line of the #if, whether #else was seen)
+    macros: dict[str, Macro] = {}       # the file's macros defined at this line
+    undefined_at: dict[str, int] = {}   # the line of the last #undef of each of the file's macros
+    steps = [MAX_CHECK_STEPS]           # tokens the condition checks may still visit
     for d in directives:
         where = f"{display}:{d.line}"
         quoted = shorten(d.raw.strip())
@@ -286,10 +299,13 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
                 if name not in defined:
                     raise SubmissionRuleError(f"{where}: #undef {name}: a file may undefine only the "
                                               f"macros it defines itself")
+                macros.pop(name, None)
+                undefined_at[name] = d.line
             else:
-                parse_define(d, where)
+                macros[name] = parse_define(d, where)
                 defined[name] = None
         elif d.name in ("if", "ifdef", "ifndef"):
+            check_condition(d, where, macros, undefined_at, steps)
             open_conditions.append((d.line, False))
         elif d.name in ("elif", "else"):
             if not open_conditions or open_conditions[-1][1]:
@@ -297,6 +313,8 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
                 raise SubmissionRuleError(f"{where}: #{d.name} {after}")
             if d.name == "else":
                 open_conditions[-1] = (open_conditions[-1][0], True)
+            else:
+                check_condition(d, where, macros, undefined_at, steps)
         elif d.name == "endif":
             if not open_conditions:
                 raise SubmissionRuleError(f"{where}: #endif without an #if in the same file")
@@ -305,6 +323,55 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
         raise SubmissionRuleError(f"{display}:{open_conditions[-1][0]}: this #if is not closed with #endif "
                                   f"in the same file")
     return list(defined)
+
+
+FRAMEWORK_SWITCHES = ("the framework's macros differ between the programs a file is compiled into (the "
+                      "render, the probes, the scene tests), so a submission may not test them; define "
+                      "your own switch above, e.g. #define USE_SIMPSON 1, and test that")
+
+
+def check_condition(d: Directive, where: str, macros: dict[str, Macro], undefined_at: dict[str, int],
+                    steps: list[int]) -> None:
+    """Refuses a condition that names anything but `defined`, numbers, operators and the
+    file's own macros defined at this line, in it or in the expansion of those macros (with
+    their present bodies): then it takes the same branch in every program."""
+    try:
+        found = foreign_name(_TOKEN.findall(d.rest), macros, frozenset(), set(), steps)
+    except MacroTooIntricate as exc:
+        raise SubmissionRuleError(f"{where}: {exc}; write functions instead") from None
+    if found is None:
+        return
+    name, through = found
+    via = f" (in the expansion of {' -> '.join(through)})" if through else ""
+    why = (f"which this file undefined at line {undefined_at[name]}" if name in undefined_at
+           else "which this file has not defined above")
+    raise SubmissionRuleError(f"{where}: #{d.name} names {shorten(name, 60)}{via}, {why}: {FRAMEWORK_SWITCHES}")
+
+
+def foreign_name(tokens: list[str], macros: dict[str, Macro], params: frozenset[str], clean: set[str],
+                 steps: list[int], through: tuple[str, ...] = ()) -> tuple[str, tuple[str, ...]] | None:
+    """The first name in `tokens` (or in the bodies of the macros they name, recursively) that
+    is neither `defined`, a parameter in `params`, nor one of `macros`, with the macros whose
+    expansion it is in; None if there is none. `clean`: macros already found to have none.
+    Counts the tokens visited down from steps[0]."""
+    steps[0] -= len(tokens) + 1
+    if steps[0] < 0:
+        raise MacroTooIntricate("the file's macros take too long to check")
+    if len(through) > MAX_MACRO_DEPTH:
+        raise MacroTooIntricate(f"macro {through[0]} expands through more than {MAX_MACRO_DEPTH} other macros")
+    for token in tokens:
+        if not _IDENTIFIER.fullmatch(token) or token == "defined" or token in params or token in clean:
+            continue
+        if token not in macros:
+            return token, through
+        if token in through:
+            continue                    # a macro is not expanded inside its own expansion
+        macro = macros[token]
+        found = foreign_name(macro.body, macros, frozenset(macro.params or ()), clean, steps, through + (token,))
+        if found is not None:
+            return found
+        clean.add(token)
+    return None
 
 
 def check_include(d: Directive, where: str, quoted: str, includes: set[str],
@@ -407,6 +474,61 @@ def framework_names(own_file: str = "") -> dict[str, str]:
         for name, kind in names_of(path.read_text(encoding="utf-8")).items():
             reserved.setdefault(name, f"{kind} of the framework ({where})")
     return reserved
+
+
+_UNIFORM = re.compile(r"\buniform\s+(?:(?:highp|mediump|lowp)\s+)?[A-Za-z_]\w*\s*(?:\[[^\]]*\]\s*)?([^;{}]*);")
+
+
+def uniforms_of(text: str) -> list[str]:
+    """The names a GLSL text declares as uniforms (arrays, layout qualifiers and several names
+    to a declaration included; not the members of uniform blocks)."""
+    code = _COMMENT.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    names = []
+    for declarators in _UNIFORM.findall(code):
+        names += [m.group(0) for m in map(_IDENTIFIER.match, (d.strip() for d in declarators.split(","))) if m]
+    return names
+
+
+@lru_cache(maxsize=8)
+def framework_uniforms(own_file: str = "") -> dict[str, str]:
+    """The uniforms of the programs a file is compiled into, but those of the solution and stub
+    of `own_file`: {name: the file that declares it}."""
+    from ..probe import MAX_INPUTS, probe_source
+    from .expected import EXPECTED_DIR
+    sources = [(f"framework/shaders/{p.name}", p) for p in sorted(SHADER_DIR.glob("*.*"))]
+    for folder in (SOLUTIONS_DIR, EXPECTED_DIR / "stubs"):
+        if folder.is_dir():
+            sources += [(f"assignment file {p.name}", p) for p in sorted(folder.glob("*.glsl")) if p.name != own_file]
+    uniforms = {name: "framework/probe.py" for name in uniforms_of(probe_source([], "", MAX_INPUTS))}
+    for where, path in sources:
+        for name in uniforms_of(path.read_text(encoding="utf-8")):
+            uniforms.setdefault(name, where)
+    return uniforms
+
+
+def check_uniform_declarations(code: list[str], directives: list[Directive], display: str,
+                               uniforms: dict[str, str]) -> None:
+    """Refuses a top-level declaration (of a variable or function) whose name is a uniform of
+    the framework: the compiler would report it at the framework's declaration, in a file the
+    student does not edit. A declared name follows a type, a `]` or a `,` outside any brackets;
+    parameters and locals of the same name are allowed (they hide the uniform)."""
+    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
+    depth = 0                           # ( and { open
+    previous = ";"
+    for number, line in enumerate(code, start=1):
+        if number in in_directive:
+            continue
+        for token in _TOKEN.findall(line):
+            if token in ("(", "{"):
+                depth += 1
+            elif token in (")", "}"):
+                depth = max(depth - 1, 0)
+            elif (depth == 0 and token in uniforms
+                  and (previous in ("]", ",") or _IDENTIFIER.fullmatch(previous))):
+                raise SubmissionRuleError(f"{display}:{number}: {token} is a uniform of the framework "
+                                          f"({uniforms[token]}); do not declare it: use the framework's, "
+                                          f"or give yours another name")
+            previous = token
 
 
 def reserved_names(stub_text: str, own_file: str) -> dict[str, str]:
