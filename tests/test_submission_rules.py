@@ -12,9 +12,10 @@ from framework.grading.spec import load_spec
 from framework.grading.submission_rules import (MAX_BYTES, MAX_EXPANDED_TOKENS, MAX_LINE_CHARS, MAX_LINES,
                                                 MAX_MACRO_TOKENS, MAX_NESTING, QUOTE_CHARS, Directive,
                                                 Expansion, StudentSource, SubmissionRuleError,
-                                                check_student_source, parse_define, shorten)
+                                                check_student_source, framework_uniforms, parse_define,
+                                                shorten, uniforms_of)
 from framework.grading.worker import compile_message
-from framework.layout import SOLUTIONS_DIR
+from framework.layout import SHADER_DIR, SOLUTIONS_DIR
 from framework.shader_program import ShaderCompileError
 from framework.shader_source import (MAX_INCLUDE_NAME, MAX_PROGRAM_BYTES, ShaderLoader, ShaderSourceError,
                                      SourceRoot)
@@ -176,6 +177,63 @@ def test_balanced_conditionals_are_accepted():
     check("#define A 1\n#ifndef A\n#  if defined(A) && 1\n#  elif 0\n#  else\n#  endif\n#endif\n#error no\n")
 
 
+@pytest.mark.parametrize("text", [
+    "#define FOO 1\n#if FOO == 1\n#endif\n",
+    "#define TWICE(x) ((x) * 2)\n#define N 3\n#if TWICE(N) > 4 && TWICE(1) == 2\n#endif\n",
+    "#define FOO\n#if defined FOO && defined(FOO) && defined ( FOO )\n#endif\n",
+    "#define FOO 1\n#if FOO // unless METHOD_LUT\n#elif /* HAS_MIE */ 0\n#endif\n",
+    "#define FOO 1\n#define BAR 0\n#if FOO && \\\n    !BAR\n#endif\n",
+    "#define A 1\n#if A\n#define X 1\n#else\n#define Y 2\n#endif\n#ifdef X\n#elif defined(Y)\n#endif\n#ifndef Y\n#endif\n",
+    "#define A B B\n#define B A A\n#if A\n#endif\n",
+    "#define UNUSED HAS_MIE\n#define FLAG 1\n#if 0x10 > 2 && (1 << 3) == 8 && FLAG\n#endif\n",
+])
+def test_conditions_on_the_files_own_macros_are_accepted(text):
+    check(text)
+
+
+@pytest.mark.parametrize("text, line, directive, name", [
+    ("#ifdef HAS_SHADOW\n#endif\n", 1, "ifdef", "HAS_SHADOW"),
+    ("#ifndef RECORD\n#endif\n", 1, "ifndef", "RECORD"),
+    ("#if defined(METHOD_LUT)\n#endif\n", 1, "if", "METHOD_LUT"),
+    ("#if defined METHOD_SLOW\n#endif\n", 1, "if", "METHOD_SLOW"),
+    ("#if STANDIN_CAMERA\n#endif\n", 1, "if", "STANDIN_CAMERA"),
+    ("#define A 1\n#if A\n#elif defined(HAS_MIE)\n#endif\n", 3, "elif", "HAS_MIE"),
+    ("#if __VERSION__ >= 330\n#endif\n", 1, "if", "__VERSION__"),
+    ("#ifdef GL_ES\n#endif\n", 1, "ifdef", "GL_ES"),
+    ("#define FOO 1\n#if FOO && \\\n    HAS_TERRAIN\n#endif\n", 2, "if", "HAS_TERRAIN"),
+    ("#ifndef USE_SIMPSON\n#define USE_SIMPSON 1\n#endif\n", 1, "ifndef", "USE_SIMPSON"),
+    ("#define TWICE(x) ((x) * 2)\n#if TWICE(METHOD_LUT)\n#endif\n", 2, "if", "METHOD_LUT"),
+    ("#define FLAG HAS_SHADOW\n#if FLAG\n#endif\n", 2, "if", "HAS_SHADOW (in the expansion of FLAG)"),
+    ("#define ON(x) defined(x) || defined(RECORD)\n#define N 1\n#if ON(N)\n#endif\n", 3, "if",
+     "RECORD (in the expansion of ON)"),
+    ("#define B 1\n#define A B\n#undef B\n#define B STANDIN_TERRAIN\n#if A\n#endif\n", 5, "if",
+     "STANDIN_TERRAIN (in the expansion of A -> B)"),
+    ("#if true\n#endif\n", 1, "if", "true"),
+])
+def test_conditions_naming_anything_but_the_files_own_macros_are_refused(text, line, directive, name):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: #{directive} names {name}, which this file has not defined "
+                              f"above: the framework's macros differ between the programs a file is compiled "
+                              f"into"), message
+    assert message.endswith("may not test them; define your own switch above, e.g. #define USE_SIMPSON 1, "
+                            "and test that"), message
+
+
+def test_an_undef_ends_a_macro_for_the_conditions_after_it():
+    message = refusal("#define FOO 1\n#ifdef FOO\n#endif\n#undef FOO\n#ifdef FOO\n#endif\n")
+    assert message.startswith(f"{DISPLAY}:5: #ifdef names FOO, which this file undefined at line 4: "), message
+    check("#define FOO 1\n#undef FOO\n#define FOO 2\n#if FOO == 2\n#endif\n")
+
+
+def test_conditions_on_long_macro_chains_are_refused_in_one_line():
+    chain = "".join(f"#define B{i} B{i + 1}\n" for i in range(150)) + "#define B150 1\n#if B0\n#endif\n"
+    assert refusal(chain).startswith(f"{DISPLAY}:152: macro B0 expands through more than")
+    big = "#define BIG 1" + " \\\n" .join([""] + ["+ 1" * 300] * 5) + "\n"          # 3001 tokens
+    tests = "#if BIG\n#endif\n" * 200                                                # 600 000 to visit
+    message = refusal(big + tests)
+    assert "the file's macros take too long to check; write functions instead" in message, message
+
+
 @pytest.mark.parametrize("text, line, rule", [
     ("float a;\n/* not closed\nfloat b;\n", 2, "this /* comment is not closed in the file"),
     ("float a = 1.0 + \\\n  2.0;\n", 1, "only to continue a # directive"),
@@ -196,6 +254,48 @@ def test_continued_defines_and_comments_in_directives_are_accepted():
     checked = check("#define SUM(a, b) \\\n    ((a) + (b))  // sum\n#define C /* c */ 3\n"
                     "/* a\n  #version 1 (in a comment)\n*/ float f() { return SUM(C, 1.0); }\n")
     assert checked.text.endswith("#undef SUM\n#undef C\n")
+
+
+# -- 5. the framework's uniforms ------------------------------------------------------------------
+def test_uniforms_are_read_with_arrays_qualifiers_and_several_names():
+    text = ("uniform float u_a, u_b[2];\nlayout(location = 1) uniform highp vec3 u_c;\n// uniform float u_d;\n"
+            "uniform Block { float u_e; };\nuniform float[3] u_f;\n")
+    assert uniforms_of(text) == ["u_a", "u_b", "u_c", "u_f"]
+
+
+def test_every_uniform_of_the_framework_shaders_and_probes_is_known():
+    declared = {}                           # the shaders' uniform lines, read one by one
+    for path in sorted(SHADER_DIR.glob("*.*")):
+        for line in path.read_text(encoding="utf-8").splitlines():
+            words = line.split("//")[0].replace(";", " ").split()
+            if words[:1] == ["uniform"]:
+                declared.setdefault(words[2].split("[")[0], f"framework/shaders/{path.name}")
+    assert {"u_record_segment", "u_planet_radius", "u_scale_fit", "u_viewport_origin"} <= set(declared)
+    known = framework_uniforms("camera.glsl")
+    assert {name: known.get(name) for name in declared} == declared
+    assert known["u_probe_in0"] == known["u_probe_in3"] == "framework/probe.py"
+
+
+@pytest.mark.parametrize("text, line, name, where", [
+    ("uniform sampler2D u_record_segment;\n", 1, "u_record_segment", "framework/shaders/standin.frag"),
+    ("float a;\n  uniform float u_planet_radius;   // Ri\n", 2, "u_planet_radius", "framework/shaders/atmosphere.glsl"),
+    ("layout(location = 3) uniform vec3 u_eye;\n", 1, "u_eye", "framework/shaders/atmosphere.glsl"),
+    ("uniform float u_scale_fit[5];\n", 1, "u_scale_fit", "framework/shaders/atmosphere.glsl"),
+    ("uniform float my_scale, u_mie;\n", 1, "u_mie", "framework/shaders/atmosphere.glsl"),
+    ("float a = 1.0,\n    u_mie_g;\n", 2, "u_mie_g", "framework/shaders/atmosphere.glsl"),
+    ("float[2] u_rayleigh;\n", 1, "u_rayleigh", "framework/shaders/atmosphere.glsl"),
+    ("vec3 u_sun_dir() { return vec3(1.0); }\n", 1, "u_sun_dir", "framework/shaders/atmosphere.glsl"),
+    ("uniform sampler2D u_probe_in1;\n", 1, "u_probe_in1", "framework/probe.py"),
+])
+def test_declaring_a_framework_uniform_is_refused_in_the_students_file(text, line, name, where):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: {name} is a uniform of the framework ({where}); do not declare "
+                              f"it"), message
+
+
+def test_parameters_locals_and_members_named_like_a_uniform_are_accepted():
+    check("struct Ray { vec3 u_eye; };\nfloat f(float u_mie) { float u_eye = u_mie; return u_eye; }\n"
+          "// uniform float u_mie;\nuniform float u_my_scale;\nfloat g() { return u_planet_radius; }\n")
 
 
 # -- 4. expansion -------------------------------------------------------------------------------
