@@ -219,6 +219,21 @@ def test_conditions_naming_anything_but_the_files_own_macros_are_refused(text, l
                             "and test that"), message
 
 
+@pytest.mark.parametrize("text, line, name", [
+    ("float a;\nfloat where = float(__LINE__);\n", 2, "__LINE__"),
+    ("#define HERE __LINE__\n", 1, "__LINE__"),
+    ("int f() { return __FILE__; }\n", 1, "__FILE__"),
+])
+def test_line_and_file_macros_are_refused_anywhere_in_the_code(text, line, name):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: {name} is not allowed: it tells where the file sits in the "
+                              f"program it is compiled into"), message
+
+
+def test_line_and_file_macros_in_comments_and_longer_names_are_accepted():
+    check("// __LINE__ would differ\nfloat my__LINE__count = 1.0; /* __FILE__ */\n")
+
+
 def test_an_undef_ends_a_macro_for_the_conditions_after_it():
     message = refusal("#define FOO 1\n#ifdef FOO\n#endif\n#undef FOO\n#ifdef FOO\n#endif\n")
     assert message.startswith(f"{DISPLAY}:5: #ifdef names FOO, which this file undefined at line 4: "), message

@@ -20,7 +20,8 @@ the same way on every system:
    the condition of an #if, #elif, #ifdef or #ifndef holds only numbers, operators, `defined`
    and the macros the file has defined above it (in whichever branch) and not undefined
    since, and the bodies of those macros no other names either (parameters aside): never
-   __VERSION__, GL_ES or a macro of the framework's (check_condition);
+   __VERSION__, GL_ES or a macro of the framework's (check_condition); no __LINE__ or __FILE__
+   anywhere (check_position_macros);
 4. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
    whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); macro
    bodies close the parentheses they open, and a macro call's arguments end before the next
@@ -118,6 +119,7 @@ def check_student_source(data: bytes, display: str, stub_text: str) -> StudentSo
     check_bounds(lines, display)
     check_characters(lines, display)
     code, open_after = blank_comments(lines, display)
+    check_position_macros(code, display)
     directives = find_directives(lines, code, open_after, display)
     reserved = reserved_names(stub_text, display.rsplit("/", 1)[-1])
     defined = check_directives(directives, display, stub_includes(stub_text), reserved)
@@ -224,6 +226,20 @@ def blank_comments(lines: list[str], display: str) -> tuple[list[str], set[int]]
         raise SubmissionRuleError(f"{display}:{in_block}: this /* comment is not closed in the file; "
                                   f"close it with */")
     return code, open_after
+
+
+POSITION_MACROS = ("__LINE__", "__FILE__")
+
+
+def check_position_macros(code: list[str], display: str) -> None:
+    """Refuses __LINE__ and __FILE__ anywhere outside comments: the framework puts a file at a
+    different line of each program it compiles it into, so they would tell the programs apart."""
+    for number, line in enumerate(code, start=1):
+        name = next((t for t in _IDENTIFIER.findall(line) if t in POSITION_MACROS), None)
+        if name:
+            raise SubmissionRuleError(f"{display}:{number}: {name} is not allowed: it tells where the file "
+                                      f"sits in the program it is compiled into, which differs between the "
+                                      f"render, the probes and the scene tests; delete it")
 
 
 def find_directives(lines: list[str], code: list[str], open_after: set[int],
