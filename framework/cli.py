@@ -88,6 +88,12 @@ def cmd_render(args) -> int:
     if max_error is not None and args.samples is not None:
         raise SceneError("--max-error chooses the sample counts, so it takes no --samples "
                          "(--method NAME --max-error PCT chooses that method's samples)")
+    if max_error is None and args.method is None and args.samples is None and args.source is None:
+        # Neither a method nor samples asked for: the fastest within the default accuracy
+        # (the slow integral's default N shows bands at a shadow's edge, e.g. at twilight).
+        # A submission's files (--source) render with its own slow integral, as in the window.
+        from .accuracy import DEFAULT_MAX_ERROR
+        max_error = DEFAULT_MAX_ERROR
     scene = preset(args.scene)
     method = method_from_args(args.method or "slow", args.samples, args.table_size)
     met = True
@@ -338,15 +344,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="render one scene with one method to PNG (and .npy HDR)")
     p.add_argument("--scene", required=True, help="preset name (see `atmos scenes`) or a scene .toml")
     p.add_argument("--method", choices=method_names(),
-                   help="see `atmos methods` (default slow; with --max-error, only this method's "
-                        "samples are chosen)")
-    p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light), default 16; "
-                                                         "not with --max-error")
+                   help="see `atmos methods` (without --max-error: N = 16 unless --samples; "
+                        "with it, only this method's samples are chosen)")
+    p.add_argument("--samples", type=parse_samples,
+                   help="N (view) or N,M (view, light), default 16; alone, for the slow "
+                        "integral; not with --max-error")
     p.add_argument("--max-error", metavar="PCT",
                    help="render with the fastest method and samples whose mean relative error of "
                         "the HDR radiance is at most PCT percent (e.g. 1), measured for this scene "
                         "against the float64 reference on a thumbnail and checked; prints the "
-                        "choice; exit status 1 (picture written) where nothing reaches it")
+                        "choice; exit status 1 (picture written) where nothing reaches it. "
+                        "The default without --method, --samples and --source: --max-error 1")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
     p.add_argument("--source", type=Path, help="folder of GLSL that shadows solutions/ (e.g. assignments)")

@@ -23,6 +23,20 @@ def test_render_writes_png_and_hdr(tmp_path, capsys):
     assert radiance.shape == (30, 40, 3) and radiance.dtype == np.float32 and np.isfinite(radiance).all()
 
 
+def test_render_defaults_to_the_fastest_within_one_percent(tmp_path, capsys):
+    """No --method, --samples or --max-error: the automatic choice at 1%; --method alone keeps
+    the default N = 16; --samples alone is the slow integral."""
+    common = ["render", "--scene", "sunset", "--size", "32x24", "--out", str(tmp_path / "s.png")]
+    assert atmos(common) == 0
+    assert "sunset: --max-error 1%: chose " in capsys.readouterr().out
+    assert atmos(common + ["--method", "lut"]) == 0
+    out = capsys.readouterr().out
+    assert "sunset: lut N=16" in out and "--max-error" not in out
+    assert atmos(common + ["--samples", "8"]) == 0
+    out = capsys.readouterr().out
+    assert "sunset: slow N=8 M=8" in out and "--max-error" not in out
+
+
 def test_scenes_lists_every_preset(capsys):
     assert atmos(["scenes"]) == 0
     listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()]

@@ -25,7 +25,8 @@ WHITE_CORE = 250              # a pixel with every channel at least this is the 
 
 
 def render_png(name: str, folder: Path, *options: str) -> np.ndarray:
-    """`atmos render` of a preset at its default method, samples, exposure and tone map."""
+    """`atmos render` of a preset at its default settings: the fastest method and samples
+    within 1% mean error (chosen for the view), the preset's exposure, the default tone map."""
     out = folder / f"{name}.png"
     result = subprocess.run([sys.executable, "-m", "framework.cli", "render", "--scene", name,
                              "--size", f"{SIZE[0]}x{SIZE[1]}", "--out", str(out), *options],
