@@ -186,6 +186,8 @@ def test_balanced_conditionals_are_accepted():
     "#define A 1\n#if A\n#define X 1\n#else\n#define Y 2\n#endif\n#ifdef X\n#elif defined(Y)\n#endif\n#ifndef Y\n#endif\n",
     "#define A B B\n#define B A A\n#if A\n#endif\n",
     "#define UNUSED HAS_MIE\n#define FLAG 1\n#if 0x10 > 2 && (1 << 3) == 8 && FLAG\n#endif\n",
+    # the operand of defined is not expanded: its body may be any code
+    "#define STEPS int(u_view_samples)\n#ifdef STEPS\n#elif defined(STEPS) || defined STEPS\n#endif\n",
 ])
 def test_conditions_on_the_files_own_macros_are_accepted(text):
     check(text)

@@ -19,9 +19,9 @@ the same way on every system:
    `\\` line end only inside a directive; every macro the file defines is undefined at its end;
    the condition of an #if, #elif, #ifdef or #ifndef holds only numbers, operators, `defined`
    and the macros the file has defined above it (in whichever branch) and not undefined
-   since, and the bodies of those macros no other names either (parameters aside): never
-   __VERSION__, GL_ES or a macro of the framework's (check_condition); no __LINE__ or __FILE__
-   anywhere (check_position_macros);
+   since, and the bodies of those it expands (not the operands of `defined`) no other names
+   either, parameters aside: never __VERSION__, GL_ES or a macro of the framework's
+   (check_condition); no __LINE__ or __FILE__ anywhere (check_position_macros);
 4. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
    whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); macro
    bodies close the parentheses they open, and a macro call's arguments end before the next
@@ -351,14 +351,17 @@ def check_condition(d: Directive, where: str, macros: dict[str, Macro], undefine
     """Refuses a condition that names anything but `defined`, numbers, operators and the
     file's own macros defined at this line, in it or in the expansion of those macros (with
     their present bodies): then it takes the same branch in every program."""
+    tokens = _TOKEN.findall(d.rest)
+    if d.name in ("ifdef", "ifndef"):
+        tokens = ["defined"] + tokens           # the name is tested, not expanded
     try:
-        found = foreign_name(_TOKEN.findall(d.rest), macros, frozenset(), set(), steps)
+        found = foreign_name(tokens, macros, frozenset(), set(), steps)
     except MacroTooIntricate as exc:
         raise SubmissionRuleError(f"{where}: {exc}; write functions instead") from None
     if found is None:
         return
     name, through = found
-    via = f" (in the expansion of {' -> '.join(through)})" if through else ""
+    via = f" (in the expansion of {shorten(' -> '.join(through), 80)})" if through else ""
     why = (f"which this file undefined at line {undefined_at[name]}" if name in undefined_at
            else "which this file has not defined above")
     raise SubmissionRuleError(f"{where}: #{d.name} names {shorten(name, 60)}{via}, {why}: {FRAMEWORK_SWITCHES}")
@@ -368,20 +371,26 @@ def foreign_name(tokens: list[str], macros: dict[str, Macro], params: frozenset[
                  steps: list[int], through: tuple[str, ...] = ()) -> tuple[str, tuple[str, ...]] | None:
     """The first name in `tokens` (or in the bodies of the macros they name, recursively) that
     is neither `defined`, a parameter in `params`, nor one of `macros`, with the macros whose
-    expansion it is in; None if there is none. `clean`: macros already found to have none.
-    Counts the tokens visited down from steps[0]."""
+    expansion it is in; None if there is none. The operand of `defined` is not expanded.
+    `clean`: macros already found to have none. Counts the tokens visited down from steps[0]."""
     steps[0] -= len(tokens) + 1
     if steps[0] < 0:
         raise MacroTooIntricate("the file's macros take too long to check")
     if len(through) > MAX_MACRO_DEPTH:
         raise MacroTooIntricate(f"macro {through[0]} expands through more than {MAX_MACRO_DEPTH} other macros")
+    operand = False                     # whether the next name is the operand of `defined`
     for token in tokens:
-        if not _IDENTIFIER.fullmatch(token) or token == "defined" or token in params or token in clean:
+        if not _IDENTIFIER.fullmatch(token):
+            operand = operand and token == "("
+            continue
+        if token == "defined" or token in params:
+            operand = token == "defined"
             continue
         if token not in macros:
             return token, through
-        if token in through:
-            continue                    # a macro is not expanded inside its own expansion
+        if operand or token in through or token in clean:
+            operand = False
+            continue                    # not expanded, or not again inside its own expansion
         macro = macros[token]
         found = foreign_name(macro.body, macros, frozenset(macro.params or ()), clean, steps, through + (token,))
         if found is not None:
