@@ -10,8 +10,16 @@ PROJECT_DIR = PACKAGE_DIR.parent
 ASSIGNMENTS_DIR = PROJECT_DIR / "assignments"
 SOLUTIONS_DIR = PROJECT_DIR / "solutions"
 
-ASSIGNMENTS = ("camera", "ray_sphere", "terrain", "scattering_slow", "scattering_lut",
-               "scattering_closed_form")
+# The course's assignments (600 points), then the handout's bonus assignments (extensions
+# graded by the same rules, their points outside the 600), all in the handout's order.
+COURSE_ASSIGNMENTS = ("camera", "ray_sphere", "terrain", "scattering_slow", "scattering_lut",
+                      "scattering_closed_form")
+BONUS_ASSIGNMENTS = ("shadow_split",)
+ASSIGNMENTS = COURSE_ASSIGNMENTS + BONUS_ASSIGNMENTS
+
+
+def is_bonus(assignment: str) -> bool:
+    return assignment in BONUS_ASSIGNMENTS
 
 
 def is_release() -> bool:

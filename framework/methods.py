@@ -11,10 +11,13 @@ the two macros render.frag calls itself:
 A method that reads an optical-depth table names the fragment shader that builds it
 (framework/lut.py builds and caches the table; the renderer binds it as u_optical_depth_table).
 
-The shadow split and the closed forms for every ray are written out as the assignments'
-integrals improved: their GLSL would show a student the structure of assignments 4-6 (and
-they are the handout's bonus tasks), so they stay in the staff's repository and are not in a
-student release (course/release.py leaves their files out; here they are absent from it).
+The slow integral split at the shadow is the handout's bonus assignment A: its integral is
+in solutions/shadow_split.glsl (the student's own file in a release), so a release renders
+it with the student's work, as it does the course's three. The other splits and the closed
+forms for every ray are written out as the assignments' integrals improved: their GLSL would
+show a student the structure of assignments 4-6, so they stay in the staff's repository and
+are not in a student release (course/release.py leaves their files out; here they are absent
+from it).
 """
 from __future__ import annotations
 
@@ -36,6 +39,7 @@ class MethodInfo:
     fitted_scale: bool = False    # whether its scale() is always the one fitted to the scene
     shadow_split: bool = False    # splits the view ray at the planet's shadow (HAS_SHADOW)
     course: bool = False          # one of the assignments' methods (solutions/)
+    bonus: str = ""               # the bonus assignment whose file holds its integral
     staff_only: bool = False      # withheld from a student release (see the module's note)
 
     @property
@@ -60,9 +64,9 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
                "N density evaluations, 2N + 2 scale() calls", scale_fit=True, course=True),
     MethodInfo("slow_split", "scattering_slow_split.glsl", "METHOD_SLOW_SPLIT",
                "nested sums over the sunlit parts of the view ray (shadow split in closed form), "
-               "two-point Gauss-Legendre panels",
+               "two-point Gauss-Legendre panels (bonus assignment A)",
                "N (2M + 1) density evaluations and one shadow interval", light_samples=True,
-               shadow_split=True, staff_only=True),
+               shadow_split=True, bonus="shadow_split"),
     MethodInfo("lut_split", "scattering_lut_split.glsl", "METHOD_LUT_SPLIT",
                "the lookup table (mu uniform) with the outer sum over the sunlit parts of the view ray",
                "N density evaluations, 2N + 2 table reads, one shadow interval",
@@ -104,6 +108,8 @@ def names() -> tuple[str, ...]:
 
 
 COURSE_METHODS = tuple(info.name for info in REGISTRY if info.course)
+# The methods a scene test may render: the course's and those of the bonus assignments.
+GRADED_METHODS = tuple(info.name for info in REGISTRY if info.course or info.bonus)
 
 
 def method_info(name: str) -> MethodInfo:

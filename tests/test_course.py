@@ -286,7 +286,12 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     specs = load_specs()
     hidden = {(s.title, t.name) for s in specs.values() for t in s.tests if t.visibility != "visible"}
     results = run_autograder(root, {n: t.encode() for n, t in solutions().items()})
-    assert results["score"] == 600 and all(t["status"] == "passed" for t in results["tests"])
+    # The bonus assignments' points are Gradescope's extra credit: scored, with a max_score of 0.
+    bonus = [t for t in results["tests"] if "(extra credit" in t["name"]]
+    assert bonus and all(t["max_score"] == 0 and t["score"] > 0 for t in bonus)
+    assert sum(t["max_score"] for t in results["tests"]) == 600
+    assert results["score"] == 600 + sum(t["score"] for t in bonus)
+    assert all(t["status"] == "passed" for t in results["tests"])
     assert len(results["tests"]) == sum(len(s.tests) for s in specs.values())
     assert {(t["name"].split(": ", 1)[0], t["name"].split(": ", 1)[1]) for t in results["tests"]
             if t["visibility"] != "visible"} == hidden

@@ -11,7 +11,7 @@ from PIL import Image
 from framework.cli import main as atmos
 from framework.grading.runner import grade_submission
 from framework.grading.spec import SpecError, load_spec, load_specs
-from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, SOLUTIONS_DIR
+from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, BONUS_ASSIGNMENTS, SOLUTIONS_DIR, is_bonus
 from framework.stubs import drifted, make_stub
 
 CORPUS = Path(__file__).parent / "corpus"
@@ -45,7 +45,10 @@ def submission_with(tmp_path: Path, files: dict[str, str | bytes], name: str = "
 def test_solutions_score_full_marks_twice_identically(tmp_path):
     first = grade_submission(SOLUTIONS_DIR)
     second = grade_submission(SOLUTIONS_DIR)
-    assert scores(first) == {name: 100.0 for name in ASSIGNMENTS}
+    assert scores(first) == {name: load_spec(name).max_score for name in ASSIGNMENTS}
+    # The course's 600 points, and the bonus assignments' apart.
+    assert (first.score, first.max_score) == (600.0, 600.0)
+    assert first.bonus_score == first.bonus_max_score == 50.0 * len(BONUS_ASSIGNMENTS)
     assert [t.score for a in first.assignments for t in a.tests] == \
            [t.score for a in second.assignments for t in a.tests]
     assert first.notes == []
@@ -129,8 +132,13 @@ def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, caps
         f"    float x = h;\n    while (x < 2.0) {{\n{('        ' + step + chr(10)) * 32}    }}\n    return x;")
     closed = (SOLUTIONS_DIR / "scattering_closed_form.glsl").read_text().replace(
         "float scale(float cos_angle) {", "float scale_of(float cos_angle) {")
+    # The bonus borrows the slow integral, which is not part of what it may call.
+    borrowing = (SOLUTIONS_DIR / "shadow_split.glsl").read_text().replace(
+        "    vec3 pa = eye + t_start * dir;\n    float length_",
+        "    return in_scattering_slow(eye, dir, t_start, t_end, sun_dir, view_samples, light_samples,\n"
+        "                              view_transmittance);\n    vec3 pa = eye + t_start * dir;\n    float length_")
     folder = submission_with(tmp_path, {
-        "camera.glsl": broken_camera, "ray_sphere.glsl": b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)),
+        "shadow_split.glsl": borrowing, "camera.glsl": broken_camera, "ray_sphere.glsl": b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)),
         "terrain.glsl": terrain, "scattering_slow.glsl": endless, "scattering_lut.glsl": lut,
         "scattering_closed_form.glsl": closed, "notes.txt": "extra"})
     out = tmp_path / "out"
@@ -146,6 +154,7 @@ def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, caps
     assert "time limit of 6 s exceeded" in by_name["scattering_slow"]["problem"]
     assert "NaN or Inf" in "\n".join(t["output"] for t in by_name["scattering_lut"]["tests"])
     assert "scale" in first_output["scattering_closed_form"] and "error" in first_output["scattering_closed_form"]
+    assert "in_scattering_slow() belongs to scattering_slow.glsl" in first_output["shadow_split"]
     assert "ignored files that are not assignments: notes.txt" in grade["notes"]
     assert "Traceback" not in terminal
     everything = read_everything(out) + terminal
@@ -177,11 +186,15 @@ def test_symbolic_links_are_refused(tmp_path):
 
 
 def test_missing_files_score_zero_and_the_rest_is_graded(tmp_path):
-    folder = submission_with(tmp_path, {"camera.glsl": None, "scattering_lut.glsl": None})
+    folder = submission_with(tmp_path, {"camera.glsl": None, "scattering_lut.glsl": None,
+                                        "shadow_split.glsl": None})
     grade = grade_submission(folder)
     assert scores(grade) == {"camera": 0.0, "ray_sphere": 100.0, "terrain": 100.0, "scattering_slow": 100.0,
-                             "scattering_lut": 0.0, "scattering_closed_form": 100.0}
+                             "scattering_lut": 0.0, "scattering_closed_form": 100.0, "shadow_split": 0.0}
     assert "missing assignment files (graded 0): camera.glsl, scattering_lut.glsl" in grade.notes
+    # A bonus assignment is optional: its file's absence is said, not counted against the course.
+    assert "no bonus file shadow_split.glsl: the bonus assignments are optional" in grade.notes
+    assert (grade.score, grade.bonus_score) == (400.0, 0.0)
     assert "assignments/camera.glsl is missing" in grade.assignments[0].tests[0].output
 
 
@@ -213,7 +226,7 @@ def test_specs_load_and_bad_specs_name_the_file_and_test(tmp_path):
     specs = load_specs()
     assert set(specs) == set(ASSIGNMENTS)
     for spec in specs.values():
-        assert spec.max_score == 100
+        assert spec.max_score == (50 if is_bonus(spec.assignment) else 100)
         assert {t.kind for t in spec.tests} == {"probe", "scene"}
     (tmp_path / "camera.toml").write_text('[[test]]\nname = "x"\nkind = "probe"\nprobe = "nope"\npoints = 1\n')
     with pytest.raises(SpecError, match=r"camera\.toml: test 1 \(x\): unknown probe 'nope'"):

@@ -29,7 +29,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..layout import ASSIGNMENTS, PROJECT_DIR, SHADER_DIR
+from ..layout import ASSIGNMENTS, PROJECT_DIR, SHADER_DIR, is_bonus
 
 GRADE_FILE = "grade.json"
 HIDDEN_PREFIXES = (".", "_")
@@ -257,7 +257,7 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
             future.result()
     bar.close()
     shutil.rmtree(work, ignore_errors=True)
-    grades = write_class_csv(out, chosen, sum(specs[n].max_score for n in chosen))
+    grades = write_class_csv(out, chosen, sum(specs[n].max_score for n in chosen if not is_bonus(n)))
     from .summary import write_summary
     text = write_summary(grades, out)
     return ClassReport(out, len(students) + skipped, len(students) - failed, skipped, failed,
@@ -325,7 +325,10 @@ def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict
     grades = [g for g in (read_grade(p) for p in sorted((out / "students").iterdir()) if p.is_dir()) if g]
     measured = sorted({a["assignment"] for g in grades for a in g.get("assignments", []) if a.get("measurement")},
                       key=ASSIGNMENTS.index)
-    fields = (["student", "status"] + chosen + ["total", "max", "percent", "seconds"]
+    course = [name for name in chosen if not is_bonus(name)]
+    bonus = [name for name in chosen if is_bonus(name)]
+    fields = (["student", "status"] + chosen + ["total", "max", "percent"] + (["bonus"] if bonus else [])
+              + ["seconds"]
               + [f"{name} {kind}" for name in measured for kind in ("frame ms", "error %")]
               + ["blocked", "problems", "source"])
     with open(out / "class.csv", "w", newline="", encoding="utf-8") as file:
@@ -345,7 +348,10 @@ def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict
                 m = (by_name.get(name) or {}).get("measurement") or {}
                 row[f"{name} frame ms"] = "" if m.get("frame_ms") is None else round(m["frame_ms"], 3)
                 row[f"{name} error %"] = "" if m.get("error") is None else round(100 * m["error"], 4)
-            row["total"] = round(sum(row[n] for n in chosen), 2)
+            # The total and percent are the course's; the bonus assignments' points are apart.
+            row["total"] = round(sum(row[n] for n in course), 2)
+            if bonus:
+                row["bonus"] = round(sum(row[n] for n in bonus), 2)
             row["max"] = float(g.get("max_score", max_total))
             row["percent"] = round(100.0 * row["total"] / row["max"], 1) if row["max"] else 0.0
             row["blocked"] = round(sum(a.get("blocked_points", 0.0) for a in by_name.values()), 2)

@@ -209,7 +209,8 @@ def selfcheck() -> int:
             (stub_dir / name).write_text(text)
         stubs = grade_submission(stub_dir)
     print(reports.terminal_summary(stubs, details=False))
-    if solutions.score != solutions.max_score or stubs.score != 0:
+    if (solutions.score != solutions.max_score or solutions.bonus_score != solutions.bonus_max_score
+            or stubs.score != 0 or stubs.bonus_score != 0):
         print("self-check failed: the solutions must score full marks and the stubs 0 on this image",
               file=sys.stderr)
         return 1

@@ -226,7 +226,8 @@ def _included(shader_dir: Path, roots: set[str]) -> set[str]:
 
 def staff_only_shaders(shader_dir: Path = SHADER_DIR) -> set[str]:
     """The shaders only the staff-only methods use (framework/methods.py): their files and
-    what those include, but for what the other methods or any other shader use."""
+    what those include, but for what the other methods, any other shader or an assignment's
+    file (its stub includes what its solution does) use."""
     from ..methods import ALL_METHODS
 
     def files(infos):
@@ -234,6 +235,10 @@ def staff_only_shaders(shader_dir: Path = SHADER_DIR) -> set[str]:
     candidates = (_included(shader_dir, files(i for i in ALL_METHODS if i.staff_only))
                   - files(i for i in ALL_METHODS if not i.staff_only))
     others = {p.name for p in shader_dir.iterdir() if p.is_file()} - candidates
+    for name in ASSIGNMENTS:
+        solution = SOLUTIONS_DIR / f"{name}.glsl"
+        if solution.is_file():
+            others |= set(_INCLUDE.findall(solution.read_text(encoding="utf-8")))
     return candidates - _included(shader_dir, others)
 
 

@@ -145,7 +145,7 @@ def html_summary(grades: list[dict]) -> str:
     for g in grades:
         student = str(g.get("student", "?"))
         graded = g.get("status") == "graded"
-        total = sum(a.get("score", 0.0) for a in g.get("assignments", []))
+        total = sum(a.get("score", 0.0) for a in g.get("assignments", []) if not a.get("bonus"))
         blocked = sum(a.get("blocked_points", 0.0) for a in g.get("assignments", []))
         name = (f"<a href='students/{esc(student)}/report.html'>{esc(student)}</a>" if graded
                 else esc(student))

@@ -84,15 +84,25 @@ def test_lines(t: TestResult) -> list[str]:
 def terminal_summary(grade: GradeReport, details: bool = True) -> str:
     fill_numbers(grade)
     lines = [f"{'assignment':28s} {'score':>14s} {'blocked':>8s}   {'time':>6s}"]
-    for a in grade.assignments:
+
+    def row(a: AssignmentReport) -> str:
         blocked = f"{a.blocked_points:8.1f}" if a.blocked_points else " " * 8
         said = problems(a)
-        lines.append(f"{a.assignment:28s} {a.score:6.1f} / {a.max_score:5.1f} {blocked}   {a.seconds:5.1f}s"
-                     + (f"   {'; '.join(said)}" if said else ""))
-    percent = 100.0 * grade.score / grade.max_score if grade.max_score else 0.0
-    blocked = f"{grade.blocked_points:8.1f}" if grade.blocked_points else " " * 8
-    lines.append(f"{'total':28s} {grade.score:6.1f} / {grade.max_score:5.1f} {blocked}   {grade.seconds:5.1f}s"
-                 f"   ({percent:.1f}%)")
+        return (f"{a.assignment:28s} {a.score:6.1f} / {a.max_score:5.1f} {blocked}   {a.seconds:5.1f}s"
+                + (f"   {'; '.join(said)}" if said else ""))
+    course = [a for a in grade.assignments if not a.bonus]
+    lines += [row(a) for a in course]
+    if course or not grade.assignments:
+        percent = 100.0 * grade.score / grade.max_score if grade.max_score else 0.0
+        blocked = sum(a.blocked_points for a in course)
+        blocked = f"{blocked:8.1f}" if blocked else " " * 8
+        lines.append(f"{'total':28s} {grade.score:6.1f} / {grade.max_score:5.1f} {blocked}   "
+                     f"{grade.seconds:5.1f}s   ({percent:.1f}%)")
+    bonus = [a for a in grade.assignments if a.bonus]
+    if bonus:
+        lines += [row(a) for a in bonus]
+        lines.append(f"{'bonus':28s} {grade.bonus_score:6.1f} / {grade.bonus_max_score:5.1f}"
+                     f"   (on top of the total)")
     if grade.blocked_points:
         lines.append(f"{grade.blocked_points:g} points are blocked: neither earned nor lost until the "
                      f"assignment named is fixed")
@@ -172,11 +182,14 @@ def gradescope_results(grade: GradeReport) -> dict:
             output = t.output
             if blocked and not output.startswith("blocked by"):
                 output = (blocked_text(t.blocked_by) + "\n" + output).rstrip()
-            tests.append({"number": t.number, "name": f"{a.title}: {t.name}", "score": t.score,
-                          "max_score": t.max_score, "status": "failed" if blocked else t.status,
+            # A bonus test is Gradescope's extra credit: a score on top of a max_score of 0.
+            name = f"{a.title}: {t.name}" + (f" (extra credit, {t.max_score:g} points)" if a.bonus else "")
+            tests.append({"number": t.number, "name": name, "score": t.score,
+                          "max_score": 0.0 if a.bonus else t.max_score,
+                          "status": "failed" if blocked else t.status,
                           "output": output, "visibility": t.visibility})
     output = "\n".join(grade.notes)
-    results = {"score": grade.score, "execution_time": grade.seconds, "output": output,
+    results = {"score": round(grade.score + grade.bonus_score, 2), "execution_time": grade.seconds, "output": output,
                "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
     board = leaderboard_entries(grade)
     if board:
@@ -210,7 +223,9 @@ def write_html(grade: GradeReport, folder: Path, images: Path | None) -> Path:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>Grade report</title>"
              f"<style>{STYLE}</style></head><body><h1>Atmospheric scattering: grade report</h1>",
              f"<p>Submission <code>{esc(grade.submission)}</code>: <b>{grade.score:g} / {grade.max_score:g}</b>"
-             f"{blocked} ({grade.seconds:.1f} s)</p>"]
+             f"{blocked} ({grade.seconds:.1f} s)"
+             + (f"; bonus <b>{grade.bonus_score:g} / {grade.bonus_max_score:g}</b> on top"
+                if grade.bonus_max_score else "") + "</p>"]
     parts += [f"<p>Note: {esc(n)}</p>" for n in grade.notes]
     parts.append("<table><tr><th>assignment</th><th>score</th><th>blocked</th><th>problems</th></tr>")
     for a in grade.assignments:

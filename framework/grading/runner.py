@@ -16,7 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..layout import ASSIGNMENTS, PROJECT_DIR
+from ..layout import ASSIGNMENTS, PROJECT_DIR, is_bonus
 from .spec import AssignmentSpec, load_specs
 from .worker import Status, TestResult, failed_all
 
@@ -36,6 +36,11 @@ class AssignmentReport:
     measurement: dict | None = None   # the leaderboard's (leaderboard.Measurement), if measured
 
     @property
+    def bonus(self) -> bool:
+        """A bonus assignment: its points are outside the course's total."""
+        return is_bonus(self.assignment)
+
+    @property
     def blocked_points(self) -> float:
         """Points of tests blocked by another assignment: not earned, not lost."""
         return round(sum(t.max_score - t.score for t in self.tests if t.status == Status.BLOCKED), 2)
@@ -48,13 +53,23 @@ class GradeReport:
     notes: list[str] = field(default_factory=list)
     seconds: float = 0.0
 
+    # The course's score and its maximum (600 for every assignment) leave the bonus
+    # assignments out: their points are counted apart, on top.
     @property
     def score(self) -> float:
-        return round(sum(a.score for a in self.assignments), 2)
+        return round(sum(a.score for a in self.assignments if not a.bonus), 2)
 
     @property
     def max_score(self) -> float:
-        return sum(a.max_score for a in self.assignments)
+        return sum(a.max_score for a in self.assignments if not a.bonus)
+
+    @property
+    def bonus_score(self) -> float:
+        return round(sum(a.score for a in self.assignments if a.bonus), 2)
+
+    @property
+    def bonus_max_score(self) -> float:
+        return sum(a.max_score for a in self.assignments if a.bonus)
 
     @property
     def blocked_points(self) -> float:
@@ -62,9 +77,11 @@ class GradeReport:
 
     def to_json(self) -> dict:
         data = asdict(self)
-        data.update(score=self.score, max_score=self.max_score, blocked_points=self.blocked_points)
+        data.update(score=self.score, max_score=self.max_score, bonus_score=self.bonus_score,
+                    bonus_max_score=self.bonus_max_score, blocked_points=self.blocked_points)
         for entry, assignment in zip(data["assignments"], self.assignments):
             entry["blocked_points"] = assignment.blocked_points
+            entry["bonus"] = assignment.bonus
         return data
 
 
@@ -79,9 +96,12 @@ def submission_notes(submission: Path, specs: dict[str, AssignmentSpec], graded:
     if extra:
         shown = ", ".join(extra[:10]) + (" ..." if len(extra) > 10 else "")
         notes.append(f"ignored files that are not assignments: {shown}")
-    missing = sorted({specs[name].file for name in graded} - present)
+    missing = sorted({specs[name].file for name in graded if not is_bonus(name)} - present)
     if missing:
         notes.append(f"missing assignment files (graded 0): {', '.join(missing)}")
+    bonus = sorted({specs[name].file for name in graded if is_bonus(name)} - present)
+    if bonus:
+        notes.append(f"no bonus file {', '.join(bonus)}: the bonus assignments are optional")
     return notes
 
 

@@ -12,6 +12,7 @@ from functools import cached_property
 from pathlib import Path
 
 from ..layout import ASSIGNMENTS
+from ..methods import GRADED_METHODS
 from ..scene import METHODS, Method, Scene, preset
 
 SPEC_DIR = Path(__file__).parent / "specs"
@@ -130,8 +131,9 @@ def _test(table: dict, where: str) -> TestSpec:
     if test.kind == "scene":
         if test.scene not in preset_names():
             raise SpecError(f"{where}: unknown scene {test.scene!r}")
-        if test.method not in METHODS:
-            raise SpecError(f"{where}: unknown method {test.method!r}")
+        if test.method not in GRADED_METHODS:
+            raise SpecError(f"{where}: unknown method {test.method!r} (a scene test renders one of "
+                            f"{', '.join(GRADED_METHODS)})")
         if not 0 <= test.zero_marks_fraction < test.full_marks_fraction <= 1:
             raise SpecError(f"{where}: need 0 <= zero_marks_fraction < full_marks_fraction <= 1")
     return test
