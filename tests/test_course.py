@@ -293,8 +293,8 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     assert results["score"] == 600 + sum(t["score"] for t in bonus)
     assert all(t["status"] == "passed" for t in results["tests"])
     assert len(results["tests"]) == sum(len(s.tests) for s in specs.values())
-    assert {(t["name"].split(": ", 1)[0], t["name"].split(": ", 1)[1]) for t in results["tests"]
-            if t["visibility"] != "visible"} == hidden
+    named = {t["name"].split(" (extra credit", 1)[0] for t in results["tests"] if t["visibility"] != "visible"}
+    assert {tuple(name.split(": ", 1)) for name in named} == hidden
     assert 0 < results["execution_time"] < 600
     board = results["leaderboard"]
     assert [e["name"] for e in board] == [f"{specs[a].title}: {kind}" for a in
@@ -312,7 +312,7 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
                                                        **{n: t for n, t in solutions().items() if n != "camera.glsl"}})})
     camera = [t for t in broken["tests"] if t["name"].startswith(specs["camera"].title)]
     assert sum(t["score"] for t in camera) == 0 and "syntax error" in camera[0]["output"]
-    assert broken["score"] == 500
+    assert broken["score"] == 500 + 50      # the bonus (extra credit) is the solution
     assert "skipped '../escape.glsl'" in broken["output"]
     assert not (root / "escape.glsl").exists() and not (tmp_path / "escape.glsl").exists()
 
@@ -333,7 +333,7 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     assert sum(t["score"] for t in lut) == 0 and follows and all(t["score"] == 0 for t in follows)
     honest = [t for t in cheating["tests"] if not t["name"].startswith((specs["scattering_lut"].title,
                                                                          specs["scattering_closed_form"].title))]
-    assert sum(t["score"] for t in honest) == 400
+    assert sum(t["score"] for t in honest) == 400 + 50      # with the bonus's extra credit
 
     nothing = run_autograder(root, {"notes.txt": b"I did not finish"})
     assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]

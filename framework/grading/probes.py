@@ -786,15 +786,22 @@ def shadow_interval_random(rng):
     direction = np.where(rng.uniform(size=(n, 1)) < 0.7, target - origin, unit_vectors(rng, n))
     direction /= np.linalg.norm(direction, axis=1, keepdims=True)
     length = rng.uniform(0.05, 3.0, n) * scene.atmosphere.radius
-    keep = np.flatnonzero(clear_of_the_shadow_edge(scene, origin, direction, sun))[:200]
+    clear = clear_of_the_shadow_edge(scene, origin, direction, sun)
+    s_in, s_out = np.array([reference.shadow_interval(scene.with_sun(s), o, d, np.float64(l))
+                            for o, d, l, s in zip(origin, direction, length, sun)]).T
+    # Three in four segments cross the shadow, so that "no shadow anywhere" earns nothing.
+    shadowed = np.flatnonzero(clear & (s_out > s_in))[:150]
+    lit = np.flatnonzero(clear & (s_out <= s_in))[:50]
+    keep = np.sort(np.concatenate([shadowed, lit]))
     return shadow_probe(scene, origin[keep], direction[keep], length[keep], sun[keep])
 
 
 @probe
 def shadow_interval_special_lines(rng):
     """Hand-made lines: along the sun axis (inside and outside the cylinder, towards and away
-    from the sun), across it on the terminator's plane, starting in the shadow, wholly in it,
-    wholly lit, and a segment of length 0."""
+    from the sun), across it, on the terminator's plane, starting in the shadow, wholly in
+    it, wholly lit, and a segment of length 0 (most of them meet the shadow, so that "no
+    shadow anywhere" earns nothing)."""
     scene = preset("noon_horizon")
     ri, ro = scene.planet.radius, scene.atmosphere.radius
     cases = [  # origin, direction, length, sun
@@ -809,6 +816,7 @@ def shadow_interval_special_lines(rng):
         ((0.0, 0.0, -1.1 * ro), (1.0, 0.0, 0.0), 0.0, (0.0, 0.0, 1.0)),               # length 0
         ((0.0, ri + 0.01, 0.0), (0.0, -0.6, -0.8), 2.0 * ro, (0.0, 0.0, 1.0)),       # through the terminator
         ((0.0, 1.01 * ri, 0.0), (0.0, 0.0, -1.0), 2.0 * ro, (0.0, 0.0, 1.0)),        # from the terminator
+        ((-2.0 * ro, 0.3 * ri, -1.5 * ro), (0.8, 0.0, 0.6), 4.0 * ro, (0.0, 0.0, 1.0)),  # across it, obliquely
     ]
     origin, direction, length, sun = (np.array([c[i] for c in cases], dtype=np.float64) for i in range(4))
     return shadow_probe(scene, origin, direction / np.linalg.norm(direction, axis=1, keepdims=True),
