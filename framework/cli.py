@@ -235,7 +235,8 @@ def cmd_demo(args) -> int:
     method = None if chosen else method_from_args(args.method or "slow", args.samples, args.table_size)
     options = DemoOptions(hud=not args.no_hud, max_error=max_error,
                           progressive=not args.no_progressive, stats=args.stats,
-                          record=args.record, record_fps=args.record_fps, tone_map=args.tone_map)
+                          record=args.record, record_fps=args.record_fps, tone_map=args.tone_map,
+                          antialias=not args.no_antialias)
     return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size,
                     args.out, options)
 
@@ -425,6 +426,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--record-fps", type=float, default=30.0,
                    help="the recording's frame rate, whatever the machine's speed (default 30)")
     p.add_argument("--no-hud", action="store_true", help="start with the heads-up display off (U)")
+    p.add_argument("--no-antialias", action="store_true",
+                   help="start with the planet's silhouette not supersampled in still frames (X)")
     add_picture_options(p)
     p.add_argument("--no-progressive", action="store_true",
                    help="full resolution while the view moves too")

@@ -384,7 +384,7 @@ def _demo(xvfb_run, args, cwd, timeout=120):
 def tour(xvfb_run, tmp_path_factory):
     folder = tmp_path_factory.mktemp("tour")
     result = _demo(xvfb_run, ["--samples", str(SAMPLES), "--script", str(SCRIPTS / "tour.toml"),
-                              "--out", "saved", "--no-hud"], folder)
+                              "--out", "saved", "--no-hud", "--no-antialias"], folder)
     assert result.returncode == 0, result.stderr
     return folder, result
 

@@ -2,10 +2,13 @@
 
     python -m framework.bench.demo_fps [--size 640x480] [--frames 20] [--method NAME --samples N]
 
-For noon_horizon, sunset and from_space: the view held still (every frame at full resolution)
-and the sun moving (a key press a frame: progressive resolution); then a flight from sea level
-to space (a wheel notch a frame). Prints the median frame time and the frames per second of
-each, and the method the window chose. Needs xvfb-run (apt-get install xvfb).
+For noon_horizon, sunset and from_space: the view held still (every frame at full resolution,
+the planet's silhouette anti-aliased, then again with --no-antialias) and the sun moving (a
+key press a frame: progressive resolution); then a flight from sea level to space (a wheel
+notch a frame). Prints the median frame time and the frames per second of each, and the
+method the window chose. The first frame is left out (programs compile, tables are built; a
+still view's first frame also supersamples its silhouette, spread over frames where it takes
+longer than the window's budget). Needs xvfb-run (apt-get install xvfb).
 """
 from __future__ import annotations
 
@@ -23,11 +26,13 @@ PRESETS = ("noon_horizon", "sunset", "from_space")
 FLIGHT_NOTCHES = 40        # sea level to about 13 T above the top of the atmosphere
 
 
-def scripts(frames: int) -> dict[str, dict]:
+def scripts(frames: int) -> dict[str, tuple[dict, list[str]]]:
+    """Each motion's script and the options it runs with."""
     still = {"step": [{"wait": frames}]}
     moving = {"step": [{"wait": 1}] + [{"key": "up"}, {"wait": 1}] * frames}
     flight = {"step": [{"wait": 1}] + [{"scroll": 1}, {"wait": 1}] * FLIGHT_NOTCHES}
-    return {"still": still, "sun moving": moving, "flight": flight}
+    return {"still": (still, []), "still no AA": (still, ["--no-antialias"]),
+            "sun moving": (moving, []), "flight": (flight, [])}
 
 
 def run(scene: str, script: dict, size: str, extra: list[str], folder: Path) -> dict:
@@ -61,9 +66,9 @@ def main() -> int:
           f"on {os.cpu_count()} CPUs")
     print(f"{'scene':14s} {'motion':11s} {'method':28s} {'median ms':>9s} {'fps':>6s} {'scales':>10s}")
     with tempfile.TemporaryDirectory(prefix="atmos-fps-") as tmp:
-        for name, script in scripts(args.frames).items():
+        for name, (script, options) in scripts(args.frames).items():
             for scene in (PRESETS if name != "flight" else ("noon_horizon",)):
-                data = run(scene, script, args.size, extra, Path(tmp))
+                data = run(scene, script, args.size, extra + options, Path(tmp))
                 times = sorted(f["ms"] for f in data["frames"])
                 median = times[len(times) // 2]
                 scales = sorted({f["scale"] for f in data["frames"]})

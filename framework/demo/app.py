@@ -44,17 +44,20 @@ class DemoOptions:
     record: Path | None = None          # --record: the frames as a video at record_fps
     record_fps: float = 30.0
     tone_map: str = DEFAULT_TONE_MAP
+    antialias: bool = True              # a still single view's silhouette supersampled (X)
 
 
 def render_command(path: Path, method: Method, size: tuple[int, int], source: Path | None,
-                   tone_map: str = DEFAULT_TONE_MAP) -> str:
+                   tone_map: str = DEFAULT_TONE_MAP, antialias: bool = True) -> str:
     """The `atmos render` command line that renders a saved view the way the window shows it
-    (with the planet's silhouette anti-aliased, which the window does not do)."""
+    (the window's single view still, its silhouette anti-aliased where X has it on)."""
     samples = f"{method.view_samples},{method.light_samples}"
     parts = ["atmos", "render", "--scene", str(path), "--method", method.name, "--samples", samples,
              "--size", f"{size[0]}x{size[1]}"]
     if tone_map != DEFAULT_TONE_MAP:
         parts += ["--tone-map", tone_map]
+    if not antialias:
+        parts += ["--no-antialias"]
     if method.table_size != Method.table_size:
         parts += ["--table-size", f"{method.table_size[0]}x{method.table_size[1]}"]
     if source is not None:
@@ -73,7 +76,8 @@ class DemoApp:
         self.window = window
         self.options = options
         self.state = dataclasses.replace(state, hud=options.hud, max_error=options.max_error,
-                                         auto=options.auto, tone_map=options.tone_map)
+                                         auto=options.auto, tone_map=options.tone_map,
+                                         antialias=options.antialias)
         self.source = source
         self.out_dir = out_dir
         self.log = log or (lambda text: print(text, file=sys.stderr, flush=True))
@@ -86,6 +90,7 @@ class DemoApp:
         self.stats = FrameStats()
         self.recording = Recording(options.record, options.record_fps) if options.record else None
         self.moved = False              # a motion command since the last frame
+        self.antialiased = False        # the last frame's silhouette was supersampled, all of it
         self.full_render_ms: float | None = None    # the last full-resolution render's time
         self.hud_shown: HudContent | None = None    # what the last frame's HUD said
         self.rate_shown = (-RATE_REFRESH_S, NO_RATE)    # when the HUD's frame rate was updated
@@ -169,12 +174,17 @@ class DemoApp:
             return False
         started = time.perf_counter()
         scale = self._scale()
-        self.moved = False
+        moved, self.moved = self.moved, False
         self.report = self.compositor.draw(self.state, size, measure=True, scale=scale)
         self.window.ctx.finish()
-        render_ms = (time.perf_counter() - started) * 1000.0
         if scale == 1:
-            self.full_render_ms = render_ms
+            self.full_render_ms = (time.perf_counter() - started) * 1000.0
+        # Anti-aliasing waits for a still frame of the single view at full resolution.
+        smooth = self.state.antialias and self.state.view == "single" and scale == 1 \
+            and self.report.gpu_ms.get("left") is not None
+        self.antialiased = smooth and not moved and self.compositor.antialias(self.state)
+        self.window.ctx.finish()
+        render_ms = (time.perf_counter() - started) * 1000.0
         for side, ms in self.report.gpu_ms.items():
             # A 32-bit nanosecond timer result cannot exceed 2^32 ns; Mesa's llvmpipe answers
             # exactly that for some first draws. Such a time is unknown, not 4.3 seconds.
@@ -192,7 +202,8 @@ class DemoApp:
         if self.recording is not None:
             self.recording.add(self.compositor.screenshot(self.state, self.hud_shown))
         self.frames += 1
-        self.dirty = scale > 1          # keep refining until the full resolution is shown
+        # Keep refining until the full resolution, anti-aliased where it is on, is shown.
+        self.dirty = scale > 1 or (smooth and not self.antialiased)
         return True
 
     def hud_content(self, size: tuple[int, int]) -> HudContent | None:
@@ -220,7 +231,8 @@ class DemoApp:
         elevation, azimuth = s.sun_angles()
         lines += [f"alt {s.altitude:.4g} ({s.altitude_fraction:.3g} T)",
                   f"sun {elevation:.1f} up, az {azimuth:.0f}",
-                  f"exp {s.scene.exposure:.3g} {s.tone_map}  H: keys"]
+                  f"exp {s.scene.exposure:.3g} {s.tone_map}  AA {'on' if s.antialias else 'off'}"
+                  f"  H: keys"]
         lines = tuple(lines if size[1] >= COMPACT_HUD_HEIGHT else lines[:2])
         label = Method.label.fget
         right = label(s.right) + (" (solutions)" if s.right_solutions else "")
@@ -300,6 +312,7 @@ class DemoApp:
                 "difference": list(self.report.difference) if self.report.difference else None,
                 "shader_errors": self.compositor.errors(), "frames": self.frames,
                 "tone_map": s.tone_map, "max_error": s.max_error, "auto": s.auto,
+                "antialias": s.antialias, "antialiased": self.antialiased,
                 "choice": None if self.choices is None else {
                     side: {"label": c.method.label, "mean_error": c.mean_error, "ms": c.ms}
                     for side, c in zip(("left", "right"), self.choices)},
@@ -322,7 +335,7 @@ class DemoApp:
         self.save_screenshot(png)
         self.save_scene(toml)
         command = render_command(toml, self.state.left, self.window.framebuffer_size, self.source,
-                                 self.state.tone_map)
+                                 self.state.tone_map, self.state.antialias)
         self.log(f"saved {png} and {toml}; render the view with: {command}")
 
     def finish(self) -> None:

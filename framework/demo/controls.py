@@ -37,6 +37,7 @@ class DemoState:
     tone_map: str = DEFAULT_TONE_MAP
     hud: bool = True            # the heads-up display is drawn into the picture
     key_help: bool = False      # the key help is drawn over the picture
+    antialias: bool = True      # a still single view's planet silhouette is supersampled
 
     @property
     def altitude(self) -> float:
@@ -233,6 +234,7 @@ _COMMANDS = {
     "tone_map": lambda s, h: cycle_tone_map(s),
     "hud": lambda s, h: replace(s, hud=not s.hud),
     "help": lambda s, h: replace(s, key_help=not s.key_help),
+    "antialias": lambda s, h: replace(s, antialias=not s.antialias),
 }
 
 

@@ -86,6 +86,8 @@ BINDINGS = (
     Binding(("l",), ("look_at_planet",), "look at the planet (straight down)", repeat=False),
     Binding(("k",), ("tone_map",), "tone map: oneil, filmic, srgb", repeat=False),
     Binding(("u",), ("hud",), "heads-up display on / off", repeat=False),
+    Binding(("x",), ("antialias",), "anti-aliased planet silhouette on / off (still frames)",
+            repeat=False),
     Binding(("f11",), ("fullscreen",), "full screen on / off", repeat=False),
     Binding(("h", "f1"), ("help",), "this key help on the screen on / off", repeat=False),
     Binding(("escape", "q"), ("quit",), "quit", repeat=False),

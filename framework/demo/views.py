@@ -3,6 +3,10 @@
 Each side is rendered by framework.renderer.Renderer (the grader's code path) into an HDR float
 texture the size of the window, so the camera's aspect ratio is the window's. A split view
 renders each half only (a scissor box); the difference view renders both sides whole.
+
+A still frame of the single view gets its planet's silhouette anti-aliased as `atmos render`
+does (framework/antialias.py): supersampled a few boxes a frame, within AA_BUDGET_MS, until
+it is done, then kept and written over each still frame of the same view.
 """
 from __future__ import annotations
 
@@ -13,11 +17,14 @@ from typing import Callable
 import moderngl
 import numpy as np
 
+from ..antialias import SilhouetteSampler, patch
 from ..metrics import relative_error
 from .controls import DemoState
 from .display import DisplayPass, split_column
 from .hud import HudContent, HudLayer
-from .hot_reload import LiveRenderer
+from .hot_reload import SHADER_ERRORS, LiveRenderer
+
+AA_BUDGET_MS = 20.0     # supersampling a frame spends at most about this (and one box at least)
 
 
 @dataclass
@@ -69,6 +76,9 @@ class Compositor:
         self.targets: Targets | None = None
         self.scale = 1              # the last drawn images' progressive level
         self.hud = HudLayer(ctx)
+        # The view the silhouette is supersampled for, its sampler, and the boxes drawn so
+        # far as (viewport, texels) to write over each still frame of that view.
+        self.smoothing: tuple[tuple, SilhouetteSampler, list] | None = None
 
     def renderer(self, side: str, state: DemoState) -> LiveRenderer:
         if side == "right" and state.right_solutions:
@@ -116,6 +126,30 @@ class Compositor:
             error = relative_error(targets.read_hdr("left"), targets.read_hdr("right")).max(axis=-1)
             report.difference = (float(error.mean()), float(error.max()))
         return report
+
+    def antialias(self, state: DemoState) -> bool:
+        """Write the planet's supersampled silhouette over the single view's full-resolution
+        image just drawn, supersampling more of it first where it is not done (for at most
+        about AA_BUDGET_MS). True when nothing is left to do: the whole silhouette written (or
+        a shader that no longer compiles: the frame stays as rendered)."""
+        live = self.renderer("left", state)
+        scene, method = state.current_scene(), state.left
+        # Another view, size or program (an edited shader) supersamples afresh.
+        view = (scene, method, self.targets.size, id(live), live.programs.recompiles)
+        if self.smoothing is None or self.smoothing[0] != view:
+            self.smoothing = (view, SilhouetteSampler(scene, method, *self.targets.size), [])
+        _, sampler, patches = self.smoothing
+        try:
+            with live.programs.one_frame():
+                sampler.draw(live.renderer, AA_BUDGET_MS / 1000.0)
+        except SHADER_ERRORS:
+            return True
+        fbo, smooth = self.targets.hdr["left"], sampler.result()
+        patches += [patch(fbo, smooth, box) for box in sampler.boxes[len(patches):sampler.drawn]]
+        texture = self.targets.texture("left")
+        for viewport, texels in patches:
+            texture.write(texels, viewport=viewport)
+        return sampler.finished
 
     def show(self, state: DemoState, framebuffer: moderngl.Framebuffer,
              hud: HudContent | None = None) -> None:
