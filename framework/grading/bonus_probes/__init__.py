@@ -1,0 +1,2 @@
+"""Probes of the handout's bonus assignments, one module each, registered in probes.PROBES."""
+from . import shadow_split  # noqa: F401

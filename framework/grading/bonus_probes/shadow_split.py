@@ -1,0 +1,134 @@
+"""Probes of bonus assignment A, the shadow split (solutions/shadow_split.glsl): the shadow's
+edges against the float64 closed form, and the split integral against the converged one."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ... import reference
+from ...scene import Scene, preset
+from ..probes import ProbeSet, fmt, in_scattering_probe, probe, rows, segments_in_air, unit_vectors
+
+SPLIT = ["shadow_split.glsl"]
+SHADOW_BODY = "result.xy = shadow_interval(in0.xyz, in1.xyz, in0.w, in2.xyz);"
+
+
+def shadow_probe(scene: Scene, origin, direction, length, sun) -> ProbeSet:
+    expected = np.stack([np.array(reference.shadow_interval(scene.with_sun(s), o, d, np.float64(l)))
+                         for o, d, l, s in zip(origin, direction, length, sun)])
+    calls = [f"shadow_interval(origin={fmt(o)}, dir={fmt(d)}, length_={l:.6g}, sun_dir={fmt(s)})"
+             for o, d, l, s in zip(origin, direction, length, sun)]
+    return ProbeSet(SPLIT, SHADOW_BODY, [rows(origin, length), rows(direction), rows(sun)], expected, calls,
+                    scene, scale=np.linalg.norm(origin, axis=1) + length, scale_name="x (|origin| + length_)")
+
+
+def clear_of_the_shadow_edge(scene: Scene, origin, direction, sun) -> np.ndarray:
+    """Lines that pass the shadow cylinder's wall and the terminator's plane at an angle (not
+    within 1% of grazing the cylinder, not nearly parallel to the plane): their edges are
+    well conditioned in float32."""
+    o_sun = np.sum(origin * sun, axis=1)
+    d_sun = np.sum(direction * sun, axis=1)
+    o_across = origin - o_sun[:, None] * sun
+    d_across = direction - d_sun[:, None] * sun
+    speed = np.linalg.norm(d_across, axis=1)
+    unit = d_across / np.maximum(speed, 1e-300)[:, None]
+    closest = np.linalg.norm(o_across - np.sum(o_across * unit, axis=1)[:, None] * unit, axis=1)
+    return (np.abs(closest - scene.planet.radius) > 0.01 * scene.planet.radius) & (speed > 0.05) \
+        & (np.abs(d_sun) > 0.05)
+
+
+@probe
+def shadow_interval_random(rng):
+    """Segments from points in the air and in space, most of them aimed into the planet's
+    shadow, under random suns: the shadowed part against the float64 closed form."""
+    scene = preset("noon_horizon")
+    n = 600
+    sun = unit_vectors(rng, n)
+    r = rng.uniform(scene.planet.radius, 3.0 * scene.atmosphere.radius, n)
+    origin = unit_vectors(rng, n) * r[:, None]
+    # A point in the shadow: behind the planet, within Ri of the sun axis.
+    across = unit_vectors(rng, n)
+    across -= np.sum(across * sun, axis=1)[:, None] * sun
+    across /= np.linalg.norm(across, axis=1, keepdims=True)
+    target = (-rng.uniform(0.2, 2.0, n)[:, None] * scene.atmosphere.radius * sun
+              + rng.uniform(0.0, 0.95, n)[:, None] * scene.planet.radius * across)
+    direction = np.where(rng.uniform(size=(n, 1)) < 0.7, target - origin, unit_vectors(rng, n))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    length = rng.uniform(0.05, 3.0, n) * scene.atmosphere.radius
+    clear = clear_of_the_shadow_edge(scene, origin, direction, sun)
+    s_in, s_out = np.array([reference.shadow_interval(scene.with_sun(s), o, d, np.float64(l))
+                            for o, d, l, s in zip(origin, direction, length, sun)]).T
+    # Three in four segments cross the shadow, so that "no shadow anywhere" earns nothing.
+    shadowed = np.flatnonzero(clear & (s_out > s_in))[:150]
+    lit = np.flatnonzero(clear & (s_out <= s_in))[:50]
+    keep = np.sort(np.concatenate([shadowed, lit]))
+    return shadow_probe(scene, origin[keep], direction[keep], length[keep], sun[keep])
+
+
+@probe
+def shadow_interval_special_lines(rng):
+    """Hand-made lines: along the sun axis (inside and outside the cylinder, towards and away
+    from the sun), across it, on the terminator's plane, starting in the shadow, wholly in
+    it, wholly lit, and a segment of length 0 (most of them meet the shadow, so that "no
+    shadow anywhere" earns nothing)."""
+    scene = preset("noon_horizon")
+    ri, ro = scene.planet.radius, scene.atmosphere.radius
+    cases = [  # origin, direction, length, sun
+        ((0.5 * ri, 0.0, -2.0 * ro), (0.0, 0.0, 1.0), 4.0 * ro, (0.0, 0.0, 1.0)),    # axis, inside, towards the sun
+        ((0.5 * ri, 0.0, -0.5 * ro), (0.0, 0.0, -1.0), 2.0 * ro, (0.0, 0.0, 1.0)),   # axis, inside, away
+        ((1.5 * ri, 0.0, -2.0 * ro), (0.0, 0.0, 1.0), 4.0 * ro, (0.0, 0.0, 1.0)),    # axis, outside
+        ((-2.0 * ro, 0.0, -0.5 * ri), (1.0, 0.0, 0.0), 4.0 * ro, (0.0, 0.0, 1.0)),   # across, night side
+        ((-2.0 * ro, 0.0, 0.5 * ri), (1.0, 0.0, 0.0), 4.0 * ro, (0.0, 0.0, 1.0)),    # across, day side
+        ((0.0, 0.2 * ri, -1.2 * ro), (1.0, 0.0, 0.0), 0.3 * ro, (0.0, 0.0, 1.0)),    # wholly in the shadow
+        ((0.0, 0.2 * ri, -1.2 * ro), (0.0, 0.6, 0.8), 2.0 * ro, (0.0, 0.0, 1.0)),    # starts in it
+        ((0.0, ro, 0.0), (0.0, 1.0, 0.0), ro, (0.6, 0.0, 0.8)),                       # wholly lit
+        ((0.0, 0.0, -1.1 * ro), (1.0, 0.0, 0.0), 0.0, (0.0, 0.0, 1.0)),               # length 0
+        ((0.0, ri + 0.01, 0.0), (0.0, -0.6, -0.8), 2.0 * ro, (0.0, 0.0, 1.0)),       # through the terminator
+        ((0.0, 1.01 * ri, 0.0), (0.0, 0.0, -1.0), 2.0 * ro, (0.0, 0.0, 1.0)),        # from the terminator
+        ((-2.0 * ro, 0.3 * ri, -1.5 * ro), (0.8, 0.0, 0.6), 4.0 * ro, (0.0, 0.0, 1.0)),  # across it, obliquely
+    ]
+    origin, direction, length, sun = (np.array([c[i] for c in cases], dtype=np.float64) for i in range(4))
+    return shadow_probe(scene, origin, direction / np.linalg.norm(direction, axis=1, keepdims=True),
+                        length, sun / np.linalg.norm(sun, axis=1, keepdims=True))
+
+
+@probe
+def optical_depth_split_rule_segments(rng):
+    scene = preset("noon_horizon")
+    a, u, length = segments_in_air(rng, scene, 80)
+    b = a + length[:, None] * u
+    expected = reference.optical_depth(scene, a, u, length)[:, None]
+    calls = [f"optical_depth_split_rule(a={fmt(p)}, b={fmt(q)}, n=64)" for p, q in zip(a, b)]
+    return ProbeSet(SPLIT, "result.x = optical_depth_split_rule(in0.xyz, in1.xyz, 64);", [rows(a), rows(b)],
+                    expected, calls, scene)
+
+
+def in_scattering_split_probe(rng, shadowed: bool, output: str = "radiance") -> ProbeSet:
+    """in_scattering_slow_split at N = M = 16: the split converges fast enough there to be
+    judged against the converged float64 integral, and the per-sample shadow test does not."""
+    return in_scattering_probe(rng, "in_scattering_slow_split", shadowed, output, SPLIT, 16, 16)
+
+
+@probe
+def in_scattering_slow_split_sunlit(rng):
+    return in_scattering_split_probe(rng, False)
+
+
+@probe
+def in_scattering_slow_split_shadowed(rng):
+    return in_scattering_split_probe(rng, True)
+
+
+@probe
+def in_scattering_slow_split_transmittance(rng):
+    return in_scattering_split_probe(rng, True, "transmittance")
+
+
+@probe
+def in_scattering_slow_split_follows_its_samples(rng):
+    """Rays through the shadow at N = M = 2 and N = M = 8 against the converged float64 integral."""
+    probe_set = in_scattering_split_probe(rng, True)
+    body = probe_set.body.replace("in2.xyz, 16, 16, view_transmittance",
+                                  "in2.xyz, {samples}, {samples}, view_transmittance")
+    return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
