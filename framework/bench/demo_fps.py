@@ -6,9 +6,10 @@ For noon_horizon, sunset and from_space: the view held still (every frame at ful
 the planet's silhouette anti-aliased, then again with --no-antialias) and the sun moving (a
 key press a frame: progressive resolution); then a flight from sea level to space (a wheel
 notch a frame). Prints the median frame time and the frames per second of each, and the
-method the window chose. The first frame is left out (programs compile, tables are built; a
-still view's first frame also supersamples its silhouette, spread over frames where it takes
-longer than the window's budget). Needs xvfb-run (apt-get install xvfb).
+method the window chose. The first frame is left out (programs compile, tables are built),
+and so, for the anti-aliased still view, are the frames that supersampled its silhouette (it
+is spread over frames where it takes longer than the window's budget); their number is
+printed. Needs xvfb-run (apt-get install xvfb).
 """
 from __future__ import annotations
 
@@ -66,15 +67,26 @@ def main() -> int:
           f"on {os.cpu_count()} CPUs")
     print(f"{'scene':14s} {'motion':11s} {'method':28s} {'median ms':>9s} {'fps':>6s} {'scales':>10s}")
     with tempfile.TemporaryDirectory(prefix="atmos-fps-") as tmp:
-        for name, (script, options) in scripts(args.frames).items():
-            for scene in (PRESETS if name != "flight" else ("noon_horizon",)):
-                data = run(scene, script, args.size, extra + options, Path(tmp))
-                times = sorted(f["ms"] for f in data["frames"])
-                median = times[len(times) // 2]
-                scales = sorted({f["scale"] for f in data["frames"]})
-                method = data["frames"][-1]["method"]
-                print(f"{scene:14s} {name:11s} {method:28s} {median:9.1f} {1000.0 / median:6.1f} "
-                      f"{','.join(map(str, scales)):>10s}", flush=True)
+        motions = scripts(args.frames)
+        # A still view with and without anti-aliasing one after the other (the load of a
+        # shared machine drifts), then the motions.
+        order = [(name, scene) for scene in PRESETS for name in ("still", "still no AA")] + \
+            [("sun moving", scene) for scene in PRESETS] + [("flight", "noon_horizon")]
+        for name, scene in order:
+            script, options = motions[name]
+            frames = run(scene, script, args.size, extra + options, Path(tmp))["frames"]
+            note = ""
+            if name == "still":
+                # The frames that supersampled the silhouette, then those that only show it.
+                smoothing = next((i for i, f in enumerate(frames) if f["antialiased"]), len(frames))
+                note = f"  (the first {smoothing} supersampled the silhouette)"
+                frames = frames[smoothing:] or frames
+            times = sorted(f["ms"] for f in frames)
+            median = times[len(times) // 2]
+            scales = sorted({f["scale"] for f in frames})
+            method = frames[-1]["method"]
+            print(f"{scene:14s} {name:11s} {method:28s} {median:9.1f} {1000.0 / median:6.1f} "
+                  f"{','.join(map(str, scales)):>10s}{note}", flush=True)
     return 0
 
 

@@ -198,7 +198,7 @@ class DemoApp:
         s = self.state
         self.stats.add(FrameRecord((ended - started) * 1000.0, render_ms, scale, s.left.label,
                                    s.right.label if s.view != "single" else None, s.altitude,
-                                   s.sun_angles()[0]), ended)
+                                   s.sun_angles()[0], self.antialiased), ended)
         if self.recording is not None:
             self.recording.add(self.compositor.screenshot(self.state, self.hud_shown))
         self.frames += 1

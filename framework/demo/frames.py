@@ -37,11 +37,12 @@ class FrameRecord:
     right: str | None               # the right half's (or the difference's reference) label
     altitude: float                 # world units above sea level
     sun_elevation: float            # degrees
+    antialiased: bool = False       # the whole planet silhouette shown supersampled
 
     def as_dict(self) -> dict:
         return {"ms": round(self.ms, 3), "render_ms": round(self.render_ms, 3), "scale": self.scale,
                 "method": self.method, "right": self.right, "altitude": self.altitude,
-                "sun_elevation": round(self.sun_elevation, 4)}
+                "sun_elevation": round(self.sun_elevation, 4), "antialiased": self.antialiased}
 
 
 class FrameStats:
