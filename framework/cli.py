@@ -88,10 +88,13 @@ def cmd_render(args) -> int:
     if max_error is not None and args.samples is not None:
         raise SceneError("--max-error chooses the sample counts, so it takes no --samples "
                          "(--method NAME --max-error PCT chooses that method's samples)")
-    if max_error is None and args.method is None and args.samples is None and args.source is None:
+    from .layout import is_release
+    if max_error is None and args.method is None and args.samples is None \
+            and args.source is None and not is_release():
         # Neither a method nor samples asked for: the fastest within the default accuracy
         # (the slow integral's default N shows bands at a shadow's edge, e.g. at twilight).
-        # A submission's files (--source) render with its own slow integral, as in the window.
+        # A student's files (--source, or a student's release) render with their own slow
+        # integral.
         from .accuracy import DEFAULT_MAX_ERROR
         max_error = DEFAULT_MAX_ERROR
     scene = preset(args.scene)
@@ -355,7 +358,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "the HDR radiance is at most PCT percent (e.g. 1), measured for this scene "
                         "against the float64 reference on a thumbnail and checked; prints the "
                         "choice; exit status 1 (picture written) where nothing reaches it. "
-                        "The default without --method, --samples and --source: --max-error 1")
+                        "The default without --method, --samples and --source (outside a "
+                        "student's release): --max-error 1")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
     p.add_argument("--source", type=Path, help="folder of GLSL that shadows solutions/ (e.g. assignments)")

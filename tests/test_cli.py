@@ -25,7 +25,8 @@ def test_render_writes_png_and_hdr(tmp_path, capsys):
 
 def test_render_defaults_to_the_fastest_within_one_percent(tmp_path, capsys):
     """No --method, --samples or --max-error: the automatic choice at 1%; --method alone keeps
-    the default N = 16; --samples alone is the slow integral."""
+    the default N = 16; --samples alone is the slow integral, and so is a --source folder (here
+    one that shadows nothing) without them."""
     common = ["render", "--scene", "sunset", "--size", "32x24", "--out", str(tmp_path / "s.png")]
     assert atmos(common) == 0
     assert "sunset: --max-error 1%: chose " in capsys.readouterr().out
@@ -35,6 +36,10 @@ def test_render_defaults_to_the_fastest_within_one_percent(tmp_path, capsys):
     assert atmos(common + ["--samples", "8"]) == 0
     out = capsys.readouterr().out
     assert "sunset: slow N=8 M=8" in out and "--max-error" not in out
+    (tmp_path / "submission").mkdir()
+    assert atmos(common + ["--source", str(tmp_path / "submission")]) == 0
+    out = capsys.readouterr().out
+    assert "sunset: slow N=16 M=16" in out and "--max-error" not in out
 
 
 def test_scenes_lists_every_preset(capsys):
