@@ -240,9 +240,10 @@ def test_watch_grades_again_when_a_file_changes(tmp_path):
 
 
 def test_stubs_keep_a_file_edited_since_they_were_generated(tmp_path):
+    from framework.layout import ASSIGNMENTS
     from framework.stubs import StubError, expected_stubs, write_stubs
     folder, record = tmp_path / "assignments", tmp_path / "record.json"
-    assert len(write_stubs(folder, record=record)) == 6
+    assert sorted(write_stubs(folder, record=record)) == sorted(f"{name}.glsl" for name in ASSIGNMENTS)
     (folder / "camera.glsl").write_text("// my work\n")
     with pytest.raises(StubError, match="camera.glsl .* differs from the stub last generated; give --force"):
         write_stubs(folder, record=record)
