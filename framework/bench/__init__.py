@@ -113,7 +113,7 @@ def _markdown_sections(result: BenchResult) -> list[tuple[str, list[str]]]:
     if result.specialisation:
         sections.append(("Specialisation", result.specialisation.markdown()))
     if result.validity:
-        sections.append(("Where the closed form is valid", result.validity.markdown()))
+        sections.append(("Where the closed forms are valid", result.validity.markdown()))
     if result.scale_fit:
         sections.append(("Fitted scale() against O'Neil's", result.scale_fit.markdown()))
     if result.methods:
@@ -154,7 +154,7 @@ def _write(out: Path, result: BenchResult, log) -> None:
             files.append(plot.scaling_picture(result.scaling, out / "scaling.png", title))
         if result.validity:
             files.append(plot.validity_picture(result.validity, out / "validity.png",
-                                               "closed form (O'Neil's scale()) against the reference"))
+                                               "the closed forms against the float64 reference"))
     for title, body in sections:
         if title != "Pareto fronts":
             log("")

@@ -101,24 +101,28 @@ def scaling_picture(series: list[Series], path: Path, title: str) -> Path:
 
 
 def validity_picture(validity: ValidityMap, path: Path, title: str) -> Path:
+    """One panel per closed form (rows) and sun (columns): log10 error over altitude and elevation."""
+    from .validity import CLOSED_FORMS
     plt = _pyplot()
-    suns = list(validity.errors)
-    fig, axes = plt.subplots(1, len(suns), figsize=(6 * len(suns), 4.8), squeeze=False)
+    suns, methods = validity.suns, list(validity.errors)
+    fig, axes = plt.subplots(len(methods), len(suns), figsize=(6 * len(suns), 4.8 * len(methods)), squeeze=False)
     rows = np.arange(len(validity.altitudes) + 1) - 0.5
     x = validity.elevations
     edges = np.concatenate([[x[0] - (x[1] - x[0]) / 2], (x[1:] + x[:-1]) / 2, [x[-1] + (x[-1] - x[-2]) / 2]])
-    for ax, sun in zip(axes.flat, suns):
-        error = np.clip(validity.errors[sun], 1e-4, 10.0)
-        mesh = ax.pcolormesh(edges, rows, np.log10(error), cmap="viridis", vmin=-4, vmax=1, shading="flat")
-        ax.contour(x, np.arange(len(validity.altitudes)), np.log10(error), levels=[np.log10(THRESHOLD)],
-                   colors="white", linewidths=1.0)
-        ax.set_yticks(range(len(validity.altitudes)))
-        ax.set_yticklabels([f"{h:g}" for h in validity.altitudes], fontsize=7)
-        ax.axvline(0.0, color="grey", lw=0.6)
-        ax.set_xlabel("view elevation (degrees above the local horizontal)")
-        ax.set_ylabel("camera altitude h (fraction of T; > 1 is space)")
-        ax.set_title(f"{sun}; white: {THRESHOLD:.0%} contour", fontsize=9)
-        fig.colorbar(mesh, ax=ax, label="log10 relative error")
+    for method, row in zip(methods, axes):
+        for ax, sun in zip(row, suns):
+            error = np.clip(validity.errors[method][sun], 1e-4, 10.0)
+            mesh = ax.pcolormesh(edges, rows, np.log10(error), cmap="viridis", vmin=-4, vmax=1, shading="flat")
+            if (error >= THRESHOLD).any() and (error < THRESHOLD).any():
+                ax.contour(x, np.arange(len(validity.altitudes)), np.log10(error), levels=[np.log10(THRESHOLD)],
+                           colors="white", linewidths=1.0)
+            ax.set_yticks(range(len(validity.altitudes)))
+            ax.set_yticklabels([f"{h:g}" for h in validity.altitudes], fontsize=7)
+            ax.axvline(0.0, color="grey", lw=0.6)
+            ax.set_xlabel("view elevation (degrees above the local horizontal)")
+            ax.set_ylabel("camera altitude h (fraction of T; > 1 is space)")
+            ax.set_title(f"{method} ({CLOSED_FORMS[method]})\n{sun}; white: {THRESHOLD:.0%} contour", fontsize=9)
+            fig.colorbar(mesh, ax=ax, label="log10 relative error")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
