@@ -80,7 +80,7 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
                "Hillaire's sky-view table, ray-marched (N samples) every frame for the camera "
                "inside the atmosphere; from space, the ray march per pixel",
                "1 sky-view read, 2-4 optical-depth reads (from space: the LUT's march)",
-               table_builder="lut_build.frag"),
+               table_builder="lut_build.frag", bonus="skyview"),
     MethodInfo("lut_horizon", "scattering_lut_horizon.glsl", "METHOD_LUT_HORIZON",
                "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "
                "the air only, outer sum over the sunlit parts of the view ray",

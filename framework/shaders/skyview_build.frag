@@ -1,31 +1,23 @@
 #version 330 core
 // Builds the sky-view table (skyview_table.glsl) for the camera at u_eye, one texel per
 // fragment: the ray march of assignment 5 (in_scattering_lut, N = u_view_samples, optical
-// depths from the table, the planet's shadow) along the texel's direction, from the camera to
-// the top of the atmosphere or to the ground, divided by its phase factor.
+// depths from the table, the planet's shadow) along the direction of the texel's centre
+// (skyview_direction, bonus assignment C), from the camera to the top of the atmosphere or to
+// the ground, divided by its phase factor.
 #include "atmosphere.glsl"
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"
-#include "skyview_table.glsl"
+#include "skyview.glsl"
+#include "skyview_table_texture.glsl"
 
 out vec4 table_value;
 
 void main() {
-    vec2 size = u_skyview_size;
-    float u = texel_to_unit(gl_FragCoord.x / size.x, size.x);
-    float v = gl_FragCoord.y / size.y;
-    float half_rows = 0.5 * size.y;
+    SkyViewTable table = skyview_table_of_this_frame();
+    vec2 coordinates = gl_FragCoord.xy / table.size;
     float r = length(u_eye);
-    float horizon = u_horizon_zenith_angle;
-    bool meets_ground = v < 0.5;
-    float theta = meets_ground
-        ? horizon + (PI - horizon) * pow(texel_to_unit(1.0 - 2.0 * v, half_rows), 2.0)
-        : horizon * (1.0 - pow(texel_to_unit(2.0 * v - 1.0, half_rows), 2.0));
-    float cos_phi = 1.0 - 2.0 * u * u;
-    float sin_phi = sqrt(max(1.0 - cos_phi * cos_phi, 0.0));
-    mat3 frame = u_skyview_frame;
-    vec3 dir = normalize(cos(theta) * frame[0]
-                         + sin(theta) * (cos_phi * frame[1] + sin_phi * frame[2]));
+    bool meets_ground = coordinates.y < 0.5;
+    vec3 dir = skyview_direction(coordinates, table);
 
     // The segment as render.frag finds it; the lower half's horizon row is the limit of the
     // rays that meet the ground (the tangent point), the upper half's that of those that do not.

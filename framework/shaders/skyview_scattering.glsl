@@ -1,11 +1,11 @@
 // In-scattering from the per-frame sky-view table (Hillaire 2020; skyview_table.glsl) for a
-// camera in the lower air (below SKYVIEW_MAX_ALTITUDE, framework/skyview.py); higher, and from
-// space, where one table of directions cannot hold rays that enter the air at different
-// points, the ray march of assignment 5 (in_scattering_lut).
-// Transmittance, for the ground and the aerial perspective, from the optical-depth table.
+// camera in the lower air (below SKYVIEW_MAX_ALTITUDE, framework/skyview.py): the lookup of
+// bonus assignment C (in_scattering_skyview_table, skyview.glsl). Higher, and from space,
+// where one table of directions cannot hold rays that enter the air at different points, the
+// ray march of assignment 5 (in_scattering_lut).
 #include "scattering_lut.glsl"
-#include "scattered_sunlight.glsl"
-#include "skyview_table.glsl"
+#include "skyview.glsl"
+#include "skyview_table_texture.glsl"
 
 uniform int u_skyview_in_use;        // 1: the table was built for this camera; 0: ray march
 
@@ -14,15 +14,8 @@ vec3 in_scattering_skyview(vec3 eye, vec3 dir, float t_start, float t_end, vec3 
     if (u_skyview_in_use == 0) {
         return in_scattering_lut(eye, dir, t_start, t_end, sun_dir, view_samples, view_transmittance);
     }
-    bool meets_ground = ground_distance(eye, dir) >= 0.0;
-    // The camera is in the air: a segment to the top is one optical-depth lookup, to the ground two.
-    view_transmittance = transmittance(meets_ground
-        ? optical_depth_between_lut(eye + t_start * dir, eye + t_end * dir)
-        : optical_depth_lut(eye + t_start * dir, dir));
-    if (t_end <= t_start) {
-        return vec3(0.0);
-    }
-    return scattered_sunlight(dir, sun_dir) * skyview_table(dir, meets_ground);
+    return in_scattering_skyview_table(skyview_table_of_this_frame(), eye, dir, t_start, t_end, sun_dir,
+                                       view_transmittance);
 }
 
 #define IN_SCATTERING(eye, dir, t0, t1, view_t) \

@@ -1,2 +1,3 @@
 """Probes of the handout's bonus assignments, one module each, registered in probes.PROBES."""
 from . import shadow_split  # noqa: F401
+from . import skyview  # noqa: F401
