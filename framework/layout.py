@@ -14,7 +14,7 @@ SOLUTIONS_DIR = PROJECT_DIR / "solutions"
 # graded by the same rules, their points outside the 600), all in the handout's order.
 COURSE_ASSIGNMENTS = ("camera", "ray_sphere", "terrain", "scattering_slow", "scattering_lut",
                       "scattering_closed_form")
-BONUS_ASSIGNMENTS = ("shadow_split", "skyview")
+BONUS_ASSIGNMENTS = ("shadow_split", "closed_form_all", "skyview")
 ASSIGNMENTS = COURSE_ASSIGNMENTS + BONUS_ASSIGNMENTS
 
 

@@ -13,11 +13,12 @@ A method that reads an optical-depth table names the fragment shader that builds
 
 The slow integral split at the shadow is the handout's bonus assignment A: its integral is
 in solutions/shadow_split.glsl (the student's own file in a release), so a release renders
-it with the student's work, as it does the course's three. The other splits and the closed
-forms for every ray are written out as the assignments' integrals improved: their GLSL would
-show a student the structure of assignments 4-6, so they stay in the staff's repository and
-are not in a student release (course/release.py leaves their files out; here they are absent
-from it).
+it with the student's work, as it does the course's three; the Chapman closed form for every
+ray is bonus assignment B (solutions/closed_form_all.glsl), rendered the same way. The other
+splits and the fitted closed form for every ray are written out as the assignments'
+integrals improved: their GLSL would show a student the structure of assignments 4-6, so
+they stay in the staff's repository and are not in a student release (course/release.py
+leaves their files out; here they are absent from it).
 """
 from __future__ import annotations
 
@@ -93,9 +94,10 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
                fitted_scale=True, shadow_split=True, staff_only=True),
     MethodInfo("closed_chapman", "scattering_closed_chapman.glsl", "METHOD_CLOSED_CHAPMAN",
                "the Chapman function (Gaussian integral, erfcx) for any atmosphere, top and "
-               "downward rays by subtraction, the planet's shadow split in closed form",
+               "downward rays by subtraction, the planet's shadow split in closed form "
+               "(bonus assignment B)",
                "N density evaluations, 2N + 2 closed-form depths (three exp each), one shadow interval",
-               shadow_split=True, staff_only=True),
+               shadow_split=True, bonus="closed_form_all"),
 )
 
 

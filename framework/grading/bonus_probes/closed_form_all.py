@@ -1,0 +1,173 @@
+"""Probes of bonus assignment B, a closed form for every ray (solutions/closed_form_all.glsl):
+the Chapman-function depths against the float64 integral for upward, horizontal and downward
+rays at every altitude, on the course's world and another one, the depths between two points,
+and the in-scattering with the planet's shadow against the converged float64 integral."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ... import reference
+from ...scene import Scene, preset
+from ..probes import (ANOTHER_WORLD_NOTE, ProbeSet, another_world, between_probe, fmt, in_scattering_probe, probe,
+                      rows, unit_vectors)
+
+CLOSED_ALL = ["closed_form_all.glsl"]
+# Altitude rises by this many scale heights over the path that stands for "without a top".
+UNBOUNDED_SCALE_HEIGHTS = 40.0
+
+
+def unbounded_depth(scene: Scene, r, mu) -> np.ndarray:
+    """D_inf(r, mu) (units of T) in float64: the integral of rho from radius r along a ray at
+    cosine mu >= 0 to the vertical, with no top (the density of `scene` continued upwards),
+    summed on pieces of growing length up to where the air is UNBOUNDED_SCALE_HEIGHTS scale
+    heights thinner."""
+    r, mu = np.asarray(r, dtype=np.float64), np.asarray(mu, dtype=np.float64)
+    origin = np.stack([np.zeros_like(r), r, np.zeros_like(r)], axis=-1)
+    direction = np.stack([np.sqrt(1.0 - mu ** 2), mu, np.zeros_like(r)], axis=-1)
+    scale_height = scene.atmosphere.scale_height * scene.thickness
+    _, far = reference.ray_sphere(origin, direction, r + UNBOUNDED_SCALE_HEIGHTS * scale_height)
+    ends = far[:, None] * np.array([0.0, 0.01, 0.03, 0.1, 0.3, 1.0])
+    total = np.zeros_like(r)
+    for start, end in zip(ends.T[:-1], ends.T[1:]):
+        total += reference.optical_depth(scene, origin + start[:, None] * direction, direction, end - start, 256)
+    return total
+
+
+def direction_at(p: np.ndarray, mu: np.ndarray, rng) -> np.ndarray:
+    """Unit directions at cosine mu to the vertical p / |p|, in random azimuths."""
+    up = p / np.linalg.norm(p, axis=1, keepdims=True)
+    side = unit_vectors(rng, len(p))
+    side -= np.sum(side * up, axis=1)[:, None] * up
+    side /= np.linalg.norm(side, axis=1, keepdims=True)
+    return mu[:, None] * up + np.sqrt(np.maximum(1.0 - mu ** 2, 0.0))[:, None] * side
+
+
+def points_at(rng, scene: Scene, altitude: np.ndarray) -> np.ndarray:
+    return unit_vectors(rng, len(altitude)) * (scene.planet.radius + altitude * scene.thickness)[:, None]
+
+
+def altitudes(rng, n: int) -> np.ndarray:
+    """Altitudes (fractions of T) over the whole air, the ground and the top's last 1% among them."""
+    h = rng.uniform(0.0, 1.0, n)
+    h[: n // 8] = 0.0
+    h[n // 8: n // 4] = rng.uniform(0.99, 0.999, n // 4 - n // 8)
+    return h
+
+
+def horizon_cosine(scene: Scene, p: np.ndarray) -> np.ndarray:
+    """The cosine to the vertical below which a ray from p meets the planet (<= 0)."""
+    r = np.linalg.norm(p, axis=1)
+    return -np.sqrt(np.maximum(1.0 - (scene.planet.radius / r) ** 2, 0.0))
+
+
+def to_top_probe(scene: Scene, p: np.ndarray, u: np.ndarray, note: str = "") -> ProbeSet:
+    expected = reference.optical_depth_to_top(scene, p, u, order=512)[:, None]
+    calls = [f"optical_depth_chapman(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
+    return ProbeSet(CLOSED_ALL, "result.x = optical_depth_chapman(in0.xyz, in1.xyz);", [rows(p), rows(u)],
+                    expected, calls, scene, note=note)
+
+
+def upward_rays(rng, scene: Scene, n: int):
+    """Rays above the local horizon (mu from 0 to 1, a few exactly straight up)."""
+    p = points_at(rng, scene, altitudes(rng, n))
+    mu = rng.uniform(0.0, 1.0, n)
+    mu[:6] = 1.0
+    u = direction_at(p, mu, rng)
+    u[:6] = p[:6] / np.linalg.norm(p[:6], axis=1, keepdims=True)
+    return p, u
+
+
+def downward_rays(rng, scene: Scene, n: int):
+    """Rays horizontal (one in four) or below the local horizon that miss the planet, some
+    passing within 1% of T above the ground."""
+    p = points_at(rng, scene, altitudes(rng, n))
+    p[: n // 8] = points_at(rng, scene, rng.uniform(0.0, 1.0, n // 8))      # no ground: all go down
+    lowest = horizon_cosine(scene, p)
+    fraction = rng.uniform(0.0, 0.999, n)
+    fraction[: n // 4] = 0.0
+    fraction[n // 4: n // 3] = rng.uniform(0.99, 0.9999, n // 3 - n // 4)
+    return p, direction_at(p, fraction * lowest, rng)
+
+
+@probe
+def chapman_depth_unbounded(rng):
+    """D_inf(r, mu) from radii between 0.5 T below the ground and the top, along rays from the
+    horizontal (mu = 0) to straight up (mu = 1), against the float64 integral without a top."""
+    scene = preset("noon_horizon")
+    n = 80
+    r = scene.planet.radius + rng.uniform(-0.5, 1.0, n) * scene.thickness
+    mu = rng.uniform(0.0, 1.0, n)
+    mu[:8], mu[8:16] = 0.0, 1.0
+    calls = [f"chapman_depth(r={a:.6g}, mu={b:.6g})" for a, b in zip(r, mu)]
+    return ProbeSet(CLOSED_ALL, "result.x = chapman_depth(in0.x, in0.y);", [rows(r, mu)],
+                    unbounded_depth(scene, r, mu)[:, None], calls, scene)
+
+
+@probe
+def optical_depth_chapman_upwards(rng):
+    """D(p -> top) along rays above the local horizon, from the ground to the top."""
+    scene = preset("noon_horizon")
+    return to_top_probe(scene, *upward_rays(rng, scene, 80))
+
+
+@probe
+def optical_depth_chapman_downwards(rng):
+    """D(p -> top) along horizontal rays and rays below the local horizon that miss the planet
+    (where O'Neil's scale() explodes)."""
+    scene = preset("noon_horizon")
+    return to_top_probe(scene, *downward_rays(rng, scene, 80))
+
+
+@probe
+def optical_depth_chapman_another_world(rng):
+    """Upward, horizontal and downward rays on another world than the course's (another_world)."""
+    scene = another_world()
+    p_up, u_up = upward_rays(rng, scene, 40)
+    p_down, u_down = downward_rays(rng, scene, 40)
+    return to_top_probe(scene, np.concatenate([p_up, p_down]), np.concatenate([u_up, u_down]), ANOTHER_WORLD_NOTE)
+
+
+@probe
+def optical_depth_between_chapman_upwards(rng):
+    return between_probe(rng, "optical_depth_between_chapman", CLOSED_ALL, False)
+
+
+@probe
+def optical_depth_between_chapman_towards_ground(rng):
+    return between_probe(rng, "optical_depth_between_chapman", CLOSED_ALL, True)
+
+
+def in_scattering_chapman_probe(rng, shadowed: bool, output: str = "radiance", limb: bool = False) -> ProbeSet:
+    """in_scattering_chapman at N = 16 against the converged float64 integral: the nodes on the
+    lit pieces converge fast enough there, and the per-sample shadow test does not."""
+    return in_scattering_probe(rng, "in_scattering_chapman", shadowed, output, CLOSED_ALL, 16, limb=limb)
+
+
+@probe
+def in_scattering_chapman_sunlit(rng):
+    return in_scattering_chapman_probe(rng, False)
+
+
+@probe
+def in_scattering_chapman_twilight(rng):
+    return in_scattering_chapman_probe(rng, True)
+
+
+@probe
+def in_scattering_chapman_limb(rng):
+    return in_scattering_chapman_probe(rng, False, limb=True)
+
+
+@probe
+def in_scattering_chapman_transmittance(rng):
+    return in_scattering_chapman_probe(rng, True, "transmittance")
+
+
+@probe
+def in_scattering_chapman_follows_its_samples(rng):
+    """Rays through the shadow at N = 2 and N = 8 against the converged float64 integral."""
+    probe_set = in_scattering_chapman_probe(rng, True)
+    body = probe_set.body.replace("in2.xyz, 16, view_transmittance", "in2.xyz, {samples}, view_transmittance")
+    return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
