@@ -178,6 +178,9 @@ def known_table(uv):
     return np.stack([1.0 + 2.0 * u + 6.0 * v, 3.0 - 2.0 * v + u * v, 1.0 + 4.0 * ground + 3.0 * u * u], axis=1)
 
 
+KNOWN_TABLE_NOTE = ("The sky-view table in this test holds known values (skyview_known_table.glsl), not the sky's: "
+                    "the answer must come from skyview_table_value() at the ray's coordinates.")
+
 LOOKUP_BODY = f"""vec3 up = normalize(in0.xyz);
 SkyViewTable table = SkyViewTable(mat3(up, in3.xyz, cross(up, in3.xyz)), in2.w, vec2({SIZE[0]:.1f}, {SIZE[1]:.1f}));
 vec3 view_transmittance;
@@ -186,9 +189,9 @@ result.xyz = OUTPUT;"""
 
 
 def lookup_probe(rng, output: str) -> ProbeSet:
-    """in_scattering_skyview_table from cameras 0.001-0.9 T up, on the known table and the
-    optical-depth table of another atmosphere (with_other_table): the radiance (output "value")
-    or the view transmittance ("view_transmittance"). The rays are clear of the horizon (1e-3
+    """in_scattering_skyview_table from cameras 0.001-0.9 T up: the radiance (output "value")
+    on the known table, or the view transmittance ("view_transmittance") on the optical-depth
+    table of another atmosphere (with_other_table). The rays are clear of the horizon (1e-3
     rad) and of grazing the planet, and long enough for the air to dim them by 5% in blue."""
     scene = preset("noon_horizon")
     other = other_table_scene(scene)
@@ -231,9 +234,11 @@ def lookup_probe(rng, output: str) -> ProbeSet:
     calls = [f"in_scattering_skyview_table(table, eye={fmt(e)}, dir={fmt(v)}, t_start=0, t_end={t:.6g}, "
              f"sun_dir={fmt(s)}, view_transmittance) on the known table (skyview_known_table.glsl), "
              f"towards the sun={fmt(w)}, Z={z:.7g}" for e, v, t, s, w, z in zip(eye, d, far, sun, towards_sun, horizon)]
-    probe_set = ProbeSet(SKYVIEW, body, [rows(eye, t_start), rows(d, far), rows(sun, horizon), rows(towards_sun)],
-                         radiance if output == "value" else transmittance, calls, scene, needs_table=True)
-    return with_other_table(probe_set)
+    if output == "value":
+        return ProbeSet(SKYVIEW, body, [rows(eye, t_start), rows(d, far), rows(sun, horizon), rows(towards_sun)],
+                        radiance, calls, scene, needs_table=True, note=KNOWN_TABLE_NOTE)
+    return with_other_table(ProbeSet(SKYVIEW, body, [rows(eye, t_start), rows(d, far), rows(sun, horizon),
+                                                     rows(towards_sun)], transmittance, calls, scene, needs_table=True))
 
 
 @probe
