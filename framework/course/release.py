@@ -41,6 +41,9 @@ RELEASE_TESTS = Path(__file__).parent / "release_files"
 # Lines of solution code shorter than this are too common to say anything (`}`, `return t;`).
 MIN_LEAK_CHARS = 12
 DATA_SUFFIXES = {".npy", ".npz"}
+# The handout's figures (course/handout_figures.py renders them): pictures, the only binary
+# files a release has besides the expected data.
+FIGURES_RELATIVE = Path("assignments/figures")
 
 
 class ReleaseError(RuntimeError):
@@ -127,6 +130,8 @@ def check_release(folder: Path, solutions: Path = SOLUTIONS_DIR) -> list[str]:
         data = path.read_bytes()
         if path.suffix in DATA_SUFFIXES and relative.is_relative_to(EXPECTED_RELATIVE):
             continue          # float32 arrays of rendered radiance and optical depth
+        if path.suffix == ".png" and relative.parent == FIGURES_RELATIVE:
+            continue          # the handout's figures
         if b"\0" in data or path.suffix not in TEXT_SUFFIXES | {""}:
             problems.append(f"{relative} is not source text (binary or compiled files must not ship)")
             continue
@@ -315,6 +320,13 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
         handout = ASSIGNMENTS_DIR / "README.md"
         if handout.is_file():
             shutil.copyfile(handout, partial / "assignments" / "README.md")
+        tracked = _tracked(project)
+        figures = sorted(p for p in (project / FIGURES_RELATIVE).glob("*.png")
+                         if tracked is None or (FIGURES_RELATIVE / p.name).as_posix() in tracked)
+        if figures:
+            (partial / FIGURES_RELATIVE).mkdir()
+            for path in figures:
+                shutil.copyfile(path, partial / FIGURES_RELATIVE / path.name)
         (partial / "tests").mkdir()
         for path in sorted(RELEASE_TESTS.glob("*.py")):
             shutil.copyfile(path, partial / "tests" / path.name)
