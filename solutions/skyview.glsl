@@ -94,9 +94,9 @@ vec3 in_scattering_skyview_table(SkyViewTable table, vec3 eye, vec3 dir, float t
     // stub: view_transmittance = vec3(1.0);
     // stub: return vec3(0.0);
     bool meets_ground = ground_distance(eye, dir) >= 0.0;
-    view_transmittance = transmittance(meets_ground
-        ? optical_depth_between_lut(eye + t_start * dir, eye + t_end * dir)
-        : optical_depth_lut(eye + t_start * dir, dir));
+    vec3 pa = eye + t_start * dir;
+    float depth = meets_ground ? optical_depth_between_lut(pa, eye + t_end * dir) : optical_depth_lut(pa, dir);
+    view_transmittance = transmittance(depth);
     if (t_end <= t_start) {
         return vec3(0.0);
     }

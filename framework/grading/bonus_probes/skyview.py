@@ -91,7 +91,7 @@ def coordinates_per_radian(theta, phi, horizon, size):
     du/dphi. The tolerance is an angle: near the horizon, where the square root is steep, a
     float32 acos (1e-4 rad off on some GPUs) moves v by more than a texel's width elsewhere."""
     ground = theta > horizon
-    x = np.where(ground, np.sqrt((theta - horizon) / (np.pi - horizon)), np.sqrt(1.0 - theta / horizon))
+    x = np.sqrt(np.clip(np.where(ground, (theta - horizon) / (np.pi - horizon), 1.0 - theta / horizon), 0, 1))
     dx = 1.0 / (2.0 * np.maximum(x, 1e-9) * np.where(ground, np.pi - horizon, horizon))
     dv = 0.5 * (1.0 - 2.0 / size[:, 1]) * dx
     du = 0.5 * (1.0 - 1.0 / size[:, 0]) * np.cos(0.5 * np.abs(phi))
