@@ -19,7 +19,7 @@ from framework.grading import runner
 from framework.grading.expected import verify
 from framework.grading.leaderboard import entries
 from framework.grading.spec import PUBLIC_VISIBILITIES, SPEC_DIR, load_spec, load_specs
-from framework.layout import ASSIGNMENTS, SOLUTIONS_DIR
+from framework.layout import ASSIGNMENTS, BONUS_ASSIGNMENTS, SOLUTIONS_DIR
 from framework.stubs import expected_stubs
 
 ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
@@ -312,7 +312,7 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
                                                        **{n: t for n, t in solutions().items() if n != "camera.glsl"}})})
     camera = [t for t in broken["tests"] if t["name"].startswith(specs["camera"].title)]
     assert sum(t["score"] for t in camera) == 0 and "syntax error" in camera[0]["output"]
-    assert broken["score"] == 500 + 50      # the bonus (extra credit) is the solution
+    assert broken["score"] == 500 + 50 * len(BONUS_ASSIGNMENTS)      # the bonuses (extra credit) are the solutions
     assert "skipped '../escape.glsl'" in broken["output"]
     assert not (root / "escape.glsl").exists() and not (tmp_path / "escape.glsl").exists()
 
@@ -333,7 +333,7 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     assert sum(t["score"] for t in lut) == 0 and follows and all(t["score"] == 0 for t in follows)
     honest = [t for t in cheating["tests"] if not t["name"].startswith((specs["scattering_lut"].title,
                                                                          specs["scattering_closed_form"].title))]
-    assert sum(t["score"] for t in honest) == 400 + 50      # with the bonus's extra credit
+    assert sum(t["score"] for t in honest) == 400 + 50 * len(BONUS_ASSIGNMENTS)      # with the bonuses' extra credit
 
     nothing = run_autograder(root, {"notes.txt": b"I did not finish"})
     assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]
@@ -496,7 +496,7 @@ def test_uploads_are_matched_by_name_and_say_what_they_hold(tmp_path):
     upload = folder_of(tmp_path / "upload", {
         "Terrain.glsl": files["terrain.glsl"], "ray_sphere (1).glsl": files["ray_sphere.glsl"],
         "camera.txt": files["camera.glsl"], "scattering_lut-1.glsl": files["scattering_lut.glsl"],
-        "scattering_slow copy.glsl": files["scattering_slow.glsl"], "closedform.glsl": "x",
+        "scattering_slow copy.glsl": files["scattering_slow.glsl"], "scattering_closedform.glsl": "x",
         "notes.txt": "not GLSL at all", "scattering_closed_form.txt": "my notes on the closed form"})
     prepared = prepare(upload, tmp_path / "w1")
     assert prepared.found == sorted(["camera.glsl", "ray_sphere.glsl", "terrain.glsl", "scattering_lut.glsl",
@@ -507,7 +507,7 @@ def test_uploads_are_matched_by_name_and_say_what_they_hold(tmp_path):
     notes = "\n".join(prepared.notes)
     assert "camera.txt graded as camera.glsl (it holds GLSL" in notes
     assert "ray_sphere (1).glsl graded as ray_sphere.glsl" in notes
-    assert "closedform.glsl (did you mean scattering_closed_form.glsl?)" in notes
+    assert "scattering_closedform.glsl (did you mean scattering_closed_form.glsl?)" in notes
     assert prepared.own_names(f"assignments/terrain.glsl:3: error: x\n{prepared.folder}/camera.glsl is missing; "
                               f"see assignments/scattering_closed_form.glsl") == \
         "Terrain.glsl:3: error: x\ncamera.txt is missing; see scattering_closed_form.glsl"
