@@ -140,7 +140,8 @@ def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, caps
     folder = submission_with(tmp_path, {
         "shadow_split.glsl": borrowing, "camera.glsl": broken_camera, "ray_sphere.glsl": b"\x7fELF\x02\x01\x01\x00" + bytes(range(256)),
         "terrain.glsl": terrain, "scattering_slow.glsl": endless, "scattering_lut.glsl": lut,
-        "scattering_closed_form.glsl": closed, "skyview.glsl": None, "notes.txt": "extra"})
+        "scattering_closed_form.glsl": closed, "closed_form_all.glsl": None, "skyview.glsl": None,
+        "notes.txt": "extra"})
     out = tmp_path / "out"
     terminal = run_cli(["grade", str(folder), "--time-limit", "6", "--json", str(out / "grade.json"),
                         "--gradescope", str(out / "results.json"), "--html", str(out / "html")], capsys)
@@ -187,11 +188,12 @@ def test_symbolic_links_are_refused(tmp_path):
 
 def test_missing_files_score_zero_and_the_rest_is_graded(tmp_path):
     folder = submission_with(tmp_path, {"camera.glsl": None, "scattering_lut.glsl": None,
-                                        "shadow_split.glsl": None, "skyview.glsl": None})
+                                        "shadow_split.glsl": None, "closed_form_all.glsl": None,
+                                        "skyview.glsl": None})
     grade = grade_submission(folder)
     assert scores(grade) == {"camera": 0.0, "ray_sphere": 100.0, "terrain": 100.0, "scattering_slow": 100.0,
                              "scattering_lut": 0.0, "scattering_closed_form": 100.0, "shadow_split": 0.0,
-                             "skyview": 0.0}
+                             "closed_form_all": 0.0, "skyview": 0.0}
     assert "missing assignment files (graded 0): camera.glsl, scattering_lut.glsl" in grade.notes
     # A bonus assignment is optional: its file's absence is said, not counted against the course.
     bonus_note = next(n for n in grade.notes if n.startswith("no bonus file"))
