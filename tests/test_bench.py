@@ -56,7 +56,7 @@ def test_markdown_report_has_every_section_and_preset(quick_run):
     out, _, _ = quick_run
     text = (out / "bench.md").read_text()
     for title in ("Equal error", "3x faster", "N = M = 64 within 0.5%", "Cost growth",
-                  "Specialisation", "closed form is valid", "Fitted scale()", "Pareto fronts"):
+                  "Specialisation", "closed forms are valid", "Fitted scale()", "Pareto fronts"):
         assert title in text, title
     for name in QUICK.presets:
         assert f"| {name} |" in text
