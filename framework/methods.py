@@ -14,7 +14,8 @@ A method that reads an optical-depth table names the fragment shader that builds
 The slow integral split at the shadow is the handout's bonus assignment A: its integral is
 in solutions/shadow_split.glsl (the student's own file in a release), so a release renders
 it with the student's work, as it does the course's three; the Chapman closed form for every
-ray is bonus assignment B (solutions/closed_form_all.glsl), rendered the same way. The other
+ray is bonus assignment B (solutions/closed_form_all.glsl), and the sky-view table's mapping
+and lookup bonus assignment C (solutions/skyview.glsl), both rendered the same way. The other
 splits and the fitted closed form for every ray are written out as the assignments'
 integrals improved: their GLSL would show a student the structure of assignments 4-6, so
 they stay in the staff's repository and are not in a student release (course/release.py

@@ -4,6 +4,9 @@ camera position, rendered every frame by a ray march and looked up per pixel.
 One table of directions serves every pixel only while all rays start at the camera, so it is
 used for a camera inside the atmosphere, below SKYVIEW_MAX_ALTITUDE; above it the method falls
 back to the ray march of assignment 5 (in_scattering_lut) per pixel. `path(scene)` says which.
+The table's mapping between directions and texels, and the per-pixel lookup, are the handout's
+bonus assignment C (solutions/skyview.glsl; the student's own file in a release); this module
+renders and binds the table.
 """
 from __future__ import annotations
 
