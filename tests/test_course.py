@@ -590,3 +590,29 @@ def test_near_misses_are_named_where_the_file_is_missing(tmp_path):
     local = folder_of(tmp_path / "assignments", {"camera.glsl": "x", "camra.glsl": "x", "Terrain.glsl": "x",
                                                  "notes.txt": "x"})
     assert misnamed(local) == ["Terrain.glsl is not graded: did you mean terrain.glsl? (rename it)"]
+
+
+def test_class_csv_counts_a_bonus_assignment_apart_from_the_total(tmp_path):
+    from framework.grading.worker import Status, TestResult
+    specs = load_specs()
+    chosen = ["camera", "shadow_split"]
+
+    def assignment(name, passed):
+        tests = [TestResult(t.name, t.points if passed else 0.0, t.points,
+                            Status.PASSED if passed else Status.FAILED, "", t.visibility)
+                 for t in specs[name].tests]
+        return runner.report(specs[name], tests, 0.1, "")
+
+    out = tmp_path / "out"
+    (out / "students").mkdir(parents=True)
+    for name, bonus in (("ada", True), ("bo", False)):
+        reports_ = {"camera": assignment("camera", True), "shadow_split": assignment("shadow_split", bonus)}
+        student = class_grading.Student(name, tmp_path / name, folder=tmp_path, reports=reports_)
+        class_grading.finish(student, specs, chosen, out, html=False)
+    class_grading.write_class_csv(out, chosen, specs["camera"].max_score)
+    rows = {r["student"]: r for r in csv.DictReader((out / "class.csv").open())}
+    # The course's total and percent leave the bonus out; its points are a column of their own.
+    def figures(row, *keys):
+        return tuple(float(row[k]) for k in keys)
+    assert figures(rows["ada"], "total", "max", "percent", "bonus") == (100.0, 100.0, 100.0, 50.0)
+    assert figures(rows["bo"], "total", "max", "percent", "bonus") == (100.0, 100.0, 100.0, 0.0)
