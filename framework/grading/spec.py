@@ -11,7 +11,8 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
-from ..layout import ASSIGNMENTS
+from ..glsl_interface import defined_functions
+from ..layout import ASSIGNMENTS, SHADER_DIR
 from ..methods import GRADED_METHODS
 from ..scene import METHODS, Method, Scene, preset
 
@@ -35,6 +36,9 @@ class TestSpec:
     probe: str = ""
     rtol: float = 0.0
     atol: float = 0.0
+    # probes with a sample ladder: how much the mean error must fall from its first count to
+    # its last (worker.judge_convergence; 2 is "it converges", 16 from N = 2 to 8 is second order)
+    convergence_gain: float = 2.0
     # scene tests: a preset rendered with the student's file and with the solution
     scene: str = ""
     method: str = "slow"
@@ -89,6 +93,9 @@ class AssignmentSpec:
     # slow integral's file exports phase() and density() but not its integrators, so the LUT
     # and the closed form, which include it, cannot call them (glsl_interface.py).
     exports: tuple[str, ...] | None = None
+    # Framework functions this assignment's programs do not have, by file: bonus A's programs
+    # have no sun_blocked(), so that a per-sample shadow test cannot stand in for the split.
+    hides: tuple[tuple[str, tuple[str, ...]], ...] = ()      # (file, (function, ...)), ...
 
     @property
     def max_score(self) -> float:
@@ -172,9 +179,14 @@ def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
     exports = data.get("exports")
     if exports is not None and not (isinstance(exports, list) and all(isinstance(e, str) for e in exports)):
         raise SpecError(f"{path.name}: exports must be a list of function names")
+    hides = data.get("hides", {})
+    if not (isinstance(hides, dict) and all(isinstance(names, list) and all(isinstance(n, str) for n in names)
+                                            and (SHADER_DIR / name).is_file() for name, names in hides.items())):
+        raise SpecError(f"{path.name}: hides must map framework shader files to lists of function names")
     return AssignmentSpec(assignment, data.get("title", assignment), data.get("file", f"{assignment}.glsl"),
                           float(data.get("time_limit", 30.0)), tests, board,
-                          None if exports is None else tuple(exports))
+                          None if exports is None else tuple(exports),
+                          tuple((name, tuple(names)) for name, names in hides.items()))
 
 
 def load_specs(spec_dir: Path = SPEC_DIR) -> dict[str, AssignmentSpec]:
@@ -182,7 +194,11 @@ def load_specs(spec_dir: Path = SPEC_DIR) -> dict[str, AssignmentSpec]:
 
 
 def interface_views(assignment: str, specs: dict[str, AssignmentSpec]) -> dict[str, frozenset[str]]:
-    """What a program graded for `assignment` sees of the other assignments' files: the
-    exported functions of those that declare exports (shader_source.ShaderLoader's views)."""
-    return {spec.file: frozenset(spec.exports) for name, spec in specs.items()
-            if name != assignment and spec.exports is not None}
+    """What a program graded for `assignment` sees of the other assignments' files (the
+    exported functions of those that declare exports) and of the framework shaders its spec
+    hides functions of (the others): shader_source.ShaderLoader's views."""
+    views = {spec.file: frozenset(spec.exports) for name, spec in specs.items()
+             if name != assignment and spec.exports is not None}
+    for file, hidden in specs[assignment].hides:
+        views[file] = frozenset(defined_functions((SHADER_DIR / file).read_text(encoding="utf-8")) - set(hidden))
+    return views

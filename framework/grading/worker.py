@@ -164,6 +164,10 @@ class AssignmentGrader:
                     notes.append(f"{name}() belongs to {other.file} (assignment '{other.assignment}') and is not "
                                  f"part of what {self.spec.file} may call from it ({allowed}): do this "
                                  f"assignment's own work instead (the handout lists what each assignment may call).")
+            for file, hidden in self.spec.hides:
+                if name in hidden:
+                    notes.append(f"{name}() of framework/shaders/{file} is not available to {self.spec.file}: "
+                                 f"this assignment does without it (the handout says how).")
         return "".join("\n" + note for note in notes)
 
     # -- the leaderboard --------------------------------------------------------------------
@@ -240,8 +244,9 @@ class AssignmentGrader:
         return result(test, score, "\n".join(lines), images)
 
 
-# A quadrature of the integral improves by at least this factor from the first sample count
-# of a probe's ladder to the last (the midpoint rule by (8 / 2)^2 = 16 on smooth rays), and
+# A quadrature of the integral improves by at least this factor (a test's convergence_gain,
+# by default) from the first sample count of a probe's ladder to the last (the midpoint rule
+# by (8 / 2)^2 = 16 on smooth rays), and
 # errs by at least this much at the first: a function whose answer does not depend on the
 # sample counts it is given fails both.
 CONVERGENCE_GAIN = 2.0
@@ -254,11 +259,16 @@ def judge_convergence(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray]
               else float("inf") for a in answers]
     first, last = probe.sample_ladder[0], probe.sample_ladder[-1]
     summary = ", ".join(f"{e:.3%} with {n} samples" for n, e in zip(probe.sample_ladder, errors))
-    if errors[-1] <= test.rtol and errors[0] >= COARSE_ERROR and errors[0] >= CONVERGENCE_GAIN * errors[-1]:
+    gain = test.convergence_gain
+    if errors[-1] <= test.rtol and errors[0] >= COARSE_ERROR and errors[0] >= gain * errors[-1]:
         return result(test, 1.0, f"converges as a quadrature does: mean deviation {summary}")
     lines = [f"Mean deviation from the converged float64 integral: {summary}."]
     if errors[-1] > test.rtol:
         lines.append(f"With {last} samples it should be within {test.rtol:.0%}.")
+    elif errors[0] >= COARSE_ERROR and gain > CONVERGENCE_GAIN:
+        lines.append(f"From {first} to {last} samples the deviation should fall at least {gain:g}-fold "
+                     f"(it fell {errors[0] / max(errors[-1], 1e-300):.1f}-fold): a rule whose nodes straddle "
+                     f"a jump of the integrand converges more slowly than that.")
     else:
         lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
                      f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")

@@ -8,7 +8,8 @@ import numpy as np
 
 from ... import reference
 from ...scene import Scene, preset
-from ..probes import ProbeSet, fmt, in_scattering_probe, probe, rows, segments_in_air, unit_vectors
+from ..probes import (ANOTHER_WORLD_NOTE, ProbeSet, another_world, fmt, in_scattering_probe, probe, rows,
+                      segments_in_air, unit_vectors)
 
 SPLIT = ["shadow_split.glsl"]
 SHADOW_BODY = "result.xy = shadow_interval(in0.xyz, in1.xyz, in0.w, in2.xyz);"
@@ -41,8 +42,9 @@ def clear_of_the_shadow_edge(scene: Scene, origin, direction, sun) -> np.ndarray
 @probe
 def shadow_interval_random(rng):
     """Segments from points in the air and in space, most of them aimed into the planet's
-    shadow, under random suns: the shadowed part against the float64 closed form."""
-    scene = preset("noon_horizon")
+    shadow, under random suns, on another world than the course's: the shadowed part against
+    the float64 closed form."""
+    scene = another_world()
     n = 600
     sun = unit_vectors(rng, n)
     r = rng.uniform(scene.planet.radius, 3.0 * scene.atmosphere.radius, n)
@@ -63,7 +65,8 @@ def shadow_interval_random(rng):
     shadowed = np.flatnonzero(clear & (s_out > s_in))[:150]
     lit = np.flatnonzero(clear & (s_out <= s_in))[:50]
     keep = np.sort(np.concatenate([shadowed, lit]))
-    return shadow_probe(scene, origin[keep], direction[keep], length[keep], sun[keep])
+    probe_set = shadow_probe(scene, origin[keep], direction[keep], length[keep], sun[keep])
+    return dataclasses.replace(probe_set, note=ANOTHER_WORLD_NOTE)
 
 
 @probe
@@ -95,13 +98,14 @@ def shadow_interval_special_lines(rng):
 
 @probe
 def optical_depth_split_rule_segments(rng):
-    scene = preset("noon_horizon")
+    """Segments in the air of another world than the course's, against Gauss-Legendre in float64."""
+    scene = another_world()
     a, u, length = segments_in_air(rng, scene, 80)
     b = a + length[:, None] * u
     expected = reference.optical_depth(scene, a, u, length)[:, None]
     calls = [f"optical_depth_split_rule(a={fmt(p)}, b={fmt(q)}, n=64)" for p, q in zip(a, b)]
     return ProbeSet(SPLIT, "result.x = optical_depth_split_rule(in0.xyz, in1.xyz, 64);", [rows(a), rows(b)],
-                    expected, calls, scene)
+                    expected, calls, scene, note=ANOTHER_WORLD_NOTE)
 
 
 def in_scattering_split_probe(rng, shadowed: bool, output: str = "radiance") -> ProbeSet:
@@ -127,8 +131,9 @@ def in_scattering_slow_split_transmittance(rng):
 
 @probe
 def in_scattering_slow_split_follows_its_samples(rng):
-    """Rays through the shadow at N = M = 2 and N = M = 8 against the converged float64 integral."""
+    """Rays through the shadow at N = 2 and N = 8 view samples (M = 16) against the converged
+    float64 integral: the outer sum's order of convergence, which the split is for."""
     probe_set = in_scattering_split_probe(rng, True)
     body = probe_set.body.replace("in2.xyz, 16, 16, view_transmittance",
-                                  "in2.xyz, {samples}, {samples}, view_transmittance")
+                                  "in2.xyz, {samples}, 16, view_transmittance")
     return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
