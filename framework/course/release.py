@@ -210,9 +210,9 @@ def write_public_specs(target: Path, source: Path) -> None:
 
 # -- writing the release ---------------------------------------------------------------------------
 
-# Python that would show a student an assignment's solution: O'Neil's closed form in float64,
-# line for line; a release stores the closed-form probes' expected values instead (expected.py).
-STAFF_ONLY_FILES = {"framework/grading/closed_form.py"}
+# Python that would show a student an assignment's solution: O'Neil's closed form and bonus B's
+# in float64, line for line; a release stores their probes' expected values instead (expected.py).
+STAFF_ONLY_FILES = {"framework/grading/closed_form.py", "framework/grading/chapman_model.py"}
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 

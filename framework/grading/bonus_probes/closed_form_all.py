@@ -129,6 +129,50 @@ def optical_depth_chapman_another_world(rng):
     return to_top_probe(scene, np.concatenate([p_up, p_down]), np.concatenate([u_up, u_down]), ANOTHER_WORLD_NOTE)
 
 
+def thick_world() -> Scene:
+    """another_world with a thick, low atmosphere: radii 1 and 1.5, H0 0.2, so that X = r / Hs
+    is 10 at the ground, where the Chapman function's second-order expansion is 3.5% off the
+    exact integral (against 0.2% on the course's world, X = 160)."""
+    world = another_world()
+    return dataclasses.replace(world, planet=dataclasses.replace(world.planet, radius=1.0),
+                               atmosphere=dataclasses.replace(world.atmosphere, radius=1.5, scale_height=0.2))
+
+
+THICK_WORLD_NOTE = ("These cases are on a thick atmosphere (radii 1 and 1.5, H0 0.2: X = r / Hs = 10), where the "
+                    "Chapman function is about 3% off the exact integral, and the expected values are the "
+                    "Chapman function's own: the depth must come from the closed form, not from a sum.")
+
+
+@probe
+def chapman_depth_thick_atmosphere(rng):
+    """D_inf(r, mu) on the thick world against the Chapman function in float64 (chapman_model)."""
+    from .. import chapman_model
+    scene = thick_world()
+    n = 60
+    r = scene.planet.radius + rng.uniform(-0.5, 1.0, n) * scene.thickness
+    mu = rng.uniform(0.0, 1.0, n)
+    mu[:6], mu[6:12] = 0.0, 1.0
+    expected = np.array([chapman_model.chapman_depth(scene, a, b) for a, b in zip(r, mu)])[:, None]
+    calls = [f"chapman_depth(r={a:.6g}, mu={b:.6g})" for a, b in zip(r, mu)]
+    return ProbeSet(CLOSED_ALL, "result.x = chapman_depth(in0.x, in0.y);", [rows(r, mu)], expected, calls,
+                    scene, note=THICK_WORLD_NOTE)
+
+
+@probe
+def optical_depth_chapman_thick_atmosphere(rng):
+    """Upward, horizontal and downward rays on the thick world against the closed form built
+    from the Chapman function in float64 (chapman_model)."""
+    from .. import chapman_model
+    scene = thick_world()
+    p_up, u_up = upward_rays(rng, scene, 40)
+    p_down, u_down = downward_rays(rng, scene, 40)
+    p, u = np.concatenate([p_up, p_down]), np.concatenate([u_up, u_down])
+    expected = np.array([chapman_model.optical_depth_chapman(scene, a, b) for a, b in zip(p, u)])[:, None]
+    calls = [f"optical_depth_chapman(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
+    return ProbeSet(CLOSED_ALL, "result.x = optical_depth_chapman(in0.xyz, in1.xyz);", [rows(p), rows(u)],
+                    expected, calls, scene, note=THICK_WORLD_NOTE)
+
+
 @probe
 def optical_depth_between_chapman_upwards(rng):
     return between_probe(rng, "optical_depth_between_chapman", CLOSED_ALL, False)
