@@ -41,6 +41,9 @@ class ProbeSet:
     # Sample counts to run the body with ("{samples}" in it): the answers must converge
     # towards `expected` as a quadrature does, not be the same at every count.
     sample_ladder: tuple[int, ...] = ()
+    # The bound table's depths times 1 + table_growth h (h the texel's altitude, fraction of T):
+    # a table that no exponential atmosphere has (with_other_table).
+    table_growth: float = 0.0
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -100,7 +103,7 @@ def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
             "light_samples": probe_set.light_samples, "scale_name": probe_set.scale_name,
             "table_scene": None if probe_set.table_scene is None else scene_to_toml(probe_set.table_scene),
             "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
-            "inputs": len(probe_set.inputs)}
+            "table_growth": probe_set.table_growth, "inputs": len(probe_set.inputs)}
     arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
     arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
     if probe_set.scale is not None:
@@ -117,7 +120,8 @@ def probe_from_arrays(data) -> ProbeSet:
                     data["expected"], meta["calls"], scene(meta["scene"]), meta["needs_table"],
                     meta["light_samples"], data["scale"] if "scale" in data else None, meta["scale_name"],
                     scene(meta["table_scene"]), meta["note"],
-                    None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]))
+                    None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]),
+                    meta.get("table_growth", 0.0))
 
 
 def stored_probe(name: str) -> ProbeSet | None:
@@ -518,10 +522,16 @@ LUT = ["scattering_lut.glsl"]
 # Every LUT probe binds the table of another atmosphere (scale height 0.6 instead of the
 # scene's 0.25): its depths differ from the scene's by a factor that changes with altitude
 # and angle, so a LUT that reads its table follows it, and one that integrates the depths
-# itself (rescaled by a table read or not) does not. The expected values are that
-# atmosphere's depths, with the scene's own density and coefficients for the scattering.
-OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6): "
-                    "the answer must follow the table, as a lookup-table method does.")
+# itself (rescaled by a table read or not) does not. The table's depths also grow by half from
+# the ground to the top (OTHER_TABLE_GROWTH), so that no exponential atmosphere has it: a file
+# that reads one texel to find the table's scale height and integrates with that does not
+# follow it either. The expected values are what the lookups give on that table (its depths to
+# the top, their differences by the subtraction trick), with the scene's own density and
+# coefficients for the scattering.
+OTHER_TABLE_GROWTH = 0.5
+OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6), "
+                    "grown by half from the ground to the top: the answer must follow the table, as a "
+                    "lookup-table method does.")
 
 
 def other_table_scene(scene: Scene) -> Scene:
@@ -530,29 +540,51 @@ def other_table_scene(scene: Scene) -> Scene:
 
 def with_other_table(probe_set: ProbeSet) -> ProbeSet:
     note = " ".join(filter(None, [probe_set.note, OTHER_TABLE_NOTE]))
-    return dataclasses.replace(probe_set, table_scene=other_table_scene(probe_set.scene), note=note)
+    return dataclasses.replace(probe_set, table_scene=other_table_scene(probe_set.scene), note=note,
+                               table_growth=OTHER_TABLE_GROWTH)
+
+
+def other_table_to_top(scene: Scene, p, u) -> np.ndarray:
+    """D(p -> top) along u as the other table holds it: other_table_scene(scene)'s depth times
+    1 + OTHER_TABLE_GROWTH h, h the altitude of p (fraction of T)."""
+    p, u = np.atleast_2d(np.asarray(p, dtype=np.float64)), np.atleast_2d(np.asarray(u, dtype=np.float64))
+    h = (np.linalg.norm(p, axis=-1) - scene.planet.radius) / scene.thickness
+    return reference.optical_depth_to_top(other_table_scene(scene), p, u, order=96) * (1.0 + OTHER_TABLE_GROWTH * h)
+
+
+def other_table_depths(scene: Scene, a, b) -> np.ndarray:
+    """D(a b) by the subtraction trick on the other table: along u = (b - a) / |b - a| where
+    that line stays in the air, else along -u from b, clamped at 0."""
+    a, b = np.atleast_2d(np.asarray(a, dtype=np.float64)), np.atleast_2d(np.asarray(b, dtype=np.float64))
+    u = (b - a) / np.linalg.norm(b - a, axis=-1, keepdims=True)
+    upward = other_table_to_top(scene, a, u) - other_table_to_top(scene, b, u)
+    downward = other_table_to_top(scene, b, -u) - other_table_to_top(scene, a, -u)
+    return np.maximum(np.where(hits_planet(scene, a, u), downward, upward), 0.0)
 
 
 def lut_reading_another_table(scene: Scene, eye, direction, t_start: float, t_end: float, samples: int = 512):
-    """(radiance, view transmittance) of the LUT method whose table holds the depths of
-    other_table_scene(scene), with this scene's density and coefficients; the outer integral
-    converged by the midpoint rule, samples in the planet's shadow skipped."""
-    other = other_table_scene(scene)
+    """(radiance, view transmittance) of the LUT method on the other table, with this scene's
+    density and coefficients; the outer integral converged by the midpoint rule, samples in
+    the planet's shadow skipped, D(Pa P) by the subtraction trick along the direction whose
+    path stays in the air."""
     eye, direction = np.asarray(eye, dtype=np.float64), np.asarray(direction, dtype=np.float64)
     step = (t_end - t_start) / samples
     s = (np.arange(samples) + 0.5) * step
     p = eye + (t_start + s)[:, None] * direction
     pa = eye + t_start * direction
     sun_dir = np.asarray(scene.sun.direction, dtype=np.float64)
-    sun = np.broadcast_to(sun_dir, p.shape)
-    depth = (reference.optical_depth_to_top(other, p, sun)
-             + reference.optical_depth(other, np.broadcast_to(pa, p.shape), np.broadcast_to(direction, p.shape), s))
+    towards_ground = bool(hits_planet(scene, pa[None], direction[None])[0])
+    away = np.broadcast_to(-direction if towards_ground else direction, p.shape)
+    at_camera = other_table_to_top(scene, pa, away[:1])[0]
+    here = other_table_to_top(scene, p, away)
+    view = np.maximum(here - at_camera if towards_ground else at_camera - here, 0.0)
+    depth = other_table_to_top(scene, p, np.broadcast_to(sun_dir, p.shape)) + view
     along = p @ sun_dir
     lit = ~((along < 0.0) & (np.linalg.norm(p - along[:, None] * sun_dir, axis=1) < scene.planet.radius))
     extinction = reference.extinction(scene.atmosphere)
     rho = reference.density(scene, np.linalg.norm(p, axis=1)) * lit
     total = (rho[:, None] * np.exp(-depth[:, None] * extinction)).sum(axis=0) * step / scene.thickness
-    transmittance = np.exp(-extinction * reference.optical_depth(other, pa, direction, t_end - t_start))
+    transmittance = np.exp(-extinction * other_table_depths(scene, pa, eye + t_end * direction)[0])
     a = scene.atmosphere
     cos_theta = float(np.dot(sun_dir, -direction))
     scattering = (reference.rayleigh_coefficients(a) * reference.phase(cos_theta, 0.0)
@@ -560,19 +592,12 @@ def lut_reading_another_table(scene: Scene, eye, direction, t_start: float, t_en
     return a.sun_intensity * scattering * total, transmittance
 
 
-def other_table_depths(scene: Scene, a, b):
-    """D(a b) in other_table_scene(scene), which the table's subtraction trick gives."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    length = np.linalg.norm(b - a, axis=-1)
-    return reference.optical_depth(other_table_scene(scene), a, (b - a) / length[:, None], length, order=96)
-
-
 @probe
 def optical_depth_lut_paths(rng):
     """D(p -> top) from the table, for paths that stay in the air."""
     probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 80, clear_of_tangent=True)
     p, u = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
-    expected = reference.optical_depth_to_top(other_table_scene(probe_set.scene), p, u, order=96)[:, None]
+    expected = other_table_to_top(probe_set.scene, p, u)[:, None]
     return with_other_table(dataclasses.replace(probe_set, expected=expected))
 
 

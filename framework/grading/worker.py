@@ -92,6 +92,7 @@ class AssignmentGrader:
         self.student = Renderer(self.ctx, student_dir, self.views)
         self.expected = self.source.open(self.ctx, stub_dir, references, self.views)
         self.prober = Prober(self.ctx, self.student.programs)
+        self._grown_tables: dict[tuple, object] = {}      # grown_table's textures
         self.images = images
         self.student_prefix = f"{student_dir.name}/{spec.file}:"
         self.stub_text = (stub_dir / spec.file).read_text()
@@ -190,8 +191,8 @@ class AssignmentGrader:
         method = Method(own, light_samples=max(probe.light_samples, 1))
         textures = None
         if probe.needs_table:
-            textures = {"u_optical_depth_table": self.expected.table(probe.table_scene or probe.scene,
-                                                                    Method.table_size)}
+            table = self.expected.table(probe.table_scene or probe.scene, Method.table_size)
+            textures = {"u_optical_depth_table": self.grown_table(table, probe.table_growth)}
         uniforms = scene_uniforms(probe.scene, method, 1, 1)
         if probe.scale_fit is not None:
             uniforms["u_scale_fit"] = probe.scale_fit
@@ -203,6 +204,21 @@ class AssignmentGrader:
         got = self.prober.run(probe.includes, probe.body, probe.inputs, uniforms, textures,
                               scene_defines(probe.scene, method))
         return judge_probe(test, probe, got[:, :probe.expected.shape[1]].astype(np.float64))
+
+    def grown_table(self, table, growth: float):
+        """The optical-depth table with each texel's depth times 1 + growth h, h = i / (width - 1)
+        the altitude of its column (optical_depth_table.glsl); the table itself for growth 0."""
+        if not growth:
+            return table
+        key = (table.glo, growth)
+        if key not in self._grown_tables:
+            width, height = table.size
+            depths = np.frombuffer(table.read(), np.float32).reshape(height, width)
+            grown = depths * (1.0 + growth * np.arange(width) / (width - 1))
+            texture = self.ctx.texture((width, height), 1, grown.astype(np.float32).tobytes(), dtype="f4")
+            texture.filter, texture.repeat_x, texture.repeat_y = table.filter, False, False
+            self._grown_tables[key] = texture
+        return self._grown_tables[key]
 
     # -- scene tests -----------------------------------------------------------------------
     def scene(self, test: TestSpec) -> TestResult:

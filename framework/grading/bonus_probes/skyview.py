@@ -13,7 +13,8 @@ import numpy as np
 
 from ... import reference
 from ...scene import preset
-from ..probes import (ProbeSet, fmt, grazes_the_planet, hits_planet, other_table_scene, points_in_air, probe,
+from ..probes import (ProbeSet, fmt, grazes_the_planet, hits_planet, other_table_depths, other_table_to_top,
+                      points_in_air, probe,
                       rows, unit_vectors, with_other_table)
 
 SKYVIEW = ["skyview.glsl", "skyview_known_table.glsl"]
@@ -194,7 +195,6 @@ def lookup_probe(rng, output: str) -> ProbeSet:
     table of another atmosphere (with_other_table). The rays are clear of the horizon (1e-3
     rad) and of grazing the planet, and long enough for the air to dim them by 5% in blue."""
     scene = preset("noon_horizon")
-    other = other_table_scene(scene)
     a = scene.atmosphere
     extinction = reference.extinction(a)
     cases = []
@@ -214,8 +214,8 @@ def lookup_probe(rng, output: str) -> ProbeSet:
         ground = bool(hits_planet(scene, eye[None], d[None])[0])
         far = (reference.ray_sphere(eye, d, scene.planet.radius)[0] if ground
                else reference.ray_sphere(eye, d, a.radius)[1])
-        depth = (reference.optical_depth(other, eye, d, far, order=96) if ground
-                 else reference.optical_depth_to_top(other, eye[None], d[None], order=96)[0])
+        depth = (other_table_depths(scene, eye, eye + far * d)[0] if ground
+                 else other_table_to_top(scene, eye, d)[0])
         transmittance = np.exp(-extinction * depth)
         if transmittance[2] > 0.95:
             continue
