@@ -205,6 +205,7 @@ def write_gradescope(grade: GradeReport, path: Path, extra: dict | None = None) 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em; color: #222; max-width: 72em; }
 table { border-collapse: collapse; } td, th { padding: 0.3em 0.8em; border-bottom: 1px solid #ddd; }
+td:nth-child(2), td:nth-child(3) { white-space: nowrap; }
 .passed { color: #1a7f37; } .failed { color: #c62828; } .blocked { color: #8a6d00; }
 pre { background: #f6f8fa; padding: 0.8em; overflow-x: auto; white-space: pre-wrap; }
 figure { display: inline-block; margin: 0 1em 1em 0; text-align: center; }
