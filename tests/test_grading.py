@@ -234,6 +234,13 @@ def test_specs_load_and_bad_specs_name_the_file_and_test(tmp_path):
         assert spec.max_score == (50 if is_bonus(spec.assignment) else 100)
         assert {t.kind for t in spec.tests} == {"probe", "scene"}
     (tmp_path / "camera.toml").write_text('[[test]]\nname = "x"\nkind = "probe"\nprobe = "nope"\npoints = 1\n')
+    (tmp_path / "terrain.toml").write_text('hides = { "nope.glsl" = ["sun_blocked"] }\n')
+    with pytest.raises(SpecError, match=r"terrain\.toml: hides must map framework shader files"):
+        load_spec("terrain", tmp_path)
+    (tmp_path / "ray_sphere.toml").write_text('[[test]]\nname = "x"\nkind = "probe"\nprobe = "ray_sphere_inside"\n'
+                                              'points = 1\nconvergence_gain = "ten"\n')
+    with pytest.raises(SpecError, match=r"ray_sphere\.toml: test 1 \(x\): convergence_gain must be a number"):
+        load_spec("ray_sphere", tmp_path)
     with pytest.raises(SpecError, match=r"camera\.toml: test 1 \(x\): unknown probe 'nope'"):
         load_spec("camera", tmp_path)
     (tmp_path / "camera.toml").write_text('[[test]]\nname = "x"\nkind = "scene"\nscene = "sunset"\npoints = 1\nvisibility = "secret"\n')

@@ -133,6 +133,9 @@ def _test(table: dict, where: str) -> TestSpec:
         raise SpecError(f"{where}: visibility must be one of {', '.join(VISIBILITIES)}")
     if not (isinstance(test.points, (int, float)) and test.points >= 0):
         raise SpecError(f"{where}: points must be a number >= 0")
+    if not (isinstance(test.convergence_gain, (int, float)) and not isinstance(test.convergence_gain, bool)
+            and test.convergence_gain >= 1):
+        raise SpecError(f"{where}: convergence_gain must be a number >= 1")
     if test.kind == "probe" and test.probe not in PROBES:
         raise SpecError(f"{where}: unknown probe {test.probe!r}")
     if test.kind == "scene":
