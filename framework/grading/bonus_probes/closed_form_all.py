@@ -215,3 +215,11 @@ def in_scattering_chapman_follows_its_samples(rng):
     probe_set = in_scattering_chapman_probe(rng, True)
     body = probe_set.body.replace("in2.xyz, 16, view_transmittance", "in2.xyz, {samples}, view_transmittance")
     return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
+
+
+@probe
+def in_scattering_chapman_at_many_samples(rng):
+    """Rays through the shadow at N = 256: the closed form costs N loop iterations a ray; an
+    outer sum that takes N^2 samples to keep a per-sample shadow test accurate does not finish
+    within the grader's shader loop budget (llvmpipe: 65535 iterations) or its CPU-time limit."""
+    return in_scattering_probe(rng, "in_scattering_chapman", True, "radiance", CLOSED_ALL, 256)

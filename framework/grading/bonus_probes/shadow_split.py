@@ -137,3 +137,12 @@ def in_scattering_slow_split_follows_its_samples(rng):
     body = probe_set.body.replace("in2.xyz, 16, 16, view_transmittance",
                                   "in2.xyz, {samples}, 16, view_transmittance")
     return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
+
+
+@probe
+def in_scattering_slow_split_at_many_samples(rng):
+    """Rays through the shadow at N = 256, M = 8: the split costs N (2M + 1) loop iterations
+    a ray (4352 here); an integral that takes N^2 or 32 N samples to pass for a split does
+    not finish within the grader's shader loop budget (llvmpipe ends a shader's loops after
+    65535 iterations in all) or its CPU-time limit."""
+    return in_scattering_probe(rng, "in_scattering_slow_split", True, "radiance", SPLIT, 256, 8)
