@@ -41,9 +41,9 @@ class ProbeSet:
     # Sample counts to run the body with ("{samples}" in it): the answers must converge
     # towards `expected` as a quadrature does, not be the same at every count.
     sample_ladder: tuple[int, ...] = ()
-    # The bound table's depths times 1 + table_growth h (h the texel's altitude, fraction of T):
-    # a table that no exponential atmosphere has (with_other_table).
-    table_growth: float = 0.0
+    # The bound table's depths times table_factor(table_field, h, mu) at each texel: a table
+    # that no exponential atmosphere has (with_other_table); () leaves the table as it is.
+    table_field: tuple[float, ...] = ()
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -103,7 +103,7 @@ def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
             "light_samples": probe_set.light_samples, "scale_name": probe_set.scale_name,
             "table_scene": None if probe_set.table_scene is None else scene_to_toml(probe_set.table_scene),
             "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
-            "table_growth": probe_set.table_growth, "inputs": len(probe_set.inputs)}
+            "table_field": probe_set.table_field, "inputs": len(probe_set.inputs)}
     arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
     arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
     if probe_set.scale is not None:
@@ -121,7 +121,7 @@ def probe_from_arrays(data) -> ProbeSet:
                     meta["light_samples"], data["scale"] if "scale" in data else None, meta["scale_name"],
                     scene(meta["table_scene"]), meta["note"],
                     None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]),
-                    meta.get("table_growth", 0.0))
+                    tuple(meta.get("table_field", ())))
 
 
 def stored_probe(name: str) -> ProbeSet | None:
@@ -522,34 +522,56 @@ LUT = ["scattering_lut.glsl"]
 # Every LUT probe binds the table of another atmosphere (scale height 0.6 instead of the
 # scene's 0.25): its depths differ from the scene's by a factor that changes with altitude
 # and angle, so a LUT that reads its table follows it, and one that integrates the depths
-# itself (rescaled by a table read or not) does not. The table's depths also grow by half from
-# the ground to the top (OTHER_TABLE_GROWTH), so that no exponential atmosphere has it: a file
-# that reads one texel to find the table's scale height and integrates with that does not
-# follow it either. The expected values are what the lookups give on that table (its depths to
-# the top, their differences by the subtraction trick), with the scene's own density and
-# coefficients for the scattering.
-OTHER_TABLE_GROWTH = 0.5
+# itself (rescaled by a table read or not) does not. The table's depths are also multiplied by
+# a smooth field over (h, mu) that grows by half from the ground to the top and undulates with
+# random phases drawn from the course seed (table_factor), so that no atmosphere with a few
+# parameters has it: a file that reads a few texels to fit the table's scale height (and a
+# growth) and integrates with them does not follow it either. The expected values are what the
+# lookups give on that table (its depths to the top, their differences by the subtraction
+# trick), with the scene's own density and coefficients for the scattering.
+OTHER_TABLE_GROWTH = 0.5       # the field's rise from the ground to the top
+OTHER_TABLE_WAVES = 0.12       # the amplitude of each of its two undulations: its slope stays
+                               # below the depth's own fall, so a difference of lookups stays > 0
 OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6), "
-                    "grown by half from the ground to the top: the answer must follow the table, as a "
-                    "lookup-table method does.")
+                    "multiplied by a smooth field over altitude and angle that no atmosphere has: the answer "
+                    "must follow the table, as a lookup-table method does.")
 
 
 def other_table_scene(scene: Scene) -> Scene:
     return dataclasses.replace(scene, atmosphere=dataclasses.replace(scene.atmosphere, scale_height=0.6))
 
 
+def other_table_field() -> tuple[float, ...]:
+    """The field's four phases (radians), drawn from the course seed (make_probe)."""
+    course_seed = int(os.environ.get(PROBE_SEED_VARIABLE, "0") or 0)
+    return tuple(float(v) for v in np.random.default_rng([zlib.crc32(b"other table"), course_seed])
+                 .uniform(0.0, 2.0 * np.pi, 4))
+
+
+def table_factor(field: tuple[float, ...], h, mu) -> np.ndarray:
+    """1 + OTHER_TABLE_GROWTH h + OTHER_TABLE_WAVES sum_k sin(k pi h + a_k) cos(k pi (mu + 1) / 2 + b_k),
+    k = 1, 2, with field = (a_1, b_1, a_2, b_2): h in [0, 1] (fraction of T), mu in [-1, 1]."""
+    h, mu = np.asarray(h, dtype=np.float64), np.asarray(mu, dtype=np.float64)
+    waves = sum(np.sin(k * np.pi * h + field[2 * k - 2]) * np.cos(k * np.pi * (mu + 1.0) / 2.0 + field[2 * k - 1])
+                for k in (1, 2))
+    return 1.0 + OTHER_TABLE_GROWTH * h + OTHER_TABLE_WAVES * waves
+
+
 def with_other_table(probe_set: ProbeSet) -> ProbeSet:
     note = " ".join(filter(None, [probe_set.note, OTHER_TABLE_NOTE]))
     return dataclasses.replace(probe_set, table_scene=other_table_scene(probe_set.scene), note=note,
-                               table_growth=OTHER_TABLE_GROWTH)
+                               table_field=other_table_field())
 
 
 def other_table_to_top(scene: Scene, p, u) -> np.ndarray:
     """D(p -> top) along u as the other table holds it: other_table_scene(scene)'s depth times
-    1 + OTHER_TABLE_GROWTH h, h the altitude of p (fraction of T)."""
+    the table's field at (h, mu), h the altitude of p (fraction of T), mu = u . p / |p|."""
     p, u = np.atleast_2d(np.asarray(p, dtype=np.float64)), np.atleast_2d(np.asarray(u, dtype=np.float64))
-    h = (np.linalg.norm(p, axis=-1) - scene.planet.radius) / scene.thickness
-    return reference.optical_depth_to_top(other_table_scene(scene), p, u, order=96) * (1.0 + OTHER_TABLE_GROWTH * h)
+    r = np.linalg.norm(p, axis=-1)
+    h = (r - scene.planet.radius) / scene.thickness
+    mu = np.sum(p * u, axis=-1) / r
+    return (reference.optical_depth_to_top(other_table_scene(scene), p, u, order=96)
+            * table_factor(other_table_field(), h, mu))
 
 
 def other_table_depths(scene: Scene, a, b) -> np.ndarray:

@@ -36,7 +36,7 @@ from ..shader_source import ShaderSourceError
 from ..uniforms import scene_uniforms
 from .expected import ExpectedDataError, ExpectedSource, default_source, slug
 from .image_compare import compare_images, geometry_edges
-from .probes import ProbeSet, fmt, make_probe
+from .probes import ProbeSet, fmt, make_probe, table_factor
 from .reference_images import ReferenceImages
 from .spec import AssignmentSpec, TestSpec, interface_views, load_spec, load_specs
 from .standins import STANDIN_FILES, STANDINS, render_standin
@@ -192,7 +192,7 @@ class AssignmentGrader:
         textures = None
         if probe.needs_table:
             table = self.expected.table(probe.table_scene or probe.scene, Method.table_size)
-            textures = {"u_optical_depth_table": self.grown_table(table, probe.table_growth)}
+            textures = {"u_optical_depth_table": self.grown_table(table, probe.table_field)}
         uniforms = scene_uniforms(probe.scene, method, 1, 1)
         if probe.scale_fit is not None:
             uniforms["u_scale_fit"] = probe.scale_fit
@@ -205,16 +205,19 @@ class AssignmentGrader:
                               scene_defines(probe.scene, method))
         return judge_probe(test, probe, got[:, :probe.expected.shape[1]].astype(np.float64))
 
-    def grown_table(self, table, growth: float):
-        """The optical-depth table with each texel's depth times 1 + growth h, h = i / (width - 1)
-        the altitude of its column (optical_depth_table.glsl); the table itself for growth 0."""
-        if not growth:
+    def grown_table(self, table, field: tuple[float, ...]):
+        """The optical-depth table with each texel's depth times table_factor(field, h, mu) at
+        its altitude h = i / (width - 1) and cosine mu = 2 j / (height - 1) - 1
+        (optical_depth_table.glsl); the table itself for an empty field."""
+        if not field:
             return table
-        key = (table.glo, growth)
+        key = (table.glo, field)
         if key not in self._grown_tables:
             width, height = table.size
             depths = np.frombuffer(table.read(), np.float32).reshape(height, width)
-            grown = depths * (1.0 + growth * np.arange(width) / (width - 1))
+            h = np.arange(width) / (width - 1)
+            mu = 2.0 * np.arange(height) / (height - 1) - 1.0
+            grown = depths * table_factor(field, h[None, :], mu[:, None])
             texture = self.ctx.texture((width, height), 1, grown.astype(np.float32).tobytes(), dtype="f4")
             texture.filter, texture.repeat_x, texture.repeat_y = table.filter, False, False
             self._grown_tables[key] = texture
