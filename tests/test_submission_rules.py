@@ -188,6 +188,10 @@ def test_balanced_conditionals_are_accepted():
     "#define UNUSED HAS_MIE\n#define FLAG 1\n#if 0x10 > 2 && (1 << 3) == 8 && FLAG\n#endif\n",
     # the operand of defined is not expanded: its body may be any code
     "#define STEPS int(u_view_samples)\n#ifdef STEPS\n#elif defined(STEPS) || defined STEPS\n#endif\n",
+    # the file's own names before they are defined, and after #undef: undefined in every program alike
+    "#ifndef CAMERA_GLSL\n#define CAMERA_GLSL\nfloat f() { return 1.0; }\n#endif\n",
+    "#ifndef USE_SIMPSON\n#define USE_SIMPSON 1\n#endif\n#if USE_SIMPSON\n#endif\n",
+    "#define FOO 1\n#ifdef FOO\n#endif\n#undef FOO\n#ifdef FOO\n#elif FOO\n#endif\n",
 ])
 def test_conditions_on_the_files_own_macros_are_accepted(text):
     check(text)
@@ -203,7 +207,6 @@ def test_conditions_on_the_files_own_macros_are_accepted(text):
     ("#if __VERSION__ >= 330\n#endif\n", 1, "if", "__VERSION__"),
     ("#ifdef GL_ES\n#endif\n", 1, "ifdef", "GL_ES"),
     ("#define FOO 1\n#if FOO && \\\n    HAS_TERRAIN\n#endif\n", 2, "if", "HAS_TERRAIN"),
-    ("#ifndef USE_SIMPSON\n#define USE_SIMPSON 1\n#endif\n", 1, "ifndef", "USE_SIMPSON"),
     ("#define TWICE(x) ((x) * 2)\n#if TWICE(METHOD_LUT)\n#endif\n", 2, "if", "METHOD_LUT"),
     ("#define FLAG HAS_SHADOW\n#if FLAG\n#endif\n", 2, "if", "HAS_SHADOW (in the expansion of FLAG)"),
     ("#define ON(x) defined(x) || defined(RECORD)\n#define N 1\n#if ON(N)\n#endif\n", 3, "if",
@@ -214,10 +217,10 @@ def test_conditions_on_the_files_own_macros_are_accepted(text):
 ])
 def test_conditions_naming_anything_but_the_files_own_macros_are_refused(text, line, directive, name):
     message = refusal(text)
-    assert message.startswith(f"{DISPLAY}:{line}: #{directive} names {name}, which this file has not defined "
-                              f"above: the framework's macros differ between the programs a file is compiled "
+    assert message.startswith(f"{DISPLAY}:{line}: #{directive} names {name}, which this file does not "
+                              f"define: the framework's macros differ between the programs a file is compiled "
                               f"into"), message
-    assert message.endswith("may not test them; define your own switch above, e.g. #define USE_SIMPSON 1, "
+    assert message.endswith("may not test them; define your own switch, e.g. #define USE_SIMPSON 1, "
                             "and test that"), message
 
 
@@ -237,9 +240,11 @@ def test_line_and_file_macros_in_comments_and_longer_names_are_accepted():
 
 
 def test_an_undef_ends_a_macro_for_the_conditions_after_it():
-    message = refusal("#define FOO 1\n#ifdef FOO\n#endif\n#undef FOO\n#ifdef FOO\n#endif\n")
-    assert message.startswith(f"{DISPLAY}:5: #ifdef names FOO, which this file undefined at line 4: "), message
+    # After #undef FOO, the macro that expands to FOO names nothing of the file's any more.
     check("#define FOO 1\n#undef FOO\n#define FOO 2\n#if FOO == 2\n#endif\n")
+    message = refusal("#define B HAS_MIE\n#define A B\n#undef B\n#define B 1\n#if A\n#endif\n#undef B\n"
+                      "#define B HAS_MIE\n#if A\n#endif\n")
+    assert message.startswith(f"{DISPLAY}:9: #if names HAS_MIE (in the expansion of A -> B)"), message
 
 
 def test_conditions_on_long_macro_chains_are_refused_in_one_line():

@@ -18,10 +18,10 @@ the same way on every system:
    no macro of the framework's names; conditionals and comments closed inside the file; a
    `\\` line end only inside a directive; every macro the file defines is undefined at its end;
    the condition of an #if, #elif, #ifdef or #ifndef holds only numbers, operators, `defined`
-   and the macros the file has defined above it (in whichever branch) and not undefined
-   since, and the bodies of those it expands (not the operands of `defined`) no other names
-   either, parameters aside: never __VERSION__, GL_ES or a macro of the framework's
-   (check_condition); no __LINE__ or __FILE__ anywhere (check_position_macros);
+   and names the file itself defines (anywhere: an include guard tests its name before it is
+   defined, and such a name is undefined there in every program alike), and the bodies of the
+   macros it expands (not the operands of `defined`) no other names either, parameters
+   aside: never __VERSION__, GL_ES or a macro of the framework's (check_condition); no __LINE__ or __FILE__ anywhere (check_position_macros);
 4. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
    whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); macro
    bodies close the parentheses they open, and a macro call's arguments end before the next
@@ -288,7 +288,9 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
     defined: dict[str, None] = {}      # in order of definition
     open_conditions: list[tuple[int, bool]] = []     # (line of the #if, whether #else was seen)
     macros: dict[str, Macro] = {}       # the file's macros defined at this line
-    undefined_at: dict[str, int] = {}   # the line of the last #undef of each of the file's macros
+    # Every name the file defines somewhere: where one is not defined (yet, or any more) a
+    # condition finds it undefined in every program alike (an include guard, say).
+    own = {m.group(0) for d in directives if d.name == "define" for m in [_IDENTIFIER.match(d.rest)] if m}
     steps = [MAX_CHECK_STEPS]           # tokens the condition checks may still visit
     for d in directives:
         where = f"{display}:{d.line}"
@@ -316,12 +318,11 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
                     raise SubmissionRuleError(f"{where}: #undef {name}: a file may undefine only the "
                                               f"macros it defines itself")
                 macros.pop(name, None)
-                undefined_at[name] = d.line
             else:
                 macros[name] = parse_define(d, where)
                 defined[name] = None
         elif d.name in ("if", "ifdef", "ifndef"):
-            check_condition(d, where, macros, undefined_at, steps)
+            check_condition(d, where, macros, own, steps)
             open_conditions.append((d.line, False))
         elif d.name in ("elif", "else"):
             if not open_conditions or open_conditions[-1][1]:
@@ -330,7 +331,7 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
             if d.name == "else":
                 open_conditions[-1] = (open_conditions[-1][0], True)
             else:
-                check_condition(d, where, macros, undefined_at, steps)
+                check_condition(d, where, macros, own, steps)
         elif d.name == "endif":
             if not open_conditions:
                 raise SubmissionRuleError(f"{where}: #endif without an #if in the same file")
@@ -343,36 +344,38 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
 
 FRAMEWORK_SWITCHES = ("the framework's macros differ between the programs a file is compiled into (the "
                       "render, the probes, the scene tests), so a submission may not test them; define "
-                      "your own switch above, e.g. #define USE_SIMPSON 1, and test that")
+                      "your own switch, e.g. #define USE_SIMPSON 1, and test that")
 
 
-def check_condition(d: Directive, where: str, macros: dict[str, Macro], undefined_at: dict[str, int],
+def check_condition(d: Directive, where: str, macros: dict[str, Macro], own: set[str],
                     steps: list[int]) -> None:
     """Refuses a condition that names anything but `defined`, numbers, operators and the
-    file's own macros defined at this line, in it or in the expansion of those macros (with
-    their present bodies): then it takes the same branch in every program."""
+    file's own macros (`own`: those it defines anywhere), in it or in the expansion of the
+    macros defined at this line (with their present bodies): then it takes the same branch in
+    every program."""
     tokens = _TOKEN.findall(d.rest)
     if d.name in ("ifdef", "ifndef"):
         tokens = ["defined"] + tokens           # the name is tested, not expanded
     try:
-        found = foreign_name(tokens, macros, frozenset(), set(), steps)
+        found = foreign_name(tokens, macros, own, frozenset(), set(), steps)
     except MacroTooIntricate as exc:
         raise SubmissionRuleError(f"{where}: {exc}; write functions instead") from None
     if found is None:
         return
     name, through = found
     via = f" (in the expansion of {shorten(' -> '.join(through), 80)})" if through else ""
-    why = (f"which this file undefined at line {undefined_at[name]}" if name in undefined_at
-           else "which this file has not defined above")
-    raise SubmissionRuleError(f"{where}: #{d.name} names {shorten(name, 60)}{via}, {why}: {FRAMEWORK_SWITCHES}")
+    raise SubmissionRuleError(f"{where}: #{d.name} names {shorten(name, 60)}{via}, which this file does not "
+                              f"define: {FRAMEWORK_SWITCHES}")
 
 
-def foreign_name(tokens: list[str], macros: dict[str, Macro], params: frozenset[str], clean: set[str],
-                 steps: list[int], through: tuple[str, ...] = ()) -> tuple[str, tuple[str, ...]] | None:
+def foreign_name(tokens: list[str], macros: dict[str, Macro], own: set[str], params: frozenset[str],
+                 clean: set[str], steps: list[int],
+                 through: tuple[str, ...] = ()) -> tuple[str, tuple[str, ...]] | None:
     """The first name in `tokens` (or in the bodies of the macros they name, recursively) that
-    is neither `defined`, a parameter in `params`, nor one of `macros`, with the macros whose
-    expansion it is in; None if there is none. The operand of `defined` is not expanded.
-    `clean`: macros already found to have none. Counts the tokens visited down from steps[0]."""
+    is neither `defined`, a parameter in `params`, one of `macros` nor one of the file's `own`
+    names, with the macros whose expansion it is in; None if there is none. The operand of
+    `defined` is not expanded. `clean`: macros already found to have none. Counts the tokens
+    visited down from steps[0]."""
     steps[0] -= len(tokens) + 1
     if steps[0] < 0:
         raise MacroTooIntricate("the file's macros take too long to check")
@@ -387,12 +390,16 @@ def foreign_name(tokens: list[str], macros: dict[str, Macro], params: frozenset[
             operand = token == "defined"
             continue
         if token not in macros:
-            return token, through
+            if token not in own:
+                return token, through
+            operand = False
+            continue                    # the file's own name, undefined here in every program
         if operand or token in through or token in clean:
             operand = False
             continue                    # not expanded, or not again inside its own expansion
         macro = macros[token]
-        found = foreign_name(macro.body, macros, frozenset(macro.params or ()), clean, steps, through + (token,))
+        found = foreign_name(macro.body, macros, own, frozenset(macro.params or ()), clean, steps,
+                             through + (token,))
         if found is not None:
             return found
         clean.add(token)
