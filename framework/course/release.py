@@ -259,9 +259,10 @@ def _tracked(project: Path) -> set[str] | None:
     return {name for name in listed.stdout.decode("utf-8", errors="replace").split("\0") if name}
 
 
-def _copy_framework(source: Path, target: Path) -> list[str]:
+def _copy_framework(source: Path, target: Path, tracked: set[str] | None) -> list[str]:
+    """The framework's tracked text files into `target` (`tracked`: _tracked's), but for the
+    staff's; returns the files left out for not being text."""
     skipped = []
-    tracked = _tracked(source.parent)
     withheld = {f"framework/shaders/{name}" for name in staff_only_shaders(source / "shaders")} | STAFF_ONLY_FILES
     for path in sorted(source.rglob("*")):
         relative = path.relative_to(source)
@@ -312,7 +313,8 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
             if (project / name).is_file():
                 shutil.copyfile(project / name, partial / name)
         shutil.copyfile(STUDENT_README, partial / "README.md")
-        skipped = _copy_framework(project / "framework", partial / "framework")
+        tracked = _tracked(project)
+        skipped = _copy_framework(project / "framework", partial / "framework", tracked)
         write_public_specs(partial / SPECS_RELATIVE, SPEC_DIR)
         (partial / "assignments").mkdir()
         for name, text in expected_stubs(solutions).items():
@@ -320,7 +322,6 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
         handout = ASSIGNMENTS_DIR / "README.md"
         if handout.is_file():
             shutil.copyfile(handout, partial / "assignments" / "README.md")
-        tracked = _tracked(project)
         figures = sorted(p for p in (project / FIGURES_RELATIVE).glob("*.png")
                          if tracked is None or (FIGURES_RELATIVE / p.name).as_posix() in tracked)
         if figures:
