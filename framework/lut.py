@@ -4,6 +4,7 @@ from __future__ import annotations
 import dataclasses
 
 import moderngl
+import numpy as np
 
 from .programs import ProgramCache
 from .scene import Scene
@@ -11,6 +12,17 @@ from .uniforms import set_uniforms
 
 TABLE_PATH_SAMPLES = 512      # midpoint samples along each table path (the builders)
 
+
+def table_texture(ctx: moderngl.Context, size: tuple[int, int],
+                  depths: np.ndarray | None = None) -> moderngl.Texture:
+    """An optical-depth table's texture, `size` texels (altitude x cosine), filtered linearly and
+    clamped at its edges as optical_depth_table.glsl reads it; with `depths` ((cosine, altitude)
+    float array) as its contents."""
+    data = None if depths is None else np.ascontiguousarray(depths, dtype=np.float32).tobytes()
+    texture = ctx.texture(size, 1, data, dtype="f4")
+    texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+    texture.repeat_x = texture.repeat_y = False
+    return texture
 
 class OpticalDepthTables:
     """D(h, mu) tables as float textures, keyed by the atmosphere, planet and table size."""
@@ -31,9 +43,7 @@ class OpticalDepthTables:
 
     def _build(self, program: moderngl.Program, scene: Scene, size: tuple[int, int]) -> moderngl.Texture:
         a = scene.atmosphere
-        texture = self.ctx.texture(size, 1, dtype="f4")
-        texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
-        texture.repeat_x = texture.repeat_y = False
+        texture = table_texture(self.ctx, size)
         framebuffer = self.ctx.framebuffer(color_attachments=[texture])
         set_uniforms(program, {
             "u_resolution": (float(size[0]), float(size[1])),

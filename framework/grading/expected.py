@@ -36,6 +36,7 @@ import moderngl
 import numpy as np
 
 from ..layout import is_release
+from ..lut import table_texture
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
 from .reference_images import ReferenceImages
@@ -162,11 +163,7 @@ class StoredExpected:
                 raise ExpectedDataError(f"no stored optical-depth table for this atmosphere and size "
                                         f"{size[0]}x{size[1]}: make the release again")
             data = np.load(self.folder / self.manifest["tables"][key])
-            texture = self.ctx.texture((data.shape[1], data.shape[0]), 1,
-                                       np.ascontiguousarray(data, dtype=np.float32).tobytes(), dtype="f4")
-            texture.filter = (moderngl.LINEAR, moderngl.LINEAR)     # as lut.py builds it
-            texture.repeat_x = texture.repeat_y = False
-            self._tables[key] = texture
+            self._tables[key] = table_texture(self.ctx, (data.shape[1], data.shape[0]), data)
         return self._tables[key]
 
     def images(self, assignment: str, test_name: str, scene: Scene, method: Method,

@@ -28,6 +28,7 @@ from ..probe import Prober, probe_source
 from ..glsl_interface import defined_functions
 from ..methods import method_info
 from ..layout import ASSIGNMENTS
+from ..lut import table_texture
 from ..programs import scene_defines
 from ..renderer import Renderer
 from ..scene import Method
@@ -217,10 +218,8 @@ class AssignmentGrader:
             depths = np.frombuffer(table.read(), np.float32).reshape(height, width)
             h = np.arange(width) / (width - 1)
             mu = 2.0 * np.arange(height) / (height - 1) - 1.0
-            grown = depths * table_factor(field, h[None, :], mu[:, None])
-            texture = self.ctx.texture((width, height), 1, grown.astype(np.float32).tobytes(), dtype="f4")
-            texture.filter, texture.repeat_x, texture.repeat_y = table.filter, False, False
-            self._grown_tables[key] = texture
+            self._grown_tables[key] = table_texture(self.ctx, (width, height),
+                                                    depths * table_factor(field, h[None, :], mu[:, None]))
         return self._grown_tables[key]
 
     # -- scene tests -----------------------------------------------------------------------
