@@ -160,6 +160,13 @@ class Chooser:
                                  if loop_limit_warning(self.renderer.ctx, m) is None]
         return self._models[key]
 
+    def best(self, scene: Scene, max_error: float, size: tuple[int, int], methods: list[str] | None = None,
+             table_size: tuple[int, int] = Method.table_size) -> dict[str, tuple[Method, float]]:
+        """Each method's cheapest modelled configuration within max_error on a thumbnail of
+        `size` (else its most accurate), with its modelled error: {name: (method, error)}."""
+        return {name: cheapest_within(self.model(scene, name, size, table_size), max_error)
+                for name in methods or names()}
+
     def frame_ms(self, scene: Scene, methods: list[Method], size: tuple[int, int]) -> list[float]:
         """Median frame times at `size`, timed round robin."""
         times = self.bench.time([self.bench.job(scene, m, *size) for m in methods]) if methods else []
@@ -176,7 +183,7 @@ class Chooser:
         check_size = thumbnail(width, height, CHECK_PIXELS)
         timing_size = thumbnail(width, height, TIMING_SIZE[0] * TIMING_SIZE[1])
         models = {name: self.model(scene, name, model_size, table_size) for name in methods or names()}
-        best = [cheapest_within(model, max_error) for model in models.values()]
+        best = list(self.best(scene, max_error, model_size, list(models), table_size).values())
         # Only those within the target are ranked by time: the others by their error.
         within = [m for m, e in best if e <= max_error]
         times = dict(zip(within, self.frame_ms(scene, within, timing_size)))

@@ -14,10 +14,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..accuracy import Chooser, cheapest_within
+from ..accuracy import Chooser
 from ..cli import parse_size
 from ..gl_context import create_context, renderer_name
-from ..methods import names
 from ..renderer import Renderer
 from ..scene import Method, preset
 from .config import PRESETS as BENCH_PRESETS
@@ -29,12 +28,7 @@ TARGET_SPEEDUPS = {0.01: (3.0, 5.0), 0.001: (10.0,)}     # what issues 11 and 12
 
 def cheapest_per_method(chooser: Chooser, scene, target: float, size) -> dict[str, tuple[Method, float]]:
     """Each method's cheapest configuration within `target` at `size` (absent if none is)."""
-    found = {}
-    for name in names():
-        method, error = cheapest_within(chooser.model(scene, name, size, Method.table_size), target)
-        if error <= target:
-            found[name] = (method, error)
-    return found
+    return {name: found for name, found in chooser.best(scene, target, size).items() if found[1] <= target}
 
 
 def table(chooser: Chooser, target: float, error_size, size) -> list[str]:
