@@ -14,6 +14,11 @@ Two users share this module:
   target, then check the fastest on a larger thumbnail (the requested size where that is
   smaller) and escalate, to more samples of the same method and then to the next method, until
   a check meets the target.
+
+Both rank a method that tests the planet's shadow once per sample (slow, lut, skyview) after
+every other method within the target where the shadow may be in view
+(programs.view_may_see_shadow): within the target on average, it still draws bands along the
+shadow's edge (framework/banding.py) that a split or a table does not.
 """
 from __future__ import annotations
 
@@ -24,6 +29,7 @@ from dataclasses import dataclass
 
 from .bench.measure import Bench
 from .methods import method_info, names
+from .programs import view_may_see_shadow
 from .renderer import Frame, Renderer, loop_limit_warning
 from .scene import Method, Scene
 
@@ -58,6 +64,7 @@ class Choice:
     configurations: int = 0         # configurations the choice measured (a Chooser's)
     escalations: int = 0            # checks that failed before this one
     seconds: float = 0.0            # how long choosing took
+    bands: bool = False             # tests the shadow per sample, and the shadow may be in view
 
     def describe(self, scene_name: str) -> str:
         """One line: what was chosen, for which target, and the error measured."""
@@ -87,11 +94,16 @@ def measure(renderer: Renderer, scene: Scene, methods: list[Method],
     return [Measured(m, e, t, error_size, timing_size) for m, e, t in zip(methods, errors, times)]
 
 
-def ranked(measured: list[Measured], max_error: float) -> list[Choice]:
-    """Those within max_error fastest first, then the others, most accurate first."""
+def ranked(measured: list[Measured], max_error: float, shadow_in_view: bool) -> list[Choice]:
+    """Those within max_error fastest first, then the others, most accurate first. Where the
+    planet's shadow may be in view, those within max_error that test it per sample (they band
+    there) come after the other methods within it."""
     choices = [Choice(m.method, m.mean_error, m.ms, max_error, m.mean_error <= max_error,
-                      m.error_size, m.timing_size) for m in measured]
-    return sorted(choices, key=lambda c: (not c.met, c.ms if c.met else c.mean_error))
+                      m.error_size, m.timing_size,
+                      bands=shadow_in_view and method_info(m.method.name).shadow_per_sample)
+               for m in measured]
+    return sorted(choices, key=lambda c: (not c.met, c.met and c.bands,
+                                          c.ms if c.met else c.mean_error))
 
 
 def thumbnail(width: int, height: int, pixels: int) -> tuple[int, int]:
@@ -188,7 +200,7 @@ class Chooser:
         within = [m for m, e in best if e <= max_error]
         times = dict(zip(within, self.frame_ms(scene, within, timing_size)))
         ranking = ranked([Measured(m, e, times.get(m, math.nan), model_size, timing_size)
-                          for m, e in best], max_error)
+                          for m, e in best], max_error, view_may_see_shadow(scene))
         checked = []
         for method in check_order(ranking, models):
             error = self.bench.error(scene, method, *check_size).mean_relative
@@ -200,7 +212,8 @@ class Chooser:
         configurations = sum(len(model) for model in models.values()) + len(checked)
         return Choice(method, error, ms, max_error, error <= max_error, check_size, timing_size,
                       configurations, len(checked) - 1 if error <= max_error else len(checked),
-                      time.perf_counter() - started)
+                      time.perf_counter() - started,
+                      view_may_see_shadow(scene) and method_info(method.name).shadow_per_sample)
 
 
 @contextmanager

@@ -40,6 +40,8 @@ class MethodInfo:
     scale_fit: bool = False       # whether it evaluates scale() (O'Neil's or a fitted one)
     fitted_scale: bool = False    # whether its scale() is always the one fitted to the scene
     shadow_split: bool = False    # splits the view ray at the planet's shadow (HAS_SHADOW)
+    shadow_per_sample: bool = False   # tests the shadow once per sample: its picture steps
+                                      # (bands) where the shadow's edge is in view
     course: bool = False          # one of the assignments' methods (solutions/)
     bonus: str = ""               # the bonus assignment whose file holds its integral
     staff_only: bool = False      # withheld from a student release (see the module's note)
@@ -56,11 +58,12 @@ class MethodInfo:
 ALL_METHODS: tuple[MethodInfo, ...] = (
     MethodInfo("slow", "scattering_slow.glsl", "METHOD_SLOW",
                "Nishita's nested sums, midpoint rule, shadow tested per sample",
-               "N (2M + 1) density evaluations", light_samples=True, course=True),
+               "N (2M + 1) density evaluations", light_samples=True, shadow_per_sample=True,
+               course=True),
     MethodInfo("lut", "scattering_lut.glsl", "METHOD_LUT",
                "outer sum with optical depths from a D(h, mu) table, mu uniform",
                "N density evaluations, 2N + 2 table reads", table_builder="lut_build.frag",
-               course=True),
+               shadow_per_sample=True, course=True),
     MethodInfo("closed", "scattering_closed_form.glsl", "METHOD_CLOSED_FORM",
                "O'Neil's scale() closed form; no planet shadow, valid up to 90 degrees",
                "N density evaluations, 2N + 2 scale() calls", scale_fit=True, course=True),
@@ -82,7 +85,7 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
                "Hillaire's sky-view table, ray-marched (N samples) every frame for the camera "
                "inside the atmosphere; from space, the ray march per pixel",
                "1 sky-view read, 2-4 optical-depth reads (from space: the LUT's march)",
-               table_builder="lut_build.frag", bonus="skyview"),
+               table_builder="lut_build.frag", shadow_per_sample=True, bonus="skyview"),
     MethodInfo("lut_horizon", "scattering_lut_horizon.glsl", "METHOD_LUT_HORIZON",
                "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "
                "the air only, outer sum over the sunlit parts of the view ray",

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from framework import reference
-from framework.accuracy import Chooser, Choice, check_order
+from framework.accuracy import Chooser, Choice, Measured, check_order, ranked
 from framework.cli import main
 from framework.metrics import compare
 from framework.renderer import loop_iterations
@@ -87,6 +87,22 @@ def test_check_order_escalates_to_more_samples_then_the_next_method():
     ranking = [_choice(lut[2], 0.008), _choice(closed[0], 0.009)]
     # lut N=16 is modelled no better than N=8: skipped; after three steps the next method.
     assert check_order(ranking, models) == [lut[2], lut[4], lut[5], closed[0]]
+
+
+def test_a_method_testing_the_shadow_per_sample_ranks_last_where_the_shadow_is_in_view():
+    # Hand-made figures: the slow integral and the LUT are faster and within the target, but
+    # they test the shadow per sample; the precomputed table and the Chapman form do not.
+    slow, lut = Method("slow", 4, 4), Method("lut", 4)
+    table, chapman, closed = Method("precomputed", 4), Method("closed_chapman", 4), Method("closed", 4)
+    measured = [Measured(slow, 0.005, 2.0), Measured(lut, 0.006, 1.0), Measured(table, 0.004, 3.0),
+                Measured(chapman, 0.009, 4.0), Measured(closed, 0.3, 0.5)]
+    shadowed = ranked(measured, 0.01, shadow_in_view=True)
+    assert [c.method for c in shadowed] == [table, chapman, lut, slow, closed]
+    assert [c.bands for c in shadowed] == [False, False, True, True, False]
+    assert all(c.met for c in shadowed[:4]) and not shadowed[4].met
+    lit = ranked(measured, 0.01, shadow_in_view=False)
+    assert [c.method for c in lit] == [lut, slow, table, chapman, closed]
+    assert not any(c.bands for c in lit)
 
 
 def _one_line(text: str) -> str:

@@ -685,7 +685,7 @@ def test_automatic_choice_meets_the_target_measured_against_the_reference(gl):
     renderer, scene = Renderer(gl), preset("from_space")
     methods = [Method("closed", 1), Method("lut", 8), Method("slow", 8, 8)]
     measured = measure(renderer, scene, methods)
-    choices = ranked(measured, 0.01)
+    choices = ranked(measured, 0.01, shadow_in_view=False)
     assert sorted(c.method.label for c in choices) == sorted(m.label for m in methods)
     truth = reference.render(scene, *ERROR_SIZE)
     for c in choices:
@@ -694,7 +694,7 @@ def test_automatic_choice_meets_the_target_measured_against_the_reference(gl):
     met = [c for c in choices if c.met]
     assert met and all(c.mean_error <= 0.01 for c in met) and choices[:len(met)] == met
     assert [c.ms for c in met] == sorted(c.ms for c in met)
-    nothing = ranked(measured, 1e-12)
+    nothing = ranked(measured, 1e-12, shadow_in_view=False)
     assert not nothing[0].met and nothing[0].mean_error == min(c.mean_error for c in choices)
 
 

@@ -13,6 +13,7 @@ from PIL import Image
 
 from ..heat_scale import LEGEND
 from ..image import DEFAULT_TONE_MAP
+from ..programs import view_may_see_shadow
 from ..scene import Method, Scene, SceneError, scene_to_toml
 from . import controls
 from .choice import DEFAULT_MAX_ERROR, Choice, Measured, measure, pair, ranked, timed_at
@@ -142,7 +143,8 @@ class DemoApp:
         if scene not in self.measured:
             self.measured[scene] = measure(self.compositor.own.renderer, scene)
         choices = timed_at(self.compositor.own.renderer, scene,
-                           ranked(self.measured[scene], state.max_error),
+                           ranked(self.measured[scene], state.max_error,
+                                  view_may_see_shadow(scene)),
                            self.window.framebuffer_size, self.window_times)
         self.choices = pair(choices)
         left, right = self.choices

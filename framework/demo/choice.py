@@ -51,7 +51,8 @@ def timed_at(renderer: Renderer, scene: Scene, choices: list[Choice], size: tupl
     met = [c for c in choices if c.met]
     if not met or size[0] * size[1] <= TIMING_SIZE[0] * TIMING_SIZE[1]:
         return choices
-    racing = [c for c in met if c.ms <= CLOSE_RACE * met[0].ms]
+    # A method that bands in this view races only others that do (ranked puts them last).
+    racing = [c for c in met if c.ms <= CLOSE_RACE * met[0].ms and c.bands == met[0].bands]
     missing = [c.method for c in racing if (scene, c.method, size) not in times]
     if missing:
         bench = Bench(renderer, warmup=1, frames=5)
