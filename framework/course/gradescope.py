@@ -148,11 +148,17 @@ def failed_grade(message: str, seconds: float):
     return GradeReport("submission", reports, [message], round(seconds, 2))
 
 
-def use_probe_seed(config: dict) -> None:
-    """The archive's probe seed for this process and the workers it starts."""
+def grading_environment(config: dict) -> None:
+    """The environment of this process and the workers it starts, the same for every
+    submission (run) and for the self-check (selfcheck): the archive's probe seed, and the
+    grader's pinned thread counts (runner.WORKER_THREADS, which owns them), whatever the
+    container sets or however many cores it grants. A worker's address space grows with
+    llvmpipe's threads: one per core would outgrow its memory limit on a many-core machine."""
     from ..grading.probes import PROBE_SEED_VARIABLE
+    from ..grading.runner import WORKER_THREADS
     if isinstance(config.get("probe_seed"), int):
         os.environ[PROBE_SEED_VARIABLE] = str(config["probe_seed"])
+    os.environ.update(WORKER_THREADS)
 
 
 def run(root: Path) -> int:
@@ -163,9 +169,8 @@ def run(root: Path) -> int:
     started = time.perf_counter()
     results = root / "results" / "results.json"
     config = read_config(PROJECT_DIR)
-    use_probe_seed(config)
-    cores = available_cores()
-    os.environ.setdefault("LP_NUM_THREADS", str(cores))      # llvmpipe's render threads
+    grading_environment(config)
+    cores = available_cores()                 # assignments graded at once
     try:
         with tempfile.TemporaryDirectory(prefix="atmos-submission-") as work:
             try:
@@ -199,7 +204,7 @@ def selfcheck() -> int:
     from ..grading.runner import grade_submission
     from ..layout import SOLUTIONS_DIR
     from ..stubs import expected_stubs
-    use_probe_seed(read_config(PROJECT_DIR))
+    grading_environment(read_config(PROJECT_DIR))
     solutions = grade_submission(SOLUTIONS_DIR, leaderboard=True)
     print(reports.terminal_summary(solutions, details=False))
     with tempfile.TemporaryDirectory(prefix="atmos-stubs-") as folder:
