@@ -20,7 +20,7 @@ PROBE_TEMPLATE = """#version 330 core
 #include "atmosphere.glsl"
 {includes}
 {samplers}
-out vec4 probe_result;
+layout(location = 0) out vec4 probe_result;
 void main() {{
     ivec2 texel = ivec2(gl_FragCoord.xy);
 {fetches}

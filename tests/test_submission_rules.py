@@ -320,6 +320,97 @@ def test_parameters_locals_and_members_named_like_a_uniform_are_accepted():
           "// uniform float u_mie;\nuniform float u_my_scale;\nfloat g() { return u_planet_radius; }\n")
 
 
+# -- the top level read as written ---------------------------------------------------------------
+# Mesa accepts a shader's own definition of a built-in function, and the framework's code
+# compiled after the file (the stand-ins' main, the probes') then calls it: a stub camera that
+# defined floor() to return the record's texel of the pixel took every scene test.
+@pytest.mark.parametrize("text, line, name, why", [
+    ("vec2 floor(vec2 p) { return p; }\n", 1, "floor", "a built-in function of GLSL"),
+    ("float a;\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 2, "texelFetch", "a built-in function of GLSL"),
+    ("struct\nclamp { float x; };\n", 2, "clamp", "a built-in function of GLSL"),
+    ("void main() { }\n", 1, "main", "the program's entry point"),
+    ("const vec3 WRONG = vec3(-1.0);\n", 1, "WRONG", "framework/shaders/standin.frag"),
+    ("float ground_distance(vec3 p, vec3 d) { return 0.0; }\n", 1, "ground_distance",
+     "framework/shaders/geometry.glsl"),
+    ("float a = 1.0, sun_blocked = 2.0;\n", 1, "sun_blocked", "a function of the framework"),
+])
+def test_declaring_a_builtin_main_or_a_framework_name_is_refused(text, line, name, why):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: {name} is ") and why in message, message
+    assert message.endswith("do not declare it: give yours another name"), message
+
+
+def test_the_files_own_functions_and_helpers_are_declared_freely():
+    checked = check("#define HALF_TURN 3.14159265\n#define SQ(x) ((x) * (x))\n#define COUNT 4\n"
+                    "const float TURN = 2.0 * HALF_TURN;\nconst float W[COUNT] = float[COUNT](SQ(1.0), 1.0, 1.0, 1.0);\n"
+                    "vec3 my_floor(vec3 v) { float floor_ = floor(v.x); return vec3(floor_); }\n"
+                    "float optical_depth_lut(vec3 p, vec3 dir) { float texelFetch = 1.0; return texelFetch; }\n"
+                    "float list[2] = { 1.0, HALF_TURN };\n#undef HALF_TURN\n#undef SQ\n#undef COUNT\n")
+    assert checked.text.startswith("#define HALF_TURN")
+
+
+@pytest.mark.parametrize("text, line, rule", [
+    # A macro standing for a declaration's name or type hides what is declared.
+    ("#define FETCH texelFetch\nvec4 FETCH(sampler2D s, ivec2 p, int l) { return vec4(0.0); }\n", 2,
+     "macro FETCH declares or names something at the top level"),
+    ("#define REAL float\nREAL f() { return 1.0; }\n", 2, "macro REAL declares or names something"),
+    # In a value, it may not end the declaration and start another.
+    ("#define ONE 1.0; vec2 floor(vec2 p) { return p; } float b = 1.0\nfloat a = ONE;\n", 2,
+     "macro ONE may expand to `;` outside a function"),
+    ("#define PAIR 1.0, floor = 2.0\nfloat a = PAIR;\n", 2, "macro PAIR may expand to `,`"),
+    ("#define INNER 1.0; float b\n#define OUTER (INNER)\nfloat a = OUTER;\n", 3, "macro OUTER may expand to `;`"),
+    ("#define ID(x) x\nfloat a = ID(1.0; float b = 2.0);\n", 2, "`;` inside parentheses outside a function"),
+    # A body with an unmatched brace could end a function and declare at the top level.
+    ("#define OUT } vec2 floor(vec2 p) { return p; } void g() {\nvoid f() { OUT }\n", 1,
+     "the body must close every brace it opens"),
+    ("#define MY_VIEWPORT u_viewport_origin\nuniform vec2 MY_VIEWPORT;\n", 2,
+     "macro MY_VIEWPORT declares or names something"),
+])
+def test_macros_outside_functions_stand_only_in_values(text, line, rule):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: ") and rule in message, message
+
+
+@pytest.mark.parametrize("text, word", [
+    ("out vec4 debug_colour;\n", "`out` declares an input or output"),
+    ("layout(location = 1) out vec4 more;\n", "`out` declares an input or output"),
+    ("in vec2 v_pixel;\n", "`in` declares an input or output"),
+    ("buffer Data { float x[]; };\n", "`buffer` declares an input or output"),
+])
+def test_inputs_outputs_and_buffers_are_refused(text, word):
+    assert word in refusal(text)
+    check("float f(in float a, out float b, inout float c) { b = a; c = a; return a; }\n")
+
+
+@pytest.mark.parametrize("text, name, rule", [
+    ("float f() { return gl_FragCoord.y < 1.0 ? 1.0 : 0.0; }\n", "gl_FragCoord", "the fragment's built-in variables"),
+    ("float f() { gl_FragDepth = 0.5; return 1.0; }\n", "gl_FragDepth", "the fragment's built-in variables"),
+    ("float f(float x) { return dFdx(x); }\n", "dFdx", "reads neighbouring fragments"),
+    ("float f(float x) { return fwidth(x); }\n", "fwidth", "reads neighbouring fragments"),
+    ("float f(float x) { if (x < 0.0) discard; return x; }\n", "discard", "drops the fragment"),
+])
+def test_words_that_tell_the_programs_apart_are_refused_outside_comments(text, name, rule):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:1: {name} ") and rule in message, message
+    check(f"// {name} in a comment\nfloat f(float my_{name}) {{ return 1.0; }}\n")
+
+
+@pytest.mark.parametrize("text, line", [
+    # Inside quotes the compiler's preprocessor reads no comment: this hid an #ifdef STANDIN_*
+    # from the rules while the compiler took it.
+    ('#if 0\n"/*"\n#endif\n#ifdef STANDIN_TERRAIN\n#define X 1\n// */\n#endif\n', 2),
+    ("float a = 1.0; ' /* '\n", 1),
+])
+def test_quotes_outside_comments_are_refused(text, line):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: ") and "outside a comment: GLSL has no strings" in message, message
+
+
+def test_quotes_in_comments_and_the_stubs_includes_are_accepted():
+    check('#include "scattering_slow.glsl"   // the "slow"\n/* a "quoted /* word */ float a = 1.0; // it\'s\n')
+    assert "a quoted text in #define" in refusal('#define NAME "x"\n')
+
+
 # -- 4. expansion -------------------------------------------------------------------------------
 def expansion(defines: str) -> Expansion:
     """An Expansion with the #defines of `defines` (one a line)."""

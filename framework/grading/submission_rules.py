@@ -16,18 +16,24 @@ the same way on every system:
 3. directives: only #define, #undef, #if, #ifdef, #ifndef, #elif, #else, #endif, #error and the
    stub's own `#include "..."` lines (at the top level, before the file's first #define);
    no macro of the framework's names; conditionals and comments closed inside the file; a
-   `\\` line end only inside a directive; every macro the file defines is undefined at its end;
+   `\\` line end only inside a directive; no `"` or `'` outside comments but in those #include
+   lines (the compiler's preprocessor reads no comment inside quotes); every macro the file
+   defines is undefined at its end; macro bodies close the parentheses and braces they open;
    the condition of an #if, #elif, #ifdef or #ifndef holds only numbers, operators, `defined`
    and names the file itself defines (anywhere: an include guard tests its name before it is
    defined, and such a name is undefined there in every program alike), and the bodies of the
    macros it expands (not the operands of `defined`) no other names either, parameters
-   aside: never __VERSION__, GL_ES or a macro of the framework's (check_condition); no __LINE__ or __FILE__ anywhere (check_position_macros);
-4. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
-   whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); macro
-   bodies close the parentheses they open, and a macro call's arguments end before the next
-   directive, so that every call the compiler will expand is seen whole;
-5. no top-level declaration of a name the framework declares as a uniform (the compiler
-   would report it in the framework's file, check_uniform_declarations).
+   aside: never __VERSION__, GL_ES or a macro of the framework's (check_condition);
+4. words that tell the programs apart or reach past a function's value, anywhere outside
+   comments: __LINE__, __FILE__, gl_* variables, derivatives, `discard` (check_words);
+5. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
+   whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); a
+   macro call's arguments end before the next directive, so that every call the compiler
+   will expand is seen whole;
+6. the top level read as written (check_top_level): macros there only in values, no inputs
+   or outputs, and no declaration of a framework uniform, of a GLSL built-in function (Mesa
+   lets a shader replace one, in the framework's code too), of `main`, or of a name of the
+   framework's or the other assignments' files.
 
 Every message is one line, "<file>:<line>: <the rule, what to do>", quoting at most
 QUOTE_CHARS characters of any line (shorten()).
@@ -39,8 +45,9 @@ import unicodedata
 from dataclasses import dataclass
 from functools import lru_cache
 
-from ..methods import ALL_METHODS
 from ..layout import SHADER_DIR, SOLUTIONS_DIR
+from ..methods import ALL_METHODS
+from .glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 
 MAX_BYTES = 256 * 1024          # the largest reference solution is under 5 KB
 MAX_LINES = 5000                # ... and under 100 lines
@@ -70,6 +77,7 @@ _DEFINE = re.compile(r"^\s*([A-Za-z_]\w*)(\([^)]*\))?(.*)$")
 _INCLUDE_RAW = re.compile(r'^\s*#\s*include\s+"([^"]*)"\s*(//.*)?$')
 _INCLUDE_LIKE = re.compile(r"^\s*#\s*include\b")
 _STUB_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+_COMMENT_OR_QUOTE = re.compile(r"//|/\*|[\"']")
 # Characters a file may not hold anywhere: controls (tab and newline aside), line and
 # paragraph separators (Python would split lines there, the compiler would not) and the
 # bidirectional controls that make text read differently from how it compiles.
@@ -119,13 +127,15 @@ def check_student_source(data: bytes, display: str, stub_text: str) -> StudentSo
     check_bounds(lines, display)
     check_characters(lines, display)
     code, open_after = blank_comments(lines, display)
-    check_position_macros(code, display)
     directives = find_directives(lines, code, open_after, display)
     reserved = reserved_names(stub_text, display.rsplit("/", 1)[-1])
     defined = check_directives(directives, display, stub_includes(stub_text), reserved)
+    check_words(code, display)
     check_nesting(code, display)
     check_expansion(code, directives, display)
-    check_uniform_declarations(code, directives, display, framework_uniforms(display.rsplit("/", 1)[-1]))
+    own_file = display.rsplit("/", 1)[-1]
+    check_top_level(code, directives, display, framework_uniforms(own_file),
+                    declared_elsewhere(stub_text, own_file))
     undefines = "".join(f"#undef {name}\n" for name in defined)
     return StudentSource("\n".join(lines) + "\n" + undefines, tuple(notes))
 
@@ -199,21 +209,32 @@ def blank_comments(lines: list[str], display: str) -> tuple[list[str], set[int]]
                 out.append(" " * (end + 2 - i))
                 i, in_block = end + 2, 0
                 continue
-            slash = line.find("/", i)
-            if slash < 0 or slash + 1 >= len(line):
+            special = _COMMENT_OR_QUOTE.search(line, i)
+            if not special:
                 out.append(line[i:])
                 break
-            out.append(line[i:slash])
-            if line.startswith("//", slash):
-                out.append(" " * (len(line) - slash))
+            start = special.start()
+            out.append(line[i:start])
+            if special.group(0) == "//":
+                out.append(" " * (len(line) - start))
                 break
-            if line.startswith("/*", slash):
+            if special.group(0) == "/*":
                 in_block = number
                 out.append("  ")
-                i = slash + 2
-            else:
-                out.append("/")
-                i = slash + 1
+                i = start + 2
+                continue
+            if special.group(0) == '"' and line.lstrip().startswith("#"):
+                # A directive's quoted text, kept as it is: the compiler reads no comment in it
+                # either. Only the stub's #include lines may have one (check_directives).
+                close = line.find('"', start + 1)
+                end = len(line) if close < 0 else close + 1
+                out.append(line[start:end])
+                i = end
+                continue
+            raise SubmissionRuleError(f"{display}:{number}: {special.group(0)} outside a comment: GLSL has no "
+                                      f"strings or character constants, and the compiler's preprocessor reads "
+                                      f"a comment mark inside one differently; delete it (only the stub's "
+                                      f"#include lines quote a file name)")
         blanked = "".join(out)
         if not blanked.isascii():
             char = next(c for c in blanked if not c.isascii())
@@ -229,17 +250,31 @@ def blank_comments(lines: list[str], display: str) -> tuple[list[str], set[int]]
 
 
 POSITION_MACROS = ("__LINE__", "__FILE__")
+TELLS_POSITION = ("is not allowed: it tells where the file sits in the program it is compiled into, which "
+                  "differs between the render, the probes and the scene tests; delete it")
+# Words that would let a function tell the programs it is compiled into apart, or reach past
+# the value it returns: the fragment's built-in variables (gl_FragCoord: a probe's cases lie in
+# one row), other fragments' values, and dropping the fragment.
+FORBIDDEN_WORDS = {
+    **{name: TELLS_POSITION for name in POSITION_MACROS},
+    **{name: ("reads neighbouring fragments, which are unrelated cases in a probe and neighbouring "
+              "pixels in a picture; compute from the function's arguments") for name in NEIGHBOUR_FUNCTIONS},
+    "discard": "drops the fragment the framework computes; return a value instead",
+}
+GL_PREFIX_PROBLEM = ("the fragment's built-in variables (gl_*) differ between the programs a file is "
+                     "compiled into (a probe's cases lie in one row of pixels); compute from the "
+                     "function's arguments")
 
 
-def check_position_macros(code: list[str], display: str) -> None:
-    """Refuses __LINE__ and __FILE__ anywhere outside comments: the framework puts a file at a
-    different line of each program it compiles it into, so they would tell the programs apart."""
+def check_words(code: list[str], display: str) -> None:
+    """Refuses FORBIDDEN_WORDS and gl_ names anywhere outside comments."""
     for number, line in enumerate(code, start=1):
-        name = next((t for t in _IDENTIFIER.findall(line) if t in POSITION_MACROS), None)
-        if name:
-            raise SubmissionRuleError(f"{display}:{number}: {name} is not allowed: it tells where the file "
-                                      f"sits in the program it is compiled into, which differs between the "
-                                      f"render, the probes and the scene tests; delete it")
+        for name in _IDENTIFIER.findall(line):
+            if name in FORBIDDEN_WORDS:
+                raise SubmissionRuleError(f"{display}:{number}: {name} {FORBIDDEN_WORDS[name]}")
+            if name.startswith("gl_"):
+                raise SubmissionRuleError(f"{display}:{number}: {shorten(name, 60)} is not allowed: "
+                                          f"{GL_PREFIX_PROBLEM}")
 
 
 def find_directives(lines: list[str], code: list[str], open_after: set[int],
@@ -304,6 +339,9 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
                                       f"stub's #include lines)")
         if d.name == "include":
             check_include(d, where, quoted, includes, bool(open_conditions), bool(defined))
+        elif '"' in d.rest:
+            raise SubmissionRuleError(f"{where}: `{quoted}`: a quoted text in #{d.name}; GLSL has no strings "
+                                      f"(only the stub's #include lines quote a file name)")
         elif d.name in ("define", "undef"):
             name = _IDENTIFIER.match(d.rest)
             if not name:
@@ -431,14 +469,15 @@ def parse_define(d: Directive, where: str) -> Macro:
     if "#" in body:
         raise SubmissionRuleError(f"{where}: #define {name}: # and ## (token pasting) are not allowed in a "
                                   f"macro body")
-    depth = 0
-    for char in body:
-        depth += {"(": 1, ")": -1}.get(char, 0)
-        if depth < 0:
-            break
-    if depth != 0:
-        raise SubmissionRuleError(f"{where}: #define {name}: the body must close every parenthesis it opens, "
-                                  f"and only those")
+    for opening, closing, what in (("(", ")", "parenthesis"), ("{", "}", "brace")):
+        depth = 0
+        for char in body:
+            depth += {opening: 1, closing: -1}.get(char, 0)
+            if depth < 0:
+                break
+        if depth != 0:      # (a brace would let a macro end a function and declare what it likes)
+            raise SubmissionRuleError(f"{where}: #define {name}: the body must close every {what} it opens, "
+                                      f"and only those")
     if params is not None:
         names = [p.strip() for p in params[1:-1].split(",")] if params[1:-1].strip() else []
         if not all(_IDENTIFIER.fullmatch(p) for p in names):
@@ -538,29 +577,107 @@ def framework_uniforms(own_file: str = "") -> dict[str, str]:
     return uniforms
 
 
-def check_uniform_declarations(code: list[str], directives: list[Directive], display: str,
-                               uniforms: dict[str, str]) -> None:
-    """Refuses a top-level declaration (of a variable or function) whose name is a uniform of
-    the framework: the compiler would report it at the framework's declaration, in a file the
-    student does not edit. A declared name follows a type, a `]` or a `,` outside any brackets;
-    parameters and locals of the same name are allowed (they hide the uniform)."""
+INTERFACE_QUALIFIERS = ("in", "out", "inout", "buffer", "shared", "attribute", "varying", "patch")
+TOP_LEVEL_MACRO = ("outside functions a macro may stand only in a value (after =, or inside ( ) or [ ]), so "
+                   "that what the file declares is read as written")
+
+
+def declared_elsewhere(stub_text: str, own_file: str) -> dict[str, str]:
+    """The names a file may not declare at its top level, with why: GLSL's built-in functions
+    (its own version would replace the built-in in the framework's code compiled after it),
+    `main`, and the functions, constants, structs and macros of the framework and of the other
+    assignments' files; not the names its own stub declares."""
+    reserved = {name: "a built-in function of GLSL: a file's own would replace it in the framework's code "
+                      "too" for name in BUILTIN_FUNCTIONS}
+    reserved["main"] = "the program's entry point, which the framework writes"
+    for name, kind in framework_names(own_file).items():
+        reserved.setdefault(name, kind)
+    for name in names_of(stub_text):
+        reserved.pop(name, None)
+    return reserved
+
+
+def check_top_level(code: list[str], directives: list[Directive], display: str,
+                    uniforms: dict[str, str], reserved: dict[str, str]) -> None:
+    """Refuses, outside function bodies:
+    - a macro anywhere but in a value (after `=`, inside parentheses or brackets), and one
+      there whose expansion could end the declaration (`;`, `{`, `}`, or a `,` outside its
+      parentheses): then every name the file declares is in its text;
+    - `;`, `{` or `}` inside parentheses or brackets;
+    - an input, output or buffer declaration (the framework's programs declare their own);
+    - a declaration of a framework uniform (the compiler would report it at the framework's
+      declaration, in a file the student does not edit) or of a name in `reserved`.
+    A declared name follows a type, a `]` or a `,` outside any brackets and before any `=`;
+    parameters and locals of the same name are allowed (they hide the framework's)."""
     in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
-    depth = 0                           # ( and { open
+    bodies: dict[str, list[Macro]] = {}
+    for d in directives:
+        if d.name == "define":
+            bodies.setdefault(_IDENTIFIER.match(d.rest).group(0), []).append(parse_define(d, display))
+    braces = brackets = 0               # { open; ( and [ open outside function bodies
+    in_value = False                    # after a top-level `=`, until its `,` or `;`
     previous = ";"
     for number, line in enumerate(code, start=1):
         if number in in_directive:
             continue
+        where = f"{display}:{number}"
         for token in _TOKEN.findall(line):
-            if token in ("(", "{"):
-                depth += 1
-            elif token in (")", "}"):
-                depth = max(depth - 1, 0)
-            elif (depth == 0 and token in uniforms
+            if token == "{" and not brackets:
+                braces += 1
+            elif token == "}" and braces:
+                braces -= 1
+            elif braces:
+                pass
+            elif brackets and token in (";", "{", "}"):
+                raise SubmissionRuleError(f"{where}: `{token}` inside parentheses outside a function; close "
+                                          f"the parentheses first")
+            elif token in ("(", "["):
+                brackets += 1
+            elif token in (")", "]"):
+                brackets = max(brackets - 1, 0)
+            elif not brackets and token in (";", ","):
+                in_value = False
+            elif not brackets and token == "=":
+                in_value = True
+            elif token in bodies:
+                if not (brackets or in_value):
+                    raise SubmissionRuleError(f"{where}: macro {token} declares or names something at the top "
+                                              f"level: {TOP_LEVEL_MACRO}")
+                ending = declaration_end(token, bodies, set())
+                if ending:
+                    raise SubmissionRuleError(f"{where}: macro {token} may expand to `{ending}` outside a "
+                                              f"function: {TOP_LEVEL_MACRO}, and expand to a value")
+            elif not brackets and token in INTERFACE_QUALIFIERS:
+                raise SubmissionRuleError(f"{where}: `{token}` declares an input or output of the program; a "
+                                          f"submission declares none (the framework's programs declare "
+                                          f"their own): pass values as function arguments")
+            elif (not brackets and not in_value and _IDENTIFIER.fullmatch(token)
                   and (previous in ("]", ",") or _IDENTIFIER.fullmatch(previous))):
-                raise SubmissionRuleError(f"{display}:{number}: {token} is a uniform of the framework "
-                                          f"({uniforms[token]}); do not declare it: use the framework's, "
-                                          f"or give yours another name")
+                if token in uniforms:
+                    raise SubmissionRuleError(f"{where}: {token} is a uniform of the framework "
+                                              f"({uniforms[token]}); do not declare it: use the framework's, "
+                                              f"or give yours another name")
+                if token in reserved:
+                    raise SubmissionRuleError(f"{where}: {token} is {reserved[token]}; do not declare it: give "
+                                              f"yours another name")
             previous = token
+
+
+def declaration_end(name: str, bodies: dict[str, list[Macro]], seen: set[str]) -> str:
+    """A token of macro `name`'s bodies, or of the macros they name, that could end a
+    top-level declaration (`;`, `{`, `}`, a `,` outside parentheses); "" if there is none."""
+    seen.add(name)
+    for macro in bodies[name]:
+        depth = 0
+        for token in macro.body:
+            depth += {"(": 1, ")": -1}.get(token, 0)
+            if token in (";", "{", "}") or (token == "," and depth == 0):
+                return token
+            if token in bodies and token not in seen:
+                found = declaration_end(token, bodies, seen)
+                if found:
+                    return found
+    return ""
 
 
 def reserved_names(stub_text: str, own_file: str) -> dict[str, str]:

@@ -31,7 +31,7 @@ uniform int u_split;            // first pixel column of the right half
 uniform float u_exposure;       // x = exposure * I
 uniform float u_texels_per_pixel;   // 1 / scale, the rendered texels per pixel along an axis
 
-out vec4 color_out;
+layout(location = 0) out vec4 color_out;
 
 const float RADIANCE_FLOOR = 1e-3;       // metrics.RADIANCE_FLOOR
 const float HEAT_LOG10_MIN = -4.0;       // black at a relative difference of 1e-4

@@ -4,7 +4,7 @@
 #include "ray_sphere.glsl"
 
 uniform int u_table_samples;       // midpoint samples along each table path
-out vec4 table_value;
+layout(location = 0) out vec4 table_value;
 
 void main() {
     vec2 size = u_resolution;

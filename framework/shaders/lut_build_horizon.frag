@@ -6,7 +6,7 @@
 #include "quadrature.glsl"
 
 uniform int u_table_samples;       // quadrature nodes along each table path
-out vec4 table_value;
+layout(location = 0) out vec4 table_value;
 
 void main() {
     vec2 x = (gl_FragCoord.xy - 0.5) / (u_resolution - 1.0);       // (x_r, x_mu) in [0, 1]

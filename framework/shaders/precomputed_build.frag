@@ -14,7 +14,7 @@
 
 uniform int u_build_samples;          // samples along each table ray
 
-out vec4 table_value;
+layout(location = 0) out vec4 table_value;
 
 // The ray's cosine mu and its length from radius r for the mu texture coordinate u_mu
 // (the inverse of table_r_mu_coordinates).

@@ -10,7 +10,7 @@
 #include "skyview.glsl"
 #include "skyview_table_texture.glsl"
 
-out vec4 table_value;
+layout(location = 0) out vec4 table_value;
 
 void main() {
     SkyViewTable table = skyview_table_of_this_frame();
