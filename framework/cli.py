@@ -167,8 +167,9 @@ def cmd_grade(args) -> int:
     from .course.submission_upload import misnamed
     from .grading.runner import grade_submission
     from .layout import ASSIGNMENTS
-    if args.assignment and args.assignment not in ASSIGNMENTS:
-        raise SceneError(f"unknown assignment {args.assignment!r}; choose one of {', '.join(ASSIGNMENTS)}")
+    unknown = [a for a in args.assignment or [] if a not in ASSIGNMENTS]
+    if unknown:
+        raise SceneError(f"unknown assignment {unknown[0]!r}; choose one of {', '.join(ASSIGNMENTS)}")
     if args.fail_under is not None and not 0 <= args.fail_under <= 100:
         raise SceneError(f"--fail-under is a percentage from 0 to 100, got {args.fail_under:g}")
     problem = submission_problem(args.submission)
@@ -178,7 +179,7 @@ def cmd_grade(args) -> int:
 
     def grade_once() -> None:
         with tempfile.TemporaryDirectory(prefix="atmos-images-") as images:
-            grade = grade_submission(args.submission, [args.assignment] if args.assignment else None,
+            grade = grade_submission(args.submission, args.assignment,
                                      Path(images) if args.html else None, args.jobs, args.time_limit,
                                      leaderboard=not args.no_leaderboard)
             grade.notes += misnamed(args.submission)
@@ -387,7 +388,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("grade", help="grade a submission (default assignments/) against the solutions")
     p.add_argument("submission", nargs="?", type=Path, default=Path("assignments"),
                    help="folder with the six GLSL files (default assignments/)")
-    p.add_argument("--assignment", help="grade only this one (e.g. ray_sphere)")
+    p.add_argument("--assignment", action="append",
+                   help="grade only this one (e.g. ray_sphere; may be given more than once)")
     p.add_argument("--json", type=Path, help="write the full result as JSON")
     p.add_argument("--gradescope", type=Path, help="write Gradescope's results.json")
     p.add_argument("--html", type=Path, help="write an HTML report with pictures into this folder")

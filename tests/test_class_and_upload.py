@@ -4,6 +4,7 @@ submissions, students' ids, reruns, and odd zip members and file names."""
 import csv
 import json
 import os
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -47,3 +48,166 @@ def test_the_workers_keep_two_llvmpipe_threads_on_a_many_core_container(tmp_path
     seen.clear()
     assert gradescope.selfcheck() == 1          # no worker ran: the self-check fails, as it must
     assert seen and set(seen) == {("2", "1")}
+
+
+# -- grade-class: what the class folder holds --------------------------------------------------------
+
+def quick_worker(spec, submission, *args, **kwargs):
+    """A stand-in for the worker process: full marks for the reference camera, 0 otherwise."""
+    from framework.grading.worker import Status, TestResult
+    path = submission / spec.file
+    right = path.is_file() and path.read_text() == (SOLUTIONS_DIR / spec.file).read_text()
+    tests = [TestResult(t.name, t.points if right else 0.0, t.points, Status.PASSED if right else Status.FAILED,
+                        "", t.visibility) for t in spec.tests]
+    return runner.report(spec, tests, 0.0, "")
+
+
+def grade_camera(root: Path, out: Path):
+    return class_grading.grade_class(root, out, assignments=["camera"], leaderboard=False, progress=False,
+                                     html=False)
+
+
+def class_rows(out: Path) -> dict[str, dict]:
+    return {r["student"]: r for r in csv.DictReader((out / "class.csv").open(encoding="utf-8"))}
+
+
+def test_every_entry_of_the_class_folder_is_graded_or_listed_with_why(tmp_path, monkeypatch):
+    monkeypatch.setattr(runner, "run_worker", quick_worker)
+    root = tmp_path / "class"
+    folder_of(root / "alice", {"camera.glsl": CAMERA})
+    folder_of(root / "_dave", {"camera.glsl": CAMERA})              # a student whose name starts with _
+    (root / "frank.glsl").write_text(CAMERA)                         # one file uploaded alone
+    (root / "erin.tar.gz").write_bytes(b"\x1f\x8b not read")
+    (root / "notes.txt").write_text("staff notes")
+    (root / ".DS_Store").write_bytes(b"\0")
+    (root / "__MACOSX").mkdir()
+    (root / "solutions_link").symlink_to(SOLUTIONS_DIR)
+    report = grade_camera(root, tmp_path / "out")
+    rows = class_rows(tmp_path / "out")
+    assert list(rows) == ["_dave", "alice", "frank"]
+    assert (rows["_dave"]["status"], float(rows["_dave"]["camera"])) == ("graded", 100.0)
+    assert rows["frank"]["status"] == "malformed" and "frank.glsl is neither an assignment file" in rows["frank"]["problems"]
+    assert (report.students, report.graded, report.failed) == (3, 2, 1)
+    skipped = {line.split(":", 1)[0]: line for line in report.not_submissions}
+    assert set(skipped) == {".DS_Store", "__MACOSX/", "erin.tar.gz", "notes.txt", "solutions_link"}
+    assert "only folders, .zip and .glsl files are read" in skipped["erin.tar.gz"]
+    assert "symbolic link" in skipped["solutions_link"]
+    assert "5 other entries of the folder are not submissions" in report.describe()
+    summary = (tmp_path / "out" / "summary.md").read_text()
+    assert "## Not submissions: 5 entries of the class folder skipped" in summary
+    assert all(f"- {line}" in summary for line in report.not_submissions)
+
+
+def test_ids_never_take_another_students_name_whatever_the_order(tmp_path, monkeypatch):
+    monkeypatch.setattr(runner, "run_worker", quick_worker)
+    stub = "vec3 camera_ray(vec2 pixel) { return vec3(0.0); }\n"
+    root = tmp_path / "class"
+    folder_of(root / "gina smith", {"camera.glsl": CAMERA})          # sorts before gina_smith
+    folder_of(root / "gina_smith", {"camera.glsl": stub})
+    folder_of(root / "gina_smith-2", {"camera.glsl": stub})
+    folder_of(root / "alice", {"camera.glsl": CAMERA})
+    (root / "alice.zip").write_bytes(b"")                            # the same student twice
+    report = grade_camera(root, tmp_path / "out")
+    rows = class_rows(tmp_path / "out")
+    # "gina smith" is not a safe id: made safe, with the first 6 hex digits of sha256(b"gina smith").
+    assert set(rows) == {"gina_smith", "gina_smith-2", "gina_smith-1e50ce", "alice"}
+    assert float(rows["gina_smith-1e50ce"]["camera"]) == 100.0 and rows["gina_smith-1e50ce"]["source"].endswith("gina smith")
+    assert float(rows["gina_smith"]["camera"]) == 0.0 and rows["gina_smith"]["source"].endswith("gina_smith")
+    assert rows["alice"]["status"] == "conflict" and "alice/, alice.zip" in rows["alice"]["problems"]
+    assert report.failed == 1
+    # Without the real gina_smith, "gina smith" keeps its id.
+    import shutil
+    shutil.rmtree(root / "gina_smith")
+    grade_camera(root, tmp_path / "out2")
+    assert "gina_smith-1e50ce" in class_rows(tmp_path / "out2")
+
+
+def test_a_rerun_lists_exactly_the_submissions_of_the_folder(tmp_path, monkeypatch):
+    monkeypatch.setattr(runner, "run_worker", quick_worker)
+    root, out = tmp_path / "class", tmp_path / "out"
+    folder_of(root / "alice", {"camera.glsl": CAMERA})
+    folder_of(root / "bob", {"camera.glsl": CAMERA})
+    grade_camera(root, out)
+    assert list(class_rows(out)) == ["alice", "bob"]
+    import shutil
+    shutil.rmtree(root / "bob")
+    again = grade_camera(root, out)
+    assert list(class_rows(out)) == ["alice"]
+    assert (again.students, again.graded, again.skipped) == (1, 0, 1)
+    assert not (out / "students" / "bob").exists()
+    assert json.loads((out / "removed" / "bob" / "grade.json").read_text())["student"] == "bob"
+    assert again.removed == ["bob: no longer in the class folder; its earlier report is now in removed/bob/"]
+    summary = (out / "summary.md").read_text()
+    assert "- bob: no longer in the class folder" in summary and "1 submissions" in summary
+
+
+# -- uploads ---------------------------------------------------------------------------------------
+
+def zip_of(path: Path, members: list[tuple[str, bytes]]) -> Path:
+    with warnings.catch_warnings(), zipfile.ZipFile(path, "w") as zf:
+        warnings.simplefilter("ignore")         # zipfile warns of a duplicate name, as it should
+        for name, data in members:
+            zf.writestr(name, data)
+    return path
+
+
+def test_a_zip_with_a_name_twice_grades_the_later_entry(tmp_path):
+    upload = zip_of(tmp_path / "upload.zip", [("camera.glsl", b"\xff stale first copy"), ("camera.glsl", CAMERA.encode())])
+    prepared = prepare(upload, tmp_path / "work")
+    assert (prepared.folder / "camera.glsl").read_text() == CAMERA
+    assert "upload.zip: 'camera.glsl' is in the archive twice: the later entry is graded, the earlier one skipped" \
+        in prepared.notes
+
+
+def test_what_an_upload_holds_besides_the_assignments_is_named(tmp_path):
+    inner = zip_of(tmp_path / "inner.zip", [("scattering_lut.glsl", b"float x;")]).read_bytes()
+    upload = zip_of(tmp_path / "upload.zip", [("camera.glsl", CAMERA.encode()), ("inner.zip", inner),
+                                               ("shadow_split.glsl/", b""), ("<b>x</b>\u202e.glsl", b"x"),
+                                               ("figures/skyview_table.png", b"\x89PNG\r\n\x1a\n\0\0")])
+    notes = prepare(upload, tmp_path / "work").notes
+    assert "inner.zip: a zip inside the upload is not opened; put its files in the upload itself" in notes
+    assert "shadow_split.glsl/ is a folder, not a file: not graded" in notes
+    assert "not assignment files, not graded: <b>x</b>\\u202e.glsl" in notes
+    assert not any("png" in note for note in notes)              # a picture is not a misnamed assignment
+
+
+def test_a_folder_too_deep_is_named_not_called_empty(tmp_path):
+    folder_of(tmp_path / "upload" / "a" / "b" / "c" / "d" / "e", {"camera.glsl": CAMERA, "terrain.glsl": "x"})
+    with pytest.raises(SubmissionError) as error:
+        prepare(tmp_path / "upload", tmp_path / "work")
+    assert "camera.glsl and 1 more are 5 folders deep (in a/b/c/d/e)" in str(error.value)
+    assert "holds no files" not in str(error.value)
+
+
+def test_odd_file_names_are_shown_escaped_on_one_line(tmp_path, monkeypatch):
+    from framework.course.submission_upload import misnamed
+    upload = folder_of(tmp_path / "upload", {"camera.glsl": CAMERA, "odd\nname.glsl": "x", "sky.png": "x"})
+    (upload / os.fsdecode(b"camra \xff.glsl")).write_text("x")        # a name that is not UTF-8
+    notes = prepare(upload, tmp_path / "work").notes
+    assert notes == ["not assignment files, not graded: camra \\xff.glsl (did you mean camera.glsl?), odd\\nname.glsl"]
+    local = folder_of(tmp_path / "local", {"odd\nname.glsl": "x", "camera.png": "x"})
+    (local / os.fsdecode(b"camra \xff.glsl")).write_text("x")
+    assert misnamed(local) == ["camra \\xff.glsl is not graded: did you mean camera.glsl? (rename it)"]
+    # Through the Gradescope entry point, results.json is valid UTF-8 with no lone surrogate.
+    monkeypatch.setattr(runner, "run_worker", quick_worker)
+    root = tmp_path / "autograder"
+    (root / "submission").parent.mkdir()
+    os.rename(upload, root / "submission")
+    assert gradescope.run(root) == 0
+    text = (root / "results" / "results.json").read_bytes().decode("utf-8")
+    assert "\\udcff" not in text and "camra \\\\xff.glsl" in text
+
+
+def test_atmos_grade_grades_every_assignment_named(tmp_path, monkeypatch, capsys):
+    from framework import cli
+    graded = []
+
+    def worker(spec, *args, **kwargs):
+        graded.append(spec.assignment)
+        return quick_worker(spec, *args, **kwargs)
+
+    monkeypatch.setattr(runner, "run_worker", worker)
+    folder = folder_of(tmp_path / "mine", {"camera.glsl": CAMERA, "ray_sphere.glsl": "x"})
+    assert cli.main(["grade", str(folder), "--assignment", "camera", "--assignment", "ray_sphere",
+                     "--no-leaderboard"]) == 0
+    assert sorted(graded) == ["camera", "ray_sphere"]

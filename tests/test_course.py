@@ -177,8 +177,8 @@ def test_malicious_zips_write_nothing_outside_their_folder(tmp_path):
         ("..\\evil4.txt", b"escaped", None),
         ("assignments/link", b"/etc", stat.S_IFLNK | 0o777),
         ("assignments/link/passwd_copy", b"through the link", None),
-        ("assignments/camera.glsl", camera, stat.S_IFREG | 0o644),
-        ("assignments/camera.glsl", b"a second copy", None),
+        ("assignments/camera.glsl", b"a stale first copy", None),
+        ("assignments/camera.glsl", camera, stat.S_IFREG | 0o644),       # the later entry is graded
         ("assignments/fifo", b"", stat.S_IFIFO | 0o644),
         ("__MACOSX/assignments/._camera.glsl", b"metadata", None),
         ("assignments/bomb.bin", bytes(submission_upload.MAX_MEMBER_BYTES + 1), None),
@@ -199,7 +199,7 @@ def test_malicious_zips_write_nothing_outside_their_folder(tmp_path):
     for name, why in [("../evil.txt", "'..'"), ("assignments/../../evil2.txt", "'..'"),
                       ("/tmp/absolute_evil.txt", "absolute"), ("C:\\\\evil3.txt", "absolute"),
                       ("..\\\\evil4.txt", "'..'"), ("assignments/link", "symbolic link"),
-                      ("assignments/camera.glsl", "second entry"), ("assignments/fifo", "not a regular file"),
+                      ("assignments/camera.glsl", "twice: the later entry is graded"), ("assignments/fifo", "not a regular file"),
                       ("assignments/bomb.bin", "larger than")]:
         assert any(f"'{name}'" in note and why in note for note in notes), (name, joined)
     assert "MACOSX" not in joined

@@ -1,7 +1,8 @@
 """`atmos grade-class DIR --jobs N --out OUT`: every submission of a class.
 
-Every folder or .zip directly under DIR is one student's submission (the name, less .zip, is
-the student's id): an export of Gradescope's submissions, or a folder of uploads. Each is made
+Every folder, .zip or .glsl file directly under DIR is one student's submission (the name,
+less .zip or .glsl, gives the student's id: student_id): an export of Gradescope's
+submissions, or a folder of uploads; every other entry is listed in the summary with why. Each is made
 into a folder of assignment files (submission_upload.py), then each of its assignments is
 graded in its own process with its time limit (grading/runner.py), N at a time across the
 class, so a submission that crashes, hangs or is malformed costs only itself.
@@ -11,7 +12,8 @@ fingerprint) and students/ID/report.html (with the comparison pictures), and for
 class.csv (one row per student: status, a column per assignment, the total, the time taken,
 the leaderboard's measures, the points blocked by another assignment, and what went wrong:
 compile errors, missing files, time limits, blocked tests), summary.md, summary.html and two
-summary CSV files (summary.py). A rerun skips every student whose grade.json has the same fingerprint (the same
+summary CSV files (summary.py), for exactly the submissions of this run (the reports of
+students no longer in DIR are moved to OUT/removed/). A rerun skips every student whose grade.json has the same fingerprint (the same
 files, graded by the same grader with the same options) unless `regrade`.
 """
 from __future__ import annotations
@@ -30,9 +32,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..layout import ASSIGNMENTS, PROJECT_DIR, SHADER_DIR, is_bonus
+from .submission_upload import printable
 
 GRADE_FILE = "grade.json"
-HIDDEN_PREFIXES = (".", "_")
+HIDDEN_PREFIXES = (".", "__")             # .DS_Store, .git, __MACOSX: never a student's
+SUBMISSION_SUFFIXES = (".zip", ".glsl")   # besides folders
+ID_CHARACTERS = "-_.@"                    # besides letters and digits
+ID_HASH_LENGTH = 6
+REMOVED_FOLDER = "removed"                # reports of students no longer in the class folder
 
 
 @dataclass
@@ -44,34 +51,59 @@ class Student:
     prepared: object = None             # their submission_upload.PreparedSubmission
     notes: list[str] = field(default_factory=list)
     failure: str = ""                   # why nothing could be graded
+    status: str = "malformed"           # the status recorded when nothing could be graded
     reports: dict = field(default_factory=dict)     # assignment -> AssignmentReport
     started: float = 0.0
 
 
 # -- finding and fingerprinting submissions ----------------------------------------------------------
 
-def discover(root: Path) -> list[tuple[str, Path]]:
-    """(student id, path) for every folder and .zip directly under `root`, sorted; names
-    starting with '.' or '_' (e.g. __MACOSX) are not submissions; ids are made unique."""
+def student_id(name: str) -> str:
+    """The id of a submission named `name` (a folder's name, a file's less .zip or .glsl):
+    the name itself when it is already a safe id (letters, digits and -_.@, not starting with
+    '.'), else the name made safe plus the first ID_HASH_LENGTH hex digits of the SHA-256 of
+    the original name, so that it can never take the id of another submission, whatever
+    else the folder holds: "gina smith" is "gina_smith-4a0c1e", never "gina_smith"."""
+    if name and not name.startswith(".") and all(c.isalnum() or c in ID_CHARACTERS for c in name):
+        return name
+    safe = "".join(c if c.isalnum() or c in ID_CHARACTERS else "_" for c in name).lstrip(".") or "student"
+    return f"{safe}-{hashlib.sha256(name.encode('utf-8', 'surrogateescape')).hexdigest()[:ID_HASH_LENGTH]}"
+
+
+@dataclass
+class ClassFolder:
+    """What a class folder holds: the submissions by id, the ids claimed by more than one
+    entry (a folder and a .zip of the same student), and a line for every other entry."""
+    submissions: list[tuple[str, Path]]
+    conflicts: dict[str, list[Path]]
+    not_submissions: list[str]
+
+
+def discover(root: Path, out: Path | None = None) -> ClassFolder:
+    """Every folder, .zip and lone .glsl file directly under `root` is a submission (its id
+    from student_id); every other entry (a link, another kind of file, hidden or metadata
+    names such as .DS_Store and __MACOSX, the output folder `out`) is listed with why."""
     if not root.is_dir():
         raise FileNotFoundError(f"{root}: no such folder")
-    found, seen = [], set()
+    claims: dict[str, list[Path]] = {}
+    skipped = []
     for path in sorted(root.iterdir()):
-        if path.name.startswith(HIDDEN_PREFIXES) or path.is_symlink():
-            continue
-        if path.is_dir():
-            name = path.name
-        elif path.is_file() and path.suffix.lower() == ".zip":
-            name = path.stem
+        shown = printable(path.name) + ("/" if path.is_dir() and not path.is_symlink() else "")
+        if path.name.startswith(HIDDEN_PREFIXES):
+            skipped.append(f"{shown}: hidden or metadata (a name starting with '.' or '__'), not a submission")
+        elif path.is_symlink():
+            skipped.append(f"{shown}: a symbolic link, not followed; put the folder or file itself here")
+        elif out is not None and path.is_dir() and path.resolve() == out.resolve():
+            skipped.append(f"{shown}: the output folder of grade-class")
+        elif path.is_dir():
+            claims.setdefault(student_id(path.name), []).append(path)
+        elif path.is_file() and path.suffix.lower() in SUBMISSION_SUFFIXES:
+            claims.setdefault(student_id(path.name[:-len(path.suffix)]), []).append(path)
         else:
-            continue
-        name = "".join(c if c.isalnum() or c in "-_.@" else "_" for c in name) or "student"
-        unique, n = name, 2
-        while unique in seen:
-            unique, n = f"{name}-{n}", n + 1
-        seen.add(unique)
-        found.append((unique, path))
-    return found
+            kind = "a file" if path.is_file() else "not a regular file or folder"
+            skipped.append(f"{shown}: {kind}, not a submission (only folders, .zip and .glsl files are read)")
+    return ClassFolder(sorted((sid, paths[0]) for sid, paths in claims.items() if len(paths) == 1),
+                       {sid: paths for sid, paths in sorted(claims.items()) if len(paths) > 1}, skipped)
 
 
 def content_digest(path: Path) -> str:
@@ -172,10 +204,14 @@ class ClassReport:
     failed: int          # malformed or a grader error
     seconds: float
     summary: str         # the Markdown summary
+    not_submissions: list[str] = field(default_factory=list)    # entries of the folder skipped, and why
+    removed: list[str] = field(default_factory=list)            # earlier reports set aside
 
     def describe(self) -> str:
         return (f"{self.students} submissions: {self.graded} graded now, {self.skipped} already graded "
-                f"(skipped), {self.failed} could not be graded; {format_duration(self.seconds)}. "
+                f"(skipped), {self.failed} could not be graded; {len(self.not_submissions)} other entries of "
+                f"the folder are not submissions and {len(self.removed)} earlier reports were set aside "
+                f"(summary.md lists both); {format_duration(self.seconds)}. "
                 f"Reports in {self.out}/students/, the class in {self.out}/class.csv, "
                 f"the summary in {self.out}/summary.md and {self.out}/summary.html")
 
@@ -196,8 +232,15 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
     work = out / "work"
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir()
+    folder = discover(root, out)
+    present = {name for name, _ in folder.submissions} | set(folder.conflicts)
+    removed = set_aside_removed(out, present)
     students, skipped = [], 0
-    for name, path in discover(root):
+    for name, paths in folder.conflicts.items():
+        shown = ", ".join(printable(p.name) + ("/" if p.is_dir() else "") for p in paths)
+        students.append(Student(name, paths[0], failure=f"{len(paths)} submissions for this id ({shown}): "
+                                f"not graded until only one is left", status="conflict"))
+    for name, path in folder.submissions:
         student = Student(name, path)
         try:
             student.fingerprint = hashlib.sha256((content_digest(path) + grader).encode()).hexdigest()[:32]
@@ -257,11 +300,41 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
             future.result()
     bar.close()
     shutil.rmtree(work, ignore_errors=True)
-    grades = write_class_csv(out, chosen, sum(specs[n].max_score for n in chosen if not is_bonus(n)))
+    grades = write_class_csv(out, chosen, sum(specs[n].max_score for n in chosen if not is_bonus(n)),
+                             sorted(present))
     from .summary import write_summary
-    text = write_summary(grades, out)
+    text = write_summary(grades, out) + folder_notes_markdown(folder.not_submissions, removed)
+    (out / "summary.md").write_text(text, encoding="utf-8")
     return ClassReport(out, len(students) + skipped, len(students) - failed, skipped, failed,
-                       time.perf_counter() - started, text)
+                       time.perf_counter() - started, text, folder.not_submissions, removed)
+
+
+def set_aside_removed(out: Path, present: set[str]) -> list[str]:
+    """Move the reports of students no longer in the class folder from out/students/ to
+    out/removed/ (replacing an older copy there); return a note for each."""
+    notes = []
+    for folder in sorted((out / "students").iterdir()):
+        if folder.is_dir() and folder.name not in present:
+            target = out / REMOVED_FOLDER / folder.name
+            shutil.rmtree(target, ignore_errors=True)
+            target.parent.mkdir(exist_ok=True)
+            shutil.move(str(folder), target)
+            notes.append(f"{folder.name}: no longer in the class folder; its earlier report is now in "
+                         f"{REMOVED_FOLDER}/{folder.name}/")
+    return notes
+
+
+def folder_notes_markdown(not_submissions: list[str], removed: list[str]) -> str:
+    """summary.md's sections on the entries of the class folder that were not graded and on
+    the reports of earlier runs set aside."""
+    text = ""
+    if not_submissions:
+        text += (f"\n## Not submissions: {len(not_submissions)} entries of the class folder skipped\n\n"
+                 + "".join(f"- {line}\n" for line in not_submissions))
+    if removed:
+        text += (f"\n## Removed since the last run: {len(removed)}\n\n"
+                 + "".join(f"- {line}\n" for line in removed))
+    return text
 
 
 def read_grade(folder: Path) -> dict | None:
@@ -283,7 +356,7 @@ def finish(student: Student, specs: dict, chosen: list[str], out: Path, html: bo
     record = {"student": student.student, "source": str(student.source), "fingerprint": student.fingerprint}
     try:
         if student.failure:
-            record.update(status="malformed", failure=student.failure, seconds=0.0, assignments=[],
+            record.update(status=student.status, failure=student.failure, seconds=0.0, assignments=[],
                           notes=student.notes)
             (folder / GRADE_FILE).write_text(json.dumps(record, indent=1))
             return f"not graded: {student.failure}"
@@ -320,9 +393,12 @@ def assignment_problems(entry: dict) -> list[str]:
     return [entry["problem"]] if entry.get("problem") else []
 
 
-def write_class_csv(out: Path, chosen: list[str], max_total: float) -> list[dict]:
-    """class.csv from every students/*/grade.json (this run's and earlier ones); returns them."""
-    grades = [g for g in (read_grade(p) for p in sorted((out / "students").iterdir()) if p.is_dir()) if g]
+def write_class_csv(out: Path, chosen: list[str], max_total: float, students: list[str] | None = None) -> list[dict]:
+    """class.csv from the students/ID/grade.json of `students` (default: every one there);
+    returns them."""
+    folders = [out / "students" / s for s in students] if students is not None else \
+        sorted(p for p in (out / "students").iterdir() if p.is_dir())
+    grades = [g for g in (read_grade(p) for p in folders) if g]
     measured = sorted({a["assignment"] for g in grades for a in g.get("assignments", []) if a.get("measurement")},
                       key=ASSIGNMENTS.index)
     course = [name for name in chosen if not is_bonus(name)]

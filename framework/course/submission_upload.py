@@ -31,6 +31,7 @@ MAX_MEMBER_BYTES = 8 * 1024 * 1024       # a GLSL file is refused past 1 MB anyw
 MAX_TOTAL_BYTES = 64 * 1024 * 1024
 MAX_NOTES = 12
 SEARCH_DEPTH = 4                          # folders below the upload searched for assignment files
+DEEP_SEARCH_DEPTH = 32                    # searched further only to say where the files are
 IGNORED_PARTS = {"__MACOSX", ".git", ".venv", "__pycache__", "node_modules"}
 CHUNK = 1 << 16
 MISSING = "is missing from the submission"       # the grader's words (worker.student_file)
@@ -49,6 +50,23 @@ SHOWN_FOUND = 12
 
 class SubmissionError(ValueError):
     """Nothing gradable in the upload; the message is for the student."""
+
+
+def printable(name: str) -> str:
+    """A file name as it can be shown on one line of a message or in JSON: bytes that are
+    not UTF-8 (which Python reads as lone surrogates) as \\xff, control characters (a
+    newline) and invisible format characters (a right-to-left override) as escapes, and a
+    name with spaces at an end in quotes."""
+    text = name.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+    text = "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
+    return f"'{text}'" if text != text.strip() else text
+
+
+def may_be_glsl(path: Path) -> bool:
+    """Whether a file that is no assignment file could be one misnamed (worth a "did you
+    mean"): a .glsl file, a file with no extension, or one that holds GLSL (not a picture)."""
+    extension = stem_and_extension(path.name)[1]
+    return extension in ("", ".glsl") or (path.is_file() and not path.is_symlink() and looks_like_glsl(path))
 
 
 def stem_and_extension(name: str) -> tuple[str, str]:
@@ -85,9 +103,9 @@ def match_assignment(path: Path) -> tuple[str | None, str]:
     if target not in ASSIGNMENT_FILES:
         return None, ""
     if extension == ".glsl":
-        return target, f"{path.name} graded as {target}"
+        return target, f"{printable(path.name)} graded as {target}"
     if path.is_file() and not path.is_symlink() and looks_like_glsl(path):
-        return target, f"{path.name} graded as {target} (it holds GLSL; name it {target} next time)"
+        return target, f"{printable(path.name)} graded as {target} (it holds GLSL; name it {target} next time)"
     return None, ""
 
 
@@ -188,8 +206,15 @@ def safe_extract(archive: Path, dest: Path) -> list[str]:
             if len(members) > MAX_MEMBERS:
                 notes.append(f"{archive.name}: only the first {MAX_MEMBERS} of {len(members)} entries were read")
                 members = members[:MAX_MEMBERS]
-            for info in members:
-                problem, parts = member_problem(info)
+            checked = [(info, *member_problem(info)) for info in members]
+            # Zip tools read the last entry of a name (an archive appended to has the newer copy last).
+            last = {parts: i for i, (info, problem, parts) in enumerate(checked)
+                    if problem is None and not info.is_dir()}
+            for i, (info, problem, parts) in enumerate(checked):
+                if problem is None and not info.is_dir() and last[parts] != i:
+                    notes.append(f"{printable(archive.name)}: {info.filename!r} is in the archive twice: "
+                                 f"the later entry is graded, the earlier one skipped")
+                    continue
                 if problem is None and (any(part in IGNORED_PARTS for part in parts)
                                         or parts[-1].startswith("._")):
                     continue              # macOS metadata and the like: not worth a note
@@ -202,9 +227,9 @@ def safe_extract(archive: Path, dest: Path) -> list[str]:
                     problem, written = _extract_file(zf, info, dest, parts, MAX_TOTAL_BYTES - total)
                     total += written
                 if problem is not None:
-                    notes.append(f"{archive.name}: skipped {info.filename!r}: {problem}")
+                    notes.append(f"{printable(archive.name)}: skipped {info.filename!r}: {problem}")
     except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError, NotImplementedError) as exc:
-        notes.append(f"{archive.name}: not a readable zip archive ({exc})")
+        notes.append(f"{printable(archive.name)}: not a readable zip archive ({exc})")
     return notes
 
 
@@ -240,14 +265,30 @@ def _extract_file(zf: zipfile.ZipFile, info: zipfile.ZipInfo, dest: Path, parts:
     return None, written
 
 
-def _walk(root: Path, depth: int = SEARCH_DEPTH):
-    """Regular files and links under root, not following links, skipping ignored folders."""
+def _walk(root: Path, depth: int = SEARCH_DEPTH, folders_too: bool = False):
+    """Regular files and links under root (and its folders, if `folders_too`), not following
+    links, skipping ignored folders."""
     for here, folders, files in os.walk(root, followlinks=False):
         level = len(Path(here).relative_to(root).parts)
         folders[:] = sorted(f for f in folders if f not in IGNORED_PARTS and level < depth
                             and not (Path(here) / f).is_symlink())
-        for name in sorted(files):
+        for name in sorted(files + (folders if folders_too else [])):
             yield Path(here) / name
+
+
+def too_deep(roots: list[Path]) -> str | None:
+    """Where assignment files lie deeper than SEARCH_DEPTH folders, for the message of an
+    upload in which none was found: "camera.glsl and 8 more are 5 folders deep (in a/b/c/d/e)"."""
+    for root in roots:
+        deep = [p for p in _walk(root, DEEP_SEARCH_DEPTH) if match_assignment(p)[0]]
+        if deep:
+            where = deep[0].parent.relative_to(root)
+            more = f" and {len(deep) - 1} more" if len(deep) > 1 else ""
+            verb = "are" if more else "is"
+            return (f"{printable(deep[0].name)}{more} {verb} {len(where.parts)} folders deep "
+                    f"(in {printable(where.as_posix())}); only {SEARCH_DEPTH} folders down are searched: "
+                    f"put the files at the top of the upload or one folder down")
+    return None
 
 
 def prepare(upload: Path, work: Path) -> PreparedSubmission:
@@ -292,19 +333,30 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
     links: list[str] = []
     others: list[str] = []                     # what else the upload holds, as the student named it
     meant: dict[str, str] = {}
+    unmatched: list[str] = []                  # of those, what may have been meant as one
     for root, label in roots:
         if not root.is_dir():
             continue
-        for path in _walk(root):
-            shown = path.relative_to(root).as_posix()
+        for path in _walk(root, folders_too=True):
+            shown = printable(path.relative_to(root).as_posix())
+            if path.is_dir() and not path.is_symlink():
+                if path.name.lower().endswith(".glsl"):
+                    notes.append(f"{shown}/ is a folder, not a file: not graded")
+                continue
             if path.suffix.lower() == ".zip" and root == upload and len(path.relative_to(root).parts) == 1:
                 continue                       # unpacked above
+            if path.suffix.lower() == ".zip":
+                notes.append(f"{shown}: a zip inside the upload is not opened; put its files in the upload itself")
+                others.append(shown)
+                continue
             file, why = match_assignment(path)
             if file is None:
-                guess = near_miss(path.name)
+                guess = near_miss(path.name) if may_be_glsl(path) else None
                 others.append(shown + (f" (did you mean {guess}?)" if guess else ""))
                 if guess:
                     meant.setdefault(guess, shown)
+                if guess or path.name.lower().endswith(".glsl"):
+                    unmatched.append(others[-1])
                 continue
             if path.is_symlink() or not path.is_file():
                 links.append(f"{shown} is a symbolic link or not a regular file; submit the file itself")
@@ -320,9 +372,10 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
                 chosen[file] = (path, shown, why)
     notes += links
     if not candidates:
-        held = (f"the upload holds {', '.join(others[:SHOWN_FOUND])}"
-                + (f" and {len(others) - SHOWN_FOUND} more files" if len(others) > SHOWN_FOUND else "")
-                if others else "the upload holds no files")
+        held = too_deep([root for root, _ in roots if root.is_dir()]) or (
+            f"the upload holds {', '.join(others[:SHOWN_FOUND])}"
+            + (f" and {len(others) - SHOWN_FOUND} more files" if len(others) > SHOWN_FOUND else "")
+            if others else "the upload holds no files")
         raise SubmissionError(f"no assignment files found: {held}. Upload " + ", ".join(ASSIGNMENT_FILES)
                               + " (any of them), or a .zip with them at its top level or in one folder"
                               + (f" ({'; '.join(notes[:3])})" if notes else ""))
@@ -335,9 +388,8 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
     if ignored:
         notes.append(f"ignored {len(ignored)} other copies of assignment files outside the folder that "
                      f"has the most of them")
-    guesses = [o for o in others if "did you mean" in o]
-    if guesses:
-        notes.append(f"not assignment files, not graded: {', '.join(guesses[:SHOWN_FOUND])}")
+    if unmatched:
+        notes.append(f"not assignment files, not graded: {', '.join(unmatched[:SHOWN_FOUND])}")
     target = work / "assignments"
     target.mkdir(exist_ok=True)
     found, uploaded = [], {}
@@ -364,9 +416,9 @@ def misnamed(folder: Path) -> list[str]:
         if path.name in ASSIGNMENT_FILES or not path.is_file():
             continue
         file, _ = match_assignment(path)
-        guess = file or near_miss(path.name)
+        guess = file or (near_miss(path.name) if may_be_glsl(path) else None)
         if guess and not (folder / guess).exists():
-            notes.append(f"{path.name} is not graded: did you mean {guess}? (rename it)")
+            notes.append(f"{printable(path.name)} is not graded: did you mean {guess}? (rename it)")
     return notes
 
 
