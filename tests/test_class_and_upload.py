@@ -181,10 +181,11 @@ def test_a_folder_too_deep_is_named_not_called_empty(tmp_path):
 
 def test_odd_file_names_are_shown_escaped_on_one_line(tmp_path, monkeypatch):
     from framework.course.submission_upload import misnamed
-    upload = folder_of(tmp_path / "upload", {"camera.glsl": CAMERA, "odd\nname.glsl": "x", "sky.png": "x"})
+    upload = folder_of(tmp_path / "upload", {"camera.glsl": CAMERA, "odd\nname.glsl": "x", "sky.png": "x",
+                                             "camera.glsl ": ""})
     (upload / os.fsdecode(b"camra \xff.glsl")).write_text("x")        # a name that is not UTF-8
     notes = prepare(upload, tmp_path / "work").notes
-    assert notes == ["not assignment files, not graded: camra \\xff.glsl (did you mean camera.glsl?), odd\\nname.glsl"]
+    assert notes == ["not assignment files, not graded: 'camera.glsl ' (did you mean camera.glsl?), camra \\xff.glsl (did you mean camera.glsl?), odd\\nname.glsl"]
     local = folder_of(tmp_path / "local", {"odd\nname.glsl": "x", "camera.png": "x"})
     (local / os.fsdecode(b"camra \xff.glsl")).write_text("x")
     assert misnamed(local) == ["camra \\xff.glsl is not graded: did you mean camera.glsl? (rename it)"]

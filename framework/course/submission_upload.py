@@ -2,15 +2,16 @@
 
 Students upload either the GLSL files they changed or a .zip of them; a zip may hold the files
 at its top level or inside one folder (e.g. assignments/). Gradescope puts the upload into
-/autograder/submission (a zip as is, or unpacked); a class folder has one folder or one .zip
-per student. `prepare` finds the assignment files in any of these, by name (forgiving capitals,
+/autograder/submission (a zip as is, or unpacked); a class folder has one folder, one .zip or
+one file per student. `prepare` finds the assignment files in any of these, by name (forgiving capitals,
 copy suffixes like " (1)" and, for GLSL content, another extension), and copies them, as
 regular files, into a folder named assignments/; `own_names` turns the grader's messages about
 that folder back into the names the student uploaded.
 
 Zip archives are extracted by `safe_extract`, never by zipfile's own extractall: a member whose
 name is absolute, has a drive letter, `..` or a NUL, a symbolic link or other special file, an
-encrypted member, one past the size limits or a duplicate is skipped and named in a note, and
+encrypted member, one past the size limits or an earlier entry of a name that comes again
+(the later one is extracted, as zip tools do) is skipped and named in a note, and
 nothing is ever written outside the extraction folder (files are created with O_EXCL and
 O_NOFOLLOW, in folders the extraction itself made).
 """
@@ -65,7 +66,7 @@ def printable(name: str) -> str:
 def may_be_glsl(path: Path) -> bool:
     """Whether a file that is no assignment file could be one misnamed (worth a "did you
     mean"): a .glsl file, a file with no extension, or one that holds GLSL (not a picture)."""
-    extension = stem_and_extension(path.name)[1]
+    extension = stem_and_extension(path.name)[1].strip()
     return extension in ("", ".glsl") or (path.is_file() and not path.is_symlink() and looks_like_glsl(path))
 
 
@@ -355,7 +356,7 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
                 others.append(shown + (f" (did you mean {guess}?)" if guess else ""))
                 if guess:
                     meant.setdefault(guess, shown)
-                if guess or path.name.lower().endswith(".glsl"):
+                if guess or path.name.lower().rstrip().endswith(".glsl"):
                     unmatched.append(others[-1])
                 continue
             if path.is_symlink() or not path.is_file():
