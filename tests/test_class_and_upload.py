@@ -4,6 +4,7 @@ submissions, students' ids, reruns, and odd zip members and file names."""
 import csv
 import json
 import os
+import shutil
 import warnings
 import zipfile
 from pathlib import Path
@@ -11,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from framework.course import class_grading, gradescope
-from framework.course.submission_upload import SubmissionError, prepare, safe_extract
+from framework.course.submission_upload import SubmissionError, prepare
 from framework.grading import runner
 from framework.layout import SOLUTIONS_DIR
 
@@ -116,7 +117,6 @@ def test_ids_never_take_another_students_name_whatever_the_order(tmp_path, monke
     assert rows["alice"]["status"] == "conflict" and "alice/, alice.zip" in rows["alice"]["problems"]
     assert report.failed == 1
     # Without the real gina_smith, "gina smith" keeps its id.
-    import shutil
     shutil.rmtree(root / "gina_smith")
     grade_camera(root, tmp_path / "out2")
     assert "gina_smith-1e50ce" in class_rows(tmp_path / "out2")
@@ -129,7 +129,6 @@ def test_a_rerun_lists_exactly_the_submissions_of_the_folder(tmp_path, monkeypat
     folder_of(root / "bob", {"camera.glsl": CAMERA})
     grade_camera(root, out)
     assert list(class_rows(out)) == ["alice", "bob"]
-    import shutil
     shutil.rmtree(root / "bob")
     again = grade_camera(root, out)
     assert list(class_rows(out)) == ["alice"]
