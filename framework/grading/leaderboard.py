@@ -1,20 +1,27 @@
 """The leaderboard's measures of a scattering shader: its frame time and its error, on the
-same frames.
+same frames, against the reference solution's error on those views.
 
 For each scattering assignment that has a [leaderboard] table in its spec, the grader draws
 the student's program (their file, with the reference solutions of the other assignments) at
-VIEWS views drawn afresh for every run, from a generator seeded by os.urandom: a preset of
-the table's `scene` and `scenes`, its sun moved by up to SUN_ELEVATION_JITTER_DEG in elevation
-and SUN_AZIMUTH_JITTER_DEG in azimuth, and an image size within SIZE_JITTER of the table's
-`size` in each dimension. A shader therefore cannot recognise the board's view (by its image
-size, sun or camera) and take a cheaper path there than where it is graded.
+VIEWS views drawn afresh for every run, from a generator seeded by os.urandom: each of the
+table's presets `scene` and `scenes` in a shuffled turn (so that every preset is drawn when
+there are no more presets than views), its sun moved by up to SUN_ELEVATION_JITTER_DEG in
+elevation and SUN_AZIMUTH_JITTER_DEG in azimuth, and a width and a height drawn from a range
+that holds every scene test's size as well as the table's `size` give or take SIZE_JITTER
+(view_sizes). The board's image size therefore does not tell it from a scene test.
 
 The views are drawn in turn, `warmup` draws in all first (at least one each: the first draw
 compiles the program), then `frames` draws in all, each timed to glFinish; every timed frame
-is read back and its mean relative error against the float64 reference render of
-its view (framework.reference.render, framework.metrics.compare) is measured. The error shown
-is that of the worst frame; the frame time, the median over all timed frames, each scaled to the
-table's `size` by pixel count, is posted only where that worst error is at most `max_error`.
+is read back and its mean relative error against the float64 reference render of its view
+(framework.reference.render, framework.metrics.compare) is measured. The reference solution
+is drawn once at each view with the same method and sample counts, and its error measured
+the same way. The frame time is posted only for work as accurate as the configuration it is
+labelled with: each view's worst error over the solution's there plus float32 noise
+(FLOAT32_NOISE), averaged over the views (accuracy_ratio), at most 1, and every frame's error
+at most the table's `max_error`. A shader that takes fewer samples than it is asked for,
+wherever and however it decides to, is less accurate and gets no time; a different quadrature
+that is at least as accurate keeps its place. The time posted is the sum of the views' median
+frame times over the sum of their pixels, times the table's `size` in pixels.
 """
 from __future__ import annotations
 
@@ -23,25 +30,35 @@ import os
 import statistics
 import time
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 
 import moderngl
 import numpy as np
 
 from .. import reference
+from ..layout import is_release
 from ..metrics import compare
 from ..renderer import Renderer
 from ..scene import Method, Scene, preset, sun_direction
-from .spec import LeaderboardSpec
+from .spec import LeaderboardSpec, load_specs
 
 # Gauss-Legendre nodes of the reference: orders 8 agree with orders 48 within 1e-6 (relative,
 # worst pixel; 3e-8 on average) on the boards' presets sunset, noon_horizon and into_the_sun,
-# at a twentieth of the cost (measured), far below the error limits of 1-3%. The views change
-# every run, so the reference is rendered every run.
+# at a twentieth of the cost (measured), far below the solutions' errors (0.01-0.9%). The views
+# change every run, so the reference is rendered every run.
 REFERENCE_ORDERS = (8, 8)
 VIEWS = 3
 SUN_ELEVATION_JITTER_DEG = 0.5
 SUN_AZIMUTH_JITTER_DEG = 30.0
 SIZE_JITTER = 0.25
+# How much a frame's mean relative error may exceed the reference solution's on the same view
+# for work as accurate as the solution's: (relative, absolute). Rewrites of the solutions that
+# are exact in real arithmetic (sample points from Pa, the sum's scale in two steps, the samples
+# in reverse order) move the error by at most 0.002% of itself and 4e-9 in absolute terms on
+# llvmpipe over 36 views (python -m framework.bench.leaderboard_noise); 0.5% leaves room for a
+# GPU's fused multiply-adds and its own exp(), and 2e-6 is the rounding of a 32-term float32 sum
+# (32 x 2^-24). Two samples fewer than the board's raise the error by 12-27% on the worst view.
+FLOAT32_NOISE = (0.005, 2e-6)
 
 
 @dataclass
@@ -50,11 +67,13 @@ class Measurement:
     scene: str
     method: str                  # the method's label, e.g. "slow N=32 M=32"
     size: tuple[int, int]        # the size frame times are scaled to
-    frame_ms: float | None       # median time of one frame, at `size`
+    frame_ms: float | None       # time of one frame at `size` (see the module's docstring)
     error: float | None          # mean relative error of the worst frame against the float64 reference
     max_error: float             # the frame time is posted only at or below this error
     note: str = ""               # why something is missing, for the student
     views: list[str] = field(default_factory=list)     # the views drawn, for the student
+    solution_error: float | None = None   # the reference solution's worst error on the same views
+    accuracy_ratio: float | None = None   # error against the solution's (accuracy_ratio()): posted at <= 1
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -62,7 +81,7 @@ class Measurement:
 
 @dataclass(frozen=True)
 class View:
-    """One view of a run: a preset with its sun moved, at an image size near the table's."""
+    """One view of a run: a preset with its sun moved, at an image size drawn by view_sizes."""
     preset: str
     scene: Scene
     width: int
@@ -80,16 +99,32 @@ def fresh_generator() -> np.random.Generator:
     return np.random.default_rng(int.from_bytes(os.urandom(16), "little"))
 
 
+@lru_cache(maxsize=1)
+def scene_test_sizes() -> frozenset[tuple[int, int]]:
+    """The image sizes of every assignment's scene tests."""
+    return frozenset(tuple(test.size) for spec in load_specs().values() for test in spec.tests
+                     if test.kind == "scene")
+
+
+def view_sizes(board: LeaderboardSpec) -> tuple[range, range]:
+    """The widths and the heights a view is drawn at: from the smallest scene test's to the
+    largest of those and of the table's `size` plus SIZE_JITTER."""
+    sizes = scene_test_sizes() | {tuple(round(n * (1 + SIZE_JITTER)) for n in board.size)}
+    return tuple(range(min(s[axis] for s in sizes), max(s[axis] for s in sizes) + 1) for axis in (0, 1))
+
+
 def draw_views(board: LeaderboardSpec, rng: np.random.Generator) -> list[View]:
-    names = (board.scene, *board.scenes)
+    names = [board.scene, *board.scenes]
+    turn = [names[i] for i in rng.permutation(len(names))]
+    widths, heights = view_sizes(board)
     views = []
-    for _ in range(VIEWS):
-        name = names[int(rng.integers(len(names)))]
+    for index in range(VIEWS):
+        name = turn[index % len(turn)]
         scene = preset(name)
         x, y, z = scene.sun.direction
         elevation = math.degrees(math.asin(y)) + rng.uniform(-SUN_ELEVATION_JITTER_DEG, SUN_ELEVATION_JITTER_DEG)
         azimuth = math.degrees(math.atan2(x, -z)) + rng.uniform(-SUN_AZIMUTH_JITTER_DEG, SUN_AZIMUTH_JITTER_DEG)
-        width, height = (max(8, round(n * rng.uniform(1 - SIZE_JITTER, 1 + SIZE_JITTER))) for n in board.size)
+        width, height = (int(rng.choice(sizes)) for sizes in (widths, heights))
         views.append(View(name, scene.with_sun(sun_direction(elevation, azimuth)), width, height))
     return views
 
@@ -132,35 +167,63 @@ def read_hdr(framebuffer: moderngl.Framebuffer, view: View) -> np.ndarray:
     return np.frombuffer(data, dtype=np.float32).reshape(view.height, view.width, 4)[::-1, :, :3].copy()
 
 
-def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator | None = None) -> Measurement:
+def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator | None = None,
+            solution: Renderer | None = None) -> Measurement:
     """Frame time and error of `renderer`'s program on views drawn with `rng` (by default one
-    seeded afresh from the system). Compile errors propagate (the caller records them); a
-    frame with NaN or Inf gets no entry."""
+    seeded afresh from the system), against the error of `solution` (by default the reference
+    solutions; a student's release has none, and there only `max_error` is checked) on the same
+    views. Compile errors propagate (the caller records them); a frame with NaN or Inf gets no
+    entry."""
     views = draw_views(board, rng if rng is not None else fresh_generator())
     method = board_method(board)
+    if solution is None and not is_release():
+        solution = Renderer(renderer.ctx)
     result = Measurement(board.scene, method.label, tuple(board.size), None, None, board.max_error,
                          views=[v.label for v in views])
-    errors, scaled_ms = [], []
+    worst, honest, median_ms = [], [], []      # per view
     for view, frames in zip(views, timed_frames(renderer, views, method, board.warmup, board.frames)):
         truth = reference.render(view.scene, view.width, view.height, REFERENCE_ORDERS)
-        previous, error = None, None
-        for elapsed_ms, image in frames:
+        previous, errors = None, []
+        for _, image in frames:
             if not np.isfinite(image).all():
                 result.note = (f"not on the leaderboard: {int((~np.isfinite(image).all(axis=-1)).sum())} "
                                f"pixels of the view {view.label} are NaN or Inf")
                 return result
             if previous is None or not np.array_equal(image, previous):
-                error = compare(image, truth, view.scene.exposure).mean_relative
+                errors.append(compare(image, truth, view.scene.exposure).mean_relative)
             previous = image
-            errors.append(error)
-            scaled_ms.append(elapsed_ms * board.size[0] * board.size[1] / (view.width * view.height))
-    result.error = max(errors)
-    if result.error > board.max_error:
+        worst.append(max(errors))
+        if solution is not None:
+            honest.append(compare(solution.render(view.scene, method, view.width, view.height).hdr, truth,
+                                  view.scene.exposure).mean_relative)
+        median_ms.append(statistics.median(elapsed_ms for elapsed_ms, _ in frames))
+    result.error = max(worst)
+    if honest:
+        result.solution_error, result.accuracy_ratio = max(honest), accuracy_ratio(worst, honest)
+    if honest and result.accuracy_ratio > 1.0:
+        ratio, view = max(zip((w / h for w, h in zip(worst, honest)), views), key=lambda entry: entry[0])
+        result.note = (f"frame time not posted: the error is on average {result.accuracy_ratio:.2f} times "
+                       f"the solution's with {method.label} on the same views (at {view.label}, {ratio:.2f} "
+                       f"times); only work as accurate as the sample counts it is labelled with competes on speed")
+    elif result.error > board.max_error:
         result.note = (f"frame time not posted: the mean error {result.error:.2%} of the worst frame is above "
                        f"{board.max_error:.2%} (only shaders that are right compete on speed)")
     else:
-        result.frame_ms = statistics.median(scaled_ms)
+        pixels = sum(view.width * view.height for view in views)
+        result.frame_ms = sum(median_ms) * board.size[0] * board.size[1] / pixels
+        if not honest:
+            result.note = "without the solutions (a student's release) the time is checked against max_error only"
     return result
+
+
+def accuracy_ratio(errors: list[float], solution_errors: list[float]) -> float:
+    """Each view's error over the solution's plus float32 noise, averaged over the views: at
+    most 1 for work as accurate as the solution's. An average, so that a quadrature more accurate
+    than the solution's on most views and a little less on one (where the sample count is not
+    what limits the method) keeps its place, while fewer samples on any one view do not."""
+    relative, absolute = FLOAT32_NOISE
+    return statistics.fmean(error / (honest * (1 + relative) + absolute)
+                            for error, honest in zip(errors, solution_errors))
 
 
 def entries(title: str, measurement: dict | None) -> list[dict]:
@@ -186,6 +249,8 @@ def describe(measurement: dict | None) -> str:
         parts.append(f"frame {measurement['frame_ms']:.2f} ms")
     if measurement.get("error") is not None:
         parts.append(f"error {100.0 * measurement['error']:.3g}%")
+    if measurement.get("solution_error") is not None:
+        parts.append(f"the solution's {100.0 * measurement['solution_error']:.3g}%")
     size = "x".join(str(v) for v in measurement.get("size", ()))
     views = len(measurement.get("views") or ())
     drawn = f", {views} views drawn this run, times scaled to {size}" if views else f", {size}"
