@@ -51,6 +51,22 @@ def test_the_workers_keep_two_llvmpipe_threads_on_a_many_core_container(tmp_path
     assert seen and set(seen) == {("2", "1")}
 
 
+
+def test_atmos_grade_keeps_two_llvmpipe_threads_whatever_the_environment_says(tmp_path, monkeypatch):
+    """LP_NUM_THREADS=16 set by a user: the worker of `atmos grade` still gets 2, which its
+    memory limit assumes."""
+    seen = []
+
+    def no_worker(command, env, *args):
+        seen.append((env["LP_NUM_THREADS"], env["OPENBLAS_NUM_THREADS"]))
+        return runner.WorkerExit(1, 0.0, 0, False, "")
+
+    monkeypatch.setenv("LP_NUM_THREADS", "16")
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "16")
+    monkeypatch.setattr(runner, "run_limited", no_worker)
+    runner.grade_submission(folder_of(tmp_path / "work", {"camera.glsl": CAMERA}), ["camera"])
+    assert seen == [("2", "1")]
+
 # -- grade-class: what the class folder holds --------------------------------------------------------
 
 def quick_worker(spec, submission, *args, **kwargs):

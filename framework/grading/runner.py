@@ -236,7 +236,7 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
             command.append("--leaderboard")
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             filter(None, [str(PROJECT_DIR), os.environ.get("PYTHONPATH")])))
-        env.update({name: os.environ.get(name, count) for name, count in WORKER_THREADS.items()})
+        env.update(WORKER_THREADS)     # whatever the machine or the user sets: the memory limit assumes it
         end = run_limited(command, env, limit, int(memory_gib * 2 ** 30), WALL_CLOCK_FACTOR * limit,
                           Path(folder) / "stderr.txt")
         written = read_result(result_file)
