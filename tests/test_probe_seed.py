@@ -76,3 +76,25 @@ def test_the_solutions_score_full_marks_under_other_course_seeds(course_seed):
         grade = grade_submission(SOLUTIONS_DIR)
         assert grade.score == grade.max_score, (seed, [(t.name, t.output) for a in grade.assignments
                                                        for t in a.tests if t.status != "passed"])
+
+
+@pytest.mark.parametrize("seed", [0, 3, 8, 21, 55])      # under seed 8 half the suns were down
+def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(course_seed, seed):
+    """A function left returning a constant (0, -1 or 1 in every component: the stubs' values)
+    is right in fewer than half of every probe's cases, where partial credit starts."""
+    import framework.grading.bonus_probes  # noqa: F401 (registers the bonus probes)
+    from framework.grading.spec import load_spec
+    from framework.grading.worker import judge_probe
+    from framework.layout import ASSIGNMENTS, BONUS_ASSIGNMENTS
+    course_seed(seed)
+    earned = []
+    for assignment in ASSIGNMENTS + BONUS_ASSIGNMENTS:
+        for test in load_spec(assignment).tests:
+            if test.kind != "probe" or test.convergence_gain != 2.0:
+                continue
+            probe = make_probe(test.probe)
+            for constant in (0.0, -1.0, 1.0):
+                score = judge_probe(test, probe, np.full(probe.expected.shape, constant)).score
+                if score > 0:
+                    earned.append((test.name, constant, score))
+    assert earned == []

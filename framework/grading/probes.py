@@ -287,13 +287,16 @@ def ray_sphere_far_camera(rng):
 
 @probe
 def surface_radiance_lambert(rng):
-    """Ie at random surface points, suns above and below the local horizon, random sunlight,
-    on another world than the course's (another_world)."""
+    """Ie at random surface points, suns above (three in four) and below the local horizon,
+    random sunlight, on another world than the course's (another_world). Below the horizon
+    Ie = 0, so a function returning 0 must be right in fewer than half the cases under any seed."""
     scene = another_world()
     n = 160
     normal = unit_vectors(rng, n)
     point = normal * scene.planet.radius
     sun = unit_vectors(rng, n)
+    day = np.arange(n) < 3 * n // 4
+    sun[day] *= np.where(np.sum(normal[day] * sun[day], axis=1) < 0.0, -1.0, 1.0)[:, None]
     sunlight = rng.uniform(0.05, 1.0, (n, 3))
     cos_sun = np.sum(normal * sun, axis=1)
     expected = (reference.terrain_albedo(normal) / np.pi * scene.atmosphere.sun_intensity
