@@ -187,8 +187,9 @@ def test_fewer_samples_than_labelled_get_no_time(ctx, tmp_path, name):
 @pytest.mark.parametrize("assignment", ["scattering_slow", "scattering_lut", "scattering_closed_form"])
 @pytest.mark.parametrize("outer_sum", ["solution", "gauss_pairs", "reversed"])
 def test_work_as_accurate_as_its_label_is_posted(ctx, tmp_path, assignment, outer_sum):
-    renderer = (Renderer(ctx) if outer_sum == "solution" else
-                edited(ctx, tmp_path, assignment, (SAMPLE, {"gauss_pairs": GAUSS_PAIRS, "reversed": REVERSED}[outer_sum])))
+    sums = {"gauss_pairs": GAUSS_PAIRS, "reversed": REVERSED}
+    renderer = (Renderer(ctx) if outer_sum == "solution"
+                else edited(ctx, tmp_path, assignment, (SAMPLE, sums[outer_sum])))
     if outer_sum == "gauss_pairs":
         # A different quadrature, more accurate than the solution's on these views as a whole.
         assert float64_errors(renderer, assignment).sum() < solution_errors(ctx, assignment).sum()
