@@ -62,21 +62,28 @@ def horizon_cosine(scene: Scene, p: np.ndarray) -> np.ndarray:
     return -np.sqrt(np.maximum(1.0 - (scene.planet.radius / r) ** 2, 0.0))
 
 
-def to_top_probe(scene: Scene, p: np.ndarray, u: np.ndarray, note: str = "") -> ProbeSet:
+def to_top_probe(scene: Scene, p: np.ndarray, u: np.ndarray, note: str = "",
+                 vertical: np.ndarray | None = None) -> ProbeSet:
+    """D(p -> top) along u; where `vertical` is True the GLSL direction is normalize(p), as
+    the framework makes a vertical ray, so that dot(p, dir) / |p| rounds as it does there."""
     expected = reference.optical_depth_to_top(scene, p, u, order=512)[:, None]
-    calls = [f"optical_depth_chapman(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
-    return ProbeSet(CLOSED_ALL, "result.x = optical_depth_chapman(in0.xyz, in1.xyz);", [rows(p), rows(u)],
-                    expected, calls, scene, note=note)
+    flag = np.zeros(len(p)) if vertical is None else vertical.astype(np.float64)
+    calls = [f"optical_depth_chapman(p={fmt(a)}, dir={'normalize(p)' if f else fmt(b)})"
+             for a, b, f in zip(p, u, flag)]
+    body = "result.x = optical_depth_chapman(in0.xyz, in1.w > 0.5 ? normalize(in0.xyz) : in1.xyz);"
+    return ProbeSet(CLOSED_ALL, body, [rows(p), rows(u, flag)], expected, calls, scene, note=note)
 
 
 def upward_rays(rng, scene: Scene, n: int):
-    """Rays above the local horizon (mu from 0 to 1, a few exactly straight up)."""
+    """Rays above the local horizon (mu from 0 to 1, three in ten exactly straight up: there
+    mu = dot(p, u) / |p| may round above 1 in float32, and sqrt(1 - mu^2) is NaN unclamped)."""
     p = points_at(rng, scene, altitudes(rng, n))
     mu = rng.uniform(0.0, 1.0, n)
-    mu[:6] = 1.0
+    vertical = 3 * n // 10
+    mu[:vertical] = 1.0
     u = direction_at(p, mu, rng)
-    u[:6] = p[:6] / np.linalg.norm(p[:6], axis=1, keepdims=True)
-    return p, u
+    u[:vertical] = p[:vertical] / np.linalg.norm(p[:vertical], axis=1, keepdims=True)
+    return p, u, np.arange(n) < vertical
 
 
 def downward_rays(rng, scene: Scene, n: int):
@@ -109,7 +116,8 @@ def chapman_depth_unbounded(rng):
 def optical_depth_chapman_upwards(rng):
     """D(p -> top) along rays above the local horizon, from the ground to the top."""
     scene = preset("noon_horizon")
-    return to_top_probe(scene, *upward_rays(rng, scene, 80))
+    p, u, vertical = upward_rays(rng, scene, 80)
+    return to_top_probe(scene, p, u, vertical=vertical)
 
 
 @probe
@@ -124,7 +132,7 @@ def optical_depth_chapman_downwards(rng):
 def optical_depth_chapman_another_world(rng):
     """Upward, horizontal and downward rays on another world than the course's (another_world)."""
     scene = another_world()
-    p_up, u_up = upward_rays(rng, scene, 40)
+    p_up, u_up, _ = upward_rays(rng, scene, 40)
     p_down, u_down = downward_rays(rng, scene, 40)
     return to_top_probe(scene, np.concatenate([p_up, p_down]), np.concatenate([u_up, u_down]), ANOTHER_WORLD_NOTE)
 
@@ -164,7 +172,7 @@ def optical_depth_chapman_thick_atmosphere(rng):
     from the Chapman function in float64 (chapman_model)."""
     from .. import chapman_model
     scene = thick_world()
-    p_up, u_up = upward_rays(rng, scene, 40)
+    p_up, u_up, _ = upward_rays(rng, scene, 40)
     p_down, u_down = downward_rays(rng, scene, 40)
     p, u = np.concatenate([p_up, p_down]), np.concatenate([u_up, u_down])
     expected = np.array([chapman_model.optical_depth_chapman(scene, a, b) for a, b in zip(p, u)])[:, None]

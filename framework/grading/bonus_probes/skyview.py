@@ -190,7 +190,8 @@ result.xyz = OUTPUT;"""
 
 
 def lookup_probe(rng, output: str) -> ProbeSet:
-    """in_scattering_skyview_table from cameras 0.001-0.9 T up: the radiance (output "value")
+    """in_scattering_skyview_table from cameras 0.001-0.9 T up, and at sea level looking down
+    (one case in six): the radiance (output "value")
     on the known table, or the view transmittance ("view_transmittance") on the optical-depth
     table of another atmosphere (with_other_table). The rays are clear of the horizon (1e-3
     rad) and of grazing the planet, and long enough for the air to dim them by 5% in blue."""
@@ -227,6 +228,17 @@ def lookup_probe(rng, output: str) -> ProbeSet:
         uv = coordinates(np.array([theta]), np.array([phi]), np.array([horizon]), np.array([SIZE]))
         radiance = a.sun_intensity * scattering * known_table(uv)[0]
         cases.append((eye, d, sun, towards_sun, horizon, far, radiance, transmittance))
+    while len(cases) < 72:
+        # A camera at sea level looking down: ground_distance is 0, the segment empty, so no
+        # in-scattering and a transmittance of 1 (not the table's depth through the planet).
+        up = unit_vectors(rng, 1)[0]
+        d = unit_vectors(rng, 1)[0]
+        sun = unit_vectors(rng, 1)[0]
+        towards_sun = sun - (sun @ up) * up
+        if d @ up > -0.05 or np.linalg.norm(towards_sun) < 0.05:
+            continue
+        cases.append((up * scene.planet.radius, d, sun, towards_sun / np.linalg.norm(towards_sun),
+                      0.5 * np.pi, 0.0, np.zeros(3), np.ones(3)))
     eye, d, sun, towards_sun, horizon, far, radiance, transmittance = (np.array([c[i] for c in cases])
                                                                        for i in range(8))
     t_start = np.zeros(len(cases))
