@@ -460,11 +460,12 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, 
 
 def in_scattering_probe(rng, function: str, shadowed: bool, output: str, includes: list[str],
                         samples: int, light_samples: int = 0, model=None, aligned: bool = False,
-                        limb: bool = False) -> ProbeSet:
+                        limb: bool = False, scene: Scene | None = None) -> ProbeSet:
     """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
-    function on random rays (see view_rays), against the float64 reference (or `model`). The
-    limb rays are drawn in another world than the course's (another_world)."""
-    scene = another_world() if limb else preset("noon_horizon")
+    function on random rays (see view_rays) of `scene` (default: noon_horizon's), against the
+    float64 reference (or `model`). The limb rays are drawn in another world than the
+    course's (another_world)."""
+    scene = scene or (another_world() if limb else preset("noon_horizon"))
     n = 40
     eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed, aligned, limb)
     radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))

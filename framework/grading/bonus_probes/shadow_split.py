@@ -139,6 +139,26 @@ def in_scattering_slow_split_follows_its_samples(rng):
     return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
 
 
+def even_air() -> Scene:
+    """another_world with air of nearly even density (H0 = 1e4: rho changes by 1e-4 across
+    the shell) that scatters 1e4 times less (the light's extinction on any path under 1e-3):
+    rho exp(-(4 pi K) D) is constant to 1e-3 along every ray, so any rule whose weights sum
+    to the sunlit length (midpoint or Gauss on the lit pieces) is exact to that, at any N."""
+    world = another_world()
+    air = world.atmosphere
+    return dataclasses.replace(world, atmosphere=dataclasses.replace(
+        air, scale_height=1e4, rayleigh=1e-4 * air.rayleigh, mie=1e-4 * air.mie))
+
+
+@probe
+def in_scattering_slow_split_exact_on_even_air(rng):
+    """Rays through the shadow at N = M = 2 in nearly even air: the split is exact there (the
+    integrand is constant on the lit pieces), a sum that tests samples for the shadow is off
+    by its sampling of the shadow's edges, and one with a made-up term that falls with N is
+    off by that term."""
+    return in_scattering_probe(rng, "in_scattering_slow_split", True, "radiance", SPLIT, 2, 2, scene=even_air())
+
+
 @probe
 def in_scattering_slow_split_at_many_samples(rng):
     """Rays through the shadow at N = 256, M = 8: the split costs N (2M + 1) loop iterations
