@@ -272,6 +272,20 @@ def test_comments_and_continuations_cannot_hide_or_extend_directives(text, line,
     assert message.startswith(f"{DISPLAY}:{line}: ") and rule in message, message
 
 
+def test_a_comment_ending_in_a_backslash_before_a_comment_or_blank_line_is_accepted():
+    # The compiler's preprocessor joins the next line to the comment: harmless when that line
+    # is comment or blank anyway (ASCII art), refused where it is code the comment would swallow.
+    check("// sun ---> \\\n//    ground\nfloat a = 1.0; // b \\\n\n/* c \\\n d */ float e = 2.0;\n")
+    message = refusal("// sun ---> \\\nfloat swallowed = 1.0;\n")
+    assert message.startswith(f"{DISPLAY}:1: a line may end in \\ only to continue"), message
+    assert "before a blank or comment line" in refusal("// last line \\")
+
+
+def test_form_feed_and_vertical_tab_are_white_space():
+    check("\f\nfloat a = 1.0;\v\n// page two\n\ffloat b = 2.0;\n")
+    assert "U+0001" in refusal("float a = 1.0;\x01\n")
+
+
 def test_continued_defines_and_comments_in_directives_are_accepted():
     checked = check("#define SUM(a, b) \\\n    ((a) + (b))  // sum\n#define C /* c */ 3\n"
                     "/* a\n  #version 1 (in a comment)\n*/ float f() { return SUM(C, 1.0); }\n")

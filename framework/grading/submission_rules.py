@@ -78,10 +78,11 @@ _INCLUDE_RAW = re.compile(r'^\s*#\s*include\s+"([^"]*)"\s*(//.*)?$')
 _INCLUDE_LIKE = re.compile(r"^\s*#\s*include\b")
 _STUB_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 _COMMENT_OR_QUOTE = re.compile(r"//|/\*|[\"']")
-# Characters a file may not hold anywhere: controls (tab and newline aside), line and
-# paragraph separators (Python would split lines there, the compiler would not) and the
-# bidirectional controls that make text read differently from how it compiles.
-_FORBIDDEN_CHARACTER = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f"
+# Characters a file may not hold anywhere: controls (GLSL's white space aside: tab, newline,
+# vertical tab, form feed), line and paragraph separators (Python would split lines there,
+# the compiler would not) and the bidirectional controls that make text read differently
+# from how it compiles.
+_FORBIDDEN_CHARACTER = re.compile("[\x00-\x08\x0e-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f"
                                   "\u202a-\u202e\u2066-\u2069\ufeff]")
 
 
@@ -294,8 +295,11 @@ def find_directives(lines: list[str], code: list[str], open_after: set[int],
         parts = [code[number]]
         while lines[number].rstrip().endswith("\\"):
             where = f"{display}:{number + 1}"
+            if not match and comment_continues(lines, code, open_after, number):
+                break
             if not match:
-                raise SubmissionRuleError(f"{where}: a line may end in \\ only to continue a # directive")
+                raise SubmissionRuleError(f"{where}: a line may end in \\ only to continue a # directive, or "
+                                          f"a comment before a blank or comment line")
             if code[number] != lines[number] or lines[number].rstrip().endswith("/\\"):
                 raise SubmissionRuleError(f"{where}: a line that ends in \\ may not hold a comment")
             if not lines[number].endswith("\\"):
@@ -315,6 +319,17 @@ def find_directives(lines: list[str], code: list[str], open_after: set[int],
                                         directive.group(2).strip(), lines[first]))
         number += 1
     return directives
+
+
+def comment_continues(lines: list[str], code: list[str], open_after: set[int], number: int) -> bool:
+    """Whether line `number` (0-based) ends in a `\\` inside a comment whose continuation the
+    compiler's preprocessor joins to a line that is comment or blank anyway: the next line is
+    blank, a // comment, or inside the same block comment."""
+    if code[number].rstrip().endswith("\\") or number + 1 >= len(lines):
+        return False
+    following = lines[number + 1].strip()
+    return (number + 1 in open_after or following == ""
+            or (following.startswith("//") and code[number + 1].strip() == ""))
 
 
 def check_directives(directives: list[Directive], display: str, includes: set[str],
