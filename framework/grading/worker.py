@@ -30,7 +30,7 @@ from ..methods import method_info
 from ..layout import ASSIGNMENTS
 from ..lut import table_texture
 from ..programs import scene_defines
-from ..renderer import Renderer
+from ..renderer import LLVMPIPE_LOOP_LIMIT, Renderer, loop_iterations
 from ..scene import Method
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError
@@ -254,6 +254,12 @@ class AssignmentGrader:
                              f"meets the ground) than the solution's.")
             if test.hint:
                 lines.append("Hint: " + test.hint)
+            if "llvmpipe" in self.ctx.info["GL_RENDERER"] and method_info(method.name).light_samples:
+                lines.append(f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after "
+                             f"{LLVMPIPE_LOOP_LIMIT} iterations in all; this scene asks {method.label}, "
+                             f"{loop_iterations(method)} for the nested sums. A function that loops far more "
+                             f"often than its sample counts ask is cut short here, and its picture is wrong "
+                             f"even where its probes pass.")
             if self.images is not None:
                 images = save_comparison(self.images, f"{self.spec.assignment}__{slug(test.name)}",
                                          actual, expected, scene.exposure)
