@@ -138,7 +138,7 @@ def check_release(folder: Path, solutions: Path = SOLUTIONS_DIR) -> list[str]:
         if relative.parent.as_posix() == "framework/shaders" and relative.name in withheld:
             problems.append(f"{relative} is a staff-only method's shader (framework/methods.py)")
         if relative.as_posix() in STAFF_ONLY_FILES:
-            problems.append(f"{relative} is a float64 model of an assignment, for the staff only")
+            problems.append(f"{relative} shows or edits an assignment's solution: for the staff only")
         text = data.decode("utf-8", errors="replace")
         for line in secret:
             if line in text:
@@ -211,8 +211,10 @@ def write_public_specs(target: Path, source: Path) -> None:
 # -- writing the release ---------------------------------------------------------------------------
 
 # Python that would show a student an assignment's solution: O'Neil's closed form and bonus B's
-# in float64, line for line; a release stores their probes' expected values instead (expected.py).
-STAFF_ONLY_FILES = {"framework/grading/closed_form.py", "framework/grading/chapman_model.py"}
+# in float64, line for line (a release stores their probes' expected values instead,
+# expected.py), and the leaderboard's noise bench, which edits lines of the solutions.
+STAFF_ONLY_FILES = {"framework/grading/closed_form.py", "framework/grading/chapman_model.py",
+                    "framework/bench/leaderboard_noise.py"}
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
