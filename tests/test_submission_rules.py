@@ -56,7 +56,7 @@ def test_solutions_and_stubs_pass_unchanged_far_inside_the_bounds(file):
 def test_bounds_on_size_lines_and_line_length():
     assert refusal(b"//" * (MAX_BYTES // 2 + 1)).startswith(f"{DISPLAY}:1: the file is over {MAX_BYTES} bytes")
     assert refusal("\n" * (MAX_LINES + 1)).startswith(f"{DISPLAY}:{MAX_LINES + 1}: the file has {MAX_LINES + 1} lines")
-    long_line = "float x = 1.0;\n" + "x" * (MAX_LINE_CHARS + 1) + "\n"
+    long_line = "const float x = 1.0;\n" + "x" * (MAX_LINE_CHARS + 1) + "\n"
     message = refusal(long_line)
     assert message.startswith(f"{DISPLAY}:2: the line has {MAX_LINE_CHARS + 1} characters")
     assert "xxxxxxxxxx" not in message          # the line itself is not quoted
@@ -65,19 +65,19 @@ def test_bounds_on_size_lines_and_line_length():
 
 # -- 2. encoding --------------------------------------------------------------------------------
 def test_byte_order_mark_and_line_ends_are_read_with_a_note():
-    checked = check(b"\xef\xbb\xbffloat a;\r\nfloat b;\r\n")
-    assert checked.text == "float a;\nfloat b;\n"
+    checked = check(b"\xef\xbb\xbfconst float a = 0.0;\r\nconst float b = 0.0;\r\n")
+    assert checked.text == "const float a = 0.0;\nconst float b = 0.0;\n"
     assert checked.notes == (f"{DISPLAY}: a UTF-8 byte-order mark was removed",
                              f"{DISPLAY}: Windows line ends (CRLF) read as LF")
-    assert check(b"float a;\rfloat b;\r").text == "float a;\nfloat b;\n"
-    assert check(b"float a;\rfloat b;").notes == (f"{DISPLAY}: old Mac line ends (CR) read as LF",)
+    assert check(b"const float a = 0.0;\rconst float b = 0.0;\r").text == "const float a = 0.0;\nconst float b = 0.0;\n"
+    assert check(b"const float a = 0.0;\rconst float b = 0.0;").notes == (f"{DISPLAY}: old Mac line ends (CR) read as LF",)
 
 
 @pytest.mark.parametrize("data, line, message", [
-    (b"float a;\nfloat\0 b;\n", 2, "NUL byte"),
-    (b"float a;\n\n// \xff\xfe\n", 3, "not UTF-8"),
-    (b"float a; \x1b[2J\n", 1, "U+001B"),
-    ("float a;\n// x\u2028#define B 1\n".encode(), 2, "U+2028 (LINE SEPARATOR)"),
+    (b"const float a = 0.0;\nfloat\0 b;\n", 2, "NUL byte"),
+    (b"const float a = 0.0;\n\n// \xff\xfe\n", 3, "not UTF-8"),
+    (b"const float a = 0.0; \x1b[2J\n", 1, "U+001B"),
+    ("const float a = 0.0;\n// x\u2028#define B 1\n".encode(), 2, "U+2028 (LINE SEPARATOR)"),
     ("// \u202e reversed\n".encode(), 1, "U+202E"),
     ("float caf\u00e9 = 1.0;\n".encode(), 1, "outside a comment; GLSL source is ASCII"),
     (b"\xef\xbb\xbf\xef\xbb\xbffloat a;\n", 1, "U+FEFF"),
@@ -88,7 +88,7 @@ def test_binary_non_utf8_control_and_non_ascii_code_are_refused(data, line, mess
 
 
 def test_non_ascii_in_comments_is_accepted():
-    assert check("float a; // caf\u00e9, 10 \u00b5m\n").notes == ()
+    assert check("const float a = 0.0; // caf\u00e9, 10 \u00b5m\n").notes == ()
 
 
 # -- 3. directives ------------------------------------------------------------------------------
@@ -103,7 +103,7 @@ def test_non_ascii_in_comments_is_accepted():
     ("#", "is not a directive a submission may use"),
 ])
 def test_forbidden_and_unknown_directives_name_file_line_and_rule(line, rule):
-    message = refusal(f"float a;\n{line}\nfloat b;\n")
+    message = refusal(f"const float a = 0.0;\n{line}\nconst float b = 0.0;\n")
     assert message.startswith(f"{DISPLAY}:2: ") and rule in message, message
 
 
@@ -136,11 +136,7 @@ def test_a_long_include_name_is_quoted_short():
     ("SCATTERING", "an include alias of the framework"),
     ("IN_SCATTERING", "a macro of the framework"),
     ("OPTICAL_DEPTH_TO_SUN", "a macro of the framework"),
-    ("ray_sphere", "a function of the framework"),
-    ("camera_ray", "a function of the framework"),
-    ("u_view_samples", "a global variable or constant of the framework (framework/shaders/atmosphere.glsl)"),
-    ("PI", "a global variable or constant of the framework"),
-    ("optical_depth_lut", "a function"),
+    ("optical_depth_lut", "a function of the stub"),
     ("defined", "the preprocessor's operator"),
 ])
 def test_the_frameworks_names_cannot_be_defined_or_undefined(name, owner):
@@ -150,18 +146,26 @@ def test_the_frameworks_names_cannot_be_defined_or_undefined(name, owner):
         assert message.startswith(f"{DISPLAY}:2: #{directive.split()[0][1:]} {name}: ") and owner in message, message
 
 
+def test_a_macro_named_like_a_framework_function_or_constant_is_the_files_own():
+    # The includes come before the file's first #define and its macros are undefined at its
+    # end, so such a macro changes the file's own code only.
+    checked = check('#include "scattering_slow.glsl"\n#define PI 3.14159265358979\n'
+                    '#define ray_sphere(o, d, r) vec2(-1.0)\nfloat f() { return PI; }\n')
+    assert checked.text.endswith("#undef PI\n#undef ray_sphere\n")
+
+
 def test_a_file_undefines_only_its_own_macros_and_all_of_them_at_its_end():
     assert "only the macros it defines itself" in refusal("#undef SOMETHING_ELSE\n")
     checked = check("#define B 2\n#define A(x) (x + B)\n#undef B\n#define B 3\nfloat f() { return A(1.0); }\n")
     assert checked.text.endswith("float f() { return A(1.0); }\n#undef B\n#undef A\n")
-    assert check("float f;").text == "float f;\n"
+    assert check("const float f = 1.0;").text == "const float f = 1.0;\n"
     assert "needs a macro name" in refusal("#define\n")
     assert "parameters must be names" in refusal("#define F(a, 1) a\n")
     assert "token pasting" in refusal("#define CAT(a, b) a ## b\n")
 
 
 @pytest.mark.parametrize("text, line, rule", [
-    ("#if 1\nfloat a;\n", 1, "this #if is not closed with #endif"),
+    ("#if 1\nconst float a = 0.0;\n", 1, "this #if is not closed with #endif"),
     ("#define A\n#ifdef A\n#if 0\n#endif\n", 2, "this #if is not closed"),
     ("#endif\n", 1, "#endif without an #if"),
     ("#else\n", 1, "#else without an #if"),
@@ -187,7 +191,7 @@ def test_balanced_conditionals_are_accepted():
     "#define A B B\n#define B A A\n#if A\n#endif\n",
     "#define UNUSED HAS_MIE\n#define FLAG 1\n#if 0x10 > 2 && (1 << 3) == 8 && FLAG\n#endif\n",
     # the operand of defined is not expanded: its body may be any code
-    "#define STEPS int(u_view_samples)\n#ifdef STEPS\n#elif defined(STEPS) || defined STEPS\n#endif\n",
+    "#define STEPS int(u_scale_height)\n#ifdef STEPS\n#elif defined(STEPS) || defined STEPS\n#endif\n",
     # the file's own names before they are defined, and after #undef: undefined in every program alike
     "#ifndef CAMERA_GLSL\n#define CAMERA_GLSL\nfloat f() { return 1.0; }\n#endif\n",
     "#ifndef USE_SIMPSON\n#define USE_SIMPSON 1\n#endif\n#if USE_SIMPSON\n#endif\n",
@@ -225,7 +229,7 @@ def test_conditions_naming_anything_but_the_files_own_macros_are_refused(text, l
 
 
 @pytest.mark.parametrize("text, line, name", [
-    ("float a;\nfloat where = float(__LINE__);\n", 2, "__LINE__"),
+    ("const float a = 0.0;\nconst float where = float(__LINE__);\n", 2, "__LINE__"),
     ("#define HERE __LINE__\n", 1, "__LINE__"),
     ("int f() { return __FILE__; }\n", 1, "__FILE__"),
 ])
@@ -236,7 +240,7 @@ def test_line_and_file_macros_are_refused_anywhere_in_the_code(text, line, name)
 
 
 def test_line_and_file_macros_in_comments_and_longer_names_are_accepted():
-    check("// __LINE__ would differ\nfloat my__LINE__count = 1.0; /* __FILE__ */\n")
+    check("// __LINE__ would differ\nconst float my__LINE__count = 1.0; /* __FILE__ */\n")
 
 
 def test_an_undef_ends_a_macro_for_the_conditions_after_it():
@@ -257,8 +261,8 @@ def test_conditions_on_long_macro_chains_are_refused_in_one_line():
 
 
 @pytest.mark.parametrize("text, line, rule", [
-    ("float a;\n/* not closed\nfloat b;\n", 2, "this /* comment is not closed in the file"),
-    ("float a = 1.0 + \\\n  2.0;\n", 1, "only to continue a # directive"),
+    ("const float a = 0.0;\n/* not closed\nconst float b = 0.0;\n", 2, "this /* comment is not closed in the file"),
+    ("const float a = 1.0 + \\\n  2.0;\n", 1, "only to continue a # directive"),
     ("// note \\\n#define A 1\n", 1, "only to continue a # directive"),
     ("#define A 1 // one \\\n#define B 2\n", 1, "may not hold a comment"),
     ("#define A 1 /\\\n/ comment\n", 1, "may not hold a comment"),
@@ -275,15 +279,19 @@ def test_comments_and_continuations_cannot_hide_or_extend_directives(text, line,
 def test_a_comment_ending_in_a_backslash_before_a_comment_or_blank_line_is_accepted():
     # The compiler's preprocessor joins the next line to the comment: harmless when that line
     # is comment or blank anyway (ASCII art), refused where it is code the comment would swallow.
-    check("// sun ---> \\\n//    ground\nfloat a = 1.0; // b \\\n\n/* c \\\n d */ float e = 2.0;\n")
-    message = refusal("// sun ---> \\\nfloat swallowed = 1.0;\n")
+    check("// sun ---> \\\n//    ground\nconst float a = 1.0; // b \\\n\nconst float e = 2.0;\n")
+    message = refusal("// sun ---> \\\nconst float swallowed = 1.0;\n")
     assert message.startswith(f"{DISPLAY}:1: a line may end in \\ only to continue"), message
-    assert "before a blank or comment line" in refusal("// last line \\")
+    assert "before a blank or // comment line" in refusal("// last line \\")
+    # In a block comment, joined, `*\\` and a line starting with / end the comment for the
+    # compiler while it goes on for a reader: what followed was compiled unchecked.
+    hidden = "/* a *\\\n/ #undef STANDIN_RAY_SPHERE\n*/\nconst float a = 1.0;\n"
+    assert refusal(hidden).startswith(f"{DISPLAY}:1: a line may end in \\ only to continue")
 
 
 def test_form_feed_and_vertical_tab_are_white_space():
-    check("\f\nfloat a = 1.0;\v\n// page two\n\ffloat b = 2.0;\n")
-    assert "U+0001" in refusal("float a = 1.0;\x01\n")
+    check("\f\nconst float a = 1.0;\v\n// page two\n\fconst float b = 2.0;\n")
+    assert "U+0001" in refusal("const float a = 1.0;\x01\n")
 
 
 def test_continued_defines_and_comments_in_directives_are_accepted():
@@ -314,11 +322,11 @@ def test_every_uniform_of_the_framework_shaders_and_probes_is_known():
 
 @pytest.mark.parametrize("text, line, name, where", [
     ("uniform sampler2D u_record_segment;\n", 1, "u_record_segment", "framework/shaders/standin.frag"),
-    ("float a;\n  uniform float u_planet_radius;   // Ri\n", 2, "u_planet_radius", "framework/shaders/atmosphere.glsl"),
+    ("const float a = 0.0;\n  uniform float u_planet_radius;   // Ri\n", 2, "u_planet_radius", "framework/shaders/atmosphere.glsl"),
     ("layout(location = 3) uniform vec3 u_eye;\n", 1, "u_eye", "framework/shaders/atmosphere.glsl"),
     ("uniform float u_scale_fit[5];\n", 1, "u_scale_fit", "framework/shaders/atmosphere.glsl"),
     ("uniform float my_scale, u_mie;\n", 1, "u_mie", "framework/shaders/atmosphere.glsl"),
-    ("float a = 1.0,\n    u_mie_g;\n", 2, "u_mie_g", "framework/shaders/atmosphere.glsl"),
+    ("const float a = 1.0,\n    u_mie_g;\n", 2, "u_mie_g", "framework/shaders/atmosphere.glsl"),
     ("float[2] u_rayleigh;\n", 1, "u_rayleigh", "framework/shaders/atmosphere.glsl"),
     ("vec3 u_sun_dir() { return vec3(1.0); }\n", 1, "u_sun_dir", "framework/shaders/atmosphere.glsl"),
     ("uniform sampler2D u_probe_in1;\n", 1, "u_probe_in1", "framework/probe.py"),
@@ -330,8 +338,18 @@ def test_declaring_a_framework_uniform_is_refused_in_the_students_file(text, lin
 
 
 def test_parameters_locals_and_members_named_like_a_uniform_are_accepted():
-    check("struct Ray { vec3 u_eye; };\nfloat f(float u_mie) { float u_eye = u_mie; return u_eye; }\n"
+    check("struct Ray { vec3 u_mie_g; };\nfloat f(float u_mie) { float u_rayleigh = u_mie; return u_rayleigh; }\n"
           "// uniform float u_mie;\nuniform float u_my_scale;\nfloat g() { return u_planet_radius; }\n")
+
+
+@pytest.mark.parametrize("name", ["u_resolution", "u_sun_dir", "u_eye", "u_view_samples", "u_record_segment",
+                                  "u_probe_in0"])
+def test_reading_a_uniform_of_the_view_or_the_test_is_refused(name):
+    # u_resolution is 1 x 1 in a probe, u_sun_dir and u_eye differ from a probe's arguments:
+    # a function that read them could tell a probe from a picture.
+    message = refusal(f"float f(float x) {{\n    return x * {name}.x;\n}}\n")
+    assert message.startswith(f"{DISPLAY}:2: {name} is a uniform of the view or the test"), message
+    assert "is a uniform of the view or the test" in refusal(f"#define VIEW {name}\n")
 
 
 # -- the top level read as written ---------------------------------------------------------------
@@ -340,13 +358,13 @@ def test_parameters_locals_and_members_named_like_a_uniform_are_accepted():
 # defined floor() to return the record's texel of the pixel took every scene test.
 @pytest.mark.parametrize("text, line, name, why", [
     ("vec2 floor(vec2 p) { return p; }\n", 1, "floor", "a built-in function of GLSL"),
-    ("float a;\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 2, "texelFetch", "a built-in function of GLSL"),
-    ("struct\nclamp { float x; };\n", 2, "clamp", "a built-in function of GLSL"),
+    ("const float a = 0.0;\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 2, "texelFetch", "a built-in function of GLSL"),
+    ("struct\nclamp { const float x = 0.0; };\n", 2, "clamp", "a built-in function of GLSL"),
     ("void main() { }\n", 1, "main", "the program's entry point"),
     ("const vec3 WRONG = vec3(-1.0);\n", 1, "WRONG", "framework/shaders/standin.frag"),
     ("float ground_distance(vec3 p, vec3 d) { return 0.0; }\n", 1, "ground_distance",
      "framework/shaders/geometry.glsl"),
-    ("float a = 1.0, sun_blocked = 2.0;\n", 1, "sun_blocked", "a function of the framework"),
+    ("const float a = 1.0, sun_blocked = 2.0;\n", 1, "sun_blocked", "a function of the framework"),
 ])
 def test_declaring_a_builtin_main_or_a_framework_name_is_refused(text, line, name, why):
     message = refusal(text)
@@ -359,7 +377,7 @@ def test_the_files_own_functions_and_helpers_are_declared_freely():
                     "const float TURN = 2.0 * HALF_TURN;\nconst float W[COUNT] = float[COUNT](SQ(1.0), 1.0, 1.0, 1.0);\n"
                     "vec3 my_floor(vec3 v) { float floor_ = floor(v.x); return vec3(floor_); }\n"
                     "float optical_depth_lut(vec3 p, vec3 dir) { float texelFetch = 1.0; return texelFetch; }\n"
-                    "float list[2] = { 1.0, HALF_TURN };\n#undef HALF_TURN\n#undef SQ\n#undef COUNT\n")
+                    "const float list[2] = { 1.0, HALF_TURN };\n#undef HALF_TURN\n#undef SQ\n#undef COUNT\n")
     assert checked.text.startswith("#define HALF_TURN")
 
 
@@ -369,11 +387,12 @@ def test_the_files_own_functions_and_helpers_are_declared_freely():
      "macro FETCH declares or names something at the top level"),
     ("#define REAL float\nREAL f() { return 1.0; }\n", 2, "macro REAL declares or names something"),
     # In a value, it may not end the declaration and start another.
-    ("#define ONE 1.0; vec2 floor(vec2 p) { return p; } float b = 1.0\nfloat a = ONE;\n", 2,
+    ("#define ONE 1.0; vec2 floor(vec2 p) { return p; } const float b = 1.0\nconst float a = ONE;\n", 2,
      "macro ONE may expand to `;` outside a function"),
-    ("#define PAIR 1.0, floor = 2.0\nfloat a = PAIR;\n", 2, "macro PAIR may expand to `,`"),
-    ("#define INNER 1.0; float b\n#define OUTER (INNER)\nfloat a = OUTER;\n", 3, "macro OUTER may expand to `;`"),
-    ("#define ID(x) x\nfloat a = ID(1.0; float b = 2.0);\n", 2, "`;` inside parentheses outside a function"),
+    ("#define PAIR 1.0, floor = 2.0\nconst float a = PAIR;\n", 2, "macro PAIR may expand to `,`"),
+    ("#define INNER 1.0; float b\n#define OUTER (INNER)\nconst float a = OUTER;\n", 3, "macro OUTER may expand to `;`"),
+    ("#define ID(x) x\nconst float a = ID(1.0; float b = 2.0);\n", 2, "`;` in the arguments of macro ID"),
+    ("const float a = (1.0; float b = 2.0);\n", 1, "`;` inside parentheses outside a function"),
     # A body with an unmatched brace could end a function and declare at the top level.
     ("#define OUT } vec2 floor(vec2 p) { return p; } void g() {\nvoid f() { OUT }\n", 1,
      "the body must close every brace it opens"),
@@ -413,7 +432,7 @@ def test_words_that_tell_the_programs_apart_are_refused_outside_comments(text, n
     # Inside quotes the compiler's preprocessor reads no comment: this hid an #ifdef STANDIN_*
     # from the rules while the compiler took it.
     ('#if 0\n"/*"\n#endif\n#ifdef STANDIN_TERRAIN\n#define X 1\n// */\n#endif\n', 2),
-    ("float a = 1.0; ' /* '\n", 1),
+    ("const float a = 1.0; ' /* '\n", 1),
 ])
 def test_quotes_outside_comments_are_refused(text, line):
     message = refusal(text)
@@ -421,8 +440,58 @@ def test_quotes_outside_comments_are_refused(text, line):
 
 
 def test_quotes_in_comments_and_the_stubs_includes_are_accepted():
-    check('#include "scattering_slow.glsl"   // the "slow"\n/* a "quoted /* word */ float a = 1.0; // it\'s\n')
+    check('#include "scattering_slow.glsl"   // the "slow"\n/* a "quoted /* word */ const float a = 1.0; // it\'s\n')
     assert "a quoted text in #define" in refusal('#define NAME "x"\n')
+
+
+@pytest.mark.parametrize("text, line, rule", [
+    # The compiler reads one group of an #if, these rules read them all: a group that left a
+    # brace open hid what followed from them (a texelFetch of its own took every scene).
+    ("#if 0\nvoid unused() {\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l) { return vec4(0.0); }\n", 3,
+     "the #if group before this line opens a brace"),
+    ("#define ON 1\n#if ON\nvoid g() {\n#else\n}\n#endif\n", 4, "opens a brace"),
+    ("#if 0\nconst float UNUSED =\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 3, "or a value (=)"),
+    ("#if 0\nconst float w[2] = float[2](\n#endif\n);\n", 3, "a parenthesis"),
+])
+def test_an_if_group_closes_what_it_opens(text, line, rule):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:{line}: ") and rule in message, message
+
+
+def test_balanced_if_groups_are_read_like_any_code():
+    check("#define FAST 1\n#if FAST\nfloat f(float x) { return x; }\n#else\nfloat f(float x) {\n"
+          "    return x * 1.0;\n}\n#endif\n#if 0\n#error \"not done\": don't\n#endif\n")
+    assert "vec4 texelFetch" not in check("#define ON 1\n#if ON\n#endif\n").text
+    message = refusal("#define ON 1\n#if ON\nconst float a = 1.0;\n#else\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n#endif\n")
+    assert "texelFetch is a built-in function of GLSL" in message, message
+
+
+@pytest.mark.parametrize("text, token", [
+    # A macro may drop or repeat its arguments: braces there are not the ones compiled.
+    ("#define DROP(x)\nfloat f() {\n    DROP({)\n    return 1.0;\n}\n", "{"),
+    ("#define TWICE(x) x x\nfloat f() {\n    TWICE(})\n    return 1.0;\n}\n", "}"),
+    ("#define KEEP(x) x\nfloat f() {\n    KEEP(return 1.0;)\n}\n", ";"),
+])
+def test_braces_and_semicolons_in_macro_arguments_are_refused(text, token):
+    message = refusal(text)
+    assert message.startswith(f"{DISPLAY}:3: `{token}` in the arguments of macro ") and "expressions only" in message
+
+
+@pytest.mark.parametrize("text, name", [
+    ("float calls;\nfloat f() { calls += 1.0; return calls; }\n", "calls"),
+    ("const float a = 1.0;\nvec3 last_seen = vec3(0.0);\n", "last_seen"),
+    ("int counter[4];\n", "counter"),
+])
+def test_a_global_variable_must_be_const(text, name):
+    # A function that counted its calls told a probe (one call a fragment) from a picture.
+    assert f"{name} is a global variable: make it const" in refusal(text)
+
+
+def test_consts_uniforms_precision_and_macros_in_parentheses_are_accepted():
+    check("precision highp float;\nprecision highp int;\nconst float A = 1.0, B = 2.0;\nuniform float u_my_switch;\n"
+          "#define WEIGHTS 1.0, 2.0\nconst float W[2] = float[2](WEIGHTS);\n"
+          "struct Pair { float a; float b; };\nconst Pair P = Pair(1.0, 2.0);\n")
+    assert "may expand to `,`" in refusal("#define WEIGHTS 1.0, 2.0\nconst float W = WEIGHTS;\n")
 
 
 # -- 4. expansion -------------------------------------------------------------------------------
@@ -462,16 +531,16 @@ def test_macro_bombs_are_refused_in_one_line():
     first_over = next(i for i in range(22) if 2 ** i > MAX_MACRO_TOKENS)
     message = refusal(doubling)
     assert message.startswith(f"{DISPLAY}:{first_over + 1}: #define A{first_over} could expand to more than")
-    nested = "#define D(x) x x\nfloat a = D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(1.0))))))))))))))))));\n"
+    nested = "#define D(x) x x\nconst float a = D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(D(1.0))))))))))))))))));\n"
     assert refusal(nested).startswith(f"{DISPLAY}:2: with its macros the file would expand to more than "
                                       f"{MAX_EXPANDED_TOKENS} tokens")
-    across_lines = "#define D(x) x x\nfloat a = " + "D(\n" * 18 + "1.0" + ")" * 18 + ";\n"
+    across_lines = "#define D(x) x x\nconst float a = " + "D(\n" * 18 + "1.0" + ")" * 18 + ";\n"
     assert f"would expand to more than {MAX_EXPANDED_TOKENS}" in refusal(across_lines)
     condition = "#define A0 1\n" + "".join(f"#define A{i} A{i - 1}+A{i - 1}\n" for i in range(1, 13))
     assert refusal(condition + "#if " + " + ".join(["A12"] * 60) + "\n#endif\n").startswith(f"{DISPLAY}:14: ")
-    chain = "".join(f"#define B{i} B{i + 1}\n" for i in range(150)) + "float b = B0;\n"
+    chain = "".join(f"#define B{i} B{i + 1}\n" for i in range(150)) + "const float b = B0;\n"
     assert "expands through more than" in refusal(chain)
-    trailing = "#define D(x) x x\n#define F(x) x D\nfloat c = " + "F(c)(" * 40 + "1.0" + ")" * 40 + ";\n"
+    trailing = "#define D(x) x x\n#define F(x) x D\nconst float c = " + "F(c)(" * 40 + "1.0" + ")" * 40 + ";\n"
     assert f"would expand to more than {MAX_EXPANDED_TOKENS}" in refusal(trailing)
 
 
@@ -479,10 +548,10 @@ def test_macro_bodies_and_calls_keep_their_parentheses_together():
     assert "close every parenthesis" in refusal("#define OPEN D(\n")
     assert "close every parenthesis" in refusal("#define CLOSE )\n")
     assert "close every parenthesis" in refusal("#define TURN ) (\n")
-    message = refusal("#define D(x) x x\nfloat a = D(1.0\n#define B 2\n);\n")
+    message = refusal("#define D(x) x x\nconst float a = D(1.0\n#define B 2\n);\n")
     assert message.startswith(f"{DISPLAY}:3: a macro's arguments would go on past this line")
-    assert "would go on past" in refusal("#define D(x) x x\n#define E D\nfloat a = E\n#define B 2\n(1.0);\n")
-    check("#define B 1\nfloat f(float a, float b) { return a; }\nfloat a = f(1.0,\n#ifdef B\n  2.0\n#else\n 3.0\n#endif\n);\n")
+    assert "would go on past" in refusal("#define D(x) x x\n#define E D\nconst float a = E\n#define B 2\n(1.0);\n")
+    check("#define B 1\nfloat f(float a, float b) { return a; }\nconst float a = f(1.0,\n#ifdef B\n  2.0\n#else\n 3.0\n#endif\n);\n")
 
 
 def test_moderate_macros_are_accepted():
@@ -491,8 +560,8 @@ def test_moderate_macros_are_accepted():
 
 
 def test_brackets_nested_too_deep_are_refused():
-    check("float a = " + "(" * MAX_NESTING + "1.0" + ")" * MAX_NESTING + ";\n")
-    message = refusal("float a = " + "(" * (MAX_NESTING + 1) + "1.0" + ")" * (MAX_NESTING + 1) + ";\n")
+    check("const float a = " + "(" * MAX_NESTING + "1.0" + ")" * MAX_NESTING + ";\n")
+    message = refusal("const float a = " + "(" * (MAX_NESTING + 1) + "1.0" + ")" * (MAX_NESTING + 1) + ";\n")
     assert message.startswith(f"{DISPLAY}:1: brackets nested more than {MAX_NESTING} deep")
 
 

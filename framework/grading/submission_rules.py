@@ -15,9 +15,10 @@ the same way on every system:
    CR line ends are read as LF, each with a note); outside comments only ASCII;
 3. directives: only #define, #undef, #if, #ifdef, #ifndef, #elif, #else, #endif, #error and the
    stub's own `#include "..."` lines (at the top level, before the file's first #define);
-   no macro of the framework's names; conditionals and comments closed inside the file; a
-   `\\` line end only inside a directive; no `"` or `'` outside comments but in those #include
-   lines (the compiler's preprocessor reads no comment inside quotes); every macro the file
+   no macro named like one of the framework's macros; conditionals and comments closed
+   inside the file; a `\\` line end only inside a directive, or in a // comment before a
+   blank or // comment line; no `"` or `'` outside comments but in those #include lines and
+   #error (the compiler's preprocessor reads no comment inside quotes); every macro the file
    defines is undefined at its end; macro bodies close the parentheses and braces they open;
    the condition of an #if, #elif, #ifdef or #ifndef holds only numbers, operators, `defined`
    and names the file itself defines (anywhere: an include guard tests its name before it is
@@ -30,10 +31,15 @@ the same way on every system:
    whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); a
    macro call's arguments end before the next directive, so that every call the compiler
    will expand is seen whole;
-6. the top level read as written (check_top_level): macros there only in values, no inputs
-   or outputs, and no declaration of a framework uniform, of a GLSL built-in function (Mesa
-   lets a shader replace one, in the framework's code too), of `main`, or of a name of the
-   framework's or the other assignments' files.
+6. the top level read as written (check_top_level): macros there only in values, no braces
+   or semicolons in a macro call's arguments, every #if group closing the braces, brackets
+   and values it opens (the compiler reads one group, these rules all of them), no inputs or
+   outputs, no global variable that is not const, and no declaration of a framework uniform,
+   of a GLSL built-in function (Mesa lets a shader replace one, in the framework's code
+   too), of `main`, or of a name of the framework's or the other assignments' files;
+7. of the framework's uniforms only the atmosphere's and the planet's may be read
+   (PHYSICS_UNIFORMS, check_uniform_reads): the others differ between the probes and the
+   pictures.
 
 Every message is one line, "<file>:<line>: <the rule, what to do>", quoting at most
 QUOTE_CHARS characters of any line (shorten()).
@@ -137,6 +143,7 @@ def check_student_source(data: bytes, display: str, stub_text: str) -> StudentSo
     own_file = display.rsplit("/", 1)[-1]
     check_top_level(code, directives, display, framework_uniforms(own_file),
                     declared_elsewhere(stub_text, own_file))
+    check_uniform_reads(code, display, framework_uniforms(own_file))
     undefines = "".join(f"#undef {name}\n" for name in defined)
     return StudentSource("\n".join(lines) + "\n" + undefines, tuple(notes))
 
@@ -224,10 +231,10 @@ def blank_comments(lines: list[str], display: str) -> tuple[list[str], set[int]]
                 out.append("  ")
                 i = start + 2
                 continue
-            if special.group(0) == '"' and line.lstrip().startswith("#"):
+            if line.lstrip().startswith("#"):
                 # A directive's quoted text, kept as it is: the compiler reads no comment in it
-                # either. Only the stub's #include lines may have one (check_directives).
-                close = line.find('"', start + 1)
+                # either. Only #include and #error lines may have one (check_directives).
+                close = line.find(special.group(0), start + 1)
                 end = len(line) if close < 0 else close + 1
                 out.append(line[start:end])
                 i = end
@@ -299,7 +306,7 @@ def find_directives(lines: list[str], code: list[str], open_after: set[int],
                 break
             if not match:
                 raise SubmissionRuleError(f"{where}: a line may end in \\ only to continue a # directive, or "
-                                          f"a comment before a blank or comment line")
+                                          f"a // comment before a blank or // comment line")
             if code[number] != lines[number] or lines[number].rstrip().endswith("/\\"):
                 raise SubmissionRuleError(f"{where}: a line that ends in \\ may not hold a comment")
             if not lines[number].endswith("\\"):
@@ -322,14 +329,13 @@ def find_directives(lines: list[str], code: list[str], open_after: set[int],
 
 
 def comment_continues(lines: list[str], code: list[str], open_after: set[int], number: int) -> bool:
-    """Whether line `number` (0-based) ends in a `\\` inside a comment whose continuation the
-    compiler's preprocessor joins to a line that is comment or blank anyway: the next line is
-    blank, a // comment, or inside the same block comment."""
-    if code[number].rstrip().endswith("\\") or number + 1 >= len(lines):
+    """Whether line `number` (0-based) ends in a `\\` inside a // comment, and the next line,
+    which the compiler's preprocessor joins to that comment, is blank or a // comment anyway.
+    Not in a block comment: joined, `*\\` and a line that starts with `/` would end it."""
+    if code[number].rstrip().endswith("\\") or number + 1 in open_after or number + 1 >= len(lines):
         return False
     following = lines[number + 1].strip()
-    return (number + 1 in open_after or following == ""
-            or (following.startswith("//") and code[number + 1].strip() == ""))
+    return following == "" or (following.startswith("//") and code[number + 1].strip() == "")
 
 
 def check_directives(directives: list[Directive], display: str, includes: set[str],
@@ -354,9 +360,9 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
                                       f"stub's #include lines)")
         if d.name == "include":
             check_include(d, where, quoted, includes, bool(open_conditions), bool(defined))
-        elif '"' in d.rest:
+        elif ('"' in d.rest or "'" in d.rest) and d.name != "error":
             raise SubmissionRuleError(f"{where}: `{quoted}`: a quoted text in #{d.name}; GLSL has no strings "
-                                      f"(only the stub's #include lines quote a file name)")
+                                      f"(only the stub's #include lines quote a file name, and #error a message)")
         elif d.name in ("define", "undef"):
             name = _IDENTIFIER.match(d.rest)
             if not name:
@@ -612,93 +618,179 @@ def declared_elsewhere(stub_text: str, own_file: str) -> dict[str, str]:
     return reserved
 
 
+# The uniforms a student's function may read: the atmosphere's and the planet's constants and
+# the optical-depth table. The others describe the view, the program or the test (u_resolution
+# is 1 x 1 in a probe, u_sun_dir and u_eye differ from a probe's arguments), so reading them
+# would tell the programs a file is compiled into apart.
+PHYSICS_UNIFORMS = frozenset({"u_sun_intensity", "u_planet_radius", "u_atmosphere_radius", "u_scale_height",
+                              "u_wavelength", "u_rayleigh", "u_mie", "u_mie_g", "u_scale_fit",
+                              "u_optical_depth_table"})
+CONDITIONAL_START, CONDITIONAL_NEXT = ("if", "ifdef", "ifndef"), ("elif", "else", "endif")
+
+
+def code_tokens(code: list[str], directives: list[Directive]) -> list[tuple[int, str]]:
+    """(line, token) of the code outside directives, with (line, "#if"), ("#else") ... markers
+    where the conditional directives stand."""
+    starts = {d.line: d for d in directives}
+    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
+    tokens = []
+    for number, line in enumerate(code, start=1):
+        if number in starts and starts[number].name in CONDITIONAL_START + CONDITIONAL_NEXT:
+            tokens.append((number, "#" + starts[number].name))
+        if number not in in_directive:
+            tokens += [(number, token) for token in _TOKEN.findall(line)]
+    return tokens
+
+
 def check_top_level(code: list[str], directives: list[Directive], display: str,
                     uniforms: dict[str, str], reserved: dict[str, str]) -> None:
     """Refuses, outside function bodies:
     - a macro anywhere but in a value (after `=`, inside parentheses or brackets), and one
-      there whose expansion could end the declaration (`;`, `{`, `}`, or a `,` outside its
+      there whose expansion could end the declaration (`;`, `{`, `}`, or a `,` outside
       parentheses): then every name the file declares is in its text;
-    - `;`, `{` or `}` inside parentheses or brackets;
-    - an input, output or buffer declaration (the framework's programs declare their own);
+    - `;`, `{` or `}` inside parentheses or brackets, and anywhere inside a macro call's
+      arguments (the macro may drop or repeat them);
+    - an #if, #elif or #else group that opens a brace, a parenthesis or a value it does not
+      close: the compiler reads one group, these rules read them all;
+    - an input, output or buffer declaration (the framework's programs declare their own), and
+      a global variable that is not const (a function's answer may depend on its arguments and
+      the scene only, not on how often it was called);
     - a declaration of a framework uniform (the compiler would report it at the framework's
       declaration, in a file the student does not edit) or of a name in `reserved`.
     A declared name follows a type, a `]` or a `,` outside any brackets and before any `=`;
     parameters and locals of the same name are allowed (they hide the framework's)."""
-    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
     bodies: dict[str, list[Macro]] = {}
     for d in directives:
         if d.name == "define":
             bodies.setdefault(_IDENTIFIER.match(d.rest).group(0), []).append(parse_define(d, display))
+    tokens = code_tokens(code, directives)
+    check_macro_arguments(tokens, bodies, display)
     braces = brackets = 0               # { open; ( and [ open outside function bodies
     in_value = False                    # after a top-level `=`, until its `,` or `;`
+    statement: list[str] = []           # the top-level statement's tokens so far
     previous = ";"
-    for number, line in enumerate(code, start=1):
-        if number in in_directive:
-            continue
+    groups: list[tuple[int, int, bool, str]] = []     # the state where each open #if began
+    for index, (number, token) in enumerate(tokens):
         where = f"{display}:{number}"
-        for token in _TOKEN.findall(line):
-            if token == "{" and not brackets:
-                braces += 1
-            elif token == "}" and braces:
-                braces -= 1
-            elif braces:
-                pass
-            elif brackets and token in (";", "{", "}"):
-                raise SubmissionRuleError(f"{where}: `{token}` inside parentheses outside a function; close "
-                                          f"the parentheses first")
-            elif token in ("(", "["):
-                brackets += 1
-            elif token in (")", "]"):
-                brackets = max(brackets - 1, 0)
-            elif not brackets and token in (";", ","):
-                in_value = False
-            elif not brackets and token == "=":
-                in_value = True
-            elif token in bodies:
-                if not (brackets or in_value):
-                    raise SubmissionRuleError(f"{where}: macro {token} declares or names something at the top "
-                                              f"level: {TOP_LEVEL_MACRO}")
-                ending = declaration_end(token, bodies, set())
-                if ending:
-                    raise SubmissionRuleError(f"{where}: macro {token} may expand to `{ending}` outside a "
-                                              f"function: {TOP_LEVEL_MACRO}, and expand to a value")
-            elif not brackets and token in INTERFACE_QUALIFIERS:
-                raise SubmissionRuleError(f"{where}: `{token}` declares an input or output of the program; a "
-                                          f"submission declares none (the framework's programs declare "
-                                          f"their own): pass values as function arguments")
-            elif (not brackets and not in_value and _IDENTIFIER.fullmatch(token)
-                  and (previous in ("]", ",") or _IDENTIFIER.fullmatch(previous))):
-                if token in uniforms:
-                    raise SubmissionRuleError(f"{where}: {token} is a uniform of the framework "
-                                              f"({uniforms[token]}); do not declare it: use the framework's, "
-                                              f"or give yours another name")
-                if token in reserved:
-                    raise SubmissionRuleError(f"{where}: {token} is {reserved[token]}; do not declare it: give "
-                                              f"yours another name")
-            previous = token
+        if token in ("#if", "#ifdef", "#ifndef"):
+            groups.append((braces, brackets, in_value, previous))
+            continue
+        if token in ("#elif", "#else", "#endif"):
+            began = groups[-1]
+            if (braces, brackets, in_value) != began[:3]:
+                raise SubmissionRuleError(f"{where}: the #if group before this line opens a brace, a parenthesis "
+                                          f"or a value (=) that it does not close: the compiler reads only one "
+                                          f"group of an #if; close them inside each group")
+            if token == "#endif":
+                groups.pop()
+            else:
+                previous = began[3]
+            continue
+        if token == "{" and not brackets:
+            braces += 1
+        elif token == "}" and braces:
+            braces -= 1
+            statement = [] if not braces else statement
+        elif braces:
+            pass
+        elif brackets and token in (";", "{", "}"):
+            raise SubmissionRuleError(f"{where}: `{token}` inside parentheses outside a function; close "
+                                      f"the parentheses first")
+        elif token in ("(", "["):
+            brackets += 1
+        elif token in (")", "]"):
+            brackets = max(brackets - 1, 0)
+        elif not brackets and token in (";", ","):
+            in_value = False
+            statement = [] if token == ";" else statement
+        elif not brackets and token == "=":
+            in_value = True
+        elif token in bodies:
+            if not (brackets or in_value):
+                raise SubmissionRuleError(f"{where}: macro {token} declares or names something at the top "
+                                          f"level: {TOP_LEVEL_MACRO}")
+            ending = declaration_end(token, bodies, set(), commas=not brackets)
+            if ending:
+                raise SubmissionRuleError(f"{where}: macro {token} may expand to `{ending}` outside a "
+                                          f"function: {TOP_LEVEL_MACRO}, and expand to a value")
+        elif not brackets and token in INTERFACE_QUALIFIERS:
+            raise SubmissionRuleError(f"{where}: `{token}` declares an input or output of the program; a "
+                                      f"submission declares none (the framework's programs declare "
+                                      f"their own): pass values as function arguments")
+        elif (not brackets and not in_value and _IDENTIFIER.fullmatch(token)
+              and (previous in ("]", ",") or _IDENTIFIER.fullmatch(previous))):
+            if token in uniforms:
+                raise SubmissionRuleError(f"{where}: {token} is a uniform of the framework "
+                                          f"({uniforms[token]}); do not declare it: use the framework's, "
+                                          f"or give yours another name")
+            if token in reserved:
+                raise SubmissionRuleError(f"{where}: {token} is {reserved[token]}; do not declare it: give "
+                                          f"yours another name")
+            following = tokens[index + 1][1] if index + 1 < len(tokens) else ";"
+            if (following in ("=", ";", ",", "[") and statement[:1] != ["precision"]
+                    and not {"const", "uniform"} & set(statement)):
+                raise SubmissionRuleError(f"{where}: {token} is a global variable: make it const (a function's "
+                                          f"answer may depend only on its arguments and the scene), or "
+                                          f"declare it inside the function")
+        if not braces and token not in ("}", ";"):
+            statement.append(token)
+        previous = token
 
 
-def declaration_end(name: str, bodies: dict[str, list[Macro]], seen: set[str]) -> str:
+def check_macro_arguments(tokens: list[tuple[int, str]], bodies: dict[str, list[Macro]], display: str) -> None:
+    """Refuses `{`, `}` or `;` in the parentheses that follow one of the file's macros: a
+    function-like macro (or one that expands to its name) may drop or repeat its arguments,
+    so the compiler would see other braces than the file's text."""
+    for index, (number, token) in enumerate(tokens):
+        if token not in bodies or index + 1 >= len(tokens) or tokens[index + 1][1] != "(":
+            continue
+        depth = 0
+        for _, inner in tokens[index + 1:]:
+            depth += {"(": 1, ")": -1}.get(inner, 0)
+            if inner in ("{", "}", ";"):
+                raise SubmissionRuleError(f"{display}:{number}: `{inner}` in the arguments of macro {token}: a "
+                                          f"macro may drop or repeat its arguments; pass it expressions only")
+            if depth == 0:
+                break
+
+
+def check_uniform_reads(code: list[str], display: str, uniforms: dict[str, str]) -> None:
+    """Refuses any mention of a framework uniform outside PHYSICS_UNIFORMS, in code or in a
+    macro body."""
+    for number, line in enumerate(code, start=1):
+        for name in _IDENTIFIER.findall(line):
+            if name in uniforms and name not in PHYSICS_UNIFORMS:
+                raise SubmissionRuleError(f"{display}:{number}: {name} is a uniform of the view or the test "
+                                          f"({uniforms[name]}), not of the atmosphere: it differs between the "
+                                          f"probes and the pictures; use the function's arguments")
+
+
+def declaration_end(name: str, bodies: dict[str, list[Macro]], seen: set[str], commas: bool) -> str:
     """A token of macro `name`'s bodies, or of the macros they name, that could end a
-    top-level declaration (`;`, `{`, `}`, a `,` outside parentheses); "" if there is none."""
+    top-level declaration (`;`, `{`, `}`, and where `commas`, a `,` outside parentheses: not
+    for a macro inside parentheses); "" if there is none."""
     seen.add(name)
     for macro in bodies[name]:
         depth = 0
         for token in macro.body:
             depth += {"(": 1, ")": -1}.get(token, 0)
-            if token in (";", "{", "}") or (token == "," and depth == 0):
+            if token in (";", "{", "}") or (commas and token == "," and depth == 0):
                 return token
             if token in bodies and token not in seen:
-                found = declaration_end(token, bodies, seen)
+                found = declaration_end(token, bodies, seen, commas and depth == 0)
                 if found:
                     return found
     return ""
 
 
 def reserved_names(stub_text: str, own_file: str) -> dict[str, str]:
-    """The names a file `own_file` with the stub `stub_text` may not define: the framework's,
-    and the functions, uniforms and constants its stub declares (not the stub's own macros)."""
-    reserved = dict(framework_names(own_file))
+    """The names a file `own_file` with the stub `stub_text` may not define as macros: the
+    framework's macros (and the defines that select a method), and the functions, uniforms and
+    constants its stub declares (not the stub's own macros). A macro named like one of the
+    framework's functions or constants is harmless: the includes come before the file's first
+    #define, and its macros are undefined at its end."""
+    reserved = {name: kind for name, kind in framework_names(own_file).items()
+                if kind.startswith(("a macro", "an include alias", "the define"))}
     for name, kind in names_of(stub_text).items():
         if kind != "a macro":
             reserved.setdefault(name, f"{kind} of the stub")
