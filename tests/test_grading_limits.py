@@ -21,6 +21,7 @@ MEMORY_BOMB = ("float f0(float x) { return sin(x); }\n"
                    f"vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {{\n"
                    f"    radius += 1e-30 * f{DOUBLINGS}(radius);"))
 HEAVY_STEP = "        " + "x = fract(sin(x * 12.9898) * 43758.5453); " * 8 + "\n"
+BUSY_STEPS = 2400           # of HEAVY_STEP a pixel: about 2 s of CPU for the tests' pixels
 
 
 def endless_loop(condition: str, lines: int = 32) -> str:
@@ -88,10 +89,11 @@ def test_a_leaderboard_measurement_stopped_by_the_limit_keeps_the_test_results(t
     closed = (SOLUTIONS_DIR / "scattering_closed_form.glsl").read_text()
     entry = "    vec3 pa = eye + t_start * dir;\n"
     assert closed.count(entry) == 1
-    # Endless only at the leaderboard's image sizes (at least 96 pixels wide), never in a test;
-    # short, as each of the tests' programs compiles it.
-    slow_on_the_board = closed.replace(entry, "    float x = dir.x;\n" + endless_loop("u_resolution.x > 90.0 && x < 2.0", lines=1)
-                                       + "    t_end += 1e-30 * x;\n" + entry)
+    # The same busy work for every pixel: the tests draw about 12 000 pixels, the leaderboard
+    # about 50 times as many (three views, 18 frames each, up to 160x120), so only the board
+    # runs past the limit. (A file may not read u_resolution to be slow on the board alone.)
+    busy = f"    float x = dir.x;\n    for (int k = 0; k < {BUSY_STEPS}; ++k) {{\n{HEAVY_STEP}    }}\n"
+    slow_on_the_board = closed.replace(entry, busy + "    t_end += 1e-30 * x;\n" + entry)
     folder = submission(tmp_path, {"scattering_closed_form.glsl": slow_on_the_board})
     grade = grade_submission(folder, ["scattering_closed_form"], time_limit=8, leaderboard=True)   # tests: 2 s
     (closed_form,) = grade.assignments
