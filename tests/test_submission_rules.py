@@ -228,6 +228,14 @@ def test_conditions_naming_anything_but_the_files_own_macros_are_refused(text, l
                             "and test that"), message
 
 
+def test_a_switch_the_file_never_defines_is_refused_with_how_to_define_it():
+    message = refusal("// #define DEBUG\n#ifdef DEBUG\n#endif\n")
+    assert message.startswith(f"{DISPLAY}:2: #ifdef names DEBUG, which this file does not define: a condition may "
+                              f"test only the file's own macros"), message
+    assert message.endswith("#define DEBUG 1 (or 0) in the file and test #if DEBUG"), message
+    check("#define DEBUG 0\n#if DEBUG\n#endif\n")
+
+
 @pytest.mark.parametrize("text, line, name", [
     ("const float a = 0.0;\nconst float where = float(__LINE__);\n", 2, "__LINE__"),
     ("#define HERE __LINE__\n", 1, "__LINE__"),

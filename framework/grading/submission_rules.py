@@ -381,7 +381,7 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
                 macros[name] = parse_define(d, where)
                 defined[name] = None
         elif d.name in ("if", "ifdef", "ifndef"):
-            check_condition(d, where, macros, own, steps)
+            check_condition(d, where, macros, own, steps, reserved)
             open_conditions.append((d.line, False))
         elif d.name in ("elif", "else"):
             if not open_conditions or open_conditions[-1][1]:
@@ -390,7 +390,7 @@ def check_directives(directives: list[Directive], display: str, includes: set[st
             if d.name == "else":
                 open_conditions[-1] = (open_conditions[-1][0], True)
             else:
-                check_condition(d, where, macros, own, steps)
+                check_condition(d, where, macros, own, steps, reserved)
         elif d.name == "endif":
             if not open_conditions:
                 raise SubmissionRuleError(f"{where}: #endif without an #if in the same file")
@@ -407,7 +407,7 @@ FRAMEWORK_SWITCHES = ("the framework's macros differ between the programs a file
 
 
 def check_condition(d: Directive, where: str, macros: dict[str, Macro], own: set[str],
-                    steps: list[int]) -> None:
+                    steps: list[int], reserved: dict[str, str]) -> None:
     """Refuses a condition that names anything but `defined`, numbers, operators and the
     file's own macros (`own`: those it defines anywhere), in it or in the expansion of the
     macros defined at this line (with their present bodies): then it takes the same branch in
@@ -423,8 +423,13 @@ def check_condition(d: Directive, where: str, macros: dict[str, Macro], own: set
         return
     name, through = found
     via = f" (in the expansion of {shorten(' -> '.join(through), 80)})" if through else ""
+    if reserved_problem(name, reserved) or name in POSITION_MACROS + ("true", "false") or name.startswith("GL_"):
+        raise SubmissionRuleError(f"{where}: #{d.name} names {shorten(name, 60)}{via}, which this file does not "
+                                  f"define: {FRAMEWORK_SWITCHES}")
     raise SubmissionRuleError(f"{where}: #{d.name} names {shorten(name, 60)}{via}, which this file does not "
-                              f"define: {FRAMEWORK_SWITCHES}")
+                              f"define: a condition may test only the file's own macros (the framework's differ "
+                              f"between the programs a file is compiled into); to switch code on and off, "
+                              f"#define {shorten(name, 60)} 1 (or 0) in the file and test #if {shorten(name, 60)}")
 
 
 def foreign_name(tokens: list[str], macros: dict[str, Macro], own: set[str], params: frozenset[str],
