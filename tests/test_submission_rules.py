@@ -13,7 +13,7 @@ from framework.grading.submission_rules import (MAX_BYTES, MAX_EXPANDED_TOKENS, 
                                                 MAX_MACRO_TOKENS, MAX_NESTING, QUOTE_CHARS, Directive,
                                                 Expansion, StudentSource, SubmissionRuleError,
                                                 check_student_source, framework_uniforms, parse_define,
-                                                shorten, uniforms_of)
+                                                shaders_beside_submissions, shorten, uniforms_of)
 from framework.grading.worker import compile_message
 from framework.layout import SHADER_DIR, SOLUTIONS_DIR
 from framework.shader_program import ShaderCompileError
@@ -297,6 +297,22 @@ def test_a_comment_ending_in_a_backslash_before_a_comment_or_blank_line_is_accep
     assert refusal(hidden).startswith(f"{DISPLAY}:1: a line may end in \\ only to continue")
 
 
+def test_a_block_comment_may_end_its_lines_in_backslashes_where_no_end_can_form():
+    check("/* a matrix, as LaTeX writes it:\n   a & b \\\\\n   c & d \\\n*/\nconst float a = 1.0;\n")
+    assert "only to continue" in refusal("/* a *\\\n*/ const float a = 1.0;\n")
+
+
+@pytest.mark.parametrize("text, rule", [
+    # The compiler's preprocessor writes a call's expansion flush against what follows it.
+    ("#define GLUE(x) x\nfloat f() { return GLUE(gl)_FragCoord.x; }\n", "a ) directly followed by a name"),
+    ("#define GLUE(x) x\n#define HIDDEN GLUE(dis)card\n", "a ) directly followed by a name"),
+    ("#define G gl\nfloat f() { return G/**/_FragCoord.x; }\n", "a comment between two names"),
+])
+def test_names_made_by_gluing_are_refused(text, rule):
+    assert rule in refusal(text)
+    check("float f(float x) { return (x)*2.0 + float(1) /* one */ + x; }\n")
+
+
 def test_form_feed_and_vertical_tab_are_white_space():
     check("\f\nconst float a = 1.0;\v\n// page two\n\fconst float b = 2.0;\n")
     assert "U+0001" in refusal("const float a = 1.0;\x01\n")
@@ -317,7 +333,7 @@ def test_uniforms_are_read_with_arrays_qualifiers_and_several_names():
 
 def test_every_uniform_of_the_framework_shaders_and_probes_is_known():
     declared = {}                           # the shaders' uniform lines, read one by one
-    for path in sorted(SHADER_DIR.glob("*.*")):
+    for path in shaders_beside_submissions():
         for line in path.read_text(encoding="utf-8").splitlines():
             words = line.split("//")[0].replace(";", " ").split()
             if words[:1] == ["uniform"]:
@@ -333,7 +349,7 @@ def test_every_uniform_of_the_framework_shaders_and_probes_is_known():
     ("const float a = 0.0;\n  uniform float u_planet_radius;   // Ri\n", 2, "u_planet_radius", "framework/shaders/atmosphere.glsl"),
     ("layout(location = 3) uniform vec3 u_eye;\n", 1, "u_eye", "framework/shaders/atmosphere.glsl"),
     ("uniform float u_scale_fit[5];\n", 1, "u_scale_fit", "framework/shaders/atmosphere.glsl"),
-    ("uniform float my_scale, u_mie;\n", 1, "u_mie", "framework/shaders/atmosphere.glsl"),
+    ("uniform float u_mie, my_scale;\n", 1, "u_mie", "framework/shaders/atmosphere.glsl"),
     ("const float a = 1.0,\n    u_mie_g;\n", 2, "u_mie_g", "framework/shaders/atmosphere.glsl"),
     ("float[2] u_rayleigh;\n", 1, "u_rayleigh", "framework/shaders/atmosphere.glsl"),
     ("vec3 u_sun_dir() { return vec3(1.0); }\n", 1, "u_sun_dir", "framework/shaders/atmosphere.glsl"),
@@ -347,7 +363,7 @@ def test_declaring_a_framework_uniform_is_refused_in_the_students_file(text, lin
 
 def test_parameters_locals_and_members_named_like_a_uniform_are_accepted():
     check("struct Ray { vec3 u_mie_g; };\nfloat f(float u_mie) { float u_rayleigh = u_mie; return u_rayleigh; }\n"
-          "// uniform float u_mie;\nuniform float u_my_scale;\nfloat g() { return u_planet_radius; }\n")
+          "// uniform float u_mie;\nfloat g() { return u_planet_radius; }\n")
 
 
 @pytest.mark.parametrize("name", ["u_resolution", "u_sun_dir", "u_eye", "u_view_samples", "u_record_segment",
@@ -460,6 +476,10 @@ def test_quotes_in_comments_and_the_stubs_includes_are_accepted():
     ("#define ON 1\n#if ON\nvoid g() {\n#else\n}\n#endif\n", 4, "opens a brace"),
     ("#if 0\nconst float UNUSED =\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 3, "or a value (=)"),
     ("#if 0\nconst float w[2] = float[2](\n#endif\n);\n", 3, "a parenthesis"),
+    # A group that starts or ends inside a declaration: `vec4` / `#if 0` / `;` / `#endif` /
+    # `texelFetch(...)` is a declaration of texelFetch to the compiler.
+    ("vec4\n#if 0\n;\n#endif\ntexelFetch(sampler2D s, ivec2 p, int l);\n", 2, "in the middle of a declaration"),
+    ("#if 0\nconst\n#endif\nint calls = 0;\n", 3, "in the middle of a declaration"),
 ])
 def test_an_if_group_closes_what_it_opens(text, line, rule):
     message = refusal(text)
@@ -474,29 +494,38 @@ def test_balanced_if_groups_are_read_like_any_code():
     assert "texelFetch is a built-in function of GLSL" in message, message
 
 
-@pytest.mark.parametrize("text, token", [
+@pytest.mark.parametrize("text, rule", [
     # A macro may drop or repeat its arguments: braces there are not the ones compiled.
-    ("#define DROP(x)\nfloat f() {\n    DROP({)\n    return 1.0;\n}\n", "{"),
-    ("#define TWICE(x) x x\nfloat f() {\n    TWICE(})\n    return 1.0;\n}\n", "}"),
-    ("#define KEEP(x) x\nfloat f() {\n    KEEP(return 1.0;)\n}\n", ";"),
+    ("#define DROP(x)\nfloat f() {\n    DROP({)\n    return 1.0;\n}\n", "`{` inside parentheses or brackets"),
+    ("#define TWICE(x) x x\nfloat f() {\n    TWICE(})\n    return 1.0;\n}\n", "`}` inside parentheses or brackets"),
+    # ... also through a name that expands to such a macro
+    ("#define PASS(f) f\n#define DROP(x)\nfloat f() {\n    PASS(DROP)({)\n}\n", "`{` inside parentheses"),
+    ("#define KEEP(x) x\nfloat f() {\n    KEEP(return 1.0;)\n}\n", "`;` in the arguments of macro KEEP"),
 ])
-def test_braces_and_semicolons_in_macro_arguments_are_refused(text, token):
+def test_braces_in_brackets_and_semicolons_in_macro_arguments_are_refused(text, rule):
     message = refusal(text)
-    assert message.startswith(f"{DISPLAY}:3: `{token}` in the arguments of macro ") and "expressions only" in message
+    assert message.startswith(f"{DISPLAY}:") and rule in message, message
 
 
 @pytest.mark.parametrize("text, name", [
     ("float calls;\nfloat f() { calls += 1.0; return calls; }\n", "calls"),
     ("const float a = 1.0;\nvec3 last_seen = vec3(0.0);\n", "last_seen"),
     ("int counter[4];\n", "counter"),
+    ("struct Calls { int n; } calls = Calls(0);\n", "calls"),
 ])
 def test_a_global_variable_must_be_const(text, name):
     # A function that counted its calls told a probe (one call a fragment) from a picture.
     assert f"{name} is a global variable: make it const" in refusal(text)
 
 
+def test_a_uniform_of_the_files_own_is_refused():
+    # Unset, a sampler reads texture unit 0: in a probe, the probe's own inputs.
+    assert "peek is a uniform of the file's own" in refusal("uniform sampler2D peek;\n")
+    assert "Block is a uniform of the file's own" in refusal("uniform Block { float x; };\n")
+
+
 def test_consts_uniforms_precision_and_macros_in_parentheses_are_accepted():
-    check("precision highp float;\nprecision highp int;\nconst float A = 1.0, B = 2.0;\nuniform float u_my_switch;\n"
+    check("precision highp float;\nprecision highp int;\nconst float A = 1.0, B = 2.0;\n"
           "#define WEIGHTS 1.0, 2.0\nconst float W[2] = float[2](WEIGHTS);\n"
           "struct Pair { float a; float b; };\nconst Pair P = Pair(1.0, 2.0);\n")
     assert "may expand to `,`" in refusal("#define WEIGHTS 1.0, 2.0\nconst float W = WEIGHTS;\n")
@@ -678,3 +707,19 @@ def test_a_file_may_define_the_macros_of_its_own_solution_not_those_of_another(t
             check_student_source(b"#define camera_ray(p) p\n", "assignments/camera.glsl", stub)
     finally:
         rules.framework_names.cache_clear()
+
+
+def test_a_release_and_the_staffs_repository_refuse_the_same_names(tmp_path):
+    # A release has no staff-only shaders: a helper named like one of their functions
+    # (horizon_distance) was accepted by a release's grader and refused on Gradescope.
+    from framework.course.release import staff_only_shaders
+    release_shaders = tmp_path / "shaders"
+    release_shaders.mkdir()
+    for path in SHADER_DIR.glob("*.*"):
+        if path.name not in staff_only_shaders():
+            (release_shaders / path.name).write_bytes(path.read_bytes())
+    assert ([p.name for p in shaders_beside_submissions(release_shaders)]
+            == [p.name for p in shaders_beside_submissions()])
+    assert not {"display.frag", "scattering_lut_horizon.glsl"} & {p.name for p in shaders_beside_submissions()}
+    check("float horizon_distance(float r, float top) { return sqrt(r * r - top * top); }\n"
+          "vec3 exponential(vec3 x) { return x; }\n")

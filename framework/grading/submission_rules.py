@@ -26,17 +26,20 @@ the same way on every system:
    macros it expands (not the operands of `defined`) no other names either, parameters
    aside: never __VERSION__, GL_ES or a macro of the framework's (check_condition);
 4. words that tell the programs apart or reach past a function's value, anywhere outside
-   comments: __LINE__, __FILE__, gl_* variables, derivatives, `discard` (check_words);
+   comments: __LINE__, __FILE__, gl_* variables, derivatives, `discard`, and no name glued
+   out of a macro's expansion (a `)` or a comment directly before a name) (check_words);
 5. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
    whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); a
    macro call's arguments end before the next directive, so that every call the compiler
    will expand is seen whole;
 6. the top level read as written (check_top_level): macros there only in values, no braces
-   or semicolons in a macro call's arguments, every #if group closing the braces, brackets
-   and values it opens (the compiler reads one group, these rules all of them), no inputs or
-   outputs, no global variable that is not const, and no declaration of a framework uniform,
-   of a GLSL built-in function (Mesa lets a shader replace one, in the framework's code
-   too), of `main`, or of a name of the framework's or the other assignments' files;
+   inside parentheses or brackets and no semicolons in a macro call's arguments, #if groups
+   of whole declarations that close the braces, brackets and values they open (the compiler
+   reads one group, these rules all of them), no inputs, outputs or uniforms of the file's
+   own, no global variable that is not const, and no declaration of a framework uniform, of
+   a GLSL built-in function (Mesa lets a shader replace one, in the framework's code too),
+   of `main`, or of a name of the framework's files beside it (shaders_beside_submissions)
+   or of the other assignments' files;
 7. of the framework's uniforms only the atmosphere's and the planet's may be read
    (PHYSICS_UNIFORMS, check_uniform_reads): the others differ between the probes and the
    pictures.
@@ -50,6 +53,7 @@ import re
 import unicodedata
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 from ..layout import SHADER_DIR, SOLUTIONS_DIR
 from ..methods import ALL_METHODS
@@ -227,6 +231,12 @@ def blank_comments(lines: list[str], display: str) -> tuple[list[str], set[int]]
                 out.append(" " * (len(line) - start))
                 break
             if special.group(0) == "/*":
+                end = line.find("*/", start + 2)
+                if start and (line[start - 1].isalnum() or line[start - 1] in "_)") and end >= 0 \
+                        and line[end + 2:end + 3].replace("_", "a").isalnum():
+                    raise SubmissionRuleError(f"{display}:{number}: a comment between two names; the compiler "
+                                              f"may join what a macro makes of them into one: put spaces "
+                                              f"around the comment")
                 in_block = number
                 out.append("  ")
                 i = start + 2
@@ -274,9 +284,18 @@ GL_PREFIX_PROBLEM = ("the fragment's built-in variables (gl_*) differ between th
                      "function's arguments")
 
 
+_GLUED = re.compile(r"\)\w")
+
+
 def check_words(code: list[str], display: str) -> None:
-    """Refuses FORBIDDEN_WORDS and gl_ names anywhere outside comments."""
+    """Refuses FORBIDDEN_WORDS and gl_ names anywhere outside comments, and a `)` followed
+    directly by a letter, digit or `_`: the compiler's preprocessor writes a macro call's
+    expansion flush against what follows, so `GLUE(gl)_FragCoord` would reach it as one name."""
     for number, line in enumerate(code, start=1):
+        if _GLUED.search(line):
+            raise SubmissionRuleError(f"{display}:{number}: `{_GLUED.search(line).group(0)}`: a ) directly "
+                                      f"followed by a name or number; a macro's expansion would run into it "
+                                      f"and make another name: put a space or an operator between them")
         for name in _IDENTIFIER.findall(line):
             if name in FORBIDDEN_WORDS:
                 raise SubmissionRuleError(f"{display}:{number}: {name} {FORBIDDEN_WORDS[name]}")
@@ -329,11 +348,14 @@ def find_directives(lines: list[str], code: list[str], open_after: set[int],
 
 
 def comment_continues(lines: list[str], code: list[str], open_after: set[int], number: int) -> bool:
-    """Whether line `number` (0-based) ends in a `\\` inside a // comment, and the next line,
-    which the compiler's preprocessor joins to that comment, is blank or a // comment anyway.
-    Not in a block comment: joined, `*\\` and a line that starts with `/` would end it."""
-    if code[number].rstrip().endswith("\\") or number + 1 in open_after or number + 1 >= len(lines):
+    """Whether line `number` (0-based) ends in a `\\` inside a comment that the compiler's
+    preprocessor, which joins the next line to it first, reads as the rules do: in a block
+    comment that goes on, unless the join could make a `*/` (a `*` before the `\\`, or a
+    next line that starts with `/`); in a // comment, before a blank or // comment line."""
+    if code[number].rstrip().endswith("\\") or number + 1 >= len(lines):
         return False
+    if number + 1 in open_after:
+        return not lines[number].endswith("*\\") and not lines[number + 1].startswith("/")
     following = lines[number + 1].strip()
     return following == "" or (following.startswith("//") and code[number + 1].strip() == "")
 
@@ -554,13 +576,27 @@ def names_of(text: str) -> dict[str, str]:
     return names
 
 
+# The window's display pass: tone mapping and the heat map, never compiled with a student's file.
+DISPLAY_SHADERS = ("display.frag", "fullscreen.vert")
+
+
+def shaders_beside_submissions(shader_dir: Path = SHADER_DIR) -> list[Path]:
+    """The framework's shaders that can share a program with an assignment's file: all but
+    the display pass and the staff's own methods' files, which a release has not (so that a
+    name is refused alike in a release and on Gradescope)."""
+    from ..course.release import staff_only_shaders
+    left_out = set(DISPLAY_SHADERS) | staff_only_shaders(shader_dir)
+    return sorted(p for p in shader_dir.glob("*.*") if p.name not in left_out)
+
+
 @lru_cache(maxsize=8)
 def framework_names(own_file: str = "") -> dict[str, str]:
-    """The names of the framework's shaders, the reference solutions (where the project has
-    them) and the stubs a release ships, but for the solution and stub of `own_file` (the
-    file being checked may define what its own solution defines): {name: what it is}."""
+    """The names of the framework's shaders beside a submission (shaders_beside_submissions),
+    the reference solutions (where the project has them) and the stubs a release ships, but
+    for the solution and stub of `own_file` (the file being checked may define what its own
+    solution defines): {name: what it is}."""
     from .expected import EXPECTED_DIR
-    files = sorted(SHADER_DIR.glob("*.*"))
+    files = shaders_beside_submissions()
     for folder in (SOLUTIONS_DIR, EXPECTED_DIR / "stubs"):
         if folder.is_dir():
             files += sorted(p for p in folder.glob("*.glsl") if p.name != own_file)
@@ -592,7 +628,7 @@ def framework_uniforms(own_file: str = "") -> dict[str, str]:
     of `own_file`: {name: the file that declares it}."""
     from ..probe import MAX_INPUTS, probe_source
     from .expected import EXPECTED_DIR
-    sources = [(f"framework/shaders/{p.name}", p) for p in sorted(SHADER_DIR.glob("*.*"))]
+    sources = [(f"framework/shaders/{p.name}", p) for p in shaders_beside_submissions()]
     for folder in (SOLUTIONS_DIR, EXPECTED_DIR / "stubs"):
         if folder.is_dir():
             sources += [(f"assignment file {p.name}", p) for p in sorted(folder.glob("*.glsl")) if p.name != own_file]
@@ -672,15 +708,22 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
     check_macro_arguments(tokens, bodies, display)
     braces = brackets = 0               # { open; ( and [ open outside function bodies
     in_value = False                    # after a top-level `=`, until its `,` or `;`
+    struct_body = False                 # the open braces are a struct's
     statement: list[str] = []           # the top-level statement's tokens so far
     previous = ";"
     groups: list[tuple[int, int, bool, str]] = []     # the state where each open #if began
     for index, (number, token) in enumerate(tokens):
         where = f"{display}:{number}"
-        if token in ("#if", "#ifdef", "#ifndef"):
-            groups.append((braces, brackets, in_value, previous))
-            continue
-        if token in ("#elif", "#else", "#endif"):
+        if token.startswith("#"):
+            # Outside functions and values every group holds whole declarations: it starts
+            # and ends between two (the compiler reads only one group, these rules all).
+            if not braces and not brackets and not in_value and statement:
+                raise SubmissionRuleError(f"{where}: an #if, #elif, #else or #endif in the middle of a declaration "
+                                          f"outside a function: the compiler reads only one group of an #if; "
+                                          f"put whole declarations in each group")
+            if token in ("#if", "#ifdef", "#ifndef"):
+                groups.append((braces, brackets, in_value, previous))
+                continue
             began = groups[-1]
             if (braces, brackets, in_value) != began[:3]:
                 raise SubmissionRuleError(f"{where}: the #if group before this line opens a brace, a parenthesis "
@@ -688,14 +731,18 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
                                           f"group of an #if; close them inside each group")
             if token == "#endif":
                 groups.pop()
-            else:
-                previous = began[3]
+            previous = began[3]
             continue
         if token == "{" and not brackets:
+            struct_body = struct_body or (not braces and "struct" in statement)
             braces += 1
         elif token == "}" and braces:
             braces -= 1
-            statement = [] if not braces else statement
+            if not braces:
+                # After a struct's body its instances are declared, as after a type.
+                statement = statement + ["}"] if struct_body else []
+                token = "struct-type" if struct_body else token
+                struct_body = False
         elif braces:
             pass
         elif brackets and token in (";", "{", "}"):
@@ -723,7 +770,7 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
                                       f"submission declares none (the framework's programs declare "
                                       f"their own): pass values as function arguments")
         elif (not brackets and not in_value and _IDENTIFIER.fullmatch(token)
-              and (previous in ("]", ",") or _IDENTIFIER.fullmatch(previous))):
+              and (previous in ("]", ",", "struct-type") or _IDENTIFIER.fullmatch(previous))):
             if token in uniforms:
                 raise SubmissionRuleError(f"{where}: {token} is a uniform of the framework "
                                           f"({uniforms[token]}); do not declare it: use the framework's, "
@@ -732,8 +779,12 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
                 raise SubmissionRuleError(f"{where}: {token} is {reserved[token]}; do not declare it: give "
                                           f"yours another name")
             following = tokens[index + 1][1] if index + 1 < len(tokens) else ";"
+            if following in ("=", ";", ",", "[", "{") and "uniform" in statement:
+                raise SubmissionRuleError(f"{where}: {token} is a uniform of the file's own; a submission declares "
+                                          f"none (the framework sets only its own, and an unset sampler reads "
+                                          f"another's texture): use the framework's, or a const")
             if (following in ("=", ";", ",", "[") and statement[:1] != ["precision"]
-                    and not {"const", "uniform"} & set(statement)):
+                    and "const" not in statement):
                 raise SubmissionRuleError(f"{where}: {token} is a global variable: make it const (a function's "
                                           f"answer may depend only on its arguments and the scene), or "
                                           f"declare it inside the function")
@@ -743,9 +794,16 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
 
 
 def check_macro_arguments(tokens: list[tuple[int, str]], bodies: dict[str, list[Macro]], display: str) -> None:
-    """Refuses `{`, `}` or `;` in the parentheses that follow one of the file's macros: a
-    function-like macro (or one that expands to its name) may drop or repeat its arguments,
-    so the compiler would see other braces than the file's text."""
+    """Refuses `{` or `}` inside any parentheses or brackets (GLSL 3.30 has none there), and
+    `;` in the parentheses that follow one of the file's macros: a function-like macro (or a
+    name that expands to one, PASS(DROP)({)) may drop or repeat its arguments, so the compiler
+    would see other braces than the file's text."""
+    depth = 0
+    for number, token in tokens:
+        depth = max(depth + {"(": 1, "[": 1, ")": -1, "]": -1}.get(token, 0), 0)
+        if depth and token in ("{", "}"):
+            raise SubmissionRuleError(f"{display}:{number}: `{token}` inside parentheses or brackets: a macro may "
+                                      f"drop or repeat what it is given; keep braces outside them")
     for index, (number, token) in enumerate(tokens):
         if token not in bodies or index + 1 >= len(tokens) or tokens[index + 1][1] != "(":
             continue
