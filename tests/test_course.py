@@ -126,7 +126,7 @@ def test_release_ships_no_solution_and_grades_without_one(tmp_path):
     # the camera alone reaches full marks, and a test needing a broken earlier file is blocked.
     partial = folder_of(tmp_path / "partial" / "assignments",
                         {**expected_stubs(), "camera.glsl": solutions()["camera.glsl"],
-                         "ray_sphere.glsl": solutions()["ray_sphere.glsl"].replace("float b = dot", "float b = dot("),
+                         "ray_sphere.glsl": solutions()["ray_sphere.glsl"].replace("float b = dot(", "float b = dott("),
                          "scattering_slow.glsl": solutions()["scattering_slow.glsl"]})
     atmos_in(out, "grade", str(partial), "--json", str(tmp_path / "partial.json"), "--no-leaderboard")
     grade = json.loads((tmp_path / "partial.json").read_text())
