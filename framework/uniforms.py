@@ -33,7 +33,11 @@ def scale_fit_coefficients(scene: Scene, method: Method) -> tuple[float, ...]:
 
 
 def set_uniforms(program: moderngl.Program, values: dict[str, object]) -> None:
-    """Set the uniforms the program uses; the compiler drops unused ones, which is fine."""
+    """Set the uniforms the program uses; the compiler drops unused ones, which is fine, and
+    shortens an array to the highest element read (u_scale_fit[1] alone keeps two)."""
     for name, value in values.items():
         if name in program:
-            program[name].value = value
+            uniform = program[name]
+            if isinstance(value, tuple) and uniform.array_length > 1:
+                value = value[:uniform.array_length]
+            uniform.value = value

@@ -97,3 +97,15 @@ def test_fitted_closed_form_on_the_real_earth_is_much_better_than_oneils(solutio
     assert errors["fitted"].mean_relative < 0.05                       # measured 3%
     assert errors["oneil"].mean_relative > 3 * errors["fitted"].mean_relative   # measured 14%
     assert errors["fitted"].p99_relative < errors["oneil"].p99_relative
+
+
+def test_a_program_reading_part_of_the_coefficients_gets_them(ctx):
+    # The compiler shortens u_scale_fit to the highest element read: writing all five to a
+    # program that reads only c1 was an error that failed a submission's every test.
+    from framework.uniforms import set_uniforms
+    program = ctx.program(vertex_shader="#version 330 core\nvoid main() { gl_Position = vec4(0.0); }",
+                         fragment_shader="#version 330 core\nuniform float u_scale_fit[5];\nout vec4 o;\n"
+                                         "void main() { o = vec4(u_scale_fit[1]); }")
+    assert program["u_scale_fit"].array_length == 2
+    set_uniforms(program, {"u_scale_fit": (-0.00287, 0.459, 3.83, -6.80, 5.25)})
+    assert program["u_scale_fit"].value == pytest.approx([-0.00287, 0.459])
