@@ -304,8 +304,8 @@ def test_a_block_comment_may_end_its_lines_in_backslashes_where_no_end_can_form(
 
 @pytest.mark.parametrize("text, rule", [
     # The compiler's preprocessor writes a call's expansion flush against what follows it.
-    ("#define GLUE(x) x\nfloat f() { return GLUE(gl)_FragCoord.x; }\n", "a ) directly followed by a name"),
-    ("#define GLUE(x) x\n#define HIDDEN GLUE(dis)card\n", "a ) directly followed by a name"),
+    ("#define GLUE(x) x\nfloat f() { return GLUE(gl)_FragCoord.x; }\n", "a macro call's ) directly followed by a name"),
+    ("#define GLUE(x) x\n#define HIDDEN GLUE(dis)card\n", "a macro call's ) directly followed by a name"),
     ("#define G gl\nfloat f() { return G/**/_FragCoord.x; }\n", "a comment between two names"),
 ])
 def test_names_made_by_gluing_are_refused(text, rule):
@@ -468,22 +468,32 @@ def test_quotes_in_comments_and_the_stubs_includes_are_accepted():
     assert "a quoted text in #define" in refusal('#define NAME "x"\n')
 
 
-@pytest.mark.parametrize("text, line, rule", [
+@pytest.mark.parametrize("text, line", [
     # The compiler reads one group of an #if, these rules read them all: a group that left a
     # brace open hid what followed from them (a texelFetch of its own took every scene).
-    ("#if 0\nvoid unused() {\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l) { return vec4(0.0); }\n", 3,
-     "the #if group before this line opens a brace"),
-    ("#define ON 1\n#if ON\nvoid g() {\n#else\n}\n#endif\n", 4, "opens a brace"),
-    ("#if 0\nconst float UNUSED =\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 3, "or a value (=)"),
-    ("#if 0\nconst float w[2] = float[2](\n#endif\n);\n", 3, "a parenthesis"),
-    # A group that starts or ends inside a declaration: `vec4` / `#if 0` / `;` / `#endif` /
+    ("#if 0\nvoid unused() {\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l) { return vec4(0.0); }\n", 3),
+    ("#define ON 1\n#if ON\nvoid g() {\n#else\n}\n#endif\n", 6),
+    ("#if 0\nconst float UNUSED =\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 3),
+    ("#if 0\nconst float w[2] = float[2](\n#endif\n);\n", 3),
+    # A group that ends inside another declaration: `vec4` / `#if 0` / `;` / `#endif` /
     # `texelFetch(...)` is a declaration of texelFetch to the compiler.
-    ("vec4\n#if 0\n;\n#endif\ntexelFetch(sampler2D s, ivec2 p, int l);\n", 2, "in the middle of a declaration"),
-    ("#if 0\nconst\n#endif\nint calls = 0;\n", 3, "in the middle of a declaration"),
+    ("vec4\n#if 0\n;\n#endif\ntexelFetch(sampler2D s, ivec2 p, int l);\n", 4),
+    ("#if 0\nconst\n#endif\nint calls = 0;\n", 3),
+    # Inside a function, a group that leaves it and starts a struct made the next global const.
+    ("float f() {\n#if 0\n} const struct Unused {\n#endif\n    return 1.0;\n}\nint calls = 0;\n", 4),
 ])
-def test_an_if_group_closes_what_it_opens(text, line, rule):
+def test_the_groups_of_an_if_end_alike(text, line):
     message = refusal(text)
-    assert message.startswith(f"{DISPLAY}:{line}: ") and rule in message, message
+    assert message.startswith(f"{DISPLAY}:{line}: the groups of the #if that ends here leave different things "
+                              f"open"), message
+
+
+def test_groups_that_open_the_same_in_each_are_accepted():
+    # Two headers of one loop, or of one function, one in each group.
+    check("#define CAREFUL 1\nfloat f(float x) {\n    float s = 0.0;\n#if CAREFUL\n"
+          "    for (int i = 0; i < 8; ++i) {\n#else\n    for (int i = 0; i < 4; ++i) {\n#endif\n"
+          "        s += x;\n    }\n    return s;\n}\n#if CAREFUL\nfloat g(float x) {\n#else\n"
+          "float g(float y) {\n#endif\n    return 1.0;\n}\n")
 
 
 def test_balanced_if_groups_are_read_like_any_code():
@@ -496,8 +506,8 @@ def test_balanced_if_groups_are_read_like_any_code():
 
 @pytest.mark.parametrize("text, rule", [
     # A macro may drop or repeat its arguments: braces there are not the ones compiled.
-    ("#define DROP(x)\nfloat f() {\n    DROP({)\n    return 1.0;\n}\n", "`{` inside parentheses or brackets"),
-    ("#define TWICE(x) x x\nfloat f() {\n    TWICE(})\n    return 1.0;\n}\n", "`}` inside parentheses or brackets"),
+    ("#define DROP(x)\nfloat f() {\n    DROP({)\n    return 1.0;\n}\n", "`{` inside parentheses"),
+    ("#define TWICE(x) x x\nfloat f() {\n    TWICE(})\n    return 1.0;\n}\n", "`}` inside parentheses"),
     # ... also through a name that expands to such a macro
     ("#define PASS(f) f\n#define DROP(x)\nfloat f() {\n    PASS(DROP)({)\n}\n", "`{` inside parentheses"),
     ("#define KEEP(x) x\nfloat f() {\n    KEEP(return 1.0;)\n}\n", "`;` in the arguments of macro KEEP"),
@@ -723,3 +733,21 @@ def test_a_release_and_the_staffs_repository_refuse_the_same_names(tmp_path):
     assert not {"display.frag", "scattering_lut_horizon.glsl"} & {p.name for p in shaders_beside_submissions()}
     check("float horizon_distance(float r, float top) { return sqrt(r * r - top * top); }\n"
           "vec3 exponential(vec3 x) { return x; }\n")
+
+
+@pytest.mark.parametrize("text, rule", [
+    # A line whose # is inside a block comment is no directive: a quote there is code.
+    ('#if 0\n/*\n# */ " /*\n#endif\n', "outside a comment: GLSL has no strings"),
+    # The compiler's preprocessor counts only parentheses: `]` does not close PASS(DROP)'s.
+    ("#define PASS(f) f\n#define DROP(x)\nfloat f() {\n    PASS(DROP)(] {)\n}\n", "`{` inside parentheses"),
+    # A word split by a directive's continuation is one word to the compiler.
+    ("#define FRAG_Y g\\\nl_FragCoord.y\n", "gl_FragCoord is not allowed"),
+    ("#define SIZE u_reso\\\nlution\n", "u_resolution is a uniform of the view or the test"),
+    ("#define DROP dis\\\ncard\n", "discard drops the fragment"),
+])
+def test_what_the_compiler_reads_as_one_line_or_one_token_is_read_so(text, rule):
+    assert rule in refusal(text)
+
+
+def test_a_parenthesis_of_code_may_touch_the_next_word():
+    check("float f(float d) {\n    if (d < 0.0)return 0.0;\n    return d;\n}\n")

@@ -141,13 +141,14 @@ def check_student_source(data: bytes, display: str, stub_text: str) -> StudentSo
     directives = find_directives(lines, code, open_after, display)
     reserved = reserved_names(stub_text, display.rsplit("/", 1)[-1])
     defined = check_directives(directives, display, stub_includes(stub_text), reserved)
-    check_words(code, display)
+    logical = logical_lines(code, directives)
+    check_words(logical, display, set(defined))
     check_nesting(code, display)
     check_expansion(code, directives, display)
     own_file = display.rsplit("/", 1)[-1]
     check_top_level(code, directives, display, framework_uniforms(own_file),
                     declared_elsewhere(stub_text, own_file))
-    check_uniform_reads(code, display, framework_uniforms(own_file))
+    check_uniform_reads(logical, display, framework_uniforms(own_file))
     undefines = "".join(f"#undef {name}\n" for name in defined)
     return StudentSource("\n".join(lines) + "\n" + undefines, tuple(notes))
 
@@ -241,8 +242,9 @@ def blank_comments(lines: list[str], display: str) -> tuple[list[str], set[int]]
                 out.append("  ")
                 i = start + 2
                 continue
-            if line.lstrip().startswith("#"):
-                # A directive's quoted text, kept as it is: the compiler reads no comment in it
+            if "".join(out).lstrip().startswith("#"):
+                # A directive's quoted text (the line's first token outside comments is its
+                # #), kept as it is: the compiler reads no comment in it
                 # either. Only #include and #error lines may have one (check_directives).
                 close = line.find(special.group(0), start + 1)
                 end = len(line) if close < 0 else close + 1
@@ -287,21 +289,53 @@ GL_PREFIX_PROBLEM = ("the fragment's built-in variables (gl_*) differ between th
 _GLUED = re.compile(r"\)\w")
 
 
-def check_words(code: list[str], display: str) -> None:
-    """Refuses FORBIDDEN_WORDS and gl_ names anywhere outside comments, and a `)` followed
-    directly by a letter, digit or `_`: the compiler's preprocessor writes a macro call's
-    expansion flush against what follows, so `GLUE(gl)_FragCoord` would reach it as one name."""
-    for number, line in enumerate(code, start=1):
-        if _GLUED.search(line):
-            raise SubmissionRuleError(f"{display}:{number}: `{_GLUED.search(line).group(0)}`: a ) directly "
-                                      f"followed by a name or number; a macro's expansion would run into it "
+def logical_lines(code: list[str], directives: list[Directive]) -> list[tuple[int, str]]:
+    """(line, text) as the compiler reads the file: each directive with its continuation lines
+    joined (a word split by a `\\` line end is one word to it), and the other code lines."""
+    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
+    lines = [(d.line, f"#{d.name} {d.rest}") for d in directives]
+    lines += [(number, line) for number, line in enumerate(code, start=1) if number not in in_directive]
+    return sorted(lines)
+
+
+def check_words(logical: list[tuple[int, str]], display: str, macros: set[str]) -> None:
+    """Refuses FORBIDDEN_WORDS and gl_ names anywhere outside comments, and a macro call's `)`
+    followed directly by a letter, digit or `_`: the compiler's preprocessor writes the call's
+    expansion flush against what follows, so `GLUE(gl)_FragCoord` would reach it as one name
+    (a call: the `(` follows one of the file's `macros`, or a `)`, as in PASS(GLUE)(gl))."""
+    text = "\n".join(line for _, line in logical)
+    starts = [0]
+    for _, line in logical[:-1]:
+        starts.append(starts[-1] + len(line) + 1)
+    for glued in _GLUED.finditer(text):
+        opening = matching_open(text, glued.start())
+        before = text[:opening].rstrip()
+        caller = _TRAILING_NAME.search(before)
+        if before.endswith(")") or (caller and caller.group(0) in macros):
+            number = logical[max(i for i, start in enumerate(starts) if start <= glued.start())][0]
+            raise SubmissionRuleError(f"{display}:{number}: `{glued.group(0)}`: a macro call's ) directly "
+                                      f"followed by a name or number; the expansion would run into it "
                                       f"and make another name: put a space or an operator between them")
+    for number, line in logical:
         for name in _IDENTIFIER.findall(line):
             if name in FORBIDDEN_WORDS:
                 raise SubmissionRuleError(f"{display}:{number}: {name} {FORBIDDEN_WORDS[name]}")
             if name.startswith("gl_"):
                 raise SubmissionRuleError(f"{display}:{number}: {shorten(name, 60)} is not allowed: "
                                           f"{GL_PREFIX_PROBLEM}")
+
+
+_TRAILING_NAME = re.compile(r"[A-Za-z_]\w*$")
+
+
+def matching_open(text: str, closing: int) -> int:
+    """The index of the `(` that the `)` at `closing` closes (-1 if none)."""
+    depth = 0
+    for i in range(closing, -1, -1):
+        depth += {")": 1, "(": -1}.get(text[i], 0)
+        if depth == 0:
+            return i
+    return -1
 
 
 def find_directives(lines: list[str], code: list[str], open_after: set[int],
@@ -711,27 +745,35 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
     struct_body = False                 # the open braces are a struct's
     statement: list[str] = []           # the top-level statement's tokens so far
     previous = ";"
-    groups: list[tuple[int, int, bool, str]] = []     # the state where each open #if began
+    groups: list[tuple[tuple, list[tuple], bool]] = []  # each open #if: its state at the start,
+                                                        # its groups' states at their ends, #else
     for index, (number, token) in enumerate(tokens):
         where = f"{display}:{number}"
         if token.startswith("#"):
-            # Outside functions and values every group holds whole declarations: it starts
-            # and ends between two (the compiler reads only one group, these rules all).
-            if not braces and not brackets and not in_value and statement:
-                raise SubmissionRuleError(f"{where}: an #if, #elif, #else or #endif in the middle of a declaration "
-                                          f"outside a function: the compiler reads only one group of an #if; "
-                                          f"put whole declarations in each group")
+            # The compiler reads one group of an #if, these rules all of them: every group
+            # (and the empty #else an #if without one has) must end in the same state, so
+            # that what follows reads the same whichever was compiled.
+            state = (braces, brackets, in_value, struct_body, tuple(statement), previous)
             if token in ("#if", "#ifdef", "#ifndef"):
-                groups.append((braces, brackets, in_value, previous))
+                groups.append((state, [], False))
                 continue
-            began = groups[-1]
-            if (braces, brackets, in_value) != began[:3]:
-                raise SubmissionRuleError(f"{where}: the #if group before this line opens a brace, a parenthesis "
-                                          f"or a value (=) that it does not close: the compiler reads only one "
-                                          f"group of an #if; close them inside each group")
-            if token == "#endif":
-                groups.pop()
-            previous = began[3]
+            began, ends, has_else = groups[-1]
+            ends.append(state)
+            if token != "#endif":
+                groups[-1] = (began, ends, has_else or token == "#else")
+                braces, brackets, in_value, struct_body, statement, previous = began
+                statement = list(statement)
+                continue
+            groups.pop()
+            if not has_else:
+                ends.append(began)
+            if len({reading(*end) for end in ends}) > 1:
+                raise SubmissionRuleError(f"{where}: the groups of the #if that ends here leave different things "
+                                          f"open (a brace, a parenthesis, a value or a declaration; an #if without "
+                                          f"#else has an empty one): the compiler reads only one group; close "
+                                          f"them inside each group, or open the same in every one")
+            braces, brackets, in_value, struct_body, statement, previous = ends[0]
+            statement = list(statement)
             continue
         if token == "{" and not brackets:
             struct_body = struct_body or (not braces and "struct" in statement)
@@ -769,8 +811,7 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
             raise SubmissionRuleError(f"{where}: `{token}` declares an input or output of the program; a "
                                       f"submission declares none (the framework's programs declare "
                                       f"their own): pass values as function arguments")
-        elif (not brackets and not in_value and _IDENTIFIER.fullmatch(token)
-              and (previous in ("]", ",", "struct-type") or _IDENTIFIER.fullmatch(previous))):
+        elif not brackets and not in_value and _IDENTIFIER.fullmatch(token) and name_like(previous):
             if token in uniforms:
                 raise SubmissionRuleError(f"{where}: {token} is a uniform of the framework "
                                           f"({uniforms[token]}); do not declare it: use the framework's, "
@@ -793,16 +834,29 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
         previous = token
 
 
+def reading(braces: int, brackets: int, in_value: bool, struct_body: bool, statement: tuple[str, ...],
+            previous: str) -> tuple:
+    """What check_top_level's reading of the tokens that follow depends on, of its state."""
+    kinds = tuple(word in statement for word in ("const", "uniform", "struct"))
+    return braces, brackets, in_value, struct_body, bool(statement), statement[:1] == ("precision",), kinds, \
+        name_like(previous)
+
+
+def name_like(token: str) -> bool:
+    """Whether the next name after `token` is declared (after a type, `]`, `,` or a struct)."""
+    return token in ("]", ",", "struct-type") or bool(_IDENTIFIER.fullmatch(token))
+
+
 def check_macro_arguments(tokens: list[tuple[int, str]], bodies: dict[str, list[Macro]], display: str) -> None:
-    """Refuses `{` or `}` inside any parentheses or brackets (GLSL 3.30 has none there), and
+    """Refuses `{` or `}` inside any parentheses (GLSL 3.30 has none there), and
     `;` in the parentheses that follow one of the file's macros: a function-like macro (or a
     name that expands to one, PASS(DROP)({)) may drop or repeat its arguments, so the compiler
     would see other braces than the file's text."""
-    depth = 0
+    depth = 0                           # ( open: the compiler's preprocessor counts only these
     for number, token in tokens:
-        depth = max(depth + {"(": 1, "[": 1, ")": -1, "]": -1}.get(token, 0), 0)
-        if depth and token in ("{", "}"):
-            raise SubmissionRuleError(f"{display}:{number}: `{token}` inside parentheses or brackets: a macro may "
+        depth += {"(": 1, ")": -1}.get(token, 0)
+        if depth > 0 and token in ("{", "}"):
+            raise SubmissionRuleError(f"{display}:{number}: `{token}` inside parentheses: a macro may "
                                       f"drop or repeat what it is given; keep braces outside them")
     for index, (number, token) in enumerate(tokens):
         if token not in bodies or index + 1 >= len(tokens) or tokens[index + 1][1] != "(":
@@ -817,10 +871,10 @@ def check_macro_arguments(tokens: list[tuple[int, str]], bodies: dict[str, list[
                 break
 
 
-def check_uniform_reads(code: list[str], display: str, uniforms: dict[str, str]) -> None:
+def check_uniform_reads(logical: list[tuple[int, str]], display: str, uniforms: dict[str, str]) -> None:
     """Refuses any mention of a framework uniform outside PHYSICS_UNIFORMS, in code or in a
-    macro body."""
-    for number, line in enumerate(code, start=1):
+    macro body (logical lines: continuations joined)."""
+    for number, line in logical:
         for name in _IDENTIFIER.findall(line):
             if name in uniforms and name not in PHYSICS_UNIFORMS:
                 raise SubmissionRuleError(f"{display}:{number}: {name} is a uniform of the view or the test "
