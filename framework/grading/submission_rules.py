@@ -26,16 +26,17 @@ the same way on every system:
    macros it expands (not the operands of `defined`) no other names either, parameters
    aside: never __VERSION__, GL_ES or a macro of the framework's (check_condition);
 4. words that tell the programs apart or reach past a function's value, anywhere outside
-   comments: __LINE__, __FILE__, gl_* variables, derivatives, `discard`, and no name glued
-   out of a macro's expansion (a `)` or a comment directly before a name) (check_words);
+   comments, on logical lines (a directive's continuations joined): __LINE__, __FILE__, gl_*
+   variables, derivatives, `discard`, and no name glued out of a macro's expansion (a macro
+   call's `)` or a comment directly before a name) (check_words);
 5. macro expansion bounded: a conservative estimate of every macro's expansion, and of the
    whole file's, must stay under MAX_MACRO_TOKENS and MAX_EXPANDED_TOKENS (Expansion); a
    macro call's arguments end before the next directive, so that every call the compiler
    will expand is seen whole;
 6. the top level read as written (check_top_level): macros there only in values, no braces
-   inside parentheses or brackets and no semicolons in a macro call's arguments, #if groups
-   of whole declarations that close the braces, brackets and values they open (the compiler
-   reads one group, these rules all of them), no inputs, outputs or uniforms of the file's
+   inside parentheses and no semicolons in a macro call's arguments, the groups of an #if
+   ending alike, an #if without #else like an empty group (the compiler reads one group,
+   these rules all of them), no inputs, outputs or uniforms of the file's
    own, no global variable that is not const, and no declaration of a framework uniform, of
    a GLSL built-in function (Mesa lets a shader replace one, in the framework's code too),
    of `main`, or of a name of the framework's files beside it (shaders_beside_submissions)
