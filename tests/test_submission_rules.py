@@ -188,7 +188,7 @@ def test_balanced_conditionals_are_accepted():
     "#define FOO 1\n#if FOO // unless METHOD_LUT\n#elif /* HAS_MIE */ 0\n#endif\n",
     "#define FOO 1\n#define BAR 0\n#if FOO && \\\n    !BAR\n#endif\n",
     "#define A 1\n#if A\n#define X 1\n#else\n#define Y 2\n#endif\n#ifdef X\n#elif defined(Y)\n#endif\n#ifndef Y\n#endif\n",
-    "#define A B B\n#define B A A\n#if A\n#endif\n",
+    "#define A B\n#define B A\n#if A\n#endif\n",
     "#define UNUSED HAS_MIE\n#define FLAG 1\n#if 0x10 > 2 && (1 << 3) == 8 && FLAG\n#endif\n",
     # the operand of defined is not expanded: its body may be any code
     "#define STEPS int(u_scale_height)\n#ifdef STEPS\n#elif defined(STEPS) || defined STEPS\n#endif\n",
@@ -305,7 +305,9 @@ def test_a_block_comment_may_end_its_lines_in_backslashes_where_no_end_can_form(
 @pytest.mark.parametrize("text, rule", [
     # The compiler's preprocessor writes a call's expansion flush against what follows it.
     ("#define GLUE(x) x\nfloat f() { return GLUE(gl)_FragCoord.x; }\n", "a macro call's ) directly followed by a name"),
-    ("#define GLUE(x) x\n#define HIDDEN GLUE(dis)card\n", "a macro call's ) directly followed by a name"),
+    ("#define GLUE(x) x\n#define HIDDEN GLUE(dis)card\n", "in a macro's body: a ) directly followed by a name"),
+    # ... also where the ( follows a parameter: APPLY(ID, gl) is ID(gl)_FragCoord.
+    ("#define ID(x) x\n#define APPLY(f, x) f(x)_FragCoord\n", "in a macro's body"),
     ("#define G gl\nfloat f() { return G/**/_FragCoord.x; }\n", "a comment between two names"),
 ])
 def test_names_made_by_gluing_are_refused(text, rule):
@@ -468,24 +470,26 @@ def test_quotes_in_comments_and_the_stubs_includes_are_accepted():
     assert "a quoted text in #define" in refusal('#define NAME "x"\n')
 
 
-@pytest.mark.parametrize("text, line", [
-    # The compiler reads one group of an #if, these rules read them all: a group that left a
-    # brace open hid what followed from them (a texelFetch of its own took every scene).
-    ("#if 0\nvoid unused() {\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l) { return vec4(0.0); }\n", 3),
-    ("#define ON 1\n#if ON\nvoid g() {\n#else\n}\n#endif\n", 6),
-    ("#if 0\nconst float UNUSED =\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n", 3),
-    ("#if 0\nconst float w[2] = float[2](\n#endif\n);\n", 3),
-    # A group that ends inside another declaration: `vec4` / `#if 0` / `;` / `#endif` /
-    # `texelFetch(...)` is a declaration of texelFetch to the compiler.
-    ("vec4\n#if 0\n;\n#endif\ntexelFetch(sampler2D s, ivec2 p, int l);\n", 4),
-    ("#if 0\nconst\n#endif\nint calls = 0;\n", 3),
-    # Inside a function, a group that leaves it and starts a struct made the next global const.
-    ("float f() {\n#if 0\n} const struct Unused {\n#endif\n    return 1.0;\n}\nint calls = 0;\n", 4),
+@pytest.mark.parametrize("text, rule", [
+    # The compiler reads one group of an #if, and so do these rules (live_lines): a group left
+    # open in a dead #if 0 no longer hides what follows (a texelFetch of its own took every
+    # scene), and a dead `;` or `const` no longer changes how it reads.
+    ("#if 0\nvoid unused() {\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l) { return vec4(0.0); }\n",
+     "texelFetch is a built-in function"),
+    ("#define ON 1\n#if ON\nvoid g() {\n#else\n}\n#endif\n", "a { that is not closed in the file"),
+    ("#if 0\nconst float UNUSED =\n#endif\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n",
+     "texelFetch is a built-in function"),
+    ("#if 0\nconst float w[2] = float[2](\n#endif\n);\n", "a ) that closes no ("),
+    ("vec4\n#if 0\n;\n#endif\ntexelFetch(sampler2D s, ivec2 p, int l);\n", "texelFetch is a built-in function"),
+    ("#if 0\nconst\n#endif\nint calls = 0;\n", "calls is a global variable"),
+    ("float f() {\n#if 0\n} const struct Unused {\n#endif\n    return 1.0;\n}\nint calls = 0;\n",
+     "calls is a global variable"),
+    ("int calls\n#if 0\n#endif\n= 0;\n", "calls is a global variable"),
+    ("#define PASS(f) f\n#define DROP(x)\nfloat f() {\n#if 0\n)\n#endif\n    PASS(DROP)({)\n}\n",
+     "`{` inside parentheses"),
 ])
-def test_the_groups_of_an_if_end_alike(text, line):
-    message = refusal(text)
-    assert message.startswith(f"{DISPLAY}:{line}: the groups of the #if that ends here leave different things "
-                              f"open"), message
+def test_the_groups_the_compiler_skips_are_not_read(text, rule):
+    assert rule in refusal(text)
 
 
 def test_groups_that_open_the_same_in_each_are_accepted():
@@ -500,8 +504,12 @@ def test_balanced_if_groups_are_read_like_any_code():
     check("#define FAST 1\n#if FAST\nfloat f(float x) { return x; }\n#else\nfloat f(float x) {\n"
           "    return x * 1.0;\n}\n#endif\n#if 0\n#error \"not done\": don't\n#endif\n")
     assert "vec4 texelFetch" not in check("#define ON 1\n#if ON\n#endif\n").text
-    message = refusal("#define ON 1\n#if ON\nconst float a = 1.0;\n#else\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n#endif\n")
+    dead = "#define ON 1\n#if ON\nconst float a = 1.0;\n#else\nvec4 texelFetch(sampler2D s, ivec2 p, int l);\n#endif\n"
+    check(dead)                             # the compiler never reads the #else
+    message = refusal(dead.replace("#define ON 1", "#define ON 0"))
     assert "texelFetch is a built-in function of GLSL" in message, message
+    assert "cannot be evaluated (division by zero)" in refusal("#if 1 / 0\n#endif\n")
+    check("#if 0\nfloat draft( {\n#endif\n#define HIGH 0\n#if HIGH\nhighp\n#endif\nfloat g() { return 1.0; }\n")
 
 
 @pytest.mark.parametrize("text, rule", [

@@ -58,6 +58,7 @@ from pathlib import Path
 
 from ..layout import SHADER_DIR, SOLUTIONS_DIR
 from ..methods import ALL_METHODS
+from .conditions import ConditionError, evaluate
 from .glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 
 MAX_BYTES = 256 * 1024          # the largest reference solution is under 5 KB
@@ -82,7 +83,8 @@ RESERVED_PREFIXES = {"METHOD_": "the scene's method", "HAS_": "the scene's featu
                      "GL_": "GLSL", "__": "GLSL", "gl_": "GLSL"}
 
 _IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
-_TOKEN = re.compile(r"[A-Za-z_]\w*|\d[\w.]*|\S")
+# Names, numbers, the operators of two characters (so that `==` is no `=`), any other character.
+_TOKEN = re.compile(r"[A-Za-z_]\w*|\d[\w.]*|==|!=|<=|>=|&&|\|\||<<|>>|\+\+|--|[-+*/%&|^]=|\S")
 _DIRECTIVE = re.compile(r"^\s*#\s*(\w*)(.*)$")
 _DEFINE = re.compile(r"^\s*([A-Za-z_]\w*)(\([^)]*\))?(.*)$")
 _INCLUDE_RAW = re.compile(r'^\s*#\s*include\s+"([^"]*)"\s*(//.*)?$')
@@ -304,6 +306,12 @@ def check_words(logical: list[tuple[int, str]], display: str, macros: set[str]) 
     followed directly by a letter, digit or `_`: the compiler's preprocessor writes the call's
     expansion flush against what follows, so `GLUE(gl)_FragCoord` would reach it as one name
     (a call: the `(` follows one of the file's `macros`, or a `)`, as in PASS(GLUE)(gl))."""
+    for number, line in logical:
+        glued = _GLUED.search(line) if line.startswith("#define") else None
+        if glued:
+            raise SubmissionRuleError(f"{display}:{number}: `{glued.group(0)}` in a macro's body: a ) directly "
+                                      f"followed by a name or number, which an expansion would run into (a "
+                                      f"parameter may be called there): put a space or an operator between them")
     text = "\n".join(line for _, line in logical)
     starts = [0]
     for _, line in logical[:-1]:
@@ -701,81 +709,92 @@ def declared_elsewhere(stub_text: str, own_file: str) -> dict[str, str]:
 PHYSICS_UNIFORMS = frozenset({"u_sun_intensity", "u_planet_radius", "u_atmosphere_radius", "u_scale_height",
                               "u_wavelength", "u_rayleigh", "u_mie", "u_mie_g", "u_scale_fit",
                               "u_optical_depth_table"})
-CONDITIONAL_START, CONDITIONAL_NEXT = ("if", "ifdef", "ifndef"), ("elif", "else", "endif")
 
 
-def code_tokens(code: list[str], directives: list[Directive]) -> list[tuple[int, str]]:
-    """(line, token) of the code outside directives, with (line, "#if"), ("#else") ... markers
-    where the conditional directives stand."""
+def live_lines(code: list[str], directives: list[Directive], display: str) -> set[int]:
+    """The lines the compiler reads, directives included: each #if, #ifdef, #ifndef and #elif
+    evaluated with the file's macros as its live #define and #undef lines leave them (the
+    conditions name only the file's own macros, so this is their value in every program)."""
     starts = {d.line: d for d in directives}
     in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
-    tokens = []
-    for number, line in enumerate(code, start=1):
-        if number in starts and starts[number].name in CONDITIONAL_START + CONDITIONAL_NEXT:
-            tokens.append((number, "#" + starts[number].name))
-        if number not in in_directive:
-            tokens += [(number, token) for token in _TOKEN.findall(line)]
-    return tokens
+    macros: dict[str, Macro] = {}
+    groups: list[tuple[bool, bool]] = []        # each open #if: whether it is read, a group taken
+    live = True
+    read = set()
+    for number in range(1, len(code) + 1):
+        d = starts.get(number)
+        if d is None:
+            if live and number not in in_directive:
+                read.add(number)
+            continue
+        try:
+            if d.name in ("if", "ifdef", "ifndef"):
+                value = live and holds(d, macros)
+                groups.append((live, value))
+                live = value
+            elif d.name in ("elif", "else"):
+                outer, taken = groups[-1]
+                live = outer and not taken and (d.name == "else" or holds(d, macros))
+                groups[-1] = (outer, taken or live)
+            elif d.name == "endif":
+                live = groups.pop()[0]
+            elif live and d.name == "define":
+                macros[_IDENTIFIER.match(d.rest).group(0)] = parse_define(d, display)
+            elif live and d.name == "undef":
+                macros.pop(_IDENTIFIER.match(d.rest).group(0), None)
+        except ConditionError as exc:
+            raise SubmissionRuleError(f"{display}:{d.line}: #{d.name}: the condition cannot be evaluated ({exc}); "
+                                      f"write it with integers, operators and the file's own macros") from None
+        if live or d.name in ("elif", "else", "endif"):
+            read.update(range(d.line, d.last + 1))
+    return read
+
+
+def holds(d: Directive, macros: dict[str, Macro]) -> bool:
+    """The value of a conditional directive's condition."""
+    if d.name in ("ifdef", "ifndef"):
+        return (_IDENTIFIER.match(d.rest).group(0) in macros) == (d.name == "ifdef")
+    return evaluate(_TOKEN.findall(d.rest), macros)
+
+
+def code_tokens(code: list[str], directives: list[Directive], read: set[int]) -> list[tuple[int, str]]:
+    """(line, token) of the code outside directives that the compiler reads (`read`)."""
+    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
+    return [(number, token) for number, line in enumerate(code, start=1)
+            if number in read and number not in in_directive for token in _TOKEN.findall(line)]
 
 
 def check_top_level(code: list[str], directives: list[Directive], display: str,
                     uniforms: dict[str, str], reserved: dict[str, str]) -> None:
-    """Refuses, outside function bodies:
+    """Refuses, outside function bodies, in the lines the compiler reads (live_lines: the
+    groups of each #if it keeps):
     - a macro anywhere but in a value (after `=`, inside parentheses or brackets), and one
       there whose expansion could end the declaration (`;`, `{`, `}`, or a `,` outside
       parentheses): then every name the file declares is in its text;
-    - `;`, `{` or `}` inside parentheses or brackets, and anywhere inside a macro call's
-      arguments (the macro may drop or repeat them);
-    - an #if, #elif or #else group that opens a brace, a parenthesis or a value it does not
-      close: the compiler reads one group, these rules read them all;
-    - an input, output or buffer declaration (the framework's programs declare their own), and
-      a global variable that is not const (a function's answer may depend on its arguments and
-      the scene only, not on how often it was called);
+    - `;`, `{`, `}` or an assignment inside parentheses or brackets, and braces inside any
+      parentheses (check_macro_arguments: a macro may drop or repeat its arguments);
+    - an input, output or buffer declaration (the framework's programs declare their own), a
+      uniform of the file's own, and a global variable that is not const (a function's answer
+      may depend on its arguments and the scene only, not on how often it was called);
     - a declaration of a framework uniform (the compiler would report it at the framework's
       declaration, in a file the student does not edit) or of a name in `reserved`.
-    A declared name follows a type, a `]` or a `,` outside any brackets and before any `=`;
-    parameters and locals of the same name are allowed (they hide the framework's)."""
+    A declared name follows a type, a `]`, a `,` or a struct's body outside any brackets and
+    before any `=`; parameters and locals of the same name are allowed (they hide the
+    framework's); a variable is one followed by `=`, `;`, `,` or `[`."""
+    read = live_lines(code, directives, display)
     bodies: dict[str, list[Macro]] = {}
     for d in directives:
-        if d.name == "define":
+        if d.name == "define" and d.line in read:
             bodies.setdefault(_IDENTIFIER.match(d.rest).group(0), []).append(parse_define(d, display))
-    tokens = code_tokens(code, directives)
+    tokens = code_tokens(code, directives, read)
     check_macro_arguments(tokens, bodies, display)
     braces = brackets = 0               # { open; ( and [ open outside function bodies
     in_value = False                    # after a top-level `=`, until its `,` or `;`
     struct_body = False                 # the open braces are a struct's
     statement: list[str] = []           # the top-level statement's tokens so far
     previous = ";"
-    groups: list[tuple[tuple, list[tuple], bool]] = []  # each open #if: its state at the start,
-                                                        # its groups' states at their ends, #else
     for index, (number, token) in enumerate(tokens):
         where = f"{display}:{number}"
-        if token.startswith("#"):
-            # The compiler reads one group of an #if, these rules all of them: every group
-            # (and the empty #else an #if without one has) must end in the same state, so
-            # that what follows reads the same whichever was compiled.
-            state = (braces, brackets, in_value, struct_body, tuple(statement), previous)
-            if token in ("#if", "#ifdef", "#ifndef"):
-                groups.append((state, [], False))
-                continue
-            began, ends, has_else = groups[-1]
-            ends.append(state)
-            if token != "#endif":
-                groups[-1] = (began, ends, has_else or token == "#else")
-                braces, brackets, in_value, struct_body, statement, previous = began
-                statement = list(statement)
-                continue
-            groups.pop()
-            if not has_else:
-                ends.append(began)
-            if len({reading(*end) for end in ends}) > 1:
-                raise SubmissionRuleError(f"{where}: the groups of the #if that ends here leave different things "
-                                          f"open (a brace, a parenthesis, a value or a declaration; an #if without "
-                                          f"#else has an empty one): the compiler reads only one group; close "
-                                          f"them inside each group, or open the same in every one")
-            braces, brackets, in_value, struct_body, statement, previous = ends[0]
-            statement = list(statement)
-            continue
         if token == "{" and not brackets:
             struct_body = struct_body or (not braces and "struct" in statement)
             braces += 1
@@ -788,7 +807,8 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
                 struct_body = False
         elif braces:
             pass
-        elif brackets and token in (";", "{", "}"):
+        elif brackets and (token in (";", "{", "}") or (token in ("=",) + ASSIGNMENTS_BY_OPERATOR
+                                                        and statement[:1] != ["layout"])):
             raise SubmissionRuleError(f"{where}: `{token}` inside parentheses outside a function; close "
                                       f"the parentheses first")
         elif token in ("(", "["):
@@ -833,14 +853,13 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
         if not braces and token not in ("}", ";"):
             statement.append(token)
         previous = token
+    if braces or brackets:
+        opened = "{" if braces else "( or ["
+        raise SubmissionRuleError(f"{display}:{tokens[-1][0]}: a {opened} that is not closed in the file (as the "
+                                  f"compiler reads it); close it before the file ends")
 
 
-def reading(braces: int, brackets: int, in_value: bool, struct_body: bool, statement: tuple[str, ...],
-            previous: str) -> tuple:
-    """What check_top_level's reading of the tokens that follow depends on, of its state."""
-    kinds = tuple(word in statement for word in ("const", "uniform", "struct"))
-    return braces, brackets, in_value, struct_body, bool(statement), statement[:1] == ("precision",), kinds, \
-        name_like(previous)
+ASSIGNMENTS_BY_OPERATOR = ("+=", "-=", "*=", "/=", "%=", "&=", "|=", "^=")
 
 
 def name_like(token: str) -> bool:
@@ -856,17 +875,21 @@ def check_macro_arguments(tokens: list[tuple[int, str]], bodies: dict[str, list[
     depth = 0                           # ( open: the compiler's preprocessor counts only these
     for number, token in tokens:
         depth += {"(": 1, ")": -1}.get(token, 0)
+        if depth < 0:
+            raise SubmissionRuleError(f"{display}:{number}: a ) that closes no ( the compiler reads")
         if depth > 0 and token in ("{", "}"):
             raise SubmissionRuleError(f"{display}:{number}: `{token}` inside parentheses: a macro may "
                                       f"drop or repeat what it is given; keep braces outside them")
     for index, (number, token) in enumerate(tokens):
-        if token not in bodies or index + 1 >= len(tokens) or tokens[index + 1][1] != "(":
+        # A call: a macro's name, or a ) (PASS(KEEP)(...) calls what PASS expands to), then (.
+        if (token not in bodies and token != ")") or index + 1 >= len(tokens) or tokens[index + 1][1] != "(":
             continue
         depth = 0
         for _, inner in tokens[index + 1:]:
             depth += {"(": 1, ")": -1}.get(inner, 0)
             if inner in ("{", "}", ";"):
-                raise SubmissionRuleError(f"{display}:{number}: `{inner}` in the arguments of macro {token}: a "
+                called = f"macro {token}" if token != ")" else "what a macro expands to"
+                raise SubmissionRuleError(f"{display}:{number}: `{inner}` in the arguments of {called}: a "
                                           f"macro may drop or repeat its arguments; pass it expressions only")
             if depth == 0:
                 break
