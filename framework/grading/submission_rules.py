@@ -34,9 +34,10 @@ the same way on every system:
    macro call's arguments end before the next directive, so that every call the compiler
    will expand is seen whole;
 6. the top level read as written (check_top_level): macros there only in values, no braces
-   inside parentheses and no semicolons in a macro call's arguments, the groups of an #if
-   ending alike, an #if without #else like an empty group (the compiler reads one group,
-   these rules all of them), no inputs, outputs or uniforms of the file's
+   inside parentheses and no semicolons in a macro call's arguments, read in the groups of
+   each #if the compiler keeps (live_lines evaluates the conditions, grading/conditions.py:
+   by rule 3 they have the same value in every program), no inputs, outputs or uniforms of
+   the file's
    own, no global variable that is not const, and no declaration of a framework uniform, of
    a GLSL built-in function (Mesa lets a shader replace one, in the framework's code too),
    of `main`, or of a name of the framework's files beside it (shaders_beside_submissions)
