@@ -5,13 +5,18 @@ The submission rules allow a condition only numbers, operators, `defined` and th
 macros (submission_rules.check_condition), so every condition has the same value in every
 program the file is compiled into, and it can be evaluated here from the file alone. The
 rules that read declarations then read only the groups the compiler keeps.
+
+A condition whose value preprocessors may disagree on is refused rather than guessed: one
+that overflows 32 bits, has an unsigned literal or shifts a negative value, or one in which
+`defined` comes out of a macro's expansion (undefined behaviour in C).
 """
 from __future__ import annotations
 
 import re
 
 MAX_EXPANSION = 10_000          # tokens a condition may expand to (the rules bound macros anyway)
-_INTEGER = re.compile(r"(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)[uU]?")
+INT_RANGE = (-2 ** 31, 2 ** 31)   # where every preprocessor's arithmetic agrees
+_INTEGER = re.compile(r"0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*")
 _IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
 # Operators by precedence, loosest first (the ternary ?: and unary operators are apart).
 BINARY = (("||",), ("&&",), ("|",), ("^",), ("&",), ("==", "!="), ("<", ">", "<=", ">="), ("<<", ">>"),
@@ -36,6 +41,8 @@ def expand(tokens: list[str], macros: dict, hidden: frozenset[str] = frozenset()
             out.append(token)
             i += 1
             continue
+        if "defined" in macro.body:
+            raise ConditionError(f"`defined` in the expansion of {token}: write it in the condition itself")
         if macro.params is None:
             out += expand(list(macro.body), macros, hidden | {token})
             i += 1
@@ -101,7 +108,7 @@ def evaluate(tokens: list[str], macros: dict) -> bool:
 
 
 class _Parser:
-    """Integer expressions of the C preprocessor, by precedence climbing (64-bit, as glcpp)."""
+    """Integer expressions of the C preprocessor, by precedence climbing."""
 
     def __init__(self, tokens: list[str]):
         self.tokens, self.position = tokens, 0
@@ -140,22 +147,32 @@ class _Parser:
         token = self.take()
         if token in ("+", "-", "!", "~"):
             value = self.unary()
-            return {"+": value, "-": -value, "!": int(not value), "~": ~value}[token]
+            return within_range({"+": value, "-": -value, "!": int(not value), "~": ~value}[token])
         if token == "(":
             value = self.ternary()
             self.take(")")
             return value
         if not _INTEGER.fullmatch(token):
-            raise ConditionError(f"`{token}` is not an integer")
-        digits = token.rstrip("uU")
-        return int(digits, 16 if digits[:2] in ("0x", "0X") else 8 if len(digits) > 1 and digits[0] == "0" else 10)
+            raise ConditionError(f"`{token}` is not a (signed) integer")
+        base = 16 if token[:2] in ("0x", "0X") else 8 if len(token) > 1 and token[0] == "0" else 10
+        return within_range(int(token, base))
+
+
+def within_range(value: int) -> int:
+    if not INT_RANGE[0] <= value < INT_RANGE[1]:
+        raise ConditionError(f"{value} is outside the 32-bit range")
+    return value
 
 
 def apply(operator: str, left: int, right: int) -> int:
+    return within_range(arithmetic(operator, left, right))
+
+
+def arithmetic(operator: str, left: int, right: int) -> int:
     if operator in ("/", "%") and right == 0:
         raise ConditionError("division by zero")
-    if operator in ("<<", ">>") and not 0 <= right < 64:
-        raise ConditionError("a shift by a negative amount or by 64 or more")
+    if operator in ("<<", ">>") and (left < 0 or not 0 <= right < 31):
+        raise ConditionError("a shift of a negative value, or by a negative amount or 31 or more")
     if operator == "/":
         return int(left / right)                # C truncates towards zero
     if operator == "%":
