@@ -18,7 +18,7 @@ MAX_EXPANSION = 10_000          # tokens a condition may expand to (the rules bo
 INT_RANGE = (-2 ** 31, 2 ** 31)   # where every preprocessor's arithmetic agrees
 _INTEGER = re.compile(r"0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*")
 _IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
-# Operators by precedence, loosest first (the ternary ?: and unary operators are apart).
+# Operators by precedence, loosest first (unary operators apart; Mesa's glcpp has no ?:).
 BINARY = (("||",), ("&&",), ("|",), ("^",), ("&",), ("==", "!="), ("<", ">", "<=", ">="), ("<<", ">>"),
           ("+", "-"), ("*", "/", "%"))
 
@@ -124,14 +124,10 @@ class _Parser:
         return token
 
     def ternary(self) -> int:
-        condition = self.binary(0)
-        if self.peek() != "?":
-            return condition
-        self.take("?")
-        then = self.ternary()
-        self.take(":")
-        otherwise = self.ternary()
-        return then if condition else otherwise
+        value = self.binary(0)
+        if self.peek() == "?":
+            raise ConditionError("Mesa's preprocessor has no ?: operator")
+        return value
 
     def binary(self, level: int) -> int:
         if level == len(BINARY):
