@@ -759,3 +759,18 @@ def test_what_the_compiler_reads_as_one_line_or_one_token_is_read_so(text, rule)
 
 def test_a_parenthesis_of_code_may_touch_the_next_word():
     check("float f(float d) {\n    if (d < 0.0)return 0.0;\n    return d;\n}\n")
+
+
+@pytest.mark.parametrize("text, rule", [
+    # A macro's ] closed the file's [ for the compiler while the rules thought it open, and
+    # what followed (a call counter, a global named floor) was not read as a declaration.
+    ("const float[1] K = float[1](0.0);\n#define M 1]\n#define N = bvec2(true)[0\nfloat[M calls N] ? K : K;\n",
+     "close every bracket it opens"),
+    ("const float[1] K = float[1](0.0);\n#define F(x) x\n#define EQ =\nfloat[F(1] calls EQ bvec2(true)[0)] ? K : K;\n",
+     "close a [ they did not open"),
+    ("const float a = (float[1](1.0)[0)];\n", "closes a `[`"),
+])
+def test_brackets_close_in_the_order_they_open(text, rule):
+    assert rule in refusal(text)
+    check("const float[2] W = float[2](1.0, 2.0);\nconst float X = W[int(W[0])];\n#define AT(a, i) a[i]\n"
+          "float f() { return AT(W, 1) + float[2](W[0], W[1])[0]; }\n")

@@ -561,7 +561,7 @@ def parse_define(d: Directive, where: str) -> Macro:
     if "#" in body:
         raise SubmissionRuleError(f"{where}: #define {name}: # and ## (token pasting) are not allowed in a "
                                   f"macro body")
-    for opening, closing, what in (("(", ")", "parenthesis"), ("{", "}", "brace")):
+    for opening, closing, what in (("(", ")", "parenthesis"), ("[", "]", "bracket"), ("{", "}", "brace")):
         depth = 0
         for char in body:
             depth += {opening: 1, closing: -1}.get(char, 0)
@@ -790,6 +790,7 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
     tokens = code_tokens(code, directives, read)
     check_macro_arguments(tokens, bodies, display)
     braces = brackets = 0               # { open; ( and [ open outside function bodies
+    open_brackets: list[str] = []       # which, innermost last
     in_value = False                    # after a top-level `=`, until its `,` or `;`
     struct_body = False                 # the open braces are a struct's
     statement: list[str] = []           # the top-level statement's tokens so far
@@ -814,8 +815,13 @@ def check_top_level(code: list[str], directives: list[Directive], display: str,
                                       f"the parentheses first")
         elif token in ("(", "["):
             brackets += 1
+            open_brackets.append(token)
         elif token in (")", "]"):
+            if open_brackets and open_brackets[-1] != {")": "(", "]": "["}[token]:
+                raise SubmissionRuleError(f"{where}: `{token}` closes a `{open_brackets[-1]}`: close brackets in the "
+                                          f"order they were opened")
             brackets = max(brackets - 1, 0)
+            open_brackets = open_brackets[:-1]
         elif not brackets and token in (";", ","):
             in_value = False
             statement = [] if token == ";" else statement
@@ -886,8 +892,15 @@ def check_macro_arguments(tokens: list[tuple[int, str]], bodies: dict[str, list[
         if (token not in bodies and token != ")") or index + 1 >= len(tokens) or tokens[index + 1][1] != "(":
             continue
         depth = 0
+        square: list[int] = []          # the depths at which a [ of the arguments is open
         for _, inner in tokens[index + 1:]:
             depth += {"(": 1, ")": -1}.get(inner, 0)
+            if inner == "[":
+                square.append(depth)
+            elif inner == "]" and (not square or square.pop() != depth) or inner == ")" and square \
+                    and square[-1] > depth:
+                raise SubmissionRuleError(f"{display}:{number}: the arguments of a macro call close a [ they did "
+                                          f"not open, or leave one open: keep [ ] together in each argument")
             if inner in ("{", "}", ";"):
                 called = f"macro {token}" if token != ")" else "what a macro expands to"
                 raise SubmissionRuleError(f"{display}:{number}: `{inner}` in the arguments of {called}: a "
