@@ -94,13 +94,19 @@ def measure(renderer: Renderer, scene: Scene, methods: list[Method],
     return [Measured(m, e, t, error_size, timing_size) for m, e, t in zip(methods, errors, times)]
 
 
+def bands(method: Method, shadow_in_view: bool) -> bool:
+    """Whether `method` draws bands in a view: it tests the planet's shadow per sample, and the
+    shadow may be in view."""
+    return shadow_in_view and method_info(method.name).shadow_per_sample
+
+
 def ranked(measured: list[Measured], max_error: float, shadow_in_view: bool) -> list[Choice]:
     """Those within max_error fastest first, then the others, most accurate first. Where the
     planet's shadow may be in view, those within max_error that test it per sample (they band
     there) come after the other methods within it."""
     choices = [Choice(m.method, m.mean_error, m.ms, max_error, m.mean_error <= max_error,
                       m.error_size, m.timing_size,
-                      bands=shadow_in_view and method_info(m.method.name).shadow_per_sample)
+                      bands=bands(m.method, shadow_in_view))
                for m in measured]
     return sorted(choices, key=lambda c: (not c.met, c.met and c.bands,
                                           c.ms if c.met else c.mean_error))
@@ -199,8 +205,9 @@ class Chooser:
         # Only those within the target are ranked by time: the others by their error.
         within = [m for m, e in best if e <= max_error]
         times = dict(zip(within, self.frame_ms(scene, within, timing_size)))
+        shadow_in_view = view_may_see_shadow(scene)
         ranking = ranked([Measured(m, e, times.get(m, math.nan), model_size, timing_size)
-                          for m, e in best], max_error, view_may_see_shadow(scene))
+                          for m, e in best], max_error, shadow_in_view)
         checked = []
         for method in check_order(ranking, models):
             error = self.bench.error(scene, method, *check_size).mean_relative
@@ -212,8 +219,7 @@ class Chooser:
         configurations = sum(len(model) for model in models.values()) + len(checked)
         return Choice(method, error, ms, max_error, error <= max_error, check_size, timing_size,
                       configurations, len(checked) - 1 if error <= max_error else len(checked),
-                      time.perf_counter() - started,
-                      view_may_see_shadow(scene) and method_info(method.name).shadow_per_sample)
+                      time.perf_counter() - started, bands(method, shadow_in_view))
 
 
 @contextmanager

@@ -293,10 +293,15 @@ GL_PREFIX_PROBLEM = ("the fragment's built-in variables (gl_*) differ between th
 _GLUED = re.compile(r"\)\w")
 
 
+def directive_lines(directives: list[Directive]) -> set[int]:
+    """The line numbers the directives take, continuation lines included."""
+    return {n for d in directives for n in range(d.line, d.last + 1)}
+
+
 def logical_lines(code: list[str], directives: list[Directive]) -> list[tuple[int, str]]:
     """(line, text) as the compiler reads the file: each directive with its continuation lines
     joined (a word split by a `\\` line end is one word to it), and the other code lines."""
-    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
+    in_directive = directive_lines(directives)
     lines = [(d.line, f"#{d.name} {d.rest}") for d in directives]
     lines += [(number, line) for number, line in enumerate(code, start=1) if number not in in_directive]
     return sorted(lines)
@@ -319,6 +324,8 @@ def check_words(logical: list[tuple[int, str]], display: str, macros: set[str]) 
         starts.append(starts[-1] + len(line) + 1)
     for glued in _GLUED.finditer(text):
         opening = matching_open(text, glued.start())
+        if opening < 0:
+            continue                    # a ) of no (: refused with the parentheses (check_macro_arguments)
         before = text[:opening].rstrip()
         caller = _TRAILING_NAME.search(before)
         if before.endswith(")") or (caller and caller.group(0) in macros):
@@ -717,7 +724,7 @@ def live_lines(code: list[str], directives: list[Directive], display: str) -> se
     evaluated with the file's macros as its live #define and #undef lines leave them (the
     conditions name only the file's own macros, so this is their value in every program)."""
     starts = {d.line: d for d in directives}
-    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
+    in_directive = directive_lines(directives)
     macros: dict[str, Macro] = {}
     groups: list[tuple[bool, bool]] = []        # each open #if: whether it is read, a group taken
     live = True
@@ -760,7 +767,7 @@ def holds(d: Directive, macros: dict[str, Macro]) -> bool:
 
 def code_tokens(code: list[str], directives: list[Directive], read: set[int]) -> list[tuple[int, str]]:
     """(line, token) of the code outside directives that the compiler reads (`read`)."""
-    in_directive = {n for d in directives for n in range(d.line, d.last + 1)}
+    in_directive = directive_lines(directives)
     return [(number, token) for number, line in enumerate(code, start=1)
             if number in read and number not in in_directive for token in _TOKEN.findall(line)]
 
