@@ -292,6 +292,20 @@ def too_deep(roots: list[Path]) -> str | None:
     return None
 
 
+def project_of(folder: Path, root: Path) -> Path | None:
+    """The copy of the course's repository (or of its release) inside the upload `root` that
+    `folder` lies in: the nearest folder from `folder` up to `root` with both framework/ and
+    assignments/ in it; None if none. An upload of a whole repository is graded from its
+    assignments/, never from the pristine stubs its framework/ holds
+    (framework/grading/expected/stubs/)."""
+    for above in (folder, *folder.parents):
+        if (above / "framework").is_dir() and (above / "assignments").is_dir():
+            return above
+        if above == root:
+            break
+    return None
+
+
 def prepare(upload: Path, work: Path) -> PreparedSubmission:
     """Find the assignment files in `upload` (a folder, a .zip or one file) and copy them into
     work/assignments; `work` is a folder of the caller's (created if needed). A file counts
@@ -331,6 +345,7 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
     else:
         raise SubmissionError(f"{upload} does not exist")
     candidates: dict[Path, dict[str, tuple[Path, str, str]]] = {}   # folder -> file -> (path, shown, why)
+    root_of: dict[Path, Path] = {}             # folder -> the root it was found under
     links: list[str] = []
     others: list[str] = []                     # what else the upload holds, as the student named it
     meant: dict[str, str] = {}
@@ -363,6 +378,7 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
                 links.append(f"{shown} is a symbolic link or not a regular file; submit the file itself")
                 continue
             chosen = candidates.setdefault(path.parent, {})
+            root_of.setdefault(path.parent, root)
             if file in chosen:
                 first = chosen[file]
                 keep_first = first[0].name == file or path.name != file
@@ -382,13 +398,16 @@ def prepare(upload: Path, work: Path) -> PreparedSubmission:
                               + (f" ({'; '.join(notes[:3])})" if notes else ""))
 
     def rank(folder: Path):
-        return (-len(candidates[folder]), len(folder.parts), str(folder))
+        project = project_of(folder, root_of[folder])
+        return (project is not None and folder != project / "assignments", -len(candidates[folder]),
+                len(folder.parts), str(folder))
 
     chosen_folder = sorted(candidates, key=rank)[0]
     ignored = [p for folder, files in candidates.items() if folder != chosen_folder for p in files]
     if ignored:
-        notes.append(f"ignored {len(ignored)} other copies of assignment files outside the folder that "
-                     f"has the most of them")
+        where = ("the project's assignments/" if project_of(chosen_folder, root_of[chosen_folder]) is not None
+                 else "the folder that has the most of them")
+        notes.append(f"ignored {len(ignored)} other copies of assignment files outside {where}")
     if unmatched:
         notes.append(f"not assignment files, not graded: {', '.join(unmatched[:SHOWN_FOUND])}")
     target = work / "assignments"
