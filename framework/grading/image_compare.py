@@ -19,6 +19,8 @@ class ImageMatch:
     worst_rows: tuple[int, int]   # the band of rows with the most mismatches (for the message)
     mismatch: np.ndarray     # (H, W) bool, for the heat map
     flipped_fraction: float  # the same measure with the student's image upside down
+    decided: np.ndarray | None = None   # (H, W) bool: the informative pixels
+    spread: bool = False     # the mismatches fill most bands of rows: no band is the place to look
 
 
 # How close to tangent a ray's line may pass the planet or the top of the atmosphere for
@@ -91,11 +93,30 @@ def compare_images(image: np.ndarray, expected: np.ndarray, stub: np.ndarray,
     fraction = 1.0 if count == 0 else 1.0 - float(mismatch.sum()) / count
     flipped = pixel_matches(image[::-1], expected, tolerance, edges)
     flipped_fraction = 1.0 if count == 0 else float((flipped & informative).sum()) / count
-    band = max(1, image.shape[0] // 8)
-    per_band = [mismatch[i:i + band].sum() for i in range(0, image.shape[0], band)]
-    worst = int(np.argmax(per_band)) * band
-    return ImageMatch(fraction, count, int((~finite).sum()), (worst, min(worst + band, image.shape[0]) - 1),
-                      mismatch, flipped_fraction)
+    worst, spread = worst_band(mismatch, informative)
+    return ImageMatch(fraction, count, int((~finite).sum()), worst, mismatch, flipped_fraction, informative, spread)
+
+
+# The picture's rows are cut into this many bands for the message on where the differences are;
+# they are "spread" where at least SPREAD_SHARE of the bands holding informative pixels each have
+# at least half as many mismatches as the worst band.
+ROW_BANDS = 8
+SPREAD_SHARE = 0.75
+
+
+def worst_band(mismatch: np.ndarray, informative: np.ndarray) -> tuple[tuple[int, int], bool]:
+    """The first and last row of the band with the most mismatching pixels, and whether the
+    mismatches are spread over most of the picture instead (see SPREAD_SHARE)."""
+    height = mismatch.shape[0]
+    band = max(1, -(-height // ROW_BANDS))
+    starts = range(0, height, band)
+    wrong = np.array([mismatch[i:i + band].sum() for i in starts])
+    seen = np.array([informative[i:i + band].any() for i in starts])
+    worst = int(np.argmax(wrong))
+    first = worst * band
+    spread = bool(wrong[worst] > 0 and (wrong[seen] * 2 >= wrong[worst]).mean() >= SPREAD_SHARE
+                  and seen.sum() >= 2)
+    return (first, min(first + band, height) - 1), spread
 
 
 def heat_map(image: np.ndarray, expected: np.ndarray) -> np.ndarray:

@@ -8,26 +8,18 @@ import shutil
 from pathlib import Path
 
 from ..heat_scale import LEGEND
-from ..layout import ASSIGNMENTS
 from .leaderboard import describe, entries
-from .runner import NOT_STARTED, AssignmentReport, GradeReport
+from .runner import NOT_STARTED, AssignmentReport, GradeReport, numbered
 from .worker import Status, TestResult
 
 CASE_LINES_SHOWN = 3        # indented lines (the failing cases) shown per test; every other line is
 COMPILE_ERROR = re.compile(r"^(?:\S+:\d+: error:|shader: error:|link error:)")
 
 
-def test_number(assignment: str, index: int) -> str:
-    """"5.3": assignment 5 in the handout's order, its third test in its spec."""
-    return f"{ASSIGNMENTS.index(assignment) + 1}.{index + 1}" if assignment in ASSIGNMENTS else str(index + 1)
-
-
 def fill_numbers(grade: GradeReport) -> GradeReport:
-    """Number every test the grader left unnumbered (in place); returns the grade."""
-    for a in grade.assignments:
-        for index, t in enumerate(a.tests):
-            if not t.number:
-                t.number = test_number(a.assignment, index)
+    """Number every test the grader left unnumbered (in place), by the grader's one rule
+    (runner.numbered); returns the grade."""
+    numbered(grade.assignments, keep=True)
     return grade
 
 

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from ..layout import ASSIGNMENTS, PROJECT_DIR, is_bonus
-from .spec import AssignmentSpec, load_specs
+from .spec import PUBLIC_VISIBILITIES, AssignmentSpec, load_specs
 from .worker import Status, TestResult, failed_all
 
 LAST_LINES = 3
@@ -85,6 +85,11 @@ class GradeReport:
         return data
 
 
+# What the handout's folder holds besides the assignment files: part of the course, never a
+# submission's extra files.
+COURSE_FILES = {"README.md", "figures"}
+
+
 def submission_notes(submission: Path, specs: dict[str, AssignmentSpec], graded: list[str]) -> list[str]:
     """What a student should know about the folder itself: extra files, missing files (of
     the assignments graded)."""
@@ -92,7 +97,7 @@ def submission_notes(submission: Path, specs: dict[str, AssignmentSpec], graded:
         return [f"{submission} is not a folder"]
     present = {p.name for p in submission.iterdir()}
     notes = []
-    extra = sorted(present - {spec.file for spec in specs.values()} - {"README.md"})
+    extra = sorted(present - {spec.file for spec in specs.values()} - COURSE_FILES)
     if extra:
         shown = ", ".join(extra[:10]) + (" ..." if len(extra) > 10 else "")
         notes.append(f"ignored files that are not assignments: {shown}")
@@ -284,31 +289,54 @@ def release_note() -> str | None:
         return str(exc)
     if not source.stored:
         return None
-    return ("graded with the public tests and the stored expected data of this release. With no "
-            "reference solutions here, a test of an assignment runs your own files for the "
-            "assignments before it in the handout (never the later ones): a test that fails while one "
-            "of those still fails its own tests is shown as blocked by it. The official grade "
-            "(Gradescope) uses the reference solutions for the earlier assignments, and has more tests.")
+    return ("graded with the public tests and the stored expected data of this release, on your own "
+            "files for the earlier assignments; Gradescope has more tests (README, \"How the local grade works\")")
 
 
-def mark_blocked(reports: list[AssignmentReport], grades: dict[str, AssignmentReport]) -> None:
+def failing_assignments(grades: dict[str, AssignmentReport]) -> set[str]:
+    """The assignments of `grades` with a test that did not pass (failed or blocked)."""
+    return {name for name, a in grades.items() if any(t.status != Status.PASSED for t in a.tests)}
+
+
+PASSED_BESIDE_A_FAILING_FILE = ("this test passes, but with a file that fails its own tests a test can pass for "
+                                "the wrong reason (a stub is right wherever the file it builds on draws nothing)")
+
+
+def mark_blocked(reports: list[AssignmentReport], failing: set[str]) -> None:
     """In a release a test runs the student's own files for the earlier assignments: a test
-    that failed while one of those fails its own tests is blocked by the first such one in
-    the handout's order (its points neither earned nor lost until that is fixed)."""
-    failing = {name for name, a in grades.items() if any(t.status != Status.PASSED for t in a.tests)}
+    that ran one of those while it fails its own tests (`failing`) is blocked by the first
+    such one in the handout's order, whether it failed or passed: its points are neither
+    earned nor lost until that is fixed, so no test scores beside a stub."""
     for a in reports:
         for t in a.tests:
             culprits = [name for name in ASSIGNMENTS if name in t.uses and name in failing]
-            if t.status == Status.FAILED and culprits:
-                t.status, t.blocked_by = Status.BLOCKED, culprits[0]
-                t.output = f"blocked by {culprits[0]}: fix it first (it fails its own tests)\n" + t.output
+            if t.status == Status.BLOCKED or not culprits:
+                continue
+            why = f"blocked by {culprits[0]}: fix it first (it fails its own tests)\n"
+            if t.status == Status.PASSED:
+                why += PASSED_BESIDE_A_FAILING_FILE + "\n"
+            t.status, t.blocked_by, t.score = Status.BLOCKED, culprits[0], 0.0
+            t.output = why + t.output
+        a.score = round(sum(t.score for t in a.tests), 2)
 
 
-def numbered(reports: list[AssignmentReport]) -> None:
-    """Each test's number in the handout's order: "5.3" is assignment 5's third test."""
+def handout_order(visibilities: list[str]) -> list[int]:
+    """The one order of an assignment's tests, for the local grade, the release's and
+    Gradescope's alike: the public tests first in their spec's order, then the hidden ones in
+    theirs. A release ships the public tests alone, so each keeps there the number it has on
+    Gradescope."""
+    return sorted(range(len(visibilities)), key=lambda i: (visibilities[i] not in PUBLIC_VISIBILITIES, i))
+
+
+def numbered(reports: list[AssignmentReport], keep: bool = False) -> None:
+    """List each assignment's tests in handout_order and number them: "5.3" is assignment 5
+    of the handout, its third test. With `keep`, a number already given is kept."""
     for a in reports:
-        for index, t in enumerate(a.tests, start=1):
-            t.number = f"{ASSIGNMENTS.index(a.assignment) + 1}.{index}"
+        prefix = f"{ASSIGNMENTS.index(a.assignment) + 1}." if a.assignment in ASSIGNMENTS else ""
+        a.tests[:] = [a.tests[i] for i in handout_order([t.visibility for t in a.tests])]
+        for rank, t in enumerate(a.tests, start=1):
+            if not (keep and t.number):
+                t.number = f"{prefix}{rank}"
 
 
 def grade_submission(submission: Path, assignments: list[str] | None = None, images: Path | None = None,
@@ -343,6 +371,6 @@ def grade_report(submission: str, reports: list[AssignmentReport], notes: list[s
     command line, class grading, Gradescope, the throughput bench) makes it: tests numbered in
     the handout's order, tests blocked by a failing earlier assignment marked (with the
     `prerequisites`' reports, by default the graded ones)."""
-    mark_blocked(reports, prerequisites or {a.assignment: a for a in reports})
+    mark_blocked(reports, failing_assignments(prerequisites or {a.assignment: a for a in reports}))
     numbered(reports)
     return GradeReport(submission, reports, notes, round(seconds, 2))

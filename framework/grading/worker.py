@@ -30,12 +30,14 @@ from ..methods import method_info
 from ..layout import ASSIGNMENTS
 from ..lut import table_texture
 from ..programs import scene_defines
+from ..metrics import RADIANCE_FLOOR
 from ..renderer import LLVMPIPE_LOOP_LIMIT, Renderer, loop_iterations
 from ..scene import Method
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError
 from ..uniforms import scene_uniforms
 from .expected import ExpectedDataError, ExpectedSource, default_source, slug
+from .diagnosis import image_diagnosis, probe_diagnosis
 from .image_compare import compare_images, geometry_edges
 from .probes import ProbeSet, fmt, make_probe, table_factor
 from .reference_images import ReferenceImages
@@ -103,6 +105,7 @@ class AssignmentGrader:
 
     def run(self) -> list[TestResult]:
         results = []
+        self.probes_failed = False      # a scene test's loop-budget note needs probes that pass
         for test in self.spec.tests:
             try:
                 graded = self.probe(test) if test.kind == "probe" else self.scene(test)
@@ -112,6 +115,8 @@ class AssignmentGrader:
                                 + self.outside_interface_note(exc))
             except ExpectedDataError as exc:
                 graded = result(test, 0.0, f"the grader cannot run this test: {exc}")
+            if test.kind == "probe" and graded.status != Status.PASSED:
+                self.probes_failed = True
             results.append(self.with_borrowed_note(test, graded))
         return results
 
@@ -141,11 +146,12 @@ class AssignmentGrader:
         return sorted({p.name for p in files if p.parent == own and p.name != self.spec.file})
 
     def with_borrowed_note(self, test: TestSpec, graded: TestResult) -> TestResult:
-        """A failing test records the student's other files it ran (in a release): where one
-        of them fails its own tests, the runner marks this test blocked (runner.py)."""
-        if graded.status != Status.PASSED:
-            assignment_of = {other.file: other.assignment for other in self.specs.values()}
-            graded.uses = [assignment_of[name] for name in self.borrowed_files(test)]
+        """Every test records the student's other files it ran (in a release): where one of
+        them fails its own tests, the runner marks this test blocked (runner.py), passed or
+        not, as a test that passes beside a failing earlier file may pass for the wrong reason
+        (a stub terrain is right wherever a stub ray_sphere finds no planet)."""
+        assignment_of = {other.file: other.assignment for other in self.specs.values()}
+        graded.uses = [assignment_of[name] for name in self.borrowed_files(test)]
         return graded
 
     def outside_interface_note(self, exc: Exception) -> str:
@@ -244,17 +250,25 @@ class AssignmentGrader:
                  f"none at {test.zero_marks_fraction:.0%} or less)."]
         images = None
         if match.fraction < test.full_marks_fraction:
-            lines.append(f"Most differences are in rows {match.worst_rows[0]}-{match.worst_rows[1]} "
-                         f"of {height} (row 0 is the top).")
-            if match.flipped_fraction >= test.full_marks_fraction:
+            factor = image_diagnosis(actual, expected, match.decided, test.tolerance, scene,
+                                     (method.view_samples, method.light_samples), RADIANCE_FLOOR)
+            flipped = match.flipped_fraction >= test.full_marks_fraction
+            if factor:
+                lines.append(factor)
+            if match.spread:
+                lines.append(f"The differences are spread over most of the picture's {height} rows.")
+            else:
+                lines.append(f"Most differences are in rows {match.worst_rows[0]}-{match.worst_rows[1]} "
+                             f"of {height} (row 0 is the top).")
+            if flipped:
                 lines.append("Your image matches the solution's upside down: check the y axis.")
             if self.spec.assignment == "ray_sphere" and (actual < 0).any():
                 lines.append(f"{int((actual < 0).any(axis=-1).sum())} pixels show -1: there your ray_sphere "
                              f"finds another view segment (where the ray enters and leaves the air, or "
                              f"meets the ground) than the solution's.")
-            if test.hint:
+            if test.hint and not (factor or flipped):
                 lines.append("Hint: " + test.hint)
-            if "llvmpipe" in self.ctx.info["GL_RENDERER"] and method_info(method.name).light_samples:
+            if self.loop_budget_may_be_the_cause(method) and not factor:
                 lines.append(f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after "
                              f"{LLVMPIPE_LOOP_LIMIT} iterations in all; this scene asks {method.label}, "
                              f"{loop_iterations(method)} for the nested sums. A function that loops far more "
@@ -266,6 +280,15 @@ class AssignmentGrader:
         if match.non_finite:
             lines.append(f"{match.non_finite} pixels are NaN or Inf (counted as wrong).")
         return result(test, score, "\n".join(lines), images)
+
+    def loop_budget_may_be_the_cause(self, method: Method) -> bool:
+        """Whether a scene test that fails may fail because llvmpipe cut its loops short: the
+        scene runs nested sums in this assignment's own file, and its probes, which loop far
+        less, all passed."""
+        info = method_info(method.name)
+        own = self.spec.file in (info.scattering_file, f"{info.bonus}.glsl")
+        return ("llvmpipe" in self.ctx.info["GL_RENDERER"] and info.light_samples and own
+                and not self.probes_failed)
 
 
 # A quadrature of the integral improves by at least this factor (a test's convergence_gain,
@@ -296,9 +319,21 @@ def judge_convergence(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray]
     else:
         lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
                      f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")
-    if test.hint:
+    factor = probe_diagnosis(answers[-1], expected, max(2 * test.rtol, 0.02), probe.scene,
+                             probe.sample_ladder, test.atol)
+    if factor:
+        lines.insert(1, factor)
+    elif test.hint:
         lines.append("Hint: " + test.hint)
     return result(test, 0.0, "\n".join(lines))
+
+
+def swapped_roots(got: np.ndarray, expected: np.ndarray, unit) -> bool:
+    """Whether some of these (wrong) pairs of distances come far one first and are right
+    the other way round: not a pair in order that merely misses (a tangent ray's roots are
+    nearly equal, so either order is close to the expected pair)."""
+    close = np.isclose(got[:, ::-1], expected, rtol=1e-3, atol=1e-3 * np.asarray(unit)).all(axis=1)
+    return bool((close & (got[:, 0] > got[:, 1])).any())
 
 
 def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
@@ -315,13 +350,19 @@ def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
     lines = [f"{len(wrong)} of {count} cases wrong (tolerance {test.atol:g}{unit_text} + {test.rtol:g} x |expected|)."]
     if (~finite).any():
         lines.append(f"{int((~finite).sum())} results are NaN or Inf.")
-    if expected.shape[1] == 2 and np.allclose(got[wrong][:, ::-1], expected[wrong], rtol=1e-3, atol=1e-3):
+    factor = probe_diagnosis(got, expected, max(2 * test.rtol, 0.02), probe.scene,
+                             (probe.light_samples,), test.atol)
+    if factor:
+        lines.append(factor)
+    swapped = expected.shape[1] == 2 and swapped_roots(got[wrong], expected[wrong],
+                                                       1.0 if probe.scale is None else unit[wrong])
+    if swapped:
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
     for i in wrong[:MAX_SHOWN_CASES]:
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
     if probe.note:
         lines.append(probe.note)
-    if test.hint:
+    if test.hint and not (factor or swapped):
         lines.append("Hint: " + test.hint)
     # Partial credit: none until half the cases are right, then in proportion.
     return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, "\n".join(lines))
