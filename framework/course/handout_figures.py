@@ -1,8 +1,11 @@
-"""The figures of the handout's chapter "After O'Neil" (assignments/README.md), rendered by the
-framework itself, so that they show what the methods compute on this very model:
+"""Every figure of the handout (assignments/README.md), made from the framework's own code and
+data, so that they show what the course computes on this very model:
 
-    python -m framework.course.handout_figures [--out assignments/figures]
+    python -m framework.course.handout_figures [--out assignments/figures] [--only NAME ...]
 
+The diagrams and curves of the assignments are drawn with matplotlib (the optional extra
+`plot`: pip install -e '.[plot]'), one module per assignment in framework/course/figures/.
+The chapter "After O'Neil" has three renders by the framework's shaders:
 - methods_at_sunset.png: the sunset preset by the slow integral (N = 8, M = 4), the precomputed
   table and the sky-view table, each above its error against the float64 reference (the grade
   report's heat scale), with the mean error in the caption;
@@ -30,6 +33,7 @@ from ..layout import ASSIGNMENTS_DIR
 from ..metrics import compare, relative_error
 from ..renderer import Renderer
 from ..scene import Method, preset
+from .figures import DPI, all_figures
 
 FIGURES_DIR = ASSIGNMENTS_DIR / "figures"
 SIZE = (192, 144)
@@ -116,21 +120,51 @@ def precomputed_figure(renderer: Renderer, scene) -> Image.Image:
                               f"horizon (top) to zenith | nadir (line) to ground horizon (bottom)")
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=FIGURES_DIR, help="folder for the PNGs")
-    args = parser.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
+RENDERED = ("methods_at_sunset.png", "skyview_table.png", "precomputed_slice.png")
+
+
+def rendered_figures(names) -> dict[str, Image.Image]:
+    """The renders of the chapter "After O'Neil" among `names`, drawn by the framework's shaders."""
+    if not names:
+        return {}
     scene = preset("sunset")
+    draw = {"methods_at_sunset.png": methods_figure, "skyview_table.png": skyview_figure,
+            "precomputed_slice.png": precomputed_figure}
     ctx = create_context()
     try:
         renderer = Renderer(ctx)
-        figures = {"methods_at_sunset.png": methods_figure(renderer, scene),
-                   "skyview_table.png": skyview_figure(renderer, scene),
-                   "precomputed_slice.png": precomputed_figure(renderer, scene)}
+        return {name: draw[name](renderer, scene) for name in names}
     finally:
         ctx.release()
-    for name, image in figures.items():
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=FIGURES_DIR, help="folder for the PNGs")
+    parser.add_argument("--only", nargs="+", metavar="NAME", help="just these figures (file names)")
+    args = parser.parse_args(argv)
+    try:
+        drawn = all_figures()
+    except ModuleNotFoundError as error:
+        print(f"handout_figures: {error.name} is missing: install the extra, .venv/bin/pip install -e '.[plot]'")
+        return 2
+    known = list(drawn) + list(RENDERED)
+    wanted = args.only or known
+    unknown = [name for name in wanted if name not in known]
+    if unknown:
+        print(f"handout_figures: no figure named {', '.join(unknown)} (known: {', '.join(known)})")
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    for name in (n for n in wanted if n in drawn):
+        try:
+            figure = drawn[name]()
+        except ModuleNotFoundError as error:
+            print(f"skipped {name}: it needs {error.name}, which only the staff's repository has")
+            continue
+        figure.savefig(args.out / name, dpi=DPI)
+        width, height = figure.canvas.get_width_height()
+        print(f"wrote {args.out / name} ({width}x{height})")
+    for name, image in rendered_figures([n for n in wanted if n in RENDERED]).items():
         image.save(args.out / name)
         print(f"wrote {args.out / name} ({image.width}x{image.height})")
     return 0
