@@ -1,0 +1,160 @@
+"""Feedback that diagnoses: a constant factor named with its likely unit, rows that are the
+worst, swapped roots only where they are swapped, blocked tests and one numbering."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+from framework.grading.diagnosis import constant_factor, image_diagnosis, likely_causes, probe_diagnosis, scene_causes
+from framework.grading.image_compare import worst_band
+from framework.grading.runner import AssignmentReport, handout_order, mark_blocked, numbered
+from framework.grading import worker
+from framework.grading.worker import Status, swapped_roots
+from framework.layout import SOLUTIONS_DIR
+from framework.scene import preset
+
+# The mistake the handout's readers make: the outer step of the in-scattering sum in world
+# units, where the reference divides it by T (atmosphere_thickness()).
+STEP_IN_UNITS_OF_T = "    sum *= step / atmosphere_thickness();"
+STEP_IN_WORLD_UNITS = "    sum *= step;"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def reference_cache(tmp_path_factory):
+    previous = os.environ.get("ATMOS_CACHE")
+    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
+    yield
+    if previous is None:
+        os.environ.pop("ATMOS_CACHE", None)
+    else:
+        os.environ["ATMOS_CACHE"] = previous
+
+
+def expected_values(n=40, seed=1):
+    return np.random.default_rng(seed).uniform(0.01, 1.0, size=(n, 3))
+
+
+def test_a_common_ratio_is_found_and_zero_cases_say_nothing():
+    expected = expected_values()
+    expected[:5] = 0.0                       # shadowed cases: no ratio to read
+    actual = 0.25 * expected
+    actual[:5] = 0.3                         # whatever they are, they are left out
+    assert constant_factor(actual, expected, 0.02) == pytest.approx(0.25)
+
+
+def test_one_odd_case_in_forty_keeps_the_factor_but_scatter_does_not():
+    expected = expected_values()
+    actual = 4.0 * expected
+    actual[3] *= 2.0
+    assert constant_factor(actual, expected, 0.02) == pytest.approx(4.0)
+    scattered = expected * np.random.default_rng(2).uniform(0.2, 0.6, size=expected.shape)
+    assert constant_factor(scattered, expected, 0.02) is None
+
+
+def test_a_factor_near_one_or_negative_is_no_diagnosis():
+    expected = expected_values()
+    assert constant_factor(1.02 * expected, expected, 0.02) is None      # within the tolerance's reach
+    assert constant_factor(-0.5 * expected, expected, 0.02) is None      # a sign, not a unit
+    assert constant_factor(np.full((2, 1), 0.5), np.ones((2, 1)), 0.02) is None   # too few values
+
+
+def test_the_factor_is_named_by_the_scenes_constants():
+    scene = preset("noon_horizon")           # T = 10.25 - 10 = 0.25, ESun = 20
+    causes = scene_causes(scene, (128,))
+    assert likely_causes(0.25, causes)[0].name == "T = 0.25"
+    assert "world units" in likely_causes(0.25, causes)[0].mistake
+    assert likely_causes(4.0, causes)[0].name.startswith("1/T")
+    assert likely_causes(1 / (4 * math.pi), causes)[0].name == "1/(4 pi)"
+    assert likely_causes(1 / math.pi, causes)[0].name == "1/pi"
+    assert likely_causes(128.0, causes)[0].name == "N = 128"
+    assert likely_causes(20.0, causes)[0].name == "ESun = 20"
+    assert likely_causes(2.7, causes) == []
+
+
+def test_a_probe_off_by_t_is_told_so_and_an_unmatched_factor_lists_the_usual_causes():
+    scene = preset("noon_horizon")
+    expected = expected_values()
+    told = probe_diagnosis(0.25 * expected, expected, 0.02, scene, (128,))
+    assert "0.25 times the expected value (4 times too small)" in told
+    assert "T = 0.25" in told and "world units" in told
+    unmatched = probe_diagnosis(2.7 * expected, expected, 0.02, scene, (128,))
+    assert "matches none of this scene's constants" in unmatched and "4 pi" in unmatched
+    assert probe_diagnosis(expected + 0.1, expected, 0.02, scene) == ""
+
+
+def test_a_picture_uniformly_scaled_over_its_informative_pixels():
+    scene = preset("sunset")
+    expected = np.random.default_rng(3).uniform(0.05, 1.0, size=(12, 16, 3))
+    actual = 0.25 * expected
+    informative = np.ones((12, 16), dtype=bool)
+    actual[:2] = expected[:2]                # the sun's disc, drawn on top, unscaled (1/6 of the pixels)
+    informative[:2] = False
+    assert "T = 0.25" in image_diagnosis(actual, expected, informative, 0.03, scene)
+    informative[:2] = True
+    assert image_diagnosis(actual, expected, informative, 0.03, scene) == ""
+
+
+def test_the_worst_band_is_the_one_with_most_differences_and_a_full_sky_is_spread():
+    informative = np.ones((48, 64), dtype=bool)
+    mismatch = np.zeros((48, 64), dtype=bool)
+    mismatch[0, :3] = True                   # a few in the first band
+    mismatch[30:36, :40] = True              # most of them in rows 30-35
+    assert worst_band(mismatch, informative) == ((30, 35), False)
+    everywhere = np.ones((48, 64), dtype=bool)
+    everywhere[0] = False                    # the first band a little better than the rest
+    assert worst_band(everywhere, informative)[1] is True
+
+
+def test_swapped_roots_only_where_they_come_far_one_first():
+    expected = np.array([[311283.0, 311286.0], [2.0, 5.0]])
+    ordered_but_imprecise = np.array([[311280.0, 311286.0], [2.0, 5.0]])
+    assert not swapped_roots(ordered_but_imprecise, expected, 1.0)
+    assert swapped_roots(expected[:, ::-1], expected, 1.0)
+
+
+def result(name, status, score, uses=(), visibility="visible"):
+    return worker.TestResult(name, score, 10.0, status, "output", visibility, uses=list(uses))
+
+
+def test_a_passing_test_beside_a_failing_earlier_file_is_blocked_with_no_points():
+    tests = [result("probe", Status.PASSED, 10.0), result("scene", Status.PASSED, 10.0, ["ray_sphere"]),
+             result("scene 2", Status.FAILED, 4.0, ["camera", "ray_sphere"])]
+    graded = AssignmentReport("terrain", "Terrain", "terrain.glsl", 24.0, 30.0, 0.0, "", tests)
+    mark_blocked([graded], {"ray_sphere", "camera"})
+    assert [t.status for t in tests] == [Status.PASSED, Status.BLOCKED, Status.BLOCKED]
+    assert [t.blocked_by for t in tests[1:]] == ["ray_sphere", "camera"]        # the first in the handout
+    assert graded.score == 10.0 and graded.blocked_points == 20.0
+    assert "this test passes" in tests[1].output and "this test passes" not in tests[2].output
+
+
+def test_public_tests_are_numbered_first_then_the_hidden_ones():
+    assert handout_order(["visible", "hidden", "visible", "after_due_date", "visible"]) == [0, 2, 4, 1, 3]
+    tests = [result("a", Status.PASSED, 10.0), result("hidden", Status.PASSED, 10.0, visibility="after_due_date"),
+             result("b", Status.PASSED, 10.0)]
+    graded = AssignmentReport("ray_sphere", "Ray", "ray_sphere.glsl", 30.0, 30.0, 0.0, "", tests)
+    numbered([graded])
+    assert [(t.number, t.name) for t in graded.tests] == [("2.1", "a"), ("2.2", "b"), ("2.3", "hidden")]
+    # The release ships the public tests alone: the same numbers.
+    public = AssignmentReport("ray_sphere", "Ray", "ray_sphere.glsl", 20.0, 20.0, 0.0, "",
+                              [result("a", Status.PASSED, 10.0), result("b", Status.PASSED, 10.0)])
+    numbered([public])
+    assert [(t.number, t.name) for t in public.tests] == [("2.1", "a"), ("2.2", "b")]
+
+
+@pytest.mark.parametrize("assignment", ["scattering_slow", "scattering_lut"])
+def test_a_step_in_world_units_is_told_in_the_first_failing_test(tmp_path, assignment):
+    from framework.grading.runner import grade_submission
+    text = (SOLUTIONS_DIR / f"{assignment}.glsl").read_text()
+    assert text.count(STEP_IN_UNITS_OF_T) == 1
+    folder = tmp_path / "assignments"
+    folder.mkdir()
+    (folder / f"{assignment}.glsl").write_text(text.replace(STEP_IN_UNITS_OF_T, STEP_IN_WORLD_UNITS))
+    graded = grade_submission(folder, [assignment]).assignments[0]
+    first = next(t for t in graded.tests if t.status != Status.PASSED)
+    assert "in_scattering" in first.name
+    assert "A constant factor: every case is 0.25 times the expected value (4 times too small)" in first.output
+    assert "The factor is T = 0.25" in first.output and "world units" in first.output
+    assert "Hint:" not in first.output          # the spec's hint on the Mie angle is not the cause
+    limb = next(t for t in graded.tests if "limb" in t.name)     # another world: T = 0.6
+    assert "The factor is T = 0.6" in limb.output
