@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from framework.grading.probes import PROBE_SEED_VARIABLE, make_probe
+from framework.grading.probes import PROBE_SEED_VARIABLE, PROBES, make_probe
 from framework.grading.runner import grade_submission
 from framework.layout import SOLUTIONS_DIR
 
@@ -52,11 +52,18 @@ def course_seed():
     os.environ.pop(PROBE_SEED_VARIABLE, None)
 
 
-def test_a_course_seed_draws_other_cases(course_seed):
-    release = make_probe("ray_sphere_far_camera").inputs[0]
-    course_seed(7)
-    graded = make_probe("ray_sphere_far_camera").inputs[0]
+def test_a_course_seed_draws_other_cases():
+    release = make_probe("ray_sphere_far_camera", 0).inputs[0]
+    graded = make_probe("ray_sphere_far_camera", 7).inputs[0]
     assert not np.allclose(release, graded)
+
+
+@pytest.mark.parametrize("name", sorted(PROBES))
+def test_every_probe_draws_other_cases_under_another_seed(name):
+    """Hand-picked cases too are moved by the course seed (within their kind): no probe's
+    inputs are the same under two seeds."""
+    release, graded = make_probe(name, 0), make_probe(name, 7)
+    assert any(a.shape != b.shape or not np.allclose(a, b) for a, b in zip(release.inputs, graded.inputs)), name
 
 
 def test_a_table_of_the_release_cases_does_not_answer_another_seed(tmp_path, course_seed):
@@ -79,20 +86,18 @@ def test_the_solutions_score_full_marks_under_other_course_seeds(course_seed):
 
 
 @pytest.mark.parametrize("seed", [0, 3, 8, 21, 55])      # under seed 8 half the suns were down
-def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(course_seed, seed):
+def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(seed):
     """A function left returning a constant (0, -1 or 1 in every component: the stubs' values)
     is right in fewer than half of every probe's cases, where partial credit starts."""
-    import framework.grading.bonus_probes  # noqa: F401 (registers the bonus probes)
     from framework.grading.spec import load_spec
     from framework.grading.worker import judge_probe
     from framework.layout import ASSIGNMENTS, BONUS_ASSIGNMENTS
-    course_seed(seed)
     earned = []
     for assignment in ASSIGNMENTS + BONUS_ASSIGNMENTS:
         for test in load_spec(assignment).tests:
             if test.kind != "probe" or test.convergence_gain != 2.0:
                 continue
-            probe = make_probe(test.probe)
+            probe = make_probe(test.probe, seed)
             for constant in (0.0, -1.0, 1.0):
                 score = judge_probe(test, probe, np.full(probe.expected.shape, constant)).score
                 if score > 0:

@@ -1,7 +1,8 @@
 """What the tests compare a student's work with, where it comes from.
 
-Probe tests compare with float64 values computed on the spot (probes.py) in the staff's
-repository, and with the values stored with the cases in a release; the LUT probes also bind
+Probe tests compare with float64 values computed on the spot (grading/probes/) in the staff's
+repository, and with the values stored with the cases in a release (ExpectedSource.probe serves
+either); the LUT probes also bind
 an optical-depth table built by the reference solution. Scene tests compare
 with the solution's render, on the pixels where it differs from the render of the stub
 (image_compare.py). Those come from one of two sources:
@@ -39,6 +40,7 @@ from ..layout import is_release
 from ..lut import table_texture
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
+from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 from .reference_images import ReferenceImages
 from .spec import interface_views, load_specs
 from .standins import RECORDS, STANDINS, render_record, render_standin
@@ -90,6 +92,19 @@ class ExpectedSource:
             return path.read_text(encoding="utf-8")
         except OSError:
             raise ExpectedDataError(f"{path} is missing: the expected data is incomplete") from None
+
+    def probe(self, name: str, seed: int) -> ProbeSet:
+        """The probe set `name` under the course seed `seed`: drawn and computed on the spot from
+        the reference, or the one a release stores (drawn at seed 0 when it was made, the only
+        seed a release grades with)."""
+        if self.folder is None:
+            return make_probe(name, seed)
+        entry = read_manifest(self.folder).get("probes", {}).get(name)
+        if entry is None:
+            raise ExpectedDataError(f"no stored cases for the probe {name!r}: the spec and the expected data "
+                                    f"are from different releases")
+        with np.load(self.folder / entry) as data:
+            return probe_from_arrays(data)
 
     def open(self, ctx: moderngl.Context, stub_dir: Path, references: ReferenceImages,
              views: dict[str, frozenset[str]] | None = None):
@@ -230,7 +245,6 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
     import tempfile
     from ..gl_context import renderer_name
     from ..stubs import expected_stubs
-    from .probes import make_probe, probe_arrays
     stubs = expected_stubs()
     folder.mkdir(parents=True, exist_ok=True)
     manifest = {"format": FORMAT, "renderer": renderer_name(ctx), "scenes": {}, "tables": {}, "probes": {},
@@ -251,7 +265,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
             untouched = Renderer(ctx, folder / "stubs", views)
             for test in spec.tests:
                 if test.kind == "probe":
-                    probe = make_probe(test.probe)
+                    probe = make_probe(test.probe, 0)      # a release grades at seed 0
                     relative = f"probes/{test.probe}.npz"
                     (folder / "probes").mkdir(exist_ok=True)
                     with open(folder / relative, "wb") as file:

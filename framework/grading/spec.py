@@ -31,7 +31,7 @@ class TestSpec:
     points: float
     visibility: str = "visible"
     hint: str = ""                      # where to look, shown when the test fails
-    # probe tests: a probe of framework/grading/probes.py, passing where
+    # probe tests: a probe of framework/grading/probes/, passing where
     # |actual - expected| <= atol + rtol |expected| in every component
     probe: str = ""
     rtol: float = 0.0
@@ -96,6 +96,9 @@ class AssignmentSpec:
     # Framework functions this assignment's programs do not have, by file: bonus A's programs
     # have no sun_blocked(), so that a per-sample shadow test cannot stand in for the split.
     hides: tuple[tuple[str, tuple[str, ...]], ...] = ()      # (file, (function, ...)), ...
+    # The method whose defines the probes' programs get (a name of framework/methods.py), so
+    # that a probe's program says nothing about the method a scene test's would not.
+    probe_method: str = "slow"
 
     @property
     def max_score(self) -> float:
@@ -186,10 +189,13 @@ def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
     if not (isinstance(hides, dict) and all(isinstance(names, list) and all(isinstance(n, str) for n in names)
                                             and (SHADER_DIR / name).is_file() for name, names in hides.items())):
         raise SpecError(f"{path.name}: hides must map framework shader files to lists of function names")
+    probe_method = data.get("probe_method", "slow")
+    if probe_method not in METHODS:
+        raise SpecError(f"{path.name}: probe_method must be one of {', '.join(METHODS)}, got {probe_method!r}")
     return AssignmentSpec(assignment, data.get("title", assignment), data.get("file", f"{assignment}.glsl"),
                           float(data.get("time_limit", 30.0)), tests, board,
                           None if exports is None else tuple(exports),
-                          tuple((name, tuple(names)) for name, names in hides.items()))
+                          tuple((name, tuple(names)) for name, names in hides.items()), probe_method)
 
 
 def load_specs(spec_dir: Path = SPEC_DIR) -> dict[str, AssignmentSpec]:

@@ -39,8 +39,9 @@ from ..uniforms import scene_uniforms
 from .expected import ExpectedDataError, ExpectedSource, default_source, slug
 from .diagnosis import image_diagnosis, probe_diagnosis
 from .image_compare import compare_images, geometry_edges
-from .probes import ProbeSet, fmt, make_probe, table_factor
+from .probes import PROBE_SEED_VARIABLE, ProbeSet, course_seed, fmt, table_factor
 from .reference_images import ReferenceImages
+from .scene_draws import scene_of_test
 from .spec import AssignmentSpec, TestSpec, interface_views, load_spec, load_specs
 from .standins import STANDIN_FILES, STANDINS, render_standin
 from .submission_rules import MAX_BYTES, SubmissionRuleError, check_student_source, shorten
@@ -84,8 +85,9 @@ def failed_all(spec: AssignmentSpec, message: str) -> list[TestResult]:
 
 class AssignmentGrader:
     def __init__(self, spec: AssignmentSpec, student_dir: Path, stub_dir: Path, images: Path | None,
-                 references: ReferenceImages, source: ExpectedSource | None = None):
+                 references: ReferenceImages, source: ExpectedSource | None = None, seed: int = 0):
         self.spec = spec
+        self.seed = seed            # the course seed: the probes' cases, and the scenes' draws where not 0
         self.source = source or ExpectedSource(None)
         self.ctx = create_context()
         self.student_dir = student_dir
@@ -128,14 +130,14 @@ class AssignmentGrader:
         loader = self.student.programs.loader
         try:
             if test.kind == "probe":
-                probe = make_probe(test.probe)
+                probe = self.source.probe(test.probe, self.seed)
                 files = list(loader.load_text(probe_source(probe.includes, probe.body, len(probe.inputs)),
                                               "probe").files)
             elif self.spec.assignment in STANDINS:
                 files = list(loader.load("standin.frag", {STANDINS[self.spec.assignment]: 1},
                                          STANDIN_FILES[self.spec.assignment]).files)
             else:
-                scene, method = test.preset_scene, test.render_method
+                scene, method = scene_of_test(test, self.seed), test.render_method
                 files = list(self.student.programs.scene_source(scene, method, test.size[0] / test.size[1]).files)
                 builder = method_info(method.name).table_builder
                 if builder is not None:
@@ -192,10 +194,10 @@ class AssignmentGrader:
 
     # -- probe tests -----------------------------------------------------------------------
     def probe(self, test: TestSpec) -> TestResult:
-        probe = make_probe(test.probe)
-        # The assignment's own method, so that its defines say nothing a scene test would not.
-        own = {"scattering_lut": "lut", "scattering_closed_form": "closed"}.get(self.spec.assignment, "slow")
-        method = Method(own, light_samples=max(probe.light_samples, 1))
+        probe = self.source.probe(test.probe, self.seed)
+        # The assignment's own method (its spec's probe_method), so that its defines say
+        # nothing a scene test would not.
+        method = Method(self.spec.probe_method, light_samples=max(probe.light_samples, 1))
         textures = None
         if probe.needs_table:
             table = self.expected.table(probe.table_scene or probe.scene, Method.table_size)
@@ -455,10 +457,11 @@ def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir:
 
 def run_assignment(assignment: str, submission: Path, images: Path | None = None,
                    references: ReferenceImages | None = None, source: ExpectedSource | None = None,
-                   leaderboard: bool = False, on_tests=None) -> tuple[list[TestResult], dict | None]:
+                   leaderboard: bool = False, on_tests=None, seed: int = 0) -> tuple[list[TestResult], dict | None]:
     """The test results of one assignment and, with `leaderboard`, the leaderboard's
-    measurement (None where the spec has none). `on_tests(results)` is called before the
-    measurement starts, so that a measurement cut short by the time limit costs no points."""
+    measurement (None where the spec has none), under the course seed `seed`. `on_tests(results)`
+    is called before the measurement starts, so that a measurement cut short by the time limit
+    costs no points."""
     spec = load_spec(assignment)
     text, problem = student_file(spec, submission)
     if text is None:
@@ -477,7 +480,8 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
         except ExpectedDataError as exc:
             return failed_all(spec, f"the grader cannot run: {exc}"), None
         try:
-            grader = AssignmentGrader(spec, student_dir, stub_dir, images, references or ReferenceImages(), source)
+            grader = AssignmentGrader(spec, student_dir, stub_dir, images, references or ReferenceImages(), source,
+                                      seed)
         except ContextUnavailable as exc:
             return failed_all(spec, f"the grader could not start: {exc}"), None
         except ExpectedDataError as exc:
@@ -518,8 +522,10 @@ def main(argv: list[str] | None = None) -> int:
         write_atomically(args.result, {"tests": [asdict(r) for r in results], "measurement": measurement})
 
     try:
+        # The course seed, handed down by the entry point that started this worker.
+        seed = course_seed(os.environ.get(PROBE_SEED_VARIABLE, ""))
         results, measurement = run_assignment(args.assignment, args.submission, args.images,
-                                              leaderboard=args.leaderboard, on_tests=write)
+                                              leaderboard=args.leaderboard, on_tests=write, seed=seed)
     except Exception:     # a grader bug: staff get the traceback on stderr, students a message
         traceback.print_exc()
         return 3

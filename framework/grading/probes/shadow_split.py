@@ -8,8 +8,9 @@ import numpy as np
 
 from ... import reference
 from ...scene import Scene, preset
-from ..probes import (ANOTHER_WORLD_NOTE, ProbeSet, another_world, fmt, in_scattering_probe, probe, rows,
-                      segments_in_air, unit_vectors)
+from .base import ProbeSet, fmt, probe, rows
+from .cases import (ANOTHER_WORLD_NOTE, another_world, in_scattering_probe, segments_in_air, signed_permutation,
+                    unit_vectors)
 
 SPLIT = ["shadow_split.glsl"]
 SHADOW_BODY = "result.xy = shadow_interval(in0.xyz, in1.xyz, in0.w, in2.xyz);"
@@ -74,7 +75,8 @@ def shadow_interval_special_lines(rng):
     """Hand-made lines: along the sun axis (inside and outside the cylinder, towards and away
     from the sun), across it, on the terminator's plane, starting in the shadow, wholly in
     it, wholly lit, and a segment of length 0 (most of them meet the shadow, so that "no
-    shadow anywhere" earns nothing)."""
+    shadow anywhere" earns nothing). Each line and its sun are turned by an exact signed
+    permutation of the axes drawn from the course seed, which keeps every case in its kind."""
     scene = preset("noon_horizon")
     ri, ro = scene.planet.radius, scene.atmosphere.radius
     cases = [  # origin, direction, length, sun
@@ -92,6 +94,8 @@ def shadow_interval_special_lines(rng):
         ((-2.0 * ro, 0.3 * ri, -1.5 * ro), (0.8, 0.0, 0.6), 4.0 * ro, (0.0, 0.0, 1.0)),  # across it, obliquely
     ]
     origin, direction, length, sun = (np.array([c[i] for c in cases], dtype=np.float64) for i in range(4))
+    turns = np.array([signed_permutation(rng) for _ in cases])
+    origin, direction, sun = (np.einsum("nij,nj->ni", turns, v) for v in (origin, direction, sun))
     return shadow_probe(scene, origin, direction / np.linalg.norm(direction, axis=1, keepdims=True),
                         length, sun / np.linalg.norm(sun, axis=1, keepdims=True))
 

@@ -10,8 +10,8 @@ import numpy as np
 
 from ... import reference
 from ...scene import Scene, preset
-from ..probes import (ANOTHER_WORLD_NOTE, ProbeSet, another_world, between_probe, fmt, in_scattering_probe, probe,
-                      rows, unit_vectors)
+from .base import ProbeSet, fmt, probe, rows
+from .cases import ANOTHER_WORLD_NOTE, another_world, between_probe, in_scattering_probe, unit_vectors
 
 CLOSED_ALL = ["closed_form_all.glsl"]
 # Altitude rises by this many scale heights over the path that stands for "without a top".

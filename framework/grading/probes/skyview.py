@@ -13,9 +13,9 @@ import numpy as np
 
 from ... import reference
 from ...scene import preset
-from ..probes import (ProbeSet, fmt, grazes_the_planet, hits_planet, other_table_depths, other_table_to_top,
-                      points_in_air, probe,
-                      rows, unit_vectors, with_other_table)
+from .base import ProbeSet, fmt, probe, rows
+from .cases import grazes_the_planet, hits_planet, jittered, points_in_air, unit_vectors
+from .scattering_lut import other_table_depths, other_table_field, other_table_to_top, with_other_table
 
 SKYVIEW = ["skyview.glsl", "skyview_known_table.glsl"]
 TABLE = "SkyViewTable table = SkyViewTable(mat3(in1.xyz, in2.xyz, cross(in1.xyz, in2.xyz)), in1.w, in3.xy);"
@@ -124,13 +124,15 @@ def skyview_coordinates_ground(rng):
 @probe
 def skyview_coordinates_horizon_and_sun_plane(rng):
     """Directions 1e-4 to 0.1 rad above and below the horizon, near the zenith and the nadir,
-    in the sun's vertical plane (towards and away from the sun) and across it, on either side."""
-    offsets = np.array([-0.1, -1e-2, -1e-3, -1e-4, 1e-4, 1e-3, 1e-2, 0.1])
-    azimuths = np.array([0.0, np.pi, 0.5 * np.pi, -0.5 * np.pi, -np.pi / 3, 2 * np.pi / 3, 0.1, -3.0])
+    in the sun's vertical plane (towards and away from the sun) and across it, on either side;
+    the offsets and the other azimuths moved by the course seed within their kind."""
+    offsets = jittered(rng, [-0.1, -1e-2, -1e-3, -1e-4, 1e-4, 1e-3, 1e-2, 0.1], 0.2)
+    azimuths = np.array([0.0, np.pi, 0.5 * np.pi, -0.5 * np.pi, *rng.uniform([-1.3, 1.8, 0.05, -3.1], [-0.8, 2.4, 0.3, -2.8])])
     up, towards_sun, horizon, size = random_tables(rng, 8)
     k = len(offsets) + 2
     pick = np.repeat(np.arange(8), k)
-    theta = np.concatenate([np.concatenate([z + offsets, [0.01, np.pi - 0.01]]) for z in horizon])
+    poles = rng.uniform(0.005, 0.02, 2)
+    theta = np.concatenate([np.concatenate([z + offsets, [poles[0], np.pi - poles[1]]]) for z in horizon])
     phi = np.concatenate([np.roll(np.concatenate([azimuths, azimuths[:2]]), i) for i in range(8)])
     return coordinates_probe(up[pick], towards_sun[pick], horizon[pick], size[pick], theta, phi)
 
@@ -195,6 +197,7 @@ def lookup_probe(rng, output: str) -> ProbeSet:
     on the known table, or the view transmittance ("view_transmittance") on the optical-depth
     table of another atmosphere (with_other_table). The rays are clear of the horizon (1e-3
     rad) and of grazing the planet, and long enough for the air to dim them by 5% in blue."""
+    field = other_table_field(rng)
     scene = preset("noon_horizon")
     a = scene.atmosphere
     extinction = reference.extinction(a)
@@ -215,8 +218,8 @@ def lookup_probe(rng, output: str) -> ProbeSet:
         ground = bool(hits_planet(scene, eye[None], d[None])[0])
         far = (reference.ray_sphere(eye, d, scene.planet.radius)[0] if ground
                else reference.ray_sphere(eye, d, a.radius)[1])
-        depth = (other_table_depths(scene, eye, eye + far * d)[0] if ground
-                 else other_table_to_top(scene, eye, d)[0])
+        depth = (other_table_depths(scene, eye, eye + far * d, field)[0] if ground
+                 else other_table_to_top(scene, eye, d, field)[0])
         transmittance = np.exp(-extinction * depth)
         if transmittance[2] > 0.95:
             continue
@@ -250,7 +253,8 @@ def lookup_probe(rng, output: str) -> ProbeSet:
         return ProbeSet(SKYVIEW, body, [rows(eye, t_start), rows(d, far), rows(sun, horizon), rows(towards_sun)],
                         radiance, calls, scene, needs_table=True, note=KNOWN_TABLE_NOTE)
     return with_other_table(ProbeSet(SKYVIEW, body, [rows(eye, t_start), rows(d, far), rows(sun, horizon),
-                                                     rows(towards_sun)], transmittance, calls, scene, needs_table=True))
+                                                     rows(towards_sun)], transmittance, calls, scene, needs_table=True),
+                            field)
 
 
 @probe

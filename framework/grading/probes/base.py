@@ -1,0 +1,116 @@
+"""The probe set, the registry of probes and how a release stores a probe set.
+
+A probe is a function of a random generator that returns a ProbeSet: the GLSL that calls the
+function under test, its cases and their expected float64 values. make_probe seeds the
+generator with the probe's name and the course seed, which the caller passes in: 0 in the
+staff's repository and the student release (whose students see the cases), a number of its own
+in each Gradescope archive (course/gradescope.py), so that the cases graded there cannot be read
+out of the release and answered from a table.
+"""
+from __future__ import annotations
+
+import json
+import tomllib
+import zlib
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ...scene import Scene, preset, scene_from_dict, scene_to_toml
+
+# The environment variable through which an entry point (the Gradescope autograder, the
+# grader's worker processes) hands the course seed to the processes it starts; nothing below
+# the entry points reads it.
+PROBE_SEED_VARIABLE = "ATMOS_PROBE_SEED"
+
+
+def course_seed(text: str) -> int:
+    """The course seed an entry point was handed as text (empty: 0), or a one-line error."""
+    try:
+        seed = int(text or 0)
+    except ValueError:
+        raise ValueError(f"{PROBE_SEED_VARIABLE} must be a whole number >= 0, not {text!r}") from None
+    if seed < 0:
+        raise ValueError(f"{PROBE_SEED_VARIABLE} must be a whole number >= 0, not {text!r}")
+    return seed
+
+@dataclass
+class ProbeSet:
+    includes: list[str]            # GLSL files the probe needs (the assignment's, at least)
+    body: str                      # GLSL reading in0..in3 and writing `result`
+    inputs: list[np.ndarray]       # (n, 4) arrays
+    expected: np.ndarray           # (n, k) float64: the first k components of `result`
+    calls: list[str]               # each case as a call a student can read
+    scene: Scene = field(default_factory=lambda: preset("noon_horizon"))   # uniforms
+    needs_table: bool = False      # bind the optical-depth table (LUT probes)
+    light_samples: int = 0         # M for in-scattering probes (u_light_samples)
+    scale: np.ndarray | None = None   # (n,) per-case unit of error (e.g. the sphere's radius)
+    scale_name: str = ""              # that unit in words
+    # Metamorphic probes change what the method reads and expect its answer to follow:
+    table_scene: Scene | None = None  # whose optical-depth table is bound (None: `scene`'s)
+    note: str = ""                    # said when the probe fails, before the hint
+    scale_fit: tuple[float, ...] | None = None   # u_scale_fit other than the scene's
+    # Sample counts to run the body with ("{samples}" in it): the answers must converge
+    # towards `expected` as a quadrature does, not be the same at every count.
+    sample_ladder: tuple[int, ...] = ()
+    # The bound table's depths times table_factor(table_field, h, mu) at each texel: a table
+    # that no exponential atmosphere has (with_other_table); () leaves the table as it is.
+    table_field: tuple[float, ...] = ()
+
+
+PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
+
+
+def probe(function: Callable[[np.random.Generator], ProbeSet]):
+    PROBES[function.__name__] = function
+    return function
+
+
+def make_probe(name: str, seed: int = 0) -> ProbeSet:
+    """The probe `name`'s cases drawn under the course seed `seed`, with their expected values."""
+    name_seed = zlib.crc32(name.encode())
+    return PROBES[name](np.random.default_rng([name_seed, seed] if seed else name_seed))
+
+
+def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
+    """A probe set as arrays and one JSON string, as a student release stores it."""
+    meta = {"includes": probe_set.includes, "body": probe_set.body, "calls": probe_set.calls,
+            "scene": scene_to_toml(probe_set.scene), "needs_table": probe_set.needs_table,
+            "light_samples": probe_set.light_samples, "scale_name": probe_set.scale_name,
+            "table_scene": None if probe_set.table_scene is None else scene_to_toml(probe_set.table_scene),
+            "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
+            "table_field": probe_set.table_field, "inputs": len(probe_set.inputs)}
+    arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
+    arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
+    if probe_set.scale is not None:
+        arrays["scale"] = probe_set.scale
+    return arrays
+
+
+def probe_from_arrays(data) -> ProbeSet:
+    meta = json.loads(str(data["meta"]))
+
+    def scene(text):
+        return None if text is None else scene_from_dict(tomllib.loads(text), "stored probe")
+    return ProbeSet(meta["includes"], meta["body"], [data[f"input{i}"] for i in range(meta["inputs"])],
+                    data["expected"], meta["calls"], scene(meta["scene"]), meta["needs_table"],
+                    meta["light_samples"], data["scale"] if "scale" in data else None, meta["scale_name"],
+                    scene(meta["table_scene"]), meta["note"],
+                    None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]),
+                    tuple(meta.get("table_field", ())))
+
+
+
+def fmt(values) -> str:
+    values = np.atleast_1d(np.asarray(values, dtype=np.float64))
+    text = ", ".join(f"{v:.6g}" for v in values)
+    return f"({text})" if len(values) > 1 else text
+
+
+def rows(*columns) -> np.ndarray:
+    """Pack columns (each (n,) or (n, k)) into an (n, 4) input array, zero padded."""
+    parts = [np.asarray(c, dtype=np.float64).reshape(len(c), -1) for c in columns]
+    packed = np.concatenate(parts, axis=1)
+    return np.pad(packed, ((0, 0), (0, 4 - packed.shape[1])))
+

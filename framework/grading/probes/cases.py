@@ -1,0 +1,231 @@
+"""The case generators the assignments' probes share: points and directions in the air, view
+rays of every kind, segments and paths, another world than the course's, and the jitter that
+moves a hand-picked case within its class."""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+
+import numpy as np
+
+from ... import reference
+from ...scene import Scene, preset
+from .base import ProbeSet, fmt, rows
+
+
+def unit_vectors(rng: np.random.Generator, n: int) -> np.ndarray:
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def points_in_air(rng: np.random.Generator, scene: Scene, n: int, top: float = 0.999) -> np.ndarray:
+    """Points at altitudes 0.001..top (fractions of T), random directions from the centre."""
+    h = rng.uniform(0.001, top, n)
+    return unit_vectors(rng, n) * (scene.planet.radius + h * scene.thickness)[:, None]
+
+
+def hits_planet(scene: Scene, origin, direction) -> np.ndarray:
+    """Whether rays from points in the air go on into the planet (as ground_distance says)."""
+    origin, direction = np.asarray(origin), np.asarray(direction)
+    _, far = reference.ray_sphere(origin, direction, scene.planet.radius)
+    return (np.sum(origin * direction, axis=-1) < 0) & (far > 0)
+
+
+SIGNED_PERMUTATIONS = tuple(np.diag(signs) @ np.eye(3)[list(order)]
+                            for order in itertools.permutations(range(3))
+                            for signs in itertools.product((1.0, -1.0), repeat=3))
+
+
+def signed_permutation(rng: np.random.Generator) -> np.ndarray:
+    """One of the 48 rotations and reflections that permute the axes and flip their signs: it
+    moves a hand-picked case (a tangent ray, an origin on a sphere, a line along the sun) to
+    another of its class and keeps every coordinate exact in float32."""
+    return SIGNED_PERMUTATIONS[rng.integers(len(SIGNED_PERMUTATIONS))]
+
+
+def rotation(rng: np.random.Generator) -> np.ndarray:
+    """A random rotation (a proper orthogonal 3 x 3 matrix, uniform over rotations)."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q * np.sign(np.diag(r))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+def jittered(rng: np.random.Generator, values, fraction: float) -> np.ndarray:
+    """Each value times a factor drawn from [1 - fraction, 1 + fraction] (its sign and, for
+    fraction < 1, its side of 0 kept)."""
+    values = np.asarray(values, dtype=np.float64)
+    return values * rng.uniform(1.0 - fraction, 1.0 + fraction, values.shape)
+
+
+def another_world() -> Scene:
+    """noon_horizon with every constant of the model changed (radii 20 and 20.6, H0 0.3, Kr
+    0.003, Km 0.0015, g -0.95, ESun 16): a file that writes the course's numbers in where it
+    should read its uniforms gets these probes wrong."""
+    scene = preset("noon_horizon")
+    camera = scene.camera
+    lifted = tuple(2.0 * x for x in camera.position)
+    return dataclasses.replace(
+        scene, planet=dataclasses.replace(scene.planet, radius=20.0),
+        atmosphere=dataclasses.replace(scene.atmosphere, radius=20.6, scale_height=0.3, rayleigh=0.003,
+                                       mie=0.0015, mie_g=-0.95, sun_intensity=16.0),
+        camera=dataclasses.replace(camera, position=lifted))
+
+
+ANOTHER_WORLD_NOTE = ("These cases are on another world than the course's (radii 20 and 20.6, H0 0.3, Kr 0.003, "
+                      "Km 0.0015, g -0.95, ESun 16): read every constant from its uniform (u_sun_intensity, "
+                      "u_scale_height, atmosphere_thickness(), ...), never write the course's numbers in.")
+
+
+def segments_in_air(rng, scene: Scene, n: int):
+    """Random segments a -> b whose straight path stays in the air, at least 5% of the
+    atmosphere's thickness long (shorter ones are below what float32 ends resolve to 1e-3)."""
+    a = points_in_air(rng, scene, 4 * n)
+    u = unit_vectors(rng, 4 * n)
+    _, to_top = reference.ray_sphere(a, u, scene.atmosphere.radius)
+    length = rng.uniform(0.02, 1.0, 4 * n) * to_top
+    clear = ~hits_planet(scene, a, u) & (length >= 0.05 * scene.thickness)
+    return a[clear][:n], u[clear][:n], length[clear][:n]
+
+
+
+def paths_to_top(rng, function: str, includes: list[str], count: int, extra: str = "",
+                 clear_of_tangent: bool = False) -> ProbeSet:
+    """D(p -> top) by `function(p, dir{extra})` from points in the air, along directions whose
+    path stays in the air, against Gauss-Legendre in float64; `clear_of_tangent` leaves out
+    what the 64 x 256 table cannot resolve (see between_probe)."""
+    scene = preset("noon_horizon")
+    p = points_in_air(rng, scene, 4 * count)
+    u = unit_vectors(rng, 4 * count)
+    to_top = reference.ray_sphere(p, u, scene.atmosphere.radius)[1]
+    # Paths at least 5% of the thickness long: shorter ones are below what float32 ends resolve.
+    keep = ~hits_planet(scene, p, u) & (to_top >= 0.05 * scene.thickness)
+    if clear_of_tangent:
+        keep &= ~grazes_the_planet(scene, p, u) & (
+            np.linalg.norm(p, axis=1) < scene.planet.radius + TABLE_TOP * scene.thickness)
+    p, u = p[keep][:count], u[keep][:count]
+    calls = [f"{function}(p={fmt(a)}, dir={fmt(b)}{extra})" for a, b in zip(p, u)]
+    expected = reference.optical_depth_to_top(scene, p, u, order=96)[:, None]
+    return ProbeSet(includes, f"result.x = {function}(in0.xyz, in1.xyz{extra});", [rows(p), rows(u)],
+                    expected, calls, scene, needs_table="scattering_lut.glsl" in includes)
+
+
+def limb_direction(rng, scene: Scene, eye: np.ndarray) -> np.ndarray:
+    """A unit direction from `eye` (outside the atmosphere) whose line passes the planet's
+    centre at a distance between Ri and Ro: a ray that grazes the limb through the air."""
+    r = np.linalg.norm(eye)
+    closest = rng.uniform(scene.planet.radius + 0.01 * scene.thickness, scene.atmosphere.radius - 0.01 * scene.thickness)
+    side = unit_vectors(rng, 1)[0]
+    side -= np.dot(side, eye) / r * eye / r
+    side /= np.linalg.norm(side)
+    sin_angle = closest / r
+    return np.sqrt(1.0 - sin_angle ** 2) * (-eye / r) + sin_angle * side
+
+
+def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, limb: bool = False):
+    """Rays from cameras on the ground, in the air and in space, with their view segments
+    (as render.frag computes them); `shadowed` picks rays whose segment crosses the planet's
+    shadow, with suns near and below the horizon, or rays entirely in sunlight; `aligned`
+    sunlit rays within a few degrees of the sun or of the opposite direction (where the Mie
+    phase function tells the two apart); `limb` rays from cameras in space that graze the
+    planet's limb (the eye is not Pa, and the segment passes below its ends)."""
+    cameras, dirs, suns, starts, ends = [], [], [], [], []
+    while len(cameras) < n:
+        kind = 2 if limb else rng.integers(3)
+        altitude = (0.0005, rng.uniform(0.01, 0.9), rng.uniform(1.5, 40))[kind]
+        up = unit_vectors(rng, 1)[0]
+        eye = up * (scene.planet.radius + altitude * scene.thickness)
+        d = unit_vectors(rng, 1)[0]
+        if limb:
+            d = limb_direction(rng, scene, eye)
+        elif kind == 2:
+            d = -up + 0.3 * unit_vectors(rng, 1)[0]
+            d /= np.linalg.norm(d)
+        sun = unit_vectors(rng, 1)[0]
+        if shadowed:
+            sun = sun - (np.dot(sun, up) + rng.uniform(0.0, 0.3)) * up
+            sun /= np.linalg.norm(sun)
+        if aligned:
+            d = rng.choice([-1.0, 1.0]) * sun + 0.05 * unit_vectors(rng, 1)[0]
+            d /= np.linalg.norm(d)
+        t0, t1 = reference.ray_sphere(eye, d, scene.atmosphere.radius)
+        if t1 <= 0:
+            continue
+        t_start, t_end = max(t0, 0.0), t1
+        if hits_planet(scene, eye, d):
+            t_end = max(reference.ray_sphere(eye, d, scene.planet.radius)[0], 0.0)
+        length = t_end - t_start
+        s_in, s_out = reference.shadow_interval(scene.with_sun(sun), eye + t_start * d, d, length)
+        lit = length - (s_out - s_in)
+        # Shadowed rays are partly lit (20% to 80%), so that both parts count.
+        if (0.2 * length < lit < 0.8 * length) != shadowed or (not shadowed and lit < length) or length < 1e-2:
+            continue
+        cameras.append(eye), dirs.append(d), suns.append(sun), starts.append(t_start), ends.append(t_end)
+    return np.array(cameras), np.array(dirs), np.array(suns), np.array(starts), np.array(ends)
+
+
+def in_scattering_probe(rng, function: str, shadowed: bool, output: str, includes: list[str],
+                        samples: int, light_samples: int = 0, model=None, aligned: bool = False,
+                        limb: bool = False, scene: Scene | None = None) -> ProbeSet:
+    """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
+    function on random rays (see view_rays) of `scene` (default: noon_horizon's), against the
+    float64 reference (or `model`). The limb rays are drawn in another world than the
+    course's (another_world)."""
+    scene = scene or (another_world() if limb else preset("noon_horizon"))
+    n = 40
+    eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed, aligned, limb)
+    radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
+    for i in range(n):
+        evaluate = model or reference.in_scattering
+        radiance[i], transmittance[i] = evaluate(scene.with_sun(sun[i]), eye[i], d[i], t_start[i], t_end[i])
+    extra = f", {light_samples}" if light_samples else ""
+    call = f"{function}(eye, dir, t_start, t_end, sun_dir, {samples}{extra}, view_transmittance)"
+    target = "result.xyz = " + ("value;" if output == "radiance" else "view_transmittance;")
+    body = (f"vec3 view_transmittance;\nvec3 value = {function}(in0.xyz, in1.xyz, in0.w, in1.w, "
+            f"in2.xyz, {samples}{extra}, view_transmittance);\n{target}")
+    calls = [f"{call} with eye={fmt(e)}, dir={fmt(v)}, t_start={a:.6g}, t_end={b:.6g}, sun_dir={fmt(s)}"
+             for e, v, a, b, s in zip(eye, d, t_start, t_end, sun)]
+    expected = radiance if output == "radiance" else transmittance
+    return ProbeSet(includes, body, [rows(eye, t_start), rows(d, t_end), rows(sun)], expected, calls,
+                    scene, needs_table="scattering_lut.glsl" in includes, note=ANOTHER_WORLD_NOTE if limb else "")
+
+def grazes_the_planet(scene: Scene, origin, direction, height: float = 0.5) -> np.ndarray:
+    """Rays that pass ahead of `origin` within `height` (fraction of T) above the planet
+    without meeting it: where the 64 x 256 table's uniform mu cannot resolve D (it changes
+    fastest at the tangent), so that a difference of two lookups is off by up to 12% at 0.05 T
+    and 3.5% at 0.2 T."""
+    along = np.sum(origin * direction, axis=-1)
+    closest = np.linalg.norm(origin - along[:, None] * direction, axis=-1)
+    return (along < 0) & (closest >= scene.planet.radius) & (closest < scene.planet.radius + height * scene.thickness)
+
+
+# Above this altitude (fraction of T) D(h, mu) near the horizontal goes as sqrt(1 - h), which
+# the table's linear interpolation between rows 1/63 apart does not follow (1e-2 off).
+TABLE_TOP = 0.95
+
+
+def between_probe(rng, function: str, includes: list[str], towards_ground: bool, model=None,
+                  clear_of_tangent: bool = False) -> ProbeSet:
+    """D(a b) for segments whose straight continuation beyond b does (towards_ground) or does
+    not go into the planet, against the float64 integral (or `model`); `clear_of_tangent`
+    leaves out what the 64 x 256 table cannot resolve: lines that graze the planet
+    (grazes_the_planet) in either direction, and ends above TABLE_TOP."""
+    scene = preset("noon_horizon")
+    a = points_in_air(rng, scene, 800)
+    u = unit_vectors(rng, 800)
+    goes_down = hits_planet(scene, a, u)
+    far = np.where(goes_down, reference.ray_sphere(a, u, scene.planet.radius)[0],
+                   reference.ray_sphere(a, u, scene.atmosphere.radius)[1])
+    length = rng.uniform(0.05, 0.95, 800) * far
+    keep = goes_down == towards_ground
+    if clear_of_tangent:
+        b = a + u * length[:, None]
+        below_the_top = np.maximum(np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)) < (
+            scene.planet.radius + TABLE_TOP * scene.thickness)
+        keep &= ~grazes_the_planet(scene, a, u) & ~grazes_the_planet(scene, b, -u) & below_the_top
+    a, u, length = a[keep][:60], u[keep][:60], length[keep][:60]
+    b = a + u * length[:, None]
+    expected = (model(scene, a, b) if model else reference.optical_depth(scene, a, u, length, order=96))
+    calls = [f"{function}(a={fmt(p)}, b={fmt(q)})" for p, q in zip(a, b)]
+    return ProbeSet(includes, f"result.x = {function}(in0.xyz, in1.xyz);", [rows(a), rows(b)],
+                    np.asarray(expected)[:, None], calls, scene, needs_table="scattering_lut.glsl" in includes)
+

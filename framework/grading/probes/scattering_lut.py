@@ -1,0 +1,162 @@
+"""Probes of assignment 5, the lookup table (solutions/scattering_lut.glsl): the depths read
+from a table that no exponential atmosphere has, the subtraction trick and the in-scattering
+with the table's depths (the other table's functions are shared with the sky-view bonus)."""
+from __future__ import annotations
+
+import dataclasses
+from functools import partial
+
+import numpy as np
+
+from ... import reference
+from ...scene import Scene
+from .base import ProbeSet, probe
+from .cases import between_probe, hits_planet, in_scattering_probe, paths_to_top
+
+LUT = ["scattering_lut.glsl"]
+
+# Every LUT probe binds the table of another atmosphere (scale height 0.6 instead of the
+# scene's 0.25): its depths differ from the scene's by a factor that changes with altitude
+# and angle, so a LUT that reads its table follows it, and one that integrates the depths
+# itself (rescaled by a table read or not) does not. The table's depths are also multiplied by
+# a smooth field over (h, mu) that grows by half from the ground to the top and undulates with
+# random phases drawn from the course seed (table_factor), so that no atmosphere with a few
+# parameters has it: a file that reads a few texels to fit the table's scale height (and a
+# growth) and integrates with them does not follow it either. The expected values are what the
+# lookups give on that table (its depths to the top, their differences by the subtraction
+# trick), with the scene's own density and coefficients for the scattering.
+OTHER_TABLE_GROWTH = 0.5       # the field's rise from the ground to the top
+OTHER_TABLE_WAVES = 0.12       # the amplitude of each of its two undulations: its slope stays
+                               # below the depth's own fall, so a difference of lookups stays > 0
+OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6), "
+                    "multiplied by a smooth field over altitude and angle that no atmosphere has: the answer "
+                    "must follow the table, as a lookup-table method does.")
+
+
+def other_table_scene(scene: Scene) -> Scene:
+    return dataclasses.replace(scene, atmosphere=dataclasses.replace(scene.atmosphere, scale_height=0.6))
+
+
+def other_table_field(rng: np.random.Generator) -> tuple[float, ...]:
+    """The field's four phases (radians), drawn from the probe's generator (make_probe: its
+    name and the course seed)."""
+    return tuple(float(v) for v in rng.uniform(0.0, 2.0 * np.pi, 4))
+
+
+def table_factor(field: tuple[float, ...], h, mu) -> np.ndarray:
+    """1 + OTHER_TABLE_GROWTH h + OTHER_TABLE_WAVES sum_k sin(k pi h + a_k) cos(k pi (mu + 1) / 2 + b_k),
+    k = 1, 2, with field = (a_1, b_1, a_2, b_2): h in [0, 1] (fraction of T), mu in [-1, 1]."""
+    h, mu = np.asarray(h, dtype=np.float64), np.asarray(mu, dtype=np.float64)
+    waves = sum(np.sin(k * np.pi * h + field[2 * k - 2]) * np.cos(k * np.pi * (mu + 1.0) / 2.0 + field[2 * k - 1])
+                for k in (1, 2))
+    return 1.0 + OTHER_TABLE_GROWTH * h + OTHER_TABLE_WAVES * waves
+
+
+def with_other_table(probe_set: ProbeSet, field: tuple[float, ...]) -> ProbeSet:
+    note = " ".join(filter(None, [probe_set.note, OTHER_TABLE_NOTE]))
+    return dataclasses.replace(probe_set, table_scene=other_table_scene(probe_set.scene), note=note,
+                               table_field=field)
+
+
+def other_table_to_top(scene: Scene, p, u, field: tuple[float, ...]) -> np.ndarray:
+    """D(p -> top) along u as the other table holds it: other_table_scene(scene)'s depth times
+    the table's field at (h, mu), h the altitude of p (fraction of T), mu = u . p / |p|."""
+    p, u = np.atleast_2d(np.asarray(p, dtype=np.float64)), np.atleast_2d(np.asarray(u, dtype=np.float64))
+    r = np.linalg.norm(p, axis=-1)
+    h = (r - scene.planet.radius) / scene.thickness
+    mu = np.sum(p * u, axis=-1) / r
+    return (reference.optical_depth_to_top(other_table_scene(scene), p, u, order=96)
+            * table_factor(field, h, mu))
+
+
+def other_table_depths(scene: Scene, a, b, field: tuple[float, ...]) -> np.ndarray:
+    """D(a b) by the subtraction trick on the other table: along u = (b - a) / |b - a| where
+    that line stays in the air, else along -u from b, clamped at 0."""
+    a, b = np.atleast_2d(np.asarray(a, dtype=np.float64)), np.atleast_2d(np.asarray(b, dtype=np.float64))
+    u = (b - a) / np.linalg.norm(b - a, axis=-1, keepdims=True)
+    upward = other_table_to_top(scene, a, u, field) - other_table_to_top(scene, b, u, field)
+    downward = other_table_to_top(scene, b, -u, field) - other_table_to_top(scene, a, -u, field)
+    return np.maximum(np.where(hits_planet(scene, a, u), downward, upward), 0.0)
+
+
+def lut_reading_another_table(scene: Scene, eye, direction, t_start: float, t_end: float,
+                              field: tuple[float, ...], samples: int = 512):
+    """(radiance, view transmittance) of the LUT method on the other table, with this scene's
+    density and coefficients; the outer integral converged by the midpoint rule, samples in
+    the planet's shadow skipped, D(Pa P) by the subtraction trick along the direction whose
+    path stays in the air."""
+    eye, direction = np.asarray(eye, dtype=np.float64), np.asarray(direction, dtype=np.float64)
+    step = (t_end - t_start) / samples
+    s = (np.arange(samples) + 0.5) * step
+    p = eye + (t_start + s)[:, None] * direction
+    pa = eye + t_start * direction
+    sun_dir = np.asarray(scene.sun.direction, dtype=np.float64)
+    towards_ground = bool(hits_planet(scene, pa[None], direction[None])[0])
+    away = np.broadcast_to(-direction if towards_ground else direction, p.shape)
+    at_camera = other_table_to_top(scene, pa, away[:1], field)[0]
+    here = other_table_to_top(scene, p, away, field)
+    view = np.maximum(here - at_camera if towards_ground else at_camera - here, 0.0)
+    depth = other_table_to_top(scene, p, np.broadcast_to(sun_dir, p.shape), field) + view
+    along = p @ sun_dir
+    lit = ~((along < 0.0) & (np.linalg.norm(p - along[:, None] * sun_dir, axis=1) < scene.planet.radius))
+    extinction = reference.extinction(scene.atmosphere)
+    rho = reference.density(scene, np.linalg.norm(p, axis=1)) * lit
+    total = (rho[:, None] * np.exp(-depth[:, None] * extinction)).sum(axis=0) * step / scene.thickness
+    transmittance = np.exp(-extinction * other_table_depths(scene, pa, eye + t_end * direction, field)[0])
+    a = scene.atmosphere
+    cos_theta = float(np.dot(sun_dir, -direction))
+    scattering = (reference.rayleigh_coefficients(a) * reference.phase(cos_theta, 0.0)
+                  + a.mie * reference.phase(cos_theta, a.mie_g))
+    return a.sun_intensity * scattering * total, transmittance
+
+
+@probe
+def optical_depth_lut_paths(rng):
+    """D(p -> top) from the table, for paths that stay in the air."""
+    field = other_table_field(rng)
+    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 80, clear_of_tangent=True)
+    p, u = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
+    expected = other_table_to_top(probe_set.scene, p, u, field)[:, None]
+    return with_other_table(dataclasses.replace(probe_set, expected=expected), field)
+
+
+@probe
+def optical_depth_between_lut_upwards(rng):
+    field = other_table_field(rng)
+    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, False,
+                                          partial(other_table_depths, field=field), clear_of_tangent=True), field)
+
+
+@probe
+def optical_depth_between_lut_towards_ground(rng):
+    field = other_table_field(rng)
+    return with_other_table(between_probe(rng, "optical_depth_between_lut", LUT, True,
+                                          partial(other_table_depths, field=field), clear_of_tangent=True), field)
+
+
+def in_scattering_lut_probe(rng, shadowed: bool = False, output: str = "radiance", limb: bool = False) -> ProbeSet:
+    field = other_table_field(rng)
+    return with_other_table(in_scattering_probe(rng, "in_scattering_lut", shadowed, output, LUT, 128,
+                                                model=partial(lut_reading_another_table, field=field), limb=limb),
+                            field)
+
+
+@probe
+def in_scattering_lut_sunlit(rng):
+    return in_scattering_lut_probe(rng)
+
+
+@probe
+def in_scattering_lut_shadowed(rng):
+    return in_scattering_lut_probe(rng, shadowed=True)
+
+
+@probe
+def in_scattering_lut_limb(rng):
+    return in_scattering_lut_probe(rng, limb=True)
+
+
+@probe
+def in_scattering_lut_transmittance(rng):
+    return in_scattering_lut_probe(rng, output="transmittance")
+

@@ -1,0 +1,112 @@
+"""Probes of assignment 4, the slow integral (solutions/scattering_slow.glsl): the phase
+function, the density, the optical depths by the midpoint sum and the nested sums of the
+in-scattering, against the float64 reference; the nested sums also at unequal counts in both
+orders (view_samples != light_samples), so that swapped counts lose points."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ... import reference
+from ...scene import preset
+from .base import ProbeSet, fmt, probe, rows
+from .cases import in_scattering_probe, paths_to_top, segments_in_air
+
+SLOW = ["scattering_slow.glsl"]
+
+
+def phase_probe(cos_theta, g) -> ProbeSet:
+    calls = [f"phase(cos_theta={c:.6g}, g={gg:g})" for c, gg in zip(cos_theta, g)]
+    return ProbeSet(SLOW, "result.x = phase(in0.x, in0.y);",
+                    [rows(cos_theta, g)], reference.phase(cos_theta, g)[:, None], calls)
+
+
+@probe
+def phase_function(rng):
+    """F(theta, g) for Rayleigh (g = 0, with straight back, straight ahead and across among
+    its cosines) and Mie (g near -0.5, -0.75, -0.9 and -0.99, and positive g near 0.5 and 0.75)."""
+    g = np.repeat([0.0, *rng.uniform([-0.55, -0.8, -0.92, -0.99, 0.45, 0.7], [-0.5, -0.7, -0.88, -0.985, 0.55, 0.8])], 16)
+    cos_theta = np.concatenate([[-1.0, 1.0, 0.0], rng.uniform(-1, 1, len(g) - 3)])
+    return phase_probe(cos_theta, g)
+
+
+@probe
+def phase_near_g_minus_one(rng):
+    """F near its peak for g within 1e-3 and 1e-4 of -1, where 1 + g^2 - 2 g cos cancels in
+    float32: at cos = -1, at cosines 1e-5 to 0.1 from it, and at 0 and 1."""
+    cases = []
+    for digits in (3.0, 4.0):
+        g = -1.0 + 10.0 ** -rng.uniform(digits, digits + 0.15)
+        near = -1.0 + 10.0 ** -rng.uniform([5.0, 4.0, 3.0, 2.0, 1.0], [5.1, 4.1, 3.1, 2.1, 1.1])
+        cases += [(g, c) for c in (-1.0, *near, 0.0, 1.0)]
+    g, cos_theta = (np.array([c[i] for c in cases]) for i in range(2))
+    return phase_probe(cos_theta, g)
+
+
+@probe
+def density_profile(rng):
+    """rho(h) = exp(-h / H0) over altitudes below, inside and above the atmosphere, the ground
+    (h = 0) and the top (h = 1) among them."""
+    h = np.concatenate([[0.0, 1.0, rng.uniform(0.2, 0.3)], rng.uniform(-0.1, 1.5, 37)])
+    calls = [f"density(h={v:.6g})" for v in h]
+    scene = preset("noon_horizon")
+    return ProbeSet(SLOW, "result.x = density(in0.x);", [rows(h)],
+                    np.exp(-h / scene.atmosphere.scale_height)[:, None], calls, scene)
+
+
+@probe
+def optical_depth_slow_segments(rng):
+    """D(a b) by the student's sum with 512 samples, against Gauss-Legendre in float64."""
+    scene = preset("noon_horizon")
+    a, u, length = segments_in_air(rng, scene, 60)
+    b = a + u * length[:, None]
+    samples = np.full(len(a), 512.0)
+    calls = [f"optical_depth_slow(a={fmt(p)}, b={fmt(q)}, samples=512)" for p, q in zip(a, b)]
+    expected = reference.optical_depth(scene, a, u, length, order=96)[:, None]
+    return ProbeSet(SLOW, "result.x = optical_depth_slow(in0.xyz, in1.xyz, int(in1.w));",
+                    [rows(a), rows(b, samples)], expected, calls, scene)
+
+
+
+@probe
+def optical_depth_to_sun_slow_paths(rng):
+    """D(P Pc) from points in the air towards suns that the planet does not hide."""
+    return paths_to_top(rng, "optical_depth_to_sun_slow", SLOW, 60, ", 512")
+
+
+
+@probe
+def in_scattering_slow_sunlit(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW, 128, 128)
+
+
+@probe
+def in_scattering_slow_shadowed(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", True, "radiance", SLOW, 128, 128)
+
+
+@probe
+def in_scattering_slow_towards_and_away_from_the_sun(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW, 128, 128,
+                               aligned=True)
+
+
+@probe
+def in_scattering_slow_limb(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW, 128, 128,
+                               limb=True)
+
+
+@probe
+def in_scattering_slow_follows_its_samples(rng):
+    """Sunlit rays at N = M = 2 and N = M = 8 against the converged float64 integral."""
+    probe_set = in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW, 0)
+    body = probe_set.body.replace("in2.xyz, 0, view_transmittance", "in2.xyz, {samples}, {samples}, view_transmittance")
+    return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
+
+
+@probe
+def in_scattering_slow_transmittance(rng):
+    return in_scattering_probe(rng, "in_scattering_slow", False, "transmittance", SLOW, 128, 128)
+
