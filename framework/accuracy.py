@@ -1,7 +1,8 @@
 """Speed against accuracy for one scene: the fastest method and sample counts within a target error.
 
 The error is the mean relative error of the HDR radiance against the float64 reference
-(framework/reference.py), as the benchmark measures it; the cost is the benchmark's frame
+(framework/reference.py) over the pixels the display shows (framework/metrics.py: black space
+and the night side left out), as the benchmark measures it; the cost is the benchmark's frame
 time. Both depend on the scene (the closed form fails at the limb, the table methods stop at
 their table's error, a twilight needs many samples), so they are measured for the scene on
 the spot, not taken from a table.
@@ -33,7 +34,7 @@ from .programs import view_may_see_shadow
 from .renderer import Frame, Renderer, loop_limit_warning
 from .scene import Method, Scene
 
-DEFAULT_MAX_ERROR = 0.01            # mean relative error against the float64 reference
+DEFAULT_MAX_ERROR = 0.01            # mean relative error over the displayed pixels (metrics.py)
 ERROR_SIZE = (64, 48)               # the reference costs about 0.7 s on the CPU at this size
 TIMING_SIZE = (160, 120)            # large enough that a frame's fixed costs do not dominate
 MODEL_PIXELS = 32 * 24              # the thumbnail of the error model (reference about 0.2 s)
@@ -72,7 +73,8 @@ class Choice:
         verdict = (f"chose {self.method.label}" if self.met else
                    f"no configuration reaches {target}; the most accurate checked, {self.method.label}")
         return (f"{scene_name}: --max-error {target}: {verdict}, mean error {100 * self.mean_error:.3g}% "
-                f"at {self.error_size[0]}x{self.error_size[1]} against the float64 reference, "
+                f"over the displayed pixels at {self.error_size[0]}x{self.error_size[1]} against the "
+                f"float64 reference, "
                 f"{self.ms:.2f} ms a frame at {self.timing_size[0]}x{self.timing_size[1]} "
                 f"({self.configurations} configurations measured, {self.escalations} checks failed, "
                 f"{self.seconds:.1f} s)")
@@ -238,8 +240,8 @@ def _renderer_or_own(renderer: Renderer | None):
 
 def choose(scene: Scene, max_error: float, width: int, height: int,
            renderer: Renderer | None = None, methods: list[str] | None = None) -> Choice:
-    """The fastest method and sample counts within max_error (mean relative error, 0.01 for
-    1%) for the scene rendered at width x height (see Chooser.choose)."""
+    """The fastest method and sample counts within max_error (mean relative error over the
+    displayed pixels, 0.01 for 1%) for the scene rendered at width x height (see Chooser.choose)."""
     with _renderer_or_own(renderer) as own:
         return Chooser(own).choose(scene, max_error, width, height, methods)
 

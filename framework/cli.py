@@ -357,7 +357,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-error", metavar="PCT",
                    help="render with the fastest method and samples whose mean relative error of "
                         "the HDR radiance is at most PCT percent (e.g. 1), measured for this scene "
-                        "against the float64 reference on a thumbnail and checked; prints the "
+                        "against the float64 reference on a thumbnail and checked, over the pixels "
+                        "the display shows (those reaching half an 8-bit level at the scene's "
+                        "exposure; black space and the night side are left out); prints the "
                         "choice; exit status 1 (picture written) where nothing reaches it. "
                         "The default without --method, --samples and --source (outside a "
                         "student's release): --max-error 1")
@@ -420,7 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "start; with --samples or --table-size alone, slow)")
     p.add_argument("--max-error", metavar="PCT", default="1",
                    help="the automatic method's target mean relative error of the HDR radiance, in "
-                        "percent (default 1), as for atmos render")
+                        "percent (default 1), over the pixels the display shows, as for atmos render")
     p.add_argument("--samples", type=parse_samples, help="N (view) or N,M (view, light), default 16")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="window WIDTHxHEIGHT (default 640x480)")

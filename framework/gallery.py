@@ -58,7 +58,8 @@ def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list
     renderer = Renderer(ctx)
     timer = FrameTimer(ctx, warmup=1, frames=TIMED_FRAMES)
     print(f"renderer: {renderer_name(ctx)}; {width}x{height}, N = M = {samples}; PNGs in {out}/")
-    print(f"{'scene':20s} {'method':28s} {'ms':>8s} {'mean err':>9s} {'p99 err':>9s} {'max lvl':>7s}")
+    print(f"{'scene':20s} {'method':28s} {'ms':>8s} {'mean err':>9s} {'all px':>9s} {'p99 err':>9s} "
+          f"{'max lvl':>7s}   (errors over the displayed pixels; 'all px': over every pixel)")
     rows = {}
     for name in scenes or preset_names():
         scene = preset(name)
@@ -68,7 +69,7 @@ def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list
         cells = [Cell(f"{scene.name}_reference.png", "float64 reference", None, None)]
         save_png(out / cells[0].picture, truth, scene.exposure, tone_map)
         print(f"{scene.name:20s} {'float64 reference':28s} {'':>8s} "
-              f"{'':>9s} {'':>9s} {'':>7s}  ({seconds:.1f} s on the CPU)")
+              f"{'':>9s} {'':>9s} {'':>9s} {'':>7s}  ({seconds:.1f} s on the CPU)")
         for method_name in methods:
             method = Method(method_name, samples, samples)
             frame = renderer.render(scene, method, width, height)        # compiles, warms up
@@ -79,7 +80,7 @@ def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list
             cells.append(cell)
             e = cell.error
             print(f"{'':20s} {method.label:28s} {ms:8.2f} {e.mean_relative:9.2%} "
-                  f"{e.p99_relative:9.2%} {e.max_display_levels:7d}")
+                  f"{e.mean_all_pixels:9.2%} {e.p99_relative:9.2%} {e.max_display_levels:7d}")
         rows[scene.name] = cells
     return rows
 
@@ -90,8 +91,9 @@ def contact_sheet(rows: dict[str, list[Cell]], renderer: str, size: tuple[int, i
     def caption(cell: Cell) -> str:
         if cell.error is None:
             return "float64 reference (CPU)"
-        return (f"{cell.ms:.2f} ms<br>mean {cell.error.mean_relative:.2%}, "
-                f"p99 {cell.error.p99_relative:.2%}")
+        return (f"{cell.ms:.2f} ms<br>mean {cell.error.mean_relative:.2%} displayed "
+                f"({cell.error.mean_all_pixels:.2%} all), p99 {cell.error.p99_relative:.2%}, "
+                f"max {cell.error.max_display_levels} levels")
 
     body = []
     for scene, cells in rows.items():

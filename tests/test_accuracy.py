@@ -9,7 +9,8 @@ from framework.accuracy import Chooser, Choice, Measured, check_order, ranked
 from framework.cli import main
 from framework.metrics import compare
 from framework.renderer import loop_iterations
-from framework.scene import Method, preset
+from framework.image import display_values
+from framework.scene import Method, preset, preset_names
 
 SIZE = (48, 36)
 PRESETS = ("noon_horizon", "sunset", "twilight", "from_space")
@@ -56,6 +57,28 @@ def test_choice_meets_the_target_and_costs_no_more_than_the_slow_integral(
             assert loop_iterations(choice.method) <= _slow_iterations(*slow), (
                 name, target, choice.method.label, slow)
     assert name != "twilight" or slow is None       # the slow integral's failure is met
+
+
+def _displayed_error(image, truth, exposure):
+    """The mean relative error over the pixels whose reference reaches half an 8-bit level on
+    the screen (the display transform of framework/image.py), computed here from its definition."""
+    shown = display_values(truth, exposure).max(axis=-1) >= 0.5 / 255
+    error = np.abs(image.astype(np.float64) - truth) / np.maximum(truth, 1e-3)
+    return float(error[shown].mean())
+
+
+@pytest.mark.parametrize("name", preset_names())
+def test_max_error_is_met_over_the_displayed_pixels_on_every_preset(solution_renderer, chooser, name):
+    # 96x72 is above the chooser's check thumbnail (64x48): the choice is verified at the size
+    # rendered, not the size it was checked at.
+    scene, size = preset(name), (96, 72)
+    truth = reference.render(scene, *size)
+    for target in TARGETS:
+        choice = chooser.choose(scene, target, *size)
+        image = solution_renderer.render(scene, choice.method, *size).hdr
+        assert np.isfinite(image).all()
+        error = _displayed_error(image, truth, scene.exposure)
+        assert choice.met and error <= target, (name, target, choice.method.label, error)
 
 
 def test_choice_holds_at_a_size_above_the_check_thumbnail(solution_renderer, chooser):

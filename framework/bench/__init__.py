@@ -137,7 +137,9 @@ def _write(out: Path, result: BenchResult, log) -> None:
               f"- sweep: {len(result.rows)} configurations, {plan.size[0]}x{plan.size[1]}, "
               f"{plan.warmup} warm-up draw(s) + {plan.frames} timed frames each (median [min, max])",
               "- errors against the float64 reference (framework/reference.py): mean and 99th "
-              "percentile relative error of the HDR radiance, largest 8-bit display difference",
+              "percentile relative error of the HDR radiance over the pixels the display shows "
+              "(framework/metrics.py), the mean over all pixels beside, largest 8-bit display "
+              "difference",
               f"- run time {result.seconds:.0f} s"]
     sections = _markdown_sections(result)
     files.append(report.write_markdown(out / "bench.md", sections, header))

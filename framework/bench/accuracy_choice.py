@@ -5,7 +5,9 @@
 For each preset and target (1% and 0.1%): the configuration framework.accuracy chooses for a
 render at --size, its error at the check thumbnail, its frame time, the seconds the choice
 took (the first target of a preset compiles the programs and builds the tables; the second
-reuses them), and its mean error against the float64 reference at --verify, rendered here.
+reuses them), and its error against the float64 reference at --verify, rendered here: the mean
+over the pixels the display shows (what the target bounds, framework/metrics.py), the mean over
+all pixels, the 99th percentile and the largest 8-bit difference.
 """
 from __future__ import annotations
 
@@ -18,9 +20,9 @@ from ..cli import parse_size
 from ..gl_context import create_context, renderer_name
 from ..metrics import compare
 from ..renderer import Renderer
-from ..scene import preset
+from ..scene import preset, preset_names
 
-PRESETS = ("noon_horizon", "sunset", "twilight", "from_space")
+PRESETS = tuple(preset_names())
 TARGETS = (0.01, 0.001)
 
 
@@ -37,18 +39,21 @@ def main() -> int:
         chooser = Chooser(renderer)
         print(f"{renderer_name(ctx)}, load average {os.getloadavg()[0]:.1f}; render "
               f"{args.size[0]}x{args.size[1]}, verified at {args.verify[0]}x{args.verify[1]}")
-        print("| preset | target | chosen | error (check) | error (verify) | ms | choice took |")
-        print("|---|---|---|---|---|---|---|")
+        print("| preset | target | chosen | error (check) | error (verify) | all pixels | p99 "
+              "| max levels | ms | choice took |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for name in args.scenes:
             scene = preset(name)
             truth = reference.render(scene, *args.verify)
             for target in TARGETS:
                 choice = chooser.choose(scene, target, *args.size)
                 frame = renderer.render(scene, choice.method, *args.verify)
-                verified = compare(frame.hdr, truth, scene.exposure).mean_relative
+                verified = compare(frame.hdr, truth, scene.exposure)
                 print(f"| {name} | {100 * target:g}% | {choice.method.label}"
                       f"{'' if choice.met else ' (not met)'} | {choice.mean_error:.3%} | "
-                      f"{verified:.3%} | {choice.ms:.2f} | {choice.seconds:.1f} s |", flush=True)
+                      f"{verified.mean_relative:.3%} | {verified.mean_all_pixels:.3%} | "
+                      f"{verified.p99_relative:.2%} | {verified.max_display_levels} | "
+                      f"{choice.ms:.2f} | {choice.seconds:.1f} s |", flush=True)
     finally:
         ctx.release()
     return 0

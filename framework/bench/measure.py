@@ -47,10 +47,11 @@ class Row:
     query_ms: float              # median timer query
     wall_ms: float               # median wall clock to glFinish
     clock: str                   # which of the two time_ms is
-    mean_relative: float
-    p99_relative: float
+    mean_relative: float         # over the displayed pixels (framework/metrics.py)
+    p99_relative: float          # over the displayed pixels
     max_display_levels: int
     non_finite: int
+    mean_all_pixels: float       # over every pixel, black space counted exact
 
     def as_csv(self) -> dict[str, object]:
         values = dataclasses.asdict(self)
@@ -104,4 +105,4 @@ def row(preset_name: str, method: Method, width: int, height: int, times: FrameT
                if method_info(method.name).needs_table else "", width, height,
                times.median_ms, times.min_ms, times.max_ms, times.query_ms, times.wall_ms,
                times.clock, error.mean_relative, error.p99_relative,
-               error.max_display_levels, error.non_finite)
+               error.max_display_levels, error.non_finite, error.mean_all_pixels)

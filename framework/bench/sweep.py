@@ -78,27 +78,28 @@ class SweepSummary:
     def converged_markdown(self) -> list[str]:
         lines = [f"Slow integral at N = M = {SLOW_CONVERGED[0]} against the float64 reference "
                  f"(must be under {SLOW_CONVERGED_BOUND:.1%} mean relative error):", "",
-                 "| preset | mean | p99 | max levels | holds |", "|---|---|---|---|---|"]
+                 "| preset | mean (displayed) | mean (all pixels) | p99 | max levels | holds |",
+                 "|---|---|---|---|---|---|"]
         for name in self.plan.presets:
             row = self.converged_slow(name)
             if row is None:
                 continue
             ok = "yes" if row.mean_relative < SLOW_CONVERGED_BOUND else "**no**"
-            lines.append(f"| {name} | {row.mean_relative:.3%} | {row.p99_relative:.2%} | "
-                         f"{row.max_display_levels} | {ok} |")
+            lines.append(f"| {name} | {row.mean_relative:.3%} | {row.mean_all_pixels:.3%} | "
+                         f"{row.p99_relative:.2%} | {row.max_display_levels} | {ok} |")
         return lines
 
     def pareto_markdown(self) -> list[str]:
         lines = ["Pareto fronts (no other configuration of the method is both faster and more "
                  "accurate), fastest first:", "",
-                 "| preset | method | configuration | time | mean | p99 | max levels |",
-                 "|---|---|---|---|---|---|---|"]
+                 "| preset | method | configuration | time | mean (displayed) | mean (all pixels) "
+                 "| p99 | max levels |", "|---|---|---|---|---|---|---|---|"]
         for name in self.plan.presets:
             for curve in CURVES:
                 for row in pareto_front(self.of(name, curve)):
                     lines.append(f"| {name} | {curve} | {_config(row)} | {_fmt_ms(row.time_ms)} | "
-                                 f"{row.mean_relative:.3%} | {row.p99_relative:.2%} | "
-                                 f"{row.max_display_levels} |")
+                                 f"{row.mean_relative:.3%} | {row.mean_all_pixels:.3%} | "
+                                 f"{row.p99_relative:.2%} | {row.max_display_levels} |")
         return lines
 
 
