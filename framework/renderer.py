@@ -19,8 +19,13 @@ from .uniforms import scene_uniforms, set_uniforms
 
 TABLE_UNIT = 0
 READ_BYTES = 16 * 2 ** 20       # framebuffer read-back strip size
-# Mesa's llvmpipe stops a shader invocation's loops after 65535 iterations in all, so larger
-# sample counts are silently cut short there (measured; a GPU has no such limit).
+# Mesa's llvmpipe stops a shader invocation's loops after LLVMPIPE_LOOP_LIMIT loop passes,
+# counted as it counts them (measured on Mesa 22.3, pinned by tests/test_loop_limit.py): one
+# count per invocation, shared by every loop of the program, nested or in sequence; a loop of n
+# iterations takes n + 1 passes (the last one fails the loop's test), a loop no pixel enters
+# or one behind a branch no pixel takes 1 pass. Once the count reaches the limit, each loop
+# stops at the end of the pass it is in: later iterations and the following loops' second
+# and further passes are skipped, silently (a GPU has no such limit).
 LLVMPIPE_LOOP_LIMIT = 65535
 
 
@@ -29,10 +34,27 @@ def loop_iterations(method: Method) -> int:
     return method_info(method.name).loop_iterations(method.view_samples, method.light_samples)
 
 
+def llvmpipe_loop_passes(method: Method) -> int:
+    """llvmpipe's count of loop passes a pixel needs for its last loop iteration to run.
+
+    The nested sums (slow, slow_split) run N outer passes, each with two inner loops of M
+    iterations (towards the sun, back to the camera: M + 1 passes each), then the view
+    transmittance's loop (M + 1) and the sunlight at the ground's (its M iterations: the last
+    loop's final test is not needed): N (2M + 3) + 1 + (M + 1) + M = (N + 1)(2M + 3) - 1.
+    The other methods' one loop of N samples needs N passes (a loop of at most one iteration
+    beside it in some: a few more)."""
+    n, m = method.view_samples, method.light_samples
+    if method_info(method.name).light_samples:
+        return (n + 1) * (2 * m + 3) - 1
+    return n
+
+
 def loop_limit_warning(ctx: moderngl.Context, method: Method) -> str | None:
     """A warning where this driver would cut the method's loops short, else None."""
-    if "llvmpipe" in ctx.info["GL_RENDERER"] and loop_iterations(method) > LLVMPIPE_LOOP_LIMIT:
-        return (f"warning: {method.label} needs {loop_iterations(method)} loop iterations per pixel; "
+    passes = llvmpipe_loop_passes(method)
+    if "llvmpipe" in ctx.info["GL_RENDERER"] and passes > LLVMPIPE_LOOP_LIMIT:
+        return (f"warning: {method.label} needs {passes} loop passes per pixel as llvmpipe counts "
+                f"them (each loop's iterations and one more for its exit, all loops together); "
                 f"llvmpipe stops at {LLVMPIPE_LOOP_LIMIT}, so the result is cut short")
     return None
 
