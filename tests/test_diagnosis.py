@@ -76,11 +76,12 @@ def test_a_probe_off_by_t_is_told_so_and_an_unmatched_factor_lists_the_usual_cau
     scene = preset("noon_horizon")
     expected = expected_values()
     told = probe_diagnosis(0.25 * expected, expected, 0.02, scene, (128,))
-    assert "0.25 times the expected value (4 times too small)" in told
-    assert "T = 0.25" in told and "world units" in told
+    assert "0.25 times the expected value (4 times too small)" in told.message
+    assert "T = 0.25" in told.message and "world units" in told.message and told.explained
     unmatched = probe_diagnosis(2.7 * expected, expected, 0.02, scene, (128,))
-    assert "matches none of this scene's constants" in unmatched and "4 pi" in unmatched
-    assert probe_diagnosis(expected + 0.1, expected, 0.02, scene) == ""
+    assert "matches none of this scene's constants" in unmatched.message and "4 pi" in unmatched.message
+    assert not unmatched.explained          # the spec's hint may know better: it is shown beside it
+    assert probe_diagnosis(expected + 0.1, expected, 0.02, scene) is None
 
 
 def test_a_picture_uniformly_scaled_over_its_informative_pixels():
@@ -90,9 +91,9 @@ def test_a_picture_uniformly_scaled_over_its_informative_pixels():
     informative = np.ones((12, 16), dtype=bool)
     actual[:2] = expected[:2]                # the sun's disc, drawn on top, unscaled (1/6 of the pixels)
     informative[:2] = False
-    assert "T = 0.25" in image_diagnosis(actual, expected, informative, 0.03, scene)
+    assert "T = 0.25" in image_diagnosis(actual, expected, informative, 0.03, scene).message
     informative[:2] = True
-    assert image_diagnosis(actual, expected, informative, 0.03, scene) == ""
+    assert image_diagnosis(actual, expected, informative, 0.03, scene) is None
 
 
 def test_the_worst_band_is_the_one_with_most_differences_and_a_full_sky_is_spread():

@@ -1,10 +1,66 @@
-"""Every test of every spec says, when it fails, where to look."""
+"""Every test of every spec says, when it fails, where to look: each hint is shown by a
+mistake that makes its test fail (tests/hint_mutants.toml), and a constant factor is told
+instead of a hint it explains."""
+import os
+import tomllib
+from pathlib import Path
+
+import pytest
+
 from framework.grading.spec import load_specs
+from framework.grading.worker import Status, run_assignment
+from framework.layout import COURSE_ASSIGNMENTS, SOLUTIONS_DIR
 
 SHORTEST_HINT = 30     # characters: a cause and where it is, not a word
+MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def reference_cache(tmp_path_factory):
+    previous = os.environ.get("ATMOS_CACHE")
+    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
+    yield
+    if previous is None:
+        os.environ.pop("ATMOS_CACHE", None)
+    else:
+        os.environ["ATMOS_CACHE"] = previous
 
 
 def test_every_test_of_every_spec_has_a_hint():
     missing = [f"{assignment}: {test.name}" for assignment, spec in load_specs().items()
                for test in spec.tests if len(test.hint.strip()) < SHORTEST_HINT]
     assert missing == []
+
+
+def test_every_hint_of_the_course_has_a_mutant_that_shows_it():
+    specs = load_specs()
+    shown = {(m["assignment"], name) for m in MUTANTS for name in m["shows"]}
+    named = shown | {(m["assignment"], name) for m in MUTANTS for name in m.get("factor", [])}
+    every = {(a, t.name) for a in COURSE_ASSIGNMENTS for t in specs[a].tests}
+    assert named - {(a, t.name) for a, spec in specs.items() for t in spec.tests} == set()   # no stale names
+    assert every - shown == set()
+
+
+@pytest.mark.parametrize("mutant", MUTANTS, ids=lambda m: f"{m['assignment']}-{m['name']}")
+def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant):
+    spec = load_specs()[mutant["assignment"]]
+    text = (SOLUTIONS_DIR / spec.file).read_text()
+    for edit in mutant["replace"]:
+        assert text.count(edit["old"]) == 1, f"{mutant['name']}: {edit['old']!r} is not once in the solution"
+        text = text.replace(edit["old"], edit["new"])
+    folder = tmp_path / "assignments"
+    folder.mkdir()
+    (folder / spec.file).write_text(text)
+    tests, _ = run_assignment(spec.assignment, folder)
+    by_name = {t.name: t for t in tests}
+    hints = {t.name: t.hint for t in spec.tests}
+    for name in mutant["shows"]:
+        graded = by_name[name]
+        assert graded.status == Status.FAILED, f"{name} passed"
+        assert "Hint: " + hints[name] in graded.output, f"{name}:\n{graded.output}"
+    for name in mutant.get("factor", []):
+        graded = by_name[name]
+        assert graded.status == Status.FAILED, f"{name} passed"
+        assert "A constant factor" in graded.output and f"The factor is {mutant['constant']}:" in graded.output, \
+            f"{name}:\n{graded.output}"
+        assert "Hint: " not in graded.output

@@ -33,6 +33,12 @@ MATCH_TOLERANCE = 0.03
 
 
 @dataclass(frozen=True)
+class Diagnosis:
+    message: str         # the lines a failing test shows
+    explained: bool      # the factor is one of the scene's constants: a hint on the physics is not the cause
+
+
+@dataclass(frozen=True)
 class Cause:
     factor: float        # actual / expected that this mistake gives
     name: str            # the constant, in the handout's words
@@ -93,8 +99,8 @@ def likely_causes(k: float, causes: list[Cause]) -> list[Cause]:
     return [c for _, c in sorted(near, key=lambda pair: pair[0])]
 
 
-def factor_message(k: float, causes: list[Cause], what: str) -> str:
-    """The lines that say `what` (e.g. "every case") is k times the solution's and why."""
+def factor_message(k: float, causes: list[Cause], what: str) -> Diagnosis:
+    """What to say where `what` (e.g. "every case") is k times the solution's, and why."""
     size = f"{1.0 / k:.3g} times too small" if k < 1.0 else f"{k:.3g} times too large"
     lines = [f"A constant factor: {what} is {k:.4g} times the expected value ({size}). The physics is right "
              f"and one constant is wrong."]
@@ -105,22 +111,22 @@ def factor_message(k: float, causes: list[Cause], what: str) -> str:
     else:
         lines.append("It matches none of this scene's constants; the usual causes are T (a step in world units "
                      "instead of units of T), 4 pi, 1/pi, the sample weight 1/N and ESun.")
-    return "\n".join(lines)
+    return Diagnosis("\n".join(lines), bool(matched))
 
 
 def probe_diagnosis(actual: np.ndarray, expected: np.ndarray, tolerance: float, scene: Scene,
-                    samples: tuple[int, ...] = (), floor: float = 0.0) -> str:
-    """The constant-factor message of a probe's answers, or "" if there is no common factor."""
+                    samples: tuple[int, ...] = (), floor: float = 0.0) -> Diagnosis | None:
+    """The constant factor of a probe's answers, or None if there is no common factor."""
     k = constant_factor(actual, expected, tolerance, floor)
-    return "" if k is None else factor_message(k, scene_causes(scene, samples), "every case")
+    return None if k is None else factor_message(k, scene_causes(scene, samples), "every case")
 
 
 def image_diagnosis(actual: np.ndarray, expected: np.ndarray, informative: np.ndarray, tolerance: float,
-                    scene: Scene, samples: tuple[int, ...] = (), floor: float = 0.0) -> str:
-    """The constant-factor message of a picture uniformly scaled over its informative pixels
-    (an (H, W) mask), or ""."""
+                    scene: Scene, samples: tuple[int, ...] = (), floor: float = 0.0) -> Diagnosis | None:
+    """The constant factor of a picture uniformly scaled over its informative pixels (an
+    (H, W) mask), or None."""
     if not informative.any():
-        return ""
+        return None
     k = constant_factor(np.asarray(actual)[informative], np.asarray(expected)[informative], tolerance, floor,
                         MIN_AGREEING_PIXELS)
-    return "" if k is None else factor_message(k, scene_causes(scene, samples), "the picture")
+    return None if k is None else factor_message(k, scene_causes(scene, samples), "the picture")

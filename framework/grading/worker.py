@@ -25,6 +25,7 @@ import numpy as np
 
 from ..gl_context import ContextUnavailable, create_context
 from ..probe import Prober, probe_source
+from ..glsl.declarations import declarations
 from ..glsl_interface import defined_functions
 from ..methods import method_info
 from ..layout import ASSIGNMENTS
@@ -232,7 +233,7 @@ class AssignmentGrader:
 
     # -- scene tests -----------------------------------------------------------------------
     def scene(self, test: TestSpec) -> TestResult:
-        scene, method = test.preset_scene, test.render_method
+        scene, method = scene_of_test(test, self.seed), test.render_method
         width, height = test.size
         expected, stub, baseline = self.expected.images(self.spec.assignment, test.name, scene, method,
                                                         width, height)
@@ -256,7 +257,7 @@ class AssignmentGrader:
                                      (method.view_samples, method.light_samples), RADIANCE_FLOOR)
             flipped = match.flipped_fraction >= test.full_marks_fraction
             if factor:
-                lines.append(factor)
+                lines.append(factor.message)
             if match.spread:
                 lines.append(f"The differences are spread over most of the picture's {height} rows.")
             else:
@@ -268,7 +269,7 @@ class AssignmentGrader:
                 lines.append(f"{int((actual < 0).any(axis=-1).sum())} pixels show -1: there your ray_sphere "
                              f"finds another view segment (where the ray enters and leaves the air, or "
                              f"meets the ground) than the solution's.")
-            if test.hint and not (factor or flipped):
+            if test.hint and not ((factor and factor.explained) or flipped):
                 lines.append("Hint: " + test.hint)
             if self.loop_budget_may_be_the_cause(method) and not factor:
                 lines.append(f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after "
@@ -324,8 +325,8 @@ def judge_convergence(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray]
     factor = probe_diagnosis(answers[-1], expected, max(2 * test.rtol, 0.02), probe.scene,
                              probe.sample_ladder, test.atol)
     if factor:
-        lines.insert(1, factor)
-    elif test.hint:
+        lines.insert(1, factor.message)
+    if test.hint and not (factor and factor.explained):
         lines.append("Hint: " + test.hint)
     return result(test, 0.0, "\n".join(lines))
 
@@ -355,7 +356,7 @@ def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
     factor = probe_diagnosis(got, expected, max(2 * test.rtol, 0.02), probe.scene,
                              (probe.light_samples,), test.atol)
     if factor:
-        lines.append(factor)
+        lines.append(factor.message)
     swapped = expected.shape[1] == 2 and swapped_roots(got[wrong], expected[wrong],
                                                        1.0 if probe.scale is None else unit[wrong])
     if swapped:
@@ -364,7 +365,7 @@ def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
     if probe.note:
         lines.append(probe.note)
-    if test.hint and not (factor or swapped):
+    if test.hint and not ((factor and factor.explained) or swapped):
         lines.append("Hint: " + test.hint)
     # Partial credit: none until half the cases are right, then in proportion.
     return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, "\n".join(lines))
@@ -391,10 +392,10 @@ def compile_message(exc: Exception, student_prefix: str, stub: str,
                  f"this copy of the course has no reference solutions, so your own is compiled with it "
                  f"(the official grade uses the reference solutions for the other assignments).")
     for name in dict.fromkeys(re.findall(r"(?:no function with name|call to) [`'](\w+)", text)):
-        signature = re.search(rf"^\w+\s+{name}\s*\([^)]*\)", stub, re.M)
+        signature = next((d.head for d in declarations(stub) if d.kind == "function" and d.name == name), "")
         if signature:
             text += (f"\n{student_prefix.rstrip(':')} must define {name} with exactly this "
-                     f"signature: {' '.join(signature.group(0).split())}")
+                     f"signature: {signature}")
     return text
 
 
@@ -433,6 +434,9 @@ def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, st
         return None, f"{display}: cannot read ({exc.strerror})"
     except (SubmissionRuleError, ExpectedDataError) as exc:
         return None, str(exc)
+    except Exception as exc:        # a fault of the checker: a message on this assignment, not a crash
+        traceback.print_exc()
+        return None, f"{display}:1: the grader could not check this file ({type(exc).__name__}); report it to the staff"
     return checked.text, "\n".join(checked.notes)
 
 
