@@ -67,7 +67,7 @@ def _gathered_light(axes):
 
 
 def shadow_cylinder():
-    figure, (diagram, gathered) = new_figure(2, 3.4)
+    figure, (diagram, gathered) = new_figure(2, 3.4, gridspec_kw={"width_ratios": [1.3, 1.0]})
     _shadow_diagram(diagram)
     _gathered_light(gathered)
     figure.tight_layout()
