@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from .programs import ProgramCache
+from .programs import ProgramCache, reads_camera_table
 from .scene import Method, SceneError, Scene
 from .uniforms import set_uniforms
 
@@ -80,12 +80,16 @@ def table_uniforms(scene: Scene, size: TableSize) -> dict[str, object]:
 
 
 SCATTERING_TABLE_UNIT = 1      # texture unit of the table (the optical-depth table is unit 0)
+SLICE_UNIT = 3                 # texture unit of the frame's slice: the camera's or the top one
+
 
 
 class ScatteringTables:
     """J tables as 3D float textures, keyed by the atmosphere, the planet, the size and the
-    build's sample count and the optical-depth table it reads. `size` and `build_samples` are
-    what bind() uses (the bench varies them)."""
+    build's sample count and the optical-depth table it reads; with each, its top slice
+    (r = Ro, read from space). `size` and `build_samples` are what bind() uses (the bench
+    varies them). For a camera in the air, bind() also draws the camera's slice (the frame's
+    pass, precomputed_camera.frag); `slices` counts those draws."""
 
     def __init__(self, ctx: moderngl.Context, programs: ProgramCache, optical_depth_unit: int):
         self.ctx = ctx
@@ -93,34 +97,89 @@ class ScatteringTables:
         self.optical_depth_unit = optical_depth_unit
         self.size = DEFAULT_TABLE
         self.build_samples = BUILD_SAMPLES
-        self._tables: dict[tuple, tuple[moderngl.Texture3D, float]] = {}
+        self._tables: dict[tuple, tuple[moderngl.Texture3D, moderngl.Texture3D, float]] = {}
         self.builds = 0                  # how many tables were built (the cache is tested on it)
+        self.slices = 0                  # how many camera slices were drawn
         self.last_build_s = math.nan     # wall-clock seconds (to glFinish) that the table get()
                                          # returned last took to build
+        self._slice: tuple[TableSize, moderngl.Texture, moderngl.Framebuffer] | None = None
+        self._last_bind: tuple | None = None     # what the last camera slice was drawn for
 
     def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
-        """The precomputed method's pre-pass: the scene's table (built on first use), bound."""
-        self.get(scene, method.table_size, self.size, self.build_samples).use(SCATTERING_TABLE_UNIT)
+        """The precomputed method's pre-pass: the scene's table (built on first use) and its top
+        slice bound; for a camera in the air, the camera's slice drawn and bound."""
+        table = self.get(scene, method.table_size, self.size, self.build_samples)
+        table.use(SCATTERING_TABLE_UNIT)
+        uniforms = {"u_scattering_table": SCATTERING_TABLE_UNIT, **table_uniforms(scene, self.size)}
+        set_uniforms(program, uniforms)
+        if reads_camera_table(scene, method):
+            self._last_bind = (scene, table)
+            self._draw_slice(scene, table).use(SLICE_UNIT)
+            set_uniforms(program, {"u_camera_table": SLICE_UNIT})
+        else:
+            self._last_bind = None
+            self.top(scene, method.table_size).use(SLICE_UNIT)
+            set_uniforms(program, {"u_top_table": SLICE_UNIT})
+
+    def redraw(self) -> bool:
+        """Draw the last bound camera slice again (a frame timer binds outside its clock, but
+        the slice is part of every frame); False when the last bind drew none."""
+        if self._last_bind is None:
+            return False
+        self._draw_slice(*self._last_bind)
+        return True
+
+    def _draw_slice(self, scene: Scene, table: moderngl.Texture3D) -> moderngl.Texture:
+        """The camera's slice (nu x mu texels) of `table`, drawn for the scene's camera."""
+        size = self.size
+        if self._slice is None or self._slice[0] != size:
+            if self._slice is not None:
+                self._slice[2].release()
+                self._slice[1].release()
+            texture = self.ctx.texture((size.nu, size.mu), 4, dtype="f4")
+            texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            texture.repeat_x = texture.repeat_y = False
+            self._slice = (size, texture, self.ctx.framebuffer(color_attachments=[texture]))
+        _, texture, framebuffer = self._slice
+        program = self.programs.get("precomputed_camera.frag")
+        a = scene.atmosphere
+        table.use(SCATTERING_TABLE_UNIT)
         set_uniforms(program, {"u_scattering_table": SCATTERING_TABLE_UNIT,
-                               **table_uniforms(scene, self.size)})
+                               "u_eye": scene.camera.position, "u_sun_dir": scene.sun.direction,
+                               "u_planet_radius": scene.planet.radius, "u_atmosphere_radius": a.radius,
+                               **table_uniforms(scene, size)})
+        framebuffer.use()
+        vao = self.ctx.vertex_array(program, [])
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        vao.release()
+        self.slices += 1
+        return texture
 
     def get(self, scene: Scene, optical_depth_size: tuple[int, int], size: TableSize = DEFAULT_TABLE,
             build_samples: int = BUILD_SAMPLES) -> moderngl.Texture3D:
         """The table for the scene's atmosphere, built with the optical-depth table of
         `optical_depth_size` bound at optical_depth_unit (Renderer.bind_table binds it first)."""
+        return self._entry(scene, optical_depth_size, size, build_samples)[0]
+
+    def top(self, scene: Scene, optical_depth_size: tuple[int, int]) -> moderngl.Texture3D:
+        """The top slice (mu_s x nu x mu texels at r = Ro) of the table bind() uses."""
+        return self._entry(scene, optical_depth_size, self.size, self.build_samples)[1]
+
+    def _entry(self, scene: Scene, optical_depth_size, size: TableSize, build_samples: int):
         defines = {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {}
         program = self.programs.get("precomputed_build.frag", defines)
         key = (scene.planet.radius, dataclasses.astuple(scene.atmosphere), tuple(optical_depth_size),
                size, build_samples, program.glo)
         if key not in self._tables:
             started = time.perf_counter()
-            table = self._build(program, scene, size, build_samples)
-            self._tables[key] = (table, time.perf_counter() - started)
-        table, self.last_build_s = self._tables[key]
-        return table
+            table, top = self._build(program, scene, size, build_samples)
+            self._tables[key] = (table, top, time.perf_counter() - started)
+        entry = self._tables[key]
+        self.last_build_s = entry[2]
+        return entry
 
     def _build(self, program: moderngl.Program, scene: Scene, size: TableSize,
-               build_samples: int) -> moderngl.Texture3D:
+               build_samples: int) -> tuple[moderngl.Texture3D, moderngl.Texture3D]:
         a = scene.atmosphere
         largest = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
         if max(size.atlas) > largest:
@@ -144,9 +203,17 @@ class ScatteringTables:
         vao.release()
         framebuffer.release()
         atlas.release()
-        table = self.ctx.texture3d((size.nu * size.mu_s, size.mu, size.r), 4, data.tobytes(), dtype="f4")
-        table.filter = (moderngl.LINEAR, moderngl.LINEAR)
-        table.repeat_x = table.repeat_y = table.repeat_z = False
+        table = self._texture3d((size.nu * size.mu_s, size.mu, size.r), data)
+        # The atlas read row by row is (r, mu, nu, mu_s); at r = Ro it is the top slice's
+        # (mu, nu, mu_s) layout, x = mu_s fastest.
+        top = data.reshape(size.r, size.mu, size.nu, size.mu_s, 4)[-1]
+        top_table = self._texture3d((size.mu_s, size.nu, size.mu), top)
         self.ctx.finish()
         self.builds += 1
-        return table
+        return table, top_table
+
+    def _texture3d(self, shape: tuple[int, int, int], data: np.ndarray) -> moderngl.Texture3D:
+        texture = self.ctx.texture3d(shape, 4, np.ascontiguousarray(data).tobytes(), dtype="f4")
+        texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        texture.repeat_x = texture.repeat_y = texture.repeat_z = False
+        return texture

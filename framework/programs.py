@@ -118,14 +118,30 @@ def view_may_see_shadow(scene: Scene) -> bool:
     return zenith + alpha >= 0.5 * math.pi - SHADOW_TEST_MARGIN
 
 
+# The methods that read, for a camera low enough, a table drawn every frame for the camera's
+# position (the precomputed table's slice at the camera, the sky-view table), and the highest
+# camera altitude (fraction of T) at which they do; above it, their other path. Each path is
+# a program of its own (CAMERA_TABLE): on a CPU driver the straight-line code of a branch not
+# taken is paid by every pixel. The sky-view table's altitude is explained in framework/skyview.py.
+CAMERA_TABLE_ALTITUDE = {"precomputed": 1.0, "skyview": 0.9}
+
+
+def reads_camera_table(scene: Scene, method: Method) -> bool:
+    """Whether this frame of the method reads the table drawn for the camera (CAMERA_TABLE)."""
+    highest = CAMERA_TABLE_ALTITUDE.get(method.name)
+    return highest is not None and scene.camera_altitude <= highest
+
+
 def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
                   specialise: bool = True) -> dict[str, int]:
     """The defines that specialise render.frag: only the model the scene needs is compiled.
     HAS_TERRAIN only where the planet has terrain and the view (image aspect `aspect`, width
     over height; None: any) may meet it; HAS_MIE only where Km > 0; HAS_SHADOW, for a method
     that splits the view ray at the planet's shadow, only where a point of the view may be in
-    it (view_may_see_shadow). `specialise=False` gives
-    the unspecialised program, every feature compiled in (the benchmark's baseline)."""
+    it (view_may_see_shadow); CAMERA_TABLE where the frame reads a table drawn for the camera
+    (reads_camera_table: a path, not a feature, so chosen with or without specialising).
+    `specialise=False` gives the unspecialised program, every feature compiled in (the
+    benchmark's baseline)."""
     info = method_info(method.name)
     defines = {info.define: 1}
     if scene.planet.terrain and (not specialise or view_may_see_planet(scene, aspect)):
@@ -134,6 +150,8 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
         defines["HAS_MIE"] = 1
     if info.shadow_split and (not specialise or view_may_see_shadow(scene)):
         defines["HAS_SHADOW"] = 1
+    if reads_camera_table(scene, method):
+        defines["CAMERA_TABLE"] = 1
     return defines
 
 

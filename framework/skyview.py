@@ -3,7 +3,8 @@ camera position, rendered every frame by a ray march and looked up per pixel.
 
 One table of directions serves every pixel only while all rays start at the camera, so it is
 used for a camera inside the atmosphere, below SKYVIEW_MAX_ALTITUDE; above it the method falls
-back to the ray march of assignment 5 (in_scattering_lut) per pixel. `path(scene)` says which.
+back to the ray march of assignment 5 (in_scattering_lut) per pixel, each path a program of its
+own (CAMERA_TABLE, framework/programs.py). `path(scene)` says which.
 The table's mapping between directions and texels, and the per-pixel lookup, are the handout's
 bonus assignment C (solutions/skyview.glsl; the student's own file in a release); this module
 renders and binds the table.
@@ -15,7 +16,7 @@ import math
 import moderngl
 import numpy as np
 
-from .programs import ProgramCache
+from .programs import CAMERA_TABLE_ALTITUDE, ProgramCache
 from .scene import Method, Scene
 from .uniforms import scene_uniforms, set_uniforms
 
@@ -25,7 +26,7 @@ SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth ta
 # camera turns black at the local horizontal (the rays upwards leave the air at once), a step
 # the table's latitudes do not resolve: measured at 64x64 on top_of_atmosphere's view, the
 # mean error is 0.23% at h = 0.8, 0.42% at 0.95, 0.80% at 0.99, 2.9% at 1.
-SKYVIEW_MAX_ALTITUDE = 0.9
+SKYVIEW_MAX_ALTITUDE = CAMERA_TABLE_ALTITUDE["skyview"]
 TABLE_PATH = "sky-view table"
 MARCH_PATH = "ray march (camera above the table's altitude)"
 
@@ -50,6 +51,68 @@ def horizon_zenith_angle(scene: Scene) -> float:
     return math.pi - math.asin(min(scene.planet.radius / distance, 1.0))
 
 
+# Texels added on every side of the part of the table a view reads: the bilinear read's
+# neighbour, and the directions between the sampled ones of the view's border.
+EXTENT_MARGIN = 2
+BORDER_SAMPLES = 512           # directions sampled along each edge of the view
+
+
+def _unit_to_texel(x: np.ndarray, n: float) -> np.ndarray:
+    return 0.5 / n + x * (1.0 - 1.0 / n)
+
+
+def view_extent(scene: Scene, aspect: float, size: tuple[int, int] = SKYVIEW_SIZE) -> tuple[int, int, int, int]:
+    """The rectangle (x, y, width, height) of table texels that the view's pixels can read, as
+    the scissor box of the table's pass: only that part of the table is drawn.
+
+    The view's directions fill the frustum of the camera (camera.glsl); in the table's frame
+    their zenith angle theta and folded azimuth phi in [0, pi] take their extreme values on
+    the frustum's border, or at the zenith or nadir where these lie inside it (there every
+    azimuth is seen). Both texture coordinates are monotonic in theta (each half of v) and phi
+    (u), so the border's directions, sampled BORDER_SAMPLES to an edge, bound the texels read,
+    widened by EXTENT_MARGIN texels."""
+    columns, rows = size
+    c = scene.camera
+    forward = np.asarray(c.forward, dtype=np.float64)
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, np.asarray(c.up, dtype=np.float64))
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    tan_half = math.tan(math.radians(c.fov_y) / 2.0)
+    edge = np.linspace(-1.0, 1.0, BORDER_SAMPLES)
+    ones = np.ones_like(edge)
+    ndc = np.concatenate([np.c_[edge, -ones], np.c_[edge, ones], np.c_[-ones, edge], np.c_[ones, edge]])
+    dirs = forward + ndc[:, :1] * aspect * tan_half * right + ndc[:, 1:] * tan_half * true_up
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    frame = np.asarray(camera_frame(scene)).reshape(3, 3)        # rows: up, towards the sun, side
+    theta = np.arccos(np.clip(dirs @ frame[0], -1.0, 1.0))
+    phi = np.arctan2(np.abs(dirs @ frame[2]), dirs @ frame[1])
+    theta_range = [theta.min(), theta.max()]
+    phi_range = [phi.min(), phi.max()]
+    for pole, angle in ((frame[0], 0.0), (-frame[0], math.pi)):    # the zenith and the nadir
+        along = (np.dot(pole, forward), np.dot(pole, right), np.dot(pole, true_up))
+        if along[0] > 0.0 and abs(along[1]) <= aspect * tan_half * along[0] \
+                and abs(along[2]) <= tan_half * along[0]:
+            theta_range = [min(theta_range[0], angle), max(theta_range[1], angle)]
+            phi_range = [0.0, math.pi]
+    u = _unit_to_texel(np.sin(0.5 * np.asarray(phi_range)), columns) * columns
+    horizon = horizon_zenith_angle(scene)
+    half = 0.5 * rows
+    v = []
+    if theta_range[0] <= horizon:          # rays above the horizon: the upper half
+        x = np.sqrt(np.clip(1.0 - np.array([theta_range[0], min(theta_range[1], horizon)]) / horizon, 0.0, 1.0))
+        v += list(rows * (0.5 + 0.5 * _unit_to_texel(x, half)))
+    if theta_range[1] >= horizon:          # rays that meet the ground: the lower half
+        x = np.sqrt(np.clip((np.array([max(theta_range[0], horizon), theta_range[1]]) - horizon)
+                            / max(math.pi - horizon, 1e-6), 0.0, 1.0))
+        v += list(rows * (0.5 - 0.5 * _unit_to_texel(x, half)))
+    x0 = max(int(math.floor(min(u))) - EXTENT_MARGIN, 0)
+    x1 = min(int(math.ceil(max(u))) + EXTENT_MARGIN, columns)
+    y0 = max(int(math.floor(min(v))) - EXTENT_MARGIN, 0)
+    y1 = min(int(math.ceil(max(v))) + EXTENT_MARGIN, rows)
+    return x0, y0, x1 - x0, y1 - y0
+
+
 def path(scene: Scene) -> str:
     """Which way the sky-view method renders this scene."""
     return TABLE_PATH if scene.camera_altitude <= SKYVIEW_MAX_ALTITUDE else MARCH_PATH
@@ -71,6 +134,8 @@ class SkyView:
         self.builds = 0
         self.last_path = ""
         self._last_bind: tuple | None = None      # what bind_with drew last, for redraw()
+        self.whole_table = False                   # True: draw every texel, not the view's only
+        self.last_extent: tuple[int, int, int, int] | None = None   # the texels drawn last
 
     def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
         """Render the table for the scene's camera (with the optical-depth table bound at
@@ -96,13 +161,23 @@ class SkyView:
             set_uniforms(build, {**frame, "u_optical_depth_table": self.optical_depth_unit})
             self.table()
             self._framebuffer.use()
+            self._framebuffer.scissor = self.extent(scene, program)
             vao = self.ctx.vertex_array(build, [])
             vao.render(moderngl.TRIANGLES, vertices=3)
             vao.release()
+            self._framebuffer.scissor = None
             self.builds += 1
         self.table().use(SKYVIEW_UNIT)
-        set_uniforms(program, {**frame, "u_skyview_in_use": int(build is not None),
-                               "u_skyview_table": SKYVIEW_UNIT})
+        set_uniforms(program, {**frame, "u_skyview_table": SKYVIEW_UNIT})
+
+    def extent(self, scene: Scene, program: moderngl.Program) -> tuple[int, int, int, int] | None:
+        """The texels the frame reads (view_extent, for the image size the scene's program was
+        given), or None (the whole table) with `whole_table` set or the size unknown."""
+        if self.whole_table or "u_resolution" not in program:
+            return None
+        width, height = program["u_resolution"].value
+        self.last_extent = view_extent(scene, width / height, self.size)
+        return self.last_extent
 
     def redraw(self) -> bool:
         """Render the last bound table again (a frame timer binds outside its clock, but the

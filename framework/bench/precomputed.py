@@ -26,8 +26,9 @@ from ..programs import scene_defines
 from ..precomputed import BUILD_SAMPLES, DEFAULT_TABLE, TableSize
 from ..renderer import Renderer
 from ..scene import Method, preset, preset_names
-from ..skyview import TABLE_PATH, path as skyview_path
+from ..skyview import path as skyview_path
 from ..uniforms import scene_uniforms, set_uniforms
+from .timing import repeat_frame_passes
 
 BASELINE = Method("slow", view_samples=8, light_samples=4)
 METHODS = (Method("precomputed"), Method("skyview"), Method("lut"), BASELINE)
@@ -104,12 +105,9 @@ class RoundRobin:
         set_uniforms(program, scene_uniforms(scene, method, *self.size))
         set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
         r.bind_table(program, scene, method)
-        skyview = r.pre_passes["skyview"]
-        build = skyview.build_program(scene) if method.name == "skyview" and skyview_path(scene) == TABLE_PATH else None
-        if method.name != "skyview":
-            return self.timed_draw(program)
-        # The sky-view table is rendered in every frame.
-        return self.timed_draw(program, lambda: skyview.bind_with(build, program, scene, method))
+        # The passes a method makes every frame (the sky-view table, the precomputed table's
+        # slice at the camera) are part of the frame.
+        return self.timed_draw(program, lambda: repeat_frame_passes(r, method))
 
     def timed_draw(self, program, every_frame=None) -> float:
         """Milliseconds from glFinish to glFinish of one full-screen draw of `program`, with

@@ -37,6 +37,14 @@ def is_software_renderer(ctx: moderngl.Context) -> bool:
     return any(name in ctx.info["GL_RENDERER"].lower() for name in SOFTWARE_RENDERERS)
 
 
+def repeat_frame_passes(renderer: Renderer, method: Method) -> bool:
+    """Run again the pass a method makes every frame (the sky-view table, the precomputed
+    table's slice at the camera), after Renderer.bind_table, inside a frame's clock; True if
+    one drew (into its own framebuffer: the caller binds its framebuffer again)."""
+    pre_pass = renderer.pre_passes.get(method.name)
+    return pre_pass is not None and pre_pass.redraw()
+
+
 @dataclass(frozen=True)
 class Job:
     """One configuration to time."""
@@ -106,7 +114,7 @@ class FrameTimer:
                 started = time.perf_counter()
                 with self._query:
                     # A method's per-frame pass (the sky-view table) belongs to its frame.
-                    if job.renderer.repeat_frame_passes(job.method):
+                    if repeat_frame_passes(job.renderer, job.method):
                         self.framebuffer(job.width, job.height).use()
                     vao.render(moderngl.TRIANGLES, vertices=3)
                 self.ctx.finish()

@@ -6,7 +6,8 @@
 // Each texel is the ray march of assignment 5 (in_scattering_lut: the sum along the ray with
 // the optical depths towards the sun and back from the D(h, mu) table, the planet's shadow
 // tested per sample) for the texel's ray with u_build_samples samples, divided by its phase
-// factor ESun (K_R F(theta, 0) + K_M F(theta, g)).
+// factor ESun (K_R F(theta, 0) + K_M F(theta, g)); the fourth channel is the ray's optical
+// depth D from the table (optical_depth_between_lut).
 #include "atmosphere.glsl"
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"
@@ -20,7 +21,7 @@ layout(location = 0) out vec4 table_value;
 // (the inverse of table_r_mu_coordinates).
 vec2 texel_mu_and_length(float r, float u_mu) {
     float H = horizon_length();
-    float rho = sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
+    float rho = distance_to_horizon(r);
     float half_size = 0.5 * float(u_table_mu_size);
     if (u_mu < 0.5) {
         float d_min = r - u_planet_radius;
@@ -72,5 +73,6 @@ void main() {
     vec3 view_transmittance;
     vec3 radiance = in_scattering_lut(start, dir, 0.0, mu_and_length.y, sun_dir, u_build_samples,
                                       view_transmittance);
-    table_value = vec4(integral_of_radiance(radiance, dir, sun_dir), 1.0);
+    float depth = optical_depth_between_lut(start, start + mu_and_length.y * dir);
+    table_value = vec4(integral_of_radiance(radiance, dir, sun_dir), depth);
 }

@@ -3,7 +3,8 @@
 // fragment: the ray march of assignment 5 (in_scattering_lut, N = u_view_samples, optical
 // depths from the table, the planet's shadow) along the direction of the texel's centre
 // (skyview_direction, bonus assignment C), from the camera to the top of the atmosphere or to
-// the ground, divided by its phase factor.
+// the ground, divided by its phase factor; the fourth channel is the optical depth D of the
+// same segment (optical_depth_between_lut), the pixel's transmittance.
 #include "atmosphere.glsl"
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"
@@ -31,5 +32,6 @@ void main() {
     vec3 view_transmittance;
     vec3 radiance = in_scattering_lut(u_eye, dir, t_start, t_end, u_sun_dir, u_view_samples,
                                       view_transmittance);
-    table_value = vec4(integral_of_radiance(radiance, dir, u_sun_dir), 1.0);
+    float depth = optical_depth_between_lut(u_eye + t_start * dir, u_eye + t_end * dir);
+    table_value = vec4(integral_of_radiance(radiance, dir, u_sun_dir), depth);
 }
