@@ -127,10 +127,11 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, 
     shadow, with suns near and below the horizon, or rays entirely in sunlight; `aligned`
     sunlit rays within a few degrees of the sun or of the opposite direction (where the Mie
     phase function tells the two apart); `limb` rays from cameras in space that graze the
-    planet's limb (the eye is not Pa, and the segment passes below its ends)."""
+    planet's limb (the eye is not Pa, and the segment passes below its ends). The cameras take
+    the ground, the air and space in turn, so that every seed draws each of them."""
     cameras, dirs, suns, starts, ends = [], [], [], [], []
     while len(cameras) < n:
-        kind = 2 if limb else rng.integers(3)
+        kind = 2 if limb else len(cameras) % 3
         altitude = (0.0005, rng.uniform(0.01, 0.9), rng.uniform(1.5, 40))[kind]
         up = unit_vectors(rng, 1)[0]
         eye = up * (scene.planet.radius + altitude * scene.thickness)

@@ -76,14 +76,15 @@ def exact_radius(rng, size: float) -> float:
 
 @probe
 def ray_sphere_tangent_and_surface(rng):
-    """Exactly tangent rays (from in front of the tangent point and from beyond it), and
+    """Exactly tangent rays (two heading for the tangent point, one leaving it behind), and
     origins exactly on the sphere looking in, out and along it, on spheres of radii near 1, 4,
     10 and 6360; each case turned by an exact signed permutation of the axes."""
     cases = []
     for size in (1.0, 10.0, 4.0, 6360.0):
         r = exact_radius(rng, size)
-        before, beyond = (float(rng.integers(2, 9)) for _ in range(2))
+        before, beyond, behind = (float(rng.integers(2, 9)) for _ in range(3))
         cases += [((0, r, -before * r), (0, 0, 1), r), ((r, 0, beyond * r), (0, 0, -1), r),
+                  ((-r, 0, behind * r), (0, 0, 1), r),
                   ((0, 0, r), (0, 0, -1), r), ((0, 0, r), (0, 0, 1), r), ((0, r, 0), (1, 0, 0), r),
                   ((0, -r, 0), (0, 0.6, 0.8), r), ((r, 0, 0), (-0.8, 0.6, 0), r)]
     turns = [signed_permutation(rng) for _ in cases]
