@@ -1,0 +1,199 @@
+"""The course's texts: every cross-reference of the handout, the release's README, the staff's
+README and the guides resolves where its reader reads it (the handout and the release's README
+in the release `atmos release` writes, the rest in this repository); the handout has a figure
+for every assignment, each drawn by the committed script; README.md stays short."""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from framework.course import release
+from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, PROJECT_DIR
+
+HANDOUT = ASSIGNMENTS_DIR / "README.md"
+FIGURES = ASSIGNMENTS_DIR / "figures"
+README = PROJECT_DIR / "README.md"
+GUIDES = (PROJECT_DIR / "framework" / "course" / "STAFF.md", PROJECT_DIR / "framework" / "METHODS.md",
+          PROJECT_DIR / "framework" / "demo" / "README.md")
+CI_COMMAND = ("python3 -m venv .venv && .venv/bin/pip install -q -e '.[dev]' && "
+              ".venv/bin/python -m pytest -q -rs")
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
+# A section named in words, in quotes, outside links and code: "After O'Neil" for the heading
+# "After O'Neil: precomputed methods" (words that begin with a capital, the start of a heading).
+QUOTED = re.compile(r'"([^"\n]{3,80})"')
+FENCE = re.compile(r"^```.*?^```", re.M | re.S)
+
+
+def slug(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation but - and _ removed, spaces to -."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def anchors(markdown: str) -> set[str]:
+    """The anchors of a Markdown text's headings (a repeated heading's get -1, -2, ...)."""
+    found: set[str] = set()
+    for heading in re.findall(r"^#{1,6} +(.+?) *$", FENCE.sub("", markdown), re.M):
+        base = anchor = slug(heading)
+        count = 0
+        while anchor in found:
+            count += 1
+            anchor = f"{base}-{count}"
+        found.add(anchor)
+    return found
+
+
+def headings(markdown: str) -> set[str]:
+    return {h.strip() for h in re.findall(r"^#{1,6} +(.+?) *$", FENCE.sub("", markdown), re.M)}
+
+
+def release_files() -> dict[str, Path]:
+    """What `atmos release` writes, as release path -> the file of this repository it holds
+    (course/release.py: the students' README at the top, the handout, its committed figures
+    and the stubs' names, and the framework's tracked text files but the staff's)."""
+    tracked = release._tracked(PROJECT_DIR)
+    if tracked is None:
+        pytest.skip("git cannot list the tracked files here")
+    withheld = ({f"framework/shaders/{name}" for name in release.staff_only_shaders()}
+                | release.STAFF_ONLY_FILES | {"framework/course/release_files/README.md"})
+    files = {"README.md": release.STUDENT_README, "assignments/README.md": HANDOUT}
+    files.update({name: PROJECT_DIR / name for name in release.TOP_LEVEL_FILES if name in tracked})
+    for name in tracked:
+        path = Path(name)
+        if name.startswith("framework/") and name not in withheld and path.suffix in release.TEXT_SUFFIXES:
+            files[name] = PROJECT_DIR / name
+        elif path.parent == release.FIGURES_RELATIVE and path.suffix == ".png":
+            files[name] = PROJECT_DIR / name
+    files.update({f"assignments/{name}.glsl": ASSIGNMENTS_DIR / f"{name}.glsl" for name in ASSIGNMENTS})
+    files.update({f"tests/{path.name}": path for path in release.RELEASE_TESTS.glob("*.py")})
+    return files
+
+
+def unresolved(text: str, where: str, files: dict[str, Path]) -> list[str]:
+    """The links and section mentions of `text` (read as the file at release or repository
+    path `where`) that lead to no file or heading of `files`."""
+    problems = []
+    own = anchors(text)
+    prose = FENCE.sub("", text)
+    for target in LINK.findall(prose):
+        if re.match(r"^[a-z]+:", target):
+            continue                  # a web address
+        path, _, anchor = target.partition("#")
+        if path:
+            resolved = (Path(where).parent / path).as_posix()
+            resolved = re.sub(r"(^|/)[^/]+/\.\./", r"\1", resolved)
+            while "/../" in resolved or resolved.startswith("../"):
+                before, resolved = resolved, re.sub(r"(^|/)[^/.][^/]*/\.\./", r"\1", resolved)
+                if before == resolved:
+                    break
+            if resolved not in files:
+                problems.append(f"{where}: {target} (no file {resolved})")
+                continue
+            if anchor and anchor not in anchors(files[resolved].read_text(encoding="utf-8")):
+                problems.append(f"{where}: {target} (no heading #{anchor} in {resolved})")
+        elif anchor and anchor not in own:
+            problems.append(f"{where}: #{anchor} (no such heading)")
+    named = set().union(*(headings(path.read_text(encoding="utf-8")) for path in set(files.values())
+                          if path.suffix == ".md"))
+    words = re.sub(r"`[^`\n]*`", "", re.sub(r"!?\[[^\]]*\]\([^)]*\)", "", prose))
+    for quoted in QUOTED.findall(words):
+        if quoted[0].isupper() and " " in quoted and any(h.lower().startswith(quoted.lower()) for h in named):
+            problems.append(f'{where}: "{quoted}" names a section in words: link it instead')
+    return problems
+
+
+def repository_files() -> dict[str, Path]:
+    tracked = release._tracked(PROJECT_DIR) or set()
+    return {name: PROJECT_DIR / name for name in tracked if (PROJECT_DIR / name).is_file()} | {
+        path.relative_to(PROJECT_DIR).as_posix(): path for path in (HANDOUT, README, *GUIDES)}
+
+
+def test_slugs_are_githubs():
+    assert slug("After O'Neil (reading, not graded)") == "after-oneil-reading-not-graded"
+    assert slug("1. The camera: `camera_ray`") == "1-the-camera-camera_ray"
+    assert slug("Must hold: LUT and closed form at least 3x faster at N = M = 16") == \
+        "must-hold-lut-and-closed-form-at-least-3x-faster-at-n--m--16"
+    assert anchors("# A\n## A\n```\n# not a heading\n```\n") == {"a", "a-1"}
+
+
+def test_a_broken_link_and_a_section_in_words_are_found():
+    files = {"README.md": README, "assignments/README.md": HANDOUT}
+    text = ('[x](../README.md#no-such-heading) [y](missing.md) [z](#nowhere) (README, "Setting up")'
+            ' [ok](#scores) [see "Setting up"](../README.md#setting-up) "Accurate Atmospheric Scattering"'
+            '\n## Scores\n')
+    problems = unresolved(text, "assignments/README.md", files)
+    assert len(problems) == 4, problems
+    assert unresolved("[ok](../README.md#setting-up)", "assignments/README.md", files) == []
+
+
+def test_the_handout_and_the_release_readme_resolve_in_the_release():
+    files = release_files()
+    problems = []
+    for where in ("README.md", "assignments/README.md", *(p.relative_to(PROJECT_DIR).as_posix() for p in GUIDES)):
+        problems += unresolved(files[where].read_text(encoding="utf-8"), where, files)
+    assert problems == [], "\n".join(problems)
+
+
+def test_the_readme_and_the_guides_resolve_in_the_repository():
+    files = repository_files()
+    problems = []
+    for path in (README, *GUIDES):
+        where = path.relative_to(PROJECT_DIR).as_posix()
+        problems += unresolved(path.read_text(encoding="utf-8"), where, files)
+    assert problems == [], "\n".join(problems)
+
+
+def test_the_readme_is_short_and_keeps_the_ci_command():
+    text = README.read_text(encoding="utf-8")
+    assert len(text.splitlines()) < 300
+    assert f"```\n{CI_COMMAND}\n```" in text
+    assert CI_COMMAND in (PROJECT_DIR / ".ci" / "run").read_text().splitlines()
+    assert "sudo apt-get install xvfb xauth chromium" in text
+
+
+def test_the_release_readme_lists_every_file_to_upload():
+    text = release.STUDENT_README.read_text(encoding="utf-8")
+    submitting = text[text.index("## Submitting"):]
+    missing = [name for name in ASSIGNMENTS if f"`{name}.glsl`" not in submitting]
+    assert missing == []
+
+
+def _sections(markdown: str) -> dict[str, str]:
+    """The handout's assignment sections (## 1. ... ## 6., ### Bonus A ... C) by heading."""
+    parts = re.split(r"^(#{2,3} (?:\d\. |Bonus [ABC]:).*)$", markdown, flags=re.M)
+    return {parts[i]: re.split(r"^## ", parts[i + 1], flags=re.M)[0] for i in range(1, len(parts) - 1, 2)}
+
+
+def test_every_assignment_has_a_figure_from_the_script():
+    from framework.course.handout_figures import RENDERED
+    figures = pytest.importorskip("framework.course.figures")
+    pytest.importorskip("matplotlib")
+    drawn = set(figures.all_figures()) | set(RENDERED)
+    text = HANDOUT.read_text(encoding="utf-8")
+    sections = _sections(text)
+    assert len(sections) == 9, list(sections)
+    for heading, body in sections.items():
+        assert re.search(r"!\[[^\]]+\]\(figures/[^)]+\.png\)", body), f"no figure in {heading}"
+    linked = set(re.findall(r"\]\(figures/([^)]+)\)", text))
+    committed = {path.name for path in FIGURES.glob("*.png")}
+    assert linked == committed == drawn
+    assert len(drawn - set(RENDERED)) >= 10
+    too_big = [path.name for path in FIGURES.glob("*.png") if path.stat().st_size >= 150_000]
+    assert too_big == []
+
+
+def test_the_figure_command_draws_a_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    done = subprocess.run([sys.executable, "-m", "framework.course.handout_figures", "--out", str(tmp_path),
+                           "--only", "camera_basis.png"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr
+    from PIL import Image
+    with Image.open(tmp_path / "camera_basis.png") as image:
+        assert image.size[0] == 640
+    wrong = subprocess.run([sys.executable, "-m", "framework.course.handout_figures", "--out", str(tmp_path),
+                            "--only", "nothing.png"], capture_output=True, text=True, timeout=120)
+    assert wrong.returncode == 2 and wrong.stdout.count("\n") == 1 and "nothing.png" in wrong.stdout
