@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ... import reference
-from . import SKY, arrow, new_figure
+from . import SKY, new_figure
 
 DISTANCES = np.logspace(0.2, 4.0, 40)     # camera distance, radii
 RAYS = 400                                 # random rays towards the sphere per distance

@@ -6,7 +6,7 @@ import numpy as np
 from ... import reference
 from ...scale_fit import ONEIL_COEFFICIENTS, scale_curve
 from ...scene import Scene
-from . import SKY, new_figure
+from . import new_figure
 
 ANGLES = np.linspace(0.0, 110.0, 441)      # degrees from the vertical
 ALTITUDES = ((0.0, "black"), (0.5, "#3050c0"), (0.9, "#30a030"))

@@ -5,7 +5,7 @@ import numpy as np
 
 from ... import reference
 from ...scene import Scene
-from . import SKY, arrow, new_figure, planet_axes
+from . import arrow, new_figure, planet_axes
 
 ALTITUDES = 96
 COSINES = 192

@@ -1,7 +1,6 @@
 """Bonus A: the planet's shadow as a cylinder, and the integrand's jump at its edge."""
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 
