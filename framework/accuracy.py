@@ -29,10 +29,10 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from .bench.measure import Bench
-from .methods import method_info, names
+from .methods import method_info, names, scale_height_problem
 from .programs import view_may_see_shadow
 from .renderer import Frame, Renderer, loop_limit_warning
-from .scene import Method, Scene
+from .scene import Method, Scene, SceneError
 
 DEFAULT_MAX_ERROR = 0.01            # mean relative error over the displayed pixels (metrics.py)
 ERROR_SIZE = (64, 48)               # the reference costs about 0.7 s on the CPU at this size
@@ -78,6 +78,15 @@ class Choice:
                 f"{self.ms:.2f} ms a frame at {self.timing_size[0]}x{self.timing_size[1]} "
                 f"({self.configurations} configurations measured, {self.escalations} checks failed, "
                 f"{self.seconds:.1f} s)")
+
+
+def holding(scene: Scene, methods: list[str]) -> list[str]:
+    """Those of `methods` that hold at the scene's scale height (methods.scale_heights); a
+    SceneError saying why where none does."""
+    problems = [scale_height_problem(name, scene.atmosphere.scale_height) for name in methods]
+    if all(problems):
+        raise SceneError(problems[0])
+    return [name for name, problem in zip(methods, problems) if problem is None]
 
 
 def candidates(samples: tuple[int, ...]) -> list[Method]:
@@ -199,6 +208,7 @@ class Chooser:
         is within max_error, checked at the check thumbnail; where none is, the most accurate
         checked, with met False."""
         started = time.perf_counter()
+        methods = holding(scene, methods or list(names()))
         model_size = thumbnail(width, height, MODEL_PIXELS)
         check_size = thumbnail(width, height, CHECK_PIXELS)
         timing_size = thumbnail(width, height, TIMING_SIZE[0] * TIMING_SIZE[1])

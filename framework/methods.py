@@ -23,6 +23,7 @@ leaves their files out; here they are absent from it).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from .layout import is_release
@@ -45,6 +46,10 @@ class MethodInfo:
     course: bool = False          # one of the assignments' methods (solutions/)
     bonus: str = ""               # the bonus assignment whose file holds its integral
     staff_only: bool = False      # withheld from a student release (see the module's note)
+    # The scale heights H0 (fractions of T) where it holds, and why not outside: a scene
+    # outside is refused for this method (scale_height_problem).
+    scale_heights: tuple[float, float] = (0.0, math.inf)
+    scale_height_limit: str = ""
 
     @property
     def needs_table(self) -> bool:
@@ -90,18 +95,25 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
                "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "
                "the air only, outer sum over the sunlit parts of the view ray",
                "N density evaluations, 2N + 2 table reads, one shadow interval",
-               table_builder="lut_build_horizon.frag", shadow_split=True, staff_only=True),
+               table_builder="lut_build_horizon.frag", shadow_split=True, staff_only=True,
+               scale_heights=(1 / 80, math.inf),
+               scale_height_limit="its table holds D / rho(h), which spans exp(1 / H0) over the "
+                                  "atmosphere: float32 overflows past exp(88) (NaN pixels from space "
+                                  "at H0 = 0.002)"),
     MethodInfo("closed_all", "scattering_closed_all.glsl", "METHOD_CLOSED_ALL",
                "scale() fitted to the atmosphere, downward rays by the Chapman identity, "
                "the planet's shadow split in closed form",
                "N density evaluations, 2N + 2 closed-form depths, one shadow interval",
                fitted_scale=True, shadow_split=True, staff_only=True),
     MethodInfo("closed_chapman", "scattering_closed_chapman.glsl", "METHOD_CLOSED_CHAPMAN",
-               "the Chapman function (Gaussian integral, erfcx) for any atmosphere, top and "
-               "downward rays by subtraction, the planet's shadow split in closed form "
+               "the Chapman function (Gaussian integral, erfcx) for scale heights up to H0 = 0.5, "
+               "top and downward rays by subtraction, the planet's shadow split in closed form "
                "(bonus assignment B)",
                "N density evaluations, 2N + 2 closed-form depths (three exp each), one shadow interval",
-               shadow_split=True, bonus="closed_form_all"),
+               shadow_split=True, bonus="closed_form_all", scale_heights=(0.0, 0.5),
+               scale_height_limit="its Chapman function is the asymptotic one for a thin atmosphere, "
+                                  "R / (H0 T) large: within 1% on the presets up to H0 = 0.5 (0.72% "
+                                  "at sunset), 1.9% at 1, 9% at 4, 124% at 100"),
 )
 
 
@@ -124,6 +136,17 @@ def method_info(name: str) -> MethodInfo:
         if info.name == name:
             return info
     raise KeyError(f"unknown method {name!r}; choose one of {', '.join(names())}")
+
+
+def scale_height_problem(name: str, scale_height: float) -> str | None:
+    """Why method `name` does not hold at the scale height H0 (a fraction of T), or None."""
+    info = method_info(name)
+    low, high = info.scale_heights
+    if low <= scale_height <= high:
+        return None
+    bound = f"at least {low:g}" if scale_height < low else f"at most {high:g}"
+    return (f"method {name}: atmosphere.scale_height must be {bound} for this method, got "
+            f"{scale_height!r}: {info.scale_height_limit}")
 
 
 def listing() -> list[str]:

@@ -121,8 +121,11 @@ def extinction(atmosphere: Atmosphere) -> np.ndarray:
 
 def density(scene: Scene, r):
     """Relative air density rho = exp(-h / H0) at distance r from the planet's centre, with
-    the altitude h = (r - Ri) / T as a fraction of the atmosphere's thickness."""
-    return np.exp((scene.planet.radius - r) / (scene.thickness * scene.atmosphere.scale_height))
+    the altitude h = (r - Ri) / T as a fraction of the atmosphere's thickness. Points below
+    the ground take the ground's density: only nodes of weight 0 lie there (an empty sunlit
+    piece placed on the night side), whose sun path through the planet would overflow."""
+    return np.exp(np.minimum(scene.planet.radius - r, 0.0)
+                  / (scene.thickness * scene.atmosphere.scale_height))
 
 
 def optical_depth(scene: Scene, origin, direction, length, order: int = 64):

@@ -9,10 +9,10 @@ import numpy as np
 
 from .gl_context import make_current
 from .lut import OpticalDepthTables
-from .methods import method_info
+from .methods import method_info, scale_height_problem
 from .precomputed import ScatteringTables
 from .programs import ProgramCache, source_roots
-from .scene import Method, Scene
+from .scene import Method, Scene, SceneError
 from .shader_source import ShaderLoader
 from .skyview import SkyView
 from .uniforms import scene_uniforms, set_uniforms
@@ -90,7 +90,11 @@ class Renderer:
     def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer) -> float:
         """Draw the scene into `framebuffer`'s viewport (which may start anywhere in it, as the
         demo's split view does); return the GPU time in ms.
-        An optical-depth table is built, once per atmosphere, only for a method that reads one."""
+        An optical-depth table is built, once per atmosphere, only for a method that reads one.
+        A scene outside the method's range of scale heights (methods.py) is refused."""
+        problem = scale_height_problem(method.name, scene.atmosphere.scale_height)
+        if problem:
+            raise SceneError(problem)
         make_current(self.ctx)
         x, y, width, height = framebuffer.viewport
         program = self.programs.scene_program(scene, method, width / height)

@@ -38,10 +38,21 @@ RADIUS_RANGE = (1e-6, 1e12)            # planet and atmosphere radii, world unit
 # units H0 T >= 1e-5 Ri keeps the density's rounding below about 1%.
 MIN_THICKNESS = 1e-4                   # T / Ri
 MIN_SCALE_HEIGHT = 1e-5                # H0 T / Ri
+# H0 itself (a fraction of T): the float64 reference's Gauss-Legendre rules (48 nodes) resolve
+# the density to 2e-3 (measured against 384 nodes on every preset: within 1e-5 there, 11% off
+# on the grazing preset at 4.1e-4). Above 1e9 the density is 1 to within 1e-9, and H0 T stays
+# inside float32 at the largest radii.
+SCALE_HEIGHT_RANGE = (2e-3, 1e9)
 # Rayleigh's 1 / lambda^4 law holds from the ultraviolet to the thermal infrared (um).
 WAVELENGTH_RANGE = (0.1, 10.0)
 MAX_COEFFICIENT = 1e3                  # Kr and Km: 4 pi K / lambda^4 stays far below float32's limit
-MAX_SUN_INTENSITY = 1e6                # ESun: the radiance stays below about 1e21
+# ESun: the radiance stays below about 1e21, and above float32's smallest normal numbers
+# (1e-38; llvmpipe flushes smaller ones to 0) where the air scatters at all.
+SUN_INTENSITY_RANGE = (1e-6, 1e6)
+EXPOSURE_RANGE = (1e-6, 1e6)           # the display's exposure * radiance stays inside float32
+# Sun elevation and azimuth in a scene file, degrees.
+ELEVATION_RANGE = (-90.0, 90.0)
+AZIMUTH_RANGE = (-360.0, 360.0)
 # The Mie peak 2 / (1 + g)^2 needs 1 - |g| well above float32's 6e-8, and float32 rounds
 # cos theta of two unit vectors a few ulps past -1 or 1, where the phase function's base
 # (1 + g)^2 - 2 g (1 + cos) must stay positive: measured, g = -0.9999 gives NaN looking exactly
@@ -102,12 +113,15 @@ def _vector(value, where: str) -> tuple[float, float, float]:
 
 
 def _unit(value, where: str) -> tuple[float, float, float]:
+    """The direction normalised. Divided by its largest component first, so that no square
+    overflows or underflows (any finite, non-zero vector has a direction)."""
     v = np.asarray(_vector(value, where))
-    n = float(np.linalg.norm(v))
-    if n < 1e-12:
+    largest = float(np.abs(v).max())
+    if largest == 0.0:
         raise SceneError(f"{where}: zero-length direction")
-    if abs(n - 1.0) > 1e-12:     # already-unit vectors are kept bit for bit (TOML round trip)
-        v = v / n
+    if abs(float(np.linalg.norm(v / largest)) * largest - 1.0) > 1e-12:
+        v = v / largest        # already-unit vectors are kept bit for bit (TOML round trip)
+        v = v / float(np.linalg.norm(v))
     return tuple(float(x) for x in v)
 
 
@@ -141,16 +155,17 @@ class Atmosphere:
     def __post_init__(self):
         _set(self,
              radius=_in_range(self.radius, "atmosphere.radius", *RADIUS_RANGE, " world units"),
-             scale_height=_in_range(self.scale_height, "atmosphere.scale_height", 0.0, math.inf,
-                                    " (a fraction of Ro - Ri)", low_open=True),
+             scale_height=_in_range(self.scale_height, "atmosphere.scale_height", *SCALE_HEIGHT_RANGE,
+                                    " (a fraction of Ro - Ri; thinner, the float64 reference does not "
+                                    "converge)"),
              rayleigh=_in_range(self.rayleigh, "atmosphere.rayleigh", 0.0, MAX_COEFFICIENT),
              mie=_in_range(self.mie, "atmosphere.mie", 0.0, MAX_COEFFICIENT),
              mie_g=_in_range(self.mie_g, "atmosphere.mie_g", -MAX_MIE_G, MAX_MIE_G,
                              " (closer to -1 or 1, the float32 phase function turns NaN at its peak)"),
              wavelengths=tuple(_in_range(w, f"atmosphere.wavelengths[{i}]", *WAVELENGTH_RANGE, " um")
                                for i, w in enumerate(_vector(self.wavelengths, "atmosphere.wavelengths"))),
-             sun_intensity=_in_range(self.sun_intensity, "atmosphere.sun_intensity", 0.0,
-                                     MAX_SUN_INTENSITY, low_open=True))
+             sun_intensity=_in_range(self.sun_intensity, "atmosphere.sun_intensity",
+                                     *SUN_INTENSITY_RANGE, " (the radiance must stay inside float32)"))
 
 
 @dataclass(frozen=True)
@@ -194,7 +209,7 @@ class Scene:
         for name in ("name", "description"):
             if not isinstance(getattr(self, name), str):
                 raise SceneError(f"{name}: expected a string, got {_quote(getattr(self, name))}")
-        _set(self, exposure=_in_range(self.exposure, "exposure", 0.0, math.inf, low_open=True))
+        _set(self, exposure=_in_range(self.exposure, "exposure", *EXPOSURE_RANGE))
         ri, ro, h0 = self.planet.radius, self.atmosphere.radius, self.atmosphere.scale_height
         if ro <= ri * (1.0 + MIN_THICKNESS):
             raise SceneError(f"atmosphere.radius ({ro!r}) must exceed planet.radius ({ri!r}) by at least "
@@ -275,8 +290,8 @@ def _sun_table(sun: dict) -> dict:
         return sun
     if "direction" in sun:
         raise SceneError("sun: give either direction or elevation/azimuth, not both")
-    elevation = _number(sun.pop("elevation", 90.0), "sun.elevation")
-    azimuth = _number(sun.pop("azimuth", 0.0), "sun.azimuth")
+    elevation = _in_range(sun.pop("elevation", 90.0), "sun.elevation", *ELEVATION_RANGE, " degrees")
+    azimuth = _in_range(sun.pop("azimuth", 0.0), "sun.azimuth", *AZIMUTH_RANGE, " degrees")
     return {**sun, "direction": sun_direction(elevation, azimuth)}
 
 

@@ -10,11 +10,13 @@ import pytest
 from framework import image, reference
 from framework import renderer as renderer_module
 from framework import scene as scene_module
-from framework.scene import Atmosphere, Camera, Method, Planet, Scene, preset, sun_direction
+from framework.methods import names as method_names, scale_height_problem
+from framework.scene import Atmosphere, Camera, Method, Planet, Scene, SceneError, preset, sun_direction
 
 SIZE = (16, 12)
 SAMPLES = 6
 METHODS = [Method(name, SAMPLES, SAMPLES) for name in scene_module.METHODS]
+EVERY_METHOD = [Method(name, SAMPLES, SAMPLES) for name in method_names()]
 
 
 # --- The phase function, against exact arithmetic ------------------------------------------
@@ -116,7 +118,17 @@ def _limit_scenes():
     far = scene_module.MAX_CAMERA_DISTANCE * ro
     yield "thinnest atmosphere", Scene(atmosphere=Atmosphere(radius=10.0011),
                                        camera=Camera(position=(0.0, 10.0005, 0.0), forward=(0.0, 0.05, -1.0)))
-    yield "lowest scale height", Scene(atmosphere=Atmosphere(scale_height=4e-4))
+    low, high = scene_module.SCALE_HEIGHT_RANGE
+    for name in ("noon_horizon", "grazing", "from_space", "twilight"):
+        yield f"{name}, lowest scale height", preset(name).with_atmosphere(scale_height=low)
+        yield f"{name}, highest scale height", preset(name).with_atmosphere(scale_height=high)
+    # H0 T = 1e-5 Ri exactly: the thinnest density float32 resolves, in a thin atmosphere.
+    yield "thinnest density", Scene(atmosphere=Atmosphere(radius=10.004, scale_height=0.25),
+                                    camera=Camera(position=(0.0, 10.001, 0.0), forward=(0.0, 0.05, -1.0)))
+    yield "faintest sun", preset("sunset").with_atmosphere(sun_intensity=scene_module.SUN_INTENSITY_RANGE[0])
+    # Directions of any finite length are normalised on load (1e155 had overflowed the norm).
+    yield "huge direction vectors", Scene(sun=scene_module.Sun((0.0, 1e300, -1e300)),
+                                          camera=Camera(forward=(0.0, 1e200, -1e300), up=(0.0, 1e300, 0.0)))
     # The centre pixel looks exactly into the sun (g < 0 peaks there) or away from it (g > 0).
     g = scene_module.MAX_MIE_G
     yield f"into the sun, g = {-g}", into_the_sun.with_atmosphere(mie_g=-g).with_camera(forward=sun)
@@ -125,21 +137,58 @@ def _limit_scenes():
     # Optically thick everywhere: no sunlight reaches the air the camera sees, black is right.
     yield "every coefficient at its largest (black)", into_the_sun.with_atmosphere(
         rayleigh=scene_module.MAX_COEFFICIENT, mie=scene_module.MAX_COEFFICIENT,
-        wavelengths=(0.1, 10.0, 0.1), sun_intensity=scene_module.MAX_SUN_INTENSITY, mie_g=-scene_module.MAX_MIE_G)
+        wavelengths=(0.1, 10.0, 0.1), sun_intensity=scene_module.SUN_INTENSITY_RANGE[1],
+        mie_g=-scene_module.MAX_MIE_G)
     yield "narrowest view", preset("noon_horizon").with_camera(fov_y=scene_module.FOV_RANGE[0])
     yield "farthest camera, largest planet", Scene(
         planet=Planet(ri), atmosphere=Atmosphere(ro), sun=scene_module.Sun(sun_direction(30.0, 180.0)),
         camera=Camera(position=(0.0, 0.0, far), forward=(0.0, 0.0, -1.0), fov_y=scene_module.FOV_RANGE[0]))
 
 
-@pytest.mark.parametrize("method", METHODS, ids=lambda m: m.name)
+@pytest.mark.parametrize("method", EVERY_METHOD, ids=lambda m: m.name)
 def test_every_limit_renders_finite_and_non_negative(solution_renderer, method):
-    """On an odd-sized image, whose centre pixel looks along the camera's forward direction
-    (at the planet's centre from the farthest camera, where the disc is 1.4 pixels wide)."""
+    """Every method of the registry, on an odd-sized image, whose centre pixel looks along the
+    camera's forward direction (at the planet's centre from the farthest camera, where the
+    disc is 1.4 pixels wide). A method refuses, in one line naming the field, a scale height
+    outside its range (methods.py: lut_horizon's table overflows float32 under H0 = 1/80,
+    closed_chapman is off by more than 1% over H0 = 0.5)."""
     failures = []
     for label, scene in _limit_scenes():
+        problem = scale_height_problem(method.name, scene.atmosphere.scale_height)
+        if problem:
+            with pytest.raises(SceneError) as refusal:
+                solution_renderer.render(scene, method, 17, 13)
+            assert str(refusal.value) == problem and "\n" not in problem
+            assert "atmosphere.scale_height" in problem
+            continue
         hdr = solution_renderer.render(scene, method, 17, 13).hdr
-        problem = _problems(hdr) or (None if hdr.max() > 0 or "(black)" in label else "black image")
+        # O'Neil's scale() is H0 times a curve fitted at H0 = 0.25: at H0 = 1e9 its optical
+        # depths are about 1e9 and its picture black (finite: what this test asks).
+        black_is_right = "(black)" in label or (method.name == "closed" and "highest scale height" in label)
+        problem = _problems(hdr) or (None if hdr.max() > 0 or black_is_right else "black image")
         if problem:
             failures.append(f"{label}: {problem}")
     assert not failures, f"{method.label}: " + "; ".join(failures)
+
+
+# --- Methods outside their range of scale heights --------------------------------------------
+
+def test_a_method_outside_its_scale_heights_is_refused_in_one_line(tmp_path, capsys):
+    from framework.cli import main
+    path = tmp_path / "thick.toml"
+    path.write_text("[atmosphere]\nscale_height = 1.0\n")
+    out = tmp_path / "x.png"
+    assert main(["render", "--scene", str(path), "--method", "closed_chapman", "--samples", "4",
+                 "--size", "8x6", "--out", str(out)]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "atmosphere.scale_height must be at most 0.5" in lines[0], lines
+    assert not out.exists()
+
+
+def test_the_chooser_leaves_out_a_method_outside_its_scale_heights(solution_renderer):
+    from framework.accuracy import Chooser
+    scene = preset("noon_horizon").with_atmosphere(scale_height=1.0)
+    choice = Chooser(solution_renderer).choose(scene, 0.01, 16, 12, methods=["closed_chapman", "lut"])
+    assert choice.method.name == "lut"
+    with pytest.raises(SceneError, match="at most 0.5"):
+        Chooser(solution_renderer).choose(scene, 0.01, 16, 12, methods=["closed_chapman"])

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from framework import reference as ref
-from framework.scene import Atmosphere, Camera, Planet, Scene, Sun, sun_direction, validated
+from framework.scene import (SCALE_HEIGHT_RANGE, Atmosphere, Camera, Planet, Scene, Sun, preset,
+                             sun_direction, validated)
 
 EARTH = dict(planet=Planet(radius=6360.0), atmosphere=Atmosphere(radius=6420.0, scale_height=8 / 60))
 
@@ -317,3 +318,28 @@ def test_terrain_albedo_formula_at_one_point():
 def test_tone_map():
     np.testing.assert_allclose(ref.tone_map(np.array([0.0, 0.5, 1e3]), 2.0),
                                [0.0, 1 - math.exp(-1.0), 1.0], rtol=1e-15)
+
+
+# --- Convergence at the ends of the accepted scale heights ----------------------------------
+
+def test_vertical_optical_depth_at_the_thinnest_accepted_scale_height():
+    """D(ground -> top) = H0 (1 - exp(-1 / H0)): the 48-node rule the images use resolves
+    the density at scene.SCALE_HEIGHT_RANGE[0]."""
+    h0 = SCALE_HEIGHT_RANGE[0]
+    scene = course_scene(scale_height=h0)
+    depth = ref.optical_depth_to_top(scene, np.array([0.0, 10.0, 0.0]), np.array([0.0, 1.0, 0.0]), order=48)
+    assert depth == pytest.approx(h0 * (1 - math.exp(-1 / h0)), rel=1e-6)
+
+
+@pytest.mark.parametrize("h0", SCALE_HEIGHT_RANGE)
+@pytest.mark.parametrize("name", ["grazing", "far_away", "from_space", "twilight"])
+def test_the_reference_converges_at_the_ends_of_the_scale_heights(name, h0):
+    """The reference's rules (48 nodes) against a brute force of 384 nodes for every integral;
+    at H0 = 4.1e-4, under the accepted range, the grazing view was 2% off on average and 11%
+    at worst. Finite and non-negative everywhere, also on the night side from space."""
+    scene = preset(name).with_atmosphere(scale_height=h0)
+    image = ref.render(scene, 10, 8)
+    brute = ref.render(scene, 10, 8, orders=(384, 384))
+    assert np.isfinite(image).all() and (image >= 0).all()
+    error = np.abs(image - brute) / np.maximum(brute, 1e-3)
+    assert error.mean() < 1e-5 and error.max() < 1e-4, (error.mean(), error.max())

@@ -125,12 +125,21 @@ def _toml(data: dict) -> str:
     ({"atmosphere": {"radius": 1e13}}, "atmosphere.radius", "[1e-06, 1e+12]"),
     ({"atmosphere": {"mie_g": -0.9999999999}}, "atmosphere.mie_g", "[-0.999, 0.999]"),
     ({"atmosphere": {"mie_g": -0.9999}}, "atmosphere.mie_g", "[-0.999, 0.999]"),
-    ({"atmosphere": {"scale_height": 1e-6}}, "atmosphere.scale_height", "at least 1e-05 planet.radius"),
+    ({"atmosphere": {"scale_height": 1e-6}}, "atmosphere.scale_height", "[0.002, 1e+09]"),
+    ({"atmosphere": {"scale_height": 0.00041}}, "atmosphere.scale_height", "[0.002, 1e+09]"),
+    ({"atmosphere": {"scale_height": 1e39}}, "atmosphere.scale_height", "[0.002, 1e+09]"),
+    # A thin atmosphere where H0 = 0.04 is 8e-5 world units, under 1e-5 of the planet's radius.
+    ({"atmosphere": {"radius": 10.002, "scale_height": 0.04}}, "atmosphere.scale_height",
+     "at least 1e-05 planet.radius"),
+    ({"atmosphere": {"sun_intensity": 1e-50}}, "atmosphere.sun_intensity", "[1e-06, 1e+06]"),
+    ({"sun": {"elevation": 1e300}}, "sun.elevation", "[-90, 90] degrees"),
+    ({"sun": {"elevation": 30.0, "azimuth": -1e20}}, "sun.azimuth", "[-360, 360] degrees"),
     ({"atmosphere": {"rayleigh": 1e20}}, "atmosphere.rayleigh", "[0, 1000]"),
-    ({"atmosphere": {"sun_intensity": 1e30}}, "atmosphere.sun_intensity", "(0, 1e+06]"),
+    ({"atmosphere": {"sun_intensity": 1e30}}, "atmosphere.sun_intensity", "[1e-06, 1e+06]"),
     ({"camera": {"position": [0.0, 2e6, 0.0]}}, "camera.position", "100000 atmosphere radii"),
     ({"camera": {"fov_y": 1e-5}}, "camera.fov_y", "[0.01, 180) degrees"),
-    ({"exposure": 0}, "exposure", "(0, inf]"),
+    ({"exposure": 0}, "exposure", "[1e-06, 1e+06]"),
+    ({"exposure": 1e300}, "exposure", "[1e-06, 1e+06]"),
 ])
 def test_what_float32_cannot_hold_is_refused_with_the_accepted_range(tmp_path, data, field, accepted):
     path = tmp_path / "extreme.toml"
@@ -159,12 +168,37 @@ def test_the_range_ends_are_accepted():
         Scene(planet=Planet(1e-6), atmosphere=Atmosphere(1.025e-6), camera=Camera(position=(0.0, 1.0001e-6, 0.0))),
         Scene(planet=Planet(0.99e12), atmosphere=Atmosphere(1e12), camera=Camera(position=(0.0, 1e17, 0.0))),
         Scene(atmosphere=Atmosphere(radius=10.0011)),
-        Scene(atmosphere=Atmosphere(scale_height=4e-4)),        # H0 T = 1e-5 Ri
+        Scene(atmosphere=Atmosphere(scale_height=2e-3)),
+        Scene(atmosphere=Atmosphere(radius=10.004, scale_height=0.25)),     # H0 T = 1e-5 Ri
+        Scene(atmosphere=Atmosphere(scale_height=1e9, sun_intensity=1e-6), exposure=1e-6),
         Scene(atmosphere=Atmosphere(mie_g=-0.999, wavelengths=(0.1, 10.0, 0.5), rayleigh=1e3, mie=1e3,
                                     sun_intensity=1e6)),
-        Scene(atmosphere=Atmosphere(mie_g=0.999), camera=Camera(fov_y=0.01), exposure=1e9),
+        Scene(atmosphere=Atmosphere(mie_g=0.999), camera=Camera(fov_y=0.01), exposure=1e6),
     ]
-    assert [s.atmosphere.mie_g for s in scenes[4:]] == [-0.999, 0.999]   # kept as given
+    assert [s.atmosphere.mie_g for s in scenes[6:]] == [-0.999, 0.999]   # kept as given
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-155, 1e155, 1e200, 1e307])
+def test_directions_of_any_finite_length_are_normalised(scale):
+    """The norm is taken after dividing by the largest component: its square neither
+    overflows (1e155 and more had made the sun (0, 0, 0)) nor underflows."""
+    sun = Sun((0.0, 3.0 * scale, 4.0 * scale))
+    camera = Camera(forward=(0.0, 0.0, -scale), up=(0.0, scale, 0.0))
+    assert sun.direction == pytest.approx((0.0, 0.6, 0.8), rel=1e-15)
+    assert camera.forward == (0.0, 0.0, -1.0) and camera.up == (0.0, 1.0, 0.0)
+
+
+@pytest.mark.parametrize("field, value", [("forward", (0.0, 0.0, 1e200)), ("up", (0.0, -1e200, 0.0))])
+def test_huge_camera_vectors_in_a_file_are_normalised(tmp_path, field, value):
+    path = tmp_path / "huge.toml"
+    path.write_text(_toml({"camera": {field: list(value)}}))
+    camera = load_scene(path).camera
+    assert getattr(camera, field) == tuple(v / 1e200 for v in value)
+
+
+def test_a_zero_direction_is_refused_in_one_line():
+    with pytest.raises(SceneError, match=r"^sun\.direction: zero-length direction$"):
+        Sun((0.0, 0.0, 0.0))
 
 
 NUMBERS = [("planet", "radius"), ("atmosphere", "radius"), ("atmosphere", "scale_height"),

@@ -29,8 +29,8 @@ import pytest
 
 from framework import reference
 from framework import scene as scene_module
-from framework.methods import names as method_names
-from framework.scene import Method, Scene, preset, sun_direction
+from framework.methods import names as method_names, scale_height_problem
+from framework.scene import Method, Scene, SceneError, preset, sun_direction
 
 SIZE = (31, 23)
 SAMPLES = 6
@@ -40,6 +40,9 @@ METHODS = {
     "closed": Method("closed", SAMPLES),
     "closed-fitted": Method("closed", SAMPLES, scale_fit="fitted"),
 }
+# The course's methods and every other method of the registry.
+EVERY_METHOD = {**METHODS, **{name: Method(name, SAMPLES, SAMPLES) for name in method_names()
+                              if name not in METHODS}}
 RI, RO = 10.0, 10.25
 
 TOP_MAX_CHANGE = 5e-3
@@ -99,8 +102,16 @@ def _problems(hdr: np.ndarray) -> str | None:
 
 
 def _check_all(renderer, method: Method, scenes: list[tuple[str, Scene]]) -> None:
+    """Each scene finite and non-negative, or, outside the method's range of scale heights
+    (methods.py), refused in one line naming the field."""
     failures = []
     for label, scene in scenes:
+        refusal = scale_height_problem(method.name, scene.atmosphere.scale_height)
+        if refusal:
+            with pytest.raises(SceneError, match="atmosphere.scale_height") as error:
+                renderer.render(scene, method, *SIZE)
+            assert "\n" not in str(error.value)
+            continue
         problem = _problems(renderer.render(scene, method, *SIZE).hdr)
         if problem:
             failures.append(f"{label}: {problem}")
@@ -114,7 +125,7 @@ def _changes(images) -> list[tuple[float, float]]:
             for a, b in zip(images, images[1:])]
 
 
-@pytest.mark.parametrize("method", METHODS.values(), ids=METHODS.keys())
+@pytest.mark.parametrize("method", EVERY_METHOD.values(), ids=EVERY_METHOD.keys())
 def test_extreme_presets(solution_renderer, method):
     _check_all(solution_renderer, method, [(name, preset(name)) for name in EXTREME_PRESETS])
 
@@ -148,10 +159,12 @@ def test_mie_asymmetry_from_minus_0999_to_0(solution_renderer, method):
     _check_all(solution_renderer, method, scenes)
 
 
-@pytest.mark.parametrize("method", METHODS.values(), ids=METHODS.keys())
-def test_scale_heights_from_005_to_1(solution_renderer, method):
+@pytest.mark.parametrize("method", EVERY_METHOD.values(), ids=EVERY_METHOD.keys())
+def test_scale_heights_over_the_accepted_range(solution_renderer, method):
+    """From the thinnest accepted scale height to the most nearly uniform atmosphere."""
+    low, high = scene_module.SCALE_HEIGHT_RANGE
     scenes = []
-    for h0 in (0.05, 0.1, 0.25, 0.5, 1.0):
+    for h0 in (low, 0.05, 0.1, 0.25, 0.5, 1.0, high):
         for name in ("noon_horizon", "sunset", "from_space", "top_of_atmosphere", "twilight"):
             scenes.append((f"{name} H0 = {h0}", preset(name).with_atmosphere(scale_height=h0)))
     _check_all(solution_renderer, method, scenes)
