@@ -78,3 +78,84 @@ def test_the_release_stores_its_probes_and_ships_no_closed_form_model(student_re
     manifest = json.loads((student_release / "framework" / "grading" / "expected" / "manifest.json").read_text())
     public = {t.probe for name in ASSIGNMENTS for t in load_spec(name).public().tests if t.kind == "probe"}
     assert public and set(manifest["probes"]) == public
+
+
+# Grades, inside the release, every course assignment k as the stub with each subset of the
+# assignments before it as stubs too (the others the solutions): 2^(k-1) runs for k, 63 in
+# all. Assignment k's grade depends on its file and the files 1..k-1 alone (worker.private_copy
+# copies no later one), so these runs are every case of "some files done, the rest stubs".
+WALK = """
+import itertools, json, sys
+from dataclasses import asdict
+from pathlib import Path
+from framework.grading.worker import run_assignment
+from framework.layout import COURSE_ASSIGNMENTS
+base, solutions, stubs, runs = Path(sys.argv[1]), Path(sys.argv[2]), Path("assignments"), []
+for k, name in enumerate(COURSE_ASSIGNMENTS):
+    earlier = COURSE_ASSIGNMENTS[:k]
+    for subset in itertools.chain.from_iterable(itertools.combinations(earlier, r) for r in range(k + 1)):
+        folder = base / f"{k}-{len(runs)}" / "assignments"
+        folder.mkdir(parents=True)
+        for other in earlier:
+            (folder / (other + ".glsl")).write_text(((stubs if other in subset else solutions) / (other + ".glsl")).read_text())
+        (folder / (name + ".glsl")).write_text((stubs / (name + ".glsl")).read_text())
+        tests, _ = run_assignment(name, folder)
+        runs.append({"assignment": name, "stubs": list(subset), "tests": [asdict(t) for t in tests]})
+print(json.dumps(runs))
+"""
+
+
+def test_no_stub_scores_a_point_whatever_earlier_files_are_done(student_release, tmp_path):
+    from framework.grading.runner import mark_blocked, report
+    from framework.grading.worker import TestResult
+    from framework.layout import COURSE_ASSIGNMENTS
+    run = subprocess.run([sys.executable, "-c", WALK, str(tmp_path), str(SOLUTIONS_DIR)], cwd=student_release,
+                         capture_output=True, text=True, timeout=600, env={**os.environ, "PYTHONPATH": str(student_release)})
+    assert run.returncode == 0, run.stderr[-3000:]
+    runs = json.loads(run.stdout)
+    assert len(runs) == 2 ** len(COURSE_ASSIGNMENTS) - 1
+    # A stub fails its own tests in every case (checked here in the handout's order, so the
+    # earlier stubs of a case are known to fail when its later one is graded): the failing
+    # files of a case are at least its stubs, and blocking more can only take points away.
+    scored = []
+    for entry in runs:
+        spec = load_spec(entry["assignment"]).public()
+        graded = report(spec, [TestResult(**t) for t in entry["tests"]], 0.0, "")
+        mark_blocked([graded], set(entry["stubs"]))
+        if graded.score != 0 or all(t.status == "passed" for t in graded.tests):
+            scored.append((entry["assignment"], entry["stubs"], graded.score))
+    assert scored == []
+
+
+def test_a_test_that_passes_beside_a_failing_earlier_file_is_blocked_too(student_release, tmp_path):
+    """The textbook discriminant fails ray_sphere's far-camera test, and draws the terrain's
+    scenes right: those pass, yet with a ray_sphere that fails its own tests they are blocked
+    (no points), as a stub's would be."""
+    folder = submission(tmp_path / "assignments", ["camera", "ray_sphere", "terrain"])
+    naive = (folder / "ray_sphere.glsl").read_text().replace(
+        "float discriminant = radius * radius - dot(closest, closest);",
+        "float discriminant = b * b - (dot(origin, origin) - radius * radius);")
+    assert naive != (folder / "ray_sphere.glsl").read_text()
+    (folder / "ray_sphere.glsl").write_text(naive)
+    graded = grade_in(student_release, folder, "terrain", tmp_path / "grade.json")
+    scenes = [t for t in graded["tests"] if t["name"].startswith("scene:")]
+    probes = [t for t in graded["tests"] if not t["name"].startswith("scene:")]
+    assert scenes and all(t["status"] == "blocked" and t["blocked_by"] == "ray_sphere" for t in scenes)
+    assert all("this test passes" in t["output"] and t["score"] == 0 for t in scenes)
+    assert probes and all(t["status"] == "passed" for t in probes)
+    assert graded["score"] == sum(t["max_score"] for t in probes)
+
+
+def test_a_step_in_world_units_is_told_in_the_release_too(student_release, tmp_path):
+    """The handout's reader who writes ds in world units: the first test that fails says the
+    values are a constant factor off, by T, with the unit to fix."""
+    folder = submission(tmp_path / "assignments", ["camera", "ray_sphere", "terrain", "scattering_slow"])
+    text = (folder / "scattering_slow.glsl").read_text()
+    assert text.count("    sum *= step / atmosphere_thickness();") == 1
+    (folder / "scattering_slow.glsl").write_text(text.replace("    sum *= step / atmosphere_thickness();",
+                                                              "    sum *= step;"))
+    graded = grade_in(student_release, folder, "scattering_slow", tmp_path / "grade.json")
+    first = next(t for t in sorted(graded["tests"], key=lambda t: int(t["number"].split(".")[1]))
+                 if t["status"] != "passed")
+    assert "A constant factor: every case is 0.25 times the expected value (4 times too small)" in first["output"]
+    assert "The factor is T = 0.25" in first["output"] and "world units" in first["output"]
