@@ -113,8 +113,8 @@ class ScatteringTables:
         uniforms = {"u_scattering_table": SCATTERING_TABLE_UNIT, **table_uniforms(scene, self.size)}
         set_uniforms(program, uniforms)
         if reads_camera_table(scene, method):
-            self._last_bind = (scene, table)
-            self._draw_slice(scene, table).use(SLICE_UNIT)
+            self._last_bind = (scene, table, self.programs.get("precomputed_camera.frag"))
+            self._draw_slice(*self._last_bind).use(SLICE_UNIT)
             set_uniforms(program, {"u_camera_table": SLICE_UNIT})
         else:
             self._last_bind = None
@@ -129,8 +129,8 @@ class ScatteringTables:
         self._draw_slice(*self._last_bind)
         return True
 
-    def _draw_slice(self, scene: Scene, table: moderngl.Texture3D) -> moderngl.Texture:
-        """The camera's slice (nu x mu texels) of `table`, drawn for the scene's camera."""
+    def _draw_slice(self, scene: Scene, table: moderngl.Texture3D, program: moderngl.Program) -> moderngl.Texture:
+        """The camera's slice (nu x mu texels) of `table`, drawn by `program` for the scene's camera."""
         size = self.size
         if self._slice is None or self._slice[0] != size:
             if self._slice is not None:
@@ -141,7 +141,6 @@ class ScatteringTables:
             texture.repeat_x = texture.repeat_y = False
             self._slice = (size, texture, self.ctx.framebuffer(color_attachments=[texture]))
         _, texture, framebuffer = self._slice
-        program = self.programs.get("precomputed_camera.frag")
         a = scene.atmosphere
         table.use(SCATTERING_TABLE_UNIT)
         set_uniforms(program, {"u_scattering_table": SCATTERING_TABLE_UNIT,

@@ -155,18 +155,49 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
     return defines
 
 
+def _stamps(paths) -> tuple:
+    """(path, mtime, size) of each path: what an assembled source depends on."""
+    stamps = []
+    for path in paths:
+        try:
+            stat = path.stat()
+        except OSError:
+            stamps.append((path, None, None))
+            continue
+        stamps.append((path, stat.st_mtime_ns, stat.st_size))
+    return tuple(stamps)
+
+
 class ProgramCache:
-    """Compiled programs keyed by their assembled source, so an edited file recompiles."""
+    """Compiled programs keyed by their assembled source, so an edited file recompiles; and
+    the assembled sources keyed by the request (file, defines, aliases), so that a program
+    specialised per frame costs no assembly while no file it reads, and no folder it was
+    looked up in, has changed (a file added to a folder may shadow one it read)."""
 
     def __init__(self, ctx: moderngl.Context, loader: ShaderLoader):
         self.ctx = ctx
         self.loader = loader
         self._programs: dict[tuple[str, str], moderngl.Program] = {}
+        self._sources: dict[tuple, tuple[object, tuple]] = {}
+
+    def _source(self, name: str, defines: dict[str, int] | None = None,
+                aliases: dict[str, str] | None = None):
+        """loader.load(name, defines, aliases), assembled again only where a file it depends
+        on changed."""
+        key = (name, tuple(sorted((defines or {}).items())), tuple(sorted((aliases or {}).items())))
+        cached = self._sources.get(key)
+        if cached is not None and _stamps(p for p, _, _ in cached[1]) == cached[1]:
+            return cached[0]
+        source = self.loader.load(name, defines, aliases)
+        folders = dict.fromkeys(root.path for root in self.loader.roots)
+        folders.update(dict.fromkeys(path.parent for path in source.files))
+        self._sources[key] = (source, _stamps([*source.files, *folders]))
+        return source
 
     def get(self, fragment: str, defines: dict[str, int] | None = None,
             aliases: dict[str, str] | None = None) -> moderngl.Program:
         """The program of fragment shader file `fragment` with the full-screen vertex shader."""
-        return self._compiled(self.loader.load(fragment, defines, aliases))
+        return self._compiled(self._source(fragment, defines, aliases))
 
     def get_text(self, fragment_text: str, label: str,
                  defines: dict[str, int] | None = None) -> moderngl.Program:
@@ -174,7 +205,7 @@ class ProgramCache:
         return self._compiled(self.loader.load_text(fragment_text, label, defines))
 
     def _compiled(self, fragment_source) -> moderngl.Program:
-        vertex_source = self.loader.load("fullscreen.vert")
+        vertex_source = self._source("fullscreen.vert")
         key = (vertex_source.text, fragment_source.text)
         if key not in self._programs:
             self._programs[key] = compile_program(self.ctx, vertex_source, fragment_source)
@@ -185,8 +216,8 @@ class ProgramCache:
 
     def scene_source(self, scene: Scene, method: Method, aspect: float | None = None):
         """The assembled render.frag for the scene, the method and the image aspect."""
-        return self.loader.load("render.frag", scene_defines(scene, method, aspect, self.specialise),
-                                {"SCATTERING": method_info(method.name).scattering_file})
+        return self._source("render.frag", scene_defines(scene, method, aspect, self.specialise),
+                            {"SCATTERING": method_info(method.name).scattering_file})
 
     def scene_program(self, scene: Scene, method: Method, aspect: float | None = None) -> moderngl.Program:
         return self._compiled(self.scene_source(scene, method, aspect))

@@ -136,6 +136,7 @@ class SkyView:
         self._last_bind: tuple | None = None      # what bind_with drew last, for redraw()
         self.whole_table = False                   # True: draw every texel, not the view's only
         self.last_extent: tuple[int, int, int, int] | None = None   # the texels drawn last
+        self._extent: tuple | None = None          # the last view's extent, by what decides it
 
     def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
         """Render the table for the scene's camera (with the optical-depth table bound at
@@ -176,7 +177,10 @@ class SkyView:
         if self.whole_table or "u_resolution" not in program:
             return None
         width, height = program["u_resolution"].value
-        self.last_extent = view_extent(scene, width / height, self.size)
+        key = (scene.camera, scene.sun, scene.planet.radius, scene.atmosphere.radius, width / height)
+        if self._extent is None or self._extent[0] != key:
+            self._extent = (key, view_extent(scene, width / height, self.size))
+        self.last_extent = self._extent[1]
         return self.last_extent
 
     def redraw(self) -> bool:

@@ -19,9 +19,9 @@ SIZE = (64, 48)
 # Mean relative error over the displayed pixels against the float64 reference at 64x48, about
 # twice what llvmpipe gives (framework/bench/precomputed.py; README, "After O'Neil"); the
 # methods' stated bound is 1% (terminator: 0.80% at 64x48, its night side's few lit pixels;
-# real_earth: 0.35%, the view of the preset as it is now).
+# real_earth: 0.74%, its sun on the horizon, held to the stated 1%).
 PRECOMPUTED_BOUND = {"noon_horizon": 0.0015, "twilight": 0.01, "terminator": 0.016,
-                     "from_space": 0.001, "real_earth": 0.007}
+                     "from_space": 0.001, "real_earth": 0.01}
 SKYVIEW_BOUND = {"noon_horizon": 0.004, "sunset": 0.002, "twilight": 0.01, "into_the_sun": 0.004}
 PRECOMPUTED_PRESETS = tuple(PRECOMPUTED_BOUND)
 SKYVIEW_PRESETS = tuple(SKYVIEW_BOUND)

@@ -7,8 +7,10 @@ Errors: every preset at --size (the float64 reference is rendered once per prese
 size against error and build time: a few sizes of the precomputed table. Frame times: 512x512
 and 1280x720 on four presets, the methods drawn round robin in one process, each frame timed
 from glFinish to glFinish; the precomputed table is built before the timed frames, the
-sky-view table is part of every frame (it is rendered per frame). The floor is the same
-program with no in-scattering at all (shaders/no_scattering.glsl): what no method can save.
+sky-view table and the precomputed table's slice at the camera are part of every frame (they
+are drawn per frame). The floor is the same program with no in-scattering and no view
+transmittance (shaders/no_scattering.glsl): what no method can save. The frame's parts are
+measured by `atmos bench --profile` (framework/bench/profile.py).
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from ..methods import method_info
 from ..metrics import compare
 from ..programs import scene_defines
 from ..precomputed import BUILD_SAMPLES, DEFAULT_TABLE, TableSize
-from ..renderer import Renderer
+from ..renderer import TABLE_UNIT, Renderer
 from ..scene import Method, preset, preset_names
 from ..skyview import path as skyview_path
 from ..uniforms import scene_uniforms, set_uniforms
@@ -99,7 +101,8 @@ class RoundRobin:
         if method is None:
             program = self.floor_program(scene)
             set_uniforms(program, scene_uniforms(scene, BASELINE, *self.size))
-            set_uniforms(program, {"u_viewport_origin": (0.0, 0.0)})
+            set_uniforms(program, {"u_viewport_origin": (0.0, 0.0), "u_optical_depth_table": TABLE_UNIT})
+            r.tables.get(scene, BASELINE.table_size).use(TABLE_UNIT)     # the sunlight at the surface
             return self.timed_draw(program)
         program = r.programs.scene_program(scene, method, self.size[0] / self.size[1])
         set_uniforms(program, scene_uniforms(scene, method, *self.size))

@@ -1,0 +1,470 @@
+"""`atmos bench --profile`: where a frame of the table methods goes, part by part.
+
+    atmos bench --profile [--size 512x512] [--frames 5] [--scenes ...] [--out FILE]
+
+Each part is the difference between two variants of the program, every variant compiled from
+the method's own assembled source with one change and its output kept alive (a read replaced
+by a value made from its coordinates, not by a constant, so the compiler cannot drop the
+arithmetic that leads to it):
+
+- raster: a program that writes a value of gl_FragCoord alone;
+- camera and spheres: the floor (shaders/no_scattering.glsl) without the terrain;
+- terrain: the floor with the sunlight at the surface set to 1, less the camera and spheres;
+- sunlight read: the floor less that: one optical-depth read at the surface;
+- floor: everything but the in-scattering and the view transmittance;
+- per-frame pass: the table the method draws every frame (the sky-view table, the
+  precomputed table's slice at the camera), timed alone;
+- scattering-table reads: the frame with every read of the method's own tables replaced;
+- optical-depth reads: the same for the D(h, mu) table, the sunlight's read included;
+- arithmetic: the frame with every read replaced and the work no pixel takes left out,
+  less the floor's terrain step;
+- work no pixel takes: the loops that no pixel of render.frag enters (a segment ending in the
+  air), left out; beside it what the same work would cost as a branch (llvmpipe runs the
+  straight-line code of a branch for every pixel), and what the other path of the method (the
+  other kind of camera) would cost compiled into the same program behind a uniform;
+- display pass: the window's display transform (framework/demo/display.py) of the image.
+
+Every variant of a preset is drawn round robin in one process, `frames` rounds, each frame
+timed from glFinish to glFinish at the given size into an RGBA32F target; a part is the
+difference of the medians, so it can come out slightly negative where it is nothing. The
+slow integral at N = 8, M = 4 is timed in the same rounds, for the ratios. Writes
+framework/bench/results/profile.md on llvmpipe, and profile-<renderer>.md on any other driver
+(a GPU), so each device keeps its own results.
+"""
+from __future__ import annotations
+
+import os
+import re
+import statistics
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import moderngl
+
+from ..gl_context import create_context, make_current, renderer_name
+from ..methods import method_info
+from ..programs import scene_defines
+from ..renderer import TABLE_UNIT, Renderer
+from ..scene import Method, Scene, preset
+from ..uniforms import scene_uniforms, set_uniforms
+from .timing import is_software_renderer, repeat_frame_passes
+
+RESULTS = Path(__file__).resolve().parent / "results"
+PRESETS = ("noon_horizon", "sunset", "twilight", "from_space")
+METHODS = (Method("precomputed"), Method("skyview"))
+BASELINE = Method("slow", view_samples=8, light_samples=4)
+SIZE = (512, 512)
+FRAMES = 7                     # rounds of every variant
+FLOOR_TARGET = 2.2             # a method's frame within this factor of the floor
+SPEED_TARGETS = {"precomputed": 3.5, "skyview": 3.0}    # faster than BASELINE by at least
+
+# The reads each kind of stand-in replaces: the methods' own tables, then the optical depths.
+SCATTERING_TABLES = ("u_camera_table", "u_top_table", "u_scattering_table", "u_skyview_table")
+OPTICAL_DEPTH_TABLES = ("u_optical_depth_table",)
+STAND_IN = """
+// The profile's stand-in for a texture read: a value made from the coordinates alone.
+vec4 profile_stand_in(vec2 c) { return vec4(c, c.x * c.y, 1.0); }
+vec4 profile_stand_in(vec3 c) { return vec4(c, 1.0); }
+"""
+# A loop of 0 or 1 iterations (the shaders' way of holding work no pixel of render.frag takes).
+UNTAKEN_LOOP = re.compile(r"for \(int i = 0; i < \((?P<condition>[^;]*?) \? 1 : 0\); \+\+i\)")
+# The other path of each method, called where render.frag calls IN_SCATTERING: by whether the
+# frame reads the camera's table (CAMERA_TABLE).
+OTHER_PATH = {
+    ("precomputed", True): "in_scattering_precomputed_top(eye, dir, t0, t1, u_sun_dir, view_t)",
+    ("precomputed", False): "in_scattering_precomputed_camera(eye, dir, t0, t1, u_sun_dir, view_t)",
+    ("skyview", True): "in_scattering_lut(eye, dir, t0, t1, u_sun_dir, u_view_samples, view_t)",
+    ("skyview", False): "in_scattering_skyview_camera(eye, dir, t0, t1, u_sun_dir, view_t)",
+}
+BOTH_PATHS = """
+// The profile's program with both paths: the other one behind a uniform that is never 1.
+uniform int u_profile_other_path;
+vec3 profile_both_paths(vec3 eye, vec3 dir, float t0, float t1, out vec3 view_t) {{
+    if (u_profile_other_path == 1) {{
+        return {other};
+    }}
+    return IN_SCATTERING(eye, dir, t0, t1, view_t);
+}}
+#undef IN_SCATTERING
+#define IN_SCATTERING(eye, dir, t0, t1, view_t) profile_both_paths(eye, dir, t0, t1, view_t)
+"""
+ENTRY_MARK = "uniform vec2 u_viewport_origin;"     # render.frag's first line after the includes
+# The floor's sunlight at the surface (shaders/no_scattering.glsl).
+FLOOR_SUNLIGHT = "#define OPTICAL_DEPTH_TO_SUN(p) optical_depth_table(altitude(p), dot(normalize(p), u_sun_dir))"
+RASTER = """#version 330 core
+layout(location = 0) out vec4 radiance_out;
+void main() {
+    radiance_out = vec4(gl_FragCoord.xy * 1e-6, 0.0, 1.0);
+}
+"""
+OTHER_UNIT = 4       # texture unit of the other path's table in the both-paths variant
+
+
+class ProfileError(Exception):
+    """A variant that could not be made from the source (a shader no longer has the pattern)."""
+
+
+def _after_version(text: str, insert: str) -> str:
+    first, _, rest = text.partition("\n")
+    return f"{first}\n{insert}\n{rest}"
+
+
+def without_reads(text: str, samplers: tuple[str, ...]) -> str:
+    """`text` with every texture() read of the samplers replaced by the stand-in."""
+    changed = text
+    for sampler in samplers:
+        changed = changed.replace(f"texture({sampler},", "profile_stand_in(")
+    if changed == text:
+        raise ProfileError(f"no read of {', '.join(samplers)} in the program")
+    return _after_version(changed, STAND_IN) if "profile_stand_in" not in text else changed
+
+
+def untaken(text: str, form: str) -> str:
+    """The loops no pixel enters written as `form`: "left out" (if (false)) or "branch"."""
+    replacement = "if (false)" if form == "left out" else r"if (\g<condition>)"
+    changed, count = UNTAKEN_LOOP.subn(replacement, text)
+    if count == 0:
+        raise ProfileError("no loop of 0 or 1 iterations in the program")
+    return changed
+
+
+def both_paths(text: str, other: str) -> str:
+    """`text` with the method's other path compiled in behind u_profile_other_path."""
+    if ENTRY_MARK not in text:
+        raise ProfileError(f"render.frag's {ENTRY_MARK!r} not found")
+    return text.replace(ENTRY_MARK, BOTH_PATHS.format(other=other) + ENTRY_MARK, 1)
+
+
+def optional(make: Callable[[], str]) -> str | None:
+    """A variant's source, or None where the program has nothing of the kind to change."""
+    try:
+        return make()
+    except ProfileError:
+        return None
+
+
+def method_sources(text: str, method: Method, camera_table: bool) -> dict[str, str | None]:
+    """The variants of a method's program `text` (None: nothing of that kind in it)."""
+    reads_out = optional(lambda: without_reads(text, SCATTERING_TABLES))
+    no_reads = optional(lambda: without_reads(reads_out or text, OPTICAL_DEPTH_TABLES))
+    return {
+        "frame": text,
+        "no scattering-table reads": reads_out,
+        "no reads": no_reads,
+        "untaken left out": optional(lambda: untaken(text, "left out")),
+        "untaken as a branch": optional(lambda: untaken(text, "branch")),
+        "no reads, untaken left out": optional(lambda: untaken(no_reads, "left out")) if no_reads else None,
+        "both paths": both_paths(text, OTHER_PATH[(method.name, camera_table)]),
+    }
+
+
+@dataclass
+class Variant:
+    """A program to time: `bind()` sets it up outside the clock, `draw()` is the timed part."""
+    name: str
+    bind: Callable[[], None]
+    draw: Callable[[], None]
+    times: list[float] = field(default_factory=list)
+
+    @property
+    def ms(self) -> float:
+        return statistics.median(self.times)
+
+
+class Profiler:
+    """Builds the variants of a preset's frames and the floor's chain."""
+
+    def __init__(self, renderer: Renderer, size: tuple[int, int]):
+        self.renderer = renderer
+        self.ctx = renderer.ctx
+        self.size = size
+        self.target = self.ctx.framebuffer(color_attachments=[self.ctx.texture(size, 4, dtype="f4")])
+        self.display_target = self.ctx.framebuffer(color_attachments=[self.ctx.texture(size, 4)])
+        self.vertex = renderer.programs.loader.load("fullscreen.vert").text
+        self._programs: dict[str, moderngl.Program] = {}
+        self._vaos: dict[int, moderngl.VertexArray] = {}
+        self._spare = self.ctx.texture((8, 64), 4, dtype="f4")     # the other path's camera slice
+        self._display = None
+
+    @property
+    def aspect(self) -> float:
+        return self.size[0] / self.size[1]
+
+    def program(self, fragment: str) -> moderngl.Program:
+        if fragment not in self._programs:
+            self._programs[fragment] = self.ctx.program(vertex_shader=self.vertex, fragment_shader=fragment)
+        return self._programs[fragment]
+
+    def _draw(self, program: moderngl.Program) -> Callable[[], None]:
+        if program.glo not in self._vaos:
+            self._vaos[program.glo] = self.ctx.vertex_array(program, [])
+        vao = self._vaos[program.glo]
+
+        def draw():
+            self.target.use()
+            vao.render(moderngl.TRIANGLES, vertices=3)
+        return draw
+
+    def _uniforms(self, program, scene: Scene, method: Method) -> None:
+        set_uniforms(program, scene_uniforms(scene, method, *self.size))
+        set_uniforms(program, {"u_viewport_origin": (0.0, 0.0), "u_optical_depth_table": TABLE_UNIT,
+                               "u_profile_other_path": 0})
+
+    def scene_variant(self, name: str, scene: Scene, method: Method, text: str) -> Variant:
+        """`text` as the method's program, bound as Renderer.draw binds it (its per-frame pass
+        drawn outside the clock), with the other path's table where it has both paths."""
+        program = self.program(text)
+
+        def bind():
+            make_current(self.ctx)
+            self._uniforms(program, scene, method)
+            self.renderer.bind_table(program, scene, method)
+            self._bind_other_path(program, scene, method)
+        return Variant(name, bind, self._draw(program))
+
+    def _bind_other_path(self, program, scene: Scene, method: Method) -> None:
+        if "u_profile_other_path" not in program or method.name != "precomputed":
+            return         # the sky-view table and the D(h, mu) table are bound already
+        if scene_defines(scene, method).get("CAMERA_TABLE"):
+            self.renderer.pre_passes["precomputed"].top(scene, method.table_size).use(OTHER_UNIT)
+            set_uniforms(program, {"u_top_table": OTHER_UNIT})
+        else:
+            self._spare.use(OTHER_UNIT)
+            set_uniforms(program, {"u_camera_table": OTHER_UNIT})
+
+    def frame_pass(self, name: str, scene: Scene, method: Method, text: str) -> Variant:
+        """The method's per-frame pass alone: drawn again after the bind, inside the clock."""
+        program = self.program(text)
+
+        def bind():
+            make_current(self.ctx)
+            self._uniforms(program, scene, method)
+            self.renderer.bind_table(program, scene, method)
+        return Variant(name, bind, lambda: repeat_frame_passes(self.renderer, method))
+
+    def method_variants(self, scene: Scene, method: Method) -> dict[str, Variant]:
+        text = self.renderer.programs.scene_source(scene, method, self.aspect).text
+        camera = bool(scene_defines(scene, method, self.aspect).get("CAMERA_TABLE"))
+        variants = {name: self.scene_variant(f"{method.name}: {name}", scene, method, source)
+                    for name, source in method_sources(text, method, camera).items() if source is not None}
+        variants["per-frame pass"] = self.frame_pass(f"{method.name}: per-frame pass", scene, method, text)
+        return variants
+
+    def floor_sources(self, scene: Scene) -> dict[str, str]:
+        """The floor's chain: raster, camera and spheres, terrain (no sunlight read), floor."""
+        defines = scene_defines(scene, BASELINE, self.aspect)
+        defines.pop(method_info(BASELINE.name).define)
+        loader = self.renderer.programs.loader
+        floor = loader.load("render.frag", defines, {"SCATTERING": "no_scattering.glsl"}).text
+        sky = {k: v for k, v in defines.items() if k != "HAS_TERRAIN"}
+        spheres = loader.load("render.frag", sky, {"SCATTERING": "no_scattering.glsl"}).text
+        if floor.count(FLOOR_SUNLIGHT) != 1:
+            raise ProfileError(f"no_scattering.glsl's {FLOOR_SUNLIGHT!r} not found")
+        terrain = floor.replace(FLOOR_SUNLIGHT, "#define OPTICAL_DEPTH_TO_SUN(p) 0.0")
+        return {"raster": RASTER, "camera and spheres": spheres, "terrain": terrain, "floor": floor}
+
+    def floor_variants(self, scene: Scene) -> dict[str, Variant]:
+        variants = {}
+        for name, text in self.floor_sources(scene).items():
+            program = self.program(text)
+
+            def bind(program=program):
+                make_current(self.ctx)
+                self._uniforms(program, scene, BASELINE)
+                self.renderer.tables.get(scene, BASELINE.table_size).use(TABLE_UNIT)
+            variants[name] = Variant(f"floor: {name}", bind, self._draw(program))
+        return variants
+
+    def display_variant(self, scene: Scene) -> Variant:
+        from ..demo.display import DisplayPass
+        if self._display is None:
+            self._display = DisplayPass(self.ctx)
+        texture = self.target.color_attachments[0]
+        return Variant("display pass", lambda: make_current(self.ctx),
+                       lambda: self._display.draw(texture, texture, "single", scene.exposure,
+                                                  self.display_target))
+
+    def baseline_variant(self, scene: Scene) -> Variant:
+        text = self.renderer.programs.scene_source(scene, BASELINE, self.aspect).text
+        return self.scene_variant(BASELINE.label, scene, BASELINE, text)
+
+
+def time_round_robin(ctx: moderngl.Context, variants: list[Variant], frames: int) -> None:
+    """Warm up every variant once (JIT compile, tables built), then `frames` rounds of one
+    frame each, glFinish to glFinish."""
+    for v in variants:
+        v.bind()
+        v.draw()
+    ctx.finish()
+    for _ in range(frames):
+        for v in variants:
+            v.bind()
+            ctx.finish()
+            started = time.perf_counter()
+            v.draw()
+            ctx.finish()
+            v.times.append((time.perf_counter() - started) * 1e3)
+
+
+@dataclass(frozen=True)
+class MethodProfile:
+    """One method's frame on one preset, in ms (None: nothing of that kind in its program)."""
+    preset: str
+    method: str
+    path: str
+    frame: float                 # the per-frame pass plus the scene pass
+    scene_pass: float
+    frame_pass: float
+    scattering_reads: float | None
+    optical_depth_reads: float | None
+    arithmetic: float
+    untaken: float | None
+    untaken_as_branch: float | None
+    other_path: float
+    floor: float
+    baseline: float
+
+    @property
+    def over_floor(self) -> float:
+        return self.frame / self.floor
+
+    @property
+    def speed_up(self) -> float:
+        return self.baseline / self.frame
+
+
+@dataclass(frozen=True)
+class FloorProfile:
+    preset: str
+    raster: float
+    camera_and_spheres: float
+    terrain: float
+    sunlight_read: float
+    floor: float
+    display: float
+
+
+def _difference(variants: dict[str, Variant], a: str, b: str) -> float | None:
+    if a not in variants or b not in variants:
+        return None
+    return variants[a].ms - variants[b].ms
+
+
+def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple[FloorProfile, list[MethodProfile]]:
+    """Every variant of the preset's frames, round robin, and the parts they give."""
+    scene = preset(name)
+    floor = profiler.floor_variants(scene)
+    display = profiler.display_variant(scene)
+    baseline = profiler.baseline_variant(scene)
+    per_method = {m.name: profiler.method_variants(scene, m) for m in methods}
+    every = [*floor.values(), display, baseline] + [v for vs in per_method.values() for v in vs.values()]
+    time_round_robin(profiler.ctx, every, frames)
+    f = {k: v.ms for k, v in floor.items()}
+    floors = FloorProfile(name, f["raster"], f["camera and spheres"] - f["raster"],
+                          f["terrain"] - f["camera and spheres"], f["floor"] - f["terrain"], f["floor"],
+                          display.ms)
+    rows = []
+    for method in methods:
+        v = per_method[method.name]
+        camera = bool(scene_defines(scene, method, profiler.aspect).get("CAMERA_TABLE"))
+        path = {("precomputed", True): "camera's slice", ("precomputed", False): "top slice",
+                ("skyview", True): "sky-view table", ("skyview", False): "ray march"}.get(
+                    (method.name, camera), "")
+        reads_out = "no reads, untaken left out" if "no reads, untaken left out" in v else "no reads"
+        scattering = _difference(v, "frame", "no scattering-table reads")
+        depth = _difference(v, "no scattering-table reads", "no reads") if scattering is not None \
+            else _difference(v, "frame", "no reads")
+        rows.append(MethodProfile(
+            name, method.name, path, v["per-frame pass"].ms + v["frame"].ms, v["frame"].ms,
+            v["per-frame pass"].ms, scattering, depth, v[reads_out].ms - f["terrain"],
+            _difference(v, "frame", "untaken left out"),
+            _difference(v, "untaken as a branch", "untaken left out"),
+            v["both paths"].ms - v["frame"].ms, f["floor"], baseline.ms))
+    return floors, rows
+
+
+def _ms(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
+
+
+def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str, size, frames: int,
+             seconds: float) -> list[str]:
+    w, h = size
+    lines = [f"# atmos bench --profile: where a frame goes ({w}x{h})", "",
+             f"- machine: {machine}",
+             f"- {frames} rounds of every variant of a preset, round robin in one process, each frame "
+             f"timed glFinish to glFinish into an RGBA32F target; medians in ms; a part is the difference "
+             f"of two variants' medians (framework/bench/profile.py says which), so a part that is nothing "
+             f"can come out slightly negative. Absolute times move with the machine's load: compare ratios "
+             f"within this run.",
+             f"- run time {seconds:.0f} s", "",
+             "## The floor: what every method pays", "",
+             "| preset | raster and write | camera and spheres | terrain | sunlight read | floor | display pass |",
+             "|---|---|---|---|---|---|---|"]
+    for f in floors:
+        lines.append(f"| {f.preset} | {f.raster:.2f} | {f.camera_and_spheres:.2f} | {f.terrain:.2f} | "
+                     f"{f.sunlight_read:.2f} | {f.floor:.2f} | {f.display:.2f} |")
+    lines += ["", "## The table methods' frames", "",
+              f"Targets: precomputed at least {SPEED_TARGETS['precomputed']:g}x faster than "
+              f"{BASELINE.label} and skyview {SPEED_TARGETS['skyview']:g}x (on the ground presets), "
+              f"each within {FLOOR_TARGET:g}x of the floor. Other path: what the program would cost "
+              f"with the method's other path compiled in behind a uniform, as one program for every "
+              f"camera would hold.", "",
+              "| preset | method (path) | frame | per-frame pass | scene pass | scattering-table reads | "
+              "optical-depth reads | arithmetic | untaken (loops) | untaken as a branch | other path | "
+              f"floor | frame / floor | {BASELINE.label} | speed-up |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r.preset} | {r.method} ({r.path}) | {r.frame:.2f} | {r.frame_pass:.2f} | "
+                     f"{r.scene_pass:.2f} | {_ms(r.scattering_reads)} | {_ms(r.optical_depth_reads)} | "
+                     f"{r.arithmetic:.2f} | {_ms(r.untaken)} | {_ms(r.untaken_as_branch)} | "
+                     f"{r.other_path:+.2f} | {r.floor:.2f} | {r.over_floor:.2f}x | {r.baseline:.2f} | "
+                     f"{r.speed_up:.2f}x |")
+    return lines
+
+
+def results_name(gl_renderer: str) -> str:
+    """profile.md on llvmpipe (the course's driver), else profile-<renderer>.md, so that the
+    results of each device are kept side by side."""
+    if "llvmpipe" in gl_renderer.lower():
+        return "profile.md"
+    slug = re.sub(r"[^a-z0-9]+", "-", gl_renderer.lower()).strip("-")[:60]
+    return f"profile-{slug or 'unknown'}.md"
+
+
+def run_profile(presets=PRESETS, size=SIZE, frames: int = FRAMES, folder: Path = RESULTS,
+                methods=METHODS, log=print, ctx=None) -> Path:
+    """Profile every preset and write the Markdown into `folder` (its name from the GL
+    renderer, results_name); returns the file written."""
+    started = time.perf_counter()
+    own = ctx is None
+    ctx = create_context() if own else ctx
+    make_current(ctx)
+    try:
+        profiler = Profiler(Renderer(ctx), tuple(size))
+        clock = "" if is_software_renderer(ctx) else " (a GPU: the wall clock includes the driver's submission)"
+        load = f", load average {os.getloadavg()[0]:.1f} at start" if hasattr(os, "getloadavg") else ""
+        machine = f"{renderer_name(ctx)}; {os.cpu_count()} cores{load}{clock}"
+        log(f"atmos bench --profile: {machine}")
+        floors, rows = [], []
+        for name in presets:
+            floor, method_rows = profile_preset(profiler, name, methods, frames)
+            floors.append(floor)
+            rows += method_rows
+            log(f"  {name}: floor {floor.floor:.2f} ms; " + "; ".join(
+                f"{r.method} {r.frame:.2f} ms ({r.over_floor:.2f}x floor, {r.speed_up:.2f}x faster than "
+                f"{BASELINE.label})" for r in method_rows))
+        path = Path(folder) / results_name(ctx.info["GL_RENDERER"])
+    finally:
+        if own:
+            ctx.release()
+    lines = markdown(floors, rows, machine, size, frames, time.perf_counter() - started)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    log("")
+    for line in lines:
+        log(line)
+    log(f"\nwrote {path}")
+    return path

@@ -1,0 +1,165 @@
+"""The frame profile (atmos bench --profile) and the per-frame programs it measures: every
+variant is the program with one change, the work it calls untaken is taken by no pixel, and
+the parts of the table the frame draws are the parts its pixels read."""
+import math
+
+import numpy as np
+import pytest
+
+from framework.bench import profile
+from framework.bench.profile import (OPTICAL_DEPTH_TABLES, SCATTERING_TABLES, Profiler, ProfileError,
+                                     both_paths, method_sources, results_name, untaken, without_reads)
+from framework.programs import ProgramCache, reads_camera_table, scene_defines
+from framework.scene import Method, preset
+from framework.skyview import TABLE_PATH, path, view_extent
+
+SIZE = (40, 30)
+
+
+def _image(profiler: Profiler, variant) -> np.ndarray:
+    variant.bind()
+    variant.draw()
+    data = profiler.target.read(components=4, dtype="f4")
+    return np.frombuffer(data, np.float32).reshape(SIZE[1], SIZE[0], 4)
+
+
+@pytest.fixture(scope="module")
+def profiler(solution_renderer):
+    return Profiler(solution_renderer, SIZE)
+
+
+CASES = [("noon_horizon", "precomputed"), ("from_space", "precomputed"),
+         ("sunset", "skyview"), ("from_space", "skyview")]
+
+
+@pytest.mark.parametrize("name,method", CASES)
+def test_work_no_pixel_takes_changes_no_pixel(profiler, name, method):
+    """Leaving the loops no pixel enters out, writing them as branches, or compiling the other
+    path in behind a uniform gives the frame's image bit for bit: none of that work is taken."""
+    scene = preset(name)
+    variants = profiler.method_variants(scene, Method(method))
+    frame = _image(profiler, variants["frame"])
+    assert np.isfinite(frame).all() and frame[..., :3].max() > 0.0
+    for kind in ("untaken left out", "untaken as a branch", "both paths"):
+        if kind in variants:
+            np.testing.assert_array_equal(_image(profiler, variants[kind]), frame, err_msg=kind)
+    # The reads the stand-ins replace are the picture's: without them it changes.
+    assert not np.array_equal(_image(profiler, variants["no reads"]), frame)
+
+
+def test_each_path_has_a_loop_the_profile_can_find(solution_renderer):
+    for name, method in CASES:
+        scene, m = preset(name), Method(method)
+        text = solution_renderer.programs.scene_source(scene, m, 1.0).text
+        sources = method_sources(text, m, reads_camera_table(scene, m))
+        assert sources["untaken left out"] is not None and "if (false)" in sources["untaken left out"]
+        assert sources["no scattering-table reads"].count("profile_stand_in(") >= 1
+        assert sources["no reads"].count("profile_stand_in(") > sources["no scattering-table reads"].count(
+            "profile_stand_in(")
+        assert "u_profile_other_path" in sources["both paths"]
+
+
+def test_variant_edits_by_hand():
+    loop = "x; for (int i = 0; i < (a > b ? 1 : 0); ++i) { y(); }"
+    assert untaken(loop, "left out") == "x; if (false) { y(); }"
+    assert untaken(loop, "branch") == "x; if (a > b) { y(); }"
+    with pytest.raises(ProfileError, match="no loop"):
+        untaken("for (int i = 0; i < n; ++i) {}", "branch")
+    text = "#version 330 core\nvec4 v = texture(u_top_table, c) + texture(u_optical_depth_table, d);\n"
+    edited = without_reads(text, SCATTERING_TABLES)
+    assert edited.startswith("#version 330 core\n") and "profile_stand_in( c)" in edited
+    assert "texture(u_optical_depth_table, d)" in edited
+    both = without_reads(edited, OPTICAL_DEPTH_TABLES)
+    assert both.count("vec4 profile_stand_in(vec2 c)") == 1 and "texture(" not in both.split("\n", 4)[-1]
+    with pytest.raises(ProfileError, match="no read of u_skyview_table"):
+        without_reads("#version 330 core\nfloat x;\n", ("u_skyview_table",))
+    with pytest.raises(ProfileError, match="u_viewport_origin"):
+        both_paths("void main() {}", "f()")
+
+
+def test_results_are_named_by_the_device():
+    assert results_name("llvmpipe (LLVM 15.0.6, 256 bits)") == "profile.md"
+    assert results_name("NVIDIA H100 80GB HBM3/PCIe/SSE2") == "profile-nvidia-h100-80gb-hbm3-pcie-sse2.md"
+    assert results_name("???") == "profile-unknown.md"
+
+
+def test_profile_writes_a_row_per_method_and_preset(ctx, tmp_path):
+    lines = []
+    written = profile.run_profile(("sunset", "from_space"), (24, 16), 1, tmp_path, log=lines.append, ctx=ctx)
+    assert written == tmp_path / "profile.md"
+    text = written.read_text()
+    for row in ("| sunset | precomputed (camera's slice) |", "| sunset | skyview (sky-view table) |",
+                "| from_space | precomputed (top slice) |", "| from_space | skyview (ray march) |"):
+        assert row in text
+    floor_rows = [l for l in text.splitlines() if l.startswith("| sunset | ") and l.count("|") == 8]
+    assert len(floor_rows) == 1
+    values = [float(v) for v in floor_rows[0].strip("|").split("|")[1:]]
+    assert all(math.isfinite(v) for v in values) and values[4] > 0.0       # the floor's time
+
+
+def test_cli_profile_refuses_an_unknown_preset_in_one_line(capsys):
+    from framework.cli import main
+    assert main(["bench", "--profile", "--scenes", "nowhere"]) != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nowhere" in err[0]
+
+
+def test_camera_table_is_a_program_of_its_own_per_path():
+    """CAMERA_TABLE by the camera's altitude: the precomputed slice inside the atmosphere, the
+    sky-view table up to 0.9 T; in space neither (the other path's program)."""
+    low = preset("noon_horizon")
+    assert scene_defines(low, Method("precomputed")).get("CAMERA_TABLE") == 1
+    assert scene_defines(low, Method("skyview")).get("CAMERA_TABLE") == 1
+    assert "CAMERA_TABLE" not in scene_defines(low, Method("lut"))
+    high = low.with_camera(position=(0.0, low.planet.radius + 0.95 * low.thickness, 0.0))
+    assert scene_defines(high, Method("precomputed")).get("CAMERA_TABLE") == 1
+    assert "CAMERA_TABLE" not in scene_defines(high, Method("skyview"))
+    space = preset("from_space")
+    assert "CAMERA_TABLE" not in scene_defines(space, Method("precomputed"))
+    # Chosen with or without specialising: it is a path, not a feature.
+    assert scene_defines(low, Method("precomputed"), specialise=False).get("CAMERA_TABLE") == 1
+
+
+def test_programs_are_cached_by_their_defines_until_a_file_changes(ctx, tmp_path):
+    from framework.programs import source_roots
+    from framework.shader_source import ShaderLoader
+    source = tmp_path / "student"
+    source.mkdir()
+    cache = ProgramCache(ctx, ShaderLoader(source_roots(source)))
+    scene, method = preset("noon_horizon"), Method("slow", 2, 2)
+    first = cache.scene_source(scene, method, 1.0)
+    assert cache.scene_source(scene, method, 1.0) is first               # not assembled again
+    # A file added to the submission's folder shadows the solution's: assembled again.
+    camera = "vec3 camera_ray(vec2 p, vec2 r, vec3 f, vec3 u, float fov) { return f; }\n"
+    (source / "camera.glsl").write_text(camera)
+    second = cache.scene_source(scene, method, 1.0)
+    assert second is not first and "return f;" in second.text
+    (source / "camera.glsl").write_text(camera.replace("return f;", "return -f;"))
+    assert "return -f;" in cache.scene_source(scene, method, 1.0).text
+
+
+@pytest.mark.parametrize("name", ["noon_horizon", "sunset", "into_the_sun", "grazing"])
+def test_skyview_table_is_drawn_only_where_the_view_reads_it(solution_renderer, name):
+    """The sky-view pass draws the texels view_extent names; the rest of the table is left as
+    it was (here: 1e30 everywhere), and the image is the whole table's, bit for bit."""
+    scene = preset(name)
+    assert path(scene) == TABLE_PATH
+    sky = solution_renderer.pre_passes["skyview"]
+    for width, height in ((40, 30), (30, 40)):
+        sky.whole_table = True
+        whole = solution_renderer.render(scene, Method("skyview"), width, height).hdr
+        sky.whole_table = False
+        sky.table()
+        sky._framebuffer.clear(1e30, 1e30, 1e30, 1e30)
+        part = solution_renderer.render(scene, Method("skyview"), width, height).hdr
+        np.testing.assert_array_equal(part, whole)
+        x, y, w, h = sky.last_extent
+        assert sky.last_extent == view_extent(scene, width / height)
+        assert 0 < w * h < 0.8 * sky.size[0] * sky.size[1] or name == "grazing"
+
+
+def test_view_extent_of_a_view_with_the_zenith_covers_every_azimuth():
+    scene = preset("noon_horizon").with_camera(position=(0.0, 10.002, 0.0), forward=(0.0, 1.0, 0.0),
+                                               up=(0.0, 0.0, -1.0), fov_y=40.0)
+    x, y, w, h = view_extent(scene, 1.0)
+    assert (x, w) == (0, 192) and y + h == 108            # the top rows (the zenith) and all columns
