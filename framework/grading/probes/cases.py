@@ -172,8 +172,47 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
     float64 reference (or `model`). The limb rays are drawn in another world than the
     course's (another_world)."""
     scene = scene or (another_world() if limb else preset("noon_horizon"))
-    n = 40
-    eye, d, sun, t_start, t_end = view_rays(rng, scene, n, shadowed, aligned, limb)
+    probe_set = in_scattering_on_rays(scene, view_rays(rng, scene, 40, shadowed, aligned, limb), function, output,
+                                      includes, samples, light_samples, model)
+    return dataclasses.replace(probe_set, note=ANOTHER_WORLD_NOTE if limb else "")
+
+
+# Where level_rays_under_a_low_sun tells swapped counts apart best (measured on the solutions
+# and on swapped ones, under five seeds): just above the ground, under a sun a few degrees up.
+LEVEL_ALTITUDES = (0.02, 0.1)
+LOW_SUN_DEG = (2.0, 10.0)
+
+
+def level_rays_under_a_low_sun(rng, scene: Scene, n: int, altitudes: tuple[float, float],
+                               sun_elevations_deg: tuple[float, float]):
+    """Short view segments (2% to 10% of T) along the local horizontal from points at
+    `altitudes` (fractions of T), under a sun `sun_elevations_deg` above their horizon, in
+    sunlight all along (rows as view_rays gives them): the integrand along such a segment is
+    nearly linear, so any outer rule is exact with two samples, while each sample's light
+    crosses a long, low stretch of air that the inner sums need many samples for."""
+    cameras, dirs, suns, lengths = [], [], [], []
+    while len(cameras) < n:
+        up = unit_vectors(rng, 1)[0]
+        eye = up * (scene.planet.radius + rng.uniform(*altitudes) * scene.thickness)
+        level = unit_vectors(rng, 2)
+        level -= np.outer(level @ up, up)
+        level /= np.linalg.norm(level, axis=1, keepdims=True)
+        elevation = np.radians(rng.uniform(*sun_elevations_deg))
+        sun = np.sin(elevation) * up + np.cos(elevation) * level[1]
+        length = rng.uniform(0.02, 0.1) * scene.thickness
+        s_in, s_out = reference.shadow_interval(scene.with_sun(sun), eye, level[0], length)
+        if s_out > s_in:
+            continue
+        cameras.append(eye), dirs.append(level[0]), suns.append(sun), lengths.append(length)
+    return np.array(cameras), np.array(dirs), np.array(suns), np.zeros(n), np.array(lengths)
+
+
+def in_scattering_on_rays(scene: Scene, rays, function: str, output: str, includes: list[str], samples: int,
+                          light_samples: int = 0, model=None) -> ProbeSet:
+    """An in-scattering function's radiance or view transmittance on the rays (eye, dir, sun,
+    t_start, t_end) against the float64 reference (or `model`)."""
+    eye, d, sun, t_start, t_end = rays
+    n = len(eye)
     radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
     for i in range(n):
         evaluate = model or reference.in_scattering
@@ -187,7 +226,7 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
              for e, v, a, b, s in zip(eye, d, t_start, t_end, sun)]
     expected = radiance if output == "radiance" else transmittance
     return ProbeSet(includes, body, [rows(eye, t_start), rows(d, t_end), rows(sun)], expected, calls,
-                    scene, needs_table="scattering_lut.glsl" in includes, note=ANOTHER_WORLD_NOTE if limb else "")
+                    scene, needs_table="scattering_lut.glsl" in includes)
 
 def grazes_the_planet(scene: Scene, origin, direction, height: float = 0.5) -> np.ndarray:
     """Rays that pass ahead of `origin` within `height` (fraction of T) above the planet

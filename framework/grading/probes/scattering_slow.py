@@ -11,7 +11,8 @@ import numpy as np
 from ... import reference
 from ...scene import preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import in_scattering_probe, paths_to_top, segments_in_air
+from .cases import (LEVEL_ALTITUDES, LOW_SUN_DEG, in_scattering_on_rays, in_scattering_probe, level_rays_under_a_low_sun,
+                    paths_to_top, segments_in_air)
 
 SLOW = ["scattering_slow.glsl"]
 
@@ -110,3 +111,27 @@ def in_scattering_slow_follows_its_samples(rng):
 def in_scattering_slow_transmittance(rng):
     return in_scattering_probe(rng, "in_scattering_slow", False, "transmittance", SLOW, 128, 128)
 
+
+
+# The nested sums at unequal counts, in both orders: a file that swaps view_samples and
+# light_samples (or uses one count for both) runs the weak sum with the few samples the other
+# was given, and misses. Each probe's rays make the sum with the many samples the one whose
+# error would show: with N = 64 and M = 8, sunlit rays of every kind, where the outer sum along
+# the view needs its samples; with N = 2 and M = 64, short level segments under a low sun
+# (level_rays_under_a_low_sun), where two outer samples are exact and the inner sums are not.
+MORE_VIEW_SAMPLES = (64, 8)
+MORE_LIGHT_SAMPLES = (2, 64)
+
+
+@probe
+def in_scattering_slow_more_view_than_light_samples(rng):
+    """Sunlit rays from the ground, the air and space at N = 64, M = 8."""
+    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW, *MORE_VIEW_SAMPLES)
+
+
+@probe
+def in_scattering_slow_more_light_than_view_samples(rng):
+    """Short level segments 0.02 to 0.1 T up under a sun 2 to 10 degrees high at N = 2, M = 64."""
+    scene = preset("noon_horizon")
+    rays = level_rays_under_a_low_sun(rng, scene, 40, LEVEL_ALTITUDES, LOW_SUN_DEG)
+    return in_scattering_on_rays(scene, rays, "in_scattering_slow", "radiance", SLOW, *MORE_LIGHT_SAMPLES)

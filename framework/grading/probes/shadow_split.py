@@ -9,8 +9,8 @@ import numpy as np
 from ... import reference
 from ...scene import Scene, preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import (ANOTHER_WORLD_NOTE, another_world, in_scattering_probe, segments_in_air, signed_permutation,
-                    unit_vectors)
+from .cases import (ANOTHER_WORLD_NOTE, LEVEL_ALTITUDES, LOW_SUN_DEG, another_world, in_scattering_on_rays, in_scattering_probe,
+                    level_rays_under_a_low_sun, segments_in_air, signed_permutation, unit_vectors)
 
 SPLIT = ["shadow_split.glsl"]
 SHADOW_BODY = "result.xy = shadow_interval(in0.xyz, in1.xyz, in0.w, in2.xyz);"
@@ -170,3 +170,15 @@ def in_scattering_slow_split_at_many_samples(rng):
     not finish within the grader's shader loop budget (llvmpipe ends a shader's loops after
     65535 iterations in all) or its CPU-time limit."""
     return in_scattering_probe(rng, "in_scattering_slow_split", True, "radiance", SPLIT, 256, 8)
+
+
+# The nested sums at unequal counts (see scattering_slow.py): with N = 2 and M = 64, short level
+# segments just above the ground under a low sun, where two nodes are exact
+# and the inner sums along the long sun paths are not. (With N > M the split's outer rule is
+# close on every kind of ray drawn here, so that order does not tell swapped counts apart.)
+@probe
+def in_scattering_slow_split_more_light_than_view_samples(rng):
+    """Short level segments 0.02 to 0.1 T up under a sun 2 to 10 degrees high at N = 2, M = 64."""
+    scene = preset("noon_horizon")
+    rays = level_rays_under_a_low_sun(rng, scene, 40, LEVEL_ALTITUDES, LOW_SUN_DEG)
+    return in_scattering_on_rays(scene, rays, "in_scattering_slow_split", "radiance", SPLIT, 2, 64)
