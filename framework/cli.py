@@ -50,10 +50,14 @@ def parse_max_error(text: str) -> float:
 
 
 def add_picture_options(p: argparse.ArgumentParser) -> None:
-    from .image import DEFAULT_TONE_MAP, TONE_MAPS
+    from .image import DEFAULT_TONE_MAP, TONE_MAPS, WHITE_POINT
     p.add_argument("--tone-map", choices=TONE_MAPS, default=DEFAULT_TONE_MAP,
-                   help="display mapping of the radiance: oneil (1 - exp(-exposure I), O'Neil's, "
-                        "the default), filmic (ACES curve + sRGB), srgb (1 - exp(-exposure I) + sRGB)")
+                   help="display mapping of x = exposure I: hue (the default; the brightest channel "
+                        "m shows 1 - exp(-m), the others keep their ratio to it, c = x (1 - exp(-m)) / m, "
+                        f"then c + (1 - c) max(0, 1 - {WHITE_POINT:g} / m): only beyond m = {WHITE_POINT:g} "
+                        "towards white), "
+                        "oneil (1 - exp(-x) per channel, O'Neil's; a bright glow turns white), "
+                        "filmic (ACES curve + sRGB), srgb (1 - exp(-x) + sRGB)")
 
 
 def method_from_args(name: str, samples: tuple[int, int | None] | None,

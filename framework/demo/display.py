@@ -6,7 +6,7 @@ import moderngl
 import numpy as np
 
 from ..heat_scale import heat_colors
-from ..image import DEFAULT_TONE_MAP, TONE_MAPS
+from ..image import DEFAULT_TONE_MAP, TONE_MAPS, WHITE_POINT
 from ..metrics import relative_error
 from ..programs import SHADER_DIR
 from ..shader_program import compile_program
@@ -34,7 +34,8 @@ class DisplayPass:
         """display.frag compiled for one view (or the HUD) and tone map."""
         key = (mode, tone_map)
         if key not in self.programs:
-            defines = {"MODE": MODES[mode], "TONE_MAP": TONE_MAP_CODES[tone_map]}
+            defines = {"MODE": MODES[mode], "TONE_MAP": TONE_MAP_CODES[tone_map],
+                       "WHITE_POINT": repr(float(WHITE_POINT))}      # a GLSL float literal
             program = compile_program(self.ctx, self.vertex, self.loader.load("display.frag", defines))
             self.programs[key] = (program, self.ctx.vertex_array(program, []))
         return self.programs[key]

@@ -5,11 +5,16 @@
 // The same mappings as framework/image.py, so a screenshot of the window (HUD off) equals
 // `atmos render` of the same view (to one level, float32 here against float64 there), for the
 // exposed radiance x = exposure * max(I, 0):
-//   0 oneil   1 - exp(-x), sent to the screen as it is (O'Neil's demo)
-//   1 filmic  ACES fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), then sRGB
-//   2 srgb    1 - exp(-x), then sRGB (12.92 v for v <= 0.0031308, else 1.055 v^(1/2.4) - 0.055)
+//   0 oneil   1 - exp(-x) per channel, sent to the screen as it is (O'Neil's demo)
+//   1 hue     m = max(x.r, x.g, x.b), c = x (1 - exp(-m)) / m (the brightest channel on O'Neil's
+//             curve, the hue kept), then c + (1 - c) max(0, 1 - W / m) with the white point
+//             W = WHITE_POINT (a define: image.WHITE_POINT), sent to the screen as it is (the
+//             default)
+//   2 filmic  ACES fit x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), then sRGB
+//   3 srgb    1 - exp(-x), then sRGB (12.92 v for v <= 0.0031308, else 1.055 v^(1/2.4) - 0.055)
 // The program is compiled for one view (the define MODE) and one tone map (TONE_MAP 0 oneil,
-// 1 filmic, 2 srgb): llvmpipe runs every branch of a pixel block, and a texture fetch of the
+// 1 hue, 2 filmic, 3 srgb, the order of image.TONE_MAPS): llvmpipe runs every branch of a
+// pixel block, and a texture fetch of the
 // screen's size costs milliseconds, so a view reads only the textures it shows.
 // MODE 0 shows u_left; 1 splits the screen at column u_split (left: u_left, right: u_right,
 // with a one-pixel divider on column u_split); 2 shows the heat map of the relative difference
@@ -42,6 +47,16 @@ vec3 exponential(vec3 x) {
     return 1.0 - exp(-x);
 }
 
+// The hue-keeping mapping, in [0, 1): the brightest channel m follows O'Neil's curve, the
+// others keep their ratio to it; the fraction of m beyond WHITE_POINT blends towards white.
+vec3 hue_preserving(vec3 x) {
+    float m = max(x.r, max(x.g, x.b));
+    float brightest = max(m, 1e-30);
+    vec3 colour = x * ((1.0 - exp(-brightest)) / brightest);
+    float white = max(0.0, 1.0 - WHITE_POINT / brightest);
+    return colour + (1.0 - colour) * white;
+}
+
 // Narkowicz's fit of the ACES filmic curve, linear light in [0, 1].
 vec3 filmic(vec3 x) {
     return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
@@ -60,8 +75,10 @@ vec3 srgb_encode(vec3 linear) {
 vec3 display_value(vec3 radiance) {
     vec3 x = u_exposure * max(radiance, vec3(0.0));
 #if TONE_MAP == 1
-    return srgb_encode(filmic(x));
+    return hue_preserving(x);
 #elif TONE_MAP == 2
+    return srgb_encode(filmic(x));
+#elif TONE_MAP == 3
     return srgb_encode(exponential(x));
 #else
     return exponential(x);
