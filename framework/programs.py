@@ -118,6 +118,20 @@ def view_may_see_shadow(scene: Scene) -> bool:
     return zenith + alpha >= 0.5 * math.pi - SHADOW_TEST_MARGIN
 
 
+def view_may_see_sunlit_ground(scene: Scene) -> bool:
+    """Whether a ground point the camera can see may be lit: dot(P, s) > 0 for some P on the
+    planet within alpha = acos(Ri / |E|) of the camera's direction E / |E| (the cap of the
+    planet seen from E). The cap's points lie at least angle(E, s) - alpha from the sun's
+    direction, so none is lit when that is 90 degrees or more (less GROUND_TEST_MARGIN).
+    Where none is, the ground shows only the air in front of it (it is opaque and dark), and
+    the terrain is left out of the program (render.frag shades lit ground only)."""
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    r = float(np.linalg.norm(eye))
+    alpha = math.acos(min(scene.planet.radius / r, 1.0))
+    zenith = math.acos(max(-1.0, min(1.0, float(np.dot(eye / r, scene.sun.direction)))))
+    return zenith - alpha < 0.5 * math.pi + GROUND_TEST_MARGIN
+
+
 # The methods that read, for a camera low enough, a table drawn every frame for the camera's
 # position (the precomputed table's slice at the camera, the sky-view table), and the highest
 # camera altitude (fraction of T) at which they do; above it, their other path. Each path is
@@ -136,7 +150,7 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
                   specialise: bool = True) -> dict[str, int]:
     """The defines that specialise render.frag: only the model the scene needs is compiled.
     HAS_TERRAIN only where the planet has terrain and the view (image aspect `aspect`, width
-    over height; None: any) may meet it; HAS_MIE only where Km > 0; HAS_SHADOW, for a method
+    over height; None: any) may meet it where it can be lit (view_may_see_sunlit_ground); HAS_MIE only where Km > 0; HAS_SHADOW, for a method
     that splits the view ray at the planet's shadow, only where a point of the view may be in
     it (view_may_see_shadow); CAMERA_TABLE where the frame reads a table drawn for the camera
     (reads_camera_table: a path, not a feature, so chosen with or without specialising).
@@ -144,7 +158,8 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
     benchmark's baseline)."""
     info = method_info(method.name)
     defines = {info.define: 1}
-    if scene.planet.terrain and (not specialise or view_may_see_planet(scene, aspect)):
+    if scene.planet.terrain and (not specialise or (view_may_see_planet(scene, aspect)
+                                                    and view_may_see_sunlit_ground(scene))):
         defines["HAS_TERRAIN"] = 1
     if scene.atmosphere.mie > 0.0 or not specialise:
         defines["HAS_MIE"] = 1

@@ -15,7 +15,7 @@ from framework.bench.config import CURVES, curve_of
 from framework.bench.specialisation import sky_only_scene
 from framework.bench.sweep import SLOW_CONVERGED, SLOW_CONVERGED_BOUND
 from framework.bench.timing import FrameTimer, Job
-from framework.programs import scene_defines, view_may_see_planet
+from framework.programs import scene_defines, view_may_see_planet, view_may_see_sunlit_ground
 from framework.renderer import Renderer
 from framework.scene import METHODS, Method, Scene, preset, preset_names
 
@@ -190,11 +190,23 @@ def test_terrain_is_left_out_only_where_no_ray_can_meet_the_planet():
     assert sky_only > 100
 
 
+def _lit_ground_pixels(scene: Scene, width: int, height: int) -> int:
+    """Pixels whose primary ray meets the planet where the sun is above its horizon (float64)."""
+    eye = np.asarray(scene.camera.position)
+    dirs = reference.camera_rays(scene.camera, width, height).reshape(-1, 3)
+    near, far = reference.ray_sphere(eye, dirs, scene.planet.radius)
+    hits = (dirs @ eye < 0.0) & (far > 0.0)
+    ground = eye + np.maximum(np.nan_to_num(near), 0.0)[:, None] * dirs
+    return int((hits & (ground @ np.asarray(scene.sun.direction) > 0.0)).sum())
+
+
 def test_views_of_the_ground_keep_the_terrain():
     for name in preset_names():
         scene = preset(name)
-        if _ground_pixels(scene, 64, 48):
+        if _lit_ground_pixels(scene, 64, 48):
             assert "HAS_TERRAIN" in scene_defines(scene, Method("slow"), 64 / 48), name
+        elif _ground_pixels(scene, 64, 48):         # twilight: the ground in view is all night
+            assert not view_may_see_sunlit_ground(scene), name
     # Sea level exactly, looking along the horizontal: the lower half is ground.
     grazing = preset("grazing")
     assert "HAS_TERRAIN" in scene_defines(grazing, Method("closed"), 4 / 3)
@@ -203,6 +215,32 @@ def test_views_of_the_ground_keep_the_terrain():
     skim = grazing.with_camera(forward=(0.0, np.sin(up + np.radians(25.0)), -np.cos(up + np.radians(25.0))),
                                fov_y=50.0)
     assert "HAS_TERRAIN" in scene_defines(skim, Method("closed"), 4 / 3)
+
+
+def test_terrain_is_left_out_only_where_no_ground_in_view_is_lit():
+    """Conservative: a view judged to see no lit ground has no lit ground pixel; and the
+    judgement is not vacuous."""
+    rng = np.random.default_rng(11)
+    unlit = 0
+    for scene in _random_cameras(300):
+        sun = rng.normal(size=3)
+        scene = dataclasses.replace(scene, sun=dataclasses.replace(scene.sun, direction=tuple(sun / np.linalg.norm(sun))))
+        if not view_may_see_sunlit_ground(scene):
+            unlit += 1
+            assert _lit_ground_pixels(scene, 40, 30) == 0, scene
+    assert unlit > 30
+
+
+def test_a_view_of_the_night_ground_renders_identically_with_and_without_the_terrain(ctx, solution_renderer):
+    generic = Renderer(ctx)
+    generic.programs.specialise = False
+    scene = preset("twilight")
+    assert _ground_pixels(scene, 40, 30) > 0 and "HAS_TERRAIN" not in scene_defines(scene, Method("lut"), 4 / 3)
+    for method in (Method("slow", 4, 4), Method("lut", 6), Method("precomputed"), Method("skyview", 6)):
+        a = generic.render(scene, method, 40, 30).hdr
+        b = solution_renderer.render(scene, method, 40, 30).hdr
+        assert np.array_equal(a, b), method.label
+        assert b.max() > 0.0
 
 
 def test_sky_only_views_drop_terrain_and_km_zero_drops_mie():

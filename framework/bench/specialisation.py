@@ -28,10 +28,18 @@ TABLE_SIZES = ((16, 64), (32, 128), (64, 256), (128, 512))
 
 
 def sky_only_scene(mie: bool) -> Scene:
-    """noon_horizon turned up to the sky: no primary ray meets the planet."""
+    """noon_horizon turned up to the sky (SKY_ELEVATION_DEG above the local horizontal, in the
+    heading of its view): no primary ray meets the planet."""
     e = math.radians(SKY_ELEVATION_DEG)
-    scene = preset("noon_horizon").with_camera(forward=(0.0, math.sin(e), -math.cos(e)),
-                                               fov_y=SKY_FOV_DEG)
+    scene = preset("noon_horizon")
+    up = np.asarray(scene.camera.position, dtype=np.float64)
+    up /= np.linalg.norm(up)
+    ahead = np.asarray(scene.camera.forward, dtype=np.float64)
+    ahead -= np.dot(ahead, up) * up
+    ahead /= np.linalg.norm(ahead)
+    forward = math.sin(e) * up + math.cos(e) * ahead
+    scene = scene.with_camera(forward=tuple(float(x) for x in forward), up=tuple(float(x) for x in up),
+                              fov_y=SKY_FOV_DEG)
     scene = scene.with_atmosphere(mie=scene.atmosphere.mie if mie else 0.0)
     return scene
 

@@ -7,6 +7,11 @@ renders each half only (a scissor box); the difference view renders both sides w
 A still frame of the single view gets its planet's silhouette anti-aliased as `atmos render`
 does (framework/antialias.py): supersampled a few boxes a frame, within AA_BUDGET_MS, until
 it is done, then kept and written over each still frame of the same view.
+
+An unchanged view is not rendered again: a frame asked for with the same scene, methods,
+sides, size and progressive level as the last one, and no shader file changed since, reuses
+the last images (the display pass, the HUD and the swap still run). `renders` counts the
+frames that rendered.
 """
 from __future__ import annotations
 
@@ -22,7 +27,7 @@ from ..metrics import relative_error
 from .controls import DemoState
 from .display import DisplayPass, split_column
 from .hud import HudContent, HudLayer
-from .hot_reload import SHADER_ERRORS, LiveRenderer
+from .hot_reload import SHADER_ERRORS, LiveRenderer, source_files
 
 AA_BUDGET_MS = 20.0     # supersampling a frame spends at most about this (and one box at least)
 
@@ -79,6 +84,8 @@ class Compositor:
         # The view the silhouette is supersampled for, its sampler, and the boxes drawn so
         # far as (viewport, texels) to write over each still frame of that view.
         self.smoothing: tuple[tuple, SilhouetteSampler, list] | None = None
+        self.renders = 0            # frames that rendered their images (not reused)
+        self._drawn: tuple | None = None    # what the last images show, and their report
 
     def renderer(self, side: str, state: DemoState) -> LiveRenderer:
         if side == "right" and state.right_solutions:
@@ -107,10 +114,15 @@ class Compositor:
         smaller into the textures' lower-left corner (progressive rendering). With `measure`,
         the difference view at full resolution also reports the mean and max relative
         difference."""
+        scene = state.current_scene()
+        view = (scene, state.view, state.left, state.right, state.right_solutions, tuple(size), scale,
+                measure, source_files([p for r in self.renderers for p in r.roots]))
+        if self._drawn is not None and self._drawn[0] == view and self.targets is not None \
+                and self.targets.size == tuple(size):
+            return self._drawn[1]
         targets = self._targets(size)
         width, height = (-(-n // scale) for n in size)      # rounded up: every pixel is covered
         split = split_column(size[0]) // scale
-        scene = state.current_scene()
         boxes = {"single": {"left": None},
                  "split": {"left": (0, 0, split + 1, height), "right": (split, 0, width - split, height)},
                  "difference": {"left": None, "right": None}}[state.view]
@@ -125,6 +137,8 @@ class Compositor:
         if measure and state.view == "difference" and scale == 1:
             error = relative_error(targets.read_hdr("left"), targets.read_hdr("right")).max(axis=-1)
             report.difference = (float(error.mean()), float(error.max()))
+        self.renders += 1
+        self._drawn = (view, report)
         return report
 
     def antialias(self, state: DemoState) -> bool:

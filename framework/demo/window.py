@@ -56,15 +56,21 @@ class Window:
                                        self.on_button(button, action, mods, *glfw.get_cursor_pos(w)))
         glfw.set_cursor_pos_callback(self.handle, lambda w, x, y: self.on_cursor(x, y))
         glfw.set_scroll_callback(self.handle, lambda w, dx, dy: self.on_scroll(dx, dy))
-        glfw.set_framebuffer_size_callback(self.handle, lambda w, width, height:
-                                           self.on_resize(width, height))
+        # The framebuffer's size as the last resize event gave it: asking the window system
+        # every frame is a round trip to the X server, milliseconds on Xvfb.
+        self._framebuffer_size = tuple(glfw.get_framebuffer_size(self.handle))
+        glfw.set_framebuffer_size_callback(self.handle, self._resized)
 
     def _last_error(self, fallback: str) -> str:
         return self._errors[-1].splitlines()[0] if self._errors else fallback
 
+    def _resized(self, handle, width: int, height: int) -> None:
+        self._framebuffer_size = (width, height)
+        self.on_resize(width, height)
+
     @property
     def framebuffer_size(self) -> tuple[int, int]:
-        return tuple(glfw.get_framebuffer_size(self.handle))
+        return self._framebuffer_size
 
     @property
     def size(self) -> tuple[int, int]:
