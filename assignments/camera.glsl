@@ -1,4 +1,6 @@
 // Assignment 1: the camera.
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 // One primary ray per pixel, from the eye through the pixel's centre on an image plane one
 // unit in front of the eye (a pinhole camera).

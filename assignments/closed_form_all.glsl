@@ -1,4 +1,6 @@
 // Bonus assignment B: a closed form of the optical depth for every ray in the air.
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 // O'Neil's rho(h) scale(mu) (assignment 6) was fitted for rays up to 90 degrees from the
 // vertical, for one atmosphere, and has no planet shadow. Here the depth comes from the

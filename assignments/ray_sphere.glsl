@@ -1,4 +1,6 @@
 // Assignment 2: ray-sphere intersection.
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 // Both distances t0 <= t1 at which the ray origin + t dir (dir a unit vector) meets the sphere
 // of radius `radius` centred at the origin: the roots of |origin + t dir|^2 = radius^2.

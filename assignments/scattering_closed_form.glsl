@@ -1,4 +1,6 @@
 // Assignment 6: O'Neil's closed form of the optical depth (GPU Gems 2, 16.4.1).
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 // O'Neil fitted the optical depth from sea level to the top along a ray at angle theta from
 // the vertical (H0 = 0.25, T / Ri = 0.025, theta in 0..90 degrees) with

@@ -1,4 +1,6 @@
 // Assignment 5: the scattering integral with optical depths read from a lookup table.
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 // Only the outer sum remains: at each sample P along the view ray, D(P Pc) towards the sun
 // and D(Pa P) back to the camera are read from the table D(h, mu) (optical_depth_table.glsl)

@@ -1,4 +1,6 @@
 // Assignment 4: the scattering integral by nested sums (Nishita et al. 1993).
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 //   Iv(lambda) = ESun K(lambda) F(theta, g) integral_Pa^Pb rho(P) exp(-t(P Pc) - t(P Pa)) ds
 //   t(PaPb, lambda) = 4 pi K(lambda) D(PaPb),   D(PaPb) = integral_Pa^Pb rho ds  (ds in units of T)

@@ -1,4 +1,6 @@
 // Bonus assignment A: the slow integral split at the planet's shadow.
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 // Assignment 4 tests each sample for the planet's shadow (sun_blocked). Where the view ray
 // enters or leaves the shadow the integrand jumps from a value to 0, and the midpoint rule

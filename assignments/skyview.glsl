@@ -1,4 +1,6 @@
 // Bonus assignment C: the sky-view table (after Hillaire 2020).
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 //
 // For a camera in the lower air every pixel's ray starts at the camera, so the sky's
 // in-scattering integral J depends on the view direction alone: the framework renders a small

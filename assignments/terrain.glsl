@@ -1,4 +1,6 @@
 // Assignment 3: the planet's surface, and the light it sends through the air to the camera.
+// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write
+// consts and functions instead (see 'What a submission may contain' in assignments/README.md).
 #include "terrain_albedo.glsl"
 
 // Ie: radiance leaving the surface point p towards the camera, for a Lambertian surface

@@ -7,6 +7,10 @@ reference one. A name is a plain relative path: absolute paths, `..`, and symbol
 lead out of their root are refused. The result keeps, for every line of the assembled text, the
 file and line it came from, so that compiler messages can name the student's file and line
 whatever the driver prints (Mesa reports source string 0 whatever `#line` says).
+
+Every file, the framework's and a student's alike, is read by the one reader (framework/glsl):
+the program is assembled from the text it decodes, split on newlines only, and its includes
+are the directive lines its lexer finds.
 """
 from __future__ import annotations
 
@@ -14,15 +18,13 @@ import re
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
+from .glsl.declarations import declarations
+from .glsl.reader import MAX_FILE_BYTES, ReadError, decode, include_target, lex, lines
 from .glsl_interface import interface_view
 
-MAX_FILE_BYTES = 1_000_000
 MAX_PROGRAM_BYTES = 2_000_000     # an assembled program; the largest the framework makes is under 100 KB
 MAX_INCLUDE_NAME = 128            # characters of an include name
-_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]*)"\s*(//.*)?$')
-_INCLUDE_ALIAS = re.compile(r'^\s*#\s*include\s+([A-Za-z_]\w*)\s*(//.*)?$')
-_INCLUDE_LIKE = re.compile(r'^\s*#\s*include\b')
-_VERSION = re.compile(r'^\s*#\s*version\b')
+SEE_RULES = "see 'What a submission may contain' in assignments/README.md"
 
 
 class ShaderSourceError(Exception):
@@ -61,14 +63,24 @@ class ShaderSource:
 
 
 class ShaderLoader:
-    """`views`: include name -> the functions a program may see of that file (its interface,
-    glsl_interface.py); a file not named there is included whole."""
+    """`views`: file name (as the roots resolve it when the loader is made) -> the functions a
+    program may see of that file (its interface, glsl_interface.py); a file not named there is
+    included whole. A view belongs to the file, whatever an include calls it (`./x.glsl`).
+
+    With more than one root, the files of the first (a submission, `assignments/`) may not
+    define a name that another file of the same program defines (check_names)."""
 
     def __init__(self, roots: list[SourceRoot], views: dict[str, frozenset[str]] | None = None):
         if not roots:
             raise ValueError("at least one source root is needed")
         self.roots = list(roots)
         self.views = dict(views or {})
+        self._views_by_file = {}        # the views by the file each name resolves to, as the loader is made
+        for file, view in self.views.items():
+            try:
+                self._views_by_file[self.resolve(file, "view")[0]] = view
+            except ShaderSourceError:
+                continue                # a file no program of these roots can include
 
     def resolve(self, name: str, where: str) -> tuple[Path, str]:
         """The file an include names, and its display name; refuses names that leave the roots."""
@@ -110,64 +122,98 @@ class ShaderLoader:
     def load_text(self, text: str, display: str, defines: dict[str, object] | None = None,
                   aliases: dict[str, str] | None = None, path: Path | None = None) -> ShaderSource:
         """Assemble a main shader given as text (named `display` in messages)."""
-        lines: list[Origin] = []
-        files: list[Path] = [path] if path else []
-        self._append_text(text, display, lines, files, [path] if path else [], aliases or {})
+        assembly = _Assembly(self, self._views_by_file, aliases or {})
+        if path:
+            assembly.files.append(path)
+        assembly.append_text(text, display, [path] if path else [])
+        lines_out = assembly.out
         define_lines = [Origin("<scene defines>", i + 1, f"#define {k} {v}")
                         for i, (k, v) in enumerate((defines or {}).items())]
-        at = 1 if lines and _VERSION.match(lines[0].text) else 0
-        lines[at:at] = define_lines
-        assembled = "\n".join(o.text for o in lines) + "\n"
+        at = 1 if lines_out and _VERSION.match(lines_out[0].text) else 0
+        lines_out[at:at] = define_lines
+        assembled = "\n".join(o.text for o in lines_out) + "\n"
         if len(assembled) > MAX_PROGRAM_BYTES:
             raise ShaderSourceError(f"{display}: the assembled program has {len(assembled)} characters; the "
                                     f"limit is {MAX_PROGRAM_BYTES}")
-        return ShaderSource(assembled, tuple(lines), tuple(files))
+        if len(self.roots) > 1:
+            check_names(assembly.texts, self.roots[0].path)
+        return ShaderSource(assembled, tuple(lines_out), tuple(assembly.files))
 
-    def _append(self, path: Path, display: str, out: list[Origin], files: list[Path],
-                stack: list[Path], aliases: dict[str, str], view: frozenset[str] | None = None) -> None:
+
+_VERSION = re.compile(r"^\s*#\s*version\b")
+
+
+class _Assembly:
+    """One program being assembled: its lines, the files read, and each file's text as included."""
+
+    def __init__(self, loader: ShaderLoader, views: dict[Path, frozenset[str]], aliases: dict[str, str]):
+        self.loader, self.views, self.aliases = loader, views, aliases
+        self.out: list[Origin] = []
+        self.files: list[Path] = []
+        self.texts: list[tuple[str, Path | None, str]] = []        # (display, path, text)
+
+    def append_file(self, path: Path, display: str, stack: list[Path]) -> None:
         if path in stack:
             chain = " -> ".join(str(p.name) for p in stack + [path])
             raise ShaderSourceError(f"{display}: circular #include ({chain})")
-        if path in files:
+        if path in self.files:
             return      # every file is included once, like `#pragma once`
-        files.append(path)
+        self.files.append(path)
         text = read_glsl(path, display)
-        if view is not None:
-            text = interface_view(text, view)
-        self._append_text(text, display, out, files, stack + [path], aliases)
+        if path in self.views:
+            text = interface_view(text, self.views[path])
+        self.append_text(text, display, stack + [path])
 
-    def _append_text(self, text: str, display: str, out: list[Origin], files: list[Path],
-                     stack: list[Path], aliases: dict[str, str]) -> None:
-        for number, line in enumerate(text.splitlines(), start=1):
+    def append_text(self, text: str, display: str, stack: list[Path]) -> None:
+        self.texts.append((display, stack[-1] if stack and stack[-1] else None, text))
+        includes = {t.line: t for t in lex(text) if t.kind == "directive" and include_target(t)}
+        skip_to = 0
+        for number, line in enumerate(lines(text), start=1):
+            if number <= skip_to:
+                continue
+            token = includes.get(number)
+            if token is None:
+                self.out.append(Origin(display, number, line))
+                continue
+            skip_to = token.last
             where = f"{display}:{number}"
-            match = _INCLUDE.match(line)
-            alias = _INCLUDE_ALIAS.match(line)
-            if alias:
-                if alias.group(1) not in aliases:
-                    raise ShaderSourceError(f"{where}: #include {alias.group(1)}: not a known "
+            kind, name = include_target(token)
+            if kind == "alias":
+                if name not in self.aliases:
+                    raise ShaderSourceError(f"{where}: #include {name}: not a known "
                                             f"file alias; write #include \"file.glsl\"")
-                match = _INCLUDE.match(f'#include "{aliases[alias.group(1)]}"')
-            if match:
-                child, child_display = self.resolve(match.group(1), where)
-                self._append(child, child_display, out, files, stack, aliases, self.views.get(match.group(1)))
-            elif _INCLUDE_LIKE.match(line):
+                name = self.aliases[name]
+            elif kind == "malformed":
                 raise ShaderSourceError(f'{where}: malformed #include; write #include "file.glsl"')
-            else:
-                out.append(Origin(display, number, line))
+            child, child_display = self.loader.resolve(name, where)
+            self.append_file(child, child_display, [p for p in stack if p])
+
+
+def check_names(texts: list[tuple[str, Path | None, str]], submission: Path) -> None:
+    """Refuses a function, struct or global that a file of `submission` defines and another
+    file of the same program defines too: a second definition is an error at best, and an
+    overload can take the other file's calls."""
+    inside = [path is not None and path.is_relative_to(submission) for _, path, _ in texts]
+    defined: dict[str, tuple[str, str]] = {}        # name: (the file, what it is there)
+    for own in (False, True):           # the others' names first, then the submission's files'
+        for (display, _, text), is_own in zip(texts, inside):
+            for d in declarations(text) if is_own == own else ():
+                if d.kind not in ("function", "struct", "variable"):
+                    continue
+                file, what = defined.setdefault(d.name, (display, f"a {d.kind} of {display}"))
+                if own and file != display:
+                    raise ShaderSourceError(f"{display}:{d.line}: {d.name} is {what}, which this program "
+                                            f"includes; give yours another name ({SEE_RULES})")
 
 
 def read_glsl(path: Path, display: str) -> str:
-    """The text of a GLSL file; refuses huge, binary and non-UTF-8 files with a clear message."""
+    """The text of a GLSL file as every program compiles it (framework/glsl/reader.py)."""
     try:
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
             raise ShaderSourceError(f"{display}: file is {size} bytes; the limit is {MAX_FILE_BYTES}")
-        data = path.read_bytes()
+        return decode(path.read_bytes(), display).text
     except OSError as exc:
         raise ShaderSourceError(f"{display}: cannot read ({exc.strerror})") from None
-    if b"\0" in data:
-        raise ShaderSourceError(f"{display}: binary file (contains NUL bytes), not GLSL source")
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ShaderSourceError(f"{display}: not UTF-8 text (byte {exc.start})") from None
+    except ReadError as exc:
+        raise ShaderSourceError(str(exc)) from None

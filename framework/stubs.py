@@ -9,7 +9,8 @@ In `solutions/`, each function body a student writes is marked:
     // END SOLUTION
 
 `atmos stubs` writes `assignments/` from them (a file edited since it was generated is kept
-unless --force); `atmos stubs --check` says which files differ.
+unless --force); `atmos stubs --check` says which files differ. Each stub says below its title
+line that a submission holds no preprocessor lines (HEADER_NOTE).
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ import re
 import shutil
 from pathlib import Path
 
+from .glsl.reader import decode, lines
 from .layout import ASSIGNMENTS, ASSIGNMENTS_DIR, PACKAGE_DIR, SOLUTIONS_DIR
 
 BEGIN = re.compile(r"^\s*// BEGIN SOLUTION\s*$")
@@ -29,6 +31,8 @@ CONTINUATION = re.compile(r"^\s*//\s{2,}\S")
 # The SHA-256 of each stub `atmos stubs` last wrote, so that it can tell a stub that is only out
 # of date (replaced) from a file with someone's work in it (kept unless --force).
 STUB_RECORD = PACKAGE_DIR / "stubs_generated.json"
+HEADER_NOTE = ["// No preprocessor lines (#define, #ifdef, ...) but the #include lines the stub has: write",
+               "// consts and functions instead (see 'What a submission may contain' in assignments/README.md)."]
 
 
 class StubError(ValueError):
@@ -41,7 +45,7 @@ def make_stub(solution: str, name: str) -> str:
     inside = False
     in_todo = False
     begin_line = 0
-    for number, line in enumerate(solution.splitlines(), start=1):
+    for number, line in enumerate(lines(decode(solution.encode("utf-8"), name).text), start=1):
         if BEGIN.match(line):
             if inside:
                 raise StubError(f"{name}:{number}: BEGIN SOLUTION inside another solution block")
@@ -65,7 +69,8 @@ def make_stub(solution: str, name: str) -> str:
             out.append(stub.group(1) + stub.group(2))
     if inside:
         raise StubError(f"{name}:{begin_line}: BEGIN SOLUTION is never closed")
-    return "\n".join(out) + "\n"
+    at = 1 if out and out[0].startswith("//") else 0      # below the title line
+    return "\n".join(out[:at] + HEADER_NOTE + out[at:]) + "\n"
 
 
 def expected_stubs(solutions: Path = SOLUTIONS_DIR) -> dict[str, str]:

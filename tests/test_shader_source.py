@@ -78,7 +78,7 @@ def test_missing_circular_malformed_huge_binary(roots):
     with pytest.raises(ShaderSourceError, match=r"student/a\.glsl:1: malformed #include"):
         loader.load("main.frag")
     (student / "a.glsl").write_bytes(b"\x7fELF\x00\x01binary")
-    with pytest.raises(ShaderSourceError, match=r"student/a\.glsl: binary file"):
+    with pytest.raises(ShaderSourceError, match=r"student/a\.glsl:1: NUL byte: a binary file"):
         loader.load("main.frag")
     (student / "a.glsl").write_text("// x\n" * (MAX_FILE_BYTES // 5 + 10))
     with pytest.raises(ShaderSourceError, match=r"student/a\.glsl: file is \d+ bytes"):
@@ -132,3 +132,44 @@ def test_log_formats_of_other_drivers():
     for log in ("0:3(7): error: bad", "0(3) : error C1008: bad", "ERROR: 0:3: bad"):
         message = map_driver_log(log, source)[0]
         assert message.startswith(f"framework/shaders/atmosphere.glsl:{origin.line}: error: bad")
+
+
+# -- one reading: the text compiled is the reader's, views belong to files, names per program ----
+def test_the_assembled_text_is_the_readers_lines_split_on_newlines_only(roots):
+    loader, student, fallback = roots
+    (fallback / "lib.glsl").write_bytes(b"\xef\xbb\xbffloat f() {\r\n    return 1.0;\f}\r\n// \f#define X 1\r\n")
+    source = loader.load("main.frag")
+    assert "float f() {\n    return 1.0; }\n//  #define X 1\n" in source.text
+    assert source.origin(4).file == "fallback/lib.glsl" and source.origin(4).line == 3
+    (fallback / "lib.glsl").write_bytes("float f() { return 1.0; }\u2028#define X 1\n".encode())
+    with pytest.raises(ShaderSourceError, match=r"fallback/lib\.glsl:1: character U\+2028 \(LINE SEPARATOR\)"):
+        loader.load("main.frag")
+
+
+def test_a_view_belongs_to_the_file_whatever_the_include_calls_it(tmp_path):
+    root = tmp_path / "shaders"
+    root.mkdir()
+    (root / "lib.glsl").write_text("float shown() { return helper(); }\nfloat helper() { return 1.0; }\n"
+                                   "float hidden() { return 2.0; }\n")
+    loader = ShaderLoader([SourceRoot.of(root)], {"lib.glsl": frozenset({"shown"})})
+    for spelling in ("lib.glsl", "./lib.glsl", ".//lib.glsl"):
+        text = loader.load_text(f'#include "{spelling}"\n', "main").text
+        assert "shown()" in text and "helper()" in text and "hidden" not in text, spelling
+    text = loader.load_text("#include LIB\n", "main", aliases={"LIB": "./lib.glsl"}).text
+    assert "hidden" not in text
+
+
+def test_a_submission_may_not_define_a_name_of_another_file_of_the_same_program(roots):
+    loader, student, fallback = roots
+    (fallback / "lib.glsl").write_text("float f() { return 1.0; }\nconst float SCALE = 2.0;\nstruct Ray { vec3 o; };\n")
+    (fallback / "other.glsl").write_text("float g(int n) { return 3.0; }\n")
+    for line, clash in ((1, "float f(int n) { return 0.0; }"), (2, "const float SCALE = 1.0;"),
+                        (1, "struct Ray { vec3 d; };")):
+        (student / "mine.glsl").write_text("// mine\n" * (line - 1) + clash + "\n")
+        (student / "main.frag").write_text('#version 330 core\n#include "mine.glsl"\n#include "lib.glsl"\n')
+        with pytest.raises(ShaderSourceError, match=rf"student/mine\.glsl:{line}: \w+ is a \w+ of fallback/lib\.glsl"
+                                                    r", which this program includes; give yours another name"):
+            loader.load("main.frag")
+    # A name of a file this program does not include is the submission's own.
+    (student / "mine.glsl").write_text("float g(float x) { return x; }\nfloat g(vec2 x) { return x.x; }\n")
+    assert "float g(float x)" in loader.load("main.frag").text

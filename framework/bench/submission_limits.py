@@ -3,10 +3,10 @@
     python -m framework.bench.submission_limits
 
 Prints, for the reference solutions and for synthetic files at the bounds of
-grading/submission_rules.py (MAX_BYTES, MAX_LINES, MAX_EXPANDED_TOKENS), the size of each
-file, the seconds the rules take to check it and, for the synthetic ones, the seconds the
-driver takes to compile it into a small fragment shader (wall clock to the program's creation,
-Mesa's shader cache disabled).
+grading/submission_rules.py (MAX_BYTES, MAX_LINES, MAX_NESTING), the size of each file, the
+seconds the rules take to check it and, for the synthetic ones, the seconds the driver takes to
+compile it into a small fragment shader (wall clock to the program's creation, Mesa's shader
+cache disabled).
 """
 from __future__ import annotations
 
@@ -16,8 +16,7 @@ import time
 from ..gl_context import create_context, renderer_name
 from ..layout import SOLUTIONS_DIR
 from ..stubs import expected_stubs
-from ..grading.submission_rules import (MAX_BYTES, MAX_EXPANDED_TOKENS, MAX_LINES, SubmissionRuleError,
-                                        check_student_source)
+from ..grading.submission_rules import MAX_BYTES, MAX_LINES, MAX_NESTING, SubmissionRuleError, check_student_source
 
 VERTEX = "#version 330 core\nvoid main() { gl_Position = vec4(0.0, 0.0, 0.0, 1.0); }\n"
 
@@ -38,15 +37,14 @@ def fill(line, head: str = "", tail: str = "") -> str:
 
 def synthetic() -> dict[str, str]:
     """Files at the bounds; each defines float student(float x)."""
-    # 2^8 copies of x and 255 of the 7 other tokens of TWICE's body: 2041 tokens a line.
-    nested = "TWICE(" * 8 + "x" + ")" * 8
+    nested = "(" * (MAX_NESTING - 2) + "x * 1.0001" + ")" * (MAX_NESTING - 2)      # the function's { is one
     return {
         "straight-line body": fill(lambda n: "    x = x * 1.0001 + sin(x) * 0.5 - cos(x * 2.0);\n",
                                    "float student(float x) {\n", "    return x;\n}\n"),
         "many small functions": fill(lambda n: f"float f{n}(float x) {{ return x * 1.5 + 2.0; }}\n",
                                      "", "float student(float x) { return x; }\n"),
-        "macros near the expansion bound": "#define TWICE(x) ((x) + (x))\nfloat student(float x) {\n"
-            + f"    x = {nested};\n" * (MAX_EXPANDED_TOKENS // 2100) + "    return x;\n}\n",
+        "brackets at the nesting bound": fill(lambda n: f"    x = {nested};\n", "float student(float x) {\n",
+                                              "    return x;\n}\n"),
     }
 
 

@@ -25,6 +25,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..glsl.reader import decode, includes, lines as glsl_lines
 from ..layout import ASSIGNMENTS, ASSIGNMENTS_DIR, PROJECT_DIR, SHADER_DIR, SOLUTIONS_DIR
 from ..stubs import BEGIN, CONTINUATION, END, STUB, TODO, expected_stubs
 
@@ -78,7 +79,7 @@ def solution_only_lines(solution: str) -> list[str]:
     """The lines inside a solution's marked blocks that its stub does not keep (the TODO
     comments and `// stub:` lines are kept), stripped."""
     lines, inside, in_todo = [], False, False
-    for line in solution.splitlines():
+    for line in glsl_lines(decode(solution.encode("utf-8"), "solution").text):
         if BEGIN.match(line):
             inside, in_todo = True, False
             continue
@@ -102,9 +103,9 @@ def secret_lines(solutions: Path = SOLUTIONS_DIR) -> set[str]:
     public = set()
     for path in list(SHADER_DIR.iterdir()):
         if path.is_file():
-            public |= {line.strip() for line in path.read_text().splitlines()}
+            public |= {line.strip() for line in glsl_lines(decode(path.read_bytes(), path.name).text)}
     for text in expected_stubs(solutions).values():
-        public |= {line.strip() for line in text.splitlines()}
+        public |= {line.strip() for line in glsl_lines(text)}
     secret = set()
     for name in ASSIGNMENTS:
         secret |= {line for line in solution_only_lines((solutions / f"{name}.glsl").read_text())
@@ -215,7 +216,6 @@ def write_public_specs(target: Path, source: Path) -> None:
 # expected.py), and the leaderboard's noise bench, which edits lines of the solutions.
 STAFF_ONLY_FILES = {"framework/grading/closed_form.py", "framework/grading/chapman_model.py",
                     "framework/bench/leaderboard_noise.py"}
-_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
 def _included(shader_dir: Path, roots: set[str]) -> set[str]:
@@ -227,7 +227,7 @@ def _included(shader_dir: Path, roots: set[str]) -> set[str]:
         if name in found or not path.is_file():
             continue
         found.add(name)
-        pending += _INCLUDE.findall(path.read_text(encoding="utf-8"))
+        pending += includes(decode(path.read_bytes(), name).text)
     return found
 
 
@@ -245,7 +245,7 @@ def staff_only_shaders(shader_dir: Path = SHADER_DIR) -> set[str]:
     for name in ASSIGNMENTS:
         solution = SOLUTIONS_DIR / f"{name}.glsl"
         if solution.is_file():
-            others |= set(_INCLUDE.findall(solution.read_text(encoding="utf-8")))
+            others |= set(includes(decode(solution.read_bytes(), solution.name).text))
     return candidates - _included(shader_dir, others)
 
 

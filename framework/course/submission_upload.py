@@ -24,6 +24,8 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
+from ..glsl.declarations import declarations
+from ..glsl.reader import MAX_FILE_BYTES, ReadError, decode
 from ..layout import ASSIGNMENTS
 
 ASSIGNMENT_FILES = tuple(f"{name}.glsl" for name in ASSIGNMENTS)
@@ -42,9 +44,6 @@ PREPARED_PATH = re.compile(r"(?<![\w/.-])assignments/(\w+\.glsl)\b")
 # Suffixes that copying a file adds to its name: "ray_sphere (1)", "camera-1", "terrain copy",
 # "terrain - Copy (2)", "camera_2".
 COPY_SUFFIX = re.compile(r"(?:\s*\(\d+\)|[-_ ]\d+|\s*-?\s*copy(?:\s*\(?\d+\)?)?)+$", re.I)
-# A GLSL function definition, e.g. `vec3 camera_ray(vec2 pixel) {`: a file with another
-# extension is graded as GLSL only when it has one.
-GLSL_FUNCTION = re.compile(r"\b(?:void|float|bool|int|vec[234]|mat[234])\s+\w+\s*\([^;{}]*\)\s*\{")
 NEAR_MISS_CUTOFF = 0.7
 SHOWN_FOUND = 12
 
@@ -85,12 +84,14 @@ def assignment_stem(name: str) -> str:
 
 
 def looks_like_glsl(path: Path) -> bool:
+    """Whether a file with another extension holds GLSL: a function definition, read as the
+    grader reads GLSL (framework/glsl), in its first MAX_FILE_BYTES."""
     try:
         with open(path, "rb") as file:
-            text = file.read(MAX_MEMBER_BYTES).decode("utf-8")
-    except (OSError, UnicodeDecodeError):
+            text = decode(file.read(MAX_FILE_BYTES), path.name).text
+    except (OSError, ReadError):
         return False
-    return bool(GLSL_FUNCTION.search(text))
+    return any(d.kind == "function" for d in declarations(text))
 
 
 def match_assignment(path: Path) -> tuple[str | None, str]:

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
+from ..glsl.reader import decode
 from ..glsl_interface import defined_functions
 from ..layout import ASSIGNMENTS, SHADER_DIR
 from ..methods import GRADED_METHODS
@@ -205,9 +206,11 @@ def load_specs(spec_dir: Path = SPEC_DIR) -> dict[str, AssignmentSpec]:
 def interface_views(assignment: str, specs: dict[str, AssignmentSpec]) -> dict[str, frozenset[str]]:
     """What a program graded for `assignment` sees of the other assignments' files (the
     exported functions of those that declare exports) and of the framework shaders its spec
-    hides functions of (the others): shader_source.ShaderLoader's views."""
+    hides functions of (the others): shader_source.ShaderLoader's views, which belong to the
+    file each name resolves to, however an include spells it."""
     views = {spec.file: frozenset(spec.exports) for name, spec in specs.items()
              if name != assignment and spec.exports is not None}
     for file, hidden in specs[assignment].hides:
-        views[file] = frozenset(defined_functions((SHADER_DIR / file).read_text(encoding="utf-8")) - set(hidden))
+        text = decode((SHADER_DIR / file).read_bytes(), f"framework/shaders/{file}").text
+        views[file] = frozenset(defined_functions(text) - set(hidden))
     return views

@@ -1,0 +1,1 @@
+"""One reader of GLSL for every part of the framework that looks at a shader's text."""

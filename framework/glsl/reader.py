@@ -1,0 +1,137 @@
+"""The one reading of a GLSL file: bytes to the text every program compiles, and its tokens.
+
+`decode` gives THE text: the byte-order mark removed, CRLF and CR read as LF, form feed and
+vertical tab as spaces; other control characters (but tab and newline), line and paragraph
+separators and bidirectional controls refused, so that no reader (str.splitlines, an editor,
+the compiler) breaks or orders lines otherwise; `lines` splits on "\\n" only. `lex` reads it as
+the compiler's preprocessor does, in one loop: comments, names, numbers, punctuation, quoted
+text, and directives (a `#` first on its line, to the line's end, `\\`-newlines joined).
+"""
+from __future__ import annotations
+
+import re
+import unicodedata
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import NamedTuple
+
+MAX_FILE_BYTES = 1_000_000
+
+
+class ReadError(ValueError):
+    """A file that cannot be read as GLSL; the message is one line naming the file and line."""
+
+
+@dataclass(frozen=True)
+class Decoded:
+    text: str                   # what every program compiles: LF line ends
+    notes: tuple[str, ...]      # what reading changed (the byte-order mark, the line ends)
+
+
+_REFUSED = re.compile("[\x00-\x08\x0e-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202a-\u202e\u2066-\u2069\ufeff]")
+
+
+def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decoded:
+    """The text of a GLSL file, or ReadError."""
+    if len(data) > max_bytes:
+        raise ReadError(f"{display}:1: the file has {len(data)} bytes; the limit is {max_bytes}")
+    if b"\0" in data:
+        line = data.count(b"\n", 0, data.index(b"\0")) + 1
+        raise ReadError(f"{display}:{line}: NUL byte: a binary file, not GLSL source; save the file as plain text")
+    notes = []
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+        notes.append(f"{display}: a UTF-8 byte-order mark was removed")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ReadError(f"{display}:{line}: not UTF-8 text (byte {exc.start}); save the file as UTF-8") from None
+    for ending, name in (("\r\n", "Windows line ends (CRLF)"), ("\r", "old Mac line ends (CR)")):
+        if ending in text:
+            text = text.replace(ending, "\n")
+            notes.append(f"{display}: {name} read as LF")
+    text = text.replace("\f", " ").replace("\v", " ")
+    bad = _REFUSED.search(text)
+    if bad:
+        char, line = bad.group(0), text.count("\n", 0, bad.start()) + 1
+        name = unicodedata.name(char, "a control character")
+        raise ReadError(f"{display}:{line}: character U+{ord(char):04X} ({name}); save the file without it")
+    return Decoded(text, tuple(notes))
+
+
+def lines(text: str) -> list[str]:
+    """The lines of a decoded text (split on newlines only)."""
+    return text.split("\n")[:-1] if text.endswith("\n") else text.split("\n")
+
+
+class Token(NamedTuple):
+    kind: str       # name number punct string directive other ("/*": a comment never closed)
+    text: str       # a directive's: its comments blanked, continuations joined, spaces collapsed
+    line: int       # 1-based line of its first character
+    last: int       # ... and of its last (a directive may go on)
+    start: int      # offsets in the text
+    end: int
+
+
+_PIECES = [("newline", r"\n"), ("space", r"[ \t]+"), ("comment", r"//(?:\\\n|[^\n])*|/\*.*?\*/"),
+           ("name", r"[A-Za-z_][A-Za-z0-9_]*"), ("number", r"\.?[0-9](?:[eE][+-]|[A-Za-z0-9_.])*"),
+           ("string", r'"[^"\n]*"'), ("continuation", r"\\\n"),
+           ("punct", r"<<=|>>=|\+\+|--|<<|>>|<=|>=|==|!=|&&|\|\||\^\^|[-+*/%&|^]=|[][{}();,.?:~!<>=+*/%&|^#-]"),
+           ("other", r".")]
+_TOKEN = re.compile("|".join(f"(?P<{kind}>{pattern})" for kind, pattern in _PIECES), re.S)
+DIRECTIVE = re.compile(r"#\s*(\w*)\s*(.*)", re.S)
+_SKIPPED = ("newline", "space", "comment", "continuation")
+
+
+@lru_cache(maxsize=512)
+def lex(text: str) -> tuple[Token, ...]:
+    """The tokens of a decoded text, comments and white space left out (one pass, no recursion)."""
+    tokens: list[Token] = []
+    text = text if text.endswith("\n") else text + "\n"       # every directive ends at a newline
+    line, line_start = 1, True                # line_start: only space and comments so far on the line
+    directive: list[str] | None = None        # the pieces of the directive being read
+    first = (0, 0)                            # where it began: offset, line
+    for match in _TOKEN.finditer(text):
+        kind, piece, at = match.lastgroup, match.group(), match.start()
+        if piece == "/" and text.startswith("/*", at):
+            kind, piece = "other", "/*"       # a block comment never closed: the rest of the file is in it
+        if directive is not None and piece in ("\n", "/*"):        # a newline, or a comment never closed
+            tokens.append(Token("directive", " ".join("".join(directive).split()), first[1], line, first[0], at))
+            directive = None
+        if directive is not None:
+            directive.append(" " if kind in ("comment", "space", "continuation") else piece)
+        elif kind == "punct" and piece == "#" and line_start:
+            directive, first = ["#"], (at, line)
+        elif kind not in _SKIPPED:
+            tokens.append(Token(kind, piece, line, line, at, at + len(piece)))
+            if piece == "/*":
+                break
+        line += piece.count("\n") if kind in _SKIPPED else 0
+        line_start = kind == "newline" or line_start and (kind == "space" or kind == "comment" and "\n" not in piece)
+    return tuple(tokens)
+
+
+def directive_parts(token: Token) -> tuple[str, str]:
+    """(name, rest) of a directive token: ("include", '"geometry.glsl"')."""
+    match = DIRECTIVE.fullmatch(token.text)
+    return match.group(1), match.group(2).strip()
+
+
+_INCLUDE = re.compile(r'"([^"]*)"|([A-Za-z_]\w*)')
+
+
+def include_target(token: Token) -> tuple[str, str] | None:
+    """For an #include directive: ("file", name) for `#include "name"`, ("alias", NAME) for
+    `#include NAME`, ("malformed", rest) otherwise; None for any other token."""
+    name, rest = directive_parts(token) if token.kind == "directive" else ("", "")
+    match = _INCLUDE.fullmatch(rest)
+    if name != "include":
+        return None
+    return ("malformed", rest) if match is None else ("alias", match.group(2)) if match.group(1) is None \
+        else ("file", match.group(1))
+
+
+def includes(text: str) -> list[str]:
+    """The file names a decoded text includes with `#include "name"`, in order."""
+    return [target[1] for target in map(include_target, lex(text)) if target and target[0] == "file"]
