@@ -28,7 +28,7 @@ import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 
-from .bench.measure import Bench
+from .measurement import Measurement
 from .methods import method_info, names, scale_height_problem
 from .programs import view_may_see_shadow
 from .renderer import Frame, Renderer, loop_limit_warning
@@ -97,9 +97,9 @@ def candidates(samples: tuple[int, ...]) -> list[Method]:
 
 def measure(renderer: Renderer, scene: Scene, methods: list[Method],
             error_size: tuple[int, int] = ERROR_SIZE, timing_size: tuple[int, int] = TIMING_SIZE,
-            bench: Bench | None = None) -> list[Measured]:
+            bench: Measurement | None = None) -> list[Measured]:
     """Each of `methods`: its error at error_size and its frame time at timing_size."""
-    bench = bench or Bench(renderer, warmup=1, frames=5)
+    bench = bench or Measurement(renderer, warmup=1, frames=5)
     errors = [bench.error(scene, m, *error_size).mean_relative for m in methods]
     times = [t.median_ms for t in bench.time([bench.job(scene, m, *timing_size) for m in methods])]
     return [Measured(m, e, t, error_size, timing_size) for m, e, t in zip(methods, errors, times)]
@@ -173,7 +173,7 @@ class Chooser:
 
     def __init__(self, renderer: Renderer, frames: int = 3):
         self.renderer = renderer
-        self.bench = Bench(renderer, warmup=1, frames=frames)
+        self.bench = Measurement(renderer, warmup=1, frames=frames)
         # Each method's model, by scene, method, thumbnail and table size: another target
         # for the same view ranks the same figures again.
         self._models: dict[tuple, list[tuple[Method, float]]] = {}

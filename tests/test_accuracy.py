@@ -172,3 +172,14 @@ def test_max_error_with_samples_is_refused_in_one_line(tmp_path, capsys):
     assert main(["render", "--scene", "sunset", "--max-error", "1", "--samples", "8",
                  "--out", str(tmp_path / "x.png")]) == 2
     assert "--max-error chooses the sample counts" in _one_line(capsys.readouterr().err)
+
+
+def test_the_chooser_does_not_import_the_benchmark():
+    """framework.accuracy is a library module: the frame timer and the reference cache it
+    shares with the benchmark live in framework/ (frame_timer.py, measurement.py)."""
+    import subprocess
+    import sys
+    code = ("import sys, framework.accuracy; "
+            "print(sorted(m for m in sys.modules if m.startswith('framework.bench')))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"

@@ -4,30 +4,12 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-import numpy as np
-
-from .. import reference
+from ..measurement import Measurement
 from ..methods import method_info
-from ..metrics import ImageError, compare
-from ..renderer import Renderer
+from ..metrics import ImageError
 from ..scene import Method, Scene
 from .config import curve_of
-from .timing import FrameTimer, FrameTimes, Job
-
-
-class ReferenceCache:
-    """Float64 reference images, rendered once per scene and size within a run."""
-
-    def __init__(self):
-        self._images: dict[tuple[Scene, int, int], np.ndarray] = {}
-        self.renders = 0
-
-    def get(self, scene: Scene, width: int, height: int) -> np.ndarray:
-        key = (scene, width, height)
-        if key not in self._images:
-            self._images[key] = reference.render(scene, width, height)
-            self.renders += 1
-        return self._images[key]
+from .timing import FrameTimes
 
 
 @dataclass(frozen=True)
@@ -63,28 +45,8 @@ class Row:
 CSV_FIELDS = [f.name for f in dataclasses.fields(Row)]
 
 
-class Bench:
-    """The renderer, the frame timer and the reference cache one run shares."""
-
-    def __init__(self, renderer: Renderer, warmup: int, frames: int):
-        self.renderer = renderer
-        self.ctx = renderer.ctx
-        self.timer = FrameTimer(self.ctx, warmup, frames)
-        self.references = ReferenceCache()
-
-    def job(self, scene: Scene, method: Method, width: int, height: int,
-            renderer: Renderer | None = None) -> Job:
-        return Job(renderer or self.renderer, scene, method, width, height)
-
-    def time(self, jobs: list[Job], progress=None, label: str = "") -> list[FrameTimes]:
-        return self.timer.time_jobs(jobs, progress, label)
-
-    def error(self, scene: Scene, method: Method, width: int, height: int) -> ImageError:
-        """Error of one frame against the reference (rendering is deterministic); this is
-        also each program's first, JIT-compiling, draw."""
-        truth = self.references.get(scene, width, height)
-        frame = self.renderer.render(scene, method, width, height)
-        return compare(frame.hdr, truth, scene.exposure)
+class Bench(Measurement):
+    """A benchmark run's measurements (framework/measurement.py), and its rows."""
 
     def measure(self, preset_name: str, scene: Scene, methods: list[Method], width: int,
                 height: int, progress=None) -> list[Row]:
