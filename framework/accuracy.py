@@ -98,7 +98,9 @@ def candidates(samples: tuple[int, ...]) -> list[Method]:
 def measure(renderer: Renderer, scene: Scene, methods: list[Method],
             error_size: tuple[int, int] = ERROR_SIZE, timing_size: tuple[int, int] = TIMING_SIZE,
             bench: Measurement | None = None) -> list[Measured]:
-    """Each of `methods`: its error at error_size and its frame time at timing_size."""
+    """Each of `methods` that holds at the scene's scale height (methods.scale_heights): its
+    error at error_size and its frame time at timing_size."""
+    methods = [m for m in methods if scale_height_problem(m.name, scene.atmosphere.scale_height) is None]
     bench = bench or Measurement(renderer, warmup=1, frames=5)
     errors = [bench.error(scene, m, *error_size).mean_relative for m in methods]
     times = [t.median_ms for t in bench.time([bench.job(scene, m, *timing_size) for m in methods])]

@@ -192,3 +192,11 @@ def test_the_chooser_leaves_out_a_method_outside_its_scale_heights(solution_rend
     assert choice.method.name == "lut"
     with pytest.raises(SceneError, match="at most 0.5"):
         Chooser(solution_renderer).choose(scene, 0.01, 16, 12, methods=["closed_chapman"])
+
+
+def test_the_window_measures_only_the_methods_that_hold(solution_renderer):
+    from framework.accuracy import measure
+    scene = preset("noon_horizon").with_atmosphere(scale_height=1.0)
+    measured = measure(solution_renderer, scene, [Method("closed_chapman", 2), Method("lut", 2)],
+                       error_size=(8, 6), timing_size=(8, 6))
+    assert [m.method.name for m in measured] == ["lut"]

@@ -1,4 +1,5 @@
-"""Reading the measurements: Pareto fronts, equal-error speed-ups, growth exponents."""
+"""Reading the measurements: Pareto fronts, equal-error speed-ups, growth exponents. A row's
+error is the mean relative error over the pixels the display shows (framework/metrics.py)."""
 from __future__ import annotations
 
 import math
@@ -20,7 +21,8 @@ def pareto_front(rows: Iterable[Row]) -> list[Row]:
 
 
 def cheapest_reaching(rows: Iterable[Row], target: float) -> Row | None:
-    """The fastest configuration whose mean relative error is at most `target`, or None."""
+    """The fastest configuration whose mean relative error over the displayed pixels is at most
+    `target`, or None."""
     good = [r for r in rows if r.mean_relative <= target]
     return min(good, key=lambda r: r.time_ms) if good else None
 
