@@ -9,9 +9,13 @@ import pytest
 
 from framework.grading.spec import load_specs
 from framework.grading.worker import Status, run_assignment
-from framework.layout import COURSE_ASSIGNMENTS, SOLUTIONS_DIR
+from framework.layout import SOLUTIONS_DIR
 
 SHORTEST_HINT = 30     # characters: a cause and where it is, not a word
+# The assignments whose own file runs the nested sums: only their pictures may be cut short by
+# llvmpipe's loop budget (worker.AssignmentGrader.loop_budget_may_be_the_cause).
+NESTED_SUMS = {"scattering_slow", "shadow_split"}
+LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
 
 
@@ -32,12 +36,11 @@ def test_every_test_of_every_spec_has_a_hint():
     assert missing == []
 
 
-def test_every_hint_of_the_course_has_a_mutant_that_shows_it():
-    specs = load_specs()
+def test_every_hint_has_a_mutant_that_shows_it():
     shown = {(m["assignment"], name) for m in MUTANTS for name in m["shows"]}
     named = shown | {(m["assignment"], name) for m in MUTANTS for name in m.get("factor", [])}
-    every = {(a, t.name) for a in COURSE_ASSIGNMENTS for t in specs[a].tests}
-    assert named - {(a, t.name) for a, spec in specs.items() for t in spec.tests} == set()   # no stale names
+    every = {(a, t.name) for a, spec in load_specs().items() for t in spec.tests}
+    assert named - every == set()           # no test named that the specs no longer have
     assert every - shown == set()
 
 
@@ -54,6 +57,8 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant):
     tests, _ = run_assignment(spec.assignment, folder)
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
+    if spec.assignment not in NESTED_SUMS:        # the loop budget cannot be the cause here
+        assert not any(LOOP_NOTE in t.output for t in tests)
     for name in mutant["shows"]:
         graded = by_name[name]
         assert graded.status == Status.FAILED, f"{name} passed"
