@@ -159,3 +159,20 @@ def test_a_step_in_world_units_is_told_in_the_first_failing_test(tmp_path, assig
     assert "Hint:" not in first.output          # the spec's hint on the Mie angle is not the cause
     limb = next(t for t in graded.tests if "limb" in t.name)     # another world: T = 0.6
     assert "The factor is T = 0.6" in limb.output
+
+
+def test_every_public_test_has_the_same_number_in_the_release_and_on_gradescope():
+    """The release grades spec.public() alone, Gradescope every test: numbered by the one rule,
+    each public test gets the same number in both."""
+    from framework.grading.spec import load_specs
+
+    def numbers(spec):
+        tests = [result(t.name, Status.PASSED, 10.0, visibility=t.visibility) for t in spec.tests]
+        graded = AssignmentReport(spec.assignment, spec.title, spec.file, 0.0, 0.0, 0.0, "", tests)
+        numbered([graded])
+        return {t.name: t.number for t in graded.tests}
+
+    for spec in load_specs().values():
+        everything, public = numbers(spec), numbers(spec.public())
+        assert public == {name: everything[name] for name in public}, spec.assignment
+        assert len(public) < len(everything)          # every spec has a hidden test, numbered last
