@@ -112,15 +112,22 @@ def _vector(value, where: str) -> tuple[float, float, float]:
     return tuple(_number(x, f"{where}[{i}]") for i, x in enumerate(value))
 
 
+def _length(v) -> float:
+    """|v|, divided by its largest component first so that no square overflows or underflows
+    (inf only where the length itself is past float64)."""
+    v = np.asarray(v, dtype=np.float64)
+    largest = float(np.abs(v).max())
+    return largest * float(np.linalg.norm(v / largest)) if largest > 0.0 else 0.0
+
+
 def _unit(value, where: str) -> tuple[float, float, float]:
-    """The direction normalised. Divided by its largest component first, so that no square
-    overflows or underflows (any finite, non-zero vector has a direction)."""
+    """The direction normalised: any finite, non-zero vector has one."""
     v = np.asarray(_vector(value, where))
     largest = float(np.abs(v).max())
     if largest == 0.0:
         raise SceneError(f"{where}: zero-length direction")
-    if abs(float(np.linalg.norm(v / largest)) * largest - 1.0) > 1e-12:
-        v = v / largest        # already-unit vectors are kept bit for bit (TOML round trip)
+    if abs(_length(v) - 1.0) > 1e-12:     # unit vectors are kept bit for bit (TOML round trip)
+        v = v / largest
         v = v / float(np.linalg.norm(v))
     return tuple(float(x) for x in v)
 
@@ -156,8 +163,8 @@ class Atmosphere:
         _set(self,
              radius=_in_range(self.radius, "atmosphere.radius", *RADIUS_RANGE, " world units"),
              scale_height=_in_range(self.scale_height, "atmosphere.scale_height", *SCALE_HEIGHT_RANGE,
-                                    " (a fraction of Ro - Ri; thinner, the float64 reference does not "
-                                    "converge)"),
+                                    " (a fraction of Ro - Ri; under 0.002 the float64 reference's "
+                                    "quadrature cannot resolve the density)"),
              rayleigh=_in_range(self.rayleigh, "atmosphere.rayleigh", 0.0, MAX_COEFFICIENT),
              mie=_in_range(self.mie, "atmosphere.mie", 0.0, MAX_COEFFICIENT),
              mie_g=_in_range(self.mie_g, "atmosphere.mie_g", -MAX_MIE_G, MAX_MIE_G,
@@ -217,7 +224,7 @@ class Scene:
         if h0 * (ro - ri) < MIN_SCALE_HEIGHT * ri:
             raise SceneError(f"atmosphere.scale_height: H0 (Ro - Ri) must be at least {MIN_SCALE_HEIGHT:g} "
                              f"planet.radius, so that float32 resolves the density; got H0 = {h0!r}")
-        distance = float(np.linalg.norm(self.camera.position))
+        distance = _length(self.camera.position)
         if distance < ri * (1.0 - 1e-9):
             where = "at the planet's centre" if distance == 0.0 else "inside the planet"
             raise SceneError(f"camera.position: the camera is {where} (|position| = {distance:g}, "
@@ -303,7 +310,12 @@ def _camera_table(camera: dict) -> dict:
         raise SceneError("camera: give either forward or look_at, not both")
     target = np.asarray(_vector(camera.pop("look_at"), "camera.look_at"))
     position = np.asarray(_vector(camera.get("position", Camera.position), "camera.position"))
-    return {**camera, "forward": tuple(target - position)}
+    with np.errstate(over="ignore"):
+        forward = target - position
+    if not np.isfinite(forward).all():
+        raise SceneError("camera.look_at: too far from camera.position, the direction between "
+                         "them overflows")
+    return {**camera, "forward": tuple(forward)}
 
 
 def scene_from_dict(data: dict, source: str = "scene") -> Scene:

@@ -2,6 +2,7 @@
 import json
 import math
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -302,3 +303,24 @@ def test_files_tomllib_cannot_read_are_one_line_messages(tmp_path, text):
     with pytest.raises(SceneError, match=r"odd\.toml: not valid TOML") as error:
         load_scene(path)
     assert "\n" not in str(error.value) and len(str(error.value)) < 300
+
+
+def test_a_position_whose_square_overflows_is_refused_in_one_line_without_a_warning(tmp_path):
+    path = tmp_path / "far.toml"
+    path.write_text("[camera]\nposition = [1e155, 1e155, 1e155]\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(SceneError) as error:
+            load_scene(path)
+    # |position| = sqrt(3) 1e155, computed without squaring 1e155.
+    assert str(error.value) == (f"{path}: camera.position: |position| = 1.73205e+155 is more than "
+                                f"100000 atmosphere radii away; float32 cannot place the planet there")
+
+
+def test_a_look_at_point_whose_direction_overflows_is_refused(tmp_path):
+    path = tmp_path / "look.toml"
+    path.write_text("[camera]\nposition = [1.7e308, 0.0, 0.0]\nlook_at = [-1.7e308, 0.0, 0.0]\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(SceneError, match=r"look\.toml: camera\.look_at: too far from camera\.position"):
+            load_scene(path)
