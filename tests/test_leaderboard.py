@@ -14,6 +14,7 @@ from framework.layout import SOLUTIONS_DIR
 from framework.metrics import compare
 from framework.renderer import Renderer
 from framework.scene import Method, preset
+from test_scene_draws import within_the_presets_meaning
 
 SLOW = (SOLUTIONS_DIR / "scattering_slow.glsl").read_text()
 ENTRY = "    vec3 pa = eye + t_start * dir;\n"             # the first line of each outer sum
@@ -126,11 +127,8 @@ def test_views_change_every_run_and_stay_near_the_spec():
     for view in draws[0] + draws[1]:
         for drawn, nominal in zip((view.width, view.height), spec.size):
             assert drawn <= round(nominal * (1 + leaderboard.SIZE_JITTER))
-        base, moved = preset(view.preset).sun.direction, view.scene.sun.direction
-        assert math.isclose(np.linalg.norm(moved), 1.0, rel_tol=1e-9)
-        elevation = lambda d: math.degrees(math.asin(d[1]))
-        assert abs(elevation(moved) - elevation(base)) <= leaderboard.SUN_ELEVATION_JITTER_DEG + 1e-9
-        assert view.scene.camera == preset(view.preset).camera
+        # Drawn as the scene tests are under a course seed: within the preset's meaning.
+        assert within_the_presets_meaning(preset(view.preset), view.scene)
 
 
 def test_board_sizes_cover_every_scene_tests_size():
@@ -196,9 +194,27 @@ def test_work_as_accurate_as_its_label_is_posted(ctx, tmp_path, assignment, oute
     measured = leaderboard.measure(renderer, real_board(assignment), np.random.default_rng(SEED))
     assert measured.frame_ms > 0 and measured.note == ""
     assert measured.accuracy_ratio <= 1.0 and measured.error <= measured.max_error
+    assert measured.cost_ratio <= leaderboard.MAX_COST_RATIO
     assert [e["name"] for e in leaderboard.entries("X", measured.to_json())] == ["X: error (%)", "X: frame time (ms)"]
     if outer_sum == "solution":
         assert measured.error == measured.solution_error
+
+
+@pytest.mark.parametrize("assignment, more", [
+    ("scattering_slow", "    view_samples *= 2; light_samples *= 2;\n"),
+    ("scattering_slow", "    view_samples *= 3;\n"),
+    ("scattering_lut", "    view_samples *= 3;\n")], ids=["slow, both doubled", "slow, N tripled", "LUT, N tripled"])
+def test_more_samples_than_labelled_get_neither_a_time_nor_an_error(ctx, tmp_path, assignment, more):
+    """The check is two-sided: a shader that does more work than its label states is more
+    accurate than the label and would top the error board; its frames take longer than the
+    solution's drawn in turn with them, and nothing of it is posted."""
+    busy = edited(ctx, tmp_path, assignment, (ENTRY, more + ENTRY))
+    # The extra work is real: more accurate than the label, by the float64 reference.
+    assert float64_errors(busy, assignment).sum() < solution_errors(ctx, assignment).sum()
+    measured = leaderboard.measure(busy, real_board(assignment), np.random.default_rng(SEED))
+    assert measured.cost_ratio > leaderboard.MAX_COST_RATIO and measured.frame_ms is None
+    assert "more work than its label states" in measured.note
+    assert leaderboard.entries("X", measured.to_json()) == []
 
 
 def test_a_coarser_quadrature_at_the_same_count_is_not_posted_at_its_label(ctx, tmp_path):

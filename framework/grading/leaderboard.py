@@ -5,10 +5,11 @@ For each scattering assignment that has a [leaderboard] table in its spec, the g
 the student's program (their file, with the reference solutions of the other assignments) at
 VIEWS views drawn afresh for every run, from a generator seeded by os.urandom: each of the
 table's presets `scene` and `scenes` in a shuffled turn (so that every preset is drawn when
-there are no more presets than views), its sun moved by up to SUN_ELEVATION_JITTER_DEG in
-elevation and SUN_AZIMUTH_JITTER_DEG in azimuth, and a width and a height drawn from a range
-that holds every scene test's size as well as the table's `size` give or take SIZE_JITTER
-(view_sizes). The board's image size therefore does not tell it from a scene test.
+there are no more presets than views), its camera and sun moved as the scene tests' are under a
+course seed (scene_draws.drawn_scene: a turn about the camera's vertical, the sun moved within
+the preset's meaning), and a width and a height drawn from a range that holds every scene test's
+size as well as the table's `size` give or take SIZE_JITTER (view_sizes). Neither the board's
+image size nor its camera and sun tell it from a scene test.
 
 The views are drawn in turn, `warmup` draws in all first (at least one each: the first draw
 compiles the program), then `frames` draws in all, each timed to glFinish; every timed frame
@@ -16,12 +17,15 @@ is read back and its mean relative error against the float64 reference render of
 (framework.reference.render, framework.metrics.compare) is measured. The reference solution
 is drawn once at each view with the same method and sample counts, and its error measured
 the same way. The frame time is posted only for work as accurate as the configuration it is
-labelled with: each view's worst error over the solution's there plus float32 noise
-(FLOAT32_NOISE), averaged over the views (accuracy_ratio), at most 1, and every frame's error
-at most the table's `max_error`. A shader that takes fewer samples than it is asked for,
-wherever and however it decides to, is less accurate and gets no time; a different quadrature
-that is at least as accurate keeps its place. The time posted is the sum of the views' median
-frame times over the sum of their pixels, times the table's `size` in pixels.
+labelled with, no less and no more: each view's worst error over the solution's there plus
+float32 noise (FLOAT32_NOISE), averaged over the views (accuracy_ratio), at most 1, every
+frame's error at most the table's `max_error`, and the frames' time at most MAX_COST_RATIO
+times the solution's, drawn in turn with them (cost_ratio). A shader that takes fewer samples
+than it is asked for, wherever and however it decides to, is less accurate and gets no time; one
+that takes more is as slow as its work and gets neither a time nor an error on the board (its
+error would be a larger count's); a different quadrature at the same cost that is at least as
+accurate keeps its place. The time posted is the sum of the views' median frame times over the
+sum of their pixels, times the table's `size` in pixels.
 """
 from __future__ import annotations
 
@@ -39,7 +43,8 @@ from .. import reference
 from ..layout import is_release
 from ..metrics import compare
 from ..renderer import Renderer
-from ..scene import Method, Scene, preset, sun_direction
+from ..scene import Method, Scene, preset
+from .scene_draws import drawn_scene
 from .spec import LeaderboardSpec, load_specs
 
 # Gauss-Legendre nodes of the reference: orders 8 agree with orders 48 within 1e-6 (relative,
@@ -48,9 +53,12 @@ from .spec import LeaderboardSpec, load_specs
 # change every run, so the reference is rendered every run.
 REFERENCE_ORDERS = (8, 8)
 VIEWS = 3
-SUN_ELEVATION_JITTER_DEG = 0.5
-SUN_AZIMUTH_JITTER_DEG = 30.0
 SIZE_JITTER = 0.25
+# How much longer than the solution's, drawn in turn with them on the same views, a shader's
+# frames may take for the work its label states. Twice the samples of one of the sums take
+# twice as long or more (both: four times); a rewrite that is merely slower stays within 1.5 on
+# llvmpipe, whose frame times vary by about 10% between rounds on a loaded machine.
+MAX_COST_RATIO = 1.5
 # How much a frame's mean relative error may exceed the reference solution's on the same view
 # for work as accurate as the solution's: (relative, absolute). Rewrites of the solutions that
 # are exact in real arithmetic (sample points from Pa, the sum's scale in two steps, the samples
@@ -74,6 +82,7 @@ class Measurement:
     views: list[str] = field(default_factory=list)     # the views drawn, for the student
     solution_error: float | None = None   # the reference solution's worst error on the same views
     accuracy_ratio: float | None = None   # error against the solution's (accuracy_ratio()): posted at <= 1
+    cost_ratio: float | None = None       # frame time against the solution's: posted at <= MAX_COST_RATIO
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -90,8 +99,10 @@ class View:
     @property
     def label(self) -> str:
         x, y, z = self.scene.sun.direction
+        fx, _, fz = self.scene.camera.forward
         return (f"{self.preset}, sun at {math.degrees(math.asin(y)):.1f} deg elevation, "
-                f"{math.degrees(math.atan2(x, -z)):.0f} deg azimuth, {self.width}x{self.height}")
+                f"{math.degrees(math.atan2(x, -z)):.0f} deg azimuth, looking towards "
+                f"{math.degrees(math.atan2(fx, -fz)):.0f} deg, {self.width}x{self.height}")
 
 
 def fresh_generator() -> np.random.Generator:
@@ -120,12 +131,8 @@ def draw_views(board: LeaderboardSpec, rng: np.random.Generator) -> list[View]:
     views = []
     for index in range(VIEWS):
         name = turn[index % len(turn)]
-        scene = preset(name)
-        x, y, z = scene.sun.direction
-        elevation = math.degrees(math.asin(y)) + rng.uniform(-SUN_ELEVATION_JITTER_DEG, SUN_ELEVATION_JITTER_DEG)
-        azimuth = math.degrees(math.atan2(x, -z)) + rng.uniform(-SUN_AZIMUTH_JITTER_DEG, SUN_AZIMUTH_JITTER_DEG)
         width, height = (int(rng.choice(sizes)) for sizes in (widths, heights))
-        views.append(View(name, scene.with_sun(sun_direction(elevation, azimuth)), width, height))
+        views.append(View(name, drawn_scene(preset(name), rng), width, height))
     return views
 
 
@@ -133,28 +140,29 @@ def board_method(board: LeaderboardSpec) -> Method:
     return Method(board.method, board.samples[0], board.samples[1])
 
 
-def timed_frames(renderer: Renderer, views: list[View], method: Method, warmup: int,
-                 frames: int) -> list[list[tuple[float, np.ndarray]]]:
-    """For each view, its share of `frames` (milliseconds to glFinish, HDR image) after its
-    share of `warmup` draws (at least one of each); the views are drawn in turn, so that a
-    change of the machine's load falls on all of them."""
+def timed_frames(renderers: list[Renderer], views: list[View], method: Method, warmup: int,
+                 frames: int) -> list[list[list[tuple[float, np.ndarray]]]]:
+    """For each renderer and each view, its share of `frames` (milliseconds to glFinish, HDR
+    image) after its share of `warmup` draws (at least one of each); the views and the
+    renderers are drawn in turn, so that a change of the machine's load falls on all of them."""
     warmup, frames = (max(1, math.ceil(total / len(views))) for total in (warmup, frames))
-    ctx = renderer.ctx
+    ctx = renderers[0].ctx
     targets = []
     for view in views:
         color = ctx.texture((view.width, view.height), 4, dtype="f4")
         targets.append((color, ctx.framebuffer(color_attachments=[color])))
-    timed: list[list[tuple[float, np.ndarray]]] = [[] for _ in views]
+    timed: list[list[list[tuple[float, np.ndarray]]]] = [[[] for _ in views] for _ in renderers]
     try:
         for round_ in range(warmup + frames):
-            for view, (_, framebuffer), out in zip(views, targets, timed):
-                ctx.finish()
-                started = time.perf_counter()
-                renderer.draw(view.scene, method, framebuffer)
-                ctx.finish()
-                elapsed_ms = 1e3 * (time.perf_counter() - started)
-                if round_ >= warmup:
-                    out.append((elapsed_ms, read_hdr(framebuffer, view)))
+            for renderer, outs in zip(renderers, timed):
+                for view, (_, framebuffer), out in zip(views, targets, outs):
+                    ctx.finish()
+                    started = time.perf_counter()
+                    renderer.draw(view.scene, method, framebuffer)
+                    ctx.finish()
+                    elapsed_ms = 1e3 * (time.perf_counter() - started)
+                    if round_ >= warmup:
+                        out.append((elapsed_ms, read_hdr(framebuffer, view)))
     finally:
         for color, framebuffer in targets:
             framebuffer.release()
@@ -180,8 +188,10 @@ def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator
         solution = Renderer(renderer.ctx)
     result = Measurement(board.scene, method.label, tuple(board.size), None, None, board.max_error,
                          views=[v.label for v in views])
-    worst, honest, median_ms = [], [], []      # per view
-    for view, frames in zip(views, timed_frames(renderer, views, method, board.warmup, board.frames)):
+    worst, honest, median_ms, solution_ms = [], [], [], []      # per view
+    drawn = timed_frames([renderer] + ([solution] if solution is not None else []), views, method,
+                         board.warmup, board.frames)
+    for index, (view, frames) in enumerate(zip(views, drawn[0])):
         truth = reference.render(view.scene, view.width, view.height, REFERENCE_ORDERS)
         previous, errors = None, []
         for _, image in frames:
@@ -194,13 +204,19 @@ def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator
             previous = image
         worst.append(max(errors))
         if solution is not None:
-            honest.append(compare(solution.render(view.scene, method, view.width, view.height).hdr, truth,
-                                  view.scene.exposure).mean_relative)
+            solution_frames = drawn[1][index]
+            honest.append(compare(solution_frames[-1][1], truth, view.scene.exposure).mean_relative)
+            solution_ms.append(statistics.median(elapsed_ms for elapsed_ms, _ in solution_frames))
         median_ms.append(statistics.median(elapsed_ms for elapsed_ms, _ in frames))
     result.error = max(worst)
     if honest:
         result.solution_error, result.accuracy_ratio = max(honest), accuracy_ratio(worst, honest)
-    if honest and result.accuracy_ratio > 1.0:
+        result.cost_ratio = sum(median_ms) / sum(solution_ms)
+    if honest and result.cost_ratio > MAX_COST_RATIO:
+        result.note = (f"not on the leaderboard: the frames take {result.cost_ratio:.1f} times the solution's "
+                       f"with {method.label} on the same views, more work than its label states (at most "
+                       f"{MAX_COST_RATIO:g} times); only the work of the sample counts it is labelled with is posted")
+    elif honest and result.accuracy_ratio > 1.0:
         ratio, view = max(zip((w / h for w, h in zip(worst, honest)), views), key=lambda entry: entry[0])
         result.note = (f"frame time not posted: the error is on average {result.accuracy_ratio:.2f} times "
                        f"the solution's with {method.label} on the same views (at {view.label}, {ratio:.2f} "
@@ -231,6 +247,9 @@ def entries(title: str, measurement: dict | None) -> list[dict]:
     if not measurement:
         return []
     out = []
+    cost = measurement.get("cost_ratio")
+    if cost is not None and cost > MAX_COST_RATIO:
+        return []                   # the error of more work than the label states
     if measurement.get("error") is not None:
         out.append({"name": f"{title}: error (%)",
                     "value": round(100.0 * measurement["error"], 4), "order": "asc"})
