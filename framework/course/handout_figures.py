@@ -95,8 +95,9 @@ def methods_figure(renderer: Renderer, scene) -> Image.Image:
 
 
 def skyview_figure(renderer: Renderer, scene) -> Image.Image:
-    renderer.render(scene, Method("skyview"), *SIZE)
     sky_view = renderer.pre_passes["skyview"]
+    sky_view.whole_table = True          # every texel, not only those this view reads
+    renderer.render(scene, Method("skyview"), *SIZE)
     width, height = sky_view.size
     table = np.frombuffer(sky_view.table().read(), np.float32).reshape(height, width, 4)[..., :3]
     # Texture row 0 is the nadir: flip so that the zenith is at the top, the ground below.
