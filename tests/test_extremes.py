@@ -96,7 +96,14 @@ def _scaled(scene: Scene, factor: float) -> Scene:
         camera=dataclasses.replace(scene.camera, position=tuple(factor * x for x in scene.camera.position)))
 
 
-@pytest.mark.parametrize("method", METHODS, ids=lambda m: m.name)
+# Measured: the precomputed table's picture of far_away at Ri = 1e-6 is 0.86% of the brightest
+# pixel off its course-sized picture (every other method within 6e-4).
+SCALE_INVARIANT = [pytest.param(m, marks=pytest.mark.xfail(
+                       strict=True, reason="precomputed: 0.86% of the brightest pixel at Ri = 1e-6, far away"))
+                   if m.name == "precomputed" else m for m in EVERY_METHOD]
+
+
+@pytest.mark.parametrize("method", SCALE_INVARIANT, ids=lambda m: m.name)
 def test_the_smallest_and_largest_planets_give_the_same_image(solution_renderer, method):
     """Optical depths are in units of T, so the image does not depend on the unit of length;
     float32 keeps that true at both ends of scene.RADIUS_RANGE (measured: within 2e-5 of the
