@@ -170,9 +170,8 @@ def _sections(markdown: str) -> dict[str, str]:
 
 def test_every_assignment_has_a_figure_from_the_script():
     from framework.course.handout_figures import RENDERED
-    figures = pytest.importorskip("framework.course.figures")
-    pytest.importorskip("matplotlib")
-    drawn = set(figures.all_figures()) | set(RENDERED)
+    from framework.course.figures import all_figures     # matplotlib is imported only to draw
+    drawn = set(all_figures()) | set(RENDERED)
     text = HANDOUT.read_text(encoding="utf-8")
     sections = _sections(text)
     assert len(sections) == 9, list(sections)
