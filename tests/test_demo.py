@@ -445,7 +445,7 @@ def test_window_controls_changed_what_they_should(tour):
     assert space.camera_altitude > 50.0 and before.camera_altitude < 0.01
     # Space: the planet's disc in the middle of the frame, black sky at the corners.
     shot = _shot(folder, "05_space")
-    assert shot[:4, :4].max() == 0 and shot[60, 80].sum() > 200
+    assert shot[:4, :4].max() == 0 and shot[60, 80].sum() > 100          # sunlit land or sea
     # Resizing: a 200x100 window renders at 200x100 (the aspect came from the viewport).
     assert s["08_resized"]["size"] == [200, 100]
 

@@ -84,7 +84,7 @@ BINDINGS = (
     Binding(("c",), ("compare",), "right half: the solutions / the same source", repeat=False),
     Binding(("o", "f12"), ("save",), "save a screenshot (PNG) and the view (scene TOML)", repeat=False),
     Binding(("l",), ("look_at_planet",), "look at the planet (straight down)", repeat=False),
-    Binding(("k",), ("tone_map",), "tone map: oneil, filmic, srgb", repeat=False),
+    Binding(("k",), ("tone_map",), "tone map: oneil, hue, filmic, srgb", repeat=False),
     Binding(("u",), ("hud",), "heads-up display on / off", repeat=False),
     Binding(("x",), ("antialias",), "anti-aliased planet silhouette on / off (still frames)",
             repeat=False),
