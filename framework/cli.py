@@ -166,7 +166,9 @@ def submission_problem(folder: Path) -> str | None:
 
 
 def cmd_grade(args) -> int:
+    import dataclasses
     import tempfile
+    from .grading.watch import SaidOnce, watch
     from .grading import reports
     from .course.submission_upload import misnamed
     from .grading.runner import grade_submission
@@ -180,6 +182,7 @@ def cmd_grade(args) -> int:
     if problem:
         raise SceneError(problem)
     percent = [0.0]
+    said = SaidOnce()
 
     def grade_once() -> None:
         with tempfile.TemporaryDirectory(prefix="atmos-images-") as images:
@@ -187,7 +190,8 @@ def cmd_grade(args) -> int:
                                      Path(images) if args.html else None, args.jobs, args.time_limit,
                                      leaderboard=not args.no_leaderboard)
             grade.notes += misnamed(args.submission)
-            print(reports.terminal_summary(grade), flush=True)
+            # Under --watch a note is said on the first grading it appears in, not on every save.
+            print(reports.terminal_summary(dataclasses.replace(grade, notes=said.new(grade.notes))), flush=True)
             if args.json:
                 reports.write_json(grade, args.json)
                 print(f"JSON report: {args.json.resolve()}")
@@ -197,17 +201,27 @@ def cmd_grade(args) -> int:
             if args.html:
                 path = reports.write_html(grade, args.html, Path(images))
                 print(f"HTML report: {path.resolve()} (open it in a browser)")
-        percent[0] = 100.0 * grade.score / grade.max_score if grade.max_score else 0.0
+        percent[0] = graded_percent(grade)
 
     if args.watch:
-        from .grading.watch import watch
         watch(args.submission, grade_once)
         return 0
     grade_once()
     if args.fail_under is not None and percent[0] < args.fail_under:
-        print(f"atmos grade: {percent[0]:.1f}% is below --fail-under {args.fail_under:g}%", file=sys.stderr)
+        print(f"atmos grade: {percent[0]:.1f}% of the points graded is below --fail-under {args.fail_under:g}%",
+              file=sys.stderr)
         return 1
     return 0
+
+
+def graded_percent(grade) -> float:
+    """The percent --fail-under compares: of the course's assignments graded, or of the bonus
+    assignments where only those were graded."""
+    if grade.max_score:
+        return 100.0 * grade.score / grade.max_score
+    if grade.bonus_max_score:
+        return 100.0 * grade.bonus_score / grade.bonus_max_score
+    return 0.0
 
 
 def cmd_stubs(args) -> int:
@@ -244,9 +258,20 @@ def cmd_demo(args) -> int:
     options = DemoOptions(hud=not args.no_hud, max_error=max_error,
                           progressive=not args.no_progressive, stats=args.stats,
                           record=args.record, record_fps=args.record_fps, tone_map=args.tone_map,
-                          antialias=not args.no_antialias)
+                          antialias=not args.no_antialias, methods=demo_methods())
     return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size,
                     args.out, options)
+
+
+def demo_methods() -> tuple[str, ...]:
+    """The automatic choice's candidates in the window: in a student release the methods whose
+    integrals the student writes (the course's and the bonus assignments'), everywhere else
+    every method (an empty tuple)."""
+    from .layout import is_release
+    from .methods import ALL_METHODS
+    if not is_release():
+        return ()
+    return tuple(i.name for i in ALL_METHODS if (i.course or i.bonus) and not i.staff_only)
 
 
 def cmd_bench(args) -> int:

@@ -103,8 +103,8 @@ def test_every_entry_of_the_class_folder_is_graded_or_listed_with_why(tmp_path, 
     rows = class_rows(tmp_path / "out")
     assert list(rows) == ["_dave", "alice", "frank"]
     assert (rows["_dave"]["status"], float(rows["_dave"]["camera"])) == ("graded", 100.0)
-    assert rows["frank"]["status"] == "malformed" and "frank.glsl is neither an assignment file" in rows["frank"]["problems"]
-    assert (report.students, report.graded, report.failed) == (3, 2, 1)
+    assert (rows["frank"]["status"], float(rows["frank"]["camera"])) == ("graded", 100.0)
+    assert (report.students, report.graded, report.failed) == (3, 3, 0)
     skipped = {line.split(":", 1)[0]: line for line in report.not_submissions}
     assert set(skipped) == {".DS_Store", "__MACOSX/", "erin.tar.gz", "notes.txt", "solutions_link"}
     assert "only folders, .zip and .glsl files are read" in skipped["erin.tar.gz"]
@@ -113,6 +113,72 @@ def test_every_entry_of_the_class_folder_is_graded_or_listed_with_why(tmp_path, 
     summary = (tmp_path / "out" / "summary.md").read_text()
     assert "## Not submissions: 5 entries of the class folder skipped" in summary
     assert all(f"- {line}" in summary for line in report.not_submissions)
+
+
+def test_a_lone_glsl_file_is_the_assignment_whose_functions_it_defines(tmp_path, monkeypatch):
+    """The README: one .glsl file per student, named by the student's id. It is graded as the
+    one assignment whose stub's functions it defines; one that defines those of no assignment,
+    or of two, is not graded, and the message says how to hand the files in instead."""
+    monkeypatch.setattr(runner, "run_worker", quick_worker)
+    root = tmp_path / "class"
+    root.mkdir()
+    (root / "frank.glsl").write_text(CAMERA)
+    (root / "gina.glsl").write_text("float camera_rays(vec2 pixel) { return 0.0; }\n")
+    (root / "hal.glsl").write_text(CAMERA + "\nvec2 ray_sphere(vec3 o, vec3 d, float r) { return vec2(-1.0); }\n")
+    class_grading.grade_class(root, tmp_path / "out", assignments=["camera", "ray_sphere"], leaderboard=False,
+                              progress=False, html=False)
+    rows = class_rows(tmp_path / "out")
+    assert (rows["frank"]["status"], float(rows["frank"]["camera"])) == ("graded", 100.0)
+    assert float(rows["frank"]["ray_sphere"]) == 0.0
+    frank = json.loads((tmp_path / "out" / "students" / "frank" / "grade.json").read_text())
+    assert "frank.glsl graded as camera.glsl (it defines camera_ray)" in frank["notes"]
+    fix = "put the student's files, named as the assignments' (camera.glsl, ...), in a folder"
+    assert rows["gina"]["status"] == "malformed"
+    assert "gina.glsl: a lone .glsl file is graded as the assignment whose functions it defines, and it " \
+           "defines the functions of no assignment's stub" in rows["gina"]["problems"]
+    assert f"{fix} gina/ or a .zip" in rows["gina"]["problems"]
+    assert rows["hal"]["status"] == "malformed"
+    assert "defines the functions of camera.glsl and of ray_sphere.glsl" in rows["hal"]["problems"]
+    assert f"{fix} hal/ or a .zip" in rows["hal"]["problems"]
+
+
+def test_the_most_common_failing_tests_count_only_real_attempts(tmp_path):
+    """A stub and a missing file fail every test and tell the staff nothing about the tests:
+    the ranking counts the students who tried (and says so)."""
+    from framework.course.summary import attempted, summarise
+    from framework.grading.runner import NOT_STARTED
+
+    def entry(name, problem="", output=""):
+        return {"assignment": name, "title": name, "file": f"{name}.glsl", "score": 0.0, "max_score": 10.0,
+                "problem": problem, "tests": [{"name": "t1", "status": "failed", "score": 0.0, "max_score": 10.0,
+                                               "output": output}]}
+    tried = entry("camera", output="pixel (3, 4): expected 0.5, got 0.7")
+    stub = entry("camera", problem=f"{NOT_STARTED}: camera.glsl is still the stub")
+    missing = entry("camera", output="assignments/camera.glsl is missing from the submission")
+    elsewhere = entry("scattering_lut", output="assignments/ray_sphere.glsl is missing from the submission")
+    assert attempted(tried) and attempted(elsewhere)
+    assert not attempted(stub) and not attempted(missing)
+    grades = [{"student": s, "status": "graded", "assignments": [a]}
+              for s, a in (("ann", tried), ("bo", stub), ("cy", missing), ("di", dict(tried)))]
+    stats, failing, _ = summarise(grades)
+    assert stats[0].scores == [0.0] * 4                      # every student's score counts
+    assert [(t.test, t.failed, t.students) for t in failing] == [("t1", 2, 2)]
+
+
+def test_the_class_summary_page_has_a_bonus_column_and_totals_on_one_line(tmp_path):
+    from framework.course.summary import html_summary
+
+    def grade(student, *entries):
+        return {"student": student, "status": "graded", "max_score": 600.0,
+                "assignments": [{"assignment": n, "score": score, "max_score": most, "bonus": n == "skyview",
+                                 "tests": []} for n, score, most in entries]}
+    page = html_summary([grade("ann", ("camera", 100.0, 100.0), ("skyview", 21.0, 50.0)),
+                         grade("bo", ("camera", 40.0, 100.0))])
+    assert "<th>total</th><th>bonus</th><th>blocked</th>" in page
+    assert "<td class='n'>100 / 600</td><td class='n'>21 / 50</td>" in page
+    assert "<td class='n'>40 / 600</td><td></td>" in page
+    assert ".n { white-space: nowrap" in page
+    assert "<th>bonus</th>" not in html_summary([grade("bo", ("camera", 40.0, 100.0))])
 
 
 def test_ids_never_take_another_students_name_whatever_the_order(tmp_path, monkeypatch):

@@ -207,10 +207,107 @@ def test_fail_under_sets_the_exit_status_and_the_report_path_is_printed(tmp_path
     common = ["grade", str(stubs), "--assignment", "camera", "--no-leaderboard"]
     assert atmos(common + ["--fail-under", "50", "--html", str(tmp_path / "report")]) == 1
     captured = capsys.readouterr()
-    assert "0.0% is below --fail-under 50%" in captured.err
+    assert "0.0% of the points graded is below --fail-under 50%" in captured.err
     assert f"HTML report: {(tmp_path / 'report' / 'report.html').resolve()}" in captured.out
     assert atmos(common + ["--fail-under", "0"]) == 0
     assert atmos(common + ["--fail-under", "101"]) == 2
+
+
+def test_fail_under_applies_to_the_assignments_graded():
+    """--fail-under compares the percent of what was graded: the course's assignments, or the
+    bonus assignments where only those were graded (no course points to compare)."""
+    from framework.cli import graded_percent
+    from framework.grading.runner import AssignmentReport, GradeReport
+
+    def graded(*scores):
+        return GradeReport("work", [AssignmentReport(name, name, f"{name}.glsl", score, most, 0.0, "", [])
+                                    for name, score, most in scores])
+    assert graded_percent(graded(("camera", 45.0, 90.0))) == 50.0
+    assert graded_percent(graded(("camera", 45.0, 90.0), ("shadow_split", 47.0, 47.0))) == 50.0
+    assert graded_percent(graded(("shadow_split", 0.0, 47.0))) == 0.0
+    assert graded_percent(graded(("shadow_split", 47.0, 47.0), ("skyview", 0.0, 42.0))) == 100.0 * 47 / 89
+    assert graded_percent(graded()) == 0.0
+
+
+def test_a_bonus_graded_alone_below_fail_under_exits_1(tmp_path, capsys):
+    from framework.stubs import expected_stubs
+    (tmp_path / "shadow_split.glsl").write_text(expected_stubs()["shadow_split.glsl"])
+    assert atmos(["grade", str(tmp_path), "--assignment", "shadow_split", "--no-leaderboard",
+                  "--fail-under", "80"]) == 1
+    captured = capsys.readouterr()
+    assert "0.0% of the points graded is below --fail-under 80%" in captured.err
+    assert "shadow_split" in captured.out
+
+
+def test_the_handouts_folders_are_not_named_as_ignored_files(tmp_path, capsys):
+    from framework.stubs import expected_stubs
+    (tmp_path / "camera.glsl").write_text(expected_stubs()["camera.glsl"])
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "README.md").write_text("the handout")
+    (tmp_path / "notes.txt").write_text("mine")
+    assert atmos(["grade", str(tmp_path), "--assignment", "camera", "--no-leaderboard"]) == 0
+    out = capsys.readouterr().out
+    assert "note: ignored files that are not assignments: notes.txt" in out
+    assert "figures" not in out and "README" not in out
+
+
+def test_said_once_says_a_note_again_only_after_a_grading_without_it():
+    from framework.grading.watch import SaidOnce
+    said = SaidOnce()
+    assert said.new(["release", "ignored: notes.txt"]) == ["release", "ignored: notes.txt"]
+    assert said.new(["release", "ignored: notes.txt"]) == []
+    assert said.new(["release"]) == []
+    assert said.new(["release", "ignored: notes.txt", "missing: camera.glsl"]) == ["ignored: notes.txt",
+                                                                                  "missing: camera.glsl"]
+
+
+def test_grade_watch_says_each_note_once(tmp_path, monkeypatch, capsys):
+    """Two gradings under --watch (a save between them): the notes and the watching line are
+    said on the first only; the table is printed each time."""
+    import functools
+    import os
+    from framework.grading import watch
+    from framework.stubs import expected_stubs
+    camera = tmp_path / "camera.glsl"
+    camera.write_text(expected_stubs()["camera.glsl"])
+    (tmp_path / "notes.txt").write_text("mine")
+
+    saves = []
+
+    def save(seconds):
+        if not saves:           # one save, then still
+            info = camera.stat()
+            os.utime(camera, ns=(info.st_atime_ns, info.st_mtime_ns + 10**9))
+        saves.append(seconds)
+        assert len(saves) < 20, "the save was never graded"
+
+    monkeypatch.setattr(watch, "watch", functools.partial(watch.watch, max_rounds=2, poll_s=0, sleep=save))
+    assert atmos(["grade", str(tmp_path), "--assignment", "camera", "--no-leaderboard", "--watch"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("not started: camera.glsl is still the stub") == 2
+    assert out.count("note: ignored files that are not assignments: notes.txt") == 1
+    assert out.count("watching ") == 1
+
+
+def test_the_demo_in_a_release_chooses_among_the_students_methods(monkeypatch):
+    """In a student release the window draws the student's files, says so, and its automatic
+    choice ranks only the methods whose integrals the student writes (not the framework's
+    precomputed table, which would win with correct files)."""
+    from framework import layout
+    from framework.cli import demo_methods
+    from framework.demo.app import automatic_candidates, shaders_shown
+    from framework.methods import ALL_METHODS
+    assert demo_methods() == ()
+    everything = {m.name for m in automatic_candidates(())}
+    assert everything == {i.name for i in ALL_METHODS}
+    assert shaders_shown(None) == "the reference solutions"
+    monkeypatch.setattr(layout, "is_release", lambda: True)
+    students = {"slow", "lut", "closed", "slow_split", "closed_chapman", "skyview"}
+    assert set(demo_methods()) == students
+    assert {m.name for m in automatic_candidates(demo_methods())} == students
+    assert "precomputed" in everything - students
+    assert shaders_shown(None) == "your files in assignments/"
+    assert "solutions" not in shaders_shown(layout.ASSIGNMENTS_DIR)
 
 
 def test_watch_grades_again_when_a_file_changes(tmp_path):

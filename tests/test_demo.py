@@ -361,16 +361,10 @@ def test_hot_reload_keeps_the_last_good_program_and_reports_file_and_line(gl, tm
 
 @pytest.fixture(scope="session")
 def xvfb_run():
+    """xvfb-run, which the window tests need; a test never installs it (.ci/run does)."""
     path = shutil.which("xvfb-run")
-    if path is None and hasattr(os, "geteuid") and os.geteuid() == 0 and shutil.which("apt-get"):
-        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "timeout": 600}
-        subprocess.run(["apt-get", "update"], **quiet)
-        subprocess.run(["apt-get", "install", "-y", "xvfb", "xauth"], **quiet,
-                       env={**os.environ, "DEBIAN_FRONTEND": "noninteractive"})
-        path = shutil.which("xvfb-run")
-    if path is None:
-        pytest.skip("xvfb-run is not installed (and apt-get as root could not install it); "
-                    "the window tests need an X server: apt-get install xvfb")
+    if path is None or shutil.which("xauth") is None:
+        pytest.skip("the window tests need an X server: apt-get install xvfb xauth (.ci/run installs them)")
     return path
 
 

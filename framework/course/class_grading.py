@@ -2,7 +2,9 @@
 
 Every folder, .zip or .glsl file directly under DIR is one student's submission (the name,
 less .zip or .glsl, gives the student's id: student_id): an export of Gradescope's
-submissions, or a folder of uploads; every other entry is listed in the summary with why. Each is made
+submissions, or a folder of uploads; every other entry is listed in the summary with why. A lone
+.glsl file (frank.glsl) is graded as the one assignment whose stub's functions it defines
+(lone_assignment_file). Each is made
 into a folder of assignment files (submission_upload.py), then each of its assignments is
 graded in its own process with its time limit (grading/runner.py), N at a time across the
 class, so a submission that crashes, hangs or is malformed costs only itself.
@@ -104,6 +106,41 @@ def discover(root: Path, out: Path | None = None) -> ClassFolder:
             skipped.append(f"{shown}: {kind}, not a submission (only folders, .zip and .glsl files are read)")
     return ClassFolder(sorted((sid, paths[0]) for sid, paths in claims.items() if len(paths) == 1),
                        {sid: paths for sid, paths in sorted(claims.items()) if len(paths) > 1}, skipped)
+
+
+LONE_FILE_MAX_BYTES = 1_000_000
+
+
+def lone_assignment_file(path: Path, work: Path) -> tuple[Path, str]:
+    """A lone .glsl file named after its student (frank.glsl) as the assignment file it is: a
+    copy in `work` named after the one assignment whose stub's functions it all defines, and
+    a note saying so. Any other submission is returned as it is, with no note. Raises
+    SubmissionError, naming the fix, where the file defines the functions of no assignment or
+    of several."""
+    from ..glsl_interface import defined_functions
+    from ..stubs import expected_stubs
+    from .submission_upload import SubmissionError, match_assignment
+    if not (path.is_file() and path.suffix.lower() == ".glsl") or match_assignment(path)[0]:
+        return path, ""
+    shown = printable(path.name)
+    fix = (f"put the student's files, named as the assignments' (camera.glsl, ...), in a folder "
+           f"{printable(path.stem)}/ or a .zip")
+    if path.stat().st_size > LONE_FILE_MAX_BYTES:
+        raise SubmissionError(f"{shown} is larger than {LONE_FILE_MAX_BYTES // 1000} kB; {fix}")
+    defined = defined_functions(path.read_text(encoding="utf-8", errors="replace"))
+    stubs = {file: defined_functions(text) for file, text in expected_stubs().items()}
+    matches = sorted((f for f, needed in stubs.items() if needed <= defined),
+                     key=lambda f: ASSIGNMENTS.index(f[:-len(".glsl")]))
+    if len(matches) != 1:
+        what = (f"the functions of {' and of '.join(matches)}" if matches else
+                "the functions of no assignment's stub")
+        raise SubmissionError(f"{shown}: a lone .glsl file is graded as the assignment whose functions it "
+                              f"defines, and it defines {what}; {fix}")
+    copy = work / "lone" / matches[0]
+    copy.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(path, copy)
+    functions = ", ".join(sorted(stubs[matches[0]]))
+    return copy, f"{shown} graded as {matches[0]} (it defines {functions})"
 
 
 def content_digest(path: Path) -> str:
@@ -253,7 +290,11 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
             continue
         if not student.failure:
             try:
-                prepared = prepare(path, work / name)
+                upload, note = lone_assignment_file(path, work / name)
+                prepared = prepare(upload, work / name)
+                if note:
+                    prepared.notes.insert(0, note)
+                    prepared.uploaded[upload.name] = printable(path.name)
                 student.folder, student.notes, student.prepared = prepared.folder, prepared.notes, prepared
             except SubmissionError as exc:
                 student.failure = str(exc)

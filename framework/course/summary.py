@@ -67,6 +67,15 @@ def student_problems(grade: dict) -> list[str]:
     return found
 
 
+def attempted(entry: dict) -> bool:
+    """Whether a grade.json entry is a real attempt at its assignment: not the untouched stub
+    and not a file missing from the submission."""
+    from ..grading.runner import NOT_STARTED
+    from .submission_upload import MISSING
+    said = " ".join([entry.get("problem", "")] + [t.get("output", "") for t in entry.get("tests", [])[:1]])
+    return not (entry.get("problem", "").startswith(NOT_STARTED) or f"{entry.get('file', '')} {MISSING}" in said)
+
+
 def summarise(grades: list[dict]) -> tuple[list[AssignmentStats], list[FailingTest], list[tuple[str, str]]]:
     """From grade.json records: per-assignment statistics of the graded students, failing
     tests by how many students failed them, and the (student, why) that could not be graded."""
@@ -81,6 +90,8 @@ def summarise(grades: list[dict]) -> tuple[list[AssignmentStats], list[FailingTe
         for a in g["assignments"]:
             entry = stats.setdefault(a["assignment"], AssignmentStats(a["assignment"], a["title"], a["max_score"], []))
             entry.scores.append(a["score"])
+            if not attempted(a):
+                continue          # a stub or a missing file fails every test and says nothing of them
             for t in a["tests"]:
                 key = (a["assignment"], t["name"])
                 test = failing.setdefault(key, FailingTest(a["assignment"], t["name"], 0, 0, 0.0))
@@ -117,7 +128,8 @@ def markdown(stats: list[AssignmentStats], failing: list[FailingTest], ungraded:
             label = f"{10 * i:3d}-{10 * (i + 1):3d}%" if i < BINS - 1 else " 90-100%"
             lines.append(f"{label} {n:4d} {_bar(n, most)}")
         lines.append("```")
-    lines += ["", f"## Most common failing tests (top {TOP_FAILING})", "",
+    lines += ["", f"## Most common failing tests (top {TOP_FAILING}, of the real attempts: stubs and "
+              f"missing files left out)", "",
               "| assignment | test | students failing | share | mean points lost | blocked |",
               "|---|---|---:|---:|---:|---:|"]
     for t in failing[:TOP_FAILING]:
@@ -142,22 +154,32 @@ def html_summary(grades: list[dict]) -> str:
     import html
     esc = html.escape
     rows = []
+    bonus = any(a.get("bonus") for g in grades for a in g.get("assignments", []))
     for g in grades:
         student = str(g.get("student", "?"))
         graded = g.get("status") == "graded"
-        total = sum(a.get("score", 0.0) for a in g.get("assignments", []) if not a.get("bonus"))
-        blocked = sum(a.get("blocked_points", 0.0) for a in g.get("assignments", []))
+        assignments = g.get("assignments", [])
+        total = sum(a.get("score", 0.0) for a in assignments if not a.get("bonus"))
+        blocked = sum(a.get("blocked_points", 0.0) for a in assignments)
         name = (f"<a href='students/{esc(student)}/report.html'>{esc(student)}</a>" if graded
                 else esc(student))
+        extra = ""
+        if bonus:
+            earned = sum(a.get("score", 0.0) for a in assignments if a.get("bonus"))
+            most = sum(a.get("max_score", 0.0) for a in assignments if a.get("bonus"))
+            extra = f"<td class='n'>{earned:g} / {most:g}</td>" if most else "<td></td>"
         rows.append(f"<tr><td>{name}</td><td>{esc(str(g.get('status', '')))}</td>"
-                    f"<td>{total:g} / {g.get('max_score', 0):g}</td><td>{f'{blocked:g}' if blocked else ''}</td>"
+                    f"<td class='n'>{total:g} / {g.get('max_score', 0):g}</td>{extra}"
+                    f"<td class='n'>{f'{blocked:g}' if blocked else ''}</td>"
                     f"<td>{'<br>'.join(esc(p) for p in student_problems(g))}</td></tr>")
+    heads = ["student", "status", "total"] + (["bonus"] if bonus else []) + ["blocked", "problems"]
     return ("<!doctype html><html><head><meta charset='utf-8'><title>Class summary</title><style>"
             "body { font-family: system-ui, sans-serif; margin: 2em; } table { border-collapse: collapse; } "
-            "td, th { padding: 0.3em 0.8em; border-bottom: 1px solid #ddd; vertical-align: top; }</style>"
-            "</head><body><h1>Class summary</h1><p>The statistics are in summary.md.</p><table>"
-            "<tr><th>student</th><th>status</th><th>total</th><th>blocked</th><th>problems</th></tr>"
-            + "\n".join(rows) + "</table></body></html>\n")
+            "td, th { padding: 0.3em 0.8em; border-bottom: 1px solid #ddd; vertical-align: top; } "
+            ".n { white-space: nowrap; text-align: right; }</style>"
+            "</head><body><h1>Class summary</h1><p>The statistics are in summary.md. The total is the "
+            "course's" + (", the bonus assignments' points are apart" if bonus else "") + ".</p><table><tr>"
+            + "".join(f"<th>{h}</th>" for h in heads) + "</tr>\n" + "\n".join(rows) + "</table></body></html>\n")
 
 
 def write_summary(grades: list[dict], out: Path) -> str:

@@ -16,7 +16,7 @@ from ..image import DEFAULT_TONE_MAP
 from ..programs import view_may_see_shadow
 from ..scene import Method, Scene, SceneError, scene_to_toml
 from . import controls
-from .choice import DEFAULT_MAX_ERROR, Choice, Measured, measure, pair, ranked, timed_at
+from .choice import DEFAULT_MAX_ERROR, Choice, Measured, candidates, measure, pair, ranked, timed_at
 from .controls import DemoState
 from .display import split_column
 from .frames import FrameRecord, FrameStats, Recording, coarse_scale
@@ -46,6 +46,7 @@ class DemoOptions:
     record_fps: float = 30.0
     tone_map: str = DEFAULT_TONE_MAP
     antialias: bool = True              # a still single view's silhouette supersampled (X)
+    methods: tuple[str, ...] = ()       # the automatic choice's candidates (empty: every method)
 
 
 def render_command(path: Path, method: Method, size: tuple[int, int], source: Path | None,
@@ -64,6 +65,20 @@ def render_command(path: Path, method: Method, size: tuple[int, int], source: Pa
     if source is not None:
         parts += ["--source", str(source)]
     return " ".join(parts)
+
+
+def automatic_candidates(methods: tuple[str, ...]) -> list[Method]:
+    """What the automatic choice measures: `methods` (every method where empty) at the
+    choice's sample counts."""
+    return [m for m in candidates() if not methods or m.name in methods]
+
+
+def shaders_shown(source: Path | None) -> str:
+    """Whose shaders the window draws, for its opening line."""
+    from ..layout import ASSIGNMENTS_DIR, is_release
+    if source is None:
+        return f"your files in {ASSIGNMENTS_DIR.name}/" if is_release() else "the reference solutions"
+    return f"{source}/ over the solutions" if not is_release() else f"{source}/"
 
 
 def _known(ms: float | None) -> float | None:
@@ -141,7 +156,8 @@ class DemoApp:
         started = time.perf_counter()
         scene = state.current_scene()
         if scene not in self.measured:
-            self.measured[scene] = measure(self.compositor.own.renderer, scene)
+            self.measured[scene] = measure(self.compositor.own.renderer, scene,
+                                           automatic_candidates(self.options.methods))
         choices = timed_at(self.compositor.own.renderer, scene,
                            ranked(self.measured[scene], state.max_error,
                                   view_may_see_shadow(scene)),
@@ -247,7 +263,7 @@ class DemoApp:
             figures = f"{label(s.left)} against {right}"
             if self.report.difference is not None:
                 mean, largest = self.report.difference
-                figures += f": mean {mean:.2%}, max {largest:.3g}"
+                figures += f": mean {mean:.2%}, max {largest:.2%}"
             legend = ("|left - right| / max(|right|, 1e-3), largest channel; white: NaN or Inf",
                       figures)
         return HudContent(lines, labels, legend, keys)
@@ -269,7 +285,7 @@ class DemoApp:
         text = f"atmos demo  {controls.describe(self.state)}  GPU {' + '.join(times)}"
         if self.report.difference is not None:
             mean, largest = self.report.difference
-            text += f"  diff mean {mean:.2%} max {largest:.3g}"
+            text += f"  diff mean {mean:.2%} max {largest:.2%}"
         if self.compositor.errors():
             text += "  [SHADER ERROR: see the terminal]"
         return text
@@ -374,8 +390,7 @@ def run(scene_name: str, source: Path | None, method: Method | None, script,
             play(app, script)
             app.finish()
             return 0
-        where = "the reference solutions" if source is None else f"{source}/ over the solutions"
-        print(f"atmos demo: {state.scene.name}, shaders from {where}; edits to them reload "
+        print(f"atmos demo: {state.scene.name}, shaders from {shaders_shown(source)}; edits to them reload "
               f"live. Controls:\n" + "\n".join(help_lines()), flush=True)
         while not window.should_close():
             window.wait_events(0.0 if app.dirty else IDLE_WAIT)

@@ -2,7 +2,8 @@
 
 The folder is polled (file names, modification times and sizes), which works the same on every
 platform and on network folders; a change is graded once it has been still for one poll, so an
-editor's save of several files is one regrade.
+editor's save of several files is one regrade. What every grading would repeat (the watching
+line, the notes) is said once.
 """
 from __future__ import annotations
 
@@ -30,6 +31,19 @@ def snapshot(folder: Path) -> dict[str, tuple[int, int]]:
     return state
 
 
+class SaidOnce:
+    """What has been said: a note of every grading (a release's, an ignored file's) is said
+    on the first grading it appears in, and again only after a grading without it."""
+
+    def __init__(self) -> None:
+        self.said: set[str] = set()
+
+    def new(self, lines: list[str]) -> list[str]:
+        fresh = [line for line in lines if line not in self.said]
+        self.said = set(lines)
+        return fresh
+
+
 def watch(folder: Path, grade_once: Callable[[], None], poll_s: float = POLL_S,
           max_rounds: int | None = None, sleep: Callable[[float], None] = time.sleep,
           say: Callable[[str], None] = print) -> int:
@@ -43,7 +57,8 @@ def watch(folder: Path, grade_once: Callable[[], None], poll_s: float = POLL_S,
             rounds += 1
             if max_rounds is not None and rounds >= max_rounds:
                 return rounds
-            say(f"watching {folder} for changes (Ctrl-C to stop)")
+            if rounds == 1:
+                say(f"watching {folder} for changes (Ctrl-C to stop)")
             while True:
                 sleep(poll_s)
                 now = snapshot(folder)
