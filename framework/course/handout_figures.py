@@ -20,6 +20,7 @@ atmosphere, rays that meet the ground) is shown on its own brightness scale.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -144,16 +145,15 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=FIGURES_DIR, help="folder for the PNGs")
     parser.add_argument("--only", nargs="+", metavar="NAME", help="just these figures (file names)")
     args = parser.parse_args(argv)
-    try:
-        drawn = all_figures()
-    except ModuleNotFoundError as error:
-        print(f"handout_figures: {error.name} is missing: install the extra, .venv/bin/pip install -e '.[plot]'")
-        return 2
+    drawn = all_figures()
     known = list(drawn) + list(RENDERED)
     wanted = args.only or known
     unknown = [name for name in wanted if name not in known]
     if unknown:
         print(f"handout_figures: no figure named {', '.join(unknown)} (known: {', '.join(known)})")
+        return 2
+    if any(name in drawn for name in wanted) and importlib.util.find_spec("matplotlib") is None:
+        print("handout_figures: matplotlib is missing: install the extra, .venv/bin/pip install -e '.[plot]'")
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
     for name in (n for n in wanted if n in drawn):
