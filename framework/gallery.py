@@ -22,6 +22,7 @@ from .renderer import Renderer
 from .scene import METHODS, Method, preset, preset_names
 
 TIMED_FRAMES = 3
+CAPTION_PX = 150                    # the narrowest a picture's column is, for its caption
 
 
 @dataclass(frozen=True)
@@ -95,21 +96,25 @@ def contact_sheet(rows: dict[str, list[Cell]], renderer: str, size: tuple[int, i
                 f"({cell.error.mean_all_pixels:.2%} all), p99 {cell.error.p99_relative:.2%}, "
                 f"max {cell.error.max_display_levels} levels")
 
+    # A preset's pictures wrap onto further lines where the window is narrower than the row
+    # (a row of every method is wider than a screen): no picture is ever cut off.
     body = []
     for scene, cells in rows.items():
         items = "".join(
-            f'<td><img src="{html.escape(c.picture)}" alt="{html.escape(scene)} {html.escape(c.label)}">'
-            f"<br><b>{html.escape(c.label)}</b><br>{caption(c)}</td>" for c in cells)
-        body.append(f"<tr><th>{html.escape(scene)}</th>{items}</tr>")
+            f'<figure style="width:{max(size[0], CAPTION_PX)}px"><img src="{html.escape(c.picture)}" '
+            f'alt="{html.escape(scene)} {html.escape(c.label)}" width="{size[0]}" height="{size[1]}">'
+            f"<figcaption><b>{html.escape(c.label)}</b><br>{caption(c)}</figcaption></figure>" for c in cells)
+        body.append(f'<section><h2>{html.escape(scene)}</h2><div class="row">{items}</div></section>')
     return f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>atmos gallery</title>
-<style>body{{font-family:sans-serif;background:#222;color:#ddd}} td,th{{padding:4px;
-vertical-align:top;font-size:12px;text-align:center}} img{{display:block;margin:auto}}</style>
+<style>body{{font-family:sans-serif;background:#222;color:#ddd}} h2{{font-size:14px;margin:12px 0 4px}}
+.row{{display:flex;flex-wrap:wrap;gap:6px}} figure{{margin:0;font-size:12px;text-align:center}}
+img{{display:block;margin:auto;max-width:100%;height:auto}}</style>
 </head><body>
 <h1>atmos gallery</h1>
 <p>{size[0]}x{size[1]}, N = M = {samples}, tone map {html.escape(tone_map)}, on
 {html.escape(renderer)}. Times: median of {TIMED_FRAMES} frames after a warm-up; errors: mean
 and 99th percentile of the relative error against the float64 reference.</p>
-<table>{''.join(body)}</table>
+{''.join(body)}
 </body></html>
 """
