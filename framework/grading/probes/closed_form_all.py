@@ -18,6 +18,17 @@ CLOSED_ALL = ["closed_form_all.glsl"]
 UNBOUNDED_SCALE_HEIGHTS = 40.0
 
 
+def exponential_depth(scene: Scene, origin, direction, length, order: int = 256) -> np.ndarray:
+    """The optical depth (units of T) along o + s d, 0 <= s <= length, of the exponential
+    density rho = exp(-h / H0) continued below the ground too (where framework.reference takes
+    the ground's density), by Gauss-Legendre quadrature with `order` nodes."""
+    x, w = np.polynomial.legendre.leggauss(order)
+    s = np.asarray(length, dtype=np.float64)[:, None] * (x + 1.0) / 2.0
+    r = np.linalg.norm(origin[:, None, :] + s[..., None] * direction[:, None, :], axis=-1)
+    rho = np.exp((scene.planet.radius - r) / (scene.thickness * scene.atmosphere.scale_height))
+    return (rho @ (w / 2.0)) * length / scene.thickness
+
+
 def unbounded_depth(scene: Scene, r, mu) -> np.ndarray:
     """D_inf(r, mu) (units of T) in float64: the integral of rho from radius r along a ray at
     cosine mu >= 0 to the vertical, with no top (the density of `scene` continued upwards),
@@ -31,7 +42,7 @@ def unbounded_depth(scene: Scene, r, mu) -> np.ndarray:
     ends = far[:, None] * np.array([0.0, 0.01, 0.03, 0.1, 0.3, 1.0])
     total = np.zeros_like(r)
     for start, end in zip(ends.T[:-1], ends.T[1:]):
-        total += reference.optical_depth(scene, origin + start[:, None] * direction, direction, end - start, 256)
+        total += exponential_depth(scene, origin + start[:, None] * direction, direction, end - start)
     return total
 
 
