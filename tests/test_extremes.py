@@ -1,6 +1,7 @@
 """The extremes a scene may reach: the stable phase function, large images, the ends of the
 accepted ranges (framework/scene.py) rendered by every method."""
 import dataclasses
+import math
 from decimal import Decimal, getcontext
 from fractions import Fraction
 
@@ -147,6 +148,11 @@ def _limit_scenes():
         wavelengths=(0.1, 10.0, 0.1), sun_intensity=scene_module.SUN_INTENSITY_RANGE[1],
         mie_g=-scene_module.MAX_MIE_G)
     yield "narrowest view", preset("noon_horizon").with_camera(fov_y=scene_module.FOV_RANGE[0])
+    widest = math.nextafter(scene_module.FOV_RANGE[1], 0.0)
+    yield "widest view", preset("noon_horizon").with_camera(fov_y=widest)
+    yield "widest view from space", preset("from_space").with_camera(fov_y=widest)
+    yield "shortest and longest wavelengths", preset("sunset").with_atmosphere(
+        wavelengths=(scene_module.WAVELENGTH_RANGE[1], 0.57, scene_module.WAVELENGTH_RANGE[0]))
     yield "farthest camera, largest planet", Scene(
         planet=Planet(ri), atmosphere=Atmosphere(ro), sun=scene_module.Sun(sun_direction(30.0, 180.0)),
         camera=Camera(position=(0.0, 0.0, far), forward=(0.0, 0.0, -1.0), fov_y=scene_module.FOV_RANGE[0]))
