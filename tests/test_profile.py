@@ -8,7 +8,8 @@ import pytest
 
 from framework.bench import profile
 from framework.bench.profile import (OPTICAL_DEPTH_TABLES, SCATTERING_TABLES, Profiler, ProfileError,
-                                     both_paths, method_sources, results_name, untaken, without_reads)
+                                     both_paths, method_sources, partial_segments, results_name,
+                                     without_reads)
 from framework.programs import ProgramCache, reads_camera_table, scene_defines
 from framework.scene import Method, preset
 from framework.skyview import TABLE_PATH, path, view_extent
@@ -34,13 +35,13 @@ CASES = [("noon_horizon", "precomputed"), ("from_space", "precomputed"),
 
 @pytest.mark.parametrize("name,method", CASES)
 def test_work_no_pixel_takes_changes_no_pixel(profiler, name, method):
-    """Leaving the loops no pixel enters out, writing them as branches, or compiling the other
-    path in behind a uniform gives the frame's image bit for bit: none of that work is taken."""
+    """Compiling in the work for segments ending in the air (as a branch or a loop), or the
+    other path behind a uniform, gives the frame's image bit for bit: none of it is taken."""
     scene = preset(name)
     variants = profiler.method_variants(scene, Method(method))
     frame = _image(profiler, variants["frame"])
     assert np.isfinite(frame).all() and frame[..., :3].max() > 0.0
-    for kind in ("untaken left out", "untaken as a branch", "both paths"):
+    for kind in ("partial segments as a branch", "partial segments as a loop", "both paths"):
         if kind in variants:
             np.testing.assert_array_equal(_image(profiler, variants[kind]), frame, err_msg=kind)
     # The reads the stand-ins replace are the picture's: without them it changes.
@@ -52,7 +53,8 @@ def test_each_path_has_a_loop_the_profile_can_find(solution_renderer):
         scene, m = preset(name), Method(method)
         text = solution_renderer.programs.scene_source(scene, m, 1.0).text
         sources = method_sources(text, m, reads_camera_table(scene, m))
-        assert sources["untaken left out"] is not None and "if (false)" in sources["untaken left out"]
+        assert "#define WHOLE_SEGMENTS" not in sources["partial segments as a branch"]
+        assert "once_ < ((" in sources["partial segments as a loop"]
         assert sources["no scattering-table reads"].count("profile_stand_in(") >= 1
         assert sources["no reads"].count("profile_stand_in(") > sources["no scattering-table reads"].count(
             "profile_stand_in(")
@@ -60,11 +62,12 @@ def test_each_path_has_a_loop_the_profile_can_find(solution_renderer):
 
 
 def test_variant_edits_by_hand():
-    loop = "x; for (int i = 0; i < (a > b ? 1 : 0); ++i) { y(); }"
-    assert untaken(loop, "left out") == "x; if (false) { y(); }"
-    assert untaken(loop, "branch") == "x; if (a > b) { y(); }"
-    with pytest.raises(ProfileError, match="no loop"):
-        untaken("for (int i = 0; i < n; ++i) {}", "branch")
+    block = "#define WHOLE_SEGMENTS 1\nx;\n#ifndef WHOLE_SEGMENTS\n    if (a > b) {\n        y();\n    }\n#endif\n"
+    assert partial_segments(block, "branch") == block.replace("#define WHOLE_SEGMENTS 1", "")
+    assert partial_segments(block, "loop") == block.replace("#define WHOLE_SEGMENTS 1", "").replace(
+        "if (a > b) {", "for (int once_ = 0; once_ < ((a > b) ? int(u_resolution.x) : 0); once_ = int(u_resolution.x)) {")
+    with pytest.raises(ProfileError, match="segments ending in the air"):
+        partial_segments("x;\n", "branch")
     text = "#version 330 core\nvec4 v = texture(u_top_table, c) + texture(u_optical_depth_table, d);\n"
     edited = without_reads(text, SCATTERING_TABLES)
     assert edited.startswith("#version 330 core\n") and "profile_stand_in( c)" in edited

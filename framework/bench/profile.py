@@ -16,12 +16,12 @@ arithmetic that leads to it):
   precomputed table's slice at the camera), timed alone;
 - scattering-table reads: the frame with every read of the method's own tables replaced;
 - optical-depth reads: the same for the D(h, mu) table, the sunlight's read included;
-- arithmetic: the frame with every read replaced and the work no pixel takes left out,
-  less the floor's terrain step;
-- work no pixel takes: the loops that no pixel of render.frag enters (a segment ending in the
-  air), left out; beside it what the same work would cost as a branch (llvmpipe runs the
-  straight-line code of a branch for every pixel), and what the other path of the method (the
-  other kind of camera) would cost compiled into the same program behind a uniform;
+- arithmetic: the frame with every read replaced, less the floor's terrain step;
+- work no pixel takes: what the work for a segment ending in the air (which render.frag never
+  draws, WHOLE_SEGMENTS, and the programs leave out) adds compiled in, as the branch the
+  shaders write and as a loop of one iteration; beside it what the method's other path (the
+  other kind of camera) adds compiled into the same program behind a uniform. llvmpipe runs
+  the straight-line code of a branch for every pixel, taken or not;
 - display pass: the window's display transform (framework/demo/display.py) of the image.
 
 Every variant of a preset is drawn round robin in one process, `frames` rounds, each frame
@@ -68,8 +68,15 @@ STAND_IN = """
 vec4 profile_stand_in(vec2 c) { return vec4(c, c.x * c.y, 1.0); }
 vec4 profile_stand_in(vec3 c) { return vec4(c, 1.0); }
 """
-# A loop of 0 or 1 iterations (the shaders' way of holding work no pixel of render.frag takes).
-UNTAKEN_LOOP = re.compile(r"for \(int i = 0; i < \((?P<condition>[^;]*?) \? 1 : 0\); \+\+i\)")
+# render.frag's statement that its segments run to where their rays end: without it, a method
+# compiles in the work for a segment ending in the air, which no pixel of render.frag takes.
+WHOLE_SEGMENTS = "#define WHOLE_SEGMENTS 1"
+PARTIAL_BLOCK = re.compile(r"#ifndef WHOLE_SEGMENTS\n(?P<body>.*?)#endif", re.S)
+PARTIAL_BRANCH = re.compile(r"^(?P<indent>\s*)if \((?P<condition>.*)\) \{$", re.M)
+# The same work as a loop of one iteration whose bound the compiler cannot know (so that it is
+# not turned back into a branch): llvmpipe leaves out a loop no pixel of a group enters.
+LOOP = "for (int once_ = 0; once_ < (({condition}) ? int(u_resolution.x) : 0); once_ = int(u_resolution.x)) {{"
+
 # The other path of each method, called where render.frag calls IN_SCATTERING: by whether the
 # frame reads the camera's table (CAMERA_TABLE).
 OTHER_PATH = {
@@ -121,12 +128,20 @@ def without_reads(text: str, samplers: tuple[str, ...]) -> str:
     return _after_version(changed, STAND_IN) if "profile_stand_in" not in text else changed
 
 
-def untaken(text: str, form: str) -> str:
-    """The loops no pixel enters written as `form`: "left out" (if (false)) or "branch"."""
-    replacement = "if (false)" if form == "left out" else r"if (\g<condition>)"
-    changed, count = UNTAKEN_LOOP.subn(replacement, text)
-    if count == 0:
-        raise ProfileError("no loop of 0 or 1 iterations in the program")
+def partial_segments(text: str, form: str) -> str:
+    """`text` with the work for segments ending in the air compiled in (WHOLE_SEGMENTS left
+    out), as the shaders write it ("branch") or in a loop of one iteration ("loop")."""
+    if WHOLE_SEGMENTS not in text or not PARTIAL_BLOCK.search(text):
+        raise ProfileError("no work for segments ending in the air in the program")
+    changed = text.replace(WHOLE_SEGMENTS, "", 1)
+    if form == "loop":
+        def as_loop(block):
+            body, count = PARTIAL_BRANCH.subn(
+                lambda m: m.group("indent") + LOOP.format(condition=m.group("condition")), block.group("body"))
+            if count == 0:
+                raise ProfileError("no branch in an #ifndef WHOLE_SEGMENTS block")
+            return f"#ifndef WHOLE_SEGMENTS\n{body}#endif"
+        changed = PARTIAL_BLOCK.sub(as_loop, changed)
     return changed
 
 
@@ -148,14 +163,12 @@ def optional(make: Callable[[], str]) -> str | None:
 def method_sources(text: str, method: Method, camera_table: bool) -> dict[str, str | None]:
     """The variants of a method's program `text` (None: nothing of that kind in it)."""
     reads_out = optional(lambda: without_reads(text, SCATTERING_TABLES))
-    no_reads = optional(lambda: without_reads(reads_out or text, OPTICAL_DEPTH_TABLES))
     return {
         "frame": text,
         "no scattering-table reads": reads_out,
-        "no reads": no_reads,
-        "untaken left out": optional(lambda: untaken(text, "left out")),
-        "untaken as a branch": optional(lambda: untaken(text, "branch")),
-        "no reads, untaken left out": optional(lambda: untaken(no_reads, "left out")) if no_reads else None,
+        "no reads": optional(lambda: without_reads(reads_out or text, OPTICAL_DEPTH_TABLES)),
+        "partial segments as a branch": optional(lambda: partial_segments(text, "branch")),
+        "partial segments as a loop": optional(lambda: partial_segments(text, "loop")),
         "both paths": both_paths(text, OTHER_PATH[(method.name, camera_table)]),
     }
 
@@ -320,8 +333,8 @@ class MethodProfile:
     scattering_reads: float | None
     optical_depth_reads: float | None
     arithmetic: float
-    untaken: float | None
-    untaken_as_branch: float | None
+    untaken: float | None        # the work for segments ending in the air, as a branch
+    untaken_as_loop: float | None    # the same in a loop of one iteration
     other_path: float
     floor: float
     baseline: float
@@ -372,15 +385,14 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
         path = {("precomputed", True): "camera's slice", ("precomputed", False): "top slice",
                 ("skyview", True): "sky-view table", ("skyview", False): "ray march"}.get(
                     (method.name, camera), "")
-        reads_out = "no reads, untaken left out" if "no reads, untaken left out" in v else "no reads"
         scattering = _difference(v, "frame", "no scattering-table reads")
         depth = _difference(v, "no scattering-table reads", "no reads") if scattering is not None \
             else _difference(v, "frame", "no reads")
         rows.append(MethodProfile(
             name, method.name, path, v["per-frame pass"].ms + v["frame"].ms, v["frame"].ms,
-            v["per-frame pass"].ms, scattering, depth, v[reads_out].ms - f["terrain"],
-            _difference(v, "frame", "untaken left out"),
-            _difference(v, "untaken as a branch", "untaken left out"),
+            v["per-frame pass"].ms, scattering, depth, v["no reads"].ms - f["terrain"],
+            _difference(v, "partial segments as a branch", "frame"),
+            _difference(v, "partial segments as a loop", "frame"),
             v["both paths"].ms - v["frame"].ms, f["floor"], baseline.ms))
     return floors, rows
 
@@ -409,17 +421,20 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
     lines += ["", "## The table methods' frames", "",
               f"Targets: precomputed at least {SPEED_TARGETS['precomputed']:g}x faster than "
               f"{BASELINE.label} and skyview {SPEED_TARGETS['skyview']:g}x (on the ground presets), "
-              f"each within {FLOOR_TARGET:g}x of the floor. Other path: what the program would cost "
-              f"with the method's other path compiled in behind a uniform, as one program for every "
-              f"camera would hold.", "",
+              f"each within {FLOOR_TARGET:g}x of the floor. Untaken: what the work for a segment "
+              f"ending in the air, which no pixel of render.frag takes and its programs leave out, "
+              f"would add to the frame compiled in, as a branch and as a loop of one iteration. "
+              f"Other path: what the method's other path (the other kind of camera) would add "
+              f"compiled in behind a uniform, as one program for every camera would hold. Both "
+              f"leave the image bit for bit the same (tests/test_profile.py).", "",
               "| preset | method (path) | frame | per-frame pass | scene pass | scattering-table reads | "
-              "optical-depth reads | arithmetic | untaken (loops) | untaken as a branch | other path | "
+              "optical-depth reads | arithmetic | untaken: as a branch | untaken: as a loop | other path | "
               f"floor | frame / floor | {BASELINE.label} | speed-up |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r.preset} | {r.method} ({r.path}) | {r.frame:.2f} | {r.frame_pass:.2f} | "
                      f"{r.scene_pass:.2f} | {_ms(r.scattering_reads)} | {_ms(r.optical_depth_reads)} | "
-                     f"{r.arithmetic:.2f} | {_ms(r.untaken)} | {_ms(r.untaken_as_branch)} | "
+                     f"{r.arithmetic:.2f} | {_ms(r.untaken)} | {_ms(r.untaken_as_loop)} | "
                      f"{r.other_path:+.2f} | {r.floor:.2f} | {r.over_floor:.2f}x | {r.baseline:.2f} | "
                      f"{r.speed_up:.2f}x |")
     return lines

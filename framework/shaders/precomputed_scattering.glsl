@@ -12,8 +12,9 @@
 // the air every segment starts at the camera, and one read of the camera's slice of the table
 // (drawn every frame) serves; from space every segment starts at the top of the atmosphere,
 // and one read of the table's top slice serves. A segment ending in the air, which render.frag
-// never draws, is looked up in a loop that no pixel enters otherwise: a CPU driver runs the
-// straight-line code of every branch for every pixel, but skips a loop no pixel enters.
+// never draws (WHOLE_SEGMENTS), is left out of its programs: on a CPU driver the straight-line
+// code of a branch is paid by every pixel, taken or not (and a loop that no pixel enters
+// measured no cheaper: framework/bench/results/profile.md).
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"
 #include "precomputed_table.glsl"
@@ -32,9 +33,11 @@ vec3 segment_in_scattering(vec4 whole, vec3 pb, vec3 dir, vec3 sun_dir, bool mee
     vec3 integral = whole.rgb;
     float depth = whole.a;
     vec4 beyond = vec4(0.0);
-    for (int i = 0; i < (ends_in_air ? 1 : 0); ++i) {
+#ifndef WHOLE_SEGMENTS
+    if (ends_in_air) {
         beyond = scattering_table_at(pb, dir, sun_dir, meets_ground);
     }
+#endif
     view_transmittance = transmittance(max(depth - beyond.a, 0.0));
     integral -= view_transmittance * beyond.rgb;
     return scattered_sunlight(dir, sun_dir) * max(integral, vec3(0.0));

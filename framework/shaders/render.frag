@@ -4,6 +4,10 @@
 // Specialised by defines from the scene (framework/programs.py): the method's define (its entry
 // in framework/methods.py) picks the scattering method, `#include SCATTERING` includes its file;
 // HAS_TERRAIN shades the surface; HAS_MIE adds Mie scattering. Writes HDR radiance.
+//
+// Every view segment it asks IN_SCATTERING for runs to where its ray ends, the ground or the
+// top of the atmosphere: a method may leave out what a segment ending in the air would need.
+#define WHOLE_SEGMENTS 1
 #include "atmosphere.glsl"
 #include "camera.glsl"
 #include "geometry.glsl"

@@ -16,8 +16,8 @@
 
 // Iv and view_transmittance for the view segment eye + t dir, t in [t_start, t_end], of a
 // camera in the air (t_start = 0), from one read of the table. A segment that ends short of
-// the ground or the top of the atmosphere (which render.frag never draws) gets its
-// transmittance from the optical-depth table, in a loop no pixel enters otherwise.
+// the ground or the top of the atmosphere gets its transmittance from the optical-depth table;
+// render.frag never draws one (WHOLE_SEGMENTS), and its programs leave that out.
 vec3 in_scattering_skyview_camera(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                                   out vec3 view_transmittance) {
     float to_ground = ground_distance(eye, dir);
@@ -25,9 +25,11 @@ vec3 in_scattering_skyview_camera(vec3 eye, vec3 dir, float t_start, float t_end
     float to_end = meets_ground ? to_ground : max(ray_sphere(eye, dir, u_atmosphere_radius).y, 0.0);
     vec4 value = skyview_table_read(skyview_coordinates(dir, meets_ground, skyview_table_of_this_frame()));
     float depth = value.a;
-    for (int i = 0; i < (t_end - t_start < 0.9999 * to_end ? 1 : 0); ++i) {
+#ifndef WHOLE_SEGMENTS
+    if (t_end - t_start < 0.9999 * to_end) {
         depth = optical_depth_between_lut(eye + t_start * dir, eye + t_end * dir);
     }
+#endif
     view_transmittance = transmittance(max(depth, 0.0));
     return t_end > t_start ? scattered_sunlight(dir, sun_dir) * value.rgb : vec3(0.0);
 }
