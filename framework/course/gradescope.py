@@ -16,8 +16,16 @@ the leaderboard. Whatever goes wrong, a results.json is written; tracebacks go t
 which Gradescope shows to staff only. AUTOGRADER_ROOT (or --root) replaces /autograder, so the
 archive can be tried outside Gradescope (tests/test_course.py does).
 
+The archive has a course seed of its own (autograder.json's probe_seed), handed to every worker
+(grading_environment): the probes' cases are drawn with it, hand-picked ones moved within their
+kind, and every scene test renders a view drawn from its preset with it (grading/scene_draws.py:
+the camera turned about its vertical, the sun moved within the preset's meaning), so that neither
+the release's stored cases nor its stored renders of the presets answer a test here.
+
 `python -m framework.course.gradescope selfcheck` (run by setup.sh) fails unless the solutions
-score full marks and the stubs nothing on the image, and fills the cache of reference images.
+score full marks and the stubs nothing on the image under that seed, and so renders the
+solution's images of those drawn views once, into the cache that every run reads (the archive
+is staff-only and holds the solutions).
 """
 from __future__ import annotations
 
@@ -86,7 +94,8 @@ def _add(zf: zipfile.ZipFile, path: Path, name: str, executable: bool = False) -
 def make_autograder(out: Path, project: Path = PROJECT_DIR, leaderboard: bool = True,
                     probe_seed: int | None = None) -> list[str]:
     """Write the autograder archive; return the names it holds. `probe_seed`: the course
-    seed of the probes' cases (grading/probes.py), drawn afresh when None."""
+    seed of the probes' cases and of the scene tests' views (grading/probes/,
+    grading/scene_draws.py), drawn afresh when None."""
     if not (project / "solutions").is_dir():
         raise AutograderError(f"{project / 'solutions'} is missing: the autograder is made from the "
                               f"staff's repository")
@@ -99,8 +108,8 @@ def make_autograder(out: Path, project: Path = PROJECT_DIR, leaderboard: bool = 
         for name in ("setup.sh", "run_autograder"):
             _add(zf, FILES_DIR / name, name, executable=True)
             names.append(name)
-        # The probes' cases on Gradescope come from a seed of this archive's own, so the cases
-        # a student sees in the release are not the ones graded (grading/probes.py).
+        # The probes' cases and the scene tests' views on Gradescope come from a seed of this
+        # archive's own, so that what a student sees in the release is not what is graded.
         config = {"leaderboard": leaderboard, "time_limit_s": DEFAULT_LIMIT_S,
                   "probe_seed": probe_seed if probe_seed is not None else secrets.randbelow(2 ** 31 - 1) + 1}
         info = zipfile.ZipInfo(CONFIG_NAME, date_time=(2020, 1, 1, 0, 0, 0))
@@ -150,7 +159,8 @@ def failed_grade(message: str, seconds: float):
 
 def grading_environment(config: dict) -> None:
     """The environment of this process and the workers it starts, the same for every
-    submission (run) and for the self-check (selfcheck): the archive's probe seed, and the
+    submission (run) and for the self-check (selfcheck): the archive's course seed, which the
+    workers read once (worker.main) for the probes' cases and the scene tests' views, and the
     grader's pinned thread counts (runner.WORKER_THREADS, which owns them), whatever the
     container sets or however many cores it grants. A worker's address space grows with
     llvmpipe's threads: one per core would outgrow its memory limit on a many-core machine."""

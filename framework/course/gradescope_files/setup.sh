@@ -2,8 +2,9 @@
 # Gradescope runs this once, as root, when it builds the autograder's image (Ubuntu 22.04), in
 # /autograder/source, where the autograder archive was unpacked: the system packages that EGL
 # and Mesa need (headless OpenGL on the CPU, llvmpipe), Python >= 3.11, the project in a virtual
-# environment, and a self-check that renders the reference images once and fails the build
-# unless the solutions score full marks and the stubs nothing on this image.
+# environment, and a self-check that renders the solution's images of the scene tests' views
+# (drawn from the presets by the archive's own seed) once, into the cache every run reads, and
+# fails the build unless the solutions score full marks and the stubs nothing on this image.
 set -euo pipefail
 ROOT="${AUTOGRADER_ROOT:-/autograder}"
 SOURCE="$ROOT/source"
