@@ -83,13 +83,15 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
                table_builder="lut_build.frag", shadow_split=True, staff_only=True),
     MethodInfo("precomputed", "precomputed_scattering.glsl", "METHOD_PRECOMPUTED",
                "Bruneton's precomputed single-scattering table J(r, mu, mu_s, nu), built once per "
-               "atmosphere; transmittance from the D(h, mu) table",
-               "2 scattering-table reads (4 for a segment ending in the air), 2-4 optical-depth "
-               "reads", table_builder="lut_build.frag"),
+               "atmosphere, with each ray's optical depth beside J",
+               "1 read of the table's slice at the camera (drawn every frame) or at the top of "
+               "the atmosphere (from space), J and D together; 1 optical-depth read for lit ground",
+               table_builder="lut_build.frag"),
     MethodInfo("skyview", "skyview_scattering.glsl", "METHOD_SKYVIEW",
                "Hillaire's sky-view table, ray-marched (N samples) every frame for the camera "
                "inside the atmosphere; from space, the ray march per pixel",
-               "1 sky-view read, 2-4 optical-depth reads (from space: the LUT's march)",
+               "1 sky-view read, J and D together (the table drawn every frame over the texels "
+               "the view reads); from space: the LUT's march",
                table_builder="lut_build.frag", shadow_per_sample=True, bonus="skyview"),
     MethodInfo("lut_horizon", "scattering_lut_horizon.glsl", "METHOD_LUT_HORIZON",
                "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "
