@@ -277,6 +277,16 @@ def demo_methods() -> tuple[str, ...]:
 def cmd_bench(args) -> int:
     import dataclasses
     from .bench import SECTIONS, BenchPlan, run_bench
+    if args.profile:
+        from .bench import profile
+        from .scene import preset
+        frames = profile.FRAMES if args.frames is None else max(args.frames, 1)
+        presets = tuple(args.scenes) if args.scenes else profile.PRESETS
+        for name in presets:
+            preset(name)                       # an unknown name is a SceneError, said clearly
+        profile.run_profile(presets, args.size or profile.SIZE, frames, args.out or profile.RESULTS)
+        return 0
+    args.out = args.out or Path("bench_results")
     plan = BenchPlan.quick() if args.quick else BenchPlan.full()
     changes = {}
     if args.size:
@@ -475,8 +485,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="measure speed against accuracy: every method and sample count "
                                      "on the presets, timed and compared with the float64 reference")
     p.add_argument("--quick", action="store_true", help="tiny sizes and sweep (seconds; for CI)")
-    p.add_argument("--out", type=Path, default=Path("bench_results"),
-                   help="folder for the CSV, Markdown and pictures (default bench_results/)")
+    p.add_argument("--out", type=Path,
+                   help="folder for the CSV, Markdown and pictures (default bench_results/; with "
+                        "--profile, framework/bench/results/)")
     p.add_argument("--size", type=parse_size, help="the sweep's image size (default 256x192, quick 32x24)")
     p.add_argument("--scenes", nargs="+", help="presets to sweep (default: the six of the benchmark)")
     p.add_argument("--frames", type=int, help="timed frames per configuration (default 7, quick 2)")
@@ -488,6 +499,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--validity-map", action="store_true",
                    help="only the closed form's validity map (error over camera altitude and view angle)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--profile", action="store_true",
+                   help="where a frame of the table methods goes: raster, camera and spheres, terrain, each "
+                        "table read, the per-frame pass, the arithmetic, work no pixel takes and the display "
+                        "pass, each a variant of the program, at 512x512 (--size, --scenes, --frames); writes "
+                        "profile.md (profile-<GPU>.md on another driver)")
     p.set_defaults(run=cmd_bench)
 
     p = sub.add_parser("release", help="write the repository students get: no solutions, the public "
