@@ -92,9 +92,9 @@ def contact_sheet(rows: dict[str, list[Cell]], renderer: str, size: tuple[int, i
     def caption(cell: Cell) -> str:
         if cell.error is None:
             return "float64 reference (CPU)"
-        return (f"{cell.ms:.2f} ms<br>mean {cell.error.mean_relative:.2%} displayed "
-                f"({cell.error.mean_all_pixels:.2%} all), p99 {cell.error.p99_relative:.2%}, "
-                f"max {cell.error.max_display_levels} levels")
+        return (f"{cell.ms:.2f} ms<br>mean {cell.error.mean_relative:.2%}, "
+                f"p99 {cell.error.p99_relative:.2%} (displayed pixels)<br>"
+                f"{cell.error.mean_all_pixels:.2%} over all, max {cell.error.max_display_levels} levels")
 
     # A preset's pictures wrap onto further lines where the window is narrower than the row
     # (a row of every method is wider than a screen): no picture is ever cut off.
