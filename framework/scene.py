@@ -315,6 +315,8 @@ def _camera_table(camera: dict) -> dict:
     if not np.isfinite(forward).all():
         raise SceneError("camera.look_at: too far from camera.position, the direction between "
                          "them overflows")
+    if not forward.any():
+        raise SceneError("camera.look_at: the same point as camera.position, no direction to look in")
     return {**camera, "forward": tuple(forward)}
 
 

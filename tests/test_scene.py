@@ -324,3 +324,10 @@ def test_a_look_at_point_whose_direction_overflows_is_refused(tmp_path):
         warnings.simplefilter("error")
         with pytest.raises(SceneError, match=r"look\.toml: camera\.look_at: too far from camera\.position"):
             load_scene(path)
+
+
+def test_a_look_at_point_at_the_camera_is_refused_naming_look_at(tmp_path):
+    path = tmp_path / "look.toml"
+    path.write_text("[camera]\nposition = [0.0, 10.5, 0.0]\nlook_at = [0.0, 10.5, 0.0]\n")
+    with pytest.raises(SceneError, match=r"^\S*look\.toml: camera\.look_at: the same point as camera\.position"):
+        load_scene(path)
