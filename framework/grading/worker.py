@@ -32,7 +32,7 @@ from ..layout import ASSIGNMENTS
 from ..lut import table_texture
 from ..programs import scene_defines
 from ..metrics import RADIANCE_FLOOR
-from ..renderer import LLVMPIPE_LOOP_LIMIT, Renderer, loop_iterations
+from ..renderer import LLVMPIPE_LOOP_LIMIT, Renderer, llvmpipe_loop_passes
 from ..scene import Method
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError
@@ -273,8 +273,9 @@ class AssignmentGrader:
                 lines.append("Hint: " + test.hint)
             if self.loop_budget_may_be_the_cause(method) and not factor:
                 lines.append(f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after "
-                             f"{LLVMPIPE_LOOP_LIMIT} iterations in all; this scene asks {method.label}, "
-                             f"{loop_iterations(method)} for the nested sums. A function that loops far more "
+                             f"{LLVMPIPE_LOOP_LIMIT} loop passes in all (each loop's iterations and one more "
+                             f"for its exit test); this scene asks {method.label}, "
+                             f"{llvmpipe_loop_passes(method)} for the nested sums. A function that loops far more "
                              f"often than its sample counts ask is cut short here, and its picture is wrong "
                              f"even where its probes pass.")
             if self.images is not None:
