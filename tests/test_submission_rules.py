@@ -61,7 +61,8 @@ def test_every_stub_says_up_front_that_it_holds_no_preprocessor_lines():
 
 # -- bounds and encoding --------------------------------------------------------------------------
 def test_bounds_on_size_lines_and_line_length():
-    assert refusal(b"//" * (MAX_BYTES // 2 + 1)).startswith(f"{DISPLAY}:1: the file has {MAX_BYTES + 2} bytes")
+    assert refusal(b"//" * (MAX_BYTES // 2 + 1)).startswith(f"{DISPLAY}:1: the file is over {MAX_BYTES} bytes, the "
+                                                         f"limit ({MAX_BYTES + 2})")
     assert refusal("\n" * (MAX_LINES + 1)).startswith(f"{DISPLAY}:{MAX_LINES + 1}: {MAX_LINES + 1} lines: "
                                                       f"the file is too large")
     message = refusal("const float x = 1.0;\n" + "x" * (MAX_LINE_CHARS + 1) + "\n")
@@ -136,11 +137,11 @@ def test_the_stubs_includes_are_compared_by_the_file_they_resolve_to():
     check('#include "./scattering_slow.glsl"\n#include ".//optical_depth_table.glsl"\nconst float a = 0.0;\n')
     check('#include "scattering_slow.glsl" // the phase function\n')
     other = refusal('#include "camera.glsl"\n')
-    assert other.startswith(f'{DISPLAY}:1: #include "camera.glsl": no preprocessor lines in a submission; include '
-                            f'only what the stub does ("optical_depth_table.glsl", "scattering_slow.glsl")')
+    assert other.startswith(f'{DISPLAY}:1: #include "camera.glsl": a submission may include only the files its stub '
+                            f'includes ("optical_depth_table.glsl", "scattering_slow.glsl")')
     assert "(none)" in refusal('#include "geometry.glsl"\n', STUBS["camera.glsl"])
     for name in ("sub/../scattering_slow.glsl", "/etc/passwd", "a" * 300):
-        assert "include only what the stub does" in refusal(f'#include "{name}"\n')
+        assert "a submission may include only the files its stub includes" in refusal(f'#include "{name}"\n')
     assert "at the top" in refusal('const float a = 0.0;\n#include "scattering_slow.glsl"\n')
     check('/*\n#include "camera.glsl"\n*/\n')            # a comment, for the compiler as for the reader
 
@@ -170,6 +171,10 @@ def test_only_the_physics_uniforms_may_be_read():
     ("void main() { }", "main is the program's entry point"),
     ("vec2 floor(vec2 x) { return x; }", "floor is a built-in function of GLSL: the name is taken"),
     ("vec4 texelFetch(sampler2D s, ivec2 p, int l);", "texelFetch is a built-in function of GLSL"),
+    # What would run on into the framework's code after the file.
+    ("const float a = 1.0", "a statement that the file does not end: outside functions only functions"),
+    ("float f() { return 1.0;", "a bracket left open at the end of the file"),
+    ("float f() { return 1.0; }}", "a bracket that closes none"),
 ])
 def test_the_top_level_holds_only_functions_const_globals_and_structs(text, rule):
     assert rule in refusal(text + "\n")
@@ -203,7 +208,15 @@ def test_a_chain_of_a_hundred_thousand_is_refused_in_one_line_without_recursion(
     check("float f(float x) { return " + "(" * (MAX_NESTING - 1) + "x" + ")" * (MAX_NESTING - 1) + " - -x; }\n")
 
 
-# -- the one description of the rules -------------------------------------------------------------
+# -- the one description of the rules, in a small checker ----------------------------------------
+def test_the_reader_and_the_policy_fit_in_500_lines():
+    import framework.glsl
+    import framework.grading.glsl_builtins as builtins
+    import framework.grading.submission_rules as rules
+    files = sorted(Path(framework.glsl.__file__).parent.glob("*.py")) + [Path(rules.__file__), Path(builtins.__file__)]
+    assert sum(f.read_text().count("\n") for f in files) <= 500
+
+
 def test_the_handout_shows_exactly_the_rules_rendering():
     handout = (ASSIGNMENTS_DIR / "README.md").read_text(encoding="utf-8")
     section = re.search(r"## What a submission may contain\n(?:.*\n)*?<!-- submission-rules:begin -->\n"

@@ -61,8 +61,7 @@ def declarations(text: str) -> tuple[Declaration, ...]:
             statement.append(token)
         at += 1
     if statement:               # the file ends inside a statement
-        found.append(Declaration("unfinished", "", statement[0].line, tuple(t.text for t in statement),
-                                 start=statement[0].start, end=statement[-1].end))
+        found.append(Declaration("unfinished", "", statement[0].line, (), start=statement[0].start))
     return tuple(found)
 
 

@@ -34,7 +34,7 @@ _REFUSED = re.compile("[\x00-\x08\x0e-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202
 def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decoded:
     """The text of a GLSL file, or ReadError."""
     if len(data) > max_bytes:
-        raise ReadError(f"{display}:1: the file has {len(data)} bytes; the limit is {max_bytes}")
+        raise ReadError(f"{display}:1: the file is over {max_bytes} bytes, the limit ({len(data)})")
     if b"\0" in data:
         line = data.count(b"\n", 0, data.index(b"\0")) + 1
         raise ReadError(f"{display}:{line}: NUL byte: a binary file, not GLSL source; save the file as plain text")
@@ -134,4 +134,5 @@ def include_target(token: Token) -> tuple[str, str] | None:
 
 def includes(text: str) -> list[str]:
     """The file names a decoded text includes with `#include "name"`, in order."""
-    return [target[1] for target in map(include_target, lex(text)) if target and target[0] == "file"]
+    targets = [include_target(t) for t in lex(text) if t.kind == "directive"]
+    return [target[1] for target in targets if target and target[0] == "file"]

@@ -20,9 +20,9 @@ from ..programs import source_roots
 from ..shader_source import ShaderLoader, ShaderSourceError
 from .glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 
-MAX_BYTES = 256 * 1024          # the largest reference solution is under 10 KB
-MAX_LINES = 5000                # ... and under 200 lines
-MAX_LINE_CHARS = 1000           # ... of at most 110 characters
+MAX_BYTES = 256 * 1024          # the largest reference solution has under 7 KB
+MAX_LINES = 5000                # ... and under 120 lines
+MAX_LINE_CHARS = 1000           # ... of at most 113 characters
 MAX_NESTING = 64                # brackets open at once, and operators in a row (the compiler recurses)
 QUOTE_CHARS = 200
 SEE = "see 'What a submission may contain' in assignments/README.md"
@@ -131,7 +131,8 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
                 path = None
             if path not in allowed:
                 names = ", ".join(f'"{n}"' for n in sorted(allowed.values())) or "none"
-                raise refuse(where, shorten(text, 60), "directive", f"include only what the stub does ({names})")
+                raise SubmissionRuleError(f"{where}: {shorten(text, 60)}: a submission may include only the "
+                                          f"files its stub includes ({names}) ({SEE})")
             continue
         code = True
         if text == "/*":
