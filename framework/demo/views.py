@@ -9,7 +9,7 @@ does (framework/antialias.py): supersampled a few boxes a frame, within AA_BUDGE
 it is done, then kept and written over each still frame of the same view.
 
 An unchanged view is not rendered again: a frame asked for with the same scene, methods,
-sides, size and progressive level as the last one, and no shader file changed since, reuses
+sides, anti-aliasing, size and progressive level as the last one, and no shader file changed since, reuses
 the last images (the display pass, the HUD and the swap still run). `renders` counts the
 frames that rendered.
 """
@@ -86,6 +86,7 @@ class Compositor:
         self.smoothing: tuple[tuple, SilhouetteSampler, list] | None = None
         self.renders = 0            # frames that rendered their images (not reused)
         self._drawn: tuple | None = None    # what the last images show, and their report
+        self._patched = 0           # supersampled patches written over the last images
 
     def renderer(self, side: str, state: DemoState) -> LiveRenderer:
         if side == "right" and state.right_solutions:
@@ -115,8 +116,9 @@ class Compositor:
         the difference view at full resolution also reports the mean and max relative
         difference."""
         scene = state.current_scene()
-        view = (scene, state.view, state.left, state.right, state.right_solutions, tuple(size), scale,
-                measure, source_files([p for r in self.renderers for p in r.roots]))
+        # What the images show (with the supersampled silhouette written over them or not).
+        view = (scene, state.view, state.left, state.right, state.right_solutions, state.antialias,
+                tuple(size), scale, measure, source_files([p for r in self.renderers for p in r.roots]))
         if self._drawn is not None and self._drawn[0] == view and self.targets is not None \
                 and self.targets.size == tuple(size):
             return self._drawn[1]
@@ -139,6 +141,7 @@ class Compositor:
             report.difference = (float(error.mean()), float(error.max()))
         self.renders += 1
         self._drawn = (view, report)
+        self._patched = 0
         return report
 
     def antialias(self, state: DemoState) -> bool:
@@ -161,8 +164,10 @@ class Compositor:
         fbo, smooth = self.targets.hdr["left"], sampler.result()
         patches += [patch(fbo, smooth, box) for box in sampler.boxes[len(patches):sampler.drawn]]
         texture = self.targets.texture("left")
-        for viewport, texels in patches:
+        # Written over the images once: an idle frame reuses them with the patches on.
+        for viewport, texels in patches[self._patched:]:
             texture.write(texels, viewport=viewport)
+        self._patched = len(patches)
         return sampler.finished
 
     def show(self, state: DemoState, framebuffer: moderngl.Framebuffer,
