@@ -90,7 +90,7 @@ class Measurement:
 
 @dataclass(frozen=True)
 class View:
-    """One view of a run: a preset with its sun moved, at an image size drawn by view_sizes."""
+    """One view of a run: a preset drawn within its meaning, at an image size drawn by view_sizes."""
     preset: str
     scene: Scene
     width: int

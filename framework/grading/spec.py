@@ -67,8 +67,8 @@ PUBLIC_VISIBILITIES = ("visible",)
 @dataclass(frozen=True)
 class LeaderboardSpec:
     """How a scattering assignment's shader is measured for Gradescope's leaderboard
-    (leaderboard.py): views drawn afresh every run from the presets `scene` and `scenes`, with
-    the sun moved and the image size near `size`; the median time of `frames` draws of each
+    (leaderboard.py): views drawn afresh every run from the presets `scene` and `scenes` as the
+    scene tests are under a course seed, the image size near `size`; the median time of `frames` draws of each
     (after `warmup` draws), and the mean relative error of those very frames against the float64
     reference. The frame time is posted only for a shader whose worst frame's error is at most
     `max_error`, so that speed never pays for a wrong answer."""
