@@ -14,7 +14,8 @@ from framework.glsl_interface import interface_view
 from framework.grading import worker
 from framework.grading.runner import grade_submission
 from framework.grading.spec import load_spec
-from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_LINES, MAX_NESTING, QUOTE_CHARS, SEE,
+from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_LINES, MAX_NESTING, MAX_STATEMENT,
+                                                QUOTE_CHARS, SEE,
                                                 StudentSource, SubmissionRuleError, check_student_source,
                                                 rules_markdown, shorten)
 from framework.grading.worker import compile_message
@@ -173,7 +174,7 @@ def test_only_the_physics_uniforms_may_be_read():
     ("vec4 texelFetch(sampler2D s, ivec2 p, int l);", "texelFetch is a built-in function of GLSL"),
     # What would run on into the framework's code after the file.
     ("const float a = 1.0", "a statement that the file does not end: outside functions only functions"),
-    ("float f() { return 1.0;", "a bracket left open at the end of the file"),
+    ("float f() { return 1.0;", "a bracket open at the file's end"),
     ("float f() { return 1.0; }}", "a bracket that closes none"),
 ])
 def test_the_top_level_holds_only_functions_const_globals_and_structs(text, rule):
@@ -187,25 +188,31 @@ def test_consts_structs_prototypes_precision_and_any_helper_name_are_accepted():
 
 
 # -- walkers without recursion: chains of 100,000 --------------------------------------------------
-def chain(op: str, operand: str) -> str:
-    """The camera solution with 100,000 `op` before `operand` in its function (closed again)."""
+def chain(op: str, operand: str, count: int = 100_000) -> str:
+    """The camera solution with `count` `op` before `operand` in its function (closed again),
+    990 characters a line, from line 18."""
     text = (SOLUTIONS_DIR / "camera.glsl").read_text()
     head, at = text[:text.index("{\n") + 2], "    float x = float(\n"
-    rows = ((op * 990 + "\n") * 102)
-    tail = "".join(")" * 990 + "\n" for _ in range(102)) if op == "(" else ""
+    rows = (op * (990 // len(op)) + "\n") * -(-count // (990 // len(op)))
+    tail = (")" * 990 + "\n") * -(-count // 990) if op == "(" else ""
     return head + at + rows + operand + "\n" + tail + ");\n    return forward;\n}\n"
 
 
-@pytest.mark.parametrize("op, operand, rule", [("!", "true", "operators in a row"), ("(", "1.0", "brackets nested too deep"),
-                                               ("-", "1.0", "operators in a row")])
-def test_a_chain_of_a_hundred_thousand_is_refused_in_one_line_without_recursion(op, operand, rule):
-    text = chain(op, operand)
+@pytest.mark.parametrize("op, operand, count, line, rule", [
+    ("!", "true", 100_000, 20, f"a statement of over {MAX_STATEMENT} tokens"),
+    ("1.+", "1.", 50_000, 21, f"a statement of over {MAX_STATEMENT} tokens"),     # 20,000 crashed Mesa 22.3
+    ("-", "1.0", 100_000, 22, f"a statement of over {MAX_STATEMENT} tokens"),
+    ("(", "1.0", 100_000, 18, "brackets nested too deep"),
+])
+def test_a_long_chain_is_refused_in_one_line_without_recursion(op, operand, count, line, rule):
+    text = chain(op, operand, count)
     message = refusal(text, STUBS["camera.glsl"])
-    assert message.startswith(f"{DISPLAY}:18: {rule}: brackets close in the file, at most {MAX_NESTING} deep; "
-                              f"split the expression"), message
-    assert len(lex(text)) > 50_000 and [d.name for d in declarations(text)] == ["camera_ray"]
+    assert message.startswith(f"{DISPLAY}:{line}: {rule}: brackets close in the file, at most {MAX_NESTING} deep, "
+                              f"{MAX_STATEMENT} tokens a statement; split the expression"), message
+    assert len(lex(text)) > count / 2 and [d.name for d in declarations(text)] == ["camera_ray"]
     assert interface_view(text, set()).count("\n") == text.count("\n")
     check("float f(float x) { return " + "(" * (MAX_NESTING - 1) + "x" + ")" * (MAX_NESTING - 1) + " - -x; }\n")
+    check("float f(float x) {\n    return x" + "\n        + x" * (MAX_STATEMENT // 2 - 2) + ";\n}\n")
 
 
 # -- the one description of the rules, in a small checker ----------------------------------------
@@ -277,7 +284,7 @@ def case_bytes(case: dict) -> bytes:
         lines[last_include + 1:last_include + 1] = [line + "\n" for line in case["after_includes"]]
         data = "".join(lines).encode("utf-8")
     elif case.get("chain"):
-        data = chain(*case["chain"]).encode()
+        data = chain(*case["chain"]).encode()         # [op, operand] or [op, operand, count]
     else:
         data = (HOSTILE / case["file"]).read_bytes()
     if case.get("crlf"):

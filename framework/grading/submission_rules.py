@@ -23,7 +23,8 @@ from .glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 MAX_BYTES = 256 * 1024          # the largest reference solution has under 7 KB
 MAX_LINES = 5000                # ... and under 120 lines
 MAX_LINE_CHARS = 1000           # ... of at most 113 characters
-MAX_NESTING = 64                # brackets open at once, and operators in a row (the compiler recurses)
+MAX_NESTING = 64                # brackets open at once; the solutions need under 10
+MAX_STATEMENT = 2000            # tokens a statement (Mesa 22.3's compiler recurses: 20,000 `+ a` crashed it)
 QUOTE_CHARS = 200
 SEE = "see 'What a submission may contain' in assignments/README.md"
 # What a student's function may read: the atmosphere's and the planet's constants, the table. The
@@ -67,9 +68,9 @@ RULES = {
     "names": Rule("the name is taken", "No `main`, no function named like a GLSL built-in function, and no function, "
                   "struct or global named like one of a file that the assignment's programs include",
                   "give yours another name"),
-    "nesting": Rule(f"brackets close in the file, at most {MAX_NESTING} deep", f"Every bracket closed in the file, "
-                    f"nested at most {MAX_NESTING} deep, and at most {MAX_NESTING} operators in a row",
-                    "split the expression"),
+    "nesting": Rule(f"brackets close in the file, at most {MAX_NESTING} deep, {MAX_STATEMENT} tokens a statement",
+                    f"Every bracket closed in the file, nested at most {MAX_NESTING} deep, and at most "
+                    f"{MAX_STATEMENT} tokens (names, numbers, operators) in a statement", "split the expression"),
 }
 
 
@@ -117,8 +118,8 @@ def check_student_source(data: bytes, display: str, stub_text: str, resolve=None
 
 
 def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, str], resolve) -> None:
-    """Directives, characters and words, in the order they come; bracket depth and operator runs."""
-    depth, run, code = 0, 0, False      # code: whether code came before
+    """Directives, characters and words, in the order they come; bracket depth and statement length."""
+    depth, length, code = 0, 0, False       # code: whether code came before
     for index, token in enumerate(tokens):
         where, text = f"{display}:{token.line}", token.text
         if token.kind == "directive":
@@ -144,13 +145,12 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
         if token.kind == "name":
             check_word(text, where)
         depth += {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}.get(text, 0)
-        run = run + 1 if text in ("!", "-", "+", "~", "++", "--") else 0
-        if depth > MAX_NESTING or run > MAX_NESTING or depth < 0:
-            raise refuse(where, "operators in a row" if run > MAX_NESTING else "a bracket that closes none"
-                         if depth < 0 else "brackets nested too deep", "nesting")
+        length = 0 if text in (";", "{", "}") else length + 1
+        if depth > MAX_NESTING or length > MAX_STATEMENT or depth < 0:
+            raise refuse(where, f"a statement of over {MAX_STATEMENT} tokens" if length > MAX_STATEMENT else
+                         "a bracket that closes none" if depth < 0 else "brackets nested too deep", "nesting")
     if depth:
-        raise refuse(f"{display}:{tokens[-1].line}", "a bracket left open at the end of the file", "nesting",
-                     "close it")
+        raise refuse(f"{display}:{tokens[-1].line}", "a bracket open at the file's end", "nesting", "close it")
 
 
 def check_word(name: str, where: str) -> None:
