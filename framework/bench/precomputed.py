@@ -1,7 +1,8 @@
 """Measure the precomputed methods (Bruneton's table, Hillaire's sky-view table) against the
 float64 reference and against the slow integral at N = 8, M = 4, and print Markdown tables.
 
-    python -m framework.bench.precomputed [--size W H] [--frames K] [--quick]
+    python -m framework.bench.precomputed [--size W H] [--frames K] [--quick] [--errors-only]
+                                          [--scenes PRESET ...]
 
 Errors: every preset at --size (the float64 reference is rendered once per preset). Table
 size against error and build time: a few sizes of the precomputed table. Frame times: 512x512
@@ -42,8 +43,8 @@ SPEED_TARGET = 5.0     # precomputed and sky-view at least this much faster than
 
 
 def error_table(renderer: Renderer, references: dict, names, methods) -> list[str]:
-    lines = ["| preset | method | mean | p99 | max levels | NaN/Inf | negative |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| preset | method | mean (displayed pixels) | mean (all pixels) | p99 | max levels | NaN/Inf | "
+             "negative |", "|---|---|---|---|---|---|---|---|"]
     for name in names:
         scene = preset(name)
         for method in methods:
@@ -52,7 +53,7 @@ def error_table(renderer: Renderer, references: dict, names, methods) -> list[st
             label = {"precomputed": f"precomputed {renderer.pre_passes['precomputed'].size}",
                      "skyview": f"skyview N={method.view_samples}, {skyview_path(scene)}"}.get(
                          method.name, method.label)
-            lines.append(f"| {name} | {label} | {e.mean_relative:.2%} | {e.p99_relative:.2%} | "
+            lines.append(f"| {name} | {label} | {e.mean_relative:.2%} | {e.mean_all_pixels:.2%} | {e.p99_relative:.2%} | "
                          f"{e.max_display_levels} | {e.non_finite} | {int((frame.hdr < 0).sum())} |")
     return lines
 
@@ -159,11 +160,16 @@ def main(argv=None) -> int:
     parser.add_argument("--frames", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="errors only, at 64x48")
     parser.add_argument("--timing-only", action="store_true", help="frame times only")
+    parser.add_argument("--errors-only", action="store_true", help="errors only, at --size")
+    parser.add_argument("--scenes", nargs="+", metavar="PRESET", help="the presets of the errors (default: all)")
     args = parser.parse_args(argv)
     width, height = (64, 48) if args.quick else args.size
+    names = tuple(args.scenes) if args.scenes else preset_names()
+    unknown = [n for n in names if n not in preset_names()]
+    if unknown:
+        parser.error(f"unknown preset {unknown[0]!r}; presets: {', '.join(preset_names())}")
     ctx = create_context()
     renderer = Renderer(ctx)
-    names = preset_names()
     print(f"# Precomputed methods\n\n- machine: {renderer_name(ctx)}\n- default table {DEFAULT_TABLE} "
           f"(r x mu x mu_s x nu), {BUILD_SAMPLES} samples per table ray; errors at {width}x{height}\n")
     if args.timing_only:
@@ -174,7 +180,7 @@ def main(argv=None) -> int:
     print(f"(references rendered in {time.perf_counter() - started:.0f} s)\n", flush=True)
     print("## Error against the float64 reference\n")
     print("\n".join(error_table(renderer, references, names, METHODS)) + "\n", flush=True)
-    if args.quick:
+    if args.quick or args.errors_only:
         return 0
     print("## Table size against error and build time\n")
     print("\n".join(table_size_table(renderer, references, names)) + "\n", flush=True)
