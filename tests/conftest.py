@@ -1,3 +1,15 @@
+"""What many test files share, built once per test session: the OpenGL context, one cache of
+solution renders, the student release, the solutions' grade and the Gradescope autograder
+unpacked as Gradescope runs it (each of the last three takes seconds to minutes to make)."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
 import pytest
 
 from framework.gl_context import create_context, make_current
@@ -23,3 +35,93 @@ def session_context_current(request):
     release contexts of their own."""
     if {"ctx", "solution_renderer"} & set(request.fixturenames):
         make_current(request.getfixturevalue("ctx"))
+
+
+@pytest.fixture(scope="session", autouse=True)
+def reference_cache(tmp_path_factory):
+    """One cache of solution renders for the whole session, shared with every process the
+    tests start (ATMOS_CACHE); and their compiled Python kept out of the folders they run in
+    (PYTHONPYCACHEPREFIX), so that a release graded by one test is still all text for the next."""
+    names = ("ATMOS_CACHE", "PYTHONPYCACHEPREFIX")
+    saved = {name: os.environ.get(name) for name in names}
+    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
+    os.environ["PYTHONPYCACHEPREFIX"] = str(tmp_path_factory.mktemp("pycache"))
+    yield Path(os.environ["ATMOS_CACHE"])
+    for name, value in saved.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
+
+
+@pytest.fixture(scope="session")
+def student_release_summary(tmp_path_factory, reference_cache):
+    """The student release (`atmos release`), made once: its ReleaseSummary. Tests may run
+    commands in it and add folders of their own; none may change its files."""
+    from framework.course import release
+    return release.make_release(tmp_path_factory.mktemp("student") / "release")
+
+
+@pytest.fixture(scope="session")
+def student_release(student_release_summary) -> Path:
+    """The student release's folder."""
+    return student_release_summary.folder
+
+
+@pytest.fixture(scope="session")
+def graded_solutions(reference_cache):
+    """The reference solutions graded by `atmos grade`'s library call, every assignment."""
+    from framework.grading.runner import grade_submission
+    from framework.layout import SOLUTIONS_DIR
+    return grade_submission(SOLUTIONS_DIR)
+
+
+# The probe seed of the session's autograder archive (not the course's default).
+AUTOGRADER_SEED = 12345
+
+
+@dataclass(frozen=True)
+class Autograder:
+    """The Gradescope autograder archive (`atmos gradescope`, ROOT/autograder.zip), unpacked as
+    Gradescope does: the archive in ROOT/source/ with its files' modes, run_autograder copied
+    to ROOT."""
+    root: Path
+    seed: int                   # the probe seed it was made with
+
+    @property
+    def archive(self) -> Path:
+        return self.root / "autograder.zip"
+
+    def run(self, submission: dict[str, bytes]) -> dict:
+        """Lay out ROOT/submission like Gradescope, run ROOT/run_autograder, read the results."""
+        for folder in ("submission", "results"):
+            shutil.rmtree(self.root / folder, ignore_errors=True)
+            (self.root / folder).mkdir()
+        for name, data in submission.items():
+            (self.root / "submission" / name).write_bytes(data)
+        process = subprocess.run([str(self.root / "run_autograder")], cwd=self.root, capture_output=True,
+                                 text=True, timeout=600, env={**os.environ, "AUTOGRADER_ROOT": str(self.root),
+                                                              "ATMOS_PYTHON": sys.executable})
+        assert process.returncode == 0, process.stdout + process.stderr
+        return json.loads((self.root / "results" / "results.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def autograder(tmp_path_factory, reference_cache) -> Autograder:
+    """The autograder archive made once, with probe seed AUTOGRADER_SEED, and unpacked."""
+    from framework.course import gradescope
+    root = tmp_path_factory.mktemp("autograder")
+    gradescope.make_autograder(root / "autograder.zip", probe_seed=AUTOGRADER_SEED)
+    with zipfile.ZipFile(root / "autograder.zip") as zf:
+        zf.extractall(root / "source")
+        for info in zf.infolist():
+            os.chmod(root / "source" / info.filename, (info.external_attr >> 16) & 0o777)
+    shutil.copy2(root / "source" / "run_autograder", root / "run_autograder")
+    return Autograder(root, AUTOGRADER_SEED)
+
+
+@pytest.fixture(scope="session")
+def autograded_solutions(autograder) -> dict:
+    """Gradescope's results.json for the reference solutions uploaded as loose files."""
+    from framework.layout import SOLUTIONS_DIR
+    return autograder.run({p.name: p.read_bytes() for p in SOLUTIONS_DIR.glob("*.glsl")})

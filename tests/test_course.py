@@ -1,5 +1,6 @@
 """Running a course: the student release, the Gradescope autograder, uploads, a whole class."""
 import csv
+import io
 import json
 import tomllib
 import os
@@ -30,18 +31,6 @@ ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
 CORPUS = Path(__file__).parent / "corpus"
 BROKEN_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
     "float aspect = resolution.x / resolution.y;", "float aspect = resolution.x / resolution.y")
-
-
-@pytest.fixture(scope="module", autouse=True)
-def reference_cache(tmp_path_factory):
-    """One cache of solution renders for these tests, shared with every process they start."""
-    previous = os.environ.get("ATMOS_CACHE")
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-    yield
-    if previous is None:
-        os.environ.pop("ATMOS_CACHE", None)
-    else:
-        os.environ["ATMOS_CACHE"] = previous
 
 
 def folder_of(path: Path, files: dict[str, str]) -> Path:
@@ -91,9 +80,9 @@ def test_the_leak_check_finds_solution_lines(tmp_path):
     assert any("blob is not source text" in p for p in problems)
 
 
-def test_release_ships_no_solution_and_grades_without_one(tmp_path):
-    out = tmp_path / "release"
-    summary = release.make_release(out)
+def test_release_ships_no_solution_and_grades_without_one(student_release_summary, tmp_path):
+    summary = student_release_summary
+    out = summary.folder
     assert summary.public["camera"][1] < 100 and summary.hidden["camera"][0] >= 1
     # What ships, and what does not.
     assert not (out / "solutions").exists()
@@ -108,13 +97,8 @@ def test_release_ships_no_solution_and_grades_without_one(tmp_path):
     with pytest.raises(release.ReleaseError, match="not empty"):
         release.make_release(out)
 
-    # In the release, without solutions/: the stubs score 0 and the solutions full marks.
-    stubs = atmos_in(out, "grade", "--json", str(tmp_path / "stubs.json"), "--no-leaderboard")
-    assert stubs.returncode == 0, stubs.stderr
-    grade = json.loads((tmp_path / "stubs.json").read_text())
-    assert scores(grade) == {name: 0.0 for name in ASSIGNMENTS}
-    assert all(a["problem"] == f"not started: {a['file']} is still the stub" for a in grade["assignments"])
-    assert any("stored expected data of this release" in n for n in grade["notes"])
+    # In the release, without solutions/: the solutions score full marks (the stubs score 0:
+    # the release's own smoke test below grades them).
     submission = folder_of(tmp_path / "mine" / "assignments", solutions())
     graded = atmos_in(out, "grade", str(submission), "--json", str(tmp_path / "solutions.json"))
     assert graded.returncode == 0, graded.stderr
@@ -130,6 +114,7 @@ def test_release_ships_no_solution_and_grades_without_one(tmp_path):
                          "scattering_slow.glsl": solutions()["scattering_slow.glsl"]})
     atmos_in(out, "grade", str(partial), "--json", str(tmp_path / "partial.json"), "--no-leaderboard")
     grade = json.loads((tmp_path / "partial.json").read_text())
+    assert any("stored expected data of this release" in n for n in grade["notes"])
     by_name = {a["assignment"]: a for a in grade["assignments"]}
     assert by_name["camera"]["score"] == load_spec("camera").public().max_score
     slow = by_name["scattering_slow"]["tests"][3]
@@ -239,32 +224,18 @@ def test_uploads_as_files_a_folder_or_a_zip(tmp_path):
 
 # -- Gradescope -----------------------------------------------------------------------------------
 
-def run_autograder(root: Path, submission: dict[str, bytes]) -> dict:
-    """Lay out root/submission like Gradescope, run root/run_autograder, read the results."""
-    for folder in ("submission", "results"):
-        shutil.rmtree(root / folder, ignore_errors=True)
-        (root / folder).mkdir()
-    for name, data in submission.items():
-        (root / "submission" / name).write_bytes(data)
-    process = subprocess.run([str(root / "run_autograder")], cwd=root, capture_output=True, text=True,
-                             timeout=600, env={**os.environ, "AUTOGRADER_ROOT": str(root),
-                                               "ATMOS_PYTHON": sys.executable})
-    assert process.returncode == 0, process.stdout + process.stderr
-    return json.loads((root / "results" / "results.json").read_text())
-
-
 def zipped(members: dict[str, str]) -> bytes:
-    path = Path(os.environ["ATMOS_CACHE"]) / "upload.zip"
-    with zipfile.ZipFile(path, "w") as zf:
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as zf:
         for name, text in members.items():
             zf.writestr(name, text)
-    return path.read_bytes()
+    return buffer.getvalue()
 
 
-def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
-    archive = tmp_path / "autograder.zip"
-    names = gradescope.make_autograder(archive, probe_seed=12345)
-    assert json.loads(zipfile.ZipFile(archive).read(gradescope.CONFIG_NAME))["probe_seed"] == 12345
+def test_the_autograder_archive_holds_what_gradescope_runs(autograder):
+    with zipfile.ZipFile(autograder.archive) as zf:
+        names = zf.namelist()
+        assert json.loads(zf.read(gradescope.CONFIG_NAME))["probe_seed"] == autograder.seed
     assert names[:2] == ["setup.sh", "run_autograder"]
     assert "solutions/ray_sphere.glsl" in names and "framework/grading/specs/camera.toml" in names
     assert not any(n.startswith("tests/") or "__pycache__" in n for n in names)
@@ -273,19 +244,13 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
     for needed in ("libegl1 libegl-mesa0 libgl1-mesa-dri python3-venv python3-pip", "python3.11",
                    "-m venv", "pip install --quiet -e", "framework.course.gradescope selfcheck", "set -euo pipefail"):
         assert needed in setup, needed
+    assert os.access(autograder.root / "run_autograder", os.X_OK)
 
-    # Unpacked as Gradescope does: the archive in source/, run_autograder copied beside it.
-    root = tmp_path / "autograder"
-    with zipfile.ZipFile(archive) as zf:
-        zf.extractall(root / "source")
-        for info in zf.infolist():
-            os.chmod(root / "source" / info.filename, (info.external_attr >> 16) & 0o777)
-    shutil.copy2(root / "source" / "run_autograder", root / "run_autograder")
-    assert os.access(root / "run_autograder", os.X_OK)
 
+def test_the_autograder_gives_the_solutions_full_marks_and_extra_credit(autograded_solutions):
+    results = autograded_solutions
     specs = load_specs()
     hidden = {(s.title, t.name) for s in specs.values() for t in s.tests if t.visibility != "visible"}
-    results = run_autograder(root, {n: t.encode() for n, t in solutions().items()})
     # The bonus assignments' points are Gradescope's extra credit: scored, with a max_score of 0.
     bonus = [t for t in results["tests"] if "(extra credit" in t["name"]]
     assert bonus and all(t["max_score"] == 0 and t["score"] > 0 for t in bonus)
@@ -304,40 +269,43 @@ def test_the_autograder_archive_as_gradescope_runs_it(tmp_path):
         assert set(entry) == {"name", "value", "order"} and entry["order"] in ("asc", "desc")
         assert isinstance(entry["value"], (int, float)) and entry["value"] >= 0
 
-    stubs = run_autograder(root, {"work.zip": zipped({f"assignments/{n}": t for n, t in expected_stubs().items()})})
-    assert stubs["score"] == 0 and len(stubs["tests"]) == len(results["tests"])
+
+def test_the_autograder_gives_stubs_and_nothing_no_points(autograder, autograded_solutions):
+    stubs = autograder.run({"work.zip": zipped({f"assignments/{n}": t for n, t in expected_stubs().items()})})
+    assert stubs["score"] == 0 and len(stubs["tests"]) == len(autograded_solutions["tests"])
     assert all(e["name"].endswith("error (%)") for e in stubs.get("leaderboard", []))   # no speed for wrong work
+    nothing = autograder.run({"notes.txt": b"I did not finish"})
+    assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]
+    assert all("no assignment files found" in t["output"] for t in nothing["tests"])
 
-    broken = run_autograder(root, {"work.zip": zipped({"camera.glsl": BROKEN_CAMERA, "../escape.glsl": "x",
-                                                       **{n: t for n, t in solutions().items() if n != "camera.glsl"}})})
-    camera = [t for t in broken["tests"] if t["name"].startswith(specs["camera"].title)]
-    assert sum(t["score"] for t in camera) == 0 and "syntax error" in camera[0]["output"]
-    assert broken["score"] == 500 + 50 * len(BONUS_ASSIGNMENTS)      # the bonuses (extra credit) are the solutions
-    assert "skipped '../escape.glsl'" in broken["output"]
-    assert not (root / "escape.glsl").exists() and not (tmp_path / "escape.glsl").exists()
 
-    # The cheats of tests/corpus/cheats.toml earn nothing for what they cheat on Gradescope either.
+def test_the_autograder_scores_each_file_alone_and_cheats_earn_nothing(autograder, tmp_path):
+    """One upload: a camera that does not compile, a member that leads out of the folder, and
+    the cheats of tests/corpus/cheats.toml in the lookup table and the closed form. Each
+    assignment is graded with the solutions' other files, so only those three lose points."""
+    specs = load_specs()
     cheats = {(e["assignment"], e["name"]): e for e in tomllib.loads((CORPUS / "cheats.toml").read_text())["cheat"]}
-    cheated = dict(solutions())
+    upload = {**solutions(), "camera.glsl": BROKEN_CAMERA, "../escape.glsl": "x"}
     for key in (("scattering_lut", "borrows_the_slow_integrals"),
                 ("scattering_closed_form", "integrates_the_depth_itself")):
         entry = cheats[key]
-        text = cheated[f"{entry['assignment']}.glsl"]
+        text = upload[f"{entry['assignment']}.glsl"]
         for edit in entry["replace"]:
             text = text.replace(edit["old"], edit["new"])
-        cheated[f"{entry['assignment']}.glsl"] = text
-    cheating = run_autograder(root, {n: t.encode() for n, t in cheated.items()})
-    lut = [t for t in cheating["tests"] if t["name"].startswith(specs["scattering_lut"].title)]
-    follows = [t for t in cheating["tests"] if t["name"].startswith(specs["scattering_closed_form"].title)
-               and "follows scale()" in t["name"]]
-    assert sum(t["score"] for t in lut) == 0 and follows and all(t["score"] == 0 for t in follows)
-    honest = [t for t in cheating["tests"] if not t["name"].startswith((specs["scattering_lut"].title,
-                                                                         specs["scattering_closed_form"].title))]
-    assert sum(t["score"] for t in honest) == 400 + 50 * len(BONUS_ASSIGNMENTS)      # with the bonuses' extra credit
+        upload[f"{entry['assignment']}.glsl"] = text
+    results = autograder.run({"work.zip": zipped(upload)})
 
-    nothing = run_autograder(root, {"notes.txt": b"I did not finish"})
-    assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]
-    assert all("no assignment files found" in t["output"] for t in nothing["tests"])
+    def of(assignment):
+        return [t for t in results["tests"] if t["name"].startswith(specs[assignment].title)]
+    camera = of("camera")
+    assert sum(t["score"] for t in camera) == 0 and "syntax error" in camera[0]["output"]
+    assert "skipped '../escape.glsl'" in results["output"]
+    assert not (autograder.root / "escape.glsl").exists() and not (tmp_path / "escape.glsl").exists()
+    follows = [t for t in of("scattering_closed_form") if "follows scale()" in t["name"]]
+    assert sum(t["score"] for t in of("scattering_lut")) == 0 and follows and all(t["score"] == 0 for t in follows)
+    honest = [t for t in results["tests"] if not t["name"].startswith(
+        (specs["camera"].title, specs["scattering_lut"].title, specs["scattering_closed_form"].title))]
+    assert sum(t["score"] for t in honest) == 300 + 50 * len(BONUS_ASSIGNMENTS)    # the bonuses: extra credit
 
 
 def test_leaderboard_entries_post_speed_only_for_right_answers():
@@ -394,7 +362,8 @@ def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(t
     summary = (out / "summary.md").read_text()
     assert "| camera | 4 |" in summary and "## Most common failing tests" in summary and "- erin:" in summary
     failing = list(csv.DictReader((out / "summary_failing_tests.csv").open()))
-    assert failing[0]["assignment"] == "camera" and int(failing[0]["failed"]) == 3
+    # camera fails for carol (the time limit) and dave (the grader's crash); bob's stubs are no attempt.
+    assert failing[0]["assignment"] == "camera" and int(failing[0]["failed"]) == 2
     assert {r["assignment"] for r in csv.DictReader((out / "summary_assignments.csv").open())} == set(chosen)
 
     # A rerun grades only what changed; --regrade grades everything again.
@@ -448,12 +417,6 @@ def test_the_staff_commands(tmp_path, capsys):
 
 # -- feedback that says what to do next ------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def student_release(tmp_path_factory):
-    """One student release for the tests below (making one takes a while)."""
-    return release.make_release(tmp_path_factory.mktemp("student") / "release").folder
-
-
 STAFF_ONLY = [("release", "again"), ("gradescope", "autograder.zip"), ("stubs", "--check"), ("stubs",),
               ("grade-class", "class", "--out", "out"), ("demo", "--source", "solutions")]
 
@@ -468,6 +431,22 @@ def test_the_release_readme_is_written_for_students(student_release):
         assert student in readme, student
     assert release.broken_links(student_release / "README.md", student_release) == []
     assert release.check_release(student_release) == []
+
+
+def test_the_release_gitignore_keeps_the_students_outputs_out_of_their_commits(student_release, tmp_path):
+    """What the README's commands write (a report, grade.json, a render, the window's saves) is
+    ignored in the student's repository; the course's own files, pictures and data are not."""
+    folder = tmp_path / "repository"
+    folder.mkdir()
+    shutil.copyfile(student_release / ".gitignore", folder / ".gitignore")
+    subprocess.run(["git", "init", "-q", str(folder)], check=True)
+    outputs = ["report/report.html", "grade.json", "results.json", "sunset.png", "sunset.npy", "atmos_demo_001.toml"]
+    course = ["assignments/camera.glsl", "assignments/figures/camera_basis.png", "assignments/README.md",
+              "framework/grading/expected/manifest.json", "framework/grading/expected/camera/scene.npy",
+              "framework/scenes/sunset.toml", "tests/test_release_smoke.py"]
+    check = subprocess.run(["git", "-C", str(folder), "check-ignore", "--no-index", *outputs, *course],
+                           capture_output=True, text=True)
+    assert check.stdout.split() == outputs
 
 
 def test_the_release_check_finds_links_to_files_it_leaves_out(tmp_path):

@@ -2,7 +2,8 @@
 
 What it holds: the framework, assignments/ (the stubs, generated afresh from the solutions, and
 the handout assignments/README.md), a README.md written for students (release_files/README.md:
-setup, their commands, how the local grade works, how to submit), pyproject.toml, the public
+setup, their commands, how the local grade works, how to submit), pyproject.toml, a .gitignore
+(the project's, and what the student's own commands write: report/, grade.json...), the public
 tests (the specs with only the tests whose visibility is "visible"), the expected data those tests need in place of
 the solutions (framework/grading/expected/: the solution's and the stub's render of every
 public scene test, the solution's optical-depth table for the LUT probes; the probes' other
@@ -30,6 +31,10 @@ from ..layout import ASSIGNMENTS, ASSIGNMENTS_DIR, PROJECT_DIR, SHADER_DIR, SOLU
 from ..stubs import BEGIN, CONTINUATION, END, STUB, TODO, expected_stubs
 
 TOP_LEVEL_FILES = ("pyproject.toml", ".gitignore", "LICENSE")
+# What a student's own commands write into their copy (the README's `atmos grade --html report`
+# and `--json grade.json`, the renders and the demo's saves), kept out of their commits.
+# Top-level pictures only: the handout's figures and the expected data are part of the course.
+STUDENT_OUTPUTS = ("/report/", "/grade.json", "/results.json", "/*.png", "/*.npy", "/atmos_demo_*.toml")
 # The release's README is written for students (release_files/README.md), not the staff's.
 STUDENT_README = Path(__file__).parent / "release_files" / "README.md"
 MARKDOWN_LINK = re.compile(r"\]\(([^)\s]+)\)|<img[^>]*\ssrc=['\"]([^'\"]+)")
@@ -284,6 +289,15 @@ def _copy_framework(source: Path, target: Path, tracked: set[str] | None) -> lis
     return skipped
 
 
+def write_gitignore(path: Path) -> None:
+    """The release's .gitignore: the project's (copied already, if it has one), then what the
+    student's own commands write."""
+    project = path.read_text(encoding="utf-8").splitlines() if path.is_file() else []
+    added = [line for line in STUDENT_OUTPUTS if line not in project]
+    path.write_text("\n".join(project + ["", "# written by atmos grade, render and demo"] + added) + "\n",
+                    encoding="utf-8")
+
+
 def _looks_like_release(folder: Path) -> bool:
     return (folder / EXPECTED_RELATIVE / "manifest.json").is_file() and not (folder / "solutions").exists()
 
@@ -314,6 +328,7 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
         for name in TOP_LEVEL_FILES:
             if (project / name).is_file():
                 shutil.copyfile(project / name, partial / name)
+        write_gitignore(partial / ".gitignore")
         shutil.copyfile(STUDENT_README, partial / "README.md")
         tracked = _tracked(project)
         skipped = _copy_framework(project / "framework", partial / "framework", tracked)
