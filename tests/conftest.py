@@ -106,18 +106,28 @@ class Autograder:
         return json.loads((self.root / "results" / "results.json").read_text())
 
 
-@pytest.fixture(scope="session")
-def autograder(tmp_path_factory, reference_cache) -> Autograder:
-    """The autograder archive made once, with probe seed AUTOGRADER_SEED, and unpacked."""
+def unpacked_autograder(root: Path, leaderboard: bool) -> Autograder:
     from framework.course import gradescope
-    root = tmp_path_factory.mktemp("autograder")
-    gradescope.make_autograder(root / "autograder.zip", probe_seed=AUTOGRADER_SEED)
+    gradescope.make_autograder(root / "autograder.zip", probe_seed=AUTOGRADER_SEED, leaderboard=leaderboard)
     with zipfile.ZipFile(root / "autograder.zip") as zf:
         zf.extractall(root / "source")
         for info in zf.infolist():
             os.chmod(root / "source" / info.filename, (info.external_attr >> 16) & 0o777)
     shutil.copy2(root / "source" / "run_autograder", root / "run_autograder")
     return Autograder(root, AUTOGRADER_SEED)
+
+
+@pytest.fixture(scope="session")
+def autograder(tmp_path_factory, reference_cache) -> Autograder:
+    """The autograder archive made once, with probe seed AUTOGRADER_SEED, and unpacked."""
+    return unpacked_autograder(tmp_path_factory.mktemp("autograder"), leaderboard=True)
+
+
+@pytest.fixture(scope="session")
+def autograder_without_leaderboard(tmp_path_factory, reference_cache) -> Autograder:
+    """The same archive made with `atmos gradescope --no-leaderboard`: the grade alone, for
+    tests of scores (the leaderboard's timed frames are most of a correct submission's time)."""
+    return unpacked_autograder(tmp_path_factory.mktemp("autograder-no-board"), leaderboard=False)
 
 
 @pytest.fixture(scope="session")

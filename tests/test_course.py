@@ -279,7 +279,7 @@ def test_the_autograder_gives_stubs_and_nothing_no_points(autograder, autograded
     assert all("no assignment files found" in t["output"] for t in nothing["tests"])
 
 
-def test_the_autograder_scores_each_file_alone_and_cheats_earn_nothing(autograder, tmp_path):
+def test_the_autograder_scores_each_file_alone_and_cheats_earn_nothing(autograder_without_leaderboard, tmp_path):
     """One upload: a camera that does not compile, a member that leads out of the folder, and
     the cheats of tests/corpus/cheats.toml in the lookup table and the closed form. Each
     assignment is graded with the solutions' other files, so only those three lose points."""
@@ -293,7 +293,9 @@ def test_the_autograder_scores_each_file_alone_and_cheats_earn_nothing(autograde
         for edit in entry["replace"]:
             text = text.replace(edit["old"], edit["new"])
         upload[f"{entry['assignment']}.glsl"] = text
+    autograder = autograder_without_leaderboard
     results = autograder.run({"work.zip": zipped(upload)})
+    assert "leaderboard" not in results
 
     def of(assignment):
         return [t for t in results["tests"] if t["name"].startswith(specs[assignment].title)]

@@ -564,8 +564,8 @@ def test_hud_says_what_the_window_shows(hud_tour):
     assert labels[0] == f"*left: {split['left']['label']}"          # * the half the keys change
     assert labels[split["size"][0] // 2 + 1] == f"right: {split['right']['label']}"
     assert split["right"]["label"] != split["left"]["label"]
-    mean = difference["difference"][0]
-    assert f"mean {mean:.2%}" in difference["hud"]["legend"][1]
+    mean, largest = difference["difference"]
+    assert f"mean {mean:.2%}, max {largest:.2%}" in difference["hud"]["legend"][1]     # both percentages
     assert help_on["hud"]["help"] == keymap.help_lines()
 
 
