@@ -88,8 +88,10 @@ class AssignmentGrader:
     def __init__(self, spec: AssignmentSpec, student_dir: Path, stub_dir: Path, images: Path | None,
                  references: ReferenceImages, source: ExpectedSource | None = None, seed: int = 0):
         self.spec = spec
-        self.seed = seed            # the course seed: the probes' cases, and the scenes' draws where not 0
         self.source = source or ExpectedSource(None)
+        # The course seed: the probes' cases, and the scenes' draws where not 0; a release's
+        # stored data was made at 0, the only seed it grades with.
+        self.seed = 0 if self.source.stored else seed
         self.ctx = create_context()
         self.student_dir = student_dir
         self.specs = load_specs()
