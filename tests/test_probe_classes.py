@@ -194,7 +194,25 @@ def skyview_horizon(probe):
     return kinds
 
 
+def level_segments(probe):
+    scene = probe.scene
+    eye, length, d, sun = probe.inputs[0][:, :3], probe.inputs[1][:, 3], probe.inputs[1][:, :3], probe.inputs[2][:, :3]
+    up = eye / np.linalg.norm(eye, axis=1, keepdims=True)
+    altitude = (np.linalg.norm(eye, axis=1) - scene.planet.radius) / scene.thickness
+    elevation = np.degrees(np.arcsin(np.sum(sun * up, axis=1)))
+    lit = [np.subtract(*reference.shadow_interval(scene.with_sun(s), e, v, t)[::-1]) <= 0
+           for e, v, t, s in zip(eye, d, length, sun)]
+    return {"level": bool((np.abs(np.sum(d * up, axis=1)) < 1e-9).all()),
+            "short (2% to 10% of T)": bool(((length >= 0.02 * scene.thickness) & (length <= 0.1 * scene.thickness)).all()),
+            "just above the ground": bool(((altitude >= 0.02) & (altitude <= 0.1)).all()),
+            "under a low sun": bool(((elevation >= 2) & (elevation <= 10)).all()),
+            "in sunlight all along": all(lit)}
+
+
 KINDS = {
+    "in_scattering_slow_more_light_than_view_samples": level_segments,
+    "in_scattering_slow_split_more_light_than_view_samples": level_segments,
+    "in_scattering_slow_more_view_than_light_samples": lambda p: view_ray_kinds(p, False),
     "ray_sphere_outside": outside,
     "ray_sphere_inside": inside,
     "ray_sphere_tangent_and_surface": tangent_and_surface,
