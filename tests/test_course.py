@@ -100,11 +100,13 @@ def test_release_ships_no_solution_and_grades_without_one(student_release_summar
     # In the release, without solutions/: the solutions score full marks (the stubs score 0:
     # the release's own smoke test below grades them).
     submission = folder_of(tmp_path / "mine" / "assignments", solutions())
-    graded = atmos_in(out, "grade", str(submission), "--json", str(tmp_path / "solutions.json"))
+    graded = atmos_in(out, "grade", str(submission), "--json", str(tmp_path / "solutions.json"), "--no-leaderboard")
     assert graded.returncode == 0, graded.stderr
     grade = json.loads((tmp_path / "solutions.json").read_text())
     assert scores(grade) == {name: load_spec(name).public().max_score for name in ASSIGNMENTS}
-    assert "leaderboard (sunset" in graded.stdout
+    # The leaderboard measures in the release too (one method is enough to show it).
+    board = atmos_in(out, "grade", str(submission), "--assignment", "scattering_closed_form")
+    assert board.returncode == 0 and "leaderboard (sunset" in board.stdout, board.stdout + board.stderr
 
     # Without the solutions a test runs the student's own files for the earlier assignments:
     # the camera alone reaches full marks, and a test needing a broken earlier file is blocked.
