@@ -209,7 +209,42 @@ def level_segments(probe):
             "in sunlight all along": all(lit)}
 
 
+def towards_and_away(probe):
+    d, sun = probe.inputs[1][:, :3], probe.inputs[2][:, :3]
+    along = np.sum(d * sun, axis=1)
+    return {"towards the sun": bool((along > 0.99).any()), "away from it": bool((along < -0.99).any()),
+            "all within a few degrees": bool((np.abs(along) > 0.99).all())}
+
+
+def chapman_downwards(probe):
+    scene = probe.scene
+    p, u = probe.inputs[0][:, :3], probe.inputs[1][:, :3]
+    r = np.linalg.norm(p, axis=1)
+    mu = np.sum(p * u, axis=1) / r
+    c = closest(p, u)
+    return {"horizontal": bool((np.abs(mu) < 1e-12).any()), "below the horizon": bool((mu < -1e-6).any()),
+            "missing the planet": bool((c >= scene.planet.radius * (1 - 1e-12)).all()),
+            "within 1% of T above the ground": bool(((mu < 0) & (c - scene.planet.radius < 0.01 * scene.thickness)).any())}
+
+
+def chapman_upwards(probe):
+    p, u = probe.inputs[0][:, :3], probe.inputs[1][:, :3]
+    vertical = probe.inputs[1][:, 3] > 0.5
+    mu = np.sum(p * u, axis=1) / np.linalg.norm(p, axis=1)
+    return {"straight up (three in ten)": bool(abs(vertical.mean() - 0.3) < 0.02),
+            "above the horizon": bool((mu >= -1e-12).all()), "between": bool(((mu > 0.01) & (mu < 0.99)).any())}
+
+
+def shadow_random(probe):
+    s_in, s_out = probe.expected.T
+    return {"three in four cross the shadow": bool(abs((s_out > s_in).mean() - 0.75) < 0.01)}
+
+
 KINDS = {
+    "in_scattering_slow_towards_and_away_from_the_sun": towards_and_away,
+    "optical_depth_chapman_downwards": chapman_downwards,
+    "optical_depth_chapman_upwards": chapman_upwards,
+    "shadow_interval_random": shadow_random,
     "in_scattering_slow_more_light_than_view_samples": level_segments,
     "in_scattering_slow_split_more_light_than_view_samples": level_segments,
     "in_scattering_slow_more_view_than_light_samples": lambda p: view_ray_kinds(p, False),

@@ -146,7 +146,7 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, 
             sun = sun - (np.dot(sun, up) + rng.uniform(0.0, 0.3)) * up
             sun /= np.linalg.norm(sun)
         if aligned:
-            d = rng.choice([-1.0, 1.0]) * sun + 0.05 * unit_vectors(rng, 1)[0]
+            d = (-1.0 if len(cameras) % 2 else 1.0) * sun + 0.05 * unit_vectors(rng, 1)[0]   # in turn
             d /= np.linalg.norm(d)
         t0, t1 = reference.ray_sphere(eye, d, scene.atmosphere.radius)
         if t1 <= 0:
