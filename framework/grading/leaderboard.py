@@ -19,8 +19,8 @@ is drawn once at each view with the same method and sample counts, and its error
 the same way. The frame time is posted only for work as accurate as the configuration it is
 labelled with, no less and no more: each view's worst error over the solution's there plus
 float32 noise (FLOAT32_NOISE), averaged over the views (accuracy_ratio), at most 1, every
-frame's error at most the table's `max_error`, and the frames' time at most MAX_COST_RATIO
-times the solution's, drawn in turn with them (cost_ratio). A shader that takes fewer samples
+frame's error at most the table's `max_error`, and the fastest frames' time at most
+MAX_COST_RATIO times the solution's, drawn in turn with them (cost_ratio). A shader that takes fewer samples
 than it is asked for, wherever and however it decides to, is less accurate and gets no time; one
 that takes more is as slow as its work and gets neither a time nor an error on the board (its
 error would be a larger count's); a different quadrature at the same cost that is at least as
@@ -55,10 +55,11 @@ REFERENCE_ORDERS = (8, 8)
 VIEWS = 3
 SIZE_JITTER = 0.25
 # How much longer than the solution's, drawn in turn with them on the same views, a shader's
-# frames may take for the work its label states. Twice the samples of one of the sums take
-# twice as long or more (both: four times); a rewrite that is merely slower stays within 1.5 on
-# llvmpipe, whose frame times vary by about 10% between rounds on a loaded machine.
-MAX_COST_RATIO = 1.5
+# fastest frames may take for the work its label states. Three times the samples of one sum
+# take about three times as long (twice those of both: four times); the solution against
+# itself measured 1.5 and 1.6 by median frame times on a machine loaded five times over, and
+# 0.90-1.20 by the fastest frames, drawn first and second in turn (12 boards, one frame a view).
+MAX_COST_RATIO = 2.0
 # How much a frame's mean relative error may exceed the reference solution's on the same view
 # for work as accurate as the solution's: (relative, absolute). Rewrites of the solutions that
 # are exact in real arithmetic (sample points from Pa, the sum's scale in two steps, the samples
@@ -144,7 +145,8 @@ def timed_frames(renderers: list[Renderer], views: list[View], method: Method, w
                  frames: int) -> list[list[list[tuple[float, np.ndarray]]]]:
     """For each renderer and each view, its share of `frames` (milliseconds to glFinish, HDR
     image) after its share of `warmup` draws (at least one of each); the views and the
-    renderers are drawn in turn, so that a change of the machine's load falls on all of them."""
+    renderers are drawn in turn (the renderers' order reversed every other round), so that a
+    change of the machine's load falls on all of them."""
     warmup, frames = (max(1, math.ceil(total / len(views))) for total in (warmup, frames))
     ctx = renderers[0].ctx
     targets = []
@@ -154,7 +156,8 @@ def timed_frames(renderers: list[Renderer], views: list[View], method: Method, w
     timed: list[list[list[tuple[float, np.ndarray]]]] = [[[] for _ in views] for _ in renderers]
     try:
         for round_ in range(warmup + frames):
-            for renderer, outs in zip(renderers, timed):
+            turn = list(zip(renderers, timed))
+            for renderer, outs in (turn if round_ % 2 == 0 else turn[::-1]):
                 for view, (_, framebuffer), out in zip(views, targets, outs):
                     ctx.finish()
                     started = time.perf_counter()
@@ -188,7 +191,7 @@ def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator
         solution = Renderer(renderer.ctx)
     result = Measurement(board.scene, method.label, tuple(board.size), None, None, board.max_error,
                          views=[v.label for v in views])
-    worst, honest, median_ms, solution_ms = [], [], [], []      # per view
+    worst, honest, median_ms, fastest_ms, solution_ms = [], [], [], [], []      # per view
     drawn = timed_frames([renderer] + ([solution] if solution is not None else []), views, method,
                          board.warmup, board.frames)
     for index, (view, frames) in enumerate(zip(views, drawn[0])):
@@ -206,13 +209,14 @@ def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator
         if solution is not None:
             solution_frames = drawn[1][index]
             honest.append(compare(solution_frames[-1][1], truth, view.scene.exposure).mean_relative)
-            solution_ms.append(statistics.median(elapsed_ms for elapsed_ms, _ in solution_frames))
+            solution_ms.append(min(elapsed_ms for elapsed_ms, _ in solution_frames))
+            fastest_ms.append(min(elapsed_ms for elapsed_ms, _ in frames))
         median_ms.append(statistics.median(elapsed_ms for elapsed_ms, _ in frames))
     result.error = max(worst)
     if honest:
         result.solution_error, result.accuracy_ratio = max(honest), accuracy_ratio(worst, honest)
-        result.cost_ratio = sum(median_ms) / sum(solution_ms)
-    if honest and result.cost_ratio > MAX_COST_RATIO:
+        result.cost_ratio = sum(fastest_ms) / sum(solution_ms)
+    if honest and result.accuracy_ratio <= 1.0 and result.cost_ratio > MAX_COST_RATIO:
         result.note = (f"not on the leaderboard: the frames take {result.cost_ratio:.1f} times the solution's "
                        f"with {method.label} on the same views, more work than its label states (at most "
                        f"{MAX_COST_RATIO:g} times); only the work of the sample counts it is labelled with is posted")
@@ -247,8 +251,8 @@ def entries(title: str, measurement: dict | None) -> list[dict]:
     if not measurement:
         return []
     out = []
-    cost = measurement.get("cost_ratio")
-    if cost is not None and cost > MAX_COST_RATIO:
+    cost, accuracy = measurement.get("cost_ratio"), measurement.get("accuracy_ratio")
+    if cost is not None and cost > MAX_COST_RATIO and accuracy is not None and accuracy <= 1.0:
         return []                   # the error of more work than the label states
     if measurement.get("error") is not None:
         out.append({"name": f"{title}: error (%)",
