@@ -7,31 +7,36 @@
 // Each path is a program of its own: on a CPU driver the straight-line code of a branch is paid
 // by every pixel, taken or not, so a frame holds only the path it takes. The framework's table
 // also holds, in its fourth channel, the optical depth D from the camera to where the texel's
-// ray ends (skyview_build.frag), so that one read gives a pixel both J and its transmittance;
-// the handout's lookup (in_scattering_skyview_table) reads the optical-depth table instead,
-// and the grader probes it on its own.
+// ray ends (skyview_build.frag), so that one read gives a pixel both J and its transmittance
+// (the handout's lookup reads the optical-depth table for it, and the grader probes that).
 #include "scattering_lut.glsl"
 #include "skyview.glsl"
 #include "skyview_table_texture.glsl"
 
 // Iv and view_transmittance for the view segment eye + t dir, t in [t_start, t_end], of a
-// camera in the air (t_start = 0), from one read of the table. A segment that ends short of
-// the ground or the top of the atmosphere gets its transmittance from the optical-depth table;
-// render.frag never draws one (WHOLE_SEGMENTS), and its programs leave that out.
+// camera in the air (t_start = 0). Iv is the handout's lookup (in_scattering_skyview_table, the
+// student's own in a release, so that the scene tests see it); its transmittance is left unused,
+// so the compiler drops its optical-depth reads, and the transmittance comes from the fourth
+// channel of the texel the lookup read (skyview_depth_read, skyview_table_texture.glsl). A
+// segment that ends short of the ground or the top of the atmosphere gets its transmittance
+// from the optical-depth table; render.frag never draws one (WHOLE_SEGMENTS), and its programs
+// leave that out.
 vec3 in_scattering_skyview_camera(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                                   out vec3 view_transmittance) {
+    SkyViewTable table = skyview_table_of_this_frame();
+    vec3 unused_transmittance;
+    vec3 radiance = in_scattering_skyview_table(table, eye, dir, t_start, t_end, sun_dir, unused_transmittance);
+    float depth = skyview_depth_read;
+#ifndef WHOLE_SEGMENTS
     float to_ground = ground_distance(eye, dir);
     bool meets_ground = to_ground >= 0.0;
     float to_end = meets_ground ? to_ground : max(ray_sphere(eye, dir, u_atmosphere_radius).y, 0.0);
-    vec4 value = skyview_table_read(skyview_coordinates(dir, meets_ground, skyview_table_of_this_frame()));
-    float depth = value.a;
-#ifndef WHOLE_SEGMENTS
     if (t_end - t_start < 0.9999 * to_end) {
         depth = optical_depth_between_lut(eye + t_start * dir, eye + t_end * dir);
     }
 #endif
     view_transmittance = transmittance(max(depth, 0.0));
-    return t_end > t_start ? scattered_sunlight(dir, sun_dir) * value.rgb : vec3(0.0);
+    return radiance;
 }
 
 #ifdef CAMERA_TABLE

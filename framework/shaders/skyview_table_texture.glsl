@@ -2,11 +2,13 @@
 // coordinates, the texture's linear interpolation between texel centres.
 uniform sampler2D u_skyview_table;
 
-vec3 skyview_table_value(vec2 coordinates) {
-    return texture(u_skyview_table, coordinates).rgb;
-}
+// The fourth channel of what skyview_table_value() read last: the optical depth from the
+// camera to where the texel's ray ends (skyview_build.frag), the pixel's transmittance
+// without reading again (skyview_scattering.glsl).
+float skyview_depth_read = 0.0;
 
-// J (rgb) and the optical depth D from the camera to where the ray ends (a), in one read.
-vec4 skyview_table_read(vec2 coordinates) {
-    return texture(u_skyview_table, coordinates);
+vec3 skyview_table_value(vec2 coordinates) {
+    vec4 texel = texture(u_skyview_table, coordinates);
+    skyview_depth_read = texel.a;
+    return texel.rgb;
 }
