@@ -54,7 +54,9 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant):
     folder = tmp_path / "assignments"
     folder.mkdir()
     (folder / spec.file).write_text(text)
-    tests, _ = run_assignment(spec.assignment, folder)
+    # Only the tests the mistake is about are graded (a test's message depends on that test alone).
+    tests, _ = run_assignment(spec.assignment, folder,
+                              only=frozenset(mutant["shows"]) | frozenset(mutant.get("factor", [])))
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
     if spec.assignment not in NESTED_SUMS:        # the loop budget cannot be the cause here

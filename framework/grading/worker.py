@@ -108,10 +108,13 @@ class AssignmentGrader:
         # messages may be shown in full, as no line of a solution can be among them.
         self.shown_prefixes = ((f"{student_dir.name}/",) if self.source.stored else (self.student_prefix,))
 
-    def run(self) -> list[TestResult]:
+    def run(self, only: frozenset[str] | None = None) -> list[TestResult]:
+        """The results of the spec's tests, or of those named in `only`."""
         results = []
         self.probes_failed = False      # a scene test's loop-budget note needs probes that pass
         for test in self.spec.tests:
+            if only is not None and test.name not in only:
+                continue
             try:
                 graded = self.probe(test) if test.kind == "probe" else self.scene(test)
             except (ShaderCompileError, ShaderSourceError) as exc:
@@ -464,9 +467,11 @@ def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir:
 
 def run_assignment(assignment: str, submission: Path, images: Path | None = None,
                    references: ReferenceImages | None = None, source: ExpectedSource | None = None,
-                   leaderboard: bool = False, on_tests=None, seed: int = 0) -> tuple[list[TestResult], dict | None]:
-    """The test results of one assignment and, with `leaderboard`, the leaderboard's
-    measurement (None where the spec has none), under the course seed `seed`. `on_tests(results)`
+                   leaderboard: bool = False, on_tests=None, seed: int = 0,
+                   only: frozenset[str] | None = None) -> tuple[list[TestResult], dict | None]:
+    """The test results of one assignment (of its tests named in `only`, if given) and, with
+    `leaderboard`, the leaderboard's measurement (None where the spec has none), under the
+    course seed `seed`. `on_tests(results)`
     is called before the measurement starts, so that a measurement cut short by the time limit
     costs no points."""
     spec = load_spec(assignment)
@@ -493,7 +498,7 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
             return failed_all(spec, f"the grader could not start: {exc}"), None
         except ExpectedDataError as exc:
             return failed_all(spec, f"the grader cannot run: {exc}"), None
-        results = grader.run()
+        results = grader.run(only)
         if problem and results:     # the submission rules' notes on reading the file
             results[0].output = f"{problem}\n{results[0].output}"
         if on_tests is not None:
