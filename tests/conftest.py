@@ -40,12 +40,14 @@ def session_context_current(request):
 @pytest.fixture(scope="session", autouse=True)
 def reference_cache(tmp_path_factory):
     """One cache of solution renders for the whole session, shared with every process the
-    tests start (ATMOS_CACHE); and their compiled Python kept out of the folders they run in
-    (PYTHONPYCACHEPREFIX), so that a release graded by one test is still all text for the next."""
-    names = ("ATMOS_CACHE", "PYTHONPYCACHEPREFIX")
+    tests start (ATMOS_CACHE); and no compiled Python written by those processes
+    (PYTHONDONTWRITEBYTECODE), so that a release graded by one test is still all text for the
+    next. (They still read the compiled files already there: a PYTHONPYCACHEPREFIX would make
+    every worker compile numpy afresh, 0.7 s each.)"""
+    names = ("ATMOS_CACHE", "PYTHONDONTWRITEBYTECODE")
     saved = {name: os.environ.get(name) for name in names}
     os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-    os.environ["PYTHONPYCACHEPREFIX"] = str(tmp_path_factory.mktemp("pycache"))
+    os.environ["PYTHONDONTWRITEBYTECODE"] = "1"
     yield Path(os.environ["ATMOS_CACHE"])
     for name, value in saved.items():
         if value is None:

@@ -116,7 +116,8 @@ def test_release_ships_no_solution_and_grades_without_one(student_release_summar
                          "scattering_slow.glsl": solutions()["scattering_slow.glsl"]})
     atmos_in(out, "grade", str(partial), "--json", str(tmp_path / "partial.json"), "--no-leaderboard")
     grade = json.loads((tmp_path / "partial.json").read_text())
-    assert any("stored expected data of this release" in n for n in grade["notes"])
+    note = next(n for n in grade["notes"] if "stored expected data of this release" in n)
+    assert len(note) <= 200 and "How the local grade works" in note       # brief; the README says the rest
     by_name = {a["assignment"]: a for a in grade["assignments"]}
     assert by_name["camera"]["score"] == load_spec("camera").public().max_score
     slow = by_name["scattering_slow"]["tests"][3]
@@ -272,10 +273,11 @@ def test_the_autograder_gives_the_solutions_full_marks_and_extra_credit(autograd
         assert isinstance(entry["value"], (int, float)) and entry["value"] >= 0
 
 
-def test_the_autograder_gives_stubs_and_nothing_no_points(autograder, autograded_solutions):
+def test_the_autograder_gives_stubs_and_nothing_no_points(autograder_without_leaderboard, autograded_solutions):
+    """(That the leaderboard posts no speed for wrong work is test_leaderboard_entries_post_speed_only_for_right_answers.)"""
+    autograder = autograder_without_leaderboard
     stubs = autograder.run({"work.zip": zipped({f"assignments/{n}": t for n, t in expected_stubs().items()})})
     assert stubs["score"] == 0 and len(stubs["tests"]) == len(autograded_solutions["tests"])
-    assert all(e["name"].endswith("error (%)") for e in stubs.get("leaderboard", []))   # no speed for wrong work
     nothing = autograder.run({"notes.txt": b"I did not finish"})
     assert nothing["score"] == 0 and "no assignment files found" in nothing["output"]
     assert all("no assignment files found" in t["output"] for t in nothing["tests"])
