@@ -81,10 +81,12 @@ def test_antialiased_pixels_are_the_box_filter_of_nine_samples(shots):
     samples = fine.reshape(h, FACTOR, w, FACTOR, 3)
     expected = display_levels(samples.mean(axis=(1, 3)), scene.exposure).astype(int)
     assert np.abs(on[edge] - expected[edge]).max() <= 1
-    # A box filter's output lies within the range of its samples (the tone map is monotonic).
+    # A box filter's brightest channel is at most its brightest sample's, and the display map
+    # raises the brightest channel with the radiance's (it keeps hue: the other channels follow
+    # it, so no channel alone is bounded by its samples').
     levels = display_levels(fine, scene.exposure).astype(int).reshape(h, FACTOR, w, FACTOR, 3)
-    low, high = levels.min(axis=(1, 3)), levels.max(axis=(1, 3))
-    assert ((on[edge] >= low[edge] - 1) & (on[edge] <= high[edge] + 1)).all()
+    brightest = levels.max(axis=-1).max(axis=(1, 3))
+    assert (on[edge].max(axis=-1) <= brightest[edge] + 1).all()
 
 
 def test_hud_says_whether_antialiasing_is_on(shots):
