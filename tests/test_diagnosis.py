@@ -1,7 +1,6 @@
 """Feedback that diagnoses: a constant factor named with its likely unit, rows that are the
 worst, swapped roots only where they are swapped, blocked tests and one numbering."""
 import math
-import os
 
 import numpy as np
 import pytest
@@ -18,17 +17,6 @@ from framework.scene import preset
 # units, where the reference divides it by T (atmosphere_thickness()).
 STEP_IN_UNITS_OF_T = "    sum *= step / atmosphere_thickness();"
 STEP_IN_WORLD_UNITS = "    sum *= step;"
-
-
-@pytest.fixture(scope="module", autouse=True)
-def reference_cache(tmp_path_factory):
-    previous = os.environ.get("ATMOS_CACHE")
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-    yield
-    if previous is None:
-        os.environ.pop("ATMOS_CACHE", None)
-    else:
-        os.environ["ATMOS_CACHE"] = previous
 
 
 def expected_values(n=40, seed=1):

@@ -18,12 +18,6 @@ CORPUS = Path(__file__).parent / "corpus"
 PASSWD = Path("/etc/passwd")
 
 
-@pytest.fixture(scope="session", autouse=True)
-def reference_cache(tmp_path_factory):
-    """One cache of solution renders for the whole run, shared with the worker processes."""
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-
-
 def scores(grade):
     return {a.assignment: a.score for a in grade.assignments}
 

@@ -1,11 +1,9 @@
 """The grader's limits on a worker: CPU seconds and address space, the same under any load."""
-import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 
 from framework.grading.runner import grade_submission
 from framework.layout import SOLUTIONS_DIR
@@ -36,11 +34,6 @@ ENDLESS_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
 # The camera with the aspect ratio left out: some tests pass, some fail.
 NO_ASPECT_CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text().replace(
     "float aspect = resolution.x / resolution.y;", "float aspect = 1.0;")
-
-
-@pytest.fixture(scope="module", autouse=True)
-def reference_cache(tmp_path_factory):
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
 
 
 def submission(tmp_path: Path, files: dict[str, str]) -> Path:

@@ -1,7 +1,6 @@
 """The leaderboard times the frames whose error it measures, on views a shader cannot predict,
 and posts a time only for work as accurate as the sample counts it is labelled with."""
 import dataclasses
-import math
 from functools import lru_cache
 
 import numpy as np

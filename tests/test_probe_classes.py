@@ -163,8 +163,7 @@ def towards_ground(expected: bool):
 
 
 def shadow_lines(probe):
-    origin, length, direction, sun = (probe.inputs[0][:, :3], probe.inputs[0][:, 3], probe.inputs[1][:, :3],
-                                      probe.inputs[2][:, :3])
+    length, direction, sun = probe.inputs[0][:, 3], probe.inputs[1][:, :3], probe.inputs[2][:, :3]
     s_in, s_out = probe.expected.T
     shadowed = s_out - s_in
     along_sun = np.abs(np.sum(direction * sun, axis=1)) == 1

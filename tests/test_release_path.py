@@ -7,21 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from framework.course import release
 from framework.grading.spec import load_spec
 from framework.layout import ASSIGNMENTS, SOLUTIONS_DIR
 from framework.stubs import expected_stubs
-
-
-@pytest.fixture(scope="module")
-def student_release(tmp_path_factory):
-    previous = os.environ.get("ATMOS_CACHE")
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-    yield release.make_release(tmp_path_factory.mktemp("path") / "release").folder
-    if previous is None:
-        os.environ.pop("ATMOS_CACHE", None)
-    else:
-        os.environ["ATMOS_CACHE"] = previous
 
 
 def submission(folder: Path, done: list[str]) -> Path:

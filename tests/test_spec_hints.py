@@ -1,7 +1,6 @@
 """Every test of every spec says, when it fails, where to look: each hint is shown by a
 mistake that makes its test fail (tests/hint_mutants.toml), and a constant factor is told
 instead of a hint it explains."""
-import os
 import tomllib
 from pathlib import Path
 
@@ -17,17 +16,6 @@ SHORTEST_HINT = 30     # characters: a cause and where it is, not a word
 NESTED_SUMS = {"scattering_slow", "shadow_split"}
 LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
-
-
-@pytest.fixture(scope="module", autouse=True)
-def reference_cache(tmp_path_factory):
-    previous = os.environ.get("ATMOS_CACHE")
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-    yield
-    if previous is None:
-        os.environ.pop("ATMOS_CACHE", None)
-    else:
-        os.environ["ATMOS_CACHE"] = previous
 
 
 def test_every_test_of_every_spec_has_a_hint():
