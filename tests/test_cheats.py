@@ -1,7 +1,7 @@
 """Cheats: the right numbers without the assignment's own work earn nothing for that part."""
 import pytest
 
-from test_grading import corpus, grade_edited_solution, reference_cache  # noqa: F401 (the shared render cache)
+from test_grading import corpus, grade_edited_solution
 
 
 @pytest.mark.parametrize("entry", corpus("cheat"), ids=lambda e: f"{e['assignment']}-{e['name']}")
