@@ -27,8 +27,8 @@ from ..accuracy import holding, method_configurations
 from ..cli import parse_size
 from ..gl_context import create_context, renderer_name
 from ..measurement import Measurement
-from ..metrics import compare
 from ..methods import names
+from ..metrics import compare
 from ..programs import ProgramCache, scene_defines
 from ..renderer import Frame, Renderer, loop_limit_warning
 from ..scene import Method, Scene, preset, preset_names
@@ -159,24 +159,24 @@ def measure_preset(bench: Measurement, peers: list[PeerRenderer], name: str, siz
 def markdown(rows: list[Row], machine: str, size, error_size, frames: int, seconds: float) -> list[str]:
     lines = ["# The framework against the 16 x 8 peer, at the peer's error", "",
              f"- machine: {machine}",
-             f"- frames {size[0]}x{size[1]} RGBA32F, glFinish to glFinish, round robin in one process "
+             (f"- frames {size[0]}x{size[1]} RGBA32F, glFinish to glFinish, round robin in one process "
              f"(each peer with the methods at its error), median of {frames}; errors at "
              f"{error_size[0]}x{error_size[1]} against the float64 reference, mean relative error over "
-             "the displayed pixels (framework/metrics.py)",
-             "- the peer: framework/shaders/peer_16x8.glsl (16 view steps, 8 sun steps, no tables), its "
+             "the displayed pixels (framework/metrics.py)"),
+             ("- the peer: framework/shaders/peer_16x8.glsl (16 view steps, 8 sun steps, no tables), its "
              "view segment ending at the ground and no sunlight in the planet's shadow; `peer` takes "
              "each sample's view depth to its step's far end as the shader does, the second peer to "
-             "the sample (the same cost)",
-             "- a method's configuration: the cheapest of framework/accuracy.py's ladder at or below "
-             "the peer's error",
-             f"- asked: at least {SPEED_TARGETS['ground']:g}x on the ground scenes, "
-             f"{SPEED_TARGETS['space']:g}x from space (camera at or above the top of the atmosphere)",
+             "the sample (the same cost)"),
+             ("- a method's configuration: the cheapest of framework/accuracy.py's ladder at or below "
+             "the peer's error"),
+             (f"- asked: at least {SPEED_TARGETS['ground']:g}x on the ground scenes, "
+             f"{SPEED_TARGETS['space']:g}x from space (camera at or above the top of the atmosphere)"),
              f"- run took {seconds:.0f} s"]
     for variant in dict.fromkeys(r.peer for r in rows):
         mine = [r for r in rows if r.peer == variant]
         lines += ["", f"## {variant}", "",
-                  "| preset | camera | peer error | peer ms | fastest at that error | its error | ms | "
-                  "speed-up | holds | every method at the peer's error (speed-up) |",
+                  ("| preset | camera | peer error | peer ms | fastest at that error | its error | ms | "
+                  "speed-up | holds | every method at the peer's error (speed-up) |"),
                   "|---|---|---|---|---|---|---|---|---|---|"]
         for r in mine:
             others = ", ".join(f"{m} {r.peer_ms / t:.2f}x"
