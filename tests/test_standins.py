@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from framework import reference as float64
 from framework.gl_context import create_context
 from framework.grading.standins import STANDINS, render_record, render_standin
 from framework.metrics import RADIANCE_FLOOR
@@ -25,7 +26,19 @@ def test_the_stand_in_with_the_reference_is_the_reference_render(reference, assi
     through_record = render_standin(reference, assignment, records, scene, method, *size)
     rendered = reference.render(scene, method, *size).hdr
     relative = np.abs(through_record - rendered) / np.maximum(np.abs(rendered), RADIANCE_FLOOR)
-    assert relative.max() < 1e-3          # measured: 4e-4 at worst (float32 rays of two cameras)
+    # A ray tangent to a sphere (a camera exactly at the top looking level) enters the air or
+    # not by its last bit, whoever computes it: those pixels are left out, and are few.
+    tangent = tangent_rays(scene, *size)
+    assert tangent.sum() <= size[0]       # at most a row of them
+    assert relative[~tangent].max() < 1e-3          # measured: 4e-4 at worst (float32 rays of two cameras)
+
+
+def tangent_rays(scene, width, height, within=1e-5):
+    """Pixels whose primary ray passes a sphere's surface within `within` of its radius."""
+    eye = np.asarray(scene.camera.position, float)
+    along = float64.camera_rays(scene.camera, width, height) @ eye
+    closest = np.sqrt(np.maximum(eye @ eye - along ** 2, 0.0))
+    return np.any([np.abs(closest - r) < within * r for r in (scene.planet.radius, scene.atmosphere.radius)], axis=0)
 
 
 def test_a_wrong_ray_sphere_is_marked_where_its_segment_differs(reference, tmp_path):
