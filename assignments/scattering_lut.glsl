@@ -29,6 +29,7 @@ float optical_depth_between_lut(vec3 a, vec3 b) {
 
 // Iv and view_transmittance as in_scattering_slow, with view_samples outer samples and the
 // optical depths from the table. Samples the planet shadows (sun_blocked) get no sunlight.
+// The outer step ds is in units of T, as in in_scattering_slow.
 vec3 in_scattering_lut(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                        int view_samples, out vec3 view_transmittance) {
     // TODO: the outer sum of in_scattering_slow with table lookups for both depths.

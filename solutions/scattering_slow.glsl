@@ -62,6 +62,8 @@ float optical_depth_to_sun_slow(vec3 p, vec3 sun_dir, int samples) {
 // Iv for the view segment eye + t dir, t in [t_start, t_end] (world units), by the midpoint
 // rule: view_samples outer samples P, each with light_samples inner samples towards the sun
 // and back to Pa = eye + t_start dir. Also returns view_transmittance = exp(-t(Pa Pb)).
+// The outer step ds is in units of T, like every step of an optical depth: the world step
+// (t_end - t_start) / view_samples divided by atmosphere_thickness().
 vec3 in_scattering_slow(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                         int view_samples, int light_samples, out vec3 view_transmittance) {
     // BEGIN SOLUTION
