@@ -27,7 +27,7 @@ from .uniforms import set_uniforms
 class TableSize:
     """Texels along each of the table's four coordinates."""
     # Bruneton's 2017 texel count (32 x 128 x 32 x 8), with texels moved from mu to mu_s,
-    # where the planet's shadow makes the table steep (README, "After O'Neil").
+    # where the planet's shadow makes the table steep (framework/METHODS.md, "After O'Neil: precomputed methods").
     r: int = 32
     mu: int = 64            # even: one half for rays that meet the ground, one for the others
     mu_s: int = 64

@@ -27,7 +27,7 @@ class SceneError(ValueError):
     """An impossible or malformed scene; the message names the file and the field."""
 
 
-# What the float32 shaders can represent and resolve (README, "Stability at the extremes").
+# What the float32 shaders can represent and resolve (framework/METHODS.md, "Stability at the extremes").
 # Distances are squared in the ray-sphere tests: with these radii and MAX_CAMERA_DISTANCE the
 # squares stay below 1e34 and above 1e-22 (float32: 1e-38 to 3e38). Measured: the images are the
 # same at every scale from Ri = 1e-13 to 1e16; the LUT breaks at Ri = 1e-15, squares overflow

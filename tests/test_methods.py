@@ -18,8 +18,8 @@ SIZE = (48, 36)
 SAMPLES = 16
 PRESETS = ("twilight", "terminator", "from_space", "real_earth", "sunset", "noon_horizon")
 # Mean relative error bound per method at N = M = 16 on PRESETS, over the pixels the display
-# shows, about twice the largest measured on llvmpipe at 48x36 (README, "The framework's own
-# methods"); closed_all is bounded per preset, as its fitted scale() is far better for some
+# shows, about twice the largest measured on llvmpipe at 48x36 (framework/METHODS.md, "The
+# framework's own methods"); closed_all is bounded per preset, as its fitted scale() is far better for some
 # atmospheres than others (terminator: 0.66% over its lit third, 0.23% over all pixels).
 BOUND = {"slow_split": 2e-4, "lut_split": 3e-3, "lut_horizon": 6e-4, "closed_chapman": 5e-3}
 CLOSED_ALL_BOUND = {"twilight": 0.025, "terminator": 0.013, "from_space": 0.003,

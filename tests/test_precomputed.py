@@ -17,7 +17,7 @@ from framework.uniforms import scene_uniforms
 
 SIZE = (64, 48)
 # Mean relative error over the displayed pixels against the float64 reference at 64x48, about
-# twice what llvmpipe gives (framework/bench/precomputed.py; README, "After O'Neil"); the
+# twice what llvmpipe gives (framework/bench/precomputed.py; framework/METHODS.md, "After O'Neil: precomputed methods"); the
 # methods' stated bound is 1% (terminator: 0.80% at 64x48, its night side's few lit pixels;
 # real_earth: 0.74%, its sun on the horizon, held to the stated 1%).
 PRECOMPUTED_BOUND = {"noon_horizon": 0.0015, "twilight": 0.01, "terminator": 0.016,

@@ -1,6 +1,6 @@
 """O'Neil's closed-form model in float64: what scattering_closed_form.glsl should compute.
 
-The closed form is an approximation of the reference (README, "Accuracy of the methods"), so
+The closed form is an approximation of the reference (framework/METHODS.md, "Accuracy of the methods"), so
 its probes compare with this model of the approximation, evaluated in float64 with a
 converged outer integral, rather than with the reference integral itself.
 """

@@ -1,7 +1,7 @@
 """Assignment specs: which tests an assignment has, their points, tolerances and visibility.
 
 One TOML file per assignment in framework/grading/specs/, for course staff to read and edit
-(README, "For course staff").
+(framework/course/STAFF.md).
 """
 from __future__ import annotations
 
