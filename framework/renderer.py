@@ -27,6 +27,12 @@ READ_BYTES = 16 * 2 ** 20       # framebuffer read-back strip size
 # stops at the end of the pass it is in: later iterations and the following loops' second
 # and further passes are skipped, silently (a GPU has no such limit).
 LLVMPIPE_LOOP_LIMIT = 65535
+# The sphere whose picture atmosphere_rectangle bounds is the atmosphere's, grown by this
+# fraction of its radius, and the rectangle by this many pixels: float32 rays that graze the
+# top of the air must stay inside (tests/test_air_rectangle.py: images bit-identical).
+RECTANGLE_RADIUS_MARGIN = 1e-3
+RECTANGLE_PIXEL_MARGIN = 2
+SILHOUETTE_POINTS = 256
 
 
 def loop_iterations(method: Method) -> int:
@@ -102,10 +108,17 @@ class Renderer:
         set_uniforms(program, {"u_viewport_origin": (float(x), float(y))})
         self.bind_table(program, scene, method)
         framebuffer.use()
+        # Pixels whose rays miss the air are black: cleared, not shaded (llvmpipe would pay the
+        # straight-line code of every branch for each of them; a planet far away is a few).
+        air = atmosphere_rectangle(scene, width, height)
+        if air is not None:
+            framebuffer.clear(0.0, 0.0, 0.0, 1.0, viewport=(x, y, width, height))
+            framebuffer.scissor = (x + air[0], y + air[1], air[2], air[3])
         vao = self.ctx.vertex_array(program, [])
         with self._query:
             vao.render(moderngl.TRIANGLES, vertices=3)
         vao.release()
+        framebuffer.scissor = None
         elapsed = self._query.elapsed
         if elapsed >= 2 ** 31:
             # moderngl reads the query as 32 bits; llvmpipe answers a program's very first
@@ -135,6 +148,45 @@ class Renderer:
         framebuffer = self._target(width, height)
         gpu_ms = self.draw(scene, method, framebuffer)
         return Frame(read_radiance(framebuffer, width, height), gpu_ms)
+
+
+def atmosphere_rectangle(scene: Scene, width: int, height: int) -> tuple[int, int, int, int] | None:
+    """For a camera outside the atmosphere: the rectangle (x, y, w, h, pixels from the
+    bottom-left) holding every pixel whose primary ray (reference.primary_ray, as the GLSL
+    camera makes it) can meet the atmosphere; None where any pixel may (a camera in the air,
+    or an atmosphere reaching behind the camera's plane). The atmosphere's silhouette is a
+    cone of half-angle asin(Ro / |eye|) around the direction to the planet's centre; its
+    picture is convex, so the bounds of points around it, with a margin, hold it."""
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    distance = float(np.linalg.norm(eye))
+    radius = scene.atmosphere.radius * (1.0 + RECTANGLE_RADIUS_MARGIN)
+    if distance <= radius:
+        return None
+    forward = np.asarray(scene.camera.forward, dtype=np.float64)
+    right = np.cross(forward, np.asarray(scene.camera.up, dtype=np.float64))
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    centre = -eye / distance
+    side = np.cross(centre, right if abs(float(centre @ right)) < 0.9 else true_up)
+    side /= np.linalg.norm(side)
+    other = np.cross(centre, side)
+    sin_half = radius / distance
+    phi = np.linspace(0.0, 2.0 * np.pi, SILHOUETTE_POINTS, endpoint=False)[:, None]
+    rim = np.sqrt(1.0 - sin_half ** 2) * centre + sin_half * (np.cos(phi) * side + np.sin(phi) * other)
+    depth = rim @ forward
+    if depth.min() <= 1e-3:
+        return None
+    tan_half = np.tan(np.radians(scene.camera.fov_y) / 2.0)
+    aspect = width / height
+    px = ((rim @ right) / depth / (aspect * tan_half) + 1.0) * width / 2.0
+    py = ((rim @ true_up) / depth / tan_half + 1.0) * height / 2.0
+    # The polygon through the points lies inside the convex picture; its edges' sag is below
+    # a pixel at these counts, and the margin covers it.
+    x0 = int(np.clip(np.floor(px.min()) - RECTANGLE_PIXEL_MARGIN, 0, width))
+    x1 = int(np.clip(np.ceil(px.max()) + RECTANGLE_PIXEL_MARGIN, 0, width))
+    y0 = int(np.clip(np.floor(py.min()) - RECTANGLE_PIXEL_MARGIN, 0, height))
+    y1 = int(np.clip(np.ceil(py.max()) + RECTANGLE_PIXEL_MARGIN, 0, height))
+    return x0, y0, x1 - x0, y1 - y0
 
 
 def read_radiance(framebuffer: moderngl.Framebuffer, width: int, height: int) -> np.ndarray:
