@@ -43,6 +43,14 @@ vec3 segment_in_scattering(vec4 whole, vec3 pb, vec3 dir, vec3 sun_dir, bool mee
     return scattered_sunlight(dir, sun_dir) * max(integral, vec3(0.0));
 }
 
+// How far the ray from p along dir runs before it ends (world units): to the ground where it
+// meets it (meets_ground), else to the top of the atmosphere.
+float distance_to_end(vec3 p, vec3 dir, out bool meets_ground) {
+    float to_ground = ground_distance(p, dir);
+    meets_ground = to_ground >= 0.0;
+    return meets_ground ? to_ground : max(ray_sphere(p, dir, u_atmosphere_radius).y, 0.0);
+}
+
 // Whether the segment [t_start, t_end] of the ray from pa (at t_start), of length to_end to
 // where it ends, stops short of that end.
 bool ends_in_air(float t_start, float t_end, float to_end) {
@@ -54,9 +62,8 @@ bool ends_in_air(float t_start, float t_end, float to_end) {
 vec3 in_scattering_precomputed(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                                out vec3 view_transmittance) {
     vec3 pa = eye + t_start * dir;
-    float to_ground = ground_distance(pa, dir);
-    bool meets_ground = to_ground >= 0.0;
-    float to_end = meets_ground ? to_ground : max(ray_sphere(pa, dir, u_atmosphere_radius).y, 0.0);
+    bool meets_ground;
+    float to_end = distance_to_end(pa, dir, meets_ground);
     vec3 radiance = segment_in_scattering(scattering_table_at(pa, dir, sun_dir, meets_ground),
                                           eye + t_end * dir, dir, sun_dir, meets_ground,
                                           ends_in_air(t_start, t_end, to_end), view_transmittance);
@@ -66,9 +73,8 @@ vec3 in_scattering_precomputed(vec3 eye, vec3 dir, float t_start, float t_end, v
 // The same for a camera in the air (t_start = 0), from the camera's slice: one read.
 vec3 in_scattering_precomputed_camera(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                                       out vec3 view_transmittance) {
-    float to_ground = ground_distance(eye, dir);
-    bool meets_ground = to_ground >= 0.0;
-    float to_end = meets_ground ? to_ground : max(ray_sphere(eye, dir, u_atmosphere_radius).y, 0.0);
+    bool meets_ground;
+    float to_end = distance_to_end(eye, dir, meets_ground);
     float r = length(eye);
     vec4 whole = camera_table(r, dot(eye, dir) / r, dot(dir, sun_dir), meets_ground);
     vec3 radiance = segment_in_scattering(whole, eye + t_end * dir, dir, sun_dir, meets_ground,
@@ -81,9 +87,8 @@ vec3 in_scattering_precomputed_camera(vec3 eye, vec3 dir, float t_start, float t
 vec3 in_scattering_precomputed_top(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                                    out vec3 view_transmittance) {
     vec3 pa = eye + t_start * dir;
-    float to_ground = ground_distance(pa, dir);
-    bool meets_ground = to_ground >= 0.0;
-    float to_end = meets_ground ? to_ground : max(ray_sphere(pa, dir, u_atmosphere_radius).y, 0.0);
+    bool meets_ground;
+    float to_end = distance_to_end(pa, dir, meets_ground);
     float r = length(pa);
     vec4 whole = top_table(dot(pa, dir) / r, dot(pa, sun_dir) / r, dot(dir, sun_dir), meets_ground);
     vec3 radiance = segment_in_scattering(whole, eye + t_end * dir, dir, sun_dir, meets_ground,
