@@ -200,13 +200,15 @@ def test_work_as_accurate_as_its_label_is_posted(ctx, tmp_path, assignment, oute
 
 
 @pytest.mark.parametrize("assignment, more", [
-    ("scattering_slow", "    view_samples *= 2; light_samples *= 2;\n"),
-    ("scattering_slow", "    view_samples *= 3;\n"),
-    ("scattering_lut", "    view_samples *= 3;\n")], ids=["slow, both doubled", "slow, N tripled", "LUT, N tripled"])
+    ("scattering_slow", "    view_samples *= 3; light_samples *= 3;\n"),
+    ("scattering_slow", "    view_samples *= 8;\n"),
+    ("scattering_lut", "    view_samples *= 10;\n")], ids=["slow, both tripled", "slow, N x8", "LUT, N x10"])
 def test_more_samples_than_labelled_get_neither_a_time_nor_an_error(ctx, tmp_path, assignment, more):
     """The check is two-sided: a shader that does more work than its label states is more
     accurate than the label and would top the error board; its frames take longer than the
-    solution's drawn in turn with them, and nothing of it is posted."""
+    solution's drawn in turn with them, and nothing of it is posted. The counts are raised far
+    enough that the cost stays over MAX_COST_RATIO under load: the LUT's N tripled measured 2.1-2.3
+    times the solution's on an idle machine and 1.44 under a loaded one, ten times N 5.8-7.1 idle."""
     busy = edited(ctx, tmp_path, assignment, (ENTRY, more + ENTRY))
     # The extra work is real: more accurate than the label, by the float64 reference.
     assert float64_errors(busy, assignment).sum() < solution_errors(ctx, assignment).sum()

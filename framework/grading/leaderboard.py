@@ -55,8 +55,10 @@ REFERENCE_ORDERS = (8, 8)
 VIEWS = 3
 SIZE_JITTER = 0.25
 # How much longer than the solution's, drawn in turn with them on the same views, a shader's
-# fastest frames may take for the work its label states. Three times the samples of one sum
-# take about three times as long (twice those of both: four times); the solution against
+# fastest frames may take for the work its label states. Three times the slow integral's view
+# samples measured 3.2-3.7 times as long on an idle machine, but three times the LUT's only
+# 2.1-2.3 (its fixed per-pixel work is a larger share) and 1.44 under load, so a LUT at up to
+# about three times its label's N can be posted; ten times measured 5.8-7.1. The solution against
 # itself measured 1.5 and 1.6 by median frame times on a machine loaded five times over, and
 # 0.90-1.20 by the fastest frames, drawn first and second in turn (12 boards, one frame a view).
 MAX_COST_RATIO = 2.0
