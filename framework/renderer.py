@@ -1,6 +1,7 @@
 """Rendering a scene with one method: the HDR image as float32 and the GPU time it took."""
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -107,18 +108,12 @@ class Renderer:
         set_uniforms(program, scene_uniforms(scene, method, width, height))
         set_uniforms(program, {"u_viewport_origin": (float(x), float(y))})
         self.bind_table(program, scene, method)
+        box = air_scissor(scene, framebuffer)
         framebuffer.use()
-        # Pixels whose rays miss the air are black: cleared, not shaded (llvmpipe would pay the
-        # straight-line code of every branch for each of them; a planet far away is a few).
-        air = atmosphere_rectangle(scene, width, height)
-        if air is not None:
-            framebuffer.clear(0.0, 0.0, 0.0, 1.0, viewport=(x, y, width, height))
-            framebuffer.scissor = (x + air[0], y + air[1], air[2], air[3])
         vao = self.ctx.vertex_array(program, [])
-        with self._query:
+        with self._query, drawing_within(framebuffer, box):
             vao.render(moderngl.TRIANGLES, vertices=3)
         vao.release()
-        framebuffer.scissor = None
         elapsed = self._query.elapsed
         if elapsed >= 2 ** 31:
             # moderngl reads the query as 32 bits; llvmpipe answers a program's very first
@@ -187,6 +182,44 @@ def atmosphere_rectangle(scene: Scene, width: int, height: int) -> tuple[int, in
     y0 = int(np.clip(np.floor(py.min()) - RECTANGLE_PIXEL_MARGIN, 0, height))
     y1 = int(np.clip(np.ceil(py.max()) + RECTANGLE_PIXEL_MARGIN, 0, height))
     return x0, y0, x1 - x0, y1 - y0
+
+
+def _intersection(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+    """The overlap of two (x, y, w, h) boxes (of zero size where they do not overlap)."""
+    x0, y0 = max(a[0], b[0]), max(a[1], b[1])
+    x1, y1 = min(a[0] + a[2], b[0] + b[2]), min(a[1] + a[3], b[1] + b[3])
+    return x0, y0, max(x1 - x0, 0), max(y1 - y0, 0)
+
+
+def air_scissor(scene: Scene, framebuffer: moderngl.Framebuffer) -> tuple[int, int, int, int] | None:
+    """The box a frame of `scene` shades in `framebuffer`: the rectangle holding the air's
+    picture (atmosphere_rectangle) in the framebuffer's viewport, within the scissor box the
+    caller set (the demo's split view draws each side in its own); None where every pixel of
+    the viewport may meet the air. Pixels whose rays miss the air are black: cleared, not
+    shaded (llvmpipe would pay the straight-line code of every branch for each of them)."""
+    x, y, width, height = framebuffer.viewport
+    air = atmosphere_rectangle(scene, width, height)
+    if air is None:
+        return None
+    return _intersection((x + air[0], y + air[1], air[2], air[3]), framebuffer.scissor)
+
+
+@contextmanager
+def drawing_within(framebuffer: moderngl.Framebuffer, box: tuple[int, int, int, int] | None):
+    """Draws inside the block land in `box` only (air_scissor), the rest of the framebuffer's
+    viewport within the scissor it had cleared to black first; that scissor is set again
+    after. With no box, nothing changes. Renderer.draw and the frame timer draw through it, so
+    that a timed frame is the frame the renderer draws."""
+    if box is None:
+        yield
+        return
+    before = framebuffer.scissor
+    framebuffer.clear(0.0, 0.0, 0.0, 1.0, viewport=_intersection(framebuffer.viewport, before))
+    framebuffer.scissor = box
+    try:
+        yield
+    finally:
+        framebuffer.scissor = before
 
 
 def read_radiance(framebuffer: moderngl.Framebuffer, width: int, height: int) -> np.ndarray:

@@ -51,3 +51,50 @@ def test_an_atmosphere_reaching_behind_the_camera_gets_no_rectangle():
     beside = dataclasses.replace(scene, camera=Camera(position=(0.0, 0.0, 10.3), forward=(1.0, 0.0, 0.0),
                                                       up=(0.0, 0.0, 1.0), fov_y=60.0))
     assert atmosphere_rectangle(beside, 80, 60) is None
+
+
+def half_rectangle(scene, width, height):
+    """A stand-in for atmosphere_rectangle that keeps only the left half of the image, so that
+    a draw that ignores it shows the planet where it keeps black."""
+    return 0, 0, width // 2, height
+
+
+def read_rgb(framebuffer, width, height):
+    data = np.frombuffer(framebuffer.read(components=4, dtype="f4"), np.float32)
+    return data.reshape(height, width, 4)[::-1, :, :3]
+
+
+def test_the_frame_timer_shades_only_the_renderers_rectangle(ctx, solution_renderer, monkeypatch):
+    """The bench times the frame the renderer draws: with the rectangle cut to the left half,
+    the timed frame is black right of it and the renderer's image left of it."""
+    from framework.frame_timer import FrameTimer, Job
+    scene, method = preset("far_away"), Method("precomputed")
+    whole = shaded_everywhere(solution_renderer, scene, method, 40, 30, monkeypatch)
+    assert whole[:, 20:].max() > 0.0                # the planet is on both sides
+    monkeypatch.setattr("framework.renderer.atmosphere_rectangle", half_rectangle)
+    timer = FrameTimer(ctx, warmup=1, frames=1)
+    framebuffer = timer.framebuffer(40, 30)
+    framebuffer.clear(7.0, 7.0, 7.0, 1.0)
+    timer.time_jobs([Job(solution_renderer, scene, method, 40, 30)])
+    drawn = read_rgb(framebuffer, 40, 30)
+    assert np.array_equal(drawn[:, :20], whole[:, :20])
+    assert not drawn[:, 20:].any()
+    timer.release()
+
+
+def test_a_callers_scissor_box_is_kept(ctx, solution_renderer):
+    """The demo's split view draws each side within its own scissor box: a camera in space
+    shades the air's rectangle inside that box only, clears nothing outside it, and leaves the
+    box set as it was."""
+    scene, method = preset("from_space"), Method("closed", 4)
+    whole = solution_renderer.render(scene, method, 40, 30).hdr
+    framebuffer = ctx.framebuffer(color_attachments=[ctx.texture((40, 30), 4, dtype="f4")])
+    framebuffer.clear(7.0, 7.0, 7.0, 1.0)
+    framebuffer.scissor = (0, 0, 15, 30)
+    solution_renderer.draw(scene, method, framebuffer)
+    assert framebuffer.scissor == (0, 0, 15, 30)
+    framebuffer.scissor = None
+    drawn = read_rgb(framebuffer, 40, 30)
+    assert np.array_equal(drawn[:, :15], whole[:, :15])
+    assert np.all(drawn[:, 15:] == 7.0)
+    framebuffer.release()

@@ -24,7 +24,9 @@ arithmetic that leads to it):
   the straight-line code of a branch for every pixel, taken or not;
 - display pass: the window's display transform (framework/demo/display.py) of the image.
 
-Every variant of a preset is drawn round robin in one process, `frames` rounds, each frame
+For a camera in space every variant but the display pass shades only the rectangle that
+holds the air's picture, the rest cleared, as the renderer draws such a frame
+(renderer.air_scissor). Every variant of a preset is drawn round robin in one process, `frames` rounds, each frame
 timed from glFinish to glFinish at the given size into an RGBA32F target; a part is the
 difference of the medians, so it can come out slightly negative where it is nothing. The
 slow integral at N = 8, M = 4 is timed in the same rounds, for the ratios. Writes
@@ -46,7 +48,7 @@ import moderngl
 from ..gl_context import create_context, make_current, renderer_name
 from ..methods import method_info
 from ..programs import scene_defines
-from ..renderer import TABLE_UNIT, Renderer
+from ..renderer import TABLE_UNIT, Renderer, air_scissor, drawing_within
 from ..scene import Method, Scene, preset
 from ..uniforms import scene_uniforms, set_uniforms
 from .timing import is_software_renderer, repeat_frame_passes
@@ -210,14 +212,18 @@ class Profiler:
             self._programs[fragment] = self.ctx.program(vertex_shader=self.vertex, fragment_shader=fragment)
         return self._programs[fragment]
 
-    def _draw(self, program: moderngl.Program) -> Callable[[], None]:
+    def _draw(self, program: moderngl.Program, scene: Scene) -> Callable[[], None]:
+        """The timed draw: within the rectangle that holds the air's picture for a camera in
+        space, the rest cleared, as Renderer.draw draws (renderer.air_scissor)."""
         if program.glo not in self._vaos:
             self._vaos[program.glo] = self.ctx.vertex_array(program, [])
         vao = self._vaos[program.glo]
+        box = air_scissor(scene, self.target)
 
         def draw():
             self.target.use()
-            vao.render(moderngl.TRIANGLES, vertices=3)
+            with drawing_within(self.target, box):
+                vao.render(moderngl.TRIANGLES, vertices=3)
         return draw
 
     def _uniforms(self, program, scene: Scene, method: Method) -> None:
@@ -235,7 +241,7 @@ class Profiler:
             self._uniforms(program, scene, method)
             self.renderer.bind_table(program, scene, method)
             self._bind_other_path(program, scene, method)
-        return Variant(name, bind, self._draw(program))
+        return Variant(name, bind, self._draw(program, scene))
 
     def _bind_other_path(self, program, scene: Scene, method: Method) -> None:
         if "u_profile_other_path" not in program or method.name != "precomputed":
@@ -287,7 +293,7 @@ class Profiler:
                 make_current(self.ctx)
                 self._uniforms(program, scene, BASELINE)
                 self.renderer.tables.get(scene, BASELINE.table_size).use(TABLE_UNIT)
-            variants[name] = Variant(f"floor: {name}", bind, self._draw(program))
+            variants[name] = Variant(f"floor: {name}", bind, self._draw(program, scene))
         return variants
 
     def display_variant(self, scene: Scene) -> Variant:
