@@ -5,11 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from framework.grading.diagnosis import constant_factor, image_diagnosis, likely_causes, probe_diagnosis, scene_causes
+from framework.grading.diagnosis import (constant_factor, image_diagnosis, likely_causes, probe_diagnosis, scene_causes,
+                                         swapped_roots)
 from framework.grading.image_compare import worst_band
 from framework.grading.runner import AssignmentReport, handout_order, mark_blocked, numbered
 from framework.grading import worker
-from framework.grading.worker import Status, swapped_roots
+from framework.grading.worker import Status
 from framework.layout import SOLUTIONS_DIR
 from framework.scene import preset
 

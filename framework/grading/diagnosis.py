@@ -130,3 +130,11 @@ def image_diagnosis(actual: np.ndarray, expected: np.ndarray, informative: np.nd
     k = constant_factor(np.asarray(actual)[informative], np.asarray(expected)[informative], tolerance, floor,
                         MIN_AGREEING_PIXELS)
     return None if k is None else factor_message(k, scene_causes(scene, samples), "the picture")
+
+
+def swapped_roots(got: np.ndarray, expected: np.ndarray, unit) -> bool:
+    """Whether some of these (wrong) pairs of distances come far one first and are right
+    the other way round: not a pair in order that merely misses (a tangent ray's roots are
+    nearly equal, so either order is close to the expected pair)."""
+    close = np.isclose(got[:, ::-1], expected, rtol=1e-3, atol=1e-3 * np.asarray(unit)).all(axis=1)
+    return bool((close & (got[:, 0] > got[:, 1])).any())

@@ -31,23 +31,21 @@ from ..methods import method_info
 from ..layout import ASSIGNMENTS
 from ..lut import table_texture
 from ..programs import scene_defines
-from ..metrics import RADIANCE_FLOOR
-from ..renderer import LLVMPIPE_LOOP_LIMIT, Renderer, llvmpipe_loop_passes
+from ..renderer import Renderer
 from ..scene import Method
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError
 from ..uniforms import scene_uniforms
 from .expected import ExpectedDataError, ExpectedSource, default_source, slug
-from .diagnosis import image_diagnosis, probe_diagnosis
+from .feedback import convergence_message, probe_message, scene_message
 from .image_compare import compare_images, geometry_edges
-from .probes import PROBE_SEED_VARIABLE, ProbeSet, course_seed, fmt, table_factor
+from .probes import PROBE_SEED_VARIABLE, ProbeSet, course_seed, table_factor
 from .reference_images import ReferenceImages
 from .scene_draws import scene_of_test
 from .spec import AssignmentSpec, TestSpec, interface_views, load_spec, load_specs
 from .standins import STANDIN_FILES, STANDINS, render_standin
 from .submission_rules import MAX_BYTES, SubmissionRuleError, check_student_source, shorten
 
-MAX_SHOWN_CASES = 3
 MAX_SHOWN_MESSAGES = 6
 
 
@@ -253,42 +251,13 @@ class AssignmentGrader:
             return result(test, 1.0, "this scene does not depend on the assignment (check the spec)")
         span = test.full_marks_fraction - test.zero_marks_fraction
         score = (match.fraction - test.zero_marks_fraction) / span
-        lines = [f"{match.fraction:.1%} of the {match.informative} pixels this assignment decides are within "
-                 f"{test.tolerance:.0%} of the solution's (full marks from {test.full_marks_fraction:.0%}, "
-                 f"none at {test.zero_marks_fraction:.0%} or less)."]
         images = None
-        if match.fraction < test.full_marks_fraction:
-            factor = image_diagnosis(actual, expected, match.decided, test.tolerance, scene,
-                                     (method.view_samples, method.light_samples), RADIANCE_FLOOR)
-            flipped = match.flipped_fraction >= test.full_marks_fraction
-            if factor:
-                lines.append(factor.message)
-            if match.spread:
-                lines.append(f"The differences are spread over most of the picture's {height} rows.")
-            else:
-                lines.append(f"Most differences are in rows {match.worst_rows[0]}-{match.worst_rows[1]} "
-                             f"of {height} (row 0 is the top).")
-            if flipped:
-                lines.append("Your image matches the solution's upside down: check the y axis.")
-            if self.spec.assignment == "ray_sphere" and (actual < 0).any():
-                lines.append(f"{int((actual < 0).any(axis=-1).sum())} pixels show -1: there your ray_sphere "
-                             f"finds another view segment (where the ray enters and leaves the air, or "
-                             f"meets the ground) than the solution's.")
-            if test.hint and not ((factor and factor.explained) or flipped):
-                lines.append("Hint: " + test.hint)
-            if self.loop_budget_may_be_the_cause(method) and not factor:
-                lines.append(f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after "
-                             f"{LLVMPIPE_LOOP_LIMIT} loop passes in all (each loop's iterations and one more "
-                             f"for its exit test); this scene asks {method.label}, "
-                             f"{llvmpipe_loop_passes(method)} for the nested sums. A function that loops far more "
-                             f"often than its sample counts ask is cut short here, and its picture is wrong "
-                             f"even where its probes pass.")
-            if self.images is not None:
-                images = save_comparison(self.images, f"{self.spec.assignment}__{slug(test.name)}",
-                                         actual, expected, scene.exposure)
-        if match.non_finite:
-            lines.append(f"{match.non_finite} pixels are NaN or Inf (counted as wrong).")
-        return result(test, score, "\n".join(lines), images)
+        if match.fraction < test.full_marks_fraction and self.images is not None:
+            images = save_comparison(self.images, f"{self.spec.assignment}__{slug(test.name)}",
+                                     actual, expected, scene.exposure)
+        message = scene_message(test, self.spec.assignment, scene, method, actual, expected, match,
+                                self.loop_budget_may_be_the_cause(method))
+        return result(test, score, message, images)
 
     def loop_budget_may_be_the_cause(self, method: Method) -> bool:
         """Whether a scene test that fails may fail because llvmpipe cut its loops short: the
@@ -313,36 +282,10 @@ def judge_convergence(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray]
     expected = probe.expected
     errors = [float(np.mean(np.abs(a - expected) / (np.abs(expected) + test.atol))) if np.isfinite(a).all()
               else float("inf") for a in answers]
-    first, last = probe.sample_ladder[0], probe.sample_ladder[-1]
     summary = ", ".join(f"{e:.3%} with {n} samples" for n, e in zip(probe.sample_ladder, errors))
-    gain = test.convergence_gain
-    if errors[-1] <= test.rtol and errors[0] >= COARSE_ERROR and errors[0] >= gain * errors[-1]:
+    if errors[-1] <= test.rtol and errors[0] >= COARSE_ERROR and errors[0] >= test.convergence_gain * errors[-1]:
         return result(test, 1.0, f"converges as a quadrature does: mean deviation {summary}")
-    lines = [f"Mean deviation from the converged float64 integral: {summary}."]
-    if errors[-1] > test.rtol:
-        lines.append(f"With {last} samples it should be within {test.rtol:.0%}.")
-    elif errors[0] >= COARSE_ERROR and gain > CONVERGENCE_GAIN:
-        lines.append(f"From {first} to {last} samples the deviation should fall at least {gain:g}-fold "
-                     f"(it fell {errors[0] / max(errors[-1], 1e-300):.1f}-fold): a rule whose nodes straddle "
-                     f"a jump of the integrand converges more slowly than that.")
-    else:
-        lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
-                     f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")
-    factor = probe_diagnosis(answers[-1], expected, max(2 * test.rtol, 0.02), probe.scene,
-                             probe.sample_ladder, test.atol)
-    if factor:
-        lines.insert(1, factor.message)
-    if test.hint and not (factor and factor.explained):
-        lines.append("Hint: " + test.hint)
-    return result(test, 0.0, "\n".join(lines))
-
-
-def swapped_roots(got: np.ndarray, expected: np.ndarray, unit) -> bool:
-    """Whether some of these (wrong) pairs of distances come far one first and are right
-    the other way round: not a pair in order that merely misses (a tangent ray's roots are
-    nearly equal, so either order is close to the expected pair)."""
-    close = np.isclose(got[:, ::-1], expected, rtol=1e-3, atol=1e-3 * np.asarray(unit)).all(axis=1)
-    return bool((close & (got[:, 0] > got[:, 1])).any())
+    return result(test, 0.0, convergence_message(test, probe, answers, errors, COARSE_ERROR, CONVERGENCE_GAIN))
 
 
 def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
@@ -355,26 +298,8 @@ def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
     count = len(expected)
     if len(wrong) == 0:
         return result(test, 1.0, f"all {count} cases correct")
-    unit_text = "" if probe.scale is None else f" {probe.scale_name}"
-    lines = [f"{len(wrong)} of {count} cases wrong (tolerance {test.atol:g}{unit_text} + {test.rtol:g} x |expected|)."]
-    if (~finite).any():
-        lines.append(f"{int((~finite).sum())} results are NaN or Inf.")
-    factor = probe_diagnosis(got, expected, max(2 * test.rtol, 0.02), probe.scene,
-                             (probe.light_samples,), test.atol)
-    if factor:
-        lines.append(factor.message)
-    swapped = expected.shape[1] == 2 and swapped_roots(got[wrong], expected[wrong],
-                                                       1.0 if probe.scale is None else unit[wrong])
-    if swapped:
-        lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
-    for i in wrong[:MAX_SHOWN_CASES]:
-        lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
-    if probe.note:
-        lines.append(probe.note)
-    if test.hint and not ((factor and factor.explained) or swapped):
-        lines.append("Hint: " + test.hint)
     # Partial credit: none until half the cases are right, then in proportion.
-    return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, "\n".join(lines))
+    return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, probe_message(test, probe, got, wrong))
 
 
 def compile_message(exc: Exception, student_prefix: str, stub: str,
