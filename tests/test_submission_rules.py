@@ -162,6 +162,17 @@ def test_only_the_physics_uniforms_may_be_read():
         assert f"{name}, a uniform of the view or the test" in refusal(f"float f() {{ return float({name}.x); }}\n")
 
 
+@pytest.mark.parametrize("number, name", [("0x1e+", "gl_FragCoord"), ("0XE-", "u_resolution"), ("1e+", "gl_FragCoord"),
+                                          ("2.5e-", "dFdx"), ("1.", "gl_FragCoord"), ("10u+", "u_eye")])
+def test_a_word_after_a_number_is_read_as_the_compiler_reads_it(number, name):
+    # 0x1e+gl_FragCoord is one preprocessing number but, to the compiler, 0x1e + gl_FragCoord
+    assert refusal(f"float f(float x) {{\n    return x + {number}{name}.x;\n}}\n").startswith(f"{DISPLAY}:2: {name}")
+
+
+def test_every_kind_of_glsl_number_is_one_token():
+    numbers = ["0", "17", "017", "0x1F", "0X1eu", "42u", "1.", ".5", "1.5", "1.5f", "1e5", "1E-5", "1.5e+3F", ".5e2"]
+    assert [t.text for t in lex(" + ".join(numbers))] == " + ".join(numbers).split()
+
 @pytest.mark.parametrize("text, rule", [
     ("uniform sampler2D peek;", "uniform peek: outside functions only functions, const globals and structs"),
     ("layout(location = 0) out vec4 colour;", "layout colour"),

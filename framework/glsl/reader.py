@@ -4,7 +4,7 @@
 vertical tab as spaces; other control characters (but tab and newline), line and paragraph
 separators and bidirectional controls refused, so that no reader (str.splitlines, an editor,
 the compiler) breaks or orders lines otherwise; `lines` splits on "\\n" only. `lex` reads it as
-the compiler's preprocessor does, in one loop: comments, names, numbers, punctuation, quoted
+the compiler does, in one loop: comments, names, numbers (0x1e+a: 0x1e, +, a), punctuation, quoted
 text, and directives (a `#` first on its line, to the line's end, `\\`-newlines joined).
 """
 from __future__ import annotations
@@ -52,8 +52,7 @@ def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decode
             text = text.replace(ending, "\n")
             notes.append(f"{display}: {name} read as LF")
     text = text.replace("\f", " ").replace("\v", " ")
-    bad = _REFUSED.search(text)
-    if bad:
+    if bad := _REFUSED.search(text):
         char, line = bad.group(0), text.count("\n", 0, bad.start()) + 1
         name = unicodedata.name(char, "a control character")
         raise ReadError(f"{display}:{line}: character U+{ord(char):04X} ({name}); save the file without it")
@@ -75,7 +74,8 @@ class Token(NamedTuple):
 
 
 _PIECES = [("newline", r"\n"), ("space", r"[ \t]+"), ("comment", r"//(?:\\\n|[^\n])*|/\*.*?\*/"),
-           ("name", r"[A-Za-z_][A-Za-z0-9_]*"), ("number", r"\.?[0-9](?:[eE][+-]|[A-Za-z0-9_.])*"),
+           ("name", r"[A-Za-z_][A-Za-z0-9_]*"), ("number", r"0[xX][0-9a-fA-F]+[uU]?|[0-9]+[uU]?(?![.eE])"
+                                                     r"|(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fF]?"),
            ("string", r'"[^"\n]*"'), ("continuation", r"\\\n"),
            ("punct", r"<<=|>>=|\+\+|--|<<|>>|<=|>=|==|!=|&&|\|\||\^\^|[-+*/%&|^]=|[][{}();,.?:~!<>=+*/%&|^#-]"),
            ("other", r".")]

@@ -60,8 +60,8 @@ RULES = {
                   "framework's macros (`METHOD_*`, `HAS_*`, `STANDIN_*`...)",
                   "compute from the function's arguments, and return a value instead of discarding"),
     "uniforms": Rule("only the atmosphere's and the planet's uniforms may be read", "Of the framework's uniforms "
-                     "(names beginning `u_`) only " + ", ".join(f"`{u}`" for u in sorted(PHYSICS_UNIFORMS)),
-                     "take what the view or the test sets as a function argument"),
+                     "(names beginning `u_`: yours may not) only " + ", ".join(f"`{u}`" for u in sorted(PHYSICS_UNIFORMS)),
+                     "take what the view or the test sets as a function argument; name yours without u_"),
     "top level": Rule("outside functions only functions, const globals and structs", "Outside functions only "
                       "function definitions, `const` globals and structs: no uniforms, inputs, outputs or buffers, "
                       "no global that is not const", "make it const, or declare it inside the function"),
