@@ -7,14 +7,15 @@ import sys
 from pathlib import Path
 
 from .gl_context import ContextUnavailable
-from .methods import names as method_names
+from .grading.course import Course, CourseError
 from .scene import SceneError
 from .shader_program import ShaderCompileError
 from .shader_source import ShaderSourceError
 from .grading.spec import SpecError
 from .stubs import StubError
 
-USER_ERRORS = (SceneError, ShaderSourceError, ShaderCompileError, ContextUnavailable, StubError, SpecError, OSError)
+USER_ERRORS = (SceneError, ShaderSourceError, ShaderCompileError, ContextUnavailable, StubError, SpecError, OSError,
+               CourseError)
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -77,7 +78,7 @@ def cmd_scenes(args) -> int:
 
 def cmd_methods(args) -> int:
     from .methods import listing
-    for line in listing():
+    for line in listing(args.course.release):
         print(line)
     return 0
 
@@ -92,9 +93,8 @@ def cmd_render(args) -> int:
     if max_error is not None and args.samples is not None:
         raise SceneError("--max-error chooses the sample counts, so it takes no --samples "
                          "(--method NAME --max-error PCT chooses that method's samples)")
-    from .layout import is_release
     if max_error is None and args.method is None and args.samples is None \
-            and args.source is None and not is_release():
+            and args.source is None and not args.course.release:
         # Neither a method nor samples asked for: the fastest within the default accuracy
         # (the slow integral's default N shows bands at a shadow's edge, e.g. at twilight).
         # A student's files (--source, or a student's release) render with their own slow
@@ -111,7 +111,7 @@ def cmd_render(args) -> int:
         if max_error is not None:
             from .accuracy import Chooser
             choice = Chooser(renderer).choose(scene, max_error, width, height,
-                                              [args.method] if args.method else None,
+                                              [args.method] if args.method else list(names_of(args.course)),
                                               args.table_size or method.table_size)
             print(choice.describe(scene.name), flush=True)
             method, met = choice.method, choice.met
@@ -142,10 +142,9 @@ def cmd_gallery(args) -> int:
                        args.tone_map)
 
 
-def staff_only(command: str) -> int | None:
+def staff_only(command: str, course: Course) -> int | None:
     """Exit status 2, said in one line, for a staff command run in the student release."""
-    from .layout import is_release
-    if not is_release():
+    if not course.release:
         return None
     print(f"atmos {command}: needs the staff repository (with solutions/); this copy of the course "
           f"is the student release", file=sys.stderr)
@@ -188,7 +187,7 @@ def cmd_grade(args) -> int:
         with tempfile.TemporaryDirectory(prefix="atmos-images-") as images:
             grade = grade_submission(args.submission, args.assignment,
                                      Path(images) if args.html else None, args.jobs, args.time_limit,
-                                     leaderboard=not args.no_leaderboard)
+                                     leaderboard=not args.no_leaderboard, course=args.course)
             grade.notes += misnamed(args.submission)
             # Under --watch a note is said on the first grading it appears in, not on every save.
             print(reports.terminal_summary(dataclasses.replace(grade, notes=said.new(grade.notes))), flush=True)
@@ -226,7 +225,7 @@ def graded_percent(grade) -> float:
 
 def cmd_stubs(args) -> int:
     from .stubs import drifted, write_stubs
-    refused = staff_only("stubs")
+    refused = staff_only("stubs", args.course)
     if refused:
         return refused
     if args.check:
@@ -245,7 +244,7 @@ def cmd_stubs(args) -> int:
 def cmd_demo(args) -> int:
     from .demo import resolve_source, run_demo
     if args.source == "solutions":
-        refused = staff_only("demo --source solutions")
+        refused = staff_only("demo --source solutions", args.course)
         if refused:
             return refused
     from .demo.app import DemoOptions
@@ -258,18 +257,18 @@ def cmd_demo(args) -> int:
     options = DemoOptions(hud=not args.no_hud, max_error=max_error,
                           progressive=not args.no_progressive, stats=args.stats,
                           record=args.record, record_fps=args.record_fps, tone_map=args.tone_map,
-                          antialias=not args.no_antialias, methods=demo_methods())
+                          antialias=not args.no_antialias, methods=demo_methods(args.course.release),
+                          release=args.course.release)
     return run_demo(args.scene, resolve_source(args.source), method, args.script, args.size,
                     args.out, options)
 
 
-def demo_methods() -> tuple[str, ...]:
+def demo_methods(release: bool) -> tuple[str, ...]:
     """The automatic choice's candidates in the window: in a student release the methods whose
     integrals the student writes (the course's and the bonus assignments'), everywhere else
     every method (an empty tuple)."""
-    from .layout import is_release
     from .methods import ALL_METHODS
-    if not is_release():
+    if not release:
         return ()
     return tuple(i.name for i in ALL_METHODS if (i.course or i.bonus) and not i.staff_only)
 
@@ -317,7 +316,7 @@ def cmd_bench(args) -> int:
 
 
 def cmd_release(args) -> int:
-    refused = staff_only("release")
+    refused = staff_only("release", args.course)
     if refused:
         return refused
     from .course.release import ReleaseError, make_release
@@ -331,7 +330,7 @@ def cmd_release(args) -> int:
 
 
 def cmd_gradescope(args) -> int:
-    refused = staff_only("gradescope")
+    refused = staff_only("gradescope", args.course)
     if refused:
         return refused
     from .course.gradescope import AutograderError, make_autograder
@@ -346,7 +345,7 @@ def cmd_gradescope(args) -> int:
 
 
 def cmd_grade_class(args) -> int:
-    refused = staff_only("grade-class")
+    refused = staff_only("grade-class", args.course)
     if refused:
         return refused
     from .course.class_grading import grade_class
@@ -375,7 +374,9 @@ def cmd_bench_class(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(course: Course) -> argparse.ArgumentParser:
+    """The command line of `course` (its methods are the choices of --method)."""
+    methods = names_of(course)
     parser = argparse.ArgumentParser(prog="atmos", description="Real-time atmospheric scattering course framework")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -387,7 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="render one scene with one method to PNG (and .npy HDR)")
     p.add_argument("--scene", required=True, help="preset name (see `atmos scenes`) or a scene .toml")
-    p.add_argument("--method", choices=method_names(),
+    p.add_argument("--method", choices=methods,
                    help="see `atmos methods` (without --max-error: N = 16 unless --samples; "
                         "with it, only this method's samples are chosen)")
     p.add_argument("--samples", type=parse_samples,
@@ -418,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=parse_size, default=(128, 96), help="WIDTHxHEIGHT (default 128x96)")
     p.add_argument("--samples", type=int, default=16, help="N (and M for the slow integral), default 16")
     p.add_argument("--scenes", nargs="*", help="presets to render (default: all)")
-    p.add_argument("--method", nargs="+", choices=method_names(), metavar="NAME",
+    p.add_argument("--method", nargs="+", choices=methods, metavar="NAME",
                    help="methods to render (default: the course's three; see `atmos methods`)")
     p.add_argument("--html", action="store_true",
                    help="also write index.html, a contact sheet with each picture's time and error "
@@ -456,7 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--source", help="solutions (the default in the staff repository), assignments "
                                     "(the default in the student release), or a folder of GLSL that "
                                     "shadows solutions/")
-    p.add_argument("--method", choices=method_names(),
+    p.add_argument("--method", choices=methods,
                    help="see `atmos methods` (default: the fastest within --max-error, measured at "
                         "start; with --samples or --table-size alone, slow)")
     p.add_argument("--max-error", metavar="PCT", default="1",
@@ -494,7 +495,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="+", metavar="SECTION",
                    help="run only these sections: sweep headline scaling specialisation validity scale_fit "
                         "methods")
-    p.add_argument("--method", nargs="+", choices=method_names(), metavar="NAME",
+    p.add_argument("--method", nargs="+", choices=methods, metavar="NAME",
                    help="the methods section's methods (default: all, see `atmos methods`)")
     p.add_argument("--validity-map", action="store_true",
                    help="only the closed form's validity map (error over camera altitude and view angle)")
@@ -543,8 +544,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def names_of(course: Course) -> tuple[str, ...]:
+    return tuple(info.name for info in course.methods)
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """The entry point: the course is made here, once, from the environment, and handed to
+    every command (args.course)."""
+    try:
+        course = Course.from_environment()
+    except CourseError as exc:
+        print(f"atmos: {exc}", file=sys.stderr)
+        return 2
+    args = build_parser(course).parse_args(argv)
+    args.course = course
     try:
         return args.run(args)
     except BrokenPipeError:          # e.g. `atmos grade | head`

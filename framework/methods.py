@@ -19,14 +19,12 @@ and lookup bonus assignment C (solutions/skyview.glsl), both rendered the same w
 splits and the fitted closed form for every ray are written out as the assignments'
 integrals improved: their GLSL would show a student the structure of assignments 4-6, so
 they stay in the staff's repository and are not in a student release (course/release.py
-leaves their files out; here they are absent from it).
+leaves their files out; registry(release=True) leaves them out of what a release offers).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-from .layout import is_release
 
 
 @dataclass(frozen=True)
@@ -119,22 +117,24 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
 )
 
 
-# The methods this copy of the course has.
-REGISTRY = tuple(info for info in ALL_METHODS if not (info.staff_only and is_release()))
+def registry(release: bool = False) -> tuple[MethodInfo, ...]:
+    """The methods a copy of the course has: every one in the staff's repository, all but
+    the staff-only ones in a student release (Course.methods)."""
+    return tuple(info for info in ALL_METHODS if not (info.staff_only and release))
 
 
-def names() -> tuple[str, ...]:
-    return tuple(info.name for info in REGISTRY)
+def names(release: bool = False) -> tuple[str, ...]:
+    return tuple(info.name for info in registry(release))
 
 
-COURSE_METHODS = tuple(info.name for info in REGISTRY if info.course)
+COURSE_METHODS = tuple(info.name for info in ALL_METHODS if info.course)
 # The methods a scene test may render: the course's and those of the bonus assignments.
-GRADED_METHODS = tuple(info.name for info in REGISTRY if info.course or info.bonus)
+GRADED_METHODS = tuple(info.name for info in ALL_METHODS if info.course or info.bonus)
 
 
 def method_info(name: str) -> MethodInfo:
     """The registry entry of `name`; KeyError names the known methods."""
-    for info in REGISTRY:
+    for info in ALL_METHODS:
         if info.name == name:
             return info
     raise KeyError(f"unknown method {name!r}; choose one of {', '.join(names())}")
@@ -151,7 +151,8 @@ def scale_height_problem(name: str, scale_height: float) -> str | None:
             f"{scale_height!r}: {info.scale_height_limit}")
 
 
-def listing() -> list[str]:
+def listing(release: bool = False) -> list[str]:
     """One line per method for `atmos methods`: name, what it models, its cost per pixel."""
-    width = max(len(n) for n in names())
-    return [f"{info.name:{width}s}  {info.models}; per pixel: {info.cost}" for info in REGISTRY]
+    methods = registry(release)
+    width = max(len(info.name) for info in methods)
+    return [f"{info.name:{width}s}  {info.models}; per pixel: {info.cost}" for info in methods]

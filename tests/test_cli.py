@@ -289,7 +289,7 @@ def test_grade_watch_says_each_note_once(tmp_path, monkeypatch, capsys):
     assert out.count("watching ") == 1
 
 
-def test_the_demo_in_a_release_chooses_among_the_students_methods(monkeypatch):
+def test_the_demo_in_a_release_chooses_among_the_students_methods():
     """In a student release the window draws the student's files, says so, and its automatic
     choice ranks only the methods whose integrals the student writes (not the framework's
     precomputed table, which would win with correct files)."""
@@ -297,17 +297,16 @@ def test_the_demo_in_a_release_chooses_among_the_students_methods(monkeypatch):
     from framework.cli import demo_methods
     from framework.demo.app import automatic_candidates, shaders_shown
     from framework.methods import ALL_METHODS
-    assert demo_methods() == ()
+    assert demo_methods(release=False) == ()
     everything = {m.name for m in automatic_candidates(())}
     assert everything == {i.name for i in ALL_METHODS}
-    assert shaders_shown(None) == "the reference solutions"
-    monkeypatch.setattr(layout, "is_release", lambda: True)
+    assert shaders_shown(None, release=False) == "the reference solutions"
     students = {"slow", "lut", "closed", "slow_split", "closed_chapman", "skyview"}
-    assert set(demo_methods()) == students
-    assert {m.name for m in automatic_candidates(demo_methods())} == students
+    assert set(demo_methods(release=True)) == students
+    assert {m.name for m in automatic_candidates(demo_methods(release=True))} == students
     assert "precomputed" in everything - students
-    assert shaders_shown(None) == "your files in assignments/"
-    assert "solutions" not in shaders_shown(layout.ASSIGNMENTS_DIR)
+    assert shaders_shown(None, release=True) == "your files in assignments/"
+    assert "solutions" not in shaders_shown(layout.ASSIGNMENTS_DIR, release=True)
 
 
 def test_watch_grades_again_when_a_file_changes(tmp_path):

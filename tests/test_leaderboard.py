@@ -225,9 +225,8 @@ def test_a_coarser_quadrature_at_the_same_count_is_not_posted_at_its_label(ctx, 
     assert measured.frame_ms is None and measured.accuracy_ratio > 1.0
 
 
-def test_a_release_without_the_solutions_checks_max_error_only(ctx, monkeypatch):
-    monkeypatch.setattr(leaderboard, "is_release", lambda: True)
-    measured = leaderboard.measure(Renderer(ctx), board(), np.random.default_rng(SEED))
+def test_a_release_without_the_solutions_checks_max_error_only(ctx):
+    measured = leaderboard.measure(Renderer(ctx), board(), np.random.default_rng(SEED), release=True)
     assert measured.frame_ms > 0 and measured.accuracy_ratio is None and measured.solution_error is None
     assert "max_error only" in measured.note
 

@@ -6,7 +6,7 @@ import pytest
 from framework import reference
 from framework.bench.own_methods import silhouette_mask, tangent_rays
 from framework.cli import main as atmos
-from framework.methods import REGISTRY, method_info, names
+from framework.methods import ALL_METHODS, listing, method_info, names, registry
 from framework.metrics import compare, relative_error
 from framework.probe import Prober
 from framework.layout import SHADER_DIR, SOLUTIONS_DIR
@@ -34,22 +34,32 @@ def truths():
 
 def test_registry_names_files_and_defines_are_consistent():
     assert len(set(names())) == len(names())
-    assert len({m.define for m in REGISTRY}) == len(REGISTRY)
-    for info in REGISTRY:
+    assert len({m.define for m in ALL_METHODS}) == len(ALL_METHODS)
+    for info in ALL_METHODS:
         root = SOLUTIONS_DIR if info.course else SHADER_DIR
         assert (root / info.scattering_file).is_file(), info.name
         if info.table_builder:
             assert (SHADER_DIR / info.table_builder).is_file(), info.name
         assert info.models and info.cost
     assert set(OWN) <= set(names())
-    assert [m.name for m in REGISTRY if m.course] == ["slow", "lut", "closed"]
+    assert [m.name for m in ALL_METHODS if m.course] == ["slow", "lut", "closed"]
+
+
+def test_a_release_offers_no_staff_only_method():
+    """A student release has none of the staff-only methods' shaders: its registry, its
+    names and its `atmos methods` listing leave exactly those out."""
+    staff = {"lut_split", "lut_horizon", "closed_all"}
+    assert {m.name for m in ALL_METHODS if m.staff_only} == staff
+    assert registry(False) == ALL_METHODS
+    assert set(names(True)) == set(names()) - staff
+    assert [line.split()[0] for line in listing(True)] == list(names(True))
 
 
 def test_atmos_methods_lists_every_method(capsys):
     assert atmos(["methods"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == list(names())
-    for line, info in zip(lines, REGISTRY):
+    for line, info in zip(lines, ALL_METHODS):
         assert info.models in line and info.cost in line
 
 

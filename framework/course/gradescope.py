@@ -16,8 +16,8 @@ the leaderboard. Whatever goes wrong, a results.json is written; tracebacks go t
 which Gradescope shows to staff only. AUTOGRADER_ROOT (or --root) replaces /autograder, so the
 archive can be tried outside Gradescope (tests/test_course.py does).
 
-The archive has a course seed of its own (autograder.json's probe_seed), handed to every worker
-(grading_environment): the probes' cases are drawn with it, hand-picked ones moved within their
+The archive has a course seed of its own (autograder.json's probe_seed), in the course that
+every worker grades (grading_course): the probes' cases are drawn with it, hand-picked ones moved within their
 kind, and every scene test renders a view drawn from its preset with it (grading/scene_draws.py:
 the camera turned about its vertical, the sun moved within the preset's meaning), so that neither
 the release's stored cases nor its stored renders of the presets answer a test here.
@@ -157,18 +157,18 @@ def failed_grade(message: str, seconds: float):
     return GradeReport("submission", reports, [message], round(seconds, 2))
 
 
-def grading_environment(config: dict) -> None:
-    """The environment of this process and the workers it starts, the same for every
-    submission (run) and for the self-check (selfcheck): the archive's course seed, which the
-    workers read once (worker.main) for the probes' cases and the scene tests' views, and the
+def grading_course(config: dict):
+    """The course of this process and the workers it starts (grading/course.py), the same for
+    every submission (run) and for the self-check (selfcheck): the archive's course seed, for
+    the probes' cases and the scene tests' views, and in this process's environment the
     grader's pinned thread counts (runner.WORKER_THREADS, which owns them), whatever the
     container sets or however many cores it grants. A worker's address space grows with
     llvmpipe's threads: one per core would outgrow its memory limit on a many-core machine."""
-    from ..grading.probes import PROBE_SEED_VARIABLE
+    from ..grading.course import Course
     from ..grading.runner import WORKER_THREADS
-    if isinstance(config.get("probe_seed"), int):
-        os.environ[PROBE_SEED_VARIABLE] = str(config["probe_seed"])
     os.environ.update(WORKER_THREADS)
+    seed = config.get("probe_seed")
+    return Course.from_environment(**({"seed": seed} if isinstance(seed, int) else {}))
 
 
 def run(root: Path) -> int:
@@ -179,9 +179,9 @@ def run(root: Path) -> int:
     started = time.perf_counter()
     results = root / "results" / "results.json"
     config = read_config(PROJECT_DIR)
-    grading_environment(config)
     cores = available_cores()                 # assignments graded at once
     try:
+        course = grading_course(config)
         with tempfile.TemporaryDirectory(prefix="atmos-submission-") as work:
             try:
                 prepared = prepare(root / "submission", Path(work))
@@ -189,7 +189,7 @@ def run(root: Path) -> int:
                 grade = failed_grade(str(exc), time.perf_counter() - started)
             else:
                 grade = grade_submission(prepared.folder, jobs=cores,
-                                         leaderboard=bool(config.get("leaderboard", True)))
+                                         leaderboard=bool(config.get("leaderboard", True)), course=course)
                 grade.notes = prepared.notes + grade.notes
                 with_own_names(grade, prepared)
         grade.submission = "submission"
@@ -214,15 +214,15 @@ def selfcheck() -> int:
     from ..grading.runner import grade_submission
     from ..layout import SOLUTIONS_DIR
     from ..stubs import expected_stubs
-    grading_environment(read_config(PROJECT_DIR))
-    solutions = grade_submission(SOLUTIONS_DIR, leaderboard=True)
+    course = grading_course(read_config(PROJECT_DIR))
+    solutions = grade_submission(SOLUTIONS_DIR, leaderboard=True, course=course)
     print(reports.terminal_summary(solutions, details=False))
     with tempfile.TemporaryDirectory(prefix="atmos-stubs-") as folder:
         stub_dir = Path(folder) / "assignments"
         stub_dir.mkdir()
         for name, text in expected_stubs().items():
             (stub_dir / name).write_text(text)
-        stubs = grade_submission(stub_dir)
+        stubs = grade_submission(stub_dir, course=course)
     print(reports.terminal_summary(stubs, details=False))
     if (solutions.score != solutions.max_score or solutions.bonus_score != solutions.bonus_max_score
             or stubs.score != 0 or stubs.bonus_score != 0):

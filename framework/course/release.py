@@ -306,6 +306,7 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
     """Write the student release into `out` (which must not exist, be empty, or, with
     `replace`, be an earlier release)."""
     from ..gl_context import create_context
+    from ..grading.course import Course
     from ..grading.expected import write_expected
     from ..grading.reference_images import ReferenceImages
     from ..grading.spec import SPEC_DIR, load_specs
@@ -350,7 +351,8 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
             shutil.copyfile(path, partial / "tests" / path.name)
         specs = {name: spec.public() for name, spec in load_specs().items()}
         ctx = create_context()
-        manifest = write_expected(partial / EXPECTED_RELATIVE, specs, ctx, ReferenceImages())
+        references = ReferenceImages(Course.from_environment().cache_dir)
+        manifest = write_expected(partial / EXPECTED_RELATIVE, specs, ctx, references)
         ctx.release()
         problems = check_release(partial, solutions)
         if problems:

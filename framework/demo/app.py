@@ -47,6 +47,7 @@ class DemoOptions:
     tone_map: str = DEFAULT_TONE_MAP
     antialias: bool = True              # a still single view's silhouette supersampled (X)
     methods: tuple[str, ...] = ()       # the automatic choice's candidates (empty: every method)
+    release: bool = False               # a student release (Course.release): its own files drawn
 
 
 def render_command(path: Path, method: Method, size: tuple[int, int], source: Path | None,
@@ -73,12 +74,13 @@ def automatic_candidates(methods: tuple[str, ...]) -> list[Method]:
     return [m for m in candidates() if not methods or m.name in methods]
 
 
-def shaders_shown(source: Path | None) -> str:
-    """Whose shaders the window draws, for its opening line."""
-    from ..layout import ASSIGNMENTS_DIR, is_release
+def shaders_shown(source: Path | None, release: bool = False) -> str:
+    """Whose shaders the window draws, for its opening line (in a student `release`, which
+    has no solutions)."""
+    from ..layout import ASSIGNMENTS_DIR
     if source is None:
-        return f"your files in {ASSIGNMENTS_DIR.name}/" if is_release() else "the reference solutions"
-    return f"{source}/ over the solutions" if not is_release() else f"{source}/"
+        return f"your files in {ASSIGNMENTS_DIR.name}/" if release else "the reference solutions"
+    return f"{source}/ over the solutions" if not release else f"{source}/"
 
 
 def _known(ms: float | None) -> float | None:
@@ -390,7 +392,7 @@ def run(scene_name: str, source: Path | None, method: Method | None, script,
             play(app, script)
             app.finish()
             return 0
-        print(f"atmos demo: {state.scene.name}, shaders from {shaders_shown(source)}; edits to them reload "
+        print(f"atmos demo: {state.scene.name}, shaders from {shaders_shown(source, options.release)}; edits to them reload "
               f"live. Controls:\n" + "\n".join(help_lines()), flush=True)
         while not window.should_close():
             window.wait_events(0.0 if app.dirty else IDLE_WAIT)

@@ -29,14 +29,12 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import moderngl
 import numpy as np
 
-from ..layout import is_release
 from ..lut import table_texture
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
@@ -112,20 +110,6 @@ class ExpectedSource:
         if self.folder is None:
             return LiveExpected(ctx, stub_dir, references, views)
         return StoredExpected(ctx, self.folder)
-
-
-def default_source() -> ExpectedSource:
-    """$ATMOS_EXPECTED (a folder of stored data) if set; else the reference solutions where
-    the project has solutions/; else the stored data of a student release."""
-    override = os.environ.get("ATMOS_EXPECTED")
-    if override:
-        return ExpectedSource(Path(override).resolve())
-    if not is_release():
-        return ExpectedSource(None)
-    if (EXPECTED_DIR / MANIFEST).is_file():
-        return ExpectedSource(EXPECTED_DIR)
-    raise ExpectedDataError("there is nothing to grade against: neither solutions/ nor the stored "
-                            f"expected data of a release ({EXPECTED_DIR / MANIFEST})")
 
 
 class LiveExpected:

@@ -40,7 +40,6 @@ import moderngl
 import numpy as np
 
 from .. import reference
-from ..layout import is_release
 from ..metrics import compare
 from ..renderer import Renderer
 from ..scene import Method, Scene, preset
@@ -181,15 +180,15 @@ def read_hdr(framebuffer: moderngl.Framebuffer, view: View) -> np.ndarray:
 
 
 def measure(renderer: Renderer, board: LeaderboardSpec, rng: np.random.Generator | None = None,
-            solution: Renderer | None = None) -> Measurement:
+            solution: Renderer | None = None, release: bool = False) -> Measurement:
     """Frame time and error of `renderer`'s program on views drawn with `rng` (by default one
     seeded afresh from the system), against the error of `solution` (by default the reference
-    solutions; a student's release has none, and there only `max_error` is checked) on the same
+    solutions; a student's `release` has none, and there only `max_error` is checked) on the same
     views. Compile errors propagate (the caller records them); a frame with NaN or Inf gets no
     entry."""
     views = draw_views(board, rng if rng is not None else fresh_generator())
     method = board_method(board)
-    if solution is None and not is_release():
+    if solution is None and not release:
         solution = Renderer(renderer.ctx)
     result = Measurement(board.scene, method.label, tuple(board.size), None, None, board.max_error,
                          views=[v.label for v in views])

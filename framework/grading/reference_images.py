@@ -16,14 +16,10 @@ from ..scene import Method, Scene, scene_to_toml
 from ..uniforms import scene_uniforms
 
 
-def default_cache_dir() -> Path:
-    """$ATMOS_CACHE, else ~/.cache/atmos."""
-    return Path(os.environ.get("ATMOS_CACHE", Path.home() / ".cache" / "atmos"))
-
-
 class ReferenceImages:
-    def __init__(self, cache_dir: Path | None = None):
-        self.cache_dir = (cache_dir or default_cache_dir()) / "reference-images"
+    def __init__(self, cache_dir: Path):
+        """`cache_dir`: the course's cache folder (Course.cache_dir)."""
+        self.cache_dir = cache_dir / "reference-images"
 
     def key(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int) -> str:
         program_source = renderer.programs.scene_source(scene, method, width / height).text

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from ..layout import ASSIGNMENTS, PROJECT_DIR, is_bonus
+from .course import Course
 from .spec import PUBLIC_VISIBILITIES, AssignmentSpec, load_specs
 from .worker import Status, TestResult, failed_all
 
@@ -122,12 +123,8 @@ def read_result(result_file: Path) -> tuple[list[TestResult], dict | None] | Non
 
 
 # Limits of one worker process, the same whatever else the machine runs: CPU seconds (the
-# spec's time_limit, RLIMIT_CPU) and address space (RLIMIT_AS). The wall clock is only a
-# backstop, WALL_CLOCK_FACTOR times the CPU limit, for a worker that waits instead of working.
-# A worker grading the scattering assignments peaks at about 0.8-1.0 GiB of address space with
-# llvmpipe (measured, VmPeak), most of it reserved and never touched (RSS 0.13-0.3 GB).
-MEMORY_LIMIT_GIB = 1.5               # ATMOS_WORKER_MEMORY_GIB overrides it
-WALL_CLOCK_FACTOR = 4
+# spec's time_limit, RLIMIT_CPU) and address space (RLIMIT_AS, the course's memory_gib). The
+# wall clock is only a backstop, the course's wall_clock_factor times the CPU limit.
 CPU_GRACE_SECONDS = 5                # from SIGXCPU (the soft limit) to SIGKILL (the hard one)
 # Thread counts pinned so that the address space a worker needs does not grow with the
 # machine's cores (each thread reserves a stack and a malloc arena: with llvmpipe's default of
@@ -138,17 +135,6 @@ WORKER_THREADS = {"LP_NUM_THREADS": "2", "OPENBLAS_NUM_THREADS": "1"}
 OUT_OF_MEMORY_SHARE = 1 / 3
 STDERR_TAIL_BYTES = 64 * 1024
 TEMPORARY_PATH = re.compile(re.escape(tempfile.gettempdir()) + r"/\S*")
-
-
-def memory_limit_gib() -> float:
-    text = os.environ.get("ATMOS_WORKER_MEMORY_GIB", "")
-    try:
-        value = float(text) if text else MEMORY_LIMIT_GIB
-    except ValueError:
-        raise ValueError(f"ATMOS_WORKER_MEMORY_GIB={text!r}: expected a number of GiB") from None
-    if not value > 0:
-        raise ValueError(f"ATMOS_WORKER_MEMORY_GIB={text!r}: must be > 0")
-    return value
 
 
 @dataclass
@@ -202,11 +188,11 @@ def run_limited(command: list[str], env: dict, cpu_seconds: float, memory_bytes:
                       expired.is_set(), tail)
 
 
-def exit_problem(end: WorkerExit, cpu_limit: float, memory_gib: float) -> str:
+def exit_problem(end: WorkerExit, cpu_limit: float, memory_gib: float, wall_seconds: float) -> str:
     """One line on why a worker wrote no complete result; never a temporary path."""
     if end.wall_clock_expired:
         return (f"time limit of {cpu_limit:g} s exceeded: the assignment was stopped after "
-                f"{WALL_CLOCK_FACTOR * cpu_limit:g} s of waiting (an endless loop, or far too much work per pixel?)")
+                f"{wall_seconds:g} s of waiting (an endless loop, or far too much work per pixel?)")
     if end.code == -signal.SIGXCPU or (end.code == -signal.SIGKILL and end.cpu_seconds >= cpu_limit):
         return (f"time limit of {cpu_limit:g} s exceeded: stopped after {math.ceil(cpu_limit)} CPU seconds "
                 f"(an endless loop, or far too much work per pixel?)")
@@ -222,33 +208,35 @@ def exit_problem(end: WorkerExit, cpu_limit: float, memory_gib: float) -> str:
 
 
 def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
-               time_limit: float | None, leaderboard: bool = False) -> AssignmentReport:
-    """Grade one assignment in a worker process limited to `time_limit` (else the spec's) CPU
-    seconds and memory_limit_gib() of address space, so that its grade does not depend on what
-    else the machine runs. A worker stopped by a limit scores 0 with a one-line problem; one
-    stopped while measuring for the leaderboard keeps the test results it had written."""
+               time_limit: float | None, leaderboard: bool = False, course: Course | None = None) -> AssignmentReport:
+    """Grade one assignment of `course` (None: the course of this process's environment) in a
+    worker process limited to `time_limit` (else the spec's) CPU seconds and the course's
+    memory_gib of address space, so that its grade does not depend on what else the machine
+    runs. A worker stopped by a limit scores 0 with a one-line problem; one stopped while
+    measuring for the leaderboard keeps the test results it had written."""
+    course = course or Course.from_environment()
     limit = time_limit or spec.time_limit
-    memory_gib = memory_limit_gib()
+    memory_gib, wall_seconds = course.memory_gib, course.wall_clock_factor * limit
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="atmos-result-") as folder:
         result_file = Path(folder) / "result.json"
         command = [sys.executable, "-m", "framework.grading.worker", spec.assignment,
-                   str(submission.resolve()), str(result_file)]
+                   str(submission.resolve()), str(result_file), "--course", course.to_json()]
         if images is not None:
             command += ["--images", str(images.resolve())]
         measuring = leaderboard and spec.leaderboard is not None
         if measuring:
             command.append("--leaderboard")
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            filter(None, [str(PROJECT_DIR), os.environ.get("PYTHONPATH")])))
+        env = dict(course.environment)
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(PROJECT_DIR), env.get("PYTHONPATH")]))
         env.update(WORKER_THREADS)     # whatever the machine or the user sets: the memory limit assumes it
-        end = run_limited(command, env, limit, int(memory_gib * 2 ** 30), WALL_CLOCK_FACTOR * limit,
+        end = run_limited(command, env, limit, int(memory_gib * 2 ** 30), wall_seconds,
                           Path(folder) / "stderr.txt")
         written = read_result(result_file)
         if end.code == 0 and written is not None:
-            return report(spec, written[0], time.perf_counter() - started, not_started(spec, submission),
+            return report(spec, written[0], time.perf_counter() - started, not_started(spec, submission, course),
                           written[1])
-        problem = exit_problem(end, limit, memory_gib)
+        problem = exit_problem(end, limit, memory_gib, wall_seconds)
         if written is not None and measuring:     # the tests were done; the measurement was not
             from .leaderboard import Measurement, board_method
             board = spec.leaderboard
@@ -261,14 +249,14 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
 NOT_STARTED = "not started"
 
 
-def not_started(spec: AssignmentSpec, submission: Path) -> str:
+def not_started(spec: AssignmentSpec, submission: Path, course: Course) -> str:
     """A note when the student's file is still the untouched stub, else ""."""
-    from .expected import ExpectedDataError, default_source
+    from .expected import ExpectedDataError
     path = submission / spec.file
     try:
         if path.is_symlink() or not path.is_file() or path.stat().st_size > 1_000_000:
             return ""
-        untouched = path.read_text(encoding="utf-8") == default_source().stub_text(spec.file)
+        untouched = path.read_text(encoding="utf-8") == course.expected_source().stub_text(spec.file)
     except (OSError, UnicodeDecodeError, ExpectedDataError):
         return ""
     return f"{NOT_STARTED}: {spec.file} is still the stub" if untouched else ""
@@ -280,11 +268,11 @@ def report(spec: AssignmentSpec, tests: list[TestResult], seconds: float, proble
                             spec.max_score, round(seconds, 2), problem, tests, measurement)
 
 
-def release_note() -> str | None:
+def release_note(course: Course) -> str | None:
     """In a student release (no solutions/), what the local grade is and is not."""
-    from .expected import ExpectedDataError, default_source
+    from .expected import ExpectedDataError
     try:
-        source = default_source()
+        source = course.expected_source()
     except ExpectedDataError as exc:
         return str(exc)
     if not source.stored:
@@ -341,25 +329,27 @@ def numbered(reports: list[AssignmentReport], keep: bool = False) -> None:
 
 def grade_submission(submission: Path, assignments: list[str] | None = None, images: Path | None = None,
                      jobs: int | None = None, time_limit: float | None = None,
-                     leaderboard: bool = False) -> GradeReport:
-    """Grade `submission` (a folder of GLSL files); every assignment runs in its own process,
+                     leaderboard: bool = False, course: Course | None = None) -> GradeReport:
+    """Grade `submission` (a folder of GLSL files) for `course` (None: the course of this
+    process's environment, Course.from_environment); every assignment runs in its own process,
     `jobs` at a time, so a hang or crash costs only that assignment. `leaderboard` also
     measures the scattering shaders (leaderboard.py)."""
     started = time.perf_counter()
+    course = course or Course.from_environment()
     specs = load_specs()
     chosen = [name for name in ASSIGNMENTS if not assignments or name in assignments]
     jobs = jobs or max(1, min(len(chosen), os.cpu_count() or 1))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         def grade(names):
             return list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit,
-                                                         leaderboard), names))
+                                                         leaderboard, course), names))
         reports = grade(chosen)
         # A failing test that ran an earlier assignment not graded here needs that grade too.
         needed = sorted({name for a in reports for t in a.tests for name in t.uses} - set(chosen),
                         key=ASSIGNMENTS.index)
         prerequisites = {a.assignment: a for a in reports + grade(needed)}
     notes = submission_notes(submission, specs, chosen)
-    note = release_note()
+    note = release_note(course)
     if note:
         notes.append(note)
     return grade_report(str(submission), reports, notes, time.perf_counter() - started, prerequisites)

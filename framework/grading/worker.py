@@ -36,10 +36,11 @@ from ..scene import Method
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderSourceError
 from ..uniforms import scene_uniforms
-from .expected import ExpectedDataError, ExpectedSource, default_source, slug
+from .course import Course
+from .expected import ExpectedDataError, ExpectedSource, slug
 from .feedback import convergence_message, probe_message, scene_message
 from .image_compare import compare_images, geometry_edges
-from .probes import PROBE_SEED_VARIABLE, ProbeSet, course_seed, table_factor
+from .probes import ProbeSet, table_factor
 from .reference_images import ReferenceImages
 from .scene_draws import scene_of_test
 from .spec import AssignmentSpec, TestSpec, interface_views, load_spec, load_specs
@@ -84,12 +85,13 @@ def failed_all(spec: AssignmentSpec, message: str) -> list[TestResult]:
 
 class AssignmentGrader:
     def __init__(self, spec: AssignmentSpec, student_dir: Path, stub_dir: Path, images: Path | None,
-                 references: ReferenceImages, source: ExpectedSource | None = None, seed: int = 0):
+                 references: ReferenceImages, source: ExpectedSource, course: Course):
         self.spec = spec
-        self.source = source or ExpectedSource(None)
+        self.course = course
+        self.source = source
         # The course seed: the probes' cases, and the scenes' draws where not 0; a release's
         # stored data was made at 0, the only seed it grades with.
-        self.seed = 0 if self.source.stored else seed
+        self.seed = 0 if self.source.stored else course.seed
         self.ctx = create_context()
         self.student_dir = student_dir
         self.specs = load_specs()
@@ -190,7 +192,7 @@ class AssignmentGrader:
         from .leaderboard import Measurement, board_method, measure
         board = self.spec.leaderboard
         try:
-            return measure(self.student, board).to_json()
+            return measure(self.student, board, release=self.course.release).to_json()
         except (ShaderCompileError, ShaderSourceError):
             note = "not on the leaderboard: the program does not compile (see the tests)"
         return Measurement(board.scene, board_method(board).label, board.size, None, None,
@@ -346,9 +348,11 @@ def save_comparison(folder: Path, stem: str, actual, expected, exposure: float) 
     return names
 
 
-def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, str]:
+def student_file(spec: AssignmentSpec, submission: Path, course: Course | None = None) -> tuple[str | None, str]:
     """The student's source text as the submission rules let it be compiled, with their notes
-    on what reading it changed (lines of text, "" if none); or None and why not."""
+    on what reading it changed (lines of text, "" if none); or None and why not. `course`:
+    None for the course of this process's environment."""
+    course = course or Course.from_environment()
     path = submission / spec.file
     display = f"{submission.name}/{spec.file}"
     if path.is_symlink():
@@ -360,7 +364,7 @@ def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, st
     try:
         with path.open("rb") as file:
             data = file.read(MAX_BYTES + 1)         # a larger file is refused unread
-        checked = check_student_source(data, display, default_source().stub_text(spec.file))
+        checked = check_student_source(data, display, course.expected_source().stub_text(spec.file))
     except OSError as exc:
         return None, f"{display}: cannot read ({exc.strerror})"
     except (SubmissionRuleError, ExpectedDataError) as exc:
@@ -372,7 +376,7 @@ def student_file(spec: AssignmentSpec, submission: Path) -> tuple[str | None, st
 
 
 def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir: Path,
-                 source: ExpectedSource) -> None:
+                 source: ExpectedSource, course: Course) -> None:
     """The folder the student's program is assembled from: their file for this assignment,
     and, in a release (no solutions to fall back on), their files for the assignments before
     it in the handout (the pristine stub where theirs is missing or unreadable). The later
@@ -384,7 +388,7 @@ def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir:
     specs = load_specs()
     for name in ASSIGNMENTS[:ASSIGNMENTS.index(spec.assignment)]:
         other = specs[name]
-        other_text, _ = student_file(other, submission)
+        other_text, _ = student_file(other, submission, course)
         if other_text is None:
             other_text = source.stub_text(other.file)
         (student_dir / other.file).write_text(other_text, encoding="utf-8")
@@ -392,33 +396,34 @@ def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir:
 
 def run_assignment(assignment: str, submission: Path, images: Path | None = None,
                    references: ReferenceImages | None = None, source: ExpectedSource | None = None,
-                   leaderboard: bool = False, on_tests=None, seed: int = 0,
-                   only: frozenset[str] | None = None) -> tuple[list[TestResult], dict | None]:
+                   leaderboard: bool = False, on_tests=None, only: frozenset[str] | None = None,
+                   course: Course | None = None) -> tuple[list[TestResult], dict | None]:
     """The test results of one assignment (of its tests named in `only`, if given) and, with
-    `leaderboard`, the leaderboard's measurement (None where the spec has none), under the
-    course seed `seed`. `on_tests(results)`
+    `leaderboard`, the leaderboard's measurement (None where the spec has none), for `course`
+    (None: the course of this process's environment), under its seed. `on_tests(results)`
     is called before the measurement starts, so that a measurement cut short by the time limit
     costs no points."""
+    course = course or Course.from_environment()
     spec = load_spec(assignment)
-    text, problem = student_file(spec, submission)
+    text, problem = student_file(spec, submission, course)
     if text is None:
         return failed_all(spec, problem), None
     try:
-        source = source or default_source()
+        source = source or course.expected_source()
     except ExpectedDataError as exc:
         return failed_all(spec, f"the grader cannot run: {exc}"), None
     with tempfile.TemporaryDirectory(prefix="atmos-grade-") as private:
         student_dir = Path(private) / "student" / submission.resolve().name
         stub_dir = Path(private) / "stub"
         try:
-            private_copy(spec, text, submission, student_dir, source)
+            private_copy(spec, text, submission, student_dir, source, course)
             stub_dir.mkdir(parents=True)
             (stub_dir / spec.file).write_text(source.stub_text(spec.file), encoding="utf-8")
         except ExpectedDataError as exc:
             return failed_all(spec, f"the grader cannot run: {exc}"), None
         try:
-            grader = AssignmentGrader(spec, student_dir, stub_dir, images, references or ReferenceImages(), source,
-                                      seed)
+            grader = AssignmentGrader(spec, student_dir, stub_dir, images,
+                                      references or ReferenceImages(course.cache_dir), source, course)
         except ContextUnavailable as exc:
             return failed_all(spec, f"the grader could not start: {exc}"), None
         except ExpectedDataError as exc:
@@ -431,12 +436,6 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
         if not (leaderboard and spec.leaderboard):
             return results, None
         return results, grader.measure()
-
-
-def grade_assignment(assignment: str, submission: Path, images: Path | None = None,
-                     references: ReferenceImages | None = None,
-                     source: ExpectedSource | None = None) -> list[TestResult]:
-    return run_assignment(assignment, submission, images, references, source)[0]
 
 
 def write_atomically(path: Path, data: dict) -> None:
@@ -453,16 +452,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--images", type=Path)
     parser.add_argument("--leaderboard", action="store_true",
                         help="also measure the shader for the leaderboard (scattering assignments)")
+    parser.add_argument("--course", help="the course as JSON (grading/course.py), as the runner hands it "
+                                         "down; without it, the course of this process's environment")
     args = parser.parse_args(argv)
 
     def write(results, measurement=None):
         write_atomically(args.result, {"tests": [asdict(r) for r in results], "measurement": measurement})
 
     try:
-        # The course seed, handed down by the entry point that started this worker.
-        seed = course_seed(os.environ.get(PROBE_SEED_VARIABLE, ""))
+        # The course, handed down by the entry point that started this worker.
+        course = Course.from_json(args.course) if args.course else Course.from_environment()
         results, measurement = run_assignment(args.assignment, args.submission, args.images,
-                                              leaderboard=args.leaderboard, on_tests=write, seed=seed)
+                                              leaderboard=args.leaderboard, on_tests=write, course=course)
     except Exception:     # a grader bug: staff get the traceback on stderr, students a message
         traceback.print_exc()
         return 3

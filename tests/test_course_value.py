@@ -1,0 +1,99 @@
+"""The course as one value (framework/grading/course.py): built from the environment at the
+entry points only, handed to the worker processes whole."""
+import ast
+from pathlib import Path
+
+import pytest
+
+from framework.grading.course import MEMORY_LIMIT_GIB, Course, CourseError
+from framework.layout import PACKAGE_DIR
+
+# Modules that may read the environment or ask whether this copy is a release, and why.
+ALLOWED = {
+    "grading/course.py": "builds the course from the environment",
+    "course/gradescope.py": "an entry point (the autograder's run and self-check)",
+    "demo/window.py": "asks the windowing system whether a display is there",
+    "course/throughput.py": "records the thread count the bench-class figures were measured with",
+    "programs.py": "the include path of every renderer: solutions/ where this copy holds it",
+    "bench/submission_limits.py": "an entry point (python -m framework.bench.submission_limits)",
+    "bench/demo_fps.py": "an entry point (python -m framework.bench.demo_fps)",
+}
+
+
+def environment_reads(tree: ast.AST) -> list[int]:
+    """Lines of a module that read or write the process environment (os.environ, os.getenv,
+    os.putenv, `from os import environ`) or call is_release()."""
+    lines = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr in ("environ", "getenv", "putenv", "environb"):
+            lines.append(node.lineno)
+        elif isinstance(node, ast.ImportFrom) and node.module == "os" and any(
+                alias.name in ("environ", "getenv", "putenv") for alias in node.names):
+            lines.append(node.lineno)
+        elif isinstance(node, ast.Call):
+            called = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+            if called == "is_release":
+                lines.append(node.lineno)
+    return lines
+
+
+def test_the_walker_finds_every_way_of_reading_the_environment():
+    cases = ["import os\nx = os.environ.get('A')", "import os\nx = os.getenv('A')",
+             "from os import environ\nx = environ['A']", "from ..layout import is_release\nif is_release(): pass",
+             "from framework import layout\nlayout.is_release()"]
+    assert [bool(environment_reads(ast.parse(text))) for text in cases] == [True] * len(cases)
+    assert environment_reads(ast.parse("import os\nos.path.join('a', 'b')\nrelease = False")) == []
+
+
+def test_no_module_below_an_entry_point_reads_the_environment_or_asks_for_a_release():
+    found = {}
+    for path in sorted(PACKAGE_DIR.rglob("*.py")):
+        lines = environment_reads(ast.parse(path.read_text(encoding="utf-8")))
+        if lines:
+            found[path.relative_to(PACKAGE_DIR).as_posix()] = lines
+    assert {name: lines for name, lines in found.items() if name not in ALLOWED} == {}
+    assert set(ALLOWED) <= set(found), "an allowed module no longer reads it: take it off the list"
+
+
+def test_the_course_is_read_from_the_environment_given():
+    course = Course.from_environment({"ATMOS_PROBE_SEED": "42", "ATMOS_WORKER_MEMORY_GIB": "2.5",
+                                      "ATMOS_CACHE": "/tmp/somewhere", "ATMOS_EXPECTED": "/tmp/stored"})
+    assert (course.seed, course.memory_gib, course.cache_dir) == (42, 2.5, Path("/tmp/somewhere"))
+    assert course.expected_folder == Path("/tmp/stored") and course.expected_source().stored
+    plain = Course.from_environment({"HOME": "/home/student"})
+    assert (plain.seed, plain.memory_gib, plain.release, plain.expected_folder) == (0, MEMORY_LIMIT_GIB, False, None)
+    assert not plain.expected_source().stored          # the staff's repository: the live solutions
+    assert plain.environment == (("HOME", "/home/student"),)
+    assert Course.from_environment({}, seed=7).seed == 7
+
+
+@pytest.mark.parametrize("variable, value, message", [
+    ("ATMOS_PROBE_SEED", "-1", "ATMOS_PROBE_SEED must be a whole number >= 0, not '-1'"),
+    ("ATMOS_WORKER_MEMORY_GIB", "lots", "ATMOS_WORKER_MEMORY_GIB='lots': expected a number of GiB"),
+    ("ATMOS_WORKER_MEMORY_GIB", "0", "ATMOS_WORKER_MEMORY_GIB='0': must be > 0"),
+])
+def test_a_bad_variable_is_one_line_naming_it(variable, value, message):
+    with pytest.raises(CourseError) as refused:
+        Course.from_environment({variable: value})
+    assert str(refused.value) == message
+
+
+def test_a_bad_variable_stops_the_command_line_in_one_line(monkeypatch, capsys):
+    from framework.cli import main
+    monkeypatch.setenv("ATMOS_WORKER_MEMORY_GIB", "lots")
+    assert main(["scenes"]) == 2
+    assert capsys.readouterr().err == "atmos: ATMOS_WORKER_MEMORY_GIB='lots': expected a number of GiB\n"
+
+
+def test_a_worker_gets_the_course_of_its_parent_whole():
+    course = Course.from_environment({"ATMOS_PROBE_SEED": "9", "ATMOS_CACHE": "/tmp/c"}, release=True,
+                                     expected_folder=Path("/tmp/e"), memory_gib=0.75)
+    again = Course.from_json(course.to_json())
+    assert again == course and again.environment == ()
+    assert isinstance(again.cache_dir, Path) and isinstance(again.expected_folder, Path)
+
+
+def test_a_release_without_stored_data_says_there_is_nothing_to_grade_against():
+    from framework.grading.expected import ExpectedDataError
+    with pytest.raises(ExpectedDataError, match="nothing to grade against"):
+        Course(release=True).expected_source()
