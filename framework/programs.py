@@ -146,6 +146,18 @@ def reads_camera_table(scene: Scene, method: Method) -> bool:
     return highest is not None and scene.camera_altitude <= highest
 
 
+# The methods that read, for a camera outside the atmosphere (above its top by this fraction of
+# T at least, so that float32 finds every ray entering the air from outside), a table of the
+# camera's rays drawn every frame (SPACE_TABLE; framework/skyview.py).
+SPACE_TABLE_ABOVE = {"skyview": 1e-3}
+
+
+def reads_space_table(scene: Scene, method: Method) -> bool:
+    """Whether this frame of the method reads the table drawn for a camera in space (SPACE_TABLE)."""
+    above = SPACE_TABLE_ABOVE.get(method.name)
+    return above is not None and scene.camera_altitude > 1.0 + above
+
+
 def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
                   specialise: bool = True) -> dict[str, int]:
     """The defines that specialise render.frag: only the model the scene needs is compiled.
@@ -153,7 +165,8 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
     over height; None: any) may meet it where it can be lit (view_may_see_sunlit_ground); HAS_MIE only where Km > 0; HAS_SHADOW, for a method
     that splits the view ray at the planet's shadow, only where a point of the view may be in
     it (view_may_see_shadow); CAMERA_TABLE where the frame reads a table drawn for the camera
-    (reads_camera_table: a path, not a feature, so chosen with or without specialising).
+    (reads_camera_table: a path, not a feature, so chosen with or without specialising), and
+    SPACE_TABLE where it reads one drawn for a camera in space (reads_space_table), likewise.
     `specialise=False` gives the unspecialised program, every feature compiled in (the
     benchmark's baseline)."""
     info = method_info(method.name)
@@ -167,6 +180,8 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
         defines["HAS_SHADOW"] = 1
     if reads_camera_table(scene, method):
         defines["CAMERA_TABLE"] = 1
+    if reads_space_table(scene, method):
+        defines["SPACE_TABLE"] = 1
     return defines
 
 

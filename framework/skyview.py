@@ -1,10 +1,12 @@
 """The sky-view table (Hillaire 2020): the sky's in-scattering by direction for the current
 camera position, rendered every frame by a ray march and looked up per pixel.
 
-One table of directions serves every pixel only while all rays start at the camera, so it is
-used for a camera inside the atmosphere, below SKYVIEW_MAX_ALTITUDE; above it the method falls
-back to the ray march of assignment 5 (in_scattering_lut) per pixel, each path a program of its
-own (CAMERA_TABLE, framework/programs.py). `path(scene)` says which.
+For a camera in the air below SKYVIEW_MAX_ALTITUDE the table maps directions by bonus
+assignment C's zenith angles (CAMERA_TABLE); for a camera outside the atmosphere it maps the
+camera's rays by their impact parameter and azimuth (framework/shaders/skyview_space.glsl,
+SPACE_TABLE), which resolve the small disc of a planet far away; in between, near the top of
+the air, the method falls back to the ray march of assignment 5 (in_scattering_lut) per pixel.
+Each path is a program of its own (framework/programs.py); `path(scene)` says which.
 The table's mapping between directions and texels, and the per-pixel lookup, are the handout's
 bonus assignment C (solutions/skyview.glsl; the student's own file in a release); this module
 renders and binds the table.
@@ -16,7 +18,7 @@ import math
 import moderngl
 import numpy as np
 
-from .programs import CAMERA_TABLE_ALTITUDE, ProgramCache
+from .programs import CAMERA_TABLE_ALTITUDE, ProgramCache, reads_space_table
 from .scene import Method, Scene
 from .uniforms import scene_uniforms, set_uniforms
 
@@ -28,6 +30,7 @@ SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth ta
 # mean error is 0.23% at h = 0.8, 0.42% at 0.95, 0.80% at 0.99, 2.9% at 1.
 SKYVIEW_MAX_ALTITUDE = CAMERA_TABLE_ALTITUDE["skyview"]
 TABLE_PATH = "sky-view table"
+SPACE_PATH = "sky-view table from space"
 MARCH_PATH = "ray march (camera above the table's altitude)"
 
 
@@ -115,7 +118,9 @@ def view_extent(scene: Scene, aspect: float, size: tuple[int, int] = SKYVIEW_SIZ
 
 def path(scene: Scene) -> str:
     """Which way the sky-view method renders this scene."""
-    return TABLE_PATH if scene.camera_altitude <= SKYVIEW_MAX_ALTITUDE else MARCH_PATH
+    if scene.camera_altitude <= SKYVIEW_MAX_ALTITUDE:
+        return TABLE_PATH
+    return SPACE_PATH if reads_space_table(scene, Method("skyview")) else MARCH_PATH
 
 
 class SkyView:
@@ -142,18 +147,22 @@ class SkyView:
         """Render the table for the scene's camera (with the optical-depth table bound at
         optical_depth_unit) and bind it to `program`; above the table's altitude, select the
         ray march."""
-        in_use = path(scene) == TABLE_PATH
+        in_use = path(scene) != MARCH_PATH
         self.bind_with(self.build_program(scene) if in_use else None, program, scene, method)
 
     def build_program(self, scene: Scene) -> moderngl.Program:
-        """The table's build pass for the scene's model (HAS_MIE where it has Mie)."""
-        return self.programs.get("skyview_build.frag", {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {})
+        """The table's build pass for the scene's model (HAS_MIE where it has Mie) and the
+        camera's path (SPACE_TABLE from space)."""
+        defines = {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {}
+        if path(scene) == SPACE_PATH:
+            defines["SPACE_TABLE"] = 1
+        return self.programs.get("skyview_build.frag", defines)
 
     def bind_with(self, build: moderngl.Program | None, program: moderngl.Program, scene: Scene,
                   method: Method) -> None:
         """bind() with the build pass already assembled (None: the ray march): only the
         frame's GPU work, as the bench times it."""
-        self.last_path = TABLE_PATH if build is not None else MARCH_PATH
+        self.last_path = path(scene)
         self._last_bind = (build, program, scene, method)
         frame = {"u_skyview_frame": camera_frame(scene), "u_horizon_zenith_angle": horizon_zenith_angle(scene),
                  "u_skyview_size": tuple(float(s) for s in self.size)}
@@ -173,8 +182,9 @@ class SkyView:
 
     def extent(self, scene: Scene, program: moderngl.Program) -> tuple[int, int, int, int] | None:
         """The texels the frame reads (view_extent, for the image size the scene's program was
-        given), or None (the whole table) with `whole_table` set or the size unknown."""
-        if self.whole_table or "u_resolution" not in program:
+        given), or None (the whole table) with `whole_table` set, the size unknown or a camera
+        in space (whose table's rays are all in view or nearly)."""
+        if self.whole_table or "u_resolution" not in program or path(scene) == SPACE_PATH:
             return None
         width, height = program["u_resolution"].value
         key = (scene.camera, scene.sun, scene.planet.radius, scene.atmosphere.radius, width / height)

@@ -12,7 +12,7 @@ from framework.precomputed import DEFAULT_TABLE, TableSize, smallest_sun_cosine,
 from framework.probe import Prober
 from framework.renderer import Renderer, TABLE_UNIT
 from framework.scene import Method, SceneError, preset, preset_names
-from framework.skyview import MARCH_PATH, TABLE_PATH, path
+from framework.skyview import MARCH_PATH, SPACE_PATH, TABLE_PATH, camera_frame, path
 from framework.uniforms import scene_uniforms
 
 SIZE = (64, 48)
@@ -58,14 +58,67 @@ def test_no_nan_inf_or_negative_radiance_on_any_preset(solution_renderer, method
         assert np.isfinite(hdr).all() and (hdr >= 0.0).all(), name
 
 
-def test_skyview_from_space_is_the_ray_march(solution_renderer):
-    """Above the table's altitude the sky-view method is the LUT's ray march, pixel for pixel."""
-    scene = preset("from_space")
+def test_skyview_at_the_top_of_the_atmosphere_is_the_ray_march(solution_renderer):
+    """Above the table's altitude, up to the top of the atmosphere, the sky-view method is the
+    LUT's ray march, pixel for pixel."""
+    scene = preset("top_of_atmosphere")
     assert path(scene) == MARCH_PATH
     skyview = solution_renderer.render(scene, Method("skyview"), 32, 24).hdr
     assert solution_renderer.pre_passes["skyview"].last_path == MARCH_PATH
     march = solution_renderer.render(scene, Method("lut"), 32, 24).hdr
     np.testing.assert_array_equal(skyview, march)
+
+
+# Mean relative error over the displayed pixels at 64x48 of the sky-view table from space, about
+# 1.5x what llvmpipe gives (0.33%, 0.09%, 0.45%); the ray march it replaces gives 0.27%, 0.10%,
+# 0.55% there at the same N = 16.
+SKYVIEW_SPACE_BOUND = {"far_away": 0.005, "from_space": 0.0015, "terminator": 0.007}
+
+
+@pytest.mark.parametrize("name", tuple(SKYVIEW_SPACE_BOUND))
+def test_skyview_table_from_space_matches_the_float64_reference(solution_renderer, name):
+    scene = preset(name)
+    assert path(scene) == SPACE_PATH
+    frame = solution_renderer.render(scene, Method("skyview"), *SIZE)
+    assert solution_renderer.pre_passes["skyview"].last_path == SPACE_PATH
+    error = compare(frame.hdr, reference.render(scene, *SIZE), scene.exposure)
+    assert error.non_finite == 0
+    assert error.mean_relative < SKYVIEW_SPACE_BOUND[name], f"{name}: {error}"
+
+
+def test_skyview_space_mapping_by_hand_and_round_trip(ctx, solution_renderer):
+    """skyview_space.glsl: the rows' ends are the ray to the centre (p = 0), the limb of the
+    ground (p = Ri, from both halves) and the top of the air (p = Ro); every texel's direction
+    has the impact parameter its row says and maps back to the texel (the ray to the centre
+    to its row: it has no azimuth)."""
+    scene = preset("far_away")
+    ri, ro = scene.planet.radius, scene.atmosphere.radius
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    columns, rows = 12, 8
+    u = (np.arange(columns) + 0.5) / columns
+    v = np.r_[0.5 / rows, 0.5 - 0.5 / rows, 0.5 + 0.5 / rows, 1.0 - 0.5 / rows]
+    uu, vv = (a.ravel() for a in np.meshgrid(u, v))
+    uniforms = {**scene_uniforms(scene, Method("skyview"), 1, 1), "u_skyview_frame": camera_frame(scene),
+                "u_horizon_zenith_angle": 0.0, "u_skyview_size": (float(columns), float(rows))}
+    got = Prober(ctx, solution_renderer.programs).run(
+        ["skyview_space.glsl"],
+        "float p;\n"
+        "vec3 dir = skyview_space_direction(in0.xy, u_eye, skyview_table_of_this_frame(), p);\n"
+        "float q = impact_parameter(u_eye, dir);\n"
+        "result = vec4(skyview_space_coordinates(dir, q, in0.y < 0.5, skyview_table_of_this_frame()), p, q);",
+        [np.c_[uu, vv, np.zeros_like(uu), np.zeros_like(uu)]], uniforms,
+        textures={}, defines={"HAS_MIE": 1})
+    # By the header's formulas: x = 1 at the outer texel centres of each half, 0 at the inner.
+    expected_p = np.select([vv < 0.25, vv < 0.5, vv < 0.75], [0.0, ri, ri], ro)
+    np.testing.assert_allclose(got[:, 2], expected_p, atol=1e-5 * ro)
+    np.testing.assert_allclose(got[:, 3], got[:, 2], atol=2e-5 * np.linalg.norm(eye))
+    centre = expected_p == 0.0            # the ray to the centre: every azimuth is the same ray
+    np.testing.assert_allclose(got[~centre, 0], uu[~centre], atol=1e-4)
+    # At the limb the rows' square root meets float32's impact parameter (|eye| 6e-8 off, 1e-3
+    # of Ri's square root from 1000 away): the texel found is off by under 2e-3 there.
+    limb = expected_p == ri
+    np.testing.assert_allclose(got[~limb, 1], vv[~limb], atol=1e-4)
+    np.testing.assert_allclose(got[limb, 1], vv[limb], atol=2e-3)
 
 
 def test_scattering_table_is_built_once_per_atmosphere(ctx):
@@ -82,15 +135,15 @@ def test_scattering_table_is_built_once_per_atmosphere(ctx):
     assert tables.builds == 2
 
 
-def test_skyview_table_is_rendered_every_frame_only_in_the_air(ctx):
+def test_skyview_table_is_rendered_every_frame_but_on_the_ray_march(ctx):
     renderer = Renderer(ctx)
     skyview = renderer.pre_passes["skyview"]
-    for name in ("noon_horizon", "noon_horizon", "from_space"):
+    for name in ("noon_horizon", "noon_horizon", "from_space", "top_of_atmosphere"):
         renderer.render(preset(name), Method("skyview"), 8, 8)
-    assert skyview.builds == 2
-    assert not renderer.repeat_frame_passes(Method("skyview"))      # from space: nothing to draw
+    assert skyview.builds == 3
+    assert not renderer.repeat_frame_passes(Method("skyview"))      # the ray march: nothing to draw
     renderer.render(preset("sunset"), Method("skyview"), 8, 8)
-    assert renderer.repeat_frame_passes(Method("skyview")) and skyview.builds == 4
+    assert renderer.repeat_frame_passes(Method("skyview")) and skyview.builds == 5
     assert not renderer.repeat_frame_passes(Method("precomputed"))
 
 

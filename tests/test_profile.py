@@ -92,7 +92,7 @@ def test_profile_writes_a_row_per_method_and_preset(ctx, tmp_path):
     assert written == tmp_path / "profile.md"
     text = written.read_text()
     for row in ("| sunset | precomputed (camera's slice) |", "| sunset | skyview (sky-view table) |",
-                "| from_space | precomputed (top slice) |", "| from_space | skyview (ray march) |"):
+                "| from_space | precomputed (top slice) |", "| from_space | skyview (table from space) |"):
         assert row in text
     floor_rows = [l for l in text.splitlines() if l.startswith("| sunset | ") and l.count("|") == 8]
     assert len(floor_rows) == 1

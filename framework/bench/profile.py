@@ -387,9 +387,11 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
     rows = []
     for method in methods:
         v = per_method[method.name]
-        camera = bool(scene_defines(scene, method, profiler.aspect).get("CAMERA_TABLE"))
+        defines = scene_defines(scene, method, profiler.aspect)
+        camera = bool(defines.get("CAMERA_TABLE"))
         path = {("precomputed", True): "camera's slice", ("precomputed", False): "top slice",
-                ("skyview", True): "sky-view table", ("skyview", False): "ray march"}.get(
+                ("skyview", True): "sky-view table",
+                ("skyview", False): "table from space" if defines.get("SPACE_TABLE") else "ray march"}.get(
                     (method.name, camera), "")
         scattering = _difference(v, "frame", "no scattering-table reads")
         depth = _difference(v, "no scattering-table reads", "no reads") if scattering is not None \

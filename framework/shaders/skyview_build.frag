@@ -4,11 +4,21 @@
 // depths from the table, the planet's shadow) along the direction of the texel's centre
 // (skyview_direction, bonus assignment C), from the camera to the top of the atmosphere or to
 // the ground, divided by its phase factor; the fourth channel is the optical depth D of the
-// same segment (optical_depth_between_lut), the pixel's transmittance.
+// same segment (optical_depth_between_lut), the pixel's transmittance. With SPACE_TABLE (a
+// camera outside the atmosphere) the texels' directions are skyview_space.glsl's, and each
+// segment starts where its ray enters the air.
 #include "atmosphere.glsl"
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"
+#include "geometry.glsl"
+// Included here, not only by the files below, so that it stands outside the #ifdef (every
+// file is included once, where it is first named).
+#include "skyview_table.glsl"
+#ifdef SPACE_TABLE
+#include "skyview_space.glsl"
+#else
 #include "skyview.glsl"
+#endif
 #include "skyview_table_texture.glsl"
 
 layout(location = 0) out vec4 table_value;
@@ -18,7 +28,15 @@ void main() {
     vec2 coordinates = gl_FragCoord.xy / table.size;
     float r = length(u_eye);
     bool meets_ground = coordinates.y < 0.5;
+#ifdef SPACE_TABLE
+    float p;
+    vec3 dir = skyview_space_direction(coordinates, u_eye, table, p);
+    // The tangent point's distance: sqrt(|eye|^2 - p^2), a difference of squares as a product.
+    float to_tangent = sqrt(max((r - p) * (r + p), 0.0));
+#else
     vec3 dir = skyview_direction(coordinates, table);
+    float to_tangent = sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
+#endif
 
     // The segment as render.frag finds it; the lower half's horizon row is the limit of the
     // rays that meet the ground (the tangent point), the upper half's that of those that do not.
@@ -27,7 +45,7 @@ void main() {
     float t_end = max(air.y, t_start);
     if (meets_ground) {
         float t_ground = ground_distance(u_eye, dir);
-        t_end = t_ground >= 0.0 ? t_ground : sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
+        t_end = t_ground >= 0.0 ? t_ground : to_tangent;
     }
     vec3 view_transmittance;
     vec3 radiance = in_scattering_lut(u_eye, dir, t_start, t_end, u_sun_dir, u_view_samples,

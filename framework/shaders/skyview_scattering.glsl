@@ -1,8 +1,10 @@
 // In-scattering from the per-frame sky-view table (Hillaire 2020; skyview_table.glsl) for a
 // camera in the lower air (below its altitude in framework/programs.py, CAMERA_TABLE), looked
 // up at the direction's coordinates of bonus assignment C (skyview_coordinates, skyview.glsl).
-// Higher, and from space, where one table of directions cannot hold rays that enter the air at
-// different points, the ray march of assignment 5 (in_scattering_lut).
+// From outside the atmosphere (SPACE_TABLE) the table holds the camera's rays by their impact
+// parameter and azimuth (skyview_space.glsl), so that it resolves the small disc of a planet
+// far away. Between the table's altitude and the top of the atmosphere, where the sky above the
+// camera turns black at the local horizontal, the ray march of assignment 5 (in_scattering_lut).
 //
 // Each path is a program of its own: on a CPU driver the straight-line code of a branch is paid
 // by every pixel, taken or not, so a frame holds only the path it takes. The framework's table
@@ -39,9 +41,28 @@ vec3 in_scattering_skyview_camera(vec3 eye, vec3 dir, float t_start, float t_end
     return radiance;
 }
 
+#ifdef SPACE_TABLE
+#include "skyview_space.glsl"
+
+// Iv and view_transmittance for the view segment eye + t dir, t in [t_start, t_end], of a
+// camera outside the atmosphere (the segment from where the ray enters the air to where it
+// ends): one read of the frame's table gives J and the optical depth D.
+vec3 in_scattering_skyview_space(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
+                                 out vec3 view_transmittance) {
+    SkyViewTable table = skyview_table_of_this_frame();
+    float p = impact_parameter(eye, dir);
+    vec3 integral = skyview_table_value(skyview_space_coordinates(dir, p, p <= u_planet_radius, table));
+    view_transmittance = transmittance(max(skyview_depth_read, 0.0));
+    return t_end > t_start ? scattered_sunlight(dir, sun_dir) * max(integral, vec3(0.0)) : vec3(0.0);
+}
+#endif
+
 #ifdef CAMERA_TABLE
 #define IN_SCATTERING(eye, dir, t0, t1, view_t) \
     in_scattering_skyview_camera(eye, dir, t0, t1, u_sun_dir, view_t)
+#elif defined(SPACE_TABLE)
+#define IN_SCATTERING(eye, dir, t0, t1, view_t) \
+    in_scattering_skyview_space(eye, dir, t0, t1, u_sun_dir, view_t)
 #else
 #define IN_SCATTERING(eye, dir, t0, t1, view_t) \
     in_scattering_lut(eye, dir, t0, t1, u_sun_dir, u_view_samples, view_t)
