@@ -385,8 +385,9 @@ def tour(xvfb_run, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def library(gl):
-    from framework.renderer import Renderer
-    return Renderer(gl)
+    """The window's renderer: `atmos render`'s, with the ground's detail the window draws."""
+    from framework.demo.hot_reload import LiveRenderer
+    return LiveRenderer(gl, None, print).renderer
 
 
 def _shot(folder: Path, name: str) -> np.ndarray:

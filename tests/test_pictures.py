@@ -409,3 +409,82 @@ def test_gallery_html_is_a_contact_sheet_with_times_and_errors(renderer, tmp_pat
         assert f"<b>{method.label}</b><br>" in page
         assert f"mean {error.mean_relative:.2%}, p99 {error.p99_relative:.2%}" in page
     assert len(re.findall(r"[0-9.]+ ms<br>", page)) == 2
+
+
+# The window's land texture (TERRAIN_DETAIL in terrain_albedo.glsl): the graded programs and
+# the float64 reference leave it out; the window's programs (demo/hot_reload.py) turn it on.
+DETAIL_METHOD = ("precomputed", 8)
+
+
+@pytest.fixture(scope="module")
+def window(gl):
+    """The window's renderer: the solutions' programs, with the terrain detail."""
+    from framework.demo.hot_reload import LiveRenderer
+    return LiveRenderer(gl, None, print)
+
+
+def with_and_without_detail(window, scene: Scene, size) -> tuple[np.ndarray, np.ndarray]:
+    from framework.scene import Method
+    method = Method(*DETAIL_METHOD)
+    detailed = window.renderer.render(scene, method, *size).hdr
+    with window.programs.graded_model():
+        plain = window.renderer.render(scene, method, *size).hdr
+    return detailed, plain
+
+
+def looking_down(name: str, notches_above_sea_level: int | None = None) -> Scene:
+    """A preset as the window opens it, after L (straight down); with `notches_above_sea_level`,
+    the wheel first takes it to sea level and then that many notches up."""
+    from framework.demo import rig as rigs
+    scene = preset(name)
+    radius = scene.planet.radius
+    rig = rigs.rig_from_camera(scene.camera, radius)
+    rig = rigs.look(rig, 0.0, -rigs.MAX_PITCH - rig.pitch)
+    if notches_above_sea_level is not None:
+        rig = rigs.climb(rigs.climb(rig, -1000, scene.thickness, radius), notches_above_sea_level,
+                         scene.thickness, radius)
+    position, forward, up = rigs.camera_vectors(rig, radius)
+    return scene.with_camera(position=position, forward=forward, up=up)
+
+
+@pytest.mark.parametrize("notches", [None, 1], ids=["noon_horizon_0.002_up", "one_notch_above_sea_level"])
+def test_straight_down_near_the_ground_the_window_shows_land_texture(window, notches):
+    """From noon_horizon's camera (0.002 world units up, the lowest preset above the ground)
+    and from the wheel's lowest step above sea level (0.000625), looking straight down over
+    land: without the detail the picture is one flat colour (every pixel the same level), with
+    it the levels' spread is at least 4 (8-bit steps of 1; blotches a few percent of the
+    display range apart, plainly visible; 9-11 measured), about the same land colour."""
+    scene = looking_down("noon_horizon", notches)
+    assert np.linalg.norm(scene.camera.position) - scene.planet.radius < 0.0021      # world units
+    detailed, plain = (display_levels(image, scene.exposure).astype(float)
+                       for image in with_and_without_detail(window, scene, (160, 120)))
+    assert plain.mean(axis=-1).std() < 0.5
+    assert detailed.mean(axis=-1).std() >= 4.0
+    assert np.abs(detailed.mean(axis=(0, 1)) - plain.mean(axis=(0, 1))).max() < 0.1 * plain.mean()
+
+
+def test_from_space_the_detail_adds_nothing_the_pixels_cannot_hold(window):
+    """from_space at the window's 640x480: an octave whose cells are under two pixels counts
+    nothing, so the planet with the detail is the planet without it to within a level (the
+    coarsest cell, 0.08 world units, is about 2.5 pixels at the disc's centre here). The same
+    octaves unfiltered (the footprint taken as 0) differ by 3.6% on average, 32 levels at the
+    99th percentile: the aliasing this test would see."""
+    scene = preset("from_space")
+    detailed, plain = with_and_without_detail(window, scene, (640, 480))
+    planet = meets(scene, scene.planet.radius, (640, 480))
+    relative = np.abs(detailed - plain).max(axis=-1) / np.maximum(plain.max(axis=-1), 1e-3)
+    assert relative[planet].mean() < 1e-3
+    levels = np.abs(display_levels(detailed, scene.exposure).astype(int)
+                    - display_levels(plain, scene.exposure).astype(int)).max(axis=-1)
+    assert np.quantile(levels[planet], 0.999) <= 1
+
+
+def test_the_graded_programs_have_no_terrain_detail(window, renderer):
+    """The grader's renderer draws the window's graded model bit for bit; the window's own
+    picture differs where the ground is near (the foreground of noon_horizon)."""
+    from framework.scene import Method
+    scene = preset("noon_horizon")
+    detailed, plain = with_and_without_detail(window, scene, (64, 48))
+    graded = renderer.render(scene, Method(*DETAIL_METHOD), 64, 48).hdr
+    assert np.array_equal(plain, graded)
+    assert not np.array_equal(detailed, graded)

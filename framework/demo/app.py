@@ -157,13 +157,15 @@ class DemoApp:
         """The state with the automatic choice of methods for its scene and target error."""
         started = time.perf_counter()
         scene = state.current_scene()
-        if scene not in self.measured:
-            self.measured[scene] = measure(self.compositor.own.renderer, scene,
-                                           automatic_candidates(self.options.methods))
-        choices = timed_at(self.compositor.own.renderer, scene,
-                           ranked(self.measured[scene], state.max_error,
-                                  view_may_see_shadow(scene)),
-                           self.window.framebuffer_size, self.window_times)
+        # Measured on the graded model (the float64 reference has no terrain detail).
+        with self.compositor.own.programs.graded_model():
+            if scene not in self.measured:
+                self.measured[scene] = measure(self.compositor.own.renderer, scene,
+                                               automatic_candidates(self.options.methods))
+            choices = timed_at(self.compositor.own.renderer, scene,
+                               ranked(self.measured[scene], state.max_error,
+                                      view_may_see_shadow(scene)),
+                               self.window.framebuffer_size, self.window_times)
         self.choices = pair(choices)
         left, right = self.choices
         verdict = (f"the fastest of {len(choices)} within {100 * state.max_error:g}%" if left.met else

@@ -9,6 +9,7 @@ from typing import Callable
 
 import moderngl
 
+from ..methods import method_info
 from ..programs import ProgramCache, scene_defines
 from ..renderer import Renderer
 from ..scene import Method, Scene
@@ -35,6 +36,10 @@ class ResilientPrograms:
     def __init__(self, cache: ProgramCache, report: Callable[[str], None]):
         self.cache = cache
         self.report = report
+        # The window's ground has land texture down to a few pixels (TERRAIN_DETAIL in
+        # terrain_albedo.glsl), which the graded model and the float64 reference leave out:
+        # `graded_model()` turns it off for what is compared with them.
+        self.terrain_detail = True
         self.roots = [root.path for root in cache.loader.roots]
         self._good: dict[tuple, moderngl.Program] = {}
         self._good_files: dict[tuple, dict] = {}
@@ -99,16 +104,28 @@ class ResilientPrograms:
         self._good[request], self._good_files[request] = program, files
         return program
 
+    @contextmanager
+    def graded_model(self):
+        """Within: scene programs without the window's terrain detail, as the grader's are."""
+        before, self.terrain_detail = self.terrain_detail, False
+        try:
+            yield
+        finally:
+            self.terrain_detail = before
+
     def scene_program(self, scene: Scene, method: Method, aspect: float | None = None) -> moderngl.Program:
         files = self._files()
         defines = scene_defines(scene, method, aspect, self.cache.specialise)
+        if self.terrain_detail and "HAS_TERRAIN" in defines:
+            defines["TERRAIN_DETAIL"] = 1
         key = (method.name, method.table_size, tuple(sorted(defines.items())))
         program = self._reused(key, files)
         if program is not None:
             return program
         request = ("scene", f"render.frag ({method.name})", method.table_size,
-                   scene.planet.terrain, scene.atmosphere.mie > 0.0)
-        program = self._guarded(request, lambda: self.cache.scene_program(scene, method, aspect))
+                   scene.planet.terrain, scene.atmosphere.mie > 0.0, "TERRAIN_DETAIL" in defines)
+        aliases = {"SCATTERING": method_info(method.name).scattering_file}
+        program = self._guarded(request, lambda: self.cache.get("render.frag", defines, aliases))
         if request not in self.errors:
             self._ready[key] = program
         return program
