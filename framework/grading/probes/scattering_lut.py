@@ -19,13 +19,17 @@ LUT = ["scattering_lut.glsl"]
 # scene's 0.25): its depths differ from the scene's by a factor that changes with altitude
 # and angle, so a LUT that reads its table follows it, and one that integrates the depths
 # itself (rescaled by a table read or not) does not. The table's depths are also multiplied by
-# a smooth field over (h, mu) that grows by half from the ground to the top and undulates with
-# random phases drawn from the course seed (table_factor), so that no atmosphere with a few
-# parameters has it: a file that reads a few texels to fit the table's scale height (and a
-# growth) and integrates with them does not follow it either. The expected values are what the
-# lookups give on that table (its depths to the top, their differences by the subtraction
-# trick), with the scene's own density and coefficients for the scattering.
+# a smooth field over (h, mu) that grows by half from the ground to the top, doubles from
+# straight up to straight down, and undulates with random phases drawn from the course seed
+# (table_factor), so that no atmosphere with a few parameters has it: a file that reads a few
+# texels to fit the table's scale height (and a growth) and integrates with them does not
+# follow it either. The rise with the angle is invisible to texels read straight up (mu = 1),
+# and it cannot break the fall of the depths along a ray: mu only grows along a ray. The
+# expected values are what the lookups give on that table (its depths to the top, their
+# differences by the subtraction trick), with the scene's own density and coefficients for
+# the scattering.
 OTHER_TABLE_GROWTH = 0.5       # the field's rise from the ground to the top
+OTHER_TABLE_TILT = 1.0         # ... and from mu = 1 (straight up) to mu = -1
 OTHER_TABLE_WAVES = 0.12       # the amplitude of each of its two undulations: its slope stays
                                # below the depth's own fall, so a difference of lookups stays > 0
 OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6), "
@@ -44,12 +48,13 @@ def other_table_field(rng: np.random.Generator) -> tuple[float, ...]:
 
 
 def table_factor(field: tuple[float, ...], h, mu) -> np.ndarray:
-    """1 + OTHER_TABLE_GROWTH h + OTHER_TABLE_WAVES sum_k sin(k pi h + a_k) cos(k pi (mu + 1) / 2 + b_k),
-    k = 1, 2, with field = (a_1, b_1, a_2, b_2): h in [0, 1] (fraction of T), mu in [-1, 1]."""
+    """1 + OTHER_TABLE_GROWTH h + OTHER_TABLE_TILT (1 - mu) / 2
+    + OTHER_TABLE_WAVES sum_k sin(k pi h + a_k) cos(k pi (mu + 1) / 2 + b_k), k = 1, 2, with
+    field = (a_1, b_1, a_2, b_2): h in [0, 1] (fraction of T), mu in [-1, 1]."""
     h, mu = np.asarray(h, dtype=np.float64), np.asarray(mu, dtype=np.float64)
     waves = sum(np.sin(k * np.pi * h + field[2 * k - 2]) * np.cos(k * np.pi * (mu + 1.0) / 2.0 + field[2 * k - 1])
                 for k in (1, 2))
-    return 1.0 + OTHER_TABLE_GROWTH * h + OTHER_TABLE_WAVES * waves
+    return 1.0 + OTHER_TABLE_GROWTH * h + OTHER_TABLE_TILT * (1.0 - mu) / 2.0 + OTHER_TABLE_WAVES * waves
 
 
 def with_other_table(probe_set: ProbeSet, field: tuple[float, ...]) -> ProbeSet:
