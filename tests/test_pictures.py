@@ -488,3 +488,25 @@ def test_the_graded_programs_have_no_terrain_detail(window, renderer):
     graded = renderer.render(scene, Method(*DETAIL_METHOD), 64, 48).hdr
     assert np.array_equal(plain, graded)
     assert not np.array_equal(detailed, graded)
+
+
+def test_g_switches_the_window_between_its_land_texture_and_the_graded_model(gl, renderer):
+    """The window's state command G (land_texture): off, the window draws what the grader's
+    renderer draws, bit for bit; on (the default), its texture; the title says which."""
+    from framework.demo import controls
+    from framework.demo.views import Compositor
+    from framework.scene import Method
+    method, size = Method(*DETAIL_METHOD), (64, 48)
+    textured_state = controls.initial_state("noon_horizon", method, source_is_solutions=True)
+    plain_state = controls.apply(textured_state, ("land_texture",), size[1])
+    compositor = Compositor(gl, None, print)
+    try:
+        images = []
+        for state in (textured_state, plain_state):
+            compositor.draw(state, size)
+            images.append(compositor.targets.read_hdr("left"))
+    finally:
+        compositor.release()
+    graded = renderer.render(textured_state.current_scene(), method, *size).hdr
+    assert np.array_equal(images[1], graded) and not np.array_equal(images[0], graded)
+    assert "texture" in controls.describe(textured_state) and "texture" not in controls.describe(plain_state)

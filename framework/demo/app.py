@@ -334,7 +334,7 @@ class DemoApp:
                 "difference": list(self.report.difference) if self.report.difference else None,
                 "shader_errors": self.compositor.errors(), "frames": self.frames,
                 "tone_map": s.tone_map, "max_error": s.max_error, "auto": s.auto,
-                "antialias": s.antialias, "antialiased": self.antialiased,
+                "antialias": s.antialias, "antialiased": self.antialiased, "land_texture": s.land_texture,
                 "choice": None if self.choices is None else {
                     side: {"label": c.method.label, "mean_error": c.mean_error, "ms": c.ms}
                     for side, c in zip(("left", "right"), self.choices)},

@@ -38,6 +38,7 @@ class DemoState:
     hud: bool = True            # the heads-up display is drawn into the picture
     key_help: bool = False      # the key help is drawn over the picture
     antialias: bool = True      # a still single view's planet silhouette is supersampled
+    land_texture: bool = True   # the ground's detail near the camera (the graded model has none)
 
     @property
     def altitude(self) -> float:
@@ -235,6 +236,7 @@ _COMMANDS = {
     "hud": lambda s, h: replace(s, hud=not s.hud),
     "help": lambda s, h: replace(s, key_help=not s.key_help),
     "antialias": lambda s, h: replace(s, antialias=not s.antialias),
+    "land_texture": lambda s, h: replace(s, land_texture=not s.land_texture),
 }
 
 
@@ -264,6 +266,7 @@ def describe(state: DemoState) -> str:
     parts.append(f"sun {elevation:.1f}/{azimuth:.0f} deg")
     parts.append(f"exp {state.scene.exposure:.3g}")
     flags = [name for name, on in (("mie", state.scene.atmosphere.mie > 0.0),
-                                   ("terrain", state.scene.planet.terrain)) if on]
+                                   ("terrain", state.scene.planet.terrain),
+                                   ("texture", state.scene.planet.terrain and state.land_texture)) if on]
     parts.append("+".join(flags) if flags else "rayleigh only")
     return "  ".join(parts)

@@ -76,6 +76,8 @@ BINDINGS = (
     Binding(("-",), ("exposure", -1), "exposure down a quarter stop"),
     Binding(("i",), ("mie",), "Mie scattering off / on", repeat=False),
     Binding(("t",), ("terrain",), "terrain off (black ground) / on", repeat=False),
+    Binding(("g",), ("land_texture",), "land texture near the ground off (the graded model) / on",
+            repeat=False),
     Binding(("p",), ("preset", 1), "next preset", repeat=False),
     Binding(("p",), ("preset", -1), "previous preset", shift=True, repeat=False),
     Binding(("r",), ("reset",), "back to the preset's camera and sun", repeat=False),

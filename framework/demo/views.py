@@ -118,7 +118,8 @@ class Compositor:
         scene = state.current_scene()
         # What the images show (with the supersampled silhouette written over them or not).
         view = (scene, state.view, state.left, state.right, state.right_solutions, state.antialias,
-                tuple(size), scale, measure, source_files([p for r in self.renderers for p in r.roots]))
+                state.land_texture, tuple(size), scale, measure,
+                source_files([p for r in self.renderers for p in r.roots]))
         if self._drawn is not None and self._drawn[0] == view and self.targets is not None \
                 and self.targets.size == tuple(size):
             return self._drawn[1]
@@ -133,7 +134,9 @@ class Compositor:
             fbo = targets.hdr[side]
             fbo.viewport = (0, 0, width, height)
             fbo.scissor = box
-            report.gpu_ms[side] = self.renderer(side, state).draw(scene, state.method_of(side), fbo)
+            live = self.renderer(side, state)
+            live.programs.terrain_detail = state.land_texture
+            report.gpu_ms[side] = live.draw(scene, state.method_of(side), fbo)
             fbo.scissor = None
         self.scale = scale
         if measure and state.view == "difference" and scale == 1:
@@ -152,7 +155,8 @@ class Compositor:
         live = self.renderer("left", state)
         scene, method = state.current_scene(), state.left
         # Another view, size or program (an edited shader) supersamples afresh.
-        view = (scene, method, self.targets.size, id(live), live.programs.recompiles)
+        view = (scene, method, self.targets.size, id(live), live.programs.recompiles, state.land_texture)
+        live.programs.terrain_detail = state.land_texture
         if self.smoothing is None or self.smoothing[0] != view:
             self.smoothing = (view, SilhouetteSampler(scene, method, *self.targets.size), [])
         _, sampler, patches = self.smoothing
