@@ -1,6 +1,7 @@
 """Rendering a scene with one method: the HDR image as float32 and the GPU time it took."""
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,6 +34,11 @@ LLVMPIPE_LOOP_LIMIT = 65535
 # top of the air must stay inside (tests/test_air_rectangle.py: images bit-identical).
 RECTANGLE_RADIUS_MARGIN = 1e-3
 RECTANGLE_PIXEL_MARGIN = 2
+# For a camera at the top of the atmosphere, the rays shaded point at most this far (radians)
+# above its horizontal: float32 may put a camera at |eye| = Ro a rounding inside the air, where
+# a ray 1e-2 up crosses 1e-4 world units of it (an in-scattering of 6e-5, a fiftieth of an
+# 8-bit level; tests/test_air_rectangle.py: images bit-identical on top_of_atmosphere).
+HORIZON_MARGIN = 1e-2
 SILHOUETTE_POINTS = 256
 
 
@@ -146,21 +152,27 @@ class Renderer:
 
 
 def atmosphere_rectangle(scene: Scene, width: int, height: int) -> tuple[int, int, int, int] | None:
-    """For a camera outside the atmosphere: the rectangle (x, y, w, h, pixels from the
-    bottom-left) holding every pixel whose primary ray (reference.primary_ray, as the GLSL
-    camera makes it) can meet the atmosphere; None where any pixel may (a camera in the air,
-    or an atmosphere reaching behind the camera's plane). The atmosphere's silhouette is a
-    cone of half-angle asin(Ro / |eye|) around the direction to the planet's centre; its
-    picture is convex, so the bounds of points around it, with a margin, hold it."""
+    """For a camera at or above the top of the atmosphere: the rectangle (x, y, w, h, pixels
+    from the bottom-left) holding every pixel whose primary ray (reference.primary_ray, as the
+    GLSL camera makes it) can meet the atmosphere; None where any pixel may (a camera in the
+    air). The atmosphere's silhouette is a cone of half-angle asin(Ro / |eye|) around the
+    direction to the planet's centre; its picture is convex, so the bounds of points around it,
+    with a margin, hold it. Where the cone reaches behind the camera's plane (a camera close to
+    the top, or at it), the rays that meet the air all point below the local horizontal, and
+    the rectangle bounds those (below_the_horizontal)."""
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     distance = float(np.linalg.norm(eye))
-    radius = scene.atmosphere.radius * (1.0 + RECTANGLE_RADIUS_MARGIN)
-    if distance <= radius:
+    if distance < scene.atmosphere.radius:
         return None
     forward = np.asarray(scene.camera.forward, dtype=np.float64)
     right = np.cross(forward, np.asarray(scene.camera.up, dtype=np.float64))
     right /= np.linalg.norm(right)
     true_up = np.cross(right, forward)
+    tan_half = np.tan(np.radians(scene.camera.fov_y) / 2.0)
+    aspect = width / height
+    radius = scene.atmosphere.radius * (1.0 + RECTANGLE_RADIUS_MARGIN)
+    if distance <= radius:
+        return below_the_horizontal(eye / distance, forward, right, true_up, tan_half, aspect, width, height)
     centre = -eye / distance
     side = np.cross(centre, right if abs(float(centre @ right)) < 0.9 else true_up)
     side /= np.linalg.norm(side)
@@ -170,18 +182,53 @@ def atmosphere_rectangle(scene: Scene, width: int, height: int) -> tuple[int, in
     rim = np.sqrt(1.0 - sin_half ** 2) * centre + sin_half * (np.cos(phi) * side + np.sin(phi) * other)
     depth = rim @ forward
     if depth.min() <= 1e-3:
-        return None
-    tan_half = np.tan(np.radians(scene.camera.fov_y) / 2.0)
-    aspect = width / height
+        return below_the_horizontal(eye / distance, forward, right, true_up, tan_half, aspect, width, height)
     px = ((rim @ right) / depth / (aspect * tan_half) + 1.0) * width / 2.0
     py = ((rim @ true_up) / depth / tan_half + 1.0) * height / 2.0
     # The polygon through the points lies inside the convex picture; its edges' sag is below
     # a pixel at these counts, and the margin covers it.
+    return _pixel_box(px, py, width, height)
+
+
+def _pixel_box(px: np.ndarray, py: np.ndarray, width: int, height: int) -> tuple[int, int, int, int]:
+    """The pixels' (x, y, w, h) bounding the points (pixel units), RECTANGLE_PIXEL_MARGIN wider
+    on every side, inside the image."""
     x0 = int(np.clip(np.floor(px.min()) - RECTANGLE_PIXEL_MARGIN, 0, width))
     x1 = int(np.clip(np.ceil(px.max()) + RECTANGLE_PIXEL_MARGIN, 0, width))
     y0 = int(np.clip(np.floor(py.min()) - RECTANGLE_PIXEL_MARGIN, 0, height))
     y1 = int(np.clip(np.ceil(py.max()) + RECTANGLE_PIXEL_MARGIN, 0, height))
     return x0, y0, x1 - x0, y1 - y0
+
+
+def below_the_horizontal(up: np.ndarray, forward: np.ndarray, right: np.ndarray, true_up: np.ndarray,
+                         tan_half: float, aspect: float, width: int, height: int) -> tuple[int, int, int, int]:
+    """The rectangle holding every pixel whose ray points less than HORIZON_MARGIN radians above
+    the horizontal plane of a camera whose vertical is `up` (a ray from on or above the top that
+    points higher never enters the air). A ray is w = forward + x aspect tan_half right +
+    y tan_half true_up over the image's x, y in [-1, 1], and dir . up < sin(margin) wherever
+    w . up < sin(margin) |w|; |w| is at most its value at the corners, so the half-plane
+    w . up < sin(margin) max|w|, linear in (x, y), holds those rays: the image's square is
+    clipped by it, and the polygon left bounded. An empty one gives a rectangle of no pixels."""
+    a, b = aspect * tan_half, tan_half
+    along = (float(forward @ up), a * float(right @ up), b * float(true_up @ up))
+    limit = math.sin(HORIZON_MARGIN) * math.sqrt(1.0 + a * a + b * b)
+
+    def beyond(corner):                 # > 0 where the corner's ray points higher than allowed
+        return along[0] + along[1] * corner[0] + along[2] * corner[1] - limit
+
+    square = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+    kept = []
+    for p, q in zip(square, square[1:] + square[:1]):
+        fp, fq = beyond(p), beyond(q)
+        if fp <= 0.0:
+            kept.append(p)
+        if (fp < 0.0 < fq) or (fq < 0.0 < fp):
+            s = fp / (fp - fq)
+            kept.append((p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])))
+    if not kept:
+        return 0, 0, 0, 0
+    ndc = np.asarray(kept)
+    return _pixel_box((ndc[:, 0] + 1.0) * width / 2.0, (ndc[:, 1] + 1.0) * height / 2.0, width, height)
 
 
 def _intersection(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> tuple[int, int, int, int]:

@@ -27,30 +27,42 @@ def test_the_picture_is_the_same_shaded_only_inside_the_rectangle(solution_rende
     assert np.array_equal(solution_renderer.render(scene, m, 80, 60).hdr, whole)
 
 
+def assert_holds_every_ray_that_meets_the_air(scene, width, height):
+    """The rectangle (or the whole image, for None) holds every pixel whose ray meets the air
+    (the float64 rays, as reference.camera_rays makes them); returns the rectangle."""
+    rays = reference.camera_rays(scene.camera, width, height)
+    eye = np.asarray(scene.camera.position, float)
+    along = rays @ eye
+    meets = (along < 0) & (eye @ eye - along ** 2 <= scene.atmosphere.radius ** 2)
+    rect = atmosphere_rectangle(scene, width, height)
+    x, y, w, h = rect if rect is not None else (0, 0, width, height)
+    rows, cols = np.nonzero(meets)          # row 0 is the top; the rectangle's y the bottom
+    assert cols.min() >= x and cols.max() < x + w
+    assert (height - 1 - rows).min() >= y and (height - 1 - rows).max() < y + h
+    return rect
+
+
 def test_the_rectangle_holds_every_ray_that_meets_the_air_and_is_small_far_away():
     for name in SPACE_PRESETS + ("noon_horizon",):
-        scene = preset(name)
-        rays = reference.camera_rays(scene.camera, 160, 120)
-        eye = np.asarray(scene.camera.position, float)
-        along = rays @ eye
-        meets = (along < 0) & (eye @ eye - along ** 2 <= scene.atmosphere.radius ** 2)
-        rect = atmosphere_rectangle(scene, 160, 120)
-        if rect is None:
-            assert name in ("noon_horizon", "top_of_atmosphere")      # cameras in or at the air
-            continue
-        x, y, w, h = rect
-        rows, cols = np.nonzero(meets)          # row 0 is the top; the rectangle's y the bottom
-        assert cols.min() >= x and cols.max() < x + w
-        assert (119 - rows).min() >= y and (119 - rows).max() < y + h
+        rect = assert_holds_every_ray_that_meets_the_air(preset(name), 160, 120)
+        assert (rect is None) == (name == "noon_horizon")          # a camera in the air
     x, y, w, h = atmosphere_rectangle(preset("far_away"), 160, 120)
     assert w * h < 0.5 * 160 * 120          # 94 x 94 of 160 x 120
+    # At the top, looking 6.9 degrees down with a 60-degree field: the rows below the
+    # horizontal, 40% of the image above it left out (72 of 120 rows, and the margin's).
+    assert atmosphere_rectangle(preset("top_of_atmosphere"), 160, 120) == (0, 0, 160, 76)
 
 
-def test_an_atmosphere_reaching_behind_the_camera_gets_no_rectangle():
+def test_an_atmosphere_reaching_behind_the_camera_is_bounded_by_the_horizontal():
+    """A camera just above the top looking along its horizontal: the air's cone reaches behind
+    the camera's plane, and the rectangle is the lower half of the image (and the margins)."""
     scene = preset("from_space")
     beside = dataclasses.replace(scene, camera=Camera(position=(0.0, 0.0, 10.3), forward=(1.0, 0.0, 0.0),
                                                       up=(0.0, 0.0, 1.0), fov_y=60.0))
-    assert atmosphere_rectangle(beside, 80, 60) is None
+    assert assert_holds_every_ray_that_meets_the_air(beside, 80, 60) == (0, 0, 80, 33)
+    upward = dataclasses.replace(beside, camera=dataclasses.replace(beside.camera, forward=(0.0, 0.0, 1.0),
+                                                                     up=(1.0, 0.0, 0.0)))
+    assert atmosphere_rectangle(upward, 80, 60) == (0, 0, 0, 0)    # straight up: no ray meets it
 
 
 def half_rectangle(scene, width, height):
