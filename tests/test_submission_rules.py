@@ -93,7 +93,9 @@ def test_byte_order_mark_line_ends_form_feed_and_vertical_tab_are_read_once_for_
     ("const float a = 0.0;\n// x\u2028#define B 1\n".encode(), 2, "U+2028 (LINE SEPARATOR)"),
     ("// \u202e reversed\n".encode(), 1, "U+202E"),
     (b"\xef\xbb\xbf\xef\xbb\xbffloat a;\n", 1, "U+FEFF"),
-    ("const float caf\u00e9 = 1.0;\n".encode(), 1, "outside a comment"),
+    ("const float caf\u00e9 = 1.0;\n".encode(), 1, "`\\xe9` outside a comment: not plain GLSL text; keep it in a comment"),
+    ("float f() {\n\u00a0\u00a0return 1.0;\n}\n".encode(), 2, "`\\xa0` outside a comment: not plain GLSL text; type a "
+                                                           "plain space"),
     (b'const float a = "x";\n', 1, '`"x"` outside a comment'),
     (b"const float a = 'x';\n", 1, "`'` outside a comment"),
     (b"const float a = 1.0; /* open\n", 1, "this /* comment is not closed in the file"),

@@ -96,8 +96,7 @@ def refuse(where: str, subject: str, rule: str, rewrite: str = "") -> Submission
 
 
 def check_student_source(data: bytes, display: str, stub_text: str, resolve=None) -> StudentSource:
-    """The text to compile of a student's file `display` (stub: `stub_text`), or SubmissionRuleError;
-    `resolve(name, where) -> (path, shown)` finds an include's file (by default as the grader does)."""
+    """The text to compile of a student's file, or SubmissionRuleError; `resolve` finds an include's file."""
     try:
         decoded = decode(data, display, MAX_BYTES)
     except ReadError as exc:
@@ -139,9 +138,10 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
         if text == "/*":
             raise refuse(where, "this /* comment is not closed in the file", "text", "close it with */")
         if token.kind in ("other", "string") or text == "#":
-            rewrite = "keep it in a comment" if not text.isascii() else \
-                "a # only starts the stub's #include lines: delete it" if text == "#" else ""
-            raise refuse(where, f"`{shorten(text, 20)}` outside a comment", "text", rewrite)
+            rewrite = "type a plain space" if text.isspace() else "keep it in a comment" if not text.isascii() \
+                else "a # only starts the stub's #include lines: delete it" if text == "#" else ""
+            shown = text if text.isascii() else ascii(text)[1:-1]       # \xa0, not an invisible space
+            raise refuse(where, f"`{shorten(shown, 20)}` outside a comment", "text", rewrite)
         if token.kind == "name":
             check_word(text, where)
         depth += {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}.get(text, 0)
