@@ -54,7 +54,7 @@ from ..uniforms import scene_uniforms, set_uniforms
 from .timing import is_software_renderer, repeat_frame_passes
 
 RESULTS = Path(__file__).resolve().parent / "results"
-PRESETS = ("noon_horizon", "sunset", "twilight", "from_space")
+PRESETS = ("noon_horizon", "sunset", "twilight", "from_space", "far_away")
 METHODS = (Method("precomputed"), Method("skyview"))
 BASELINE = Method("slow", view_samples=8, light_samples=4)
 SIZE = (512, 512)

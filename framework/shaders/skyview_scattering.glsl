@@ -46,13 +46,24 @@ vec3 in_scattering_skyview_camera(vec3 eye, vec3 dir, float t_start, float t_end
 
 // Iv and view_transmittance for the view segment eye + t dir, t in [t_start, t_end], of a
 // camera outside the atmosphere (the segment from where the ray enters the air to where it
-// ends): one read of the frame's table gives J and the optical depth D.
+// ends): one read of the frame's table gives J and the optical depth D. As for the camera in
+// the air, a segment ending short of the ground or the top would get its transmittance from
+// the optical-depth table; render.frag never draws one (WHOLE_SEGMENTS).
 vec3 in_scattering_skyview_space(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                                  out vec3 view_transmittance) {
     SkyViewTable table = skyview_table_of_this_frame();
     float p = impact_parameter(eye, dir);
     vec3 integral = skyview_table_value(skyview_space_coordinates(dir, p, p <= u_planet_radius, table));
-    view_transmittance = transmittance(max(skyview_depth_read, 0.0));
+    float depth = skyview_depth_read;
+#ifndef WHOLE_SEGMENTS
+    vec3 pa = eye + t_start * dir;
+    float to_ground = ground_distance(pa, dir);
+    float to_end = to_ground >= 0.0 ? to_ground : max(ray_sphere(pa, dir, u_atmosphere_radius).y, 0.0);
+    if (t_end - t_start < 0.9999 * to_end) {
+        depth = optical_depth_between_lut(pa, eye + t_end * dir);
+    }
+#endif
+    view_transmittance = transmittance(max(depth, 0.0));
     return t_end > t_start ? scattered_sunlight(dir, sun_dir) * max(integral, vec3(0.0)) : vec3(0.0);
 }
 #endif
