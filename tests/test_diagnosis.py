@@ -12,7 +12,8 @@ from framework.grading.runner import AssignmentReport, handout_order, mark_block
 from framework.grading import worker
 from framework.grading.worker import Status
 from framework.layout import SOLUTIONS_DIR
-from framework.scene import preset
+from framework import reference
+from framework.scene import Method, preset
 
 # The mistake the handout's readers make: the outer step of the in-scattering sum in world
 # units, where the reference divides it by T (atmosphere_thickness()).
@@ -165,3 +166,95 @@ def test_every_public_test_has_the_same_number_in_the_release_and_on_gradescope(
         everything, public = numbers(spec), numbers(spec.public())
         assert public == {name: everything[name] for name in public}, spec.assignment
         assert len(public) < len(everything)          # every spec has a hidden test, numbered last
+
+
+# -- the evidence a hint rests on --------------------------------------------------------------
+
+def test_a_precision_miss_is_rounding_and_a_wrong_formula_is_far_off():
+    from framework.grading.diagnosis import probe_evidence
+    expected = np.array([[311283.0, 311286.0], [2.0, 5.0], [-1.0, -1.0]])
+    imprecise = expected.copy()
+    imprecise[0, 0] = 311280.0               # 3 units in 311283: float32's rounding, not a formula
+    shown = probe_evidence(imprecise, expected, np.array([0]), 1.0, 1.0)
+    assert "rounding" in shown and "far_off" not in shown and "order" not in shown
+    swapped = expected[:, ::-1].copy()
+    swapped[2] = (3.0, 4.0)                  # a miss answered as a hit
+    shown = probe_evidence(swapped, expected, np.array([0, 1, 2]), 1.0, 1.0)
+    assert {"far_off", "order", "misses"} <= shown and "rounding" not in shown
+
+
+def test_the_sign_of_the_wrong_answers_is_evidence_only_where_most_agree():
+    from framework.grading.diagnosis import probe_evidence
+    expected = np.ones((6, 1))
+    got = np.array([[2.0], [2.0], [2.0], [2.0], [0.5], [1.0]])   # 4 of 5 wrong ones too large
+    assert {"too_large", "wrong"} <= probe_evidence(got, expected, np.arange(5))
+    assert "too_small" not in probe_evidence(got, expected, np.arange(5))
+    mixed = np.array([[2.0], [2.0], [0.5], [0.5], [1.0], [1.0]])
+    assert not {"too_large", "too_small"} & probe_evidence(mixed, expected, np.arange(4))
+    nan = np.array([[np.nan], [1.0], [1.0], [1.0], [1.0], [1.0]])
+    assert "not_finite" in probe_evidence(nan, expected, np.array([0]))
+    assert probe_evidence(expected, expected, np.array([], dtype=int)) == set()
+
+
+def test_the_regions_of_a_view_from_space_follow_its_geometry():
+    from framework.grading.diagnosis import picture_regions
+    scene = preset("from_space")
+    regions = picture_regions(scene, 64, 48)
+    dirs = reference.camera_rays(scene.camera, 64, 48)
+    eye = np.asarray(scene.camera.position)
+    # The centre of the picture looks at the planet; every pixel is in exactly one of sky, ground, space.
+    assert regions["ground"][24, 32] and not regions["sky"][24, 32]
+    assert ((regions["sky"].astype(int) + regions["ground"] + regions["space"]) == 1).all()
+    # A ray that misses the air's sphere is space, one that passes through the air only is sky.
+    closest = np.linalg.norm(eye - (dirs @ eye)[..., None] * dirs, axis=-1)
+    assert (regions["space"] == (closest > scene.atmosphere.radius)).all()
+    assert (regions["sky"] == ((closest <= scene.atmosphere.radius) & (closest > scene.planet.radius))).all()
+    # The limb: the rays passing within T of tangent to the planet.
+    thickness = scene.atmosphere.radius - scene.planet.radius
+    assert (regions["horizon"] == (np.abs(closest - scene.planet.radius) <= thickness)).all()
+    sun = np.asarray(scene.sun.direction)
+    night_ground = regions["night"]
+    assert (night_ground <= regions["ground"]).all()
+    assert regions["sun"].sum() == 0 or (dirs[regions["sun"]] @ sun >= np.cos(np.radians(10))).all()
+
+
+def test_a_region_shows_where_a_share_of_it_is_wrong_or_it_holds_most_wrong_pixels():
+    from framework.grading.diagnosis import scene_evidence
+    sky = np.zeros((10, 10), dtype=bool)
+    sky[:5] = True
+    regions = {"sky": sky, "ground": ~sky}
+    informative = np.ones((10, 10), dtype=bool)
+    expected = np.ones((10, 10, 3))
+    actual = expected.copy()
+    mismatch = np.zeros((10, 10), dtype=bool)
+    mismatch[6:9] = True                     # 30 of the 50 ground pixels, too bright
+    actual[6:9] = 2.0
+    assert scene_evidence(("ground",), regions, informative, mismatch, actual, expected)
+    assert scene_evidence(("ground", "brighter"), regions, informative, mismatch, actual, expected)
+    assert not scene_evidence(("sky",), regions, informative, mismatch, actual, expected)
+    assert not scene_evidence(("ground", "darker"), regions, informative, mismatch, actual, expected)
+    assert scene_evidence(("sky|ground",), regions, informative, mismatch, actual, expected)
+    few = np.zeros((10, 10), dtype=bool)
+    few[0, :3] = True                        # 3 of 50 sky pixels wrong, and no other: all held there
+    assert scene_evidence(("sky",), regions, informative, few, actual, expected)
+    assert not scene_evidence(("ground",), regions, informative, few, actual, expected)
+
+
+def test_a_picture_scaled_in_its_sky_only_names_the_factor_of_the_sky():
+    from framework.grading.feedback import picture_factor
+    from framework.grading.image_compare import compare_images
+    from framework.grading.spec import TestSpec
+    scene = preset("from_space")
+    regions = {"sky": np.zeros((12, 16), dtype=bool)}
+    regions["sky"][:4] = True
+    regions["ground"] = ~regions["sky"]
+    expected = np.random.default_rng(4).uniform(0.05, 1.0, size=(12, 16, 3))
+    actual = expected.copy()
+    actual[:4] *= 0.25                       # the air's light a quarter of the solution's
+    actual[4:] += 0.5 * expected[4:] * np.random.default_rng(5).uniform(0.0, 1.0, size=(8, 16, 1))
+    match = compare_images(actual, expected, np.zeros_like(expected), 0.03)
+    test = TestSpec("scene", "scene", 1.0, tolerance=0.03)
+    assert image_diagnosis(actual, expected, match.decided, 0.03, scene) is None     # not the whole picture
+    factor = picture_factor(test, scene, Method(), actual, expected, match, regions)
+    assert "the sky, the air with no ground behind it (64 of the 192 pixels" in factor.message
+    assert "0.25 times the expected value" in factor.message and "T = 0.25" in factor.message

@@ -1,12 +1,14 @@
-"""Every test of every spec says, when it fails, where to look: each hint is shown by a
-mistake that makes its test fail (tests/hint_mutants.toml), and a constant factor is told
-instead of a hint it explains."""
+"""Every test of every spec says, when it fails, where to look, and only where the failure shows
+it: each hint names its evidence (hint_evidence) and is shown by a mistake that makes its test
+fail with that evidence, and withheld from a mistake elsewhere that fails the test without it
+(tests/hint_mutants.toml); a constant factor is told instead of a hint it explains, and a
+withheld hint leaves what was measured in its place."""
 import tomllib
 from pathlib import Path
 
 import pytest
 
-from framework.grading.spec import load_specs
+from framework.grading.spec import SpecError, load_spec, load_specs
 from framework.grading.worker import Status, run_assignment
 from framework.layout import SOLUTIONS_DIR
 
@@ -15,21 +17,49 @@ SHORTEST_HINT = 30     # characters: a cause and where it is, not a word
 # llvmpipe's loop budget (worker.AssignmentGrader.loop_budget_may_be_the_cause).
 NESTED_SUMS = {"scattering_slow", "shadow_split"}
 LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
+# What a failing test says where no hint fits: the pattern of a probe's wrong answers, the
+# worst pixels of a picture, or a diagnosis (a constant factor, swapped roots, a flipped image).
+MEASURED = ("The wrong answers are", "The largest differences:", "A constant factor",
+            "Your two distances come in the wrong order", "upside down")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
+# Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
+# its own formula (its cases are its evidence), or a picture that every mistake fills.
+NOT_YET_WITHHELD = {
+    "camera": {"camera_ray: centre, corners and edges", "camera_ray: random cameras", "scene: from_space (silhouette)",
+               "scene: into_the_sun, portrait image"},
+    "ray_sphere": {"scene: far_away (100 planet radii)", "scene: from_space",
+                   "scene: grazing (camera exactly at sea level)", "scene: top_of_atmosphere"},
+    "scattering_closed_form": {"scale: O'Neil's polynomial"},
+    "scattering_slow": {"density: exponential profile"},
+    "skyview": {"skyview_coordinates: directions to the ground", "skyview_coordinates: directions to the sky",
+                "skyview_coordinates: the horizon's rows and the sun's plane",
+                "skyview_direction: round trip from a direction", "skyview_direction: texel centres"},
+    "terrain": {"scene: from_space (continents and oceans)"},
+}
 
 
-def test_every_test_of_every_spec_has_a_hint():
+def every_test():
+    return {(a, t.name) for a, spec in load_specs().items() for t in spec.tests}
+
+
+def test_every_test_of_every_spec_has_a_hint_and_its_evidence():
     missing = [f"{assignment}: {test.name}" for assignment, spec in load_specs().items()
-               for test in spec.tests if len(test.hint.strip()) < SHORTEST_HINT]
+               for test in spec.tests if len(test.hint.strip()) < SHORTEST_HINT or not test.hint_evidence]
     assert missing == []
 
 
 def test_every_hint_has_a_mutant_that_shows_it():
     shown = {(m["assignment"], name) for m in MUTANTS for name in m["shows"]}
-    named = shown | {(m["assignment"], name) for m in MUTANTS for name in m.get("factor", [])}
-    every = {(a, t.name) for a, spec in load_specs().items() for t in spec.tests}
-    assert named - every == set()           # no test named that the specs no longer have
-    assert every - shown == set()
+    named = shown | {(m["assignment"], name) for m in MUTANTS
+                     for name in m.get("factor", []) + m.get("withholds", [])}
+    assert named - every_test() == set()           # no test named that the specs no longer have
+    assert every_test() - shown == set()
+
+
+def test_every_hint_is_withheld_from_a_mistake_elsewhere():
+    withheld = {(m["assignment"], name) for m in MUTANTS for name in m.get("withholds", []) + m.get("factor", [])}
+    assert {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names} & withheld == set()
+    assert every_test() - withheld == {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names}
 
 
 @pytest.mark.parametrize("mutant", MUTANTS, ids=lambda m: f"{m['assignment']}-{m['name']}")
@@ -42,20 +72,48 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant):
     folder = tmp_path / "assignments"
     folder.mkdir()
     (folder / spec.file).write_text(text)
+    withholds, factor = mutant.get("withholds", []), mutant.get("factor", [])
     # Only the tests the mistake is about are graded (a test's message depends on that test alone).
-    tests, _ = run_assignment(spec.assignment, folder,
-                              only=frozenset(mutant["shows"]) | frozenset(mutant.get("factor", [])))
+    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(mutant["shows"] + factor + withholds))
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
     if spec.assignment not in NESTED_SUMS:        # the loop budget cannot be the cause here
         assert not any(LOOP_NOTE in t.output for t in tests)
+    for name in mutant["shows"] + factor + withholds:
+        assert by_name[name].status == Status.FAILED, f"{name} passed"
     for name in mutant["shows"]:
-        graded = by_name[name]
-        assert graded.status == Status.FAILED, f"{name} passed"
-        assert "Hint: " + hints[name] in graded.output, f"{name}:\n{graded.output}"
-    for name in mutant.get("factor", []):
-        graded = by_name[name]
-        assert graded.status == Status.FAILED, f"{name} passed"
-        assert "A constant factor" in graded.output and f"The factor is {mutant['constant']}:" in graded.output, \
-            f"{name}:\n{graded.output}"
-        assert "Hint: " not in graded.output
+        assert "Hint: " + hints[name] in by_name[name].output, f"{name}:\n{by_name[name].output}"
+    for name in factor:
+        output = by_name[name].output
+        assert "A constant factor" in output and f"The factor is {mutant['constant']}:" in output, f"{name}:\n{output}"
+        assert "Hint: " not in output
+    for name in withholds:
+        output = by_name[name].output
+        assert "Hint: " not in output and any(words in output for words in MEASURED), f"{name}:\n{output}"
+
+
+def spec_with(tmp_path, test_lines: str) -> Path:
+    (tmp_path / "camera.toml").write_text(
+        'title = "Camera"\nfile = "camera.glsl"\n[[test]]\nname = "camera_ray: random cameras"\nkind = "probe"\n'
+        'probe = "camera_ray_random"\npoints = 1\n' + test_lines)
+    return tmp_path
+
+
+@pytest.mark.parametrize("lines, message", [
+    ('hint = "up need not be orthogonal to forward: build right first"\n',
+     "camera.toml: test 1 (camera_ray: random cameras): a hint needs hint_evidence"),
+    ('hint = "up need not be orthogonal to forward: build right first"\nhint_evidence = ["sky"]\n',
+     "camera.toml: test 1 (camera_ray: random cameras): hint_evidence 'sky' is not one of wrong, too_large"),
+    ('hint = "up need not be orthogonal to forward: build right first"\nhint_evidence = "far_off"\n',
+     "camera.toml: test 1 (camera_ray: random cameras): hint_evidence must be a list of names"),
+])
+def test_a_hint_without_evidence_or_with_an_unknown_name_is_refused_naming_the_test(tmp_path, lines, message):
+    with pytest.raises(SpecError) as refused:
+        load_spec("camera", spec_with(tmp_path, lines))
+    assert str(refused.value).startswith(message)
+    assert "\n" not in str(refused.value)
+
+
+def test_a_hint_with_alternative_evidence_loads():
+    test = next(t for t in load_spec("ray_sphere").tests if t.name == "ray_sphere: far camera (1e3 to 1e4 radii)")
+    assert test.hint_evidence == ("misses|rounding",)

@@ -1,4 +1,5 @@
-"""What a failing test's numbers say about its cause: a constant factor.
+"""What a failing test's numbers say about its cause: a constant factor, and the evidence a
+hint may rest on.
 
 A function whose every answer is the same multiple k of the expected one has its physics right
 and one constant wrong: a length in the wrong unit (a step ds in world units where the optical
@@ -7,6 +8,11 @@ put in or left out, a sum not divided by its sample count, the sun's intensity E
 applied twice. constant_factor finds k where it is the same over the cases (within a
 tolerance, leaving out the cases whose expected value is about 0); likely_causes names the
 constants of the test's own scene and sample counts that k matches, nearest first.
+
+A spec's hint names the evidence that shows it (spec.TestSpec.hint_evidence): for a probe, what
+its wrong answers have in common (PROBE_EVIDENCE); for a scene, where in the picture the wrong
+pixels are and which way they err (SCENE_EVIDENCE). probe_evidence and scene_evidence measure
+which of them a failing test shows, so that a hint is told only where its evidence is.
 """
 from __future__ import annotations
 
@@ -15,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import reference
 from ..scene import Scene
 
 # Expected values at most this share of the largest one say nothing about a ratio (float32
@@ -122,14 +129,15 @@ def probe_diagnosis(actual: np.ndarray, expected: np.ndarray, tolerance: float, 
 
 
 def image_diagnosis(actual: np.ndarray, expected: np.ndarray, informative: np.ndarray, tolerance: float,
-                    scene: Scene, samples: tuple[int, ...] = (), floor: float = 0.0) -> Diagnosis | None:
-    """The constant factor of a picture uniformly scaled over its informative pixels (an
-    (H, W) mask), or None."""
+                    scene: Scene, samples: tuple[int, ...] = (), floor: float = 0.0,
+                    what: str = "the picture") -> Diagnosis | None:
+    """The constant factor of a picture (`what`: the part of it that `informative`, an (H, W)
+    mask, holds) uniformly scaled over its informative pixels, or None."""
     if not informative.any():
         return None
     k = constant_factor(np.asarray(actual)[informative], np.asarray(expected)[informative], tolerance, floor,
                         MIN_AGREEING_PIXELS)
-    return None if k is None else factor_message(k, scene_causes(scene, samples), "the picture")
+    return None if k is None else factor_message(k, scene_causes(scene, samples), what)
 
 
 def swapped_roots(got: np.ndarray, expected: np.ndarray, unit) -> bool:
@@ -138,3 +146,161 @@ def swapped_roots(got: np.ndarray, expected: np.ndarray, unit) -> bool:
     nearly equal, so either order is close to the expected pair)."""
     close = np.isclose(got[:, ::-1], expected, rtol=1e-3, atol=1e-3 * np.asarray(unit)).all(axis=1)
     return bool((close & (got[:, 0] > got[:, 1])).any())
+
+
+# -- the evidence of a failing probe ------------------------------------------------------------
+PROBE_EVIDENCE = {
+    "wrong": "some case is wrong (the probe's cases are themselves the evidence)",
+    "too_large": "most wrong answers are larger than expected",
+    "too_small": "most wrong answers are smaller than expected",
+    "order": "a pair of distances comes far one first and is right the other way round",
+    "misses": "a ray that meets the sphere answered as a miss (-1, -1), or one that misses answered a hit",
+    "rounding": "every wrong answer is within ROUNDING of its expected value: precision lost, not a formula",
+    "far_off": "some wrong answer is more than ROUNDING off: a formula, not rounding",
+    "not_finite": "some answer is NaN or Inf",
+    "inaccurate": "a sample ladder's answer at its last count is outside the tolerance",
+    "slow_convergence": "a sample ladder's deviation falls, but less than the test's convergence gain asks",
+    "ignores_samples": "a sample ladder's answer hardly changes with the sample counts",
+}
+# Most: the share of wrong answers that must err the same way for a sign to be evidence.
+MOST = 2.0 / 3.0
+# Relative error (to the case's own scale) below which a wrong answer is a precision loss.
+ROUNDING = 1e-3
+
+
+def relative_errors(got: np.ndarray, expected: np.ndarray, unit) -> np.ndarray:
+    """Per case: the largest component error relative to max(|expected|, unit)."""
+    scale = np.maximum(np.abs(expected), np.broadcast_to(np.asarray(unit, dtype=np.float64), expected.shape))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(np.isfinite(got), np.abs(got - expected) / np.maximum(scale, 1e-300), np.inf).max(axis=1)
+
+
+def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, unit=1.0, floor=0.0) -> set[str]:
+    """The PROBE_EVIDENCE names that the wrong cases (indices `wrong`) show; `unit` is the
+    length the pairs of distances are compared in (swapped_roots), `floor` the smallest scale
+    an error is relative to (a per-case (n, 1) array or a number)."""
+    if not len(wrong):
+        return set()
+    shown = {"wrong"}
+
+    def of_wrong(value):
+        return value if np.ndim(value) == 0 else np.asarray(value)[wrong]
+    bad_got, bad_expected = got[wrong], expected[wrong]
+    finite = np.isfinite(bad_got).all(axis=1)
+    if not finite.all():
+        shown.add("not_finite")
+    excess = (bad_got - bad_expected)[finite].sum(axis=1)
+    if finite.any():
+        if (excess > 0).mean() >= MOST:
+            shown.add("too_large")
+        if (excess < 0).mean() >= MOST:
+            shown.add("too_small")
+    errors = relative_errors(bad_got, bad_expected, of_wrong(floor))
+    shown.add("rounding" if (errors <= ROUNDING).all() else "far_off")
+    if expected.shape[1] == 2:
+        if swapped_roots(bad_got, bad_expected, of_wrong(unit)):
+            shown.add("order")
+        missed, misses = (bad_got == -1.0).all(axis=1), (bad_expected == -1.0).all(axis=1)
+        if (missed != misses).any():
+            shown.add("misses")
+    return shown
+
+
+# -- the evidence of a failing picture -----------------------------------------------------------
+# A region shows where REGION_SHARE of its pixels are wrong or it holds REGION_HOLDS of them.
+SCENE_EVIDENCE = {
+    "decided": "some pixel the assignment decides is wrong (the scene itself is the evidence)",
+    "sky": "the air seen against space or the sky (rays that meet the air, not the ground)",
+    "ground": "the ground (rays that meet the planet)",
+    "space": "pixels whose ray misses the atmosphere",
+    "horizon": "rays that pass within T of tangent to the planet: the horizon from the air, the limb from space",
+    "sun": "the sky within SUN_NEIGHBOURHOOD_DEG degrees of the sun's direction",
+    "shadow": "rays whose view segment passes through the planet's shadow",
+    "night": "the ground on the planet's night side (the sun below the local horizon)",
+    "darker": "most wrong pixels (of the hint's regions) are darker than the solution's",
+    "brighter": "most wrong pixels (of the hint's regions) are brighter than the solution's",
+}
+REGIONS = ("sky", "ground", "space", "horizon", "sun", "shadow", "night")
+SUN_NEIGHBOURHOOD_DEG = 10.0
+# A region shows its evidence where at least REGION_SHARE of its informative pixels are wrong,
+# or where it holds at least REGION_HOLDS of all the wrong pixels (a few wrong pixels, all of
+# them there); in either case at least MIN_REGION_PIXELS of its pixels are informative.
+REGION_SHARE = 0.2
+REGION_HOLDS = 0.5
+MIN_REGION_PIXELS = 4
+
+
+def picture_regions(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
+    """The picture's regions (REGIONS), (H, W) masks from the scene's geometry in float64."""
+    eye = np.asarray(scene.camera.position, dtype=np.float64)
+    dirs = reference.camera_rays(scene.camera, width, height)
+    sun = np.asarray(scene.sun.direction, dtype=np.float64)
+    inner, outer = scene.planet.radius, scene.atmosphere.radius
+    t0, t1 = reference.ray_sphere(eye, dirs, outer)
+    air = t1 > 0.0
+    along = dirs @ eye
+    ground_near, ground_far = reference.ray_sphere(eye, dirs, inner)
+    ground = air & (along < 0.0) & (ground_far > 0.0)
+    sky = air & ~ground
+    closest = np.linalg.norm(eye - along[..., None] * dirs, axis=-1)
+    t_a = np.maximum(t0, 0.0)
+    t_b = np.where(ground, np.maximum(ground_near, 0.0), t1)
+    s_in, s_out = reference.shadow_interval(scene, eye + t_a[..., None] * dirs, dirs, np.maximum(t_b - t_a, 0.0))
+    surface = eye + t_b[..., None] * dirs
+    return {"sky": sky, "ground": ground, "space": ~air,
+            "horizon": air & (np.abs(closest - inner) <= outer - inner),
+            "sun": sky & (dirs @ sun >= math.cos(math.radians(SUN_NEIGHBOURHOOD_DEG))),
+            "shadow": air & (s_out > s_in),
+            "night": ground & (surface @ sun < 0.0)}
+
+
+def luminance(image: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(image), image, 0.0) @ np.array([0.2126, 0.7152, 0.0722])
+
+
+@dataclass(frozen=True)
+class RegionCount:
+    name: str
+    informative: int      # pixels the assignment decides in the region
+    wrong: int            # of them, the mismatching ones
+    all_wrong: int        # the mismatching pixels of the whole picture
+
+    @property
+    def share(self) -> float:
+        return self.wrong / self.informative if self.informative else 0.0
+
+    @property
+    def shows(self) -> bool:
+        holds = self.all_wrong > 0 and self.wrong >= REGION_HOLDS * self.all_wrong
+        return self.informative >= MIN_REGION_PIXELS and (self.share >= REGION_SHARE or holds)
+
+
+def region_counts(regions: dict[str, np.ndarray], informative: np.ndarray,
+                  mismatch: np.ndarray) -> list[RegionCount]:
+    total = int(mismatch.sum())
+    return [RegionCount(name, int((mask & informative).sum()), int((mask & mismatch).sum()), total)
+            for name, mask in regions.items()]
+
+
+def scene_evidence(required: tuple[str, ...], regions: dict[str, np.ndarray], informative: np.ndarray,
+                   mismatch: np.ndarray, actual: np.ndarray, expected: np.ndarray) -> bool:
+    """Whether a failing picture shows every item of `required` (SCENE_EVIDENCE names; an item
+    "a|b" is shown by either): the regions where REGION_SHARE of the pixels are wrong, the sign
+    over the wrong pixels of the regions required (of all wrong pixels where none is)."""
+    counts = {c.name: c for c in region_counts(regions, informative, mismatch)}
+    named = [name for item in required for name in item.split("|") if name in regions]
+    where = mismatch.copy()
+    if named:
+        where &= np.logical_or.reduce([regions[name] for name in named])
+    excess = luminance(actual)[where] - luminance(expected)[where]
+    signs = {"darker": bool(excess.size and (excess < 0).mean() >= MOST),
+             "brighter": bool(excess.size and (excess > 0).mean() >= MOST),
+             "decided": bool(mismatch.any())}
+
+    def shown(name):
+        return counts[name].shows if name in counts else signs[name]
+    return all(any(shown(name) for name in item.split("|")) for item in required)
+
+
+def evidence_names(kind: str) -> dict[str, str]:
+    return PROBE_EVIDENCE if kind == "probe" else SCENE_EVIDENCE

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..metrics import RADIANCE_FLOOR
+from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
-from .diagnosis import image_diagnosis, probe_diagnosis, swapped_roots
+from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, image_diagnosis, luminance, picture_regions,
+                        probe_diagnosis, probe_evidence, region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
@@ -24,18 +25,27 @@ def factor_tolerance(test: TestSpec) -> float:
     return max(2 * test.rtol, 0.02)
 
 
+# The regions of a picture in the words of a message (diagnosis.REGIONS).
+REGION_WORDS = {"sky": "sky", "ground": "ground", "space": "space", "horizon": "near the horizon or limb",
+                "sun": "near the sun", "shadow": "through the planet's shadow", "night": "night-side ground"}
+# The parts of a picture a constant factor is looked for in, when the whole is not uniformly
+# scaled (an unscaled ground beside a scaled sky).
+FACTOR_REGIONS = ("sky", "ground")
+FACTOR_WORDS = {"sky": "sky, the air with no ground behind it", "ground": "ground, seen through the air"}
+
+
 def scene_message(test: TestSpec, assignment: str, scene: Scene, method: Method, actual: np.ndarray,
                   expected: np.ndarray, match: ImageMatch, loop_budget: bool) -> str:
     """A scene test's message: the share of matching pixels and, where it falls short of full
     marks, what the picture's differences show. `loop_budget`: llvmpipe's loop budget may be
     the cause (the assignment's own file runs the nested sums and its probes passed)."""
-    height = actual.shape[0]
+    height, width = actual.shape[:2]
     lines = [f"{match.fraction:.1%} of the {match.informative} pixels this assignment decides are within "
              f"{test.tolerance:.0%} of the solution's (full marks from {test.full_marks_fraction:.0%}, "
              f"none at {test.zero_marks_fraction:.0%} or less)."]
     if match.fraction < test.full_marks_fraction:
-        factor = image_diagnosis(actual, expected, match.decided, test.tolerance, scene,
-                                 (method.view_samples, method.light_samples), RADIANCE_FLOOR)
+        regions = picture_regions(scene, width, height)
+        factor = picture_factor(test, scene, method, actual, expected, match, regions)
         flipped = match.flipped_fraction >= test.full_marks_fraction
         if factor:
             lines.append(factor.message)
@@ -44,19 +54,63 @@ def scene_message(test: TestSpec, assignment: str, scene: Scene, method: Method,
         else:
             lines.append(f"Most differences are in rows {match.worst_rows[0]}-{match.worst_rows[1]} "
                          f"of {height} (row 0 is the top).")
+        lines.append(where_wrong(regions, match, actual, expected))
         if flipped:
             lines.append("Your image matches the solution's upside down: check the y axis.")
         if assignment == "ray_sphere" and (actual < 0).any():
             lines.append(f"{int((actual < 0).any(axis=-1).sum())} pixels show -1: there your ray_sphere "
                          f"finds another view segment (where the ray enters and leaves the air, or "
                          f"meets the ground) than the solution's.")
-        if test.hint and not ((factor and factor.explained) or flipped):
-            lines.append("Hint: " + test.hint)
+        if not ((factor and factor.explained) or flipped):
+            if test.hint and scene_evidence(test.hint_evidence, regions, match.decided, match.mismatch,
+                                            actual, expected):
+                lines.append("Hint: " + test.hint)
+            else:
+                lines.append(worst_pixels(actual, expected, match))
         if loop_budget and not factor:
             lines.append(loop_budget_note(method))
     if match.non_finite:
         lines.append(f"{match.non_finite} pixels are NaN or Inf (counted as wrong).")
     return "\n".join(lines)
+
+
+def picture_factor(test: TestSpec, scene: Scene, method: Method, actual: np.ndarray, expected: np.ndarray,
+                   match: ImageMatch, regions: dict[str, np.ndarray]) -> Diagnosis | None:
+    """A constant factor of the whole picture, or else of the first of FACTOR_REGIONS that is
+    uniformly scaled (the sky of a view from space where only the air's light is scaled)."""
+    samples = (method.view_samples, method.light_samples)
+    factor = image_diagnosis(actual, expected, match.decided, test.tolerance, scene, samples, RADIANCE_FLOOR)
+    for name in FACTOR_REGIONS:
+        if factor:
+            break
+        part = match.decided & regions[name]
+        factor = image_diagnosis(actual, expected, part, test.tolerance, scene, samples, RADIANCE_FLOOR,
+                                 f"the {FACTOR_WORDS[name]} ({int(part.sum())} of the {match.informative} "
+                                 f"pixels this assignment decides)")
+    return factor
+
+
+def where_wrong(regions: dict[str, np.ndarray], match: ImageMatch, actual: np.ndarray,
+                expected: np.ndarray) -> str:
+    """Where the wrong pixels are, region by region, and which way most of them err."""
+    counts = [c for c in region_counts(regions, match.decided, match.mismatch) if c.informative >= MIN_REGION_PIXELS]
+    parts = [f"{REGION_WORDS[c.name]} {c.share:.0%} of {c.informative}" for c in counts]
+    excess = luminance(actual)[match.mismatch] - luminance(expected)[match.mismatch]
+    sign = ""
+    if excess.size and (excess < 0).mean() >= MOST:
+        sign = "; most are darker than the solution's"
+    elif excess.size and (excess > 0).mean() >= MOST:
+        sign = "; most are brighter than the solution's"
+    return f"Wrong pixels by region: {', '.join(parts)}{sign}."
+
+
+def worst_pixels(actual: np.ndarray, expected: np.ndarray, match: ImageMatch) -> str:
+    """The wrong pixels that differ most (relative), said where no hint fits what was measured."""
+    error = np.where(match.mismatch, relative_error(actual, expected).max(axis=-1), -1.0)
+    worst = np.argsort(error, axis=None)[::-1][:MAX_SHOWN_CASES]
+    shown = [f"(x {x}, row {y}) expected {fmt(expected[y, x])}, got {fmt(actual[y, x])}"
+             for y, x in (np.unravel_index(i, error.shape) for i in worst) if error[y, x] >= 0.0]
+    return "The largest differences: " + "; ".join(shown) + "."
 
 
 def loop_budget_note(method: Method) -> str:
@@ -70,7 +124,7 @@ def loop_budget_note(method: Method) -> str:
 
 def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.ndarray) -> str:
     """A failing probe's message: how many cases are wrong (`wrong`, their indices), what
-    they have in common, the first of them, and the hint."""
+    they have in common, the worst of them, and the hint where its evidence is there."""
     expected = probe.expected
     unit = 1.0 if probe.scale is None else probe.scale[:, None]
     finite = np.isfinite(got).all(axis=1)
@@ -82,17 +136,36 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     factor = probe_diagnosis(got, expected, factor_tolerance(test), probe.scene, (probe.light_samples,), test.atol)
     if factor:
         lines.append(factor.message)
-    swapped = expected.shape[1] == 2 and swapped_roots(got[wrong], expected[wrong],
-                                                       1.0 if probe.scale is None else unit[wrong])
+    floor = test.atol if probe.scale is None else unit
+    shown = probe_evidence(got, expected, wrong, unit, floor)
+    swapped = "order" in shown
     if swapped:
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
-    for i in wrong[:MAX_SHOWN_CASES]:
+    errors = relative_errors(got[wrong], expected[wrong], floor if np.ndim(floor) == 0 else floor[wrong])
+    for i in wrong[np.argsort(-errors, kind="stable")][:MAX_SHOWN_CASES]:
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
     if probe.note:
         lines.append(probe.note)
-    if test.hint and not ((factor and factor.explained) or swapped):
-        lines.append("Hint: " + test.hint)
+    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped))
     return "\n".join(lines)
+
+
+# What a probe's wrong answers show, in the words of a message, where no hint fits them.
+PATTERN_WORDS = {"too_large": "mostly too large", "too_small": "mostly too small",
+                 "rounding": f"each within {ROUNDING:.1%} of its expected value (precision lost, not a formula)",
+                 "far_off": "some far off (a formula, not rounding)", "misses": "some hits answered as misses or "
+                 "misses as hits", "not_finite": "some NaN or Inf"}
+
+
+def hint_lines(test: TestSpec, shown: set[str], explained: bool) -> list[str]:
+    """The hint where every item of its evidence is among `shown` and no diagnosis explains
+    the failure; where it does not fit, what the answers show instead."""
+    if explained or not test.hint:
+        return []
+    if test.hint_evidence and all(any(name in shown for name in item.split("|")) for item in test.hint_evidence):
+        return ["Hint: " + test.hint]
+    pattern = [PATTERN_WORDS[name] for name in PATTERN_WORDS if name in shown]
+    return [f"The wrong answers are {', '.join(pattern)}."] if pattern else []
 
 
 def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray], errors: list[float],
@@ -105,18 +178,22 @@ def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarra
     gain = test.convergence_gain
     lines = [f"Mean deviation from the converged float64 integral: {summary}."]
     if errors[-1] > test.rtol:
+        branch = "inaccurate"
         lines.append(f"With {last} samples it should be within {test.rtol:.0%}.")
     elif errors[0] >= coarse_error and gain > default_gain:
+        branch = "slow_convergence"
         lines.append(f"From {first} to {last} samples the deviation should fall at least {gain:g}-fold "
                      f"(it fell {errors[0] / max(errors[-1], 1e-300):.1f}-fold): a rule whose nodes straddle "
                      f"a jump of the integrand converges more slowly than that.")
     else:
+        branch = "ignores_samples"
         lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
                      f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")
     factor = probe_diagnosis(answers[-1], expected, factor_tolerance(test), probe.scene,
                              probe.sample_ladder, test.atol)
     if factor:
         lines.insert(1, factor.message)
-    if test.hint and not (factor and factor.explained):
-        lines.append("Hint: " + test.hint)
+    last_wrong = np.flatnonzero(relative_errors(answers[-1], expected, test.atol) > test.rtol)
+    shown = {branch} | probe_evidence(answers[-1], expected, last_wrong, floor=test.atol)
+    lines += hint_lines(test, shown, bool(factor and factor.explained))
     return "\n".join(lines)

@@ -32,6 +32,9 @@ class TestSpec:
     points: float
     visibility: str = "visible"
     hint: str = ""                      # where to look, shown when the test fails
+    # what a failure must show for the hint to be shown: names of diagnosis.PROBE_EVIDENCE or
+    # SCENE_EVIDENCE, all required; an item "a|b" is shown by either (feedback.py)
+    hint_evidence: tuple[str, ...] = ()
     # probe tests: a probe of framework/grading/probes/, passing where
     # |actual - expected| <= atol + rtol |expected| in every component
     probe: str = ""
@@ -120,7 +123,7 @@ def _from_table(cls, table: dict, where: str, required: tuple[str, ...]):
         if key not in table:
             raise SpecError(f"{where}: missing {key!r}")
     values = dict(table)
-    for key in ("samples", "size"):
+    for key in ("samples", "size", "hint_evidence"):
         if key in values:
             values[key] = tuple(values[key])
     return cls(**values)
@@ -129,6 +132,9 @@ def _from_table(cls, table: dict, where: str, required: tuple[str, ...]):
 def _test(table: dict, where: str) -> TestSpec:
     from .probes import PROBES
     from ..scene import preset_names
+    evidence = table.get("hint_evidence", [])
+    if not (isinstance(evidence, list) and all(isinstance(item, str) for item in evidence)):
+        raise SpecError(f"{where} ({table.get('name', '?')}): hint_evidence must be a list of names")
     test = _from_table(TestSpec, table, where, ("name", "kind", "points"))
     where = f"{where} ({test.name})"
     if test.kind not in ("probe", "scene"):
@@ -140,6 +146,7 @@ def _test(table: dict, where: str) -> TestSpec:
     if not (isinstance(test.convergence_gain, (int, float)) and not isinstance(test.convergence_gain, bool)
             and test.convergence_gain >= 1):
         raise SpecError(f"{where}: convergence_gain must be a number >= 1")
+    _check_hint_evidence(test, where)
     if test.kind == "probe" and test.probe not in PROBES:
         raise SpecError(f"{where}: unknown probe {test.probe!r}")
     if test.kind == "scene":
@@ -151,6 +158,18 @@ def _test(table: dict, where: str) -> TestSpec:
         if not 0 <= test.zero_marks_fraction < test.full_marks_fraction <= 1:
             raise SpecError(f"{where}: need 0 <= zero_marks_fraction < full_marks_fraction <= 1")
     return test
+
+
+def _check_hint_evidence(test: TestSpec, where: str) -> None:
+    """A hint names its evidence, each item a name the test's kind can show."""
+    from .diagnosis import evidence_names
+    if test.hint and not test.hint_evidence:
+        raise SpecError(f"{where}: a hint needs hint_evidence, what a failure must show for it to be told")
+    known = evidence_names(test.kind)
+    for item in test.hint_evidence:
+        unknown = [name for name in str(item).split("|") if name not in known]
+        if unknown:
+            raise SpecError(f"{where}: hint_evidence {unknown[0]!r} is not one of {', '.join(known)}")
 
 
 def _leaderboard(table: dict, where: str) -> LeaderboardSpec:
