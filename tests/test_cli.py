@@ -173,7 +173,7 @@ def test_one_heat_scale_for_the_report_and_the_demo():
 def test_the_handout_states_the_probe_score_the_grader_gives():
     from framework.grading.probes import ProbeSet
     from framework.grading.spec import TestSpec
-    from framework.grading.worker import judge_probe
+    from framework.grading.kinds.probe import judge_probe
     from framework.layout import ASSIGNMENTS_DIR
     handout = " ".join((ASSIGNMENTS_DIR / "README.md").read_text().split())
     assert "in proportion" not in handout

@@ -90,7 +90,7 @@ def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(seed):
     """A function left returning a constant (0, -1 or 1 in every component: the stubs' values)
     is right in fewer than half of every probe's cases, where partial credit starts."""
     from framework.grading.spec import load_spec
-    from framework.grading.worker import judge_probe
+    from framework.grading.kinds.probe import judge_probe
     from framework.layout import ASSIGNMENTS, BONUS_ASSIGNMENTS
     earned = []
     for assignment in ASSIGNMENTS + BONUS_ASSIGNMENTS:

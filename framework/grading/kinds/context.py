@@ -1,0 +1,55 @@
+"""What a test kind runs with: one assignment of one submission, its programs and the data
+its tests compare with (built by the worker, read by every kind's run())."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from ...lut import table_texture
+from ...probe import Prober
+from ...renderer import Renderer
+from ..expected import ExpectedSource
+from ..probes import ProbeSet, table_factor
+from ..spec import AssignmentSpec, TestSpec
+
+
+@dataclass
+class GradingContext:
+    spec: AssignmentSpec
+    seed: int                   # the course seed the tests are drawn with (0 in a release)
+    ctx: moderngl.Context
+    student: Renderer           # the student's file over the reference (or their earlier files)
+    expected: object            # expected.LiveExpected or StoredExpected
+    source: ExpectedSource
+    prober: Prober
+    images: Path | None         # where a failing scene test's pictures go, if anywhere
+    # Whether a probe test of this assignment has failed so far (the worker runs the spec's
+    # tests in order): a scene test's loop-budget note needs probes that pass.
+    probes_failed: bool = False
+    _probes: dict[str, ProbeSet] = field(default_factory=dict)
+    _grown_tables: dict[tuple, moderngl.Texture] = field(default_factory=dict)
+
+    def probe_set(self, test: TestSpec) -> ProbeSet:
+        """The cases of a probe test under the course seed, drawn once."""
+        if test.probe not in self._probes:
+            self._probes[test.probe] = self.source.probe(test.probe, self.seed)
+        return self._probes[test.probe]
+
+    def grown_table(self, table: moderngl.Texture, field: tuple[float, ...]) -> moderngl.Texture:
+        """The optical-depth table with each texel's depth times table_factor(field, h, mu) at
+        its altitude h = i / (width - 1) and cosine mu = 2 j / (height - 1) - 1
+        (optical_depth_table.glsl); the table itself for an empty field."""
+        if not field:
+            return table
+        key = (table.glo, field)
+        if key not in self._grown_tables:
+            width, height = table.size
+            depths = np.frombuffer(table.read(), np.float32).reshape(height, width)
+            h = np.arange(width) / (width - 1)
+            mu = 2.0 * np.arange(height) / (height - 1) - 1.0
+            self._grown_tables[key] = table_texture(self.ctx, (width, height),
+                                                    depths * table_factor(field, h[None, :], mu[:, None]))
+        return self._grown_tables[key]

@@ -1,0 +1,65 @@
+"""Probe tests: the student's function evaluated on the probe's cases, compared case by case
+with the float64 reference's values (partial credit past half of them right)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ...probe import probe_source
+from ...programs import scene_defines
+from ...scene import Method
+from ...uniforms import scene_uniforms
+from ..feedback import probe_message
+from ..probes import ProbeSet
+from ..spec import TestSpec
+from .context import GradingContext
+from .result import TestResult, result
+
+
+def run_probe(context: GradingContext, probe: ProbeSet, body: str) -> np.ndarray:
+    """The answers of the student's program to the probe's cases (`body`: the probe's code,
+    with its sample counts filled in), float64, one row per case."""
+    # The assignment's own method (its spec's probe_method), so that its defines say nothing
+    # a scene test would not.
+    method = Method(context.spec.probe_method, light_samples=max(probe.light_samples, 1))
+    textures = None
+    if probe.needs_table:
+        table = context.expected.table(probe.table_scene or probe.scene, Method.table_size)
+        textures = {"u_optical_depth_table": context.grown_table(table, probe.table_field)}
+    uniforms = scene_uniforms(probe.scene, method, 1, 1)
+    if probe.scale_fit is not None:
+        uniforms["u_scale_fit"] = probe.scale_fit
+    got = context.prober.run(probe.includes, body, probe.inputs, uniforms, textures,
+                             scene_defines(probe.scene, method))
+    return got[:, :probe.expected.shape[1]].astype(np.float64)
+
+
+def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
+    """Every case within atol + rtol |expected| (in the probe's unit) for full marks; none
+    until half the cases are right, then in proportion."""
+    expected = probe.expected
+    unit = 1.0 if probe.scale is None else probe.scale[:, None]
+    finite = np.isfinite(got).all(axis=1)
+    error = np.abs(got - expected) / unit
+    close = (error <= test.atol + test.rtol * np.abs(expected) / unit).all(axis=1) & finite
+    wrong = np.flatnonzero(~close)
+    count = len(expected)
+    if len(wrong) == 0:
+        return result(test, 1.0, f"all {count} cases correct")
+    return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, probe_message(test, probe, got, wrong))
+
+
+class ProbeTest:
+    def __init__(self, test: TestSpec):
+        self.test = test
+
+    def run(self, context: GradingContext) -> TestResult:
+        probe = context.probe_set(self.test)
+        return judge_probe(self.test, probe, run_probe(context, probe, probe.body))
+
+    def program_files(self, context: GradingContext) -> list[Path]:
+        """The files the probe's program is assembled from."""
+        probe = context.probe_set(self.test)
+        source = probe_source(probe.includes, probe.body, len(probe.inputs))
+        return list(context.student.programs.loader.load_text(source, "probe").files)

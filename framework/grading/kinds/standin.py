@@ -1,0 +1,26 @@
+"""Stand-in scene tests: the scene tests of the assignments that come before any scattering
+code (camera, ray_sphere, terrain), drawn with the student's code for what they compute and a
+record of the reference for everything after it (grading/standins.py)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ...scene import Method, Scene
+from ..standins import STANDIN_FILES, STANDINS, render_standin
+from .context import GradingContext
+from .scene import SceneTest
+
+
+class StandinSceneTest(SceneTest):
+    def render(self, context: GradingContext, scene: Scene, method: Method, width: int,
+               height: int) -> np.ndarray:
+        assignment = context.spec.assignment
+        records = context.expected.records(assignment, self.test.name, scene, method, width, height)
+        return render_standin(context.student, assignment, records, scene, method, width, height)
+
+    def program_files(self, context: GradingContext) -> list[Path]:
+        assignment = context.spec.assignment
+        return list(context.student.programs.loader.load("standin.frag", {STANDINS[assignment]: 1},
+                                                         STANDIN_FILES[assignment]).files)
