@@ -10,7 +10,7 @@ from framework.grading.kinds import (ConvergenceTest, GradingContext, ProbeTest,
 from framework.grading.kinds import standin as standin_kind
 from framework.grading.probes import ProbeSet
 import framework.grading.spec as specs
-from framework.grading.spec import AssignmentSpec
+from framework.grading.spec import AssignmentSpec, SpecError, Standin, load_spec, load_specs
 
 EXPECTED = np.array([[1.0, 2.0], [3.0, 4.0], [-1.0, -1.0], [0.5, 0.25]])
 
@@ -145,13 +145,14 @@ def test_a_scene_the_assignment_does_not_decide_says_so():
 def test_a_standin_scene_draws_the_students_code_over_the_records(monkeypatch):
     """The stand-in kind compares the picture drawn on the reference's records, not a render."""
     test = scene_test()
-    spec = AssignmentSpec("camera", "Camera", "camera.glsl", 30.0, (test,))
+    on_record = Standin("STANDIN_CAMERA", (("GEOMETRY", "nothing.glsl"), ("SURFACE", "nothing.glsl")))
+    spec = AssignmentSpec("camera", "Camera", "camera.glsl", 30.0, (test,), standin=on_record)
     expected, stub, actual = scene_images(2)
     records = {"radiance": np.zeros(1)}
     drawn = []
 
-    def standin(renderer, assignment, given, scene, method, width, height):
-        drawn.append((assignment, given is records, width, height))
+    def standin(renderer, given_standin, given, scene, method, width, height):
+        drawn.append((given_standin.define, given is records, width, height))
         return actual
 
     monkeypatch.setattr(standin_kind, "render_standin", standin)
@@ -159,4 +160,31 @@ def test_a_standin_scene_draws_the_students_code_over_the_records(monkeypatch):
     ctx = context(spec, student=SimpleNamespace(render=None), expected=data)
     assert type(kind_of(test, ctx)) is StandinSceneTest
     graded = kind_of(test, ctx).run(ctx)
-    assert drawn == [("camera", True, 8, 8)] and graded.score == 5.1
+    assert drawn == [("STANDIN_CAMERA", True, 8, 8)] and graded.score == 5.1
+
+
+def test_the_specs_say_which_assignments_draw_on_a_record():
+    on_record = {name: spec.standin for name, spec in load_specs().items() if spec.standin}
+    assert {name: s.define for name, s in on_record.items()} == {
+        "camera": "STANDIN_CAMERA", "ray_sphere": "STANDIN_RAY_SPHERE", "terrain": "STANDIN_TERRAIN"}
+    assert dict(on_record["terrain"].files) == {"GEOMETRY": "geometry.glsl", "SURFACE": "terrain.glsl"}
+    assert [name for name, s in on_record.items() if s.marks_wrong_segments] == ["ray_sphere"]
+
+
+@pytest.mark.parametrize("table, message", [
+    ('define = "STANDIN_SKY"\nfiles = { GEOMETRY = "geometry.glsl", SURFACE = "nothing.glsl" }',
+     "camera.toml: standin: define must be one of STANDIN_CAMERA, STANDIN_RAY_SPHERE, STANDIN_TERRAIN, "
+     "got 'STANDIN_SKY'"),
+    ('define = "STANDIN_CAMERA"\nfiles = { GEOMETRY = "no_such.glsl", SURFACE = "nothing.glsl" }',
+     "camera.toml: standin: files must name a framework shader or an assignment's file for each of "
+     "GEOMETRY, SURFACE"),
+    ('define = "STANDIN_CAMERA"', "camera.toml: standin: missing 'files'"),
+])
+def test_a_malformed_standin_is_one_line_naming_the_spec(tmp_path, table, message):
+    text = (specs.SPEC_DIR / "camera.toml").read_text()
+    start = text.index("[standin]")
+    end = text.index("[[test]]")
+    (tmp_path / "camera.toml").write_text(text[:start] + "[standin]\n" + table + "\n\n" + text[end:])
+    with pytest.raises(SpecError) as refused:
+        load_spec("camera", tmp_path)
+    assert str(refused.value) == message

@@ -4,7 +4,8 @@ import pytest
 
 from framework import reference as float64
 from framework.gl_context import create_context
-from framework.grading.standins import STANDINS, render_record, render_standin
+from framework.grading.spec import load_spec, load_specs
+from framework.grading.standins import render_record, render_standin
 from framework.metrics import RADIANCE_FLOOR
 from framework.renderer import Renderer
 from framework.scene import Method, preset
@@ -17,13 +18,13 @@ def reference():
     ctx.release()
 
 
-@pytest.mark.parametrize("assignment", sorted(STANDINS))
+@pytest.mark.parametrize("assignment", sorted(n for n, s in load_specs().items() if s.standin))
 @pytest.mark.parametrize("name, size", [("from_space", (64, 48)), ("grazing", (64, 48)),
                                         ("top_of_atmosphere", (48, 64)), ("noon_horizon", (40, 30))])
 def test_the_stand_in_with_the_reference_is_the_reference_render(reference, assignment, name, size):
     scene, method = preset(name), Method("slow", 8, 8)
     records = render_record(reference, scene, method, *size)
-    through_record = render_standin(reference, assignment, records, scene, method, *size)
+    through_record = render_standin(reference, load_spec(assignment).standin, records, scene, method, *size)
     rendered = reference.render(scene, method, *size).hdr
     relative = np.abs(through_record - rendered) / np.maximum(np.abs(rendered), RADIANCE_FLOOR)
     # A ray tangent to a sphere (a camera exactly at the top looking level) enters the air or
@@ -50,5 +51,5 @@ def test_a_wrong_ray_sphere_is_marked_where_its_segment_differs(reference, tmp_p
     student = Renderer(reference.ctx, folder)
     scene, method = preset("from_space"), Method("slow", 8, 8)
     records = render_record(reference, scene, method, 64, 48)
-    image = render_standin(student, "ray_sphere", records, scene, method, 64, 48)
+    image = render_standin(student, load_spec("ray_sphere").standin, records, scene, method, 64, 48)
     assert (image < 0).all(axis=-1).sum() > 100

@@ -40,8 +40,8 @@ from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 from .reference_images import ReferenceImages
-from .spec import interface_views, load_specs
-from .standins import RECORDS, STANDINS, render_record, render_standin
+from .spec import Standin, interface_views, load_specs
+from .standins import RECORDS, render_record, render_standin
 
 EXPECTED_DIR = Path(__file__).resolve().parent / "expected"
 FORMAT = 1
@@ -134,13 +134,13 @@ class LiveExpected:
         return self._records[key]
 
     def images(self, assignment: str, test_name: str, scene: Scene, method: Method,
-               width: int, height: int) -> tuple[np.ndarray, np.ndarray, None]:
+               width: int, height: int, standin: Standin | None = None) -> tuple[np.ndarray, np.ndarray, None]:
         """(the solution's render, the stub's render, no baseline), HDR float32; see
-        image_compare.compare_images. The first three assignments draw on a record of the
-        reference instead of the later assignments (standins.py)."""
-        if assignment in STANDINS:
+        image_compare.compare_images. An assignment with a `standin` (the first three) draws on
+        a record of the reference instead of the later assignments (standins.py)."""
+        if standin is not None:
             records = self.records(assignment, test_name, scene, method, width, height)
-            return tuple(render_standin(renderer, assignment, records, scene, method, width, height)
+            return tuple(render_standin(renderer, standin, records, scene, method, width, height)
                          for renderer in (self.solution, self.stub)) + (None,)
         return (self.references.get(self.solution, scene, method, width, height),
                 self.references.get(self.stub, scene, method, width, height), None)
@@ -166,8 +166,9 @@ class StoredExpected:
         return self._tables[key]
 
     def images(self, assignment: str, test_name: str, scene: Scene, method: Method,
-               width: int, height: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(the solution's render, the stub's render, the untouched release's render)."""
+               width: int, height: int, standin: Standin | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(the solution's render, the stub's render, the untouched release's render), stored
+        as they were drawn (on a record where the assignment has a `standin`)."""
         entry = self.manifest["scenes"].get(assignment, {}).get(test_name)
         if entry is None:
             raise ExpectedDataError(f"no stored images for {assignment}: {test_name!r}: the spec and "
@@ -270,11 +271,11 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                 scene, method = test.preset_scene, test.render_method
                 width, height = test.size
                 arrays = {}
-                if assignment in STANDINS:
+                if spec.standin is not None:
                     records = live.records(assignment, test.name, scene, method, width, height)
                     arrays.update({f"record_{name}": records[name] for name in RECORDS})
                     expected, stub_image, baseline = (
-                        render_standin(renderer, assignment, records, scene, method, width, height)
+                        render_standin(renderer, spec.standin, records, scene, method, width, height)
                         for renderer in (solution, stub, untouched))
                 else:
                     expected, stub_image, baseline = (references.get(renderer, scene, method, width, height)

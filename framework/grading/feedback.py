@@ -34,11 +34,13 @@ FACTOR_REGIONS = ("sky", "ground")
 FACTOR_WORDS = {"sky": "sky, the air with no ground behind it", "ground": "ground, seen through the air"}
 
 
-def scene_message(test: TestSpec, assignment: str, scene: Scene, method: Method, actual: np.ndarray,
+def scene_message(test: TestSpec, marks_wrong_segments: bool, scene: Scene, method: Method, actual: np.ndarray,
                   expected: np.ndarray, match: ImageMatch, loop_budget: bool) -> str:
     """A scene test's message: the share of matching pixels and, where it falls short of full
-    marks, what the picture's differences show. `loop_budget`: llvmpipe's loop budget may be
-    the cause (the assignment's own file runs the nested sums and its probes passed)."""
+    marks, what the picture's differences show. `marks_wrong_segments`: the picture shows -1
+    where ray_sphere's view segment is not the solution's (its spec's [standin]); `loop_budget`:
+    llvmpipe's loop budget may be the cause (the assignment's own file runs the nested sums and
+    its probes passed)."""
     height, width = actual.shape[:2]
     lines = [f"{match.fraction:.1%} of the {match.informative} pixels this assignment decides are within "
              f"{test.tolerance:.0%} of the solution's (full marks from {test.full_marks_fraction:.0%}, "
@@ -57,7 +59,7 @@ def scene_message(test: TestSpec, assignment: str, scene: Scene, method: Method,
         lines.append(where_wrong(regions, match, actual, expected))
         if flipped:
             lines.append("Your image matches the solution's upside down: check the y axis.")
-        if assignment == "ray_sphere" and (actual < 0).any():
+        if marks_wrong_segments and (actual < 0).any():
             lines.append(f"{int((actual < 0).any(axis=-1).sum())} pixels show -1: there your ray_sphere "
                          f"finds another view segment (where the ray enters and leaves the air, or "
                          f"meets the ground) than the solution's.")

@@ -18,6 +18,7 @@ from ..methods import GRADED_METHODS
 from ..scene import METHODS, Method, Scene, preset
 
 SPEC_DIR = Path(__file__).parent / "specs"
+ASSIGNMENT_FILES = tuple(f"{name}.glsl" for name in ASSIGNMENTS)
 VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
 
 
@@ -86,6 +87,23 @@ class LeaderboardSpec:
 
 
 @dataclass(frozen=True)
+class Standin:
+    """How an assignment's scene tests draw on a record of the reference in place of the
+    later assignments (grading/standins.py): `define` says what framework/shaders/standin.frag
+    takes from the graded code, `files` which files it includes as GEOMETRY and SURFACE, and
+    `marks_wrong_segments` whether its picture shows -1 where the graded code finds another
+    view segment than the record's (a failing scene test's message counts those pixels)."""
+    define: str
+    files: tuple[tuple[str, str], ...]
+    marks_wrong_segments: bool = False
+
+
+# The includes of standin.frag a spec's [standin] names, and the defines it reads.
+STANDIN_INCLUDES = ("GEOMETRY", "SURFACE")
+STANDIN_DEFINES = ("STANDIN_CAMERA", "STANDIN_RAY_SPHERE", "STANDIN_TERRAIN")
+
+
+@dataclass(frozen=True)
 class AssignmentSpec:
     assignment: str
     title: str
@@ -103,6 +121,7 @@ class AssignmentSpec:
     # The method whose defines the probes' programs get (a name of framework/methods.py), so
     # that a probe's program says nothing about the method a scene test's would not.
     probe_method: str = "slow"
+    standin: Standin | None = None      # its scene tests draw on a record (None: rendered whole)
 
     @property
     def max_score(self) -> float:
@@ -190,6 +209,23 @@ def _leaderboard(table: dict, where: str) -> LeaderboardSpec:
     return board
 
 
+def _standin(table: dict, where: str) -> Standin:
+    if not isinstance(table, dict):
+        raise SpecError(f"{where} must be a table (define, files)")
+    standin = _from_table(Standin, table, where, ("define", "files"))
+    if standin.define not in STANDIN_DEFINES:
+        raise SpecError(f"{where}: define must be one of {', '.join(STANDIN_DEFINES)}, got {standin.define!r}")
+    files = standin.files
+    if not (isinstance(files, dict) and set(files) == set(STANDIN_INCLUDES)
+            and all(isinstance(f, str) and ((SHADER_DIR / f).is_file() or f in ASSIGNMENT_FILES)
+                    for f in files.values())):
+        raise SpecError(f"{where}: files must name a framework shader or an assignment's file for each of "
+                        f"{', '.join(STANDIN_INCLUDES)}")
+    if not isinstance(standin.marks_wrong_segments, bool):
+        raise SpecError(f"{where}: marks_wrong_segments must be true or false")
+    return dataclasses.replace(standin, files=tuple(sorted(files.items())))
+
+
 def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
     path = spec_dir / f"{assignment}.toml"
     try:
@@ -212,10 +248,12 @@ def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
     probe_method = data.get("probe_method", "slow")
     if probe_method not in METHODS:
         raise SpecError(f"{path.name}: probe_method must be one of {', '.join(METHODS)}, got {probe_method!r}")
+    standin = data.get("standin")
     return AssignmentSpec(assignment, data.get("title", assignment), data.get("file", f"{assignment}.glsl"),
                           float(data.get("time_limit", 30.0)), tests, board,
                           None if exports is None else tuple(exports),
-                          tuple((name, tuple(names)) for name, names in hides.items()), probe_method)
+                          tuple((name, tuple(names)) for name, names in hides.items()), probe_method,
+                          None if standin is None else _standin(standin, f"{path.name}: standin"))
 
 
 def load_specs(spec_dir: Path = SPEC_DIR) -> dict[str, AssignmentSpec]:

@@ -26,14 +26,12 @@ from ..programs import scene_defines
 from ..renderer import Renderer
 from ..scene import Method, Scene
 from ..uniforms import scene_uniforms, set_uniforms
+from .spec import Standin
 
-# Which assignments' scene tests run on a record, and the define that says what is looked up.
-STANDINS = {"camera": "STANDIN_CAMERA", "ray_sphere": "STANDIN_RAY_SPHERE", "terrain": "STANDIN_TERRAIN"}
-# The files each one's program includes besides the camera (the loader includes whatever a
-# file names, so the choice is made here, not by #ifdef).
-STANDIN_FILES = {"camera": {"GEOMETRY": "nothing.glsl", "SURFACE": "nothing.glsl"},
-                 "ray_sphere": {"GEOMETRY": "geometry.glsl", "SURFACE": "nothing.glsl"},
-                 "terrain": {"GEOMETRY": "geometry.glsl", "SURFACE": "terrain.glsl"}}
+# Which assignments' scene tests run on a record, the define that says what is looked up and
+# the files each one's program includes besides the camera, are in their specs' [standin]
+# (spec.Standin; the loader includes whatever a file names, so the choice is made there, not
+# by #ifdef).
 RECORDS = ("radiance", "segment", "in_scattered", "view_transmittance", "sunlight")
 # Largest difference between a view segment's ends found by a graded ray_sphere and the
 # recorded ones, in units of the atmosphere's radius: far above float32 rounding along a
@@ -94,14 +92,15 @@ def render_record(reference: Renderer, scene: Scene, method: Method, width: int,
     return records
 
 
-def render_standin(renderer: Renderer, assignment: str, records: dict[str, np.ndarray], scene: Scene,
+def render_standin(renderer: Renderer, standin: Standin, records: dict[str, np.ndarray], scene: Scene,
                    method: Method, width: int, height: int) -> np.ndarray:
-    """The test image drawn with `renderer`'s files for `assignment` (and the earlier ones)
-    and the records for everything after: (H, W, 3) float32 HDR, row 0 at the top."""
+    """The test image drawn with `renderer`'s files for the assignment of `standin` (its
+    spec's, and the earlier ones) and the records for everything after: (H, W, 3) float32
+    HDR, row 0 at the top."""
     ctx = renderer.ctx
     make_current(ctx)
     view = record_view(scene, width, height)
-    program = renderer.programs.get("standin.frag", {STANDINS[assignment]: 1}, STANDIN_FILES[assignment])
+    program = renderer.programs.get("standin.frag", {standin.define: 1}, dict(standin.files))
     set_uniforms(program, scene_uniforms(scene, method, width, height))
     right, up, forward = view.basis
     set_uniforms(program, {"u_viewport_origin": (0.0, 0.0), "u_record_right": right, "u_record_up": up,

@@ -9,7 +9,6 @@ program_files(context) (the files its program is assembled from):
 from __future__ import annotations
 
 from ..spec import TestSpec
-from ..standins import STANDINS
 from .context import GradingContext
 from .convergence import ConvergenceTest
 from .probe import ProbeTest
@@ -23,7 +22,7 @@ __all__ = ["ConvergenceTest", "GradingContext", "ProbeTest", "SceneTest", "Stand
 
 def kind_of(test: TestSpec, context: GradingContext):
     """The kind that runs `test`: a probe whose cases come with a sample ladder is a
-    convergence test; a scene test of an assignment that draws on a record, a stand-in one."""
+    convergence test; a scene test of an assignment whose spec has a [standin], a stand-in one."""
     if test.kind == "probe":
         return ConvergenceTest(test) if context.probe_set(test).sample_ladder else ProbeTest(test)
-    return StandinSceneTest(test) if context.spec.assignment in STANDINS else SceneTest(test)
+    return StandinSceneTest(test) if context.spec.standin is not None else SceneTest(test)

@@ -31,7 +31,7 @@ class SceneTest:
         scene, method = scene_of_test(test, context.seed), test.render_method
         width, height = test.size
         expected, stub, baseline = context.expected.images(spec.assignment, test.name, scene, method,
-                                                           width, height)
+                                                           width, height, spec.standin)
         actual = self.render(context, scene, method, width, height)
         match = compare_images(actual, expected, stub, test.tolerance, baseline, geometry_edges(scene, width, height))
         if match.informative == 0:
@@ -42,7 +42,8 @@ class SceneTest:
         if match.fraction < test.full_marks_fraction and context.images is not None:
             images = save_comparison(context.images, f"{spec.assignment}__{slug(test.name)}",
                                      actual, expected, scene.exposure)
-        message = scene_message(test, spec.assignment, scene, method, actual, expected, match,
+        marks = spec.standin is not None and spec.standin.marks_wrong_segments
+        message = scene_message(test, marks, scene, method, actual, expected, match,
                                 loop_budget_may_be_the_cause(context, method))
         return result(test, score, message, images)
 

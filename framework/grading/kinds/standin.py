@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ...scene import Method, Scene
-from ..standins import STANDIN_FILES, STANDINS, render_standin
+from ..standins import render_standin
 from .context import GradingContext
 from .scene import SceneTest
 
@@ -16,11 +16,11 @@ from .scene import SceneTest
 class StandinSceneTest(SceneTest):
     def render(self, context: GradingContext, scene: Scene, method: Method, width: int,
                height: int) -> np.ndarray:
-        assignment = context.spec.assignment
-        records = context.expected.records(assignment, self.test.name, scene, method, width, height)
-        return render_standin(context.student, assignment, records, scene, method, width, height)
+        spec = context.spec
+        records = context.expected.records(spec.assignment, self.test.name, scene, method, width, height)
+        return render_standin(context.student, spec.standin, records, scene, method, width, height)
 
     def program_files(self, context: GradingContext) -> list[Path]:
-        assignment = context.spec.assignment
-        return list(context.student.programs.loader.load("standin.frag", {STANDINS[assignment]: 1},
-                                                         STANDIN_FILES[assignment]).files)
+        standin = context.spec.standin
+        return list(context.student.programs.loader.load("standin.frag", {standin.define: 1},
+                                                         dict(standin.files)).files)
