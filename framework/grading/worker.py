@@ -6,8 +6,11 @@ which has no solutions/, the folder gets the student's own files for the other a
 (the stub where one is missing) and the tests compare with the release's stored expected data
 (expected.py); a test that fails then says which of those other files it ran. Results are
 written as JSON ({"tests": [...], "measurement": ...}); nothing a student sees is a traceback.
+Each test is run by its kind (grading/kinds/); this module orders them, turns a compile error
+into that test's message and records the student's other files a test ran.
 
     python -m framework.grading.worker ASSIGNMENT SUBMISSION_DIR RESULT.json [--images DIR] [--leaderboard]
+        [--course JSON]      (the runner's course, grading/course.py; else this environment's)
 """
 from __future__ import annotations
 
