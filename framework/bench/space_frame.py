@@ -13,10 +13,12 @@ The variants:
 - entry decides the ground: whether the ray meets the ground is read from the discriminant
   the table's mu coordinate computes at the entry point, instead of a second ray-sphere test
   there (the camera's own test has already found the ground);
-- constants as uniforms: the values the coordinates and the coefficients compute from the
-  uniforms alone (the horizon length, the mu_s scale, K_R) set once per frame from Python;
-  llvmpipe computes them again for every pixel;
-- both.
+- table constants as uniforms: the values the table's coordinates compute from the uniforms
+  alone (the horizon length, the mu_s scale) set once per frame from Python; llvmpipe
+  computes them again for every pixel;
+- K_R as a uniform: the Rayleigh coefficients Kr / lambda^4 likewise (atmosphere.glsl, which
+  every method shares);
+- the first two together, and all three.
 
 Prints a Markdown table; the figures go into framework/bench/results/profile.md by hand.
 """
@@ -50,11 +52,13 @@ ENTRY_GROUND = (
         && (r * mu_entry) * (r * mu_entry) - (r - u_planet_radius) * (r + u_planet_radius) >= 0.0;
     float to_end = 0.0;
     vec4 whole = top_table(""")
-CONSTANTS = {
+TABLE_CONSTANTS = {
     "float horizon_length() {\n": "uniform float u_space_horizon_length;\nfloat horizon_length() {\n"
                                   "    return u_space_horizon_length;\n",
     "float mu_s_scale() {\n": "uniform float u_space_mu_s_scale;\nfloat mu_s_scale() {\n"
                               "    return u_space_mu_s_scale;\n",
+}
+COEFFICIENTS = {
     "vec3 rayleigh_coefficient() {\n": "uniform vec3 u_space_rayleigh;\nvec3 rayleigh_coefficient() {\n"
                                        "    return u_space_rayleigh;\n",
 }
@@ -84,7 +88,10 @@ def replaced(text: str, changes: dict[str, str] | tuple[str, str]) -> str:
 def variant_sources(text: str) -> dict[str, str]:
     entry = replaced(text, ENTRY_GROUND)
     return {"current": text, "entry decides the ground": entry,
-            "constants as uniforms": replaced(text, CONSTANTS), "both": replaced(entry, CONSTANTS)}
+            "table constants as uniforms": replaced(text, TABLE_CONSTANTS),
+            "K_R as a uniform": replaced(text, COEFFICIENTS),
+            "entry and table constants": replaced(entry, TABLE_CONSTANTS),
+            "all three": replaced(replaced(entry, TABLE_CONSTANTS), COEFFICIENTS)}
 
 
 def variants_for(profiler: Profiler, scene: Scene) -> dict[str, Variant]:
