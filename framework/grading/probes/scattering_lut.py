@@ -31,7 +31,10 @@ LUT = ["scattering_lut.glsl"]
 OTHER_TABLE_GROWTH = 0.5       # the field's rise from the ground to the top
 OTHER_TABLE_TILT = 1.0         # ... and from mu = 1 (straight up) to mu = -1
 OTHER_TABLE_WAVES = 0.12       # the amplitude of each of its two undulations: its slope stays
-                               # below the depth's own fall, so a difference of lookups stays > 0
+                               # below the depth's own fall but along grazing rays low in the air,
+                               # where the lookups rise by up to 0.8% between points 1/40 of the
+                               # path apart (100 seeds' phases); a difference of lookups that comes
+                               # out < 0 is clamped at 0 in the expected values as in the solution
 OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6), "
                     "multiplied by a smooth field over altitude and angle that no atmosphere has: the answer "
                     "must follow the table, as a lookup-table method does.")
