@@ -25,8 +25,7 @@ MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text(
 # Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
 # its own formula (its cases are its evidence), or a picture that every mistake fills.
 NOT_YET_WITHHELD = {
-    "camera": {"camera_ray: centre, corners and edges", "camera_ray: random cameras", "scene: from_space (silhouette)",
-               "scene: into_the_sun, portrait image"},
+    "camera": {"camera_ray: centre, corners and edges", "camera_ray: random cameras"},
     "ray_sphere": {"scene: far_away (100 planet radii)", "scene: from_space",
                    "scene: grazing (camera exactly at sea level)", "scene: top_of_atmosphere"},
     "scattering_closed_form": {"scale: O'Neil's polynomial"},
