@@ -434,17 +434,13 @@ def with_and_without_detail(window, scene: Scene, size) -> tuple[np.ndarray, np.
 
 def looking_down(name: str, notches_above_sea_level: int | None = None) -> Scene:
     """A preset as the window opens it, after L (straight down); with `notches_above_sea_level`,
-    the wheel first takes it to sea level and then that many notches up."""
-    from framework.demo import rig as rigs
-    scene = preset(name)
-    radius = scene.planet.radius
-    rig = rigs.rig_from_camera(scene.camera, radius)
-    rig = rigs.look(rig, 0.0, -rigs.MAX_PITCH - rig.pitch)
+    the wheel first takes it to sea level and then that many notches up (the window's commands)."""
+    from framework.demo import controls
+    from framework.scene import Method
+    state = controls.look_at_planet(controls.initial_state(name, Method(*DETAIL_METHOD), True))
     if notches_above_sea_level is not None:
-        rig = rigs.climb(rigs.climb(rig, -1000, scene.thickness, radius), notches_above_sea_level,
-                         scene.thickness, radius)
-    position, forward, up = rigs.camera_vectors(rig, radius)
-    return scene.with_camera(position=position, forward=forward, up=up)
+        state = controls.climb(controls.climb(state, -1000), notches_above_sea_level)
+    return state.current_scene()
 
 
 @pytest.mark.parametrize("notches", [None, 1], ids=["noon_horizon_0.002_up", "one_notch_above_sea_level"])

@@ -226,10 +226,10 @@ def test_the_bonus_walk_grades_each_bonus_beside_each_earlier_file_its_tests_run
     broken = runs_of(bonus_walk, "solution", "broken")
     assert set(broken) == {(name, other) for name in BONUS_ASSIGNMENTS for other in ASSIGNMENTS[:ASSIGNMENTS.index(name)]}
     run = {key for key, e in broken.items() if any(t["status"] != "passed" for t in e["tests"])}
-    scenes = {"camera", "terrain"}
-    assert run == ({("shadow_split", o) for o in {"ray_sphere", "scattering_slow", "camera"}}
-                   | {("closed_form_all", o) for o in {"ray_sphere", "scattering_slow", "shadow_split"} | scenes}
-                   | {("skyview", o) for o in {"ray_sphere", "scattering_slow", "scattering_lut"} | scenes})
+    scenes = ("camera", "terrain")
+    assert run == ({("shadow_split", o) for o in ("ray_sphere", "scattering_slow", "camera")}
+                   | {("closed_form_all", o) for o in ("ray_sphere", "scattering_slow", "shadow_split", *scenes)}
+                   | {("skyview", o) for o in ("ray_sphere", "scattering_slow", "scattering_lut", *scenes)})
     assert set(runs_of(bonus_walk, "stub", "stub")) == run == set(runs_of(bonus_walk, "solution", "stub"))
     assert set(runs_of(bonus_walk, "stub", None)) == set(runs_of(bonus_walk, "solution", None)) == {
         (name, None) for name in BONUS_ASSIGNMENTS}
