@@ -207,7 +207,6 @@ def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, uni
 
 
 # -- the evidence of a failing picture -----------------------------------------------------------
-# A region shows where REGION_SHARE of its pixels are wrong or it holds REGION_HOLDS of them.
 SCENE_EVIDENCE = {
     "decided": "some pixel the assignment decides is wrong (the scene itself is the evidence)",
     "sky": "the air seen against space or the sky (rays that meet the air, not the ground)",
@@ -220,7 +219,6 @@ SCENE_EVIDENCE = {
     "darker": "most wrong pixels (of the hint's regions) are darker than the solution's",
     "brighter": "most wrong pixels (of the hint's regions) are brighter than the solution's",
 }
-REGIONS = ("sky", "ground", "space", "horizon", "sun", "shadow", "night")
 SUN_NEIGHBOURHOOD_DEG = 10.0
 # A region shows its evidence where at least REGION_SHARE of its informative pixels are wrong,
 # or where it holds at least REGION_HOLDS of all the wrong pixels (a few wrong pixels, all of
@@ -231,7 +229,8 @@ MIN_REGION_PIXELS = 4
 
 
 def picture_regions(scene: Scene, width: int, height: int) -> dict[str, np.ndarray]:
-    """The picture's regions (REGIONS), (H, W) masks from the scene's geometry in float64."""
+    """The picture's regions (the SCENE_EVIDENCE names sky to night), (H, W) masks from the
+    scene's geometry in float64."""
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     dirs = reference.camera_rays(scene.camera, width, height)
     sun = np.asarray(scene.sun.direction, dtype=np.float64)
@@ -255,7 +254,18 @@ def picture_regions(scene: Scene, width: int, height: int) -> dict[str, np.ndarr
 
 
 def luminance(image: np.ndarray) -> np.ndarray:
+    """Rec. 709 luminance of an (H, W, 3) radiance image, NaN and Inf read as 0."""
     return np.where(np.isfinite(image), image, 0.0) @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def brightness_sign(actual: np.ndarray, expected: np.ndarray, where: np.ndarray) -> str | None:
+    """"darker" or "brighter" where MOST of the pixels in `where` err that way, else None."""
+    excess = luminance(actual)[where] - luminance(expected)[where]
+    if excess.size and (excess < 0).mean() >= MOST:
+        return "darker"
+    if excess.size and (excess > 0).mean() >= MOST:
+        return "brighter"
+    return None
 
 
 @dataclass(frozen=True)
@@ -285,20 +295,17 @@ def region_counts(regions: dict[str, np.ndarray], informative: np.ndarray,
 def scene_evidence(required: tuple[str, ...], regions: dict[str, np.ndarray], informative: np.ndarray,
                    mismatch: np.ndarray, actual: np.ndarray, expected: np.ndarray) -> bool:
     """Whether a failing picture shows every item of `required` (SCENE_EVIDENCE names; an item
-    "a|b" is shown by either): the regions where REGION_SHARE of the pixels are wrong, the sign
-    over the wrong pixels of the regions required (of all wrong pixels where none is)."""
+    "a|b" is shown by either): a region where RegionCount.shows, a sign where MOST of the
+    wrong pixels of the regions required (of the whole picture where none is) err that way."""
     counts = {c.name: c for c in region_counts(regions, informative, mismatch)}
     named = [name for item in required for name in item.split("|") if name in regions]
-    where = mismatch.copy()
-    if named:
-        where &= np.logical_or.reduce([regions[name] for name in named])
-    excess = luminance(actual)[where] - luminance(expected)[where]
-    signs = {"darker": bool(excess.size and (excess < 0).mean() >= MOST),
-             "brighter": bool(excess.size and (excess > 0).mean() >= MOST),
-             "decided": bool(mismatch.any())}
+    where = mismatch & np.logical_or.reduce([regions[name] for name in named]) if named else mismatch
+    sign = brightness_sign(actual, expected, where)
 
     def shown(name):
-        return counts[name].shows if name in counts else signs[name]
+        if name in counts:
+            return counts[name].shows
+        return bool(mismatch.any()) if name == "decided" else name == sign
     return all(any(shown(name) for name in item.split("|")) for item in required)
 
 

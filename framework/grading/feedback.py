@@ -11,7 +11,7 @@ import numpy as np
 from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
-from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, image_diagnosis, luminance, picture_regions,
+from .diagnosis import (MIN_REGION_PIXELS, ROUNDING, Diagnosis, brightness_sign, image_diagnosis, picture_regions,
                         probe_diagnosis, probe_evidence, region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
@@ -25,7 +25,7 @@ def factor_tolerance(test: TestSpec) -> float:
     return max(2 * test.rtol, 0.02)
 
 
-# The regions of a picture in the words of a message (diagnosis.REGIONS).
+# The regions of a picture in the words of a message (diagnosis.picture_regions).
 REGION_WORDS = {"sky": "sky", "ground": "ground", "space": "space", "horizon": "near the horizon or limb",
                 "sun": "near the sun", "shadow": "through the planet's shadow", "night": "night-side ground"}
 # The parts of a picture a constant factor is looked for in, when the whole is not uniformly
@@ -97,13 +97,9 @@ def where_wrong(regions: dict[str, np.ndarray], match: ImageMatch, actual: np.nd
     """Where the wrong pixels are, region by region, and which way most of them err."""
     counts = [c for c in region_counts(regions, match.decided, match.mismatch) if c.informative >= MIN_REGION_PIXELS]
     parts = [f"{REGION_WORDS[c.name]} {c.share:.0%} of {c.informative}" for c in counts]
-    excess = luminance(actual)[match.mismatch] - luminance(expected)[match.mismatch]
-    sign = ""
-    if excess.size and (excess < 0).mean() >= MOST:
-        sign = "; most are darker than the solution's"
-    elif excess.size and (excess > 0).mean() >= MOST:
-        sign = "; most are brighter than the solution's"
-    return f"Wrong pixels by region: {', '.join(parts)}{sign}."
+    sign = brightness_sign(actual, expected, match.mismatch)
+    said = f"; most are {sign} than the solution's" if sign else ""
+    return f"Wrong pixels by region: {', '.join(parts)}{said}."
 
 
 def worst_pixels(actual: np.ndarray, expected: np.ndarray, match: ImageMatch) -> str:
