@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import moderngl
 
 from .gl_context import make_current
-from .renderer import Renderer, air_scissor, drawing_within
+from .renderer import AirRegion, Renderer, air_region, draw_shaded, drawing_within
 from .scene import Method, Scene
 from .uniforms import scene_uniforms, set_uniforms
 
@@ -84,9 +84,9 @@ class FrameTimer:
             self._framebuffers[(width, height)] = self.ctx.framebuffer(color_attachments=[color])
         return self._framebuffers[(width, height)]
 
-    def _bind(self, job: Job) -> tuple[moderngl.VertexArray, tuple[int, int, int, int] | None]:
-        """The state Renderer.draw sets up for the job, the vertex array to draw and the box it
-        shades (renderer.air_scissor)."""
+    def _bind(self, job: Job) -> tuple[moderngl.VertexArray, AirRegion | None]:
+        """The state Renderer.draw sets up for the job, the vertex array to draw and the region
+        it shades (renderer.air_region)."""
         make_current(self.ctx)
         framebuffer = self.framebuffer(job.width, job.height)
         program = job.renderer.programs.scene_program(job.scene, job.method, job.width / job.height)
@@ -95,7 +95,7 @@ class FrameTimer:
         framebuffer.use()
         if program.glo not in self._vaos:
             self._vaos[program.glo] = self.ctx.vertex_array(program, [])
-        return self._vaos[program.glo], air_scissor(job.scene, framebuffer)
+        return self._vaos[program.glo], air_region(job.scene, framebuffer)
 
     def steps(self, jobs: int) -> int:
         """Progress steps time_jobs takes for this many jobs."""
@@ -111,15 +111,16 @@ class FrameTimer:
         walls = [[] for _ in jobs]
         for round_ in range(self.frames):
             for i, job in enumerate(jobs):
-                vao, box = self._bind(job)
+                vao, region = self._bind(job)
                 self.ctx.finish()
                 started = time.perf_counter()
                 with self._query:
                     # A method's per-frame pass (the sky-view table) belongs to its frame.
                     if repeat_frame_passes(job.renderer, job.method):
                         self.framebuffer(job.width, job.height).use()
-                    with drawing_within(self.framebuffer(job.width, job.height), box):
-                        vao.render(moderngl.TRIANGLES, vertices=3)
+                    framebuffer = self.framebuffer(job.width, job.height)
+                    with drawing_within(framebuffer, region):
+                        draw_shaded(vao, framebuffer, region)
                 self.ctx.finish()
                 walls[i].append((time.perf_counter() - started) * 1e3)
                 elapsed = self._query.elapsed

@@ -114,11 +114,11 @@ class Renderer:
         set_uniforms(program, scene_uniforms(scene, method, width, height))
         set_uniforms(program, {"u_viewport_origin": (float(x), float(y))})
         self.bind_table(program, scene, method)
-        box = air_scissor(scene, framebuffer)
+        region = air_region(scene, framebuffer)
         framebuffer.use()
         vao = self.ctx.vertex_array(program, [])
-        with self._query, drawing_within(framebuffer, box):
-            vao.render(moderngl.TRIANGLES, vertices=3)
+        with self._query, drawing_within(framebuffer, region):
+            draw_shaded(vao, framebuffer, region)
         vao.release()
         elapsed = self._query.elapsed
         if elapsed >= 2 ** 31:
@@ -151,15 +151,16 @@ class Renderer:
         return Frame(read_radiance(framebuffer, width, height), gpu_ms)
 
 
-def atmosphere_rectangle(scene: Scene, width: int, height: int) -> tuple[int, int, int, int] | None:
-    """For a camera at or above the top of the atmosphere: the rectangle (x, y, w, h, pixels
-    from the bottom-left) holding every pixel whose primary ray (reference.primary_ray, as the
-    GLSL camera makes it) can meet the atmosphere; None where any pixel may (a camera in the
-    air). The atmosphere's silhouette is a cone of half-angle asin(Ro / |eye|) around the
-    direction to the planet's centre; its picture is convex, so the bounds of points around it,
-    with a margin, hold it. Where the cone reaches behind the camera's plane (a camera close to
-    the top, or at it), the rays that meet the air all point below the local horizontal, and
-    the rectangle bounds those (below_the_horizontal)."""
+def atmosphere_outline(scene: Scene, width: int, height: int) -> np.ndarray | None:
+    """For a camera at or above the top of the atmosphere: a convex polygon ((n, 2) pixel
+    coordinates from the viewport's bottom-left corner, counter-clockwise) holding every pixel
+    whose primary ray (reference.primary_ray, as the GLSL camera makes it) can meet the
+    atmosphere; None where any pixel may (a camera in the air). The atmosphere's silhouette is
+    a cone of half-angle asin(Ro / |eye|) around the direction to the planet's centre, whose
+    picture is convex: the polygon through SILHOUETTE_POINTS points around it, each edge moved
+    out by RECTANGLE_PIXEL_MARGIN, holds it. Where the cone reaches behind the camera's plane
+    (a camera close to the top, or at it), the rays that meet the air all point below the
+    local horizontal, and the polygon holds those (below_the_horizontal)."""
     eye = np.asarray(scene.camera.position, dtype=np.float64)
     distance = float(np.linalg.norm(eye))
     if distance < scene.atmosphere.radius:
@@ -187,28 +188,46 @@ def atmosphere_rectangle(scene: Scene, width: int, height: int) -> tuple[int, in
     py = ((rim @ true_up) / depth / tan_half + 1.0) * height / 2.0
     # The polygon through the points lies inside the convex picture; its edges' sag is below
     # a pixel at these counts, and the margin covers it.
-    return _pixel_box(px, py, width, height)
+    return _grown(np.c_[px, py], RECTANGLE_PIXEL_MARGIN)
 
 
-def _pixel_box(px: np.ndarray, py: np.ndarray, width: int, height: int) -> tuple[int, int, int, int]:
-    """The pixels' (x, y, w, h) bounding the points (pixel units), RECTANGLE_PIXEL_MARGIN wider
-    on every side, inside the image."""
-    x0 = int(np.clip(np.floor(px.min()) - RECTANGLE_PIXEL_MARGIN, 0, width))
-    x1 = int(np.clip(np.ceil(px.max()) + RECTANGLE_PIXEL_MARGIN, 0, width))
-    y0 = int(np.clip(np.floor(py.min()) - RECTANGLE_PIXEL_MARGIN, 0, height))
-    y1 = int(np.clip(np.ceil(py.max()) + RECTANGLE_PIXEL_MARGIN, 0, height))
+def _grown(polygon: np.ndarray, margin: float) -> np.ndarray:
+    """The convex polygon with every edge moved out by `margin` (its vertices where the moved
+    edges meet), counter-clockwise whichever way it came."""
+    points = np.asarray(polygon, dtype=np.float64)
+    if len(points) < 3:
+        return points
+    area = np.sum(points[:, 0] * np.roll(points[:, 1], -1) - np.roll(points[:, 0], -1) * points[:, 1])
+    if area < 0.0:
+        points = points[::-1]
+    edges = np.roll(points, -1, axis=0) - points
+    lengths = np.linalg.norm(edges, axis=1)
+    points, edges, lengths = points[lengths > 0], edges[lengths > 0], lengths[lengths > 0]
+    normals = np.c_[edges[:, 1], -edges[:, 0]] / lengths[:, None]     # outward, counter-clockwise
+    before = np.roll(normals, 1, axis=0)                                # the edge ending at each vertex
+    bisector = normals + before
+    scale = margin / np.maximum(np.sum(bisector * normals, axis=1), 1e-6)
+    return points + bisector * scale[:, None]
+
+
+def _pixel_box(points: np.ndarray, width: int, height: int) -> tuple[int, int, int, int]:
+    """The pixels' (x, y, w, h) bounding the points (pixel units), inside the image."""
+    x0 = int(np.clip(np.floor(points[:, 0].min()), 0, width))
+    x1 = int(np.clip(np.ceil(points[:, 0].max()), 0, width))
+    y0 = int(np.clip(np.floor(points[:, 1].min()), 0, height))
+    y1 = int(np.clip(np.ceil(points[:, 1].max()), 0, height))
     return x0, y0, x1 - x0, y1 - y0
 
 
 def below_the_horizontal(up: np.ndarray, forward: np.ndarray, right: np.ndarray, true_up: np.ndarray,
-                         tan_half: float, aspect: float, width: int, height: int) -> tuple[int, int, int, int]:
-    """The rectangle holding every pixel whose ray points less than HORIZON_MARGIN radians above
+                         tan_half: float, aspect: float, width: int, height: int) -> np.ndarray:
+    """The polygon holding every pixel whose ray points less than HORIZON_MARGIN radians above
     the horizontal plane of a camera whose vertical is `up` (a ray from on or above the top that
     points higher never enters the air). A ray is w = forward + x aspect tan_half right +
     y tan_half true_up over the image's x, y in [-1, 1], and dir . up < sin(margin) wherever
     w . up < sin(margin) |w|; |w| is at most its value at the corners, so the half-plane
-    w . up < sin(margin) max|w|, linear in (x, y), holds those rays: the image's square is
-    clipped by it, and the polygon left bounded. An empty one gives a rectangle of no pixels."""
+    w . up < sin(margin) max|w|, linear in (x, y), holds those rays: the image's square
+    clipped by it, grown by RECTANGLE_PIXEL_MARGIN pixels. Empty: no pixel (no vertex)."""
     a, b = aspect * tan_half, tan_half
     along = (float(forward @ up), a * float(right @ up), b * float(true_up @ up))
     limit = math.sin(HORIZON_MARGIN) * math.sqrt(1.0 + a * a + b * b)
@@ -225,10 +244,20 @@ def below_the_horizontal(up: np.ndarray, forward: np.ndarray, right: np.ndarray,
         if (fp < 0.0 < fq) or (fq < 0.0 < fp):
             s = fp / (fp - fq)
             kept.append((p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])))
-    if not kept:
-        return 0, 0, 0, 0
+    if len(kept) < 3:
+        return np.zeros((0, 2))
     ndc = np.asarray(kept)
-    return _pixel_box((ndc[:, 0] + 1.0) * width / 2.0, (ndc[:, 1] + 1.0) * height / 2.0, width, height)
+    pixels = np.c_[(ndc[:, 0] + 1.0) * width / 2.0, (ndc[:, 1] + 1.0) * height / 2.0]
+    return _grown(pixels, RECTANGLE_PIXEL_MARGIN)
+
+
+def atmosphere_rectangle(scene: Scene, width: int, height: int) -> tuple[int, int, int, int] | None:
+    """The pixels (x, y, w, h from the bottom-left) bounding atmosphere_outline; None where it
+    is None, of no size where the outline is empty."""
+    outline = atmosphere_outline(scene, width, height)
+    if outline is None:
+        return None
+    return _pixel_box(outline, width, height) if len(outline) else (0, 0, 0, 0)
 
 
 def _intersection(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
@@ -238,35 +267,95 @@ def _intersection(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) ->
     return x0, y0, max(x1 - x0, 0), max(y1 - y0, 0)
 
 
-def air_scissor(scene: Scene, framebuffer: moderngl.Framebuffer) -> tuple[int, int, int, int] | None:
-    """The box a frame of `scene` shades in `framebuffer`: the rectangle holding the air's
-    picture (atmosphere_rectangle) in the framebuffer's viewport, within the scissor box the
+@dataclass(frozen=True)
+class AirRegion:
+    """Where a frame of a camera in space is shaded in a framebuffer (air_region): the box
+    that bounds it, and the bands of BAND_ROWS rows, each the box of the outline's part in
+    those rows, that the frame's triangle is drawn in, one draw with its scissor each (a fan
+    through the outline measured twice as slow on llvmpipe: its long thin triangles shade the
+    blocks along every shared edge once for each side)."""
+    box: tuple[int, int, int, int]
+    bands: tuple[tuple[int, int, int, int], ...]
+
+
+BAND_ROWS = 16
+
+
+def outline_bands(outline: np.ndarray, width: int, height: int,
+                  rows: int = BAND_ROWS) -> list[tuple[int, int, int, int]]:
+    """The (x, y, w, h) pixel boxes, `rows` rows high from the image's bottom, each bounding
+    the convex outline's part in those rows (bands it does not reach left out)."""
+    p, q = outline, np.roll(outline, -1, axis=0)
+    low = np.arange(0, height, rows, dtype=np.float64)[:, None]          # (bands, 1)
+    high = np.minimum(low + rows, height)
+    dy = q[:, 1] - p[:, 1]
+    flat = np.abs(dy) < 1e-12
+    safe = np.where(flat, 1.0, dy)
+    t_low, t_high = (low - p[:, 1]) / safe, (high - p[:, 1]) / safe
+    start = np.where(flat, 0.0, np.maximum(np.minimum(t_low, t_high), 0.0))
+    stop = np.where(flat, 1.0, np.minimum(np.maximum(t_low, t_high), 1.0))
+    inside = np.where(flat, (p[:, 1] >= low) & (p[:, 1] <= high), start <= stop)
+    x_start = p[:, 0] + start * (q[:, 0] - p[:, 0])
+    x_stop = p[:, 0] + stop * (q[:, 0] - p[:, 0])
+    x_min = np.where(inside, np.minimum(x_start, x_stop), np.inf).min(axis=1)
+    x_max = np.where(inside, np.maximum(x_start, x_stop), -np.inf).max(axis=1)
+    bands = []
+    for y0, y1, a, b in zip(low[:, 0], high[:, 0], x_min, x_max):
+        if a > b:
+            continue
+        x0, x1 = int(np.clip(np.floor(a), 0, width)), int(np.clip(np.ceil(b), 0, width))
+        if x1 > x0:
+            bands.append((x0, int(y0), x1 - x0, int(y1 - y0)))
+    return bands
+
+
+def air_region(scene: Scene, framebuffer: moderngl.Framebuffer) -> AirRegion | None:
+    """The region a frame of `scene` shades in `framebuffer`: the bands holding the air's
+    picture (atmosphere_outline) in the framebuffer's viewport, within the scissor box the
     caller set (the demo's split view draws each side in its own); None where every pixel of
     the viewport may meet the air. Pixels whose rays miss the air are black: cleared, not
     shaded (llvmpipe would pay the straight-line code of every branch for each of them)."""
     x, y, width, height = framebuffer.viewport
-    air = atmosphere_rectangle(scene, width, height)
-    if air is None:
+    outline = atmosphere_outline(scene, width, height)
+    if outline is None:
         return None
-    return _intersection((x + air[0], y + air[1], air[2], air[3]), framebuffer.scissor)
+    caller = framebuffer.scissor
+    if len(outline) < 3:
+        return AirRegion((x, y, 0, 0), ())
+    box = _pixel_box(outline, width, height)
+    bands = (_intersection((x + b[0], y + b[1], b[2], b[3]), caller) for b in outline_bands(outline, width, height))
+    return AirRegion(_intersection((x + box[0], y + box[1], box[2], box[3]), caller),
+                     tuple(b for b in bands if b[2] and b[3]))
 
 
 @contextmanager
-def drawing_within(framebuffer: moderngl.Framebuffer, box: tuple[int, int, int, int] | None):
-    """Draws inside the block land in `box` only (air_scissor), the rest of the framebuffer's
-    viewport within the scissor it had cleared to black first; that scissor is set again
-    after. With no box, nothing changes. Renderer.draw and the frame timer draw through it, so
-    that a timed frame is the frame the renderer draws."""
-    if box is None:
+def drawing_within(framebuffer: moderngl.Framebuffer, region: AirRegion | None):
+    """Draws inside the block land in the region's box only (air_region), the rest of the
+    framebuffer's viewport within the scissor it had cleared to black first; that scissor is
+    set again after. With no region, nothing changes. Renderer.draw, the frame timer and the
+    frame profile draw through it and draw_shaded, so that a timed frame is the frame the
+    renderer draws."""
+    if region is None:
         yield
         return
     before = framebuffer.scissor
     framebuffer.clear(0.0, 0.0, 0.0, 1.0, viewport=_intersection(framebuffer.viewport, before))
-    framebuffer.scissor = box
+    framebuffer.scissor = region.box
     try:
         yield
     finally:
         framebuffer.scissor = before
+
+
+def draw_shaded(vao: moderngl.VertexArray, framebuffer: moderngl.Framebuffer, region: AirRegion | None) -> None:
+    """The frame's draws, inside drawing_within: the triangle over the viewport, once in
+    each of the region's bands (its scissor), or once where there is no region."""
+    if region is None:
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        return
+    for band in region.bands:
+        framebuffer.scissor = band
+        vao.render(moderngl.TRIANGLES, vertices=3)
 
 
 def read_radiance(framebuffer: moderngl.Framebuffer, width: int, height: int) -> np.ndarray:

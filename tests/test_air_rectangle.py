@@ -1,19 +1,20 @@
 """A camera outside the atmosphere shades only the pixels whose rays can meet it (renderer.
-atmosphere_rectangle): the image is the same, bit for bit, as one shaded everywhere."""
+atmosphere_outline, the polygon drawn, and its bounding rectangle): the image is the same, bit
+for bit, as one shaded everywhere."""
 import dataclasses
 
 import numpy as np
 import pytest
 
 from framework import reference
-from framework.renderer import atmosphere_rectangle
+from framework.renderer import atmosphere_outline, atmosphere_rectangle, outline_bands
 from framework.scene import Camera, Method, preset
 
 SPACE_PRESETS = ("far_away", "from_space", "terminator", "top_of_atmosphere")
 
 
 def shaded_everywhere(renderer, scene, method, width, height, monkeypatch):
-    monkeypatch.setattr("framework.renderer.atmosphere_rectangle", lambda *args: None)
+    monkeypatch.setattr("framework.renderer.atmosphere_outline", lambda *args: None)
     hdr = renderer.render(scene, method, width, height).hdr.copy()
     monkeypatch.undo()
     return hdr
@@ -65,10 +66,11 @@ def test_an_atmosphere_reaching_behind_the_camera_is_bounded_by_the_horizontal()
     assert atmosphere_rectangle(upward, 80, 60) == (0, 0, 0, 0)    # straight up: no ray meets it
 
 
-def half_rectangle(scene, width, height):
-    """A stand-in for atmosphere_rectangle that keeps only the left half of the image, so that
-    a draw that ignores it shows the planet where it keeps black."""
-    return 0, 0, width // 2, height
+def lower_left_triangle(scene, width, height):
+    """A stand-in for atmosphere_outline: the triangle below the image's diagonal from its
+    top-left to its bottom-right corner (its bounding box the whole image), so that a draw
+    that ignores it, or only scissors its box, shows the planet where it keeps black."""
+    return np.array([[0.0, 0.0], [float(width), 0.0], [0.0, float(height)]])
 
 
 def read_rgb(framebuffer, width, height):
@@ -76,22 +78,66 @@ def read_rgb(framebuffer, width, height):
     return data.reshape(height, width, 4)[::-1, :, :3]
 
 
-def test_the_frame_timer_shades_only_the_renderers_rectangle(ctx, solution_renderer, monkeypatch):
-    """The bench times the frame the renderer draws: with the rectangle cut to the left half,
-    the timed frame is black right of it and the renderer's image left of it."""
+def inside_the_triangle(width, height):
+    """Pixels (row 0 at the top) whose centres lie a pixel or more inside lower_left_triangle."""
+    rows, cols = np.mgrid[0:height, 0:width]
+    x, y = cols + 0.5, height - rows - 0.5           # pixel centres from the bottom-left
+    return (x / width + y / height - 1.0) * min(width, height) < -1.0
+
+
+@pytest.mark.parametrize("timed", [False, True])
+def test_only_the_outlines_bands_are_shaded_by_the_renderer_and_the_frame_timer(ctx, solution_renderer,
+                                                                                monkeypatch, timed):
+    """The bench times the frame the renderer draws: with the outline cut to a triangle, the
+    frame is the renderer's image inside it and black beyond its bands. At 40x30 the bands are
+    rows 0-15 and 16-29 from the bottom; the upper one holds x below 40 (1 - 16 / 30) = 18.7,
+    so columns 19 on of the top 14 rows are left black (the bands' box is the whole image)."""
     from framework.frame_timer import FrameTimer, Job
     scene, method = preset("far_away"), Method("precomputed")
     whole = shaded_everywhere(solution_renderer, scene, method, 40, 30, monkeypatch)
-    assert whole[:, 20:].max() > 0.0                # the planet is on both sides
-    monkeypatch.setattr("framework.renderer.atmosphere_rectangle", half_rectangle)
+    inside = inside_the_triangle(40, 30)
+    assert whole[:14, 19:].max() > 0.0 and whole[inside].max() > 0.0    # the planet on both sides
+    monkeypatch.setattr("framework.renderer.atmosphere_outline", lower_left_triangle)
     timer = FrameTimer(ctx, warmup=1, frames=1)
     framebuffer = timer.framebuffer(40, 30)
     framebuffer.clear(7.0, 7.0, 7.0, 1.0)
-    timer.time_jobs([Job(solution_renderer, scene, method, 40, 30)])
+    if timed:
+        timer.time_jobs([Job(solution_renderer, scene, method, 40, 30)])
+    else:
+        solution_renderer.draw(scene, method, framebuffer)
     drawn = read_rgb(framebuffer, 40, 30)
-    assert np.array_equal(drawn[:, :20], whole[:, :20])
-    assert not drawn[:, 20:].any()
+    assert np.array_equal(drawn[inside], whole[inside])
+    assert not drawn[:14, 19:].any()
+    assert np.array_equal(drawn[:14, :19], whole[:14, :19]) and np.array_equal(drawn[14:], whole[14:])
     timer.release()
+
+
+def test_bands_by_hand():
+    square = np.array([[2.5, 3.0], [10.0, 3.0], [10.0, 40.0], [2.5, 40.0]])
+    assert outline_bands(square, 20, 50, rows=16) == [(2, 0, 8, 16), (2, 16, 8, 16), (2, 32, 8, 16)]
+    diamond = np.array([[10.0, 0.0], [20.0, 10.0], [10.0, 20.0], [0.0, 10.0]])
+    assert outline_bands(diamond, 20, 20, rows=5) == [(5, 0, 10, 5), (0, 5, 20, 5), (0, 10, 20, 5), (5, 15, 10, 5)]
+
+
+def test_the_outline_holds_every_ray_that_meets_the_air_and_cuts_the_rectangles_corners():
+    for name in SPACE_PRESETS:
+        scene = preset(name)
+        outline = atmosphere_outline(scene, 160, 120)
+        rays = reference.camera_rays(scene.camera, 160, 120)
+        eye = np.asarray(scene.camera.position, float)
+        along = rays @ eye
+        meets = (along < 0) & (eye @ eye - along ** 2 <= scene.atmosphere.radius ** 2)
+        rows, cols = np.nonzero(meets)
+        centres = np.c_[cols + 0.5, 120 - rows - 0.5]
+        edges = np.roll(outline, -1, axis=0) - outline
+        # Counter-clockwise: every centre is on the left of (or on) every edge.
+        cross = edges[:, 0][:, None] * (centres[:, 1][None, :] - outline[:, 1][:, None]) \
+            - edges[:, 1][:, None] * (centres[:, 0][None, :] - outline[:, 0][:, None])
+        assert cross.min() >= 0.0, name
+    x, y, w, h = atmosphere_rectangle(preset("far_away"), 160, 120)
+    outline = atmosphere_outline(preset("far_away"), 160, 120)
+    area = 0.5 * np.sum(outline[:, 0] * np.roll(outline[:, 1], -1) - np.roll(outline[:, 0], -1) * outline[:, 1])
+    assert area < 0.8 * w * h               # a disc's picture: pi / 4 of its square
 
 
 def test_a_callers_scissor_box_is_kept(ctx, solution_renderer):

@@ -24,9 +24,9 @@ arithmetic that leads to it):
   the straight-line code of a branch for every pixel, taken or not;
 - display pass: the window's display transform (framework/demo/display.py) of the image.
 
-For a camera in space every variant but the display pass shades only the rectangle that
-holds the air's picture, the rest cleared, as the renderer draws such a frame
-(renderer.air_scissor). Every variant of a preset is drawn round robin in one process, `frames` rounds, each frame
+For a camera in space every variant but the display pass shades only the bands that
+hold the air's picture, the rest cleared, as the renderer draws such a frame
+(renderer.air_region). Every variant of a preset is drawn round robin in one process, `frames` rounds, each frame
 timed from glFinish to glFinish at the given size into an RGBA32F target; a part is the
 difference of the medians, so it can come out slightly negative where it is nothing. The
 slow integral at N = 8, M = 4 is timed in the same rounds, for the ratios. Writes
@@ -48,7 +48,7 @@ import moderngl
 from ..gl_context import create_context, make_current, renderer_name
 from ..methods import method_info
 from ..programs import scene_defines
-from ..renderer import TABLE_UNIT, Renderer, air_scissor, drawing_within
+from ..renderer import TABLE_UNIT, Renderer, air_region, draw_shaded, drawing_within
 from ..scene import Method, Scene, preset
 from ..uniforms import scene_uniforms, set_uniforms
 from .timing import is_software_renderer, repeat_frame_passes
@@ -213,17 +213,17 @@ class Profiler:
         return self._programs[fragment]
 
     def _draw(self, program: moderngl.Program, scene: Scene) -> Callable[[], None]:
-        """The timed draw: within the rectangle that holds the air's picture for a camera in
-        space, the rest cleared, as Renderer.draw draws (renderer.air_scissor)."""
+        """The timed draw: within the bands that hold the air's picture for a camera in
+        space, the rest cleared, as Renderer.draw draws (renderer.air_region)."""
         if program.glo not in self._vaos:
             self._vaos[program.glo] = self.ctx.vertex_array(program, [])
         vao = self._vaos[program.glo]
-        box = air_scissor(scene, self.target)
+        region = air_region(scene, self.target)
 
         def draw():
             self.target.use()
-            with drawing_within(self.target, box):
-                vao.render(moderngl.TRIANGLES, vertices=3)
+            with drawing_within(self.target, region):
+                draw_shaded(vao, self.target, region)
         return draw
 
     def _uniforms(self, program, scene: Scene, method: Method) -> None:
