@@ -164,8 +164,8 @@ def markdown(rows: list[Row], machine: str, size, error_size, frames: int, secon
              f"{error_size[0]}x{error_size[1]} against the float64 reference, mean relative error over "
              "the displayed pixels (framework/metrics.py)"),
              ("- every frame as the renderer draws it: a camera at or above the top of the atmosphere "
-             "shades only the rectangle that holds the air's picture, the rest cleared (renderer.air_scissor), "
-             "the peer's frames and the methods' alike"),
+             "shades only the bands of rows that hold the air's picture, the rest cleared "
+             "(renderer.air_region), the peer's frames and the methods' alike"),
              ("- the peer: framework/shaders/peer_16x8.glsl (16 view steps, 8 sun steps, no tables), its "
              "view segment ending at the ground and no sunlight in the planet's shadow; `peer` takes "
              "each sample's view depth to its step's far end as the shader does, the second peer to "
