@@ -212,10 +212,9 @@ def selfcheck() -> int:
     """The solutions score full marks and the stubs nothing, with every test (setup.sh)."""
     from ..grading import reports
     from ..grading.runner import grade_submission
-    from ..layout import SOLUTIONS_DIR
     from ..stubs import expected_stubs
     course = grading_course(read_config(PROJECT_DIR))
-    solutions = grade_submission(SOLUTIONS_DIR, leaderboard=True, course=course)
+    solutions = grade_submission(course.solutions_dir, leaderboard=True, course=course)
     print(reports.terminal_summary(solutions, details=False))
     with tempfile.TemporaryDirectory(prefix="atmos-stubs-") as folder:
         stub_dir = Path(folder) / "assignments"

@@ -1,5 +1,5 @@
-"""The course a grading run is for, as one frozen value: where its files are, whether this
-copy is a student release, what the tests compare with, the course seed, the limits of a
+"""The course a grading run is for, as one frozen value: where its solutions are, whether
+this copy is a student release, what the tests compare with, the course seed, the limits of a
 worker process and where the solution's renders are cached.
 
 It is built once at each entry point (the `atmos` command line, the worker's main, the
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
-from ..layout import ASSIGNMENTS_DIR, SOLUTIONS_DIR, is_release
+from ..layout import SOLUTIONS_DIR, is_release
 from ..methods import MethodInfo, registry
 from .expected import EXPECTED_DIR, MANIFEST, ExpectedDataError, ExpectedSource
 from .probes import PROBE_SEED_VARIABLE, course_seed
@@ -44,8 +44,7 @@ class CourseError(ValueError):
 
 @dataclass(frozen=True)
 class Course:
-    assignments_dir: Path = ASSIGNMENTS_DIR
-    solutions_dir: Path = SOLUTIONS_DIR
+    solutions_dir: Path = SOLUTIONS_DIR     # the reference files (absent from a release)
     release: bool = False           # a student release: no solutions/, stored expected data
     expected_folder: Path | None = None     # stored expected data; None: the live solutions
     seed: int = 0                   # the course seed of the probes' cases and scene draws
