@@ -210,6 +210,21 @@ def test_method_samples_and_sides():
     assert controls.cycle_view(controls.cycle_view(split)).view == "single"
 
 
+def test_the_method_key_cycles_through_the_methods_of_this_copy():
+    """In a student release (no staff-only methods' shaders) the key never reaches one."""
+    import dataclasses
+    from framework.methods import ALL_METHODS, names
+    staff = {info.name for info in ALL_METHODS if info.staff_only}
+    assert staff and staff <= set(names())
+    for release, expected in ((False, set(names())), (True, set(names()) - staff)):
+        state = dataclasses.replace(_state(), methods=names(release))
+        seen = set()
+        for _ in range(len(ALL_METHODS)):
+            state = controls.apply(state, ("next_method",), 120)
+            seen.add(state.left.name)
+        assert seen == expected
+
+
 def test_mie_terrain_exposure_and_presets():
     state = _state("real_earth")
     off = controls.toggle_mie(state)

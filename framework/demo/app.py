@@ -13,6 +13,7 @@ from PIL import Image
 
 from ..heat_scale import LEGEND
 from ..image import DEFAULT_TONE_MAP
+from ..methods import names as method_names
 from ..programs import view_may_see_shadow
 from ..scene import Method, Scene, SceneError, scene_to_toml
 from . import controls
@@ -95,7 +96,7 @@ class DemoApp:
         self.options = options
         self.state = dataclasses.replace(state, hud=options.hud, max_error=options.max_error,
                                          auto=options.auto, tone_map=options.tone_map,
-                                         antialias=options.antialias)
+                                         antialias=options.antialias, methods=method_names(options.release))
         self.source = source
         self.out_dir = out_dir
         self.log = log or (lambda text: print(text, file=sys.stderr, flush=True))

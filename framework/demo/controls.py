@@ -39,6 +39,7 @@ class DemoState:
     key_help: bool = False      # the key help is drawn over the picture
     antialias: bool = True      # a still single view's planet silhouette is supersampled
     land_texture: bool = True   # the ground's detail near the camera (the graded model has none)
+    methods: tuple[str, ...] = ()   # what the method key cycles through (empty: every method)
 
     @property
     def altitude(self) -> float:
@@ -140,8 +141,8 @@ def set_method(state: DemoState, name: str) -> DemoState:
 
 
 def cycle_method(state: DemoState, step: int = 1) -> DemoState:
-    """The next method of the registry (framework/methods.py)."""
-    names = method_names()
+    """The next method of the state's methods (by default the registry, framework/methods.py)."""
+    names = state.methods or method_names()
     current = _active_method(state).name
     index = names.index(current) if current in names else -1
     return set_method(state, names[(index + step) % len(names)])
