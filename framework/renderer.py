@@ -29,8 +29,8 @@ READ_BYTES = 16 * 2 ** 20       # framebuffer read-back strip size
 # stops at the end of the pass it is in: later iterations and the following loops' second
 # and further passes are skipped, silently (a GPU has no such limit).
 LLVMPIPE_LOOP_LIMIT = 65535
-# The sphere whose picture atmosphere_rectangle bounds is the atmosphere's, grown by this
-# fraction of its radius, and the rectangle by this many pixels: float32 rays that graze the
+# The sphere whose picture atmosphere_outline holds is the atmosphere's, grown by this
+# fraction of its radius, and the outline by this many pixels: float32 rays that graze the
 # top of the air must stay inside (tests/test_air_rectangle.py: images bit-identical).
 RECTANGLE_RADIUS_MARGIN = 1e-3
 RECTANGLE_PIXEL_MARGIN = 2
