@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from framework.grading.course import MEMORY_LIMIT_GIB, Course, CourseError
+from framework.grading.course import MEMORY_LIMIT_GIB, PROBE_SEED_VARIABLE, Course, CourseError, course_seed
 from framework.layout import PACKAGE_DIR
 
 # Modules that may read the environment or ask whether this copy is a release, and why.
@@ -83,6 +83,14 @@ def test_a_bad_variable_stops_the_command_line_in_one_line(monkeypatch, capsys):
     monkeypatch.setenv("ATMOS_WORKER_MEMORY_GIB", "lots")
     assert main(["scenes"]) == 2
     assert capsys.readouterr().err == "atmos: ATMOS_WORKER_MEMORY_GIB='lots': expected a number of GiB\n"
+
+
+def test_the_course_seed_is_read_in_one_line_or_refused():
+    assert course_seed("") == 0 and course_seed("42") == 42
+    for bad in ("seven", "-3", "1.5"):
+        with pytest.raises(ValueError) as error:
+            course_seed(bad)
+        assert str(error.value) == f"{PROBE_SEED_VARIABLE} must be a whole number >= 0, not {bad!r}"
 
 
 def test_a_worker_gets_the_course_of_its_parent_whole():

@@ -5,10 +5,8 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 
-from framework.grading import probes
-from framework.grading.probes import PROBES, course_seed, make_probe
+from framework.grading.probes import PROBES, make_probe
 from framework.grading.spec import load_specs
 from framework.layout import PROJECT_DIR
 
@@ -37,11 +35,3 @@ def test_a_probe_is_the_same_for_the_same_seed():
         first, again = make_probe(name, 11), make_probe(name, 11)
         assert all(np.array_equal(a, b) for a, b in zip(first.inputs, again.inputs))
         assert np.array_equal(first.expected, again.expected) and first.table_field == again.table_field
-
-
-def test_the_worker_reads_the_course_seed_in_one_line_or_refuses_it():
-    assert course_seed("") == 0 and course_seed("42") == 42
-    for bad in ("seven", "-3", "1.5"):
-        with pytest.raises(ValueError) as error:
-            course_seed(bad)
-        assert str(error.value) == f"{probes.PROBE_SEED_VARIABLE} must be a whole number >= 0, not {bad!r}"

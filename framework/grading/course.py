@@ -25,9 +25,11 @@ from typing import Mapping
 from ..layout import SOLUTIONS_DIR, is_release
 from ..methods import MethodInfo, registry
 from .expected import EXPECTED_DIR, MANIFEST, ExpectedDataError, ExpectedSource
-from .probes import PROBE_SEED_VARIABLE, course_seed
 
 EXPECTED_VARIABLE = "ATMOS_EXPECTED"
+# The probes' cases and the scenes' draws take the seed from the course (make_probe(name,
+# seed)); a worker gets it with the rest of its parent's course, on its command line.
+PROBE_SEED_VARIABLE = "ATMOS_PROBE_SEED"
 MEMORY_VARIABLE = "ATMOS_WORKER_MEMORY_GIB"
 CACHE_VARIABLE = "ATMOS_CACHE"
 # A worker grading the scattering assignments peaks at about 0.8-1.0 GiB of address space with
@@ -103,6 +105,17 @@ class Course:
         values = json.loads(text)
         paths = {f.name for f in dataclasses.fields(cls) if "Path" in str(f.type)}
         return cls(**{k: Path(v) if k in paths and v is not None else v for k, v in values.items()})
+
+
+def course_seed(text: str) -> int:
+    """The course seed as $ATMOS_PROBE_SEED gives it (empty: 0), or a one-line error."""
+    try:
+        seed = int(text or 0)
+    except ValueError:
+        raise ValueError(f"{PROBE_SEED_VARIABLE} must be a whole number >= 0, not {text!r}") from None
+    if seed < 0:
+        raise ValueError(f"{PROBE_SEED_VARIABLE} must be a whole number >= 0, not {text!r}")
+    return seed
 
 
 def memory_gib(environ: Mapping[str, str]) -> float:

@@ -19,21 +19,6 @@ import numpy as np
 
 from ...scene import Scene, preset, scene_from_dict, scene_to_toml
 
-# The environment variable through which an entry point (the Gradescope autograder, the
-# grader's worker processes) hands the course seed to the processes it starts; nothing below
-# the entry points reads it.
-PROBE_SEED_VARIABLE = "ATMOS_PROBE_SEED"
-
-
-def course_seed(text: str) -> int:
-    """The course seed an entry point was handed as text (empty: 0), or a one-line error."""
-    try:
-        seed = int(text or 0)
-    except ValueError:
-        raise ValueError(f"{PROBE_SEED_VARIABLE} must be a whole number >= 0, not {text!r}") from None
-    if seed < 0:
-        raise ValueError(f"{PROBE_SEED_VARIABLE} must be a whole number >= 0, not {text!r}")
-    return seed
 
 @dataclass
 class ProbeSet:
