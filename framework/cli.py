@@ -106,7 +106,7 @@ def cmd_render(args) -> int:
     met = True
     ctx = create_context()
     try:
-        renderer = Renderer(ctx, args.source)
+        renderer = Renderer(ctx, args.source, release=args.course.release)
         width, height = args.size
         if max_error is not None:
             from .accuracy import Chooser
@@ -139,7 +139,7 @@ def cmd_render(args) -> int:
 def cmd_gallery(args) -> int:
     from .gallery import run_gallery
     return run_gallery(args.out, args.size, args.samples, args.scenes, args.method, args.html,
-                       args.tone_map)
+                       args.tone_map, args.course.release)
 
 
 def staff_only(command: str, course: Course) -> int | None:
@@ -283,10 +283,11 @@ def cmd_bench(args) -> int:
         presets = tuple(args.scenes) if args.scenes else profile.PRESETS
         for name in presets:
             preset(name)                       # an unknown name is a SceneError, said clearly
-        profile.run_profile(presets, args.size or profile.SIZE, frames, args.out or profile.RESULTS)
+        profile.run_profile(presets, args.size or profile.SIZE, frames, args.out or profile.RESULTS,
+                            release=args.course.release)
         return 0
     args.out = args.out or Path("bench_results")
-    plan = BenchPlan.quick() if args.quick else BenchPlan.full()
+    plan = BenchPlan.quick(args.course.release) if args.quick else BenchPlan.full(args.course.release)
     changes = {}
     if args.size:
         changes["size"] = args.size

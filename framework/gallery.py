@@ -35,15 +35,16 @@ class Cell:
 
 def run_gallery(out: Path, size: tuple[int, int], samples: int, scenes: list[str] | None,
                 methods: list[str] | None = None, html_page: bool = False,
-                tone_map: str = DEFAULT_TONE_MAP) -> int:
+                tone_map: str = DEFAULT_TONE_MAP, release: bool = False) -> int:
     """`methods`: names of framework/methods.py (default: the course's three; with
-    `html_page`, every method)."""
+    `html_page`, every method this copy has: a student `release` (Course.release) has no
+    staff-only one)."""
     width, height = size
     out.mkdir(parents=True, exist_ok=True)
-    methods = methods or list(method_names() if html_page else METHODS)
+    methods = methods or gallery_methods(html_page, release)
     ctx = create_context()
     try:
-        rows = _gallery(ctx, out, width, height, samples, scenes, methods, tone_map)
+        rows = _gallery(ctx, out, width, height, samples, scenes, methods, tone_map, release)
         name = renderer_name(ctx)
     finally:
         ctx.release()
@@ -54,9 +55,15 @@ def run_gallery(out: Path, size: tuple[int, int], samples: int, scenes: list[str
     return 0
 
 
+def gallery_methods(html_page: bool, release: bool) -> list[str]:
+    """The gallery's methods when none are asked for: the course's three; with the contact
+    sheet, every method this copy has (a student `release` has no staff-only one)."""
+    return list(method_names(release) if html_page else METHODS)
+
+
 def _gallery(ctx, out: Path, width: int, height: int, samples: int, scenes: list[str] | None,
-             methods: list[str], tone_map: str) -> dict[str, list[Cell]]:
-    renderer = Renderer(ctx)
+             methods: list[str], tone_map: str, release: bool) -> dict[str, list[Cell]]:
+    renderer = Renderer(ctx, release=release)
     timer = FrameTimer(ctx, warmup=1, frames=TIMED_FRAMES)
     print(f"renderer: {renderer_name(ctx)}; {width}x{height}, N = M = {samples}; PNGs in {out}/")
     print(f"{'scene':20s} {'method':28s} {'ms':>8s} {'mean err':>9s} {'all px':>9s} {'p99 err':>9s} "

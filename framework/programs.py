@@ -8,23 +8,24 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from .layout import ASSIGNMENTS_DIR, SHADER_DIR, SOLUTIONS_DIR, is_release
+from .layout import ASSIGNMENTS_DIR, SHADER_DIR, SOLUTIONS_DIR
 from .methods import method_info
 from .scene import Method, Scene
 from .shader_program import compile_program
 from .shader_source import ShaderLoader, SourceRoot
 
 
-def source_roots(source: Path | None = None) -> list[SourceRoot]:
+def source_roots(source: Path | None = None, release: bool = False) -> list[SourceRoot]:
     """Where includes are looked up, in order: `source` (a submission, `assignments/`), then
-    `solutions/` where the project has it, then the framework's fixed shaders. Without a
-    source, a student's release (no solutions/) renders the student's own assignments/."""
+    `solutions/`, then the framework's fixed shaders. In a student `release` (the caller's
+    course says so: Course.release) there is no solutions/, and without a source the student's
+    own assignments/ stand in for the reference."""
     roots = []
-    if source is None and is_release():
+    if source is None and release:
         source = ASSIGNMENTS_DIR
     if source is not None:
         roots.append(SourceRoot.of(source))
-    if not is_release() and (source is None or Path(source).resolve() != SOLUTIONS_DIR):
+    if not release and (source is None or Path(source).resolve() != SOLUTIONS_DIR):
         roots.append(SourceRoot.of(SOLUTIONS_DIR))
     roots.append(SourceRoot.of(SHADER_DIR, "framework/shaders"))
     return roots

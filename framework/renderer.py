@@ -14,7 +14,7 @@ from .lut import OpticalDepthTables
 from .methods import method_info, scale_height_problem
 from .precomputed import ScatteringTables
 from .programs import ProgramCache, source_roots
-from .scene import Method, Scene, SceneError
+from .scene import Method, Scene, SceneError, offered_problem
 from .shader_source import ShaderLoader
 from .skyview import SkyView
 from .uniforms import scene_uniforms, set_uniforms
@@ -83,10 +83,14 @@ class Renderer:
     the reference solutions)."""
 
     def __init__(self, ctx: moderngl.Context, source: Path | None = None,
-                 views: dict[str, frozenset[str]] | None = None):
-        """`views`: the files whose interface only is included (shader_source.ShaderLoader)."""
+                 views: dict[str, frozenset[str]] | None = None, release: bool = False):
+        """`views`: the files whose interface only is included (shader_source.ShaderLoader).
+        `release`: whether the caller's course is a student release (Course.release), where
+        the student's own assignments/ stand in for the solutions (programs.source_roots);
+        the default is the staff's repository, for the staff's tools."""
         self.ctx = ctx
-        self.programs = ProgramCache(ctx, ShaderLoader(source_roots(source), views))
+        self.release = release
+        self.programs = ProgramCache(ctx, ShaderLoader(source_roots(source, release), views))
         self.tables = OpticalDepthTables(ctx, self.programs)
         # The passes some methods run before the scene pass (their own tables), by method name.
         self.pre_passes = {"precomputed": ScatteringTables(ctx, self.programs, TABLE_UNIT),
@@ -104,8 +108,10 @@ class Renderer:
         """Draw the scene into `framebuffer`'s viewport (which may start anywhere in it, as the
         demo's split view does); return the GPU time in ms.
         An optical-depth table is built, once per atmosphere, only for a method that reads one.
-        A scene outside the method's range of scale heights (methods.py) is refused."""
-        problem = scale_height_problem(method.name, scene.atmosphere.scale_height)
+        A scene outside the method's range of scale heights (methods.py) is refused, and so is
+        a staff-only method in a student release."""
+        problem = (offered_problem(method.name, self.release)
+                   or scale_height_problem(method.name, scene.atmosphere.scale_height))
         if problem:
             raise SceneError(problem)
         make_current(self.ctx)

@@ -408,6 +408,15 @@ def _is_count(value) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
+def offered_problem(name: str, release: bool) -> str | None:
+    """Why this copy of the course cannot render method `name` (a student `release` has no
+    staff-only method: its shaders are left out), in one line naming the field; else None."""
+    if name in method_names(release):
+        return None
+    return (f"method: {name!r} is a staff-only method, not in the student release; choose one of "
+            f"{', '.join(method_names(release))}")
+
+
 @dataclass(frozen=True)
 class Method:
     """How the scattering integral is evaluated, and with how much work."""

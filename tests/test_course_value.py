@@ -1,12 +1,18 @@
 """The course as one value (framework/grading/course.py): built from the environment at the
 entry points only, handed to the worker processes whole."""
 import ast
+import csv
+import os
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from framework.grading.course import MEMORY_LIMIT_GIB, PROBE_SEED_VARIABLE, Course, CourseError, course_seed
 from framework.layout import PACKAGE_DIR
+from framework.methods import ALL_METHODS
 
 # Modules that may read the environment or ask whether this copy is a release, and why.
 ALLOWED = {
@@ -14,7 +20,6 @@ ALLOWED = {
     "course/gradescope.py": "an entry point (the autograder's run and self-check)",
     "demo/window.py": "asks the windowing system whether a display is there",
     "course/throughput.py": "records the thread count the bench-class figures were measured with",
-    "programs.py": "the include path of every renderer: solutions/ where this copy holds it",
     "bench/submission_limits.py": "an entry point (python -m framework.bench.submission_limits)",
     "bench/demo_fps.py": "an entry point (python -m framework.bench.demo_fps)",
 }
@@ -105,3 +110,50 @@ def test_a_release_without_stored_data_says_there_is_nothing_to_grade_against():
     from framework.grading.expected import ExpectedDataError
     with pytest.raises(ExpectedDataError, match="nothing to grade against"):
         Course(release=True).expected_source()
+
+
+# -- what a student release offers -----------------------------------------------------------
+
+STAFF_ONLY = {info.name for info in ALL_METHODS if info.staff_only}
+RELEASED = {info.name for info in ALL_METHODS if not info.staff_only}
+
+
+def atmos_in(folder: Path, *args: str) -> subprocess.CompletedProcess:
+    """`atmos ARGS` run as a student runs it in `folder` (its own framework, its cwd)."""
+    return subprocess.run([sys.executable, "-m", "framework.cli", *args], cwd=folder, capture_output=True,
+                          text=True, timeout=300, env={**os.environ, "PYTHONPATH": str(folder)})
+
+
+def test_the_release_withholds_some_methods():
+    assert STAFF_ONLY and RELEASED       # else the tests below check nothing
+
+
+def test_a_release_gallery_draws_every_method_it_has_and_no_staff_only_one(student_release, tmp_path):
+    out = tmp_path / "gallery"
+    run = atmos_in(student_release, "gallery", "--html", "--scenes", "noon_horizon", "--size", "4x3",
+                   "--samples", "2", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert {p.stem.removeprefix("noon_horizon_") for p in out.glob("*.png")} == RELEASED | {"reference"}
+
+
+def test_a_release_bench_measures_no_staff_only_method(student_release, tmp_path):
+    out = tmp_path / "bench"
+    run = atmos_in(student_release, "bench", "--quick", "--only", "sweep", "validity", "methods", "--scenes",
+                   "noon_horizon", "--size", "4x3", "--frames", "1", "--no-progress", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    with open(out / "bench.csv", newline="") as file:
+        swept = {row["curve"] for row in csv.DictReader(file)} - {"closed-fitted"}
+    with open(out / "validity.csv", newline="") as file:
+        mapped = {row["method"] for row in csv.DictReader(file)}
+    assert swept == RELEASED and mapped == {"closed", "closed_chapman"} - STAFF_ONLY
+    named = set(re.findall(r"\b\w+\b", (out / "bench.md").read_text()))
+    assert named & STAFF_ONLY == set() and RELEASED <= named
+
+
+def test_a_staff_only_method_in_a_release_is_one_line_naming_the_field(ctx):
+    from framework.renderer import Renderer
+    from framework.scene import Method, SceneError, preset
+    with pytest.raises(SceneError) as refused:
+        Renderer(ctx, release=True).render(preset("noon_horizon"), Method("lut_split"), 4, 3)
+    assert str(refused.value) == ("method: 'lut_split' is a staff-only method, not in the student release; "
+                                  "choose one of slow, lut, closed, slow_split, precomputed, skyview, closed_chapman")

@@ -76,7 +76,7 @@ def run_bench(out: Path, plan: BenchPlan, progress: bool = True, log=None, ctx=N
     ctx = create_context() if own else ctx
     make_current(ctx)
     try:
-        bench = Bench(Renderer(ctx), plan.warmup, plan.frames)
+        bench = Bench(Renderer(ctx, release=plan.release), plan.warmup, plan.frames)
         result = BenchResult(plan, machine_description(ctx))
         log(f"atmos bench ({plan.name}): {result.machine}")
         bar = Progress(sum(_STEPS[s](plan) for s in plan.sections), enabled=progress)

@@ -25,12 +25,14 @@ class Sweep:
     lut: tuple[tuple[int, tuple[int, int]], ...]            # (N, table size)
     closed: tuple[int, ...]                                 # N
 
-    def methods(self) -> list[Method]:
+    def methods(self, release: bool = False) -> list[Method]:
+        """Every configuration, of the methods this copy has (a student `release` has no
+        staff-only one)."""
         methods = [Method("slow", n, m) for n, m in self.slow]
         methods += [Method("lut", n, 16, table) for n, table in self.lut]
         methods += [Method("closed", n, 16, scale_fit=fit) for fit in ("oneil", "fitted")
                     for n in self.closed]
-        for name in method_names():
+        for name in method_names(release):
             if name not in COURSE_METHODS:
                 methods += self.own(name)
         return methods
@@ -78,15 +80,18 @@ class BenchPlan:
                                                "validity", "scale_fit", "methods"))
     # The section of every method of framework/methods.py (bench/own_methods.py).
     methods: tuple[str, ...] = field(default_factory=method_names)
+    # A plan for a student release (Course.release): its renders draw the student's files, and
+    # nothing it measures is a staff-only method, whose shaders the release leaves out.
+    release: bool = False
     methods_presets: tuple[str, ...] = field(default_factory=lambda: tuple(preset_names()))
     methods_size: tuple[int, int] = (256, 256)
     methods_samples: int = 16
 
     @classmethod
-    def full(cls) -> "BenchPlan":
+    def full(cls, release: bool = False) -> "BenchPlan":
         powers = (2, 4, 8, 16, 32, 64)
         return cls(
-            name="full", presets=PRESETS, size=(256, 192),
+            name="full", presets=PRESETS, size=(256, 192), release=release, methods=method_names(release),
             sweep=Sweep(slow=tuple((n, m) for n in powers for m in powers),
                         lut=_grid(powers, ((16, 64), (32, 128), (64, 256), (128, 512))),
                         closed=(1, 2, 4, 8, 16, 32, 64, 128)),
@@ -100,9 +105,9 @@ class BenchPlan:
             scale_fit_heights=(0.1, 0.25, 0.5))
 
     @classmethod
-    def quick(cls) -> "BenchPlan":
+    def quick(cls, release: bool = False) -> "BenchPlan":
         return cls(
-            name="quick", presets=PRESETS, size=(32, 24),
+            name="quick", presets=PRESETS, size=(32, 24), release=release, methods=method_names(release),
             sweep=Sweep(slow=((4, 4), (16, 4), (16, 16), (64, 64)),
                         lut=_grid((4, 16, 64), ((16, 64), (64, 256))),
                         closed=(2, 16, 64)),

@@ -117,14 +117,18 @@ def tangent_rays(scene: Scene, altitude: float, count: int = TANGENT_RAYS):
     return points, directions
 
 
-def depth_errors(bench: Bench, scene: Scene, table_size=(64, 256)) -> dict[str, list[float]]:
-    """The largest relative error of D per altitude of DEPTH_ALTITUDES, per depth function."""
+def depth_errors(bench: Bench, scene: Scene, table_size=(64, 256),
+                 methods: tuple[str, ...] = tuple(DEPTH_FUNCTIONS)) -> dict[str, list[float]]:
+    """The largest relative error of D per altitude of DEPTH_ALTITUDES, per depth function of
+    `methods`."""
     renderer = bench.renderer
     prober = Prober(bench.ctx, renderer.programs)
     uniforms = {"u_planet_radius": scene.planet.radius, "u_atmosphere_radius": scene.atmosphere.radius,
                 "u_scale_height": scene.atmosphere.scale_height}
     errors: dict[str, list[float]] = {}
     for name, (include, function) in DEPTH_FUNCTIONS.items():
+        if name not in methods:
+            continue
         info = method_info(name)
         textures = {}
         if info.table_builder:
@@ -171,7 +175,7 @@ def run_methods(bench: Bench, plan: BenchPlan, progress: Progress) -> MethodsRep
         rows += [MethodRow(name, m.name, m.label, e.mean_relative, e.p99_relative, t.median_ms,
                            e.non_finite) for m, e, t in zip(methods, errors, times)]
     course = preset("noon_horizon")
-    depth = {k: v for k, v in depth_errors(bench, course).items() if k in plan.methods}
+    depth = depth_errors(bench, course, methods=plan.methods)
     progress.step("methods: optical depths at the tangent")
     scene = preset(SILHOUETTE_SCENE)
     mask = silhouette_mask(scene, width, height)
@@ -192,7 +196,7 @@ def shadow_times(bench: Bench, methods: list[Method], width: int, height: int,
                  progress: Progress) -> dict[str, tuple[float, float]]:
     """Frame times of the program with HAS_SHADOW (unspecialised) and without, round robin."""
     scene = preset(SHADOW_FREE_SCENE)
-    generic = Renderer(bench.ctx)
+    generic = Renderer(bench.ctx, release=bench.renderer.release)
     generic.programs.specialise = False
     jobs = []
     for method in methods:

@@ -458,15 +458,15 @@ def results_name(gl_renderer: str) -> str:
 
 
 def run_profile(presets=PRESETS, size=SIZE, frames: int = FRAMES, folder: Path = RESULTS,
-                methods=METHODS, log=print, ctx=None) -> Path:
+                methods=METHODS, log=print, ctx=None, release: bool = False) -> Path:
     """Profile every preset and write the Markdown into `folder` (its name from the GL
-    renderer, results_name); returns the file written."""
+    renderer, results_name); returns the file written. `release`: Renderer's."""
     started = time.perf_counter()
     own = ctx is None
     ctx = create_context() if own else ctx
     make_current(ctx)
     try:
-        profiler = Profiler(Renderer(ctx), tuple(size))
+        profiler = Profiler(Renderer(ctx, release=release), tuple(size))
         clock = "" if is_software_renderer(ctx) else " (a GPU: the wall clock includes the driver's submission)"
         load = f", load average {os.getloadavg()[0]:.1f} at start" if hasattr(os, "getloadavg") else ""
         machine = f"{renderer_name(ctx)}; {os.cpu_count()} cores{load}{clock}"

@@ -96,7 +96,7 @@ def _defines_label(defines: dict[str, int]) -> str:
 def run_specialisation(bench: Bench, plan: BenchPlan, progress: Progress) -> Specialisation:
     """Unspecialised and specialised programs timed round robin, pair by pair."""
     width, height = plan.headline_size
-    generic = Renderer(bench.ctx)
+    generic = Renderer(bench.ctx, release=bench.renderer.release)
     generic.programs.specialise = False
     cases, jobs = [], []
     for mie in (True, False):
@@ -130,7 +130,7 @@ def run_specialisation(bench: Bench, plan: BenchPlan, progress: Progress) -> Spe
         bench.ctx.finish()
         build_ms[size] = (time.perf_counter() - started) * 1e3
     progress.step("specialisation: LUT built only for the LUT method")
-    fresh = Renderer(bench.ctx)
+    fresh = Renderer(bench.ctx, release=bench.renderer.release)
     for method in (Method("slow", 4, 4), Method("closed", 4)):
         fresh.render(scene, method, 8, 8)
     return Specialisation((width, height), rows, build_ms, fresh.tables.builds)

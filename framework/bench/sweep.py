@@ -15,14 +15,14 @@ HEADLINE_SPEEDUP = 3.0               # closed form and LUT at least 3x faster at
 
 
 def sweep_steps(plan: BenchPlan) -> int:
-    return len(plan.presets) * len(plan.sweep.methods()) * (1 + plan.warmup + plan.frames)
+    return len(plan.presets) * len(plan.sweep.methods(plan.release)) * (1 + plan.warmup + plan.frames)
 
 
 def run_sweep(bench: Bench, plan: BenchPlan, progress: Progress) -> list[Row]:
     rows = []
     width, height = plan.size
     for name in plan.presets:
-        rows += bench.measure(name, preset(name), plan.sweep.methods(), width, height, progress)
+        rows += bench.measure(name, preset(name), plan.sweep.methods(plan.release), width, height, progress)
     return rows
 
 

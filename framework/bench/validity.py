@@ -32,8 +32,9 @@ CLOSED_FORMS = {"closed": "O'Neil's scale()", "closed_all": "fitted scale() and 
                 "closed_chapman": "the Chapman function"}
 
 
-def closed_forms() -> list[str]:
-    return [name for name in CLOSED_FORMS if name in method_names()]
+def closed_forms(release: bool = False) -> list[str]:
+    """The closed forms this copy has (a student `release` has no staff-only one)."""
+    return [name for name in CLOSED_FORMS if name in method_names(release)]
 
 
 @dataclass(frozen=True)
@@ -108,7 +109,7 @@ def _fan(scene: Scene, h: float) -> list[Scene]:
 
 def run_validity(bench: Bench, plan: BenchPlan, progress: Progress) -> ValidityMap:
     rows, samples = plan.validity_rows, plan.validity_samples
-    closed = [Method(name, samples) for name in closed_forms()]
+    closed = [Method(name, samples) for name in closed_forms(plan.release)]
     slow = Method("slow", samples, samples)
     base = preset("noon_horizon")
     elevations = np.concatenate([

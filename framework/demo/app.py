@@ -100,7 +100,7 @@ class DemoApp:
         self.source = source
         self.out_dir = out_dir
         self.log = log or (lambda text: print(text, file=sys.stderr, flush=True))
-        self.compositor = Compositor(window.ctx, source, self.log)
+        self.compositor = Compositor(window.ctx, source, self.log, options.release)
         self.watcher = SourceWatcher([p for r in self.compositor.renderers for p in r.roots])
         self.input = Input()
         self.dirty = True

@@ -163,8 +163,9 @@ class LiveRenderer:
     """A Renderer whose programs hot-reload: draw() returns the GPU ms, or None when no program
     for this scene and method has compiled yet (its message has been reported)."""
 
-    def __init__(self, ctx: moderngl.Context, source: Path | None, report: Callable[[str], None]):
-        self.renderer = Renderer(ctx, source)
+    def __init__(self, ctx: moderngl.Context, source: Path | None, report: Callable[[str], None],
+                 release: bool = False):
+        self.renderer = Renderer(ctx, source, release=release)
         self.programs = ResilientPrograms(self.renderer.programs, report)
         self.renderer.programs = self.programs
         self.renderer.tables.programs = self.programs

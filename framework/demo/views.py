@@ -71,10 +71,12 @@ class Targets:
 
 
 class Compositor:
-    def __init__(self, ctx: moderngl.Context, source: Path | None, report: Callable[[str], None]):
+    def __init__(self, ctx: moderngl.Context, source: Path | None, report: Callable[[str], None],
+                 release: bool = False):
+        """`release`: whether the course is a student release (Renderer's)."""
         self.ctx = ctx
         self.display = DisplayPass(ctx)
-        self.own = LiveRenderer(ctx, source, report)
+        self.own = LiveRenderer(ctx, source, report, release)
         # The solutions, for the right half when the main source is a submission.
         self.solutions = self.own if source is None else None
         self._report = report
@@ -91,7 +93,7 @@ class Compositor:
     def renderer(self, side: str, state: DemoState) -> LiveRenderer:
         if side == "right" and state.right_solutions:
             if self.solutions is None:
-                self.solutions = LiveRenderer(self.ctx, None, self._report)
+                self.solutions = LiveRenderer(self.ctx, None, self._report, self.own.renderer.release)
             return self.solutions
         return self.own
 

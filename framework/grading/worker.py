@@ -29,9 +29,10 @@ from ..glsl.declarations import declarations
 from ..glsl_interface import defined_functions
 from ..layout import ASSIGNMENTS
 from ..probe import Prober
+from ..programs import source_roots
 from ..renderer import Renderer
 from ..shader_program import ShaderCompileError
-from ..shader_source import ShaderSourceError
+from ..shader_source import ShaderLoader, ShaderSourceError
 from .course import Course
 from .expected import ExpectedDataError, ExpectedSource
 from .kinds import GradingContext, Status, TestResult, failed_all, kind_of, result
@@ -58,7 +59,7 @@ class AssignmentGrader:
         self.specs = load_specs()
         # The other assignments' files are seen through their interfaces only (spec exports).
         self.views = interface_views(spec.assignment, self.specs)
-        student = Renderer(ctx, student_dir, self.views)
+        student = Renderer(ctx, student_dir, self.views, release=course.release)
         # The course seed: the probes' cases, and the scenes' draws where not 0; a release's
         # stored data was made at 0, the only seed it grades with.
         self.context = GradingContext(spec, 0 if source.stored else course.seed, ctx, student,
@@ -191,7 +192,8 @@ def student_file(spec: AssignmentSpec, submission: Path, course: Course | None =
     try:
         with path.open("rb") as file:
             data = file.read(MAX_BYTES + 1)         # a larger file is refused unread
-        checked = check_student_source(data, display, course.expected_source().stub_text(spec.file))
+        checked = check_student_source(data, display, course.expected_source().stub_text(spec.file),
+                                       ShaderLoader(source_roots(None, course.release)).resolve)
     except OSError as exc:
         return None, f"{display}: cannot read ({exc.strerror})"
     except (SubmissionRuleError, ExpectedDataError) as exc:
