@@ -20,14 +20,27 @@ Both rank a method that tests the planet's shadow once per sample (slow, lut, sk
 every other method within the target where the shadow may be in view
 (programs.view_may_see_shadow): within the target on average, it still draws bands along the
 shadow's edge (framework/banding.py) that a split or a table does not.
+
+The same view gets the same choice from run to run, on a loaded machine too. A Chooser times
+its candidates in TIMING_BLOCKS blocks of TIMING_ROUNDS round-robin rounds: load from
+elsewhere only adds time, so a candidate's fastest frame in a block is its best evidence
+there, and round robin makes the block's load common to every candidate, so that frame is
+taken relative to the block's median of them; the cost is the median over the blocks
+(Chooser.frame_ms). Candidates whose costs lie within TIE_MARGIN of the fastest remaining one
+are a tie that the timer cannot order: a tie goes most accurate first (the errors are
+deterministic), then by the registry's order of methods and fewer samples. So the choice is
+the fastest within the target wherever that is more than TIE_MARGIN faster than the others,
+and among candidates closer than that, the most accurate.
 """
 from __future__ import annotations
 
 import math
+import statistics
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 
+from .frame_timer import JobTimer
 from .measurement import Measurement
 from .methods import method_info, names, scale_height_problem
 from .programs import view_may_see_shadow
@@ -43,13 +56,19 @@ SAMPLE_LADDER = (2, 4, 8, 16, 32, 64)   # N, and M for the nested sums (8,514 lo
                                         # pixel at most as llvmpipe counts them, renderer.py:
                                         # within its limit of 65,535)
 ESCALATION_STEPS = 3                # more-sample configurations checked per method before the next
+TIMING_ROUNDS = 5                   # round-robin frames of each timed candidate in a block
+TIMING_BLOCKS = 5                   # blocks of rounds; a candidate's cost: Chooser.frame_ms
+TIE_MARGIN = 0.2                    # costs within 20% of the fastest are a tie: over 8 runs at load 2.9
+                                    # a cost's ratio to the fastest moved by 3-10% (one by 50%),
+                                    # where the median of 3 frames picked 4 methods for far_away
+                                    # (python -m framework.bench.choice_repeat)
 
 
 @dataclass(frozen=True)
 class Measured:
     method: Method
     mean_error: float               # against the reference at error_size
-    ms: float                       # median frame time at timing_size
+    ms: float                       # frame time at timing_size (a Chooser's: the fastest of its rounds)
     error_size: tuple[int, int] = ERROR_SIZE
     timing_size: tuple[int, int] = TIMING_SIZE
 
@@ -58,7 +77,7 @@ class Measured:
 class Choice:
     method: Method
     mean_error: float               # against the reference at error_size
-    ms: float                       # median frame time at timing_size
+    ms: float                       # frame time at timing_size (a Chooser's: the fastest of its rounds)
     max_error: float                # the target
     met: bool                       # mean_error <= max_error
     error_size: tuple[int, int] = ERROR_SIZE
@@ -114,16 +133,40 @@ def bands(method: Method, shadow_in_view: bool) -> bool:
     return shadow_in_view and method_info(method.name).shadow_per_sample
 
 
-def ranked(measured: list[Measured], max_error: float, shadow_in_view: bool) -> list[Choice]:
+def tie_groups(times: list[float], margin: float) -> list[int]:
+    """Each time's group: the fastest time and those within `margin` (a fraction) of it are
+    group 0, the fastest of the rest and those within margin of that group 1, and so on."""
+    groups = [0] * len(times)
+    order = sorted(range(len(times)), key=lambda i: times[i])
+    group, start = -1, -math.inf
+    for i in order:
+        if times[i] > start * (1.0 + margin):
+            group, start = group + 1, times[i]
+        groups[i] = group
+    return groups
+
+
+def fixed_order(method: Method) -> tuple:
+    """The order of a tie after the error: the registry's order of methods, then fewer samples."""
+    return names().index(method.name), method.view_samples, method.light_samples
+
+
+def ranked(measured: list[Measured], max_error: float, shadow_in_view: bool,
+           tie_margin: float = 0.0) -> list[Choice]:
     """Those within max_error fastest first, then the others, most accurate first. Where the
     planet's shadow may be in view, those within max_error that test it per sample (they band
-    there) come after the other methods within it."""
+    there) come after the other methods within it. Within max_error, times within tie_margin
+    of each other's (tie_groups) are a tie: most accurate first, then fixed_order."""
     choices = [Choice(m.method, m.mean_error, m.ms, max_error, m.mean_error <= max_error,
                       m.error_size, m.timing_size,
                       bands=bands(m.method, shadow_in_view))
                for m in measured]
-    return sorted(choices, key=lambda c: (not c.met, c.met and c.bands,
-                                          c.ms if c.met else c.mean_error))
+    group = {}
+    for banding in (False, True):
+        racing = [c for c in choices if c.met and c.bands == banding]
+        group.update(zip(map(id, racing), tie_groups([c.ms for c in racing], tie_margin)))
+    return sorted(choices, key=lambda c: (not c.met, c.met and c.bands, group.get(id(c), 0),
+                                          c.mean_error, fixed_order(c.method)))
 
 
 def thumbnail(width: int, height: int, pixels: int) -> tuple[int, int]:
@@ -174,9 +217,9 @@ def check_order(ranking: list[Choice], models: dict[str, list[tuple[Method, floa
 class Chooser:
     """Chooses configurations for one renderer, keeping the float64 references it rendered."""
 
-    def __init__(self, renderer: Renderer, frames: int = 3):
+    def __init__(self, renderer: Renderer, frames: int = TIMING_ROUNDS, timer: JobTimer | None = None):
         self.renderer = renderer
-        self.bench = Measurement(renderer, warmup=1, frames=frames)
+        self.bench = Measurement(renderer, warmup=1, frames=frames, timer=timer)
         # Each method's model, by scene, method, thumbnail and table size: another target
         # for the same view ranks the same figures again.
         self._models: dict[tuple, list[tuple[Method, float]]] = {}
@@ -200,16 +243,29 @@ class Chooser:
                 for name in methods or names()}
 
     def frame_ms(self, scene: Scene, methods: list[Method], size: tuple[int, int]) -> list[float]:
-        """Median frame times at `size`, timed round robin."""
-        times = self.bench.time([self.bench.job(scene, m, *size) for m in methods]) if methods else []
-        return [t.median_ms for t in times]
+        """Each method's cost at `size` in ms, from TIMING_BLOCKS blocks of round-robin rounds
+        (each block starting at another method): in each block a method's fastest frame, over
+        the block's median of those (the load the block met, common to its rounds); a method's
+        cost is the median over the blocks of that ratio, times the median block's load."""
+        jobs = [self.bench.job(scene, m, *size) for m in methods]
+        if not jobs:
+            return []
+        fastest = [[0.0] * TIMING_BLOCKS for _ in jobs]
+        for block in range(TIMING_BLOCKS):
+            order = [(block + k) % len(jobs) for k in range(len(jobs))]
+            for i, times in zip(order, self.bench.time([jobs[i] for i in order])):
+                fastest[i][block] = times.min_ms
+        loads = [statistics.median(column) for column in zip(*fastest)]
+        return [statistics.median(f / load for f, load in zip(row, loads)) * statistics.median(loads)
+                for row in fastest]
 
     def choose(self, scene: Scene, max_error: float, width: int, height: int,
                methods: list[str] | None = None,
                table_size: tuple[int, int] = Method.table_size) -> Choice:
         """The fastest configuration of `methods` (default: the registry's) whose mean error
-        is within max_error, checked at the check thumbnail; where none is, the most accurate
-        checked, with met False."""
+        is within max_error, checked at the check thumbnail, candidates within TIE_MARGIN of
+        each other's cost ordered by the fixed rule of `ranked`; where none is within the
+        target, the most accurate checked, with met False."""
         started = time.perf_counter()
         methods = holding(scene, methods or list(names()))
         model_size = thumbnail(width, height, MODEL_PIXELS)
@@ -222,7 +278,7 @@ class Chooser:
         times = dict(zip(within, self.frame_ms(scene, within, timing_size)))
         shadow_in_view = view_may_see_shadow(scene)
         ranking = ranked([Measured(m, e, times.get(m, math.nan), model_size, timing_size)
-                          for m, e in best], max_error, shadow_in_view)
+                          for m, e in best], max_error, shadow_in_view, TIE_MARGIN)
         checked = []
         for method in check_order(ranking, models):
             error = self.bench.error(scene, method, *check_size).mean_relative

@@ -400,7 +400,9 @@ def build_parser(course: Course) -> argparse.ArgumentParser:
                         "the HDR radiance is at most PCT percent (e.g. 1), measured for this scene "
                         "against the float64 reference on a thumbnail and checked, over the pixels "
                         "the display shows (those reaching half an 8-bit level at the scene's "
-                        "exposure; black space and the night side are left out); prints the "
+                        "exposure; black space and the night side are left out); candidates "
+                        "whose frame times lie within 20%% of the fastest's are a tie, taken most "
+                        "accurate first, so a view gets the same choice on every run; prints the "
                         "choice; exit status 1 (picture written) where nothing reaches it. "
                         "The default without --method, --samples and --source (outside a "
                         "student's release): --max-error 1")

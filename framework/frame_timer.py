@@ -23,6 +23,7 @@ import math
 import statistics
 import time
 from dataclasses import dataclass
+from typing import Protocol
 
 import moderngl
 
@@ -66,6 +67,12 @@ class FrameTimes:
     wall_ms: float          # median of the wall clock, submission to glFinish
     frames: int
     clock: str              # "query" or "wall": which one median_ms is
+
+
+class JobTimer(Protocol):
+    """What times jobs: FrameTimer, or a test's simulated clock."""
+
+    def time_jobs(self, jobs: list[Job], progress=None, label: str = "") -> list[FrameTimes]: ...
 
 
 class FrameTimer:

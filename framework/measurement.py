@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import reference
-from .frame_timer import FrameTimer, FrameTimes, Job
+from .frame_timer import FrameTimer, FrameTimes, Job, JobTimer
 from .metrics import ImageError, compare
 from .renderer import Renderer
 from .scene import Method, Scene
@@ -27,12 +27,13 @@ class ReferenceCache:
 
 
 class Measurement:
-    """The renderer, the frame timer and the reference cache that measurements share."""
+    """The renderer, the frame timer and the reference cache that measurements share. `timer`
+    replaces the frame timer (a test's simulated clock); by default the GL frame timer."""
 
-    def __init__(self, renderer: Renderer, warmup: int, frames: int):
+    def __init__(self, renderer: Renderer, warmup: int, frames: int, timer: JobTimer | None = None):
         self.renderer = renderer
         self.ctx = renderer.ctx
-        self.timer = FrameTimer(self.ctx, warmup, frames)
+        self.timer = timer or FrameTimer(self.ctx, warmup, frames)
         self.references = ReferenceCache()
 
     def job(self, scene: Scene, method: Method, width: int, height: int,

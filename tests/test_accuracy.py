@@ -1,11 +1,19 @@
 """`atmos render --max-error` and framework.accuracy: the choice meets its target against the
 float64 reference (rendered here, not by the code under test), costs no more than the slow
-integral's cheapest configuration within the target, and bad targets are refused in one line."""
+integral's cheapest configuration within the target, is the same on repeated runs under a
+simulated noisy timer while a clearly faster candidate still wins, and bad targets are refused
+in one line."""
+import math
+import random
+import statistics
+
 import numpy as np
 import pytest
 
 from framework import reference
-from framework.accuracy import Chooser, Choice, Measured, check_order, ranked
+from framework.accuracy import (TIE_MARGIN, TIMING_BLOCKS, Chooser, Choice, Measured, check_order,
+                                ranked, tie_groups)
+from framework.frame_timer import FrameTimes
 from framework.cli import main
 from framework.metrics import compare
 from framework.renderer import loop_iterations
@@ -183,3 +191,92 @@ def test_the_chooser_does_not_import_the_benchmark():
             "print(sorted(m for m in sys.modules if m.startswith('framework.bench')))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]"
+
+
+def test_tie_groups_start_at_the_fastest_remaining_time():
+    # Hand-made: 1.0 starts group 0 and takes 1.1 and 1.2 (within 20%); 1.25 starts group 1,
+    # which takes 1.5 (= 1.25 x 1.2) but not 1.6; 1.6 and 3.0 are groups of their own.
+    times = [1.2, 3.0, 1.0, 1.5, 1.25, 1.1, 1.6]
+    assert tie_groups(times, 0.2) == [0, 3, 0, 1, 1, 0, 2]
+    assert tie_groups(times, 0.0) == [2, 6, 0, 4, 3, 1, 5]       # no margin: the times' order
+    assert tie_groups([], 0.2) == []
+
+
+def test_a_tie_goes_to_the_most_accurate_then_the_registry_order_and_a_clear_winner_stays_first():
+    lut_split, horizon, chapman = Method("lut_split", 4), Method("lut_horizon", 4), Method("closed_chapman", 4)
+    closed_all, closed_all_8, slow = Method("closed_all", 4), Method("closed_all", 8), Method("slow", 8, 4)
+    measured = [Measured(lut_split, 0.004, 1.00), Measured(horizon, 0.002, 1.15),
+                Measured(chapman, 0.002, 1.05), Measured(closed_all, 0.006, 1.10),
+                Measured(slow, 0.009, 2.0), Measured(closed_all_8, 0.02, 0.5)]
+    order = [c.method for c in ranked(measured, 0.01, shadow_in_view=False, tie_margin=0.2)]
+    # 1.00-1.15 are a tie: error 0.002 first, lut_horizon before closed_chapman in the registry;
+    # the slow integral is no tie at 2.0; closed_all N=8 misses the target.
+    assert order == [horizon, chapman, lut_split, closed_all, slow, closed_all_8]
+    faster = [Measured(lut_split, 0.004, 0.80), *measured[1:]]     # 1.05 / 0.80 > 1.2
+    order = [c.method for c in ranked(faster, 0.01, shadow_in_view=False, tie_margin=0.2)]
+    assert order == [lut_split, horizon, chapman, closed_all, slow, closed_all_8]
+
+
+class NoisyTimer:
+    """A simulated frame timer (no wall clock): a job's frame is its method's cost times the
+    load of the block (one call, the rounds of every job: a factor 1 to 3 that round robin
+    makes common to them), times a burst of 1.5-3x on three frames in ten, times 0-8% of
+    jitter. `slowed` names a method whose every frame is twice as slow in the first
+    `slowed_blocks` blocks (another process holding a core through its frames)."""
+
+    rounds = 5
+
+    def __init__(self, costs: dict[str, float], slowed: str = "", slowed_blocks: int = 0):
+        self.costs, self.slowed, self.slowed_blocks = costs, slowed, slowed_blocks
+        self.rng = random.Random(0)
+        self.calls = 0
+
+    def time_jobs(self, jobs, progress=None, label=""):
+        load = self.rng.uniform(1.0, 3.0)
+        times = []
+        for job in jobs:
+            slow = 2.0 if job.method.name == self.slowed and self.calls % TIMING_BLOCKS < self.slowed_blocks else 1.0
+            frames = [self.costs[job.method.name] * load * slow * self.rng.uniform(1.0, 1.08)
+                      * (self.rng.uniform(1.5, 3.0) if self.rng.random() < 0.3 else 1.0)
+                      for _ in range(self.rounds)]
+            times.append(FrameTimes(statistics.median(frames), min(frames), max(frames), math.nan,
+                                    statistics.median(frames), len(frames), "wall"))
+        self.calls += 1
+        return times
+
+
+# far_away's methods within 1% at the chooser's thumbnails, all but two within 10% of each
+# other's cost (the far_away renders that changed method from run to run on a loaded machine).
+FAR_AWAY_COSTS = {"slow": 3.0, "lut": 1.08, "closed": 1.0, "slow_split": 1.1, "lut_split": 1.0,
+                  "precomputed": 1.05, "skyview": 4.0, "lut_horizon": 1.02, "closed_all": 1.04,
+                  "closed_chapman": 1.06}
+
+
+def _choices(renderer, timer, runs=12):
+    chooser = Chooser(renderer, timer=timer)
+    labels = []
+    for seed in range(runs):
+        timer.rng = random.Random(seed)
+        labels.append(chooser.choose(preset("far_away"), 0.01, *SIZE).method.label)
+    return labels
+
+
+def test_repeated_runs_under_a_noisy_timer_choose_the_same_configuration(solution_renderer):
+    # The first two of five blocks of the tie's winner slowed twice over: the median keeps it.
+    first = _choices(solution_renderer, NoisyTimer(FAR_AWAY_COSTS), runs=1)[0]
+    timer = NoisyTimer(FAR_AWAY_COSTS, slowed=first.split()[0], slowed_blocks=2)
+    assert set(_choices(solution_renderer, timer)) == {first}
+
+
+def test_a_clearly_faster_candidate_wins_under_the_same_noise(solution_renderer):
+    for name in ("closed_chapman", "lut_split"):
+        costs = {**FAR_AWAY_COSTS, name: FAR_AWAY_COSTS[name] / (1.0 + 2 * TIE_MARGIN)}
+        labels = _choices(solution_renderer, NoisyTimer(costs), runs=6)
+        assert {label.split()[0] for label in labels} == {name}, labels
+
+
+def test_render_help_states_the_tie_rule(capsys):
+    with pytest.raises(SystemExit):
+        main(["render", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"within {TIE_MARGIN:.0%} of the fastest's are a tie, taken most accurate first" in text
