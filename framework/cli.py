@@ -322,7 +322,7 @@ def cmd_release(args) -> int:
         return refused
     from .course.release import ReleaseError, make_release
     try:
-        summary = make_release(args.out, replace=args.replace)
+        summary = make_release(args.out, replace=args.replace, course=args.course)
     except ReleaseError as exc:
         print(f"atmos release: {exc}", file=sys.stderr)
         return 2
@@ -360,7 +360,8 @@ def cmd_grade_class(args) -> int:
         raise SceneError("--jobs must be at least 1")
     report = grade_class(args.submissions, args.out, jobs=jobs, regrade=args.regrade,
                          leaderboard=not args.no_leaderboard, time_limit=args.time_limit,
-                         assignments=args.assignments, progress=not args.quiet, html=not args.no_html)
+                         assignments=args.assignments, progress=not args.quiet, html=not args.no_html,
+                         course=args.course)
     print(report.summary)
     print(report.describe())
     return 0
@@ -369,7 +370,7 @@ def cmd_grade_class(args) -> int:
 def cmd_bench_class(args) -> int:
     import json
     from .course.throughput import bench
-    results = bench(args.students, args.jobs, not args.no_leaderboard)
+    results = bench(args.students, args.jobs, not args.no_leaderboard, course=args.course)
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
     return 0

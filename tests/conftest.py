@@ -65,11 +65,18 @@ def reference_cache(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def student_release_summary(tmp_path_factory, reference_cache):
+def course(reference_cache):
+    """The staff repository's course under this run's environment, as `atmos` makes it."""
+    from framework.grading.course import Course
+    return Course.from_environment()
+
+
+@pytest.fixture(scope="session")
+def student_release_summary(tmp_path_factory, course):
     """The student release (`atmos release`), made once: its ReleaseSummary. Tests may run
     commands in it and add folders of their own; none may change its files."""
     from framework.course import release
-    return release.make_release(tmp_path_factory.mktemp("student") / "release")
+    return release.make_release(tmp_path_factory.mktemp("student") / "release", course=course)
 
 
 @pytest.fixture(scope="session")
@@ -79,11 +86,11 @@ def student_release(student_release_summary) -> Path:
 
 
 @pytest.fixture(scope="session")
-def graded_solutions(reference_cache):
+def graded_solutions(course):
     """The reference solutions graded by `atmos grade`'s library call, every assignment."""
     from framework.grading.runner import grade_submission
     from framework.layout import SOLUTIONS_DIR
-    return grade_submission(SOLUTIONS_DIR)
+    return grade_submission(SOLUTIONS_DIR, course=course)
 
 
 # The probe seed of the session's autograder archive (not the course's default).

@@ -14,6 +14,7 @@ import pytest
 from framework.course import class_grading, gradescope
 from framework.course.submission_upload import SubmissionError, prepare
 from framework.grading import runner
+from framework.grading.course import Course
 from framework.layout import SOLUTIONS_DIR
 
 CAMERA = (SOLUTIONS_DIR / "camera.glsl").read_text()
@@ -64,7 +65,8 @@ def test_atmos_grade_keeps_two_llvmpipe_threads_whatever_the_environment_says(tm
     monkeypatch.setenv("LP_NUM_THREADS", "16")
     monkeypatch.setenv("OPENBLAS_NUM_THREADS", "16")
     monkeypatch.setattr(runner, "run_limited", no_worker)
-    runner.grade_submission(folder_of(tmp_path / "work", {"camera.glsl": CAMERA}), ["camera"])
+    runner.grade_submission(folder_of(tmp_path / "work", {"camera.glsl": CAMERA}), ["camera"],
+                            course=Course.from_environment())
     assert seen == [("2", "1")]
 
 # -- grade-class: what the class folder holds --------------------------------------------------------
@@ -81,7 +83,7 @@ def quick_worker(spec, submission, *args, **kwargs):
 
 def grade_camera(root: Path, out: Path):
     return class_grading.grade_class(root, out, assignments=["camera"], leaderboard=False, progress=False,
-                                     html=False)
+                                     html=False, course=Course.from_environment())
 
 
 def class_rows(out: Path) -> dict[str, dict]:
@@ -126,7 +128,7 @@ def test_a_lone_glsl_file_is_the_assignment_whose_functions_it_defines(tmp_path,
     (root / "gina.glsl").write_text("float camera_rays(vec2 pixel) { return 0.0; }\n")
     (root / "hal.glsl").write_text(CAMERA + "\nvec2 ray_sphere(vec3 o, vec3 d, float r) { return vec2(-1.0); }\n")
     class_grading.grade_class(root, tmp_path / "out", assignments=["camera", "ray_sphere"], leaderboard=False,
-                              progress=False, html=False)
+                              progress=False, html=False, course=Course.from_environment())
     rows = class_rows(tmp_path / "out")
     assert (rows["frank"]["status"], float(rows["frank"]["camera"])) == ("graded", 100.0)
     assert float(rows["frank"]["ray_sphere"]) == 0.0

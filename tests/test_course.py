@@ -80,7 +80,7 @@ def test_the_leak_check_finds_solution_lines(tmp_path):
     assert any("blob is not source text" in p for p in problems)
 
 
-def test_release_ships_no_solution_and_grades_without_one(student_release_summary, tmp_path):
+def test_release_ships_no_solution_and_grades_without_one(student_release_summary, tmp_path, course):
     summary = student_release_summary
     out = summary.folder
     assert summary.public["camera"][1] < 100 and summary.hidden["camera"][0] >= 1
@@ -95,7 +95,7 @@ def test_release_ships_no_solution_and_grades_without_one(student_release_summar
         shipped = load_spec(name, out / "framework" / "grading" / "specs")
         assert shipped == load_spec(name).public()
     with pytest.raises(release.ReleaseError, match="not empty"):
-        release.make_release(out)
+        release.make_release(out, course=course)
 
     # In the release, without solutions/: the solutions score full marks (the stubs score 0:
     # the release's own smoke test below grades them).
@@ -326,7 +326,8 @@ def test_leaderboard_entries_post_speed_only_for_right_answers():
 
 # -- the whole class ---------------------------------------------------------------------------------
 
-def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(tmp_path, monkeypatch, capsys):
+def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(tmp_path, monkeypatch, capsys,
+                                                                              course):
     files = solutions()
     root = tmp_path / "class"
     folder_of(root / "alice", files)
@@ -346,7 +347,8 @@ def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(t
     monkeypatch.setattr(runner, "run_worker", crashing)
     out = tmp_path / "out"
     chosen = ["camera", "ray_sphere"]
-    report = class_grading.grade_class(root, out, jobs=2, time_limit=4, assignments=chosen, leaderboard=False)
+    report = class_grading.grade_class(root, out, jobs=2, time_limit=4, assignments=chosen, leaderboard=False,
+                                       course=course)
     assert (report.students, report.graded, report.skipped, report.failed) == (6, 4, 0, 2)
     progress = capsys.readouterr().err
     assert "alice: 200 / 200" in progress and "assignments" in progress and "elapsed" in progress
@@ -374,7 +376,8 @@ def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(t
 
     # A rerun grades only what changed; --regrade grades everything again.
     monkeypatch.setattr(runner, "run_worker", original)
-    options = {"jobs": 2, "time_limit": 4, "assignments": chosen, "leaderboard": False, "progress": False}
+    options = {"jobs": 2, "time_limit": 4, "assignments": chosen, "leaderboard": False, "progress": False,
+               "course": course}
     assert class_grading.grade_class(root, out, **options).graded == 0
     (root / "bob.zip").unlink()
     make_zip(root / "bob.zip", [(n, t.encode(), None) for n, t in files.items()])
@@ -511,11 +514,11 @@ def test_uploads_are_matched_by_name_and_say_what_they_hold(tmp_path):
     assert [t["number"] for t in results["tests"]][:2] == ["1.1", "1.2"]
 
 
-def test_messages_name_the_file_the_student_uploaded(tmp_path):
+def test_messages_name_the_file_the_student_uploaded(tmp_path, course):
     from framework.course.submission_upload import with_own_names
     from framework.grading.reports import terminal_summary
     prepared = prepare(folder_of(tmp_path / "upload", {"Camera.GLSL": BROKEN_CAMERA}), tmp_path / "work")
-    grade = with_own_names(runner.grade_submission(prepared.folder, ["camera", "ray_sphere"]), prepared)
+    grade = with_own_names(runner.grade_submission(prepared.folder, ["camera", "ray_sphere"], course=course), prepared)
     messages = [t.output for a in grade.assignments for t in a.tests] + [a.problem for a in grade.assignments]
     text = terminal_summary(grade) + "\n".join(messages + grade.notes)
     assert "Camera.GLSL:" in text and "ray_sphere.glsl is missing from the submission" in text

@@ -134,14 +134,14 @@ def test_public_tests_are_numbered_first_then_the_hidden_ones():
 
 
 @pytest.mark.parametrize("assignment", ["scattering_slow", "scattering_lut"])
-def test_a_step_in_world_units_is_told_in_the_first_failing_test(tmp_path, assignment):
+def test_a_step_in_world_units_is_told_in_the_first_failing_test(tmp_path, assignment, course):
     from framework.grading.runner import grade_submission
     text = (SOLUTIONS_DIR / f"{assignment}.glsl").read_text()
     assert text.count(STEP_IN_UNITS_OF_T) == 1
     folder = tmp_path / "assignments"
     folder.mkdir()
     (folder / f"{assignment}.glsl").write_text(text.replace(STEP_IN_UNITS_OF_T, STEP_IN_WORLD_UNITS))
-    graded = grade_submission(folder, [assignment]).assignments[0]
+    graded = grade_submission(folder, [assignment], course=course).assignments[0]
     first = next(t for t in graded.tests if t.status != Status.PASSED)
     assert "in_scattering" in first.name
     assert "A constant factor: every case is 0.25 times the expected value (4 times too small)" in first.output

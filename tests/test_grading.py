@@ -9,6 +9,7 @@ import pytest
 from PIL import Image
 
 from framework.cli import main as atmos
+from framework.grading.course import Course
 from framework.grading.runner import grade_submission
 from framework.grading.spec import SpecError, load_spec, load_specs
 from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, BONUS_ASSIGNMENTS, SOLUTIONS_DIR, is_bonus
@@ -36,9 +37,9 @@ def submission_with(tmp_path: Path, files: dict[str, str | bytes], name: str = "
     return folder
 
 
-def test_solutions_score_full_marks_twice_identically(tmp_path):
-    first = grade_submission(SOLUTIONS_DIR)
-    second = grade_submission(SOLUTIONS_DIR)
+def test_solutions_score_full_marks_twice_identically(tmp_path, course):
+    first = grade_submission(SOLUTIONS_DIR, course=course)
+    second = grade_submission(SOLUTIONS_DIR, course=course)
     assert scores(first) == {name: load_spec(name).max_score for name in ASSIGNMENTS}
     # The course's 600 points, and the bonus assignments' apart.
     assert (first.score, first.max_score) == (600.0, 600.0)
@@ -48,9 +49,9 @@ def test_solutions_score_full_marks_twice_identically(tmp_path):
     assert first.notes == []
 
 
-def test_stubs_score_zero_and_are_up_to_date():
+def test_stubs_score_zero_and_are_up_to_date(course):
     assert drifted() == []
-    grade = grade_submission(ASSIGNMENTS_DIR)
+    grade = grade_submission(ASSIGNMENTS_DIR, course=course)
     assert scores(grade) == {name: 0.0 for name in ASSIGNMENTS}
     for a in grade.assignments:
         assert a.problem == f"not started: {a.file} is still the stub"     # compiled and rendered
@@ -81,7 +82,7 @@ def grade_edited_solution(tmp_path: Path, entry: dict):
     folder = tmp_path / "assignments"
     folder.mkdir()
     (folder / f"{entry['assignment']}.glsl").write_text(text)
-    return grade_submission(folder, [entry["assignment"]]).assignments[0]
+    return grade_submission(folder, [entry["assignment"]], course=Course.from_environment()).assignments[0]
 
 
 @pytest.mark.parametrize("entry", corpus("alternative"), ids=lambda e: f"{e['assignment']}-{e['name']}")
@@ -164,27 +165,27 @@ def test_bad_submission_gets_messages_and_scores_and_every_report(tmp_path, caps
     ((SOLUTIONS_DIR / "camera.glsl").read_text().replace("vec2 resolution,", "ivec2 resolution,"), "camera_ray"),
     ('#include "../solutions/camera.glsl"\n', "may include only the files its stub includes"),
 ])
-def test_empty_huge_wrong_signature_and_escaping_include(tmp_path, content, message):
+def test_empty_huge_wrong_signature_and_escaping_include(tmp_path, content, message, course):
     folder = submission_with(tmp_path, {"camera.glsl": content})
-    grade = grade_submission(folder, ["camera", "terrain"])
+    grade = grade_submission(folder, ["camera", "terrain"], course=course)
     camera, terrain = grade.assignments
     assert camera.score == 0 and message in camera.tests[0].output, camera.tests[0].output
     assert terrain.score == 100
 
 
-def test_symbolic_links_are_refused(tmp_path):
+def test_symbolic_links_are_refused(tmp_path, course):
     folder = submission_with(tmp_path, {"camera.glsl": None})
     os.symlink(PASSWD, folder / "camera.glsl")
-    graded = grade_submission(folder, ["camera"]).assignments[0]
+    graded = grade_submission(folder, ["camera"], course=course).assignments[0]
     assert graded.score == 0 and "symbolic link" in graded.tests[0].output
     assert "root:" not in graded.tests[0].output
 
 
-def test_missing_files_score_zero_and_the_rest_is_graded(tmp_path):
+def test_missing_files_score_zero_and_the_rest_is_graded(tmp_path, course):
     folder = submission_with(tmp_path, {"camera.glsl": None, "scattering_lut.glsl": None,
                                         "shadow_split.glsl": None, "closed_form_all.glsl": None,
                                         "skyview.glsl": None})
-    grade = grade_submission(folder)
+    grade = grade_submission(folder, course=course)
     assert scores(grade) == {"camera": 0.0, "ray_sphere": 100.0, "terrain": 100.0, "scattering_slow": 100.0,
                              "scattering_lut": 0.0, "scattering_closed_form": 100.0, "shadow_split": 0.0,
                              "closed_form_all": 0.0, "skyview": 0.0}

@@ -45,13 +45,13 @@ def submission(tmp_path: Path, files: dict[str, str]) -> Path:
     return folder
 
 
-def test_scores_are_the_same_alone_and_beside_two_cpu_burners(tmp_path):
+def test_scores_are_the_same_alone_and_beside_two_cpu_burners(tmp_path, course):
     folder = submission(tmp_path, {"camera.glsl": NO_ASPECT_CAMERA})
     # A CPU limit of 2 s: about 4x what the camera needs, less than its wall time under load.
-    alone = grade_submission(folder, ["camera"], time_limit=2)
+    alone = grade_submission(folder, ["camera"], time_limit=2, course=course)
     burners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
     try:
-        loaded = grade_submission(folder, ["camera"], time_limit=2)
+        loaded = grade_submission(folder, ["camera"], time_limit=2, course=course)
     finally:
         for burner in burners:
             burner.kill()
@@ -62,11 +62,11 @@ def test_scores_are_the_same_alone_and_beside_two_cpu_burners(tmp_path):
     assert 0 < alone.score < 100                     # the mutant is graded, not stopped
 
 
-def test_memory_bomb_and_endless_loop_get_one_line_each_and_the_rest_is_graded(tmp_path):
+def test_memory_bomb_and_endless_loop_get_one_line_each_and_the_rest_is_graded(tmp_path, course):
     folder = submission(tmp_path, {"ray_sphere.glsl": MEMORY_BOMB, "camera.glsl": ENDLESS_CAMERA})
     # CPU limits far above what the graded work needs (0.5 s for terrain, 1.5 s for the memory
     # bomb to run out): CPU time itself grows by up to half when other work fills the caches.
-    grade = grade_submission(folder, ["camera", "ray_sphere", "terrain"], time_limit=5)
+    grade = grade_submission(folder, ["camera", "ray_sphere", "terrain"], time_limit=5, course=course)
     by_name = {a.assignment: a for a in grade.assignments}
     assert by_name["camera"].problem == ("time limit of 5 s exceeded: stopped after 5 CPU seconds "
                                          "(an endless loop, or far too much work per pixel?)")
@@ -78,7 +78,7 @@ def test_memory_bomb_and_endless_loop_get_one_line_each_and_the_rest_is_graded(t
         assert {t.output for t in by_name[name].tests} == {by_name[name].problem}
 
 
-def test_a_leaderboard_measurement_stopped_by_the_limit_keeps_the_test_results(tmp_path):
+def test_a_leaderboard_measurement_stopped_by_the_limit_keeps_the_test_results(tmp_path, course):
     closed = (SOLUTIONS_DIR / "scattering_closed_form.glsl").read_text()
     entry = "    vec3 pa = eye + t_start * dir;\n"
     assert closed.count(entry) == 1
@@ -88,7 +88,8 @@ def test_a_leaderboard_measurement_stopped_by_the_limit_keeps_the_test_results(t
     busy = f"    float x = dir.x;\n    for (int k = 0; k < {BUSY_STEPS}; ++k) {{\n{HEAVY_STEP}    }}\n"
     slow_on_the_board = closed.replace(entry, busy + "    t_end += 1e-30 * x;\n" + entry)
     folder = submission(tmp_path, {"scattering_closed_form.glsl": slow_on_the_board})
-    grade = grade_submission(folder, ["scattering_closed_form"], time_limit=8, leaderboard=True)   # tests: 2 s
+    grade = grade_submission(folder, ["scattering_closed_form"], time_limit=8, leaderboard=True,   # tests: 2 s
+                             course=course)
     (closed_form,) = grade.assignments
     assert (closed_form.score, closed_form.problem) == (100, "")
     assert closed_form.measurement["frame_ms"] is None

@@ -1,8 +1,9 @@
 """The cases a student can read out of the release are not the ones Gradescope grades."""
+import dataclasses
+
 import numpy as np
 import pytest
 
-from framework.grading.course import Course
 from framework.grading.probes import PROBES, make_probe
 from framework.grading.runner import grade_submission
 from framework.layout import SOLUTIONS_DIR
@@ -57,19 +58,19 @@ def test_every_probe_draws_other_cases_under_another_seed(name):
     assert any(a.shape != b.shape or not np.allclose(a, b) for a, b in zip(release.inputs, graded.inputs)), name
 
 
-def test_a_table_of_the_release_cases_does_not_answer_another_seed(tmp_path):
+def test_a_table_of_the_release_cases_does_not_answer_another_seed(tmp_path, course):
     folder = tmp_path / "assignments"
     folder.mkdir()
     (folder / "ray_sphere.glsl").write_text(canned_ray_sphere())
-    release = {t.name: t for t in grade_submission(folder, ["ray_sphere"], course=Course()).assignments[0].tests}
+    release = {t.name: t for t in grade_submission(folder, ["ray_sphere"], course=course).assignments[0].tests}
     assert release[FAR].status == "passed", release[FAR].output     # the table answers its own cases
-    graded = {t.name: t for t in grade_submission(folder, ["ray_sphere"], course=Course(seed=7)).assignments[0].tests}
+    graded = {t.name: t for t in grade_submission(folder, ["ray_sphere"], course=dataclasses.replace(course, seed=7)).assignments[0].tests}
     assert graded[FAR].score == 0.0
 
 
-def test_the_solutions_score_full_marks_under_other_course_seeds():
+def test_the_solutions_score_full_marks_under_other_course_seeds(course):
     for seed in (3, 5):
-        grade = grade_submission(SOLUTIONS_DIR, course=Course(seed=seed))
+        grade = grade_submission(SOLUTIONS_DIR, course=dataclasses.replace(course, seed=seed))
         assert grade.score == grade.max_score, (seed, [(t.name, t.output) for a in grade.assignments
                                                        for t in a.tests if t.status != "passed"])
 

@@ -76,9 +76,11 @@ WALK = """
 import itertools, json, sys
 from dataclasses import asdict
 from pathlib import Path
+from framework.grading.course import Course
 from framework.grading.worker import run_assignment
 from framework.layout import COURSE_ASSIGNMENTS
 base, solutions, stubs, runs = Path(sys.argv[1]), Path(sys.argv[2]), Path("assignments"), []
+course = Course.from_environment()
 for k, name in enumerate(COURSE_ASSIGNMENTS):
     earlier = COURSE_ASSIGNMENTS[:k]
     for subset in itertools.chain.from_iterable(itertools.combinations(earlier, r) for r in range(k + 1)):
@@ -87,7 +89,7 @@ for k, name in enumerate(COURSE_ASSIGNMENTS):
         for other in earlier:
             (folder / (other + ".glsl")).write_text(((stubs if other in subset else solutions) / (other + ".glsl")).read_text())
         (folder / (name + ".glsl")).write_text((stubs / (name + ".glsl")).read_text())
-        tests, _ = run_assignment(name, folder)
+        tests, _ = run_assignment(name, folder, course=course)
         runs.append({"assignment": name, "stubs": list(subset), "tests": [asdict(t) for t in tests]})
 print(json.dumps(runs))
 """
@@ -162,10 +164,12 @@ BONUS_WALK = """
 import json, re, sys
 from dataclasses import asdict
 from pathlib import Path
+from framework.grading.course import Course
 from framework.grading.spec import load_spec
 from framework.grading.worker import run_assignment, student_file
 from framework.layout import ASSIGNMENTS, BONUS_ASSIGNMENTS
 base, solutions, stubs, runs = Path(sys.argv[1]), Path(sys.argv[2]), Path("assignments"), []
+course = Course.from_environment()
 def broken(text):
     return re.sub(r"\\)\\s*\\{", ") { no_such_function_anywhere();", text)
 def grade(name, own, other=None, as_=None):
@@ -178,8 +182,8 @@ def grade(name, own, other=None, as_=None):
         (folder / (each + ".glsl")).write_text(text)
     (folder / (name + ".glsl")).write_text(((stubs if own == "stub" else solutions) / (name + ".glsl")).read_text())
     if as_ == "broken":     # graded as written, not replaced by the stub as an unreadable file is
-        assert student_file(load_spec(other), folder)[0] is not None, other
-    tests, _ = run_assignment(name, folder)
+        assert student_file(load_spec(other), folder, course)[0] is not None, other
+    tests, _ = run_assignment(name, folder, course=course)
     runs.append({"assignment": name, "own": own, "other": other, "as": as_, "tests": [asdict(t) for t in tests]})
     return tests
 for name in BONUS_ASSIGNMENTS:

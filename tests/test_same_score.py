@@ -39,12 +39,12 @@ def release_scores(release: Path, folder: Path, report: Path) -> dict[str, float
 
 
 def test_a_known_mistake_gets_the_same_score_from_atmos_grade_the_release_and_gradescope(
-        tmp_path, student_release, autograder):
+        tmp_path, student_release, autograder, course):
     folder = tmp_path / "assignments"
     folder.mkdir()
     for name, text in UPLOAD.items():
         (folder / name).write_text(text)
-    local = {t.name: t.score for t in grade_submission(folder, ["terrain"]).assignments[0].tests}
+    local = {t.name: t.score for t in grade_submission(folder, ["terrain"], course=course).assignments[0].tests}
     spec = load_spec("terrain")
     assert 0 < sum(local.values()) < spec.max_score                 # a mistake that loses some points
     title = f"{spec.title}: "

@@ -62,7 +62,7 @@ def test_every_hint_is_withheld_from_a_mistake_elsewhere():
 
 
 @pytest.mark.parametrize("mutant", MUTANTS, ids=lambda m: f"{m['assignment']}-{m['name']}")
-def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant):
+def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course):
     spec = load_specs()[mutant["assignment"]]
     text = (SOLUTIONS_DIR / spec.file).read_text()
     for edit in mutant["replace"]:
@@ -73,7 +73,8 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant):
     (folder / spec.file).write_text(text)
     withholds, factor = mutant.get("withholds", []), mutant.get("factor", [])
     # Only the tests the mistake is about are graded (a test's message depends on that test alone).
-    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(mutant["shows"] + factor + withholds))
+    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(mutant["shows"] + factor + withholds),
+                              course=course)
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
     if spec.assignment not in NESTED_SUMS:        # the loop budget cannot be the cause here

@@ -12,6 +12,7 @@ from framework.glsl.declarations import declarations
 from framework.glsl.reader import lex
 from framework.glsl_interface import interface_view
 from framework.grading import worker
+from framework.grading.course import Course
 from framework.grading.runner import grade_submission
 from framework.grading.spec import load_spec
 from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_LINES, MAX_NESTING, MAX_STATEMENT,
@@ -251,7 +252,7 @@ def test_an_internal_error_of_the_checker_is_a_one_line_message_on_the_assignmen
     def broken(*args):
         raise IndexError("a bug")
     monkeypatch.setattr(worker, "check_student_source", broken)
-    text, problem = worker.student_file(load_spec("camera"), tmp_path)
+    text, problem = worker.student_file(load_spec("camera"), tmp_path, Course())
     assert text is None and problem == (f"{tmp_path.name}/camera.glsl:1: the grader could not check this file "
                                         f"(IndexError); report it to the staff")
 
@@ -308,13 +309,13 @@ def case_bytes(case: dict) -> bytes:
 
 
 @pytest.mark.parametrize("case", hostile_cases(), ids=lambda case: case["name"])
-def test_hostile_submissions_score_as_listed_with_a_clear_message(tmp_path, case):
+def test_hostile_submissions_score_as_listed_with_a_clear_message(tmp_path, case, course):
     spec = load_spec(case["assignment"])
     folder = tmp_path / "assignments"
     folder.mkdir()
     data = case_bytes(case)
     (folder / spec.file).write_bytes(data)
-    graded = grade_submission(folder, [case["assignment"]]).assignments[0]
+    graded = grade_submission(folder, [case["assignment"]], course=course).assignments[0]
     everything = "\n".join([graded.problem] + [t.output for t in graded.tests])
     assert graded.score == case["score"], everything
     for fragment in case["messages"]:

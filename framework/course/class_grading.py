@@ -32,9 +32,13 @@ import traceback
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..layout import ASSIGNMENTS, PROJECT_DIR, SHADER_DIR, is_bonus
 from .submission_upload import printable
+
+if TYPE_CHECKING:
+    from ..grading.course import Course
 
 GRADE_FILE = "grade.json"
 HIDDEN_PREFIXES = (".", "__")             # .DS_Store, .git, __MACOSX: never a student's
@@ -255,8 +259,9 @@ class ClassReport:
 
 def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, leaderboard: bool = True,
                 time_limit: float | None = None, assignments: list[str] | None = None,
-                progress: bool = True, html: bool = True) -> ClassReport:
-    """Grade every submission under `root` into `out` (see the module docstring)."""
+                progress: bool = True, html: bool = True, *, course: Course) -> ClassReport:
+    """Grade every submission under `root` into `out` (see the module docstring) for `course`
+    (grading/course.py: its entry point's)."""
     from ..grading.spec import load_specs
     from .submission_upload import SubmissionError, prepare
     started = time.perf_counter()
@@ -322,7 +327,8 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
             student.started = time.perf_counter()
         images = work / student.student / "images"
         try:
-            result = run_worker(specs[assignment], student.folder, images if html else None, time_limit, leaderboard)
+            result = run_worker(specs[assignment], student.folder, images if html else None, time_limit, leaderboard,
+                                course=course)
         except Exception as exc:            # the grader's own failure: recorded, never fatal
             problem = f"the grader failed on this assignment ({type(exc).__name__}: {exc})"
             traceback.print_exc()

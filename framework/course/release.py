@@ -25,10 +25,14 @@ import subprocess
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..glsl.reader import decode, includes, lines as glsl_lines
 from ..layout import ASSIGNMENTS, ASSIGNMENTS_DIR, PROJECT_DIR, SHADER_DIR, SOLUTIONS_DIR
 from ..stubs import BEGIN, CONTINUATION, END, STUB, TODO, expected_stubs
+
+if TYPE_CHECKING:
+    from ..grading.course import Course
 
 TOP_LEVEL_FILES = ("pyproject.toml", ".gitignore", "LICENSE")
 # What a student's own commands write into their copy (the README's `atmos grade --html report`
@@ -302,11 +306,11 @@ def _looks_like_release(folder: Path) -> bool:
     return (folder / EXPECTED_RELATIVE / "manifest.json").is_file() and not (folder / "solutions").exists()
 
 
-def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) -> ReleaseSummary:
+def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR, *, course: Course) -> ReleaseSummary:
     """Write the student release into `out` (which must not exist, be empty, or, with
-    `replace`, be an earlier release)."""
+    `replace`, be an earlier release); `course` (grading/course.py, the staff's) gives the
+    cache of the solution's renders."""
     from ..gl_context import create_context
-    from ..grading.course import Course
     from ..grading.expected import write_expected
     from ..grading.reference_images import ReferenceImages
     from ..grading.spec import SPEC_DIR, load_specs
@@ -351,7 +355,7 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR) 
             shutil.copyfile(path, partial / "tests" / path.name)
         specs = {name: spec.public() for name, spec in load_specs().items()}
         ctx = create_context()
-        references = ReferenceImages(Course.from_environment().cache_dir)
+        references = ReferenceImages(course.cache_dir)
         manifest = write_expected(partial / EXPECTED_RELATIVE, specs, ctx, references)
         ctx.release()
         problems = check_release(partial, solutions)

@@ -23,8 +23,12 @@ import time
 import tomllib
 import zipfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..layout import PROJECT_DIR, SOLUTIONS_DIR
+
+if TYPE_CHECKING:
+    from ..grading.course import Course
 
 MUTANTS = PROJECT_DIR / "tests" / "corpus" / "mutants.toml"
 CLASS_SIZE = 200
@@ -72,7 +76,7 @@ def make_class(root: Path, students: int) -> list[str]:
 
 
 def bench(students: int = 8, jobs: list[int] = (1, 2), leaderboard: bool = True,
-          log=print) -> dict:
+          log=print, *, course: Course) -> dict:
     from ..gl_context import create_context, renderer_name
     from .class_grading import grade_class
     ctx = create_context()
@@ -87,13 +91,14 @@ def bench(students: int = 8, jobs: list[int] = (1, 2), leaderboard: bool = True,
         results["mix"] = {k: kinds.count(k) for k in sorted(set(kinds))}
         log(f"{students} submissions: " + ", ".join(f"{n} {k}" for k, n in results["mix"].items()))
         started = time.perf_counter()
-        grade_class(root, Path(folder) / "warm", jobs=max(jobs), leaderboard=leaderboard, progress=False)
+        grade_class(root, Path(folder) / "warm", jobs=max(jobs), leaderboard=leaderboard, progress=False,
+                    course=course)
         results["warm_up_s"] = round(time.perf_counter() - started, 1)
         log(f"first run (fills the caches): {results['warm_up_s']:.1f} s")
         for n in jobs:
             started = time.perf_counter()
             grade_class(root, Path(folder) / f"jobs{n}", jobs=n, regrade=True, leaderboard=leaderboard,
-                        progress=False)
+                        progress=False, course=course)
             seconds = time.perf_counter() - started
             per_minute = 60.0 * students / seconds
             run = {"jobs": n, "seconds": round(seconds, 1), "submissions_per_minute": round(per_minute, 2),

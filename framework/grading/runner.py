@@ -208,13 +208,12 @@ def exit_problem(end: WorkerExit, cpu_limit: float, memory_gib: float, wall_seco
 
 
 def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
-               time_limit: float | None, leaderboard: bool = False, course: Course | None = None) -> AssignmentReport:
-    """Grade one assignment of `course` (None: the course of this process's environment) in a
-    worker process limited to `time_limit` (else the spec's) CPU seconds and the course's
+               time_limit: float | None, leaderboard: bool = False, *, course: Course) -> AssignmentReport:
+    """Grade one assignment of `course` (its entry point's, grading/course.py) in a worker
+    process limited to `time_limit` (else the spec's) CPU seconds and the course's
     memory_gib of address space, so that its grade does not depend on what else the machine
     runs. A worker stopped by a limit scores 0 with a one-line problem; one stopped while
     measuring for the leaderboard keeps the test results it had written."""
-    course = course or Course.from_environment()
     limit = time_limit or spec.time_limit
     memory_gib, wall_seconds = course.memory_gib, course.wall_clock_factor * limit
     started = time.perf_counter()
@@ -329,20 +328,19 @@ def numbered(reports: list[AssignmentReport], keep: bool = False) -> None:
 
 def grade_submission(submission: Path, assignments: list[str] | None = None, images: Path | None = None,
                      jobs: int | None = None, time_limit: float | None = None,
-                     leaderboard: bool = False, course: Course | None = None) -> GradeReport:
-    """Grade `submission` (a folder of GLSL files) for `course` (None: the course of this
-    process's environment, Course.from_environment); every assignment runs in its own process,
+                     leaderboard: bool = False, *, course: Course) -> GradeReport:
+    """Grade `submission` (a folder of GLSL files) for `course` (its entry point's,
+    Course.from_environment at the command line); every assignment runs in its own process,
     `jobs` at a time, so a hang or crash costs only that assignment. `leaderboard` also
     measures the scattering shaders (leaderboard.py)."""
     started = time.perf_counter()
-    course = course or Course.from_environment()
     specs = load_specs()
     chosen = [name for name in ASSIGNMENTS if not assignments or name in assignments]
     jobs = jobs or max(1, min(len(chosen), os.cpu_count() or 1))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         def grade(names):
             return list(pool.map(lambda name: run_worker(specs[name], submission, images, time_limit,
-                                                         leaderboard, course), names))
+                                                         leaderboard, course=course), names))
         reports = grade(chosen)
         # A failing test that ran an earlier assignment not graded here needs that grade too.
         needed = sorted({name for a in reports for t in a.tests for name in t.uses} - set(chosen),

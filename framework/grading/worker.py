@@ -176,11 +176,9 @@ def compile_message(exc: Exception, student_prefix: str, stub: str,
     return text
 
 
-def student_file(spec: AssignmentSpec, submission: Path, course: Course | None = None) -> tuple[str | None, str]:
+def student_file(spec: AssignmentSpec, submission: Path, course: Course) -> tuple[str | None, str]:
     """The student's source text as the submission rules let it be compiled, with their notes
-    on what reading it changed (lines of text, "" if none); or None and why not. `course`:
-    None for the course of this process's environment."""
-    course = course or Course.from_environment()
+    on what reading it changed (lines of text, "" if none); or None and why not."""
     path = submission / spec.file
     display = f"{submission.name}/{spec.file}"
     if path.is_symlink():
@@ -226,13 +224,12 @@ def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir:
 def run_assignment(assignment: str, submission: Path, images: Path | None = None,
                    references: ReferenceImages | None = None, source: ExpectedSource | None = None,
                    leaderboard: bool = False, on_tests=None, only: frozenset[str] | None = None,
-                   course: Course | None = None) -> tuple[list[TestResult], dict | None]:
+                   *, course: Course) -> tuple[list[TestResult], dict | None]:
     """The test results of one assignment (of its tests named in `only`, if given) and, with
     `leaderboard`, the leaderboard's measurement (None where the spec has none), for `course`
-    (None: the course of this process's environment), under its seed. `on_tests(results)`
+    (its entry point's), under its seed. `on_tests(results)`
     is called before the measurement starts, so that a measurement cut short by the time limit
     costs no points."""
-    course = course or Course.from_environment()
     spec = load_spec(assignment)
     text, problem = student_file(spec, submission, course)
     if text is None:
