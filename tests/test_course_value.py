@@ -2,6 +2,8 @@
 entry points only, handed to the worker processes whole."""
 import ast
 import csv
+import importlib
+import inspect
 import os
 import re
 import subprocess
@@ -58,6 +60,37 @@ def test_no_module_below_an_entry_point_reads_the_environment_or_asks_for_a_rele
             found[path.relative_to(PACKAGE_DIR).as_posix()] = lines
     assert {name: lines for name, lines in found.items() if name not in ALLOWED} == {}
     assert set(ALLOWED) <= set(found), "an allowed module no longer reads it: take it off the list"
+
+
+def courses_made(tree: ast.AST) -> set[str]:
+    """The functions of a module that make a course from the environment (Course.from_environment)."""
+    made = set()
+    for function in ast.walk(tree):
+        if isinstance(function, ast.FunctionDef):
+            for node in ast.walk(function):
+                if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                        and node.func.attr == "from_environment"):
+                    made.add(function.name)
+    return made
+
+
+def test_only_the_entry_points_make_the_course():
+    found = {}
+    for path in sorted(PACKAGE_DIR.rglob("*.py")):
+        made = courses_made(ast.parse(path.read_text(encoding="utf-8")))
+        if made:
+            found[path.relative_to(PACKAGE_DIR).as_posix()] = made
+    assert found == {"cli.py": {"main"}, "grading/worker.py": {"main"}, "course/gradescope.py": {"grading_course"}}
+
+
+@pytest.mark.parametrize("function", ["grading.runner.grade_submission", "grading.runner.run_worker",
+                                      "grading.worker.run_assignment", "grading.worker.student_file",
+                                      "course.class_grading.grade_class", "course.release.make_release",
+                                      "course.throughput.bench"])
+def test_below_the_entry_points_the_course_is_a_required_argument(function):
+    module, name = function.rsplit(".", 1)
+    signature = inspect.signature(getattr(importlib.import_module(f"framework.{module}"), name))
+    assert signature.parameters["course"].default is inspect.Parameter.empty
 
 
 def test_the_course_is_read_from_the_environment_given():
