@@ -2,6 +2,7 @@
 the worker's environment on a many-core machine, entries of a class folder that are not
 submissions, students' ids, reruns, and odd zip members and file names."""
 import csv
+import dataclasses
 import json
 import os
 import shutil
@@ -88,6 +89,18 @@ def grade_camera(root: Path, out: Path):
 
 def class_rows(out: Path) -> dict[str, dict]:
     return {r["student"]: r for r in csv.DictReader((out / "class.csv").open(encoding="utf-8"))}
+
+
+def test_a_class_graded_before_is_graded_again_under_another_course_seed(tmp_path, monkeypatch):
+    monkeypatch.setattr(runner, "run_worker", quick_worker)
+    root, out = tmp_path / "class", tmp_path / "out"
+    folder_of(root / "alice", {"camera.glsl": CAMERA})
+    course = Course.from_environment()
+    options = {"assignments": ["camera"], "leaderboard": False, "progress": False, "html": False}
+    assert class_grading.grade_class(root, out, course=course, **options).graded == 1
+    assert class_grading.grade_class(root, out, course=course, **options).skipped == 1
+    again = class_grading.grade_class(root, out, course=dataclasses.replace(course, seed=7), **options)
+    assert (again.graded, again.skipped) == (1, 0)
 
 
 def test_every_entry_of_the_class_folder_is_graded_or_listed_with_why(tmp_path, monkeypatch):

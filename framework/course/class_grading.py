@@ -267,7 +267,8 @@ def grade_class(root: Path, out: Path, jobs: int = 1, regrade: bool = False, lea
     started = time.perf_counter()
     specs = load_specs()
     chosen = [name for name in ASSIGNMENTS if not assignments or name in assignments]
-    options = {"leaderboard": leaderboard, "time_limit": time_limit, "assignments": chosen}
+    # The course seed draws the probes' cases: a class graded under another is graded again.
+    options = {"leaderboard": leaderboard, "time_limit": time_limit, "assignments": chosen, "seed": course.seed}
     grader = grader_digest(options)
     out.mkdir(parents=True, exist_ok=True)
     (out / "students").mkdir(exist_ok=True)
