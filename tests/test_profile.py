@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from framework.bench import profile
-from framework.bench.profile import (OPTICAL_DEPTH_TABLES, SCATTERING_TABLES, Profiler, ProfileError,
-                                     both_paths, method_sources, partial_segments, results_name,
-                                     without_reads)
+from framework.bench.profile import (OPTICAL_DEPTH_TABLES, SCATTERING_TABLES, SUNLIGHT_OF_THE_FRAME,
+                                     Profiler, ProfileError, both_paths, method_sources,
+                                     partial_segments, replaced, results_name, without_reads)
 from framework.programs import ProgramCache, reads_camera_table, scene_defines
 from framework.scene import Method, preset
 from framework.skyview import TABLE_PATH, path, view_extent
@@ -78,10 +78,15 @@ def test_variant_edits_by_hand():
         without_reads("#version 330 core\nfloat x;\n", ("u_skyview_table",))
     with pytest.raises(ProfileError, match="u_viewport_origin"):
         both_paths("void main() {}", "f()")
+    assert replaced("a = f(x);\n", ("f(x)", "g(x)")) == "a = g(x);\n"
+    for text in ("a = 1;\n", "f(x) + f(x)"):                      # absent, or not once
+        with pytest.raises(ProfileError, match="not once"):
+            replaced(text, ("f(x)", "g(x)"))
 
 
 def test_results_are_named_by_the_device():
     assert results_name("llvmpipe (LLVM 15.0.6, 256 bits)") == "profile.md"
+    assert results_name("llvmpipe (LLVM 15.0.6, 256 bits)", one_thread=True) == "profile-one-thread.md"
     assert results_name("NVIDIA H100 80GB HBM3/PCIe/SSE2") == "profile-nvidia-h100-80gb-hbm3-pcie-sse2.md"
     assert results_name("???") == "profile-unknown.md"
 
@@ -98,6 +103,10 @@ def test_profile_writes_a_row_per_method_and_preset(ctx, tmp_path):
     assert len(floor_rows) == 1
     values = [float(v) for v in floor_rows[0].strip("|").split("|")[1:]]
     assert all(math.isfinite(v) for v in values) and values[4] > 0.0       # the floor's time
+    lookup = text.split("## The sky-view lookup (a camera in the air)")[1].splitlines()
+    rows = [l for l in lookup if l.startswith("| sunset | ")]
+    assert len(rows) == 1 and all(math.isfinite(float(v)) for v in rows[0].strip("|").split("|")[1:])
+    assert not [l for l in lookup if l.startswith("| from_space |")]        # a table of the camera's
 
 
 def test_cli_profile_refuses_an_unknown_preset_in_one_line(capsys):
@@ -166,3 +175,47 @@ def test_view_extent_of_a_view_with_the_zenith_covers_every_azimuth():
                                                up=(0.0, 0.0, -1.0), fov_y=40.0)
     x, y, w, h = view_extent(scene, 1.0)
     assert (x, w) == (0, 192) and y + h == 108            # the top rows (the zenith) and all columns
+
+
+def _phase(cos_theta, g):
+    """F(theta, g) from its definition (assignments/README.md), float64."""
+    return (1.5 * (1 - g * g) / (2 + g * g) * (1 + cos_theta ** 2)
+            / (1 + g * g - 2 * g * cos_theta) ** 1.5)
+
+
+@pytest.mark.parametrize("g", [-0.999, -0.99, -0.5, 0.0, 0.7])
+def test_the_frames_sunlight_constants_give_the_phase_factor(g):
+    """sunlight_factors' constants in scattered_sunlight.glsl's formula (evaluated here in
+    float64) equal ESun (K_R F(theta, 0) + K_M F(theta, g)) from F's definition."""
+    from framework.skyview import sunlight_factors
+    scene = preset("sunset").with_atmosphere(mie_g=g)
+    a = scene.atmosphere
+    c = np.linspace(-1.0, 1.0, 2001)
+    f = sunlight_factors(scene)
+    near, slope, side = f["u_mie_denominator"]
+    mie = f["u_sunlight_mie"] * (near + slope * (1 + side * c)) ** -1.5
+    got = (1 + c * c)[:, None] * (np.array(f["u_sunlight_rayleigh"])[None, :] + mie[:, None])
+    k_r = a.rayleigh / np.array(a.wavelengths) ** 4
+    expected = a.sun_intensity * (k_r[None, :] * _phase(c, 0.0)[:, None] + a.mie * _phase(c, g)[:, None])
+    np.testing.assert_allclose(got, expected, rtol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["noon_horizon", "twilight", "far_away"])
+def test_the_frames_sunlight_draws_what_assignment_4s_phase_draws(profiler, name):
+    """The sky-view program with the frame's constants and the same program with the phase
+    factor computed per pixel by assignment 4's phase() give the same picture to float32."""
+    scene, method = preset(name), Method("skyview")
+    text = profiler.renderer.programs.scene_source(scene, method, profiler.aspect).text
+    frame = _image(profiler, profiler.scene_variant("frame", scene, method, text))
+    per_pixel = replaced(text, (SUNLIGHT_OF_THE_FRAME, ""))
+    assert np.isfinite(frame).all() and frame[..., :3].max() > 0.0
+    np.testing.assert_allclose(_image(profiler, profiler.scene_variant("phase", scene, method, per_pixel)),
+                               frame, rtol=2e-6, atol=1e-7)
+    variants = profiler.method_variants(scene, method)
+    lookup = ("phase per pixel", "no phase factor", "no table coordinates")
+    if not reads_camera_table(scene, method):          # from space: no lookup of bonus C's
+        assert not set(lookup) & set(variants)
+        return
+    np.testing.assert_allclose(_image(profiler, variants["phase per pixel"]), frame, rtol=2e-6, atol=1e-7)
+    for kind in lookup[1:]:                                            # each changes the picture
+        assert not np.allclose(_image(profiler, variants[kind]), frame, rtol=1e-3), kind

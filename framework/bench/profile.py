@@ -22,16 +22,26 @@ arithmetic that leads to it):
   shaders write and as a loop of one iteration; beside it what the method's other path (the
   other kind of camera) adds compiled into the same program behind a uniform. llvmpipe runs
   the straight-line code of a branch for every pixel, taken or not;
-- display pass: the window's display transform (framework/demo/display.py) of the image.
+- display pass: the window's display transform (framework/demo/display.py) of the image;
+- the sky-view lookup (a camera in the air): the factor that turns the table's J into
+  radiance (the frame with a value made from the direction in its place), what assignment 4's
+  phase() per pixel would cost beside the frame's constants it uses (scattered_sunlight.glsl,
+  SUNLIGHT_OF_THE_FRAME), and the table's coordinates of bonus C (read at a value made from
+  the direction instead).
 
 For a camera in space every variant but the display pass shades only the bands that
 hold the air's picture, the rest cleared, as the renderer draws such a frame
 (renderer.air_region). Every variant of a preset is drawn round robin in one process, `frames` rounds, each frame
 timed from glFinish to glFinish at the given size into an RGBA32F target; a part is the
-difference of the medians, so it can come out slightly negative where it is nothing. The
+difference of the medians, so it can come out slightly negative where it is nothing. With
+LP_NUM_THREADS=0 llvmpipe rasterises in the calling thread, and the profile times that
+thread's CPU time instead of the wall clock: the work itself, one core's worth, which the load
+of other processes does not stretch (two such runs at load 3.4-3.9 agreed within 5% on every
+method's frame and floor; the wall clock's fastest frames of two runs at load 4 differed by
+up to 58%). The
 slow integral at N = 8, M = 4 is timed in the same rounds, for the ratios. Writes
-framework/bench/results/profile.md on llvmpipe, and profile-<renderer>.md on any other driver
-(a GPU), so each device keeps its own results.
+framework/bench/results/profile.md on llvmpipe (profile-one-thread.md with LP_NUM_THREADS=0),
+and profile-<renderer>.md on any other driver (a GPU), so each device keeps its own results.
 """
 from __future__ import annotations
 
@@ -109,6 +119,13 @@ void main() {
 }
 """
 OTHER_UNIT = 4       # texture unit of the other path's table in the both-paths variant
+# The sky-view lookup's parts: each variant one edit of the handout's lookup (or of the frame's
+# constants) in the assembled program.
+SUNLIGHT_OF_THE_FRAME = "#define SUNLIGHT_OF_THE_FRAME 1"
+LOOKUP_PHASE = ("return scattered_sunlight(dir, sun_dir) * skyview_table_value(",
+                "return (dir.x + 2.0) * skyview_table_value(")
+LOOKUP_COORDINATES = ("skyview_table_value(skyview_coordinates(dir, meets_ground, table))",
+                      "skyview_table_value(0.5 + 0.5 * dir.xy)")
 
 
 class ProfileError(Exception):
@@ -162,9 +179,17 @@ def optional(make: Callable[[], str]) -> str | None:
         return None
 
 
+def replaced(text: str, edit: tuple[str, str]) -> str:
+    """`text` with its one occurrence of edit[0] replaced by edit[1]."""
+    if text.count(edit[0]) != 1:
+        raise ProfileError(f"{edit[0]!r} not once in the program")
+    return text.replace(*edit)
+
+
 def method_sources(text: str, method: Method, camera_table: bool) -> dict[str, str | None]:
     """The variants of a method's program `text` (None: nothing of that kind in it)."""
     reads_out = optional(lambda: without_reads(text, SCATTERING_TABLES))
+    sky = method.name == "skyview" and camera_table
     return {
         "frame": text,
         "no scattering-table reads": reads_out,
@@ -172,6 +197,9 @@ def method_sources(text: str, method: Method, camera_table: bool) -> dict[str, s
         "partial segments as a branch": optional(lambda: partial_segments(text, "branch")),
         "partial segments as a loop": optional(lambda: partial_segments(text, "loop")),
         "both paths": both_paths(text, OTHER_PATH[(method.name, camera_table)]),
+        "phase per pixel": optional(lambda: replaced(text, (SUNLIGHT_OF_THE_FRAME, ""))) if sky else None,
+        "no phase factor": optional(lambda: replaced(text, LOOKUP_PHASE)) if sky else None,
+        "no table coordinates": optional(lambda: replaced(text, LOOKUP_COORDINATES)) if sky else None,
     }
 
 
@@ -310,9 +338,16 @@ class Profiler:
         return self.scene_variant(BASELINE.label, scene, BASELINE, text)
 
 
+def in_calling_thread(ctx: moderngl.Context) -> bool:
+    """Whether llvmpipe rasterises in the calling thread (LP_NUM_THREADS=0): then that
+    thread's CPU time is a frame's work."""
+    return os.environ.get("LP_NUM_THREADS") == "0" and "llvmpipe" in ctx.info["GL_RENDERER"].lower()
+
+
 def time_round_robin(ctx: moderngl.Context, variants: list[Variant], frames: int) -> None:
     """Warm up every variant once (JIT compile, tables built), then `frames` rounds of one
-    frame each, glFinish to glFinish."""
+    frame each, glFinish to glFinish (the calling thread's CPU time where in_calling_thread)."""
+    clock = time.thread_time if in_calling_thread(ctx) else time.perf_counter
     for v in variants:
         v.bind()
         v.draw()
@@ -321,10 +356,10 @@ def time_round_robin(ctx: moderngl.Context, variants: list[Variant], frames: int
         for v in variants:
             v.bind()
             ctx.finish()
-            started = time.perf_counter()
+            started = clock()
             v.draw()
             ctx.finish()
-            v.times.append((time.perf_counter() - started) * 1e3)
+            v.times.append((clock() - started) * 1e3)
 
 
 @dataclass(frozen=True)
@@ -344,6 +379,9 @@ class MethodProfile:
     other_path: float
     floor: float
     baseline: float
+    phase_factor: float | None = None        # the sky-view lookup's factor from J to radiance
+    phase_per_pixel: float | None = None     # assignment 4's phase() per pixel instead, beside it
+    coordinates: float | None = None         # the sky-view table's coordinates (bonus C)
 
     @property
     def over_floor(self) -> float:
@@ -401,7 +439,9 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
             v["per-frame pass"].ms, scattering, depth, v["no reads"].ms - f["terrain"],
             _difference(v, "partial segments as a branch", "frame"),
             _difference(v, "partial segments as a loop", "frame"),
-            v["both paths"].ms - v["frame"].ms, f["floor"], baseline.ms))
+            v["both paths"].ms - v["frame"].ms, f["floor"], baseline.ms,
+            _difference(v, "frame", "no phase factor"), _difference(v, "phase per pixel", "frame"),
+            _difference(v, "frame", "no table coordinates")))
     return floors, rows
 
 
@@ -445,14 +485,27 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
                      f"{r.arithmetic:.2f} | {_ms(r.untaken)} | {_ms(r.untaken_as_loop)} | "
                      f"{r.other_path:+.2f} | {r.floor:.2f} | {r.over_floor:.2f}x | {r.baseline:.2f} | "
                      f"{r.speed_up:.2f}x |")
+    lookups = [r for r in rows if r.coordinates is not None]
+    if lookups:
+        lines += ["", "## The sky-view lookup (a camera in the air)", "",
+                  "Its parts above the floor beside the table's read: the factor that turns J into "
+                  "radiance, from the frame's constants (scattered_sunlight.glsl); what assignment 4's "
+                  "phase() per pixel would add to the frame in their place; the table's coordinates "
+                  "(bonus C's mapping).", "",
+                  "| preset | frame | phase factor | phase() per pixel would add | table coordinates | floor |",
+                  "|---|---|---|---|---|---|"]
+        for r in lookups:
+            lines.append(f"| {r.preset} | {r.frame:.2f} | {_ms(r.phase_factor)} | {_ms(r.phase_per_pixel)} | "
+                         f"{_ms(r.coordinates)} | {r.floor:.2f} |")
     return lines
 
 
-def results_name(gl_renderer: str) -> str:
-    """profile.md on llvmpipe (the course's driver), else profile-<renderer>.md, so that the
-    results of each device are kept side by side."""
+def results_name(gl_renderer: str, one_thread: bool = False) -> str:
+    """profile.md on llvmpipe (the course's driver; profile-one-thread.md timed by one thread's
+    CPU time, in_calling_thread), else profile-<renderer>.md, so that the results of each
+    device and clock are kept side by side."""
     if "llvmpipe" in gl_renderer.lower():
-        return "profile.md"
+        return "profile-one-thread.md" if one_thread else "profile.md"
     slug = re.sub(r"[^a-z0-9]+", "-", gl_renderer.lower()).strip("-")[:60]
     return f"profile-{slug or 'unknown'}.md"
 
@@ -467,7 +520,9 @@ def run_profile(presets=PRESETS, size=SIZE, frames: int = FRAMES, folder: Path =
     make_current(ctx)
     try:
         profiler = Profiler(Renderer(ctx, release=release), tuple(size))
-        clock = "" if is_software_renderer(ctx) else " (a GPU: the wall clock includes the driver's submission)"
+        clock = (" (a GPU: the wall clock includes the driver's submission)" if not is_software_renderer(ctx)
+                 else "; LP_NUM_THREADS=0: one thread's CPU time, not the wall clock" if in_calling_thread(ctx)
+                 else "")
         load = f", load average {os.getloadavg()[0]:.1f} at start" if hasattr(os, "getloadavg") else ""
         machine = f"{renderer_name(ctx)}; {os.cpu_count()} cores{load}{clock}"
         log(f"atmos bench --profile: {machine}")
@@ -479,7 +534,7 @@ def run_profile(presets=PRESETS, size=SIZE, frames: int = FRAMES, folder: Path =
             log(f"  {name}: floor {floor.floor:.2f} ms; " + "; ".join(
                 f"{r.method} {r.frame:.2f} ms ({r.over_floor:.2f}x floor, {r.speed_up:.2f}x faster than "
                 f"{BASELINE.label})" for r in method_rows))
-        path = Path(folder) / results_name(ctx.info["GL_RENDERER"])
+        path = Path(folder) / results_name(ctx.info["GL_RENDERER"], in_calling_thread(ctx))
     finally:
         if own:
             ctx.release()

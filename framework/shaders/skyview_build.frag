@@ -6,7 +6,9 @@
 // the ground, divided by its phase factor; the fourth channel is the optical depth D of the
 // same segment (optical_depth_between_lut), the pixel's transmittance. With SPACE_TABLE (a
 // camera outside the atmosphere) the texels' directions are skyview_space.glsl's, and each
-// segment starts where its ray enters the air.
+// segment starts where its ray enters the air. J is divided by the factor the lookup multiplies
+// by, from the frame's constants (scattered_sunlight.glsl).
+#define SUNLIGHT_OF_THE_FRAME 1
 #include "atmosphere.glsl"
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"
