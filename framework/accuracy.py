@@ -217,9 +217,11 @@ def check_order(ranking: list[Choice], models: dict[str, list[tuple[Method, floa
 class Chooser:
     """Chooses configurations for one renderer, keeping the float64 references it rendered."""
 
-    def __init__(self, renderer: Renderer, frames: int = TIMING_ROUNDS, timer: JobTimer | None = None):
+    def __init__(self, renderer: Renderer, frames: int = TIMING_ROUNDS, timer: JobTimer | None = None,
+                 blocks: int = TIMING_BLOCKS):
         self.renderer = renderer
         self.bench = Measurement(renderer, warmup=1, frames=frames, timer=timer)
+        self.blocks = blocks
         # Each method's model, by scene, method, thumbnail and table size: another target
         # for the same view ranks the same figures again.
         self._models: dict[tuple, list[tuple[Method, float]]] = {}
@@ -243,15 +245,15 @@ class Chooser:
                 for name in methods or names()}
 
     def frame_ms(self, scene: Scene, methods: list[Method], size: tuple[int, int]) -> list[float]:
-        """Each method's cost at `size` in ms, from TIMING_BLOCKS blocks of round-robin rounds
+        """Each method's cost at `size` in ms, from `blocks` blocks of round-robin rounds
         (each block starting at another method): in each block a method's fastest frame, over
         the block's median of those (the load the block met, common to its rounds); a method's
         cost is the median over the blocks of that ratio, times the median block's load."""
         jobs = [self.bench.job(scene, m, *size) for m in methods]
         if not jobs:
             return []
-        fastest = [[0.0] * TIMING_BLOCKS for _ in jobs]
-        for block in range(TIMING_BLOCKS):
+        fastest = [[0.0] * self.blocks for _ in jobs]
+        for block in range(self.blocks):
             order = [(block + k) % len(jobs) for k in range(len(jobs))]
             for i, times in zip(order, self.bench.time([jobs[i] for i in order])):
                 fastest[i][block] = times.min_ms

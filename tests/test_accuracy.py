@@ -28,7 +28,9 @@ LADDER = (1, 2, 4, 8, 16, 32, 64)
 
 @pytest.fixture(scope="module")
 def chooser(solution_renderer):
-    return Chooser(solution_renderer)
+    # These tests check the error and the samples, not the timing (its tests below use a
+    # simulated timer): one block of three rounds is enough here.
+    return Chooser(solution_renderer, frames=3, blocks=1)
 
 
 def _error(renderer, scene, method, truth):
