@@ -46,11 +46,11 @@ def session_context_current(request):
 @pytest.fixture(scope="session", autouse=True)
 def reference_cache(tmp_path_factory):
     """One cache of solution renders for the whole session, shared with every process the
-    tests start (ATMOS_CACHE); and one cache of compiled Python
-    for those processes, outside the folders they run in (PYTHONPYCACHEPREFIX, written:
-    PYTHONDONTWRITEBYTECODE cleared), so that a release graded by one test is still all text for
-    the next while no worker compiles the framework, numpy or moderngl again (the first one
-    writes them, about 1 s once; each later worker starts 0.1 s sooner)."""
+    tests start (ATMOS_CACHE); and one cache of compiled Python for those processes, outside
+    the folders they run in (PYTHONPYCACHEPREFIX, written: PYTHONDONTWRITEBYTECODE cleared), so
+    that a release graded by one test is still all text for the next while no worker compiles
+    the framework, numpy or moderngl again (the first one writes them, about 1 s once; each
+    later worker starts 0.1 s sooner)."""
     names = ("ATMOS_CACHE", "PYTHONPYCACHEPREFIX", "PYTHONDONTWRITEBYTECODE")
     saved = {name: os.environ.get(name) for name in names}
     os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))

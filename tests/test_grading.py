@@ -37,8 +37,8 @@ def submission_with(tmp_path: Path, files: dict[str, str | bytes], name: str = "
     return folder
 
 
-def test_solutions_score_full_marks_twice_identically(tmp_path, course):
-    first = grade_submission(SOLUTIONS_DIR, course=course)
+def test_solutions_score_full_marks_twice_identically(tmp_path, course, graded_solutions):
+    first = graded_solutions            # the session's grade, made by the same call
     second = grade_submission(SOLUTIONS_DIR, course=course)
     assert scores(first) == {name: load_spec(name).max_score for name in ASSIGNMENTS}
     # The course's 600 points, and the bonus assignments' apart.
