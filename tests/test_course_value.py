@@ -22,6 +22,7 @@ ALLOWED = {
     "course/gradescope.py": "an entry point (the autograder's run and self-check)",
     "demo/window.py": "asks the windowing system whether a display is there",
     "course/throughput.py": "records the thread count the bench-class figures were measured with",
+    "bench/profile.py": "asks llvmpipe's own LP_NUM_THREADS whether frames run in the calling thread",
     "bench/submission_limits.py": "an entry point (python -m framework.bench.submission_limits)",
     "bench/demo_fps.py": "an entry point (python -m framework.bench.demo_fps)",
 }
