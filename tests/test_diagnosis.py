@@ -179,8 +179,12 @@ def test_a_precision_miss_is_rounding_and_a_wrong_formula_is_far_off():
     assert "rounding" in shown and "far_off" not in shown and "order" not in shown
     swapped = expected[:, ::-1].copy()
     swapped[2] = (3.0, 4.0)                  # a miss answered as a hit
-    shown = probe_evidence(swapped, expected, np.array([0, 1, 2]), 1.0, 1.0)
+    shown = probe_evidence(swapped, expected, np.array([0, 1, 2]), 1.0, 1.0, roots=True)
     assert {"far_off", "order", "misses"} <= shown and "rounding" not in shown
+    # Two components that are not a ray's roots (a table's texel coordinates u, v) swap without
+    # being roots in the wrong order.
+    shown = probe_evidence(swapped, expected, np.array([0, 1, 2]), 1.0, 1.0)
+    assert "far_off" in shown and not {"order", "misses"} & shown
 
 
 def test_the_sign_of_the_wrong_answers_is_evidence_only_where_most_agree():

@@ -175,10 +175,12 @@ def relative_errors(got: np.ndarray, expected: np.ndarray, unit) -> np.ndarray:
         return np.where(np.isfinite(got), np.abs(got - expected) / np.maximum(scale, 1e-300), np.inf).max(axis=1)
 
 
-def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, unit=1.0, floor=0.0) -> set[str]:
+def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, unit=1.0, floor=0.0,
+                   roots: bool = False) -> set[str]:
     """The PROBE_EVIDENCE names that the wrong cases (indices `wrong`) show; `unit` is the
-    length the pairs of distances are compared in (swapped_roots), `floor` the smallest scale
-    an error is relative to (a per-case (n, 1) array or a number)."""
+    length the pairs of distances are compared in (swapped_roots, only where the answers are
+    a ray's `roots`), `floor` the smallest scale an error is relative to (a per-case (n, 1)
+    array or a number)."""
     if not len(wrong):
         return set()
     shown = {"wrong"}
@@ -197,7 +199,7 @@ def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, uni
             shown.add("too_small")
     errors = relative_errors(bad_got, bad_expected, of_wrong(floor))
     shown.add("rounding" if (errors <= ROUNDING).all() else "far_off")
-    if expected.shape[1] == 2:
+    if roots:
         if swapped_roots(bad_got, bad_expected, of_wrong(unit)):
             shown.add("order")
         missed, misses = (bad_got == -1.0).all(axis=1), (bad_expected == -1.0).all(axis=1)

@@ -135,7 +135,7 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     if factor:
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit
-    shown = probe_evidence(got, expected, wrong, unit, floor)
+    shown = probe_evidence(got, expected, wrong, unit, floor, probe.roots)
     swapped = "order" in shown
     if swapped:
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")

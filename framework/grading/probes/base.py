@@ -42,6 +42,9 @@ class ProbeSet:
     # The bound table's depths times table_factor(table_field, h, mu) at each texel: a table
     # that no exponential atmosphere has (with_other_table); () leaves the table as it is.
     table_field: tuple[float, ...] = ()
+    # The answers are the near and far roots of a ray and a sphere (t0 <= t1): a pair that is
+    # right the other way round is told as swapped roots.
+    roots: bool = False
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -65,7 +68,7 @@ def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
             "light_samples": probe_set.light_samples, "scale_name": probe_set.scale_name,
             "table_scene": None if probe_set.table_scene is None else scene_to_toml(probe_set.table_scene),
             "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
-            "table_field": probe_set.table_field, "inputs": len(probe_set.inputs)}
+            "table_field": probe_set.table_field, "roots": probe_set.roots, "inputs": len(probe_set.inputs)}
     arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
     arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
     if probe_set.scale is not None:
@@ -83,7 +86,7 @@ def probe_from_arrays(data) -> ProbeSet:
                     meta["light_samples"], data["scale"] if "scale" in data else None, meta["scale_name"],
                     scene(meta["table_scene"]), meta["note"],
                     None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]),
-                    tuple(meta.get("table_field", ())))
+                    tuple(meta.get("table_field", ())), meta.get("roots", False))
 
 
 

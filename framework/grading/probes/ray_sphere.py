@@ -17,7 +17,7 @@ def ray_sphere_probe(origin, direction, radius) -> ProbeSet:
              for o, d, r in zip(origin, direction, radius)]
     return ProbeSet(["ray_sphere.glsl"], RAY_SPHERE_BODY, [rows(origin, radius), rows(direction)],
                     np.stack([t0, t1], axis=1), calls, scale=np.asarray(radius, dtype=np.float64),
-                    scale_name="radii")
+                    scale_name="radii", roots=True)
 
 
 def well_conditioned(origin, direction, radius) -> np.ndarray:
