@@ -77,7 +77,7 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
                               course=course)
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
-    if spec.assignment not in NESTED_SUMS:        # the loop budget cannot be the cause here
+    if spec.assignment not in NESTED_SUMS or mutant.get("loop_budget") is False:   # it cannot be the cause
         assert not any(LOOP_NOTE in t.output for t in tests)
     for name in mutant["shows"] + factor + withholds:
         assert by_name[name].status == Status.FAILED, f"{name} passed"

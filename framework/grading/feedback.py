@@ -11,8 +11,8 @@ import numpy as np
 from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
-from .diagnosis import (MIN_REGION_PIXELS, ROUNDING, Diagnosis, brightness_sign, image_diagnosis, picture_regions,
-                        probe_diagnosis, probe_evidence, region_counts, relative_errors, scene_evidence)
+from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, brightness_sign, image_diagnosis, picture_regions,
+                        luminance, probe_diagnosis, probe_evidence, region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
@@ -40,7 +40,7 @@ def scene_message(test: TestSpec, marks_wrong_segments: bool, scene: Scene, meth
     marks, what the picture's differences show. `marks_wrong_segments`: the picture shows -1
     where ray_sphere's view segment is not the solution's (its spec's [standin]); `loop_budget`:
     llvmpipe's loop budget may be the cause (the assignment's own file runs the nested sums and
-    its probes passed)."""
+    its probes passed; said only where the picture is not far_too_bright)."""
     height, width = actual.shape[:2]
     lines = [f"{match.fraction:.1%} of the {match.informative} pixels this assignment decides are within "
              f"{test.tolerance:.0%} of the solution's (full marks from {test.full_marks_fraction:.0%}, "
@@ -69,7 +69,7 @@ def scene_message(test: TestSpec, marks_wrong_segments: bool, scene: Scene, meth
                 lines.append("Hint: " + test.hint)
             else:
                 lines.append(worst_pixels(actual, expected, match))
-        if loop_budget and not factor:
+        if loop_budget and not factor and not far_too_bright(actual, expected, match.mismatch):
             lines.append(loop_budget_note(method))
     if match.non_finite:
         lines.append(f"{match.non_finite} pixels are NaN or Inf (counted as wrong).")
@@ -90,6 +90,19 @@ def picture_factor(test: TestSpec, scene: Scene, method: Method, actual: np.ndar
                                  f"the {FACTOR_WORDS[name]} ({int(part.sum())} of the {match.informative} "
                                  f"pixels this assignment decides)")
     return factor
+
+
+# A loop cut short leaves a sum short: the light's (a darker picture) or the optical depth's
+# that dims it (brighter by the extinction left out: its worst pixels 1.25 times for busy work
+# that cuts the slow integral's loops). A picture whose wrong pixels are mostly more than
+# this many times too bright has a sum too large, not one cut short.
+CUT_SHORT_MAX_GAIN = 2.0
+
+
+def far_too_bright(actual: np.ndarray, expected: np.ndarray, mismatch: np.ndarray) -> bool:
+    """Whether most of the wrong pixels are over CUT_SHORT_MAX_GAIN times the solution's luminance."""
+    got, want = luminance(actual)[mismatch], luminance(expected)[mismatch]
+    return bool(got.size) and float(np.mean(got > CUT_SHORT_MAX_GAIN * want)) >= MOST
 
 
 def where_wrong(regions: dict[str, np.ndarray], match: ImageMatch, actual: np.ndarray,
