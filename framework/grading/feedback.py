@@ -11,8 +11,9 @@ import numpy as np
 from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
-from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, brightness_sign, image_diagnosis, picture_regions,
-                        luminance, probe_diagnosis, probe_evidence, region_counts, relative_errors, scene_evidence)
+from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, brightness_sign, image_diagnosis, luminance,
+                        picture_regions, probe_diagnosis, probe_evidence, region_counts, relative_errors,
+                        scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
