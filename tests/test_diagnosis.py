@@ -262,3 +262,14 @@ def test_a_picture_scaled_in_its_sky_only_names_the_factor_of_the_sky():
     factor = picture_factor(test, scene, Method(), actual, expected, match, regions)
     assert "the sky, the air with no ground behind it (64 of the 192 pixels" in factor.message
     assert "0.25 times the expected value" in factor.message and "T = 0.25" in factor.message
+
+
+def test_a_picture_turned_is_told_which_way_it_is_turned():
+    from framework.grading.image_compare import compare_images
+    rng = np.random.default_rng(3)
+    expected = rng.uniform(0.1, 1.0, (8, 12, 3))          # no symmetry: each turn is its own
+    for turn, image in [("upside down", expected[::-1]), ("mirrored left-right", expected[:, ::-1]),
+                        ("turned half a turn", expected[::-1, ::-1])]:
+        match = compare_images(image, expected, np.zeros_like(expected), 0.03)
+        assert match.turned_fractions[turn] == 1.0
+        assert all(share < 0.5 for name, share in match.turned_fractions.items() if name != turn)

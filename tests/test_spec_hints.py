@@ -18,9 +18,10 @@ SHORTEST_HINT = 30     # characters: a cause and where it is, not a word
 NESTED_SUMS = {"scattering_slow", "shadow_split"}
 LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
 # What a failing test says where no hint fits: the pattern of a probe's wrong answers, the
-# worst pixels of a picture, or a diagnosis (a constant factor, swapped roots, a flipped image).
+# worst pixels of a picture, or a diagnosis (a constant factor, swapped roots, a turned image).
 MEASURED = ("The wrong answers are", "The largest differences:", "A constant factor",
-            "Your two distances come in the wrong order", "upside down")
+            "Your two distances come in the wrong order", "upside down", "mirrored left-right",
+            "turned half a turn")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
 # Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
 # its own formula (its cases are its evidence), or a picture that every mistake fills.

@@ -32,6 +32,9 @@ REGION_WORDS = {"sky": "sky", "ground": "ground", "space": "space", "horizon": "
 # The parts of a picture a constant factor is looked for in, when the whole is not uniformly
 # scaled (an unscaled ground beside a scaled sky).
 FACTOR_REGIONS = ("sky", "ground")
+# What a picture turned one of image_compare.TURNS ways says about the camera.
+TURN_CAUSES = {"upside down": "check the y axis", "mirrored left-right": "check the x axis",
+               "turned half a turn": "check the sign of right"}
 FACTOR_WORDS = {"sky": "sky, the air with no ground behind it", "ground": "ground, seen through the air"}
 
 
@@ -49,7 +52,8 @@ def scene_message(test: TestSpec, marks_wrong_segments: bool, scene: Scene, meth
     if match.fraction < test.full_marks_fraction:
         regions = picture_regions(scene, width, height)
         factor = picture_factor(test, scene, method, actual, expected, match, regions)
-        flipped = match.flipped_fraction >= test.full_marks_fraction
+        turns = [name for name, share in match.turned_fractions.items() if share >= test.full_marks_fraction]
+        flipped = bool(turns)
         if factor:
             lines.append(factor.message)
         if match.spread:
@@ -59,7 +63,8 @@ def scene_message(test: TestSpec, marks_wrong_segments: bool, scene: Scene, meth
                          f"of {height} (row 0 is the top).")
         lines.append(where_wrong(regions, match, actual, expected))
         if flipped:
-            lines.append("Your image matches the solution's upside down: check the y axis.")
+            lines.append(f"Your image matches the solution's {' and '.join(turns)}: "
+                         f"{', or '.join(TURN_CAUSES[name] for name in turns)}.")
         if marks_wrong_segments and (actual < 0).any():
             lines.append(f"{int((actual < 0).any(axis=-1).sum())} pixels show -1: there your ray_sphere "
                          f"finds another view segment (where the ray enters and leaves the air, or "

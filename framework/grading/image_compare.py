@@ -18,7 +18,7 @@ class ImageMatch:
     non_finite: int          # NaN or Inf pixels in the student's image
     worst_rows: tuple[int, int]   # the band of rows with the most mismatches (for the message)
     mismatch: np.ndarray     # (H, W) bool, for the heat map
-    flipped_fraction: float  # the same measure with the student's image upside down
+    turned_fractions: dict[str, float]  # the same measure with the student's image turned (TURNS)
     decided: np.ndarray | None = None   # (H, W) bool: the informative pixels
     spread: bool = False     # the mismatches fill most bands of rows: no band is the place to look
 
@@ -91,10 +91,16 @@ def compare_images(image: np.ndarray, expected: np.ndarray, stub: np.ndarray,
     mismatch = informative & ~good
     count = int(informative.sum())
     fraction = 1.0 if count == 0 else 1.0 - float(mismatch.sum()) / count
-    flipped = pixel_matches(image[::-1], expected, tolerance, edges)
-    flipped_fraction = 1.0 if count == 0 else float((flipped & informative).sum()) / count
+    turned = {name: 1.0 if count == 0 else
+              float((pixel_matches(turn(image), expected, tolerance, edges) & informative).sum()) / count
+              for name, turn in TURNS.items()}
     worst, spread = worst_band(mismatch, informative)
-    return ImageMatch(fraction, count, int((~finite).sum()), worst, mismatch, flipped_fraction, informative, spread)
+    return ImageMatch(fraction, count, int((~finite).sum()), worst, mismatch, turned, informative, spread)
+
+
+# The ways a camera's picture comes out turned: its y axis, its x axis or both reversed.
+TURNS = {"upside down": lambda image: image[::-1], "mirrored left-right": lambda image: image[:, ::-1],
+         "turned half a turn": lambda image: image[::-1, ::-1]}
 
 
 # The picture's rows are cut into this many bands for the message on where the differences are;
