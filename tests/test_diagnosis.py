@@ -273,3 +273,11 @@ def test_a_picture_turned_is_told_which_way_it_is_turned():
         match = compare_images(image, expected, np.zeros_like(expected), 0.03)
         assert match.turned_fractions[turn] == 1.0
         assert all(share < 0.5 for name, share in match.turned_fractions.items() if name != turn)
+
+
+def test_a_ladders_factor_names_its_sample_counts_only_where_it_follows_them():
+    from framework.grading.diagnosis import ladder_counts
+    assert ladder_counts([2.0, 8.0], (2, 8)) == (2, 8)           # the weight 1/N left out
+    assert ladder_counts([0.5, 0.125], (2, 8)) == (2, 8)         # 1/N applied twice
+    assert ladder_counts([2.0, 2.0], (2, 8)) == ()               # the same at every count: not 1/N
+    assert ladder_counts([2.0, None], (2, 8)) == ()

@@ -91,6 +91,8 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
     for name in withholds:
         output = by_name[name].output
         assert "Hint: " not in output and any(words in output for words in MEASURED), f"{name}:\n{output}"
+    for words in mutant.get("never_says", []):
+        assert not any(words in t.output for t in tests), f"{words!r} said of {mutant['name']}"
 
 
 def spec_with(tmp_path, test_lines: str) -> Path:

@@ -106,6 +106,16 @@ def likely_causes(k: float, causes: list[Cause]) -> list[Cause]:
     return [c for _, c in sorted(near, key=lambda pair: pair[0])]
 
 
+def ladder_counts(factors: list[float | None], ladder: tuple[int, ...]) -> tuple[int, ...]:
+    """The sample counts a sample ladder's constant factors (one per count) may be named by:
+    the ladder where the factor is N (or 1/N) at every count N, the sample weight left out
+    (or applied twice); () where it is not (a factor the same at every count is no 1/N)."""
+    if not ladder or any(k is None for k in factors):
+        return ()
+    follows = [all(abs(k / n ** sign - 1.0) <= MATCH_TOLERANCE for k, n in zip(factors, ladder)) for sign in (1, -1)]
+    return tuple(ladder) if any(follows) else ()
+
+
 def factor_message(k: float, causes: list[Cause], what: str) -> Diagnosis:
     """What to say where `what` (e.g. "every case") is k times the solution's, and why."""
     size = f"{1.0 / k:.3g} times too small" if k < 1.0 else f"{k:.3g} times too large"

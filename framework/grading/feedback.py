@@ -11,9 +11,9 @@ import numpy as np
 from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
-from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, brightness_sign, image_diagnosis, luminance,
-                        picture_regions, probe_diagnosis, probe_evidence, region_counts, relative_errors,
-                        scene_evidence)
+from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, brightness_sign, constant_factor,
+                        image_diagnosis, ladder_counts, luminance, picture_regions, probe_diagnosis, probe_evidence,
+                        region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
@@ -206,8 +206,9 @@ def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarra
         branch = "ignores_samples"
         lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
                      f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")
+    factors = [constant_factor(answer, expected, factor_tolerance(test), test.atol) for answer in answers]
     factor = probe_diagnosis(answers[-1], expected, factor_tolerance(test), probe.scene,
-                             probe.sample_ladder, test.atol)
+                             ladder_counts(factors, probe.sample_ladder), test.atol)
     if factor:
         lines.insert(1, factor.message)
     last_wrong = np.flatnonzero(relative_errors(answers[-1], expected, test.atol) > test.rtol)
