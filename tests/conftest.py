@@ -43,18 +43,41 @@ def session_context_current(request):
         make_current(request.getfixturevalue("ctx"))
 
 
+# The session's course and its slow builds (a release, a grade, an archive): under
+# pytest-xdist every test that uses one runs in the same process, so that each is made once.
+SHARED_BUILDS = {"course", "student_release_summary", "student_release", "graded_solutions", "autograder",
+                 "autograder_without_leaderboard", "autograded_solutions"}
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if SHARED_BUILDS & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.xdist_group("shared-builds"))
+
+
+def run_folder(tmp_path_factory, name: str) -> Path:
+    """A folder shared by every process of this test run (each pytest-xdist worker has a
+    basetemp of its own inside the run's)."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent
+    folder = root / name
+    folder.mkdir(exist_ok=True)
+    return folder
+
+
 @pytest.fixture(scope="session", autouse=True)
 def reference_cache(tmp_path_factory):
-    """One cache of solution renders for the whole session, shared with every process the
-    tests start (ATMOS_CACHE); and one cache of compiled Python for those processes, outside
-    the folders they run in (PYTHONPYCACHEPREFIX, written: PYTHONDONTWRITEBYTECODE cleared), so
-    that a release graded by one test is still all text for the next while no worker compiles
-    the framework, numpy or moderngl again (the first one writes them, about 1 s once; each
-    later worker starts 0.1 s sooner)."""
+    """One cache of solution renders for the whole run, shared with every process the tests
+    start (ATMOS_CACHE, written atomically); and one cache of compiled Python for those
+    processes, outside the folders they run in (PYTHONPYCACHEPREFIX, written:
+    PYTHONDONTWRITEBYTECODE cleared), so that a release graded by one test is still all text for
+    the next while no worker compiles the framework, numpy or moderngl again (the first one
+    writes them, about 1 s once; each later worker starts 0.1 s sooner)."""
     names = ("ATMOS_CACHE", "PYTHONPYCACHEPREFIX", "PYTHONDONTWRITEBYTECODE")
     saved = {name: os.environ.get(name) for name in names}
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-    os.environ["PYTHONPYCACHEPREFIX"] = str(tmp_path_factory.mktemp("pycache"))
+    os.environ["ATMOS_CACHE"] = str(run_folder(tmp_path_factory, "atmos-cache"))
+    os.environ["PYTHONPYCACHEPREFIX"] = str(run_folder(tmp_path_factory, "pycache"))
     os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
     yield Path(os.environ["ATMOS_CACHE"])
     for name, value in saved.items():
