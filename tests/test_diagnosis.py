@@ -281,3 +281,13 @@ def test_a_ladders_factor_names_its_sample_counts_only_where_it_follows_them():
     assert ladder_counts([0.5, 0.125], (2, 8)) == (2, 8)         # 1/N applied twice
     assert ladder_counts([2.0, 2.0], (2, 8)) == ()               # the same at every count: not 1/N
     assert ladder_counts([2.0, None], (2, 8)) == ()
+
+
+def test_two_constants_alike_are_both_named_and_neither_explains_the_factor():
+    from framework.grading.diagnosis import Cause, factor_message
+    t, h0 = Cause(4.0, "1/T = 4", "a length divided by T"), Cause(4.0, "1/H0 = 4", "H0 left out")
+    both = factor_message(4.0, [t, h0], "every case")
+    assert "The factor is 1/T = 1/H0 = 4: most likely a length divided by T, or H0 left out." in both.message
+    assert not both.explained
+    one = factor_message(4.0, [t, Cause(0.25, "T = 0.25", "world units")], "every case")
+    assert "The factor is 1/T = 4: most likely a length divided by T." in one.message and one.explained

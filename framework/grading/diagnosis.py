@@ -7,7 +7,8 @@ depth and the in-scattering sums count in units of T, the atmosphere's thickness
 put in or left out, a sum not divided by its sample count, the sun's intensity ESun missing or
 applied twice. constant_factor finds k where it is the same over the cases (within a
 tolerance, leaving out the cases whose expected value is about 0); likely_causes names the
-constants of the test's own scene and sample counts that k matches, nearest first.
+constants of the test's own scene and sample counts that k matches, nearest first; where two
+of them are alike (1/T = 1/H0 = 4 in the course's world) both are named and neither explains.
 
 A spec's hint names the evidence that shows it (spec.TestSpec.hint_evidence): for a probe, what
 its wrong answers have in common (PROBE_EVIDENCE); for a scene, where in the picture the wrong
@@ -52,8 +53,9 @@ class Cause:
     mistake: str         # what a student wrote to get it
 
 
-def scene_causes(scene: Scene, samples: tuple[int, ...] = ()) -> list[Cause]:
-    """The usual constant factors for functions run on `scene` with these sample counts."""
+def scene_causes(scene: Scene, samples: tuple[int, ...] = (), density: bool = True) -> list[Cause]:
+    """The usual constant factors for functions run on `scene` with these sample counts; the
+    scale height's only where they may read the `density` (not in pure geometry)."""
     thickness = scene.atmosphere.radius - scene.planet.radius
     sun = scene.atmosphere.sun_intensity
     causes = [
@@ -69,6 +71,9 @@ def scene_causes(scene: Scene, samples: tuple[int, ...] = ()) -> list[Cause]:
         Cause(sun, f"ESun = {sun:g}", "ESun (u_sun_intensity) applied twice"),
         Cause(1.0 / sun, f"1/ESun = {1.0 / sun:.4g}", "ESun (u_sun_intensity) left out"),
     ]
+    if density:
+        h0 = scene.atmosphere.scale_height
+        causes.append(Cause(1.0 / h0, f"1/H0 = {1.0 / h0:.4g}", "the scale height H0 (u_scale_height) left out"))
     for n in sorted(set(samples)):
         if n > 1:
             causes += [Cause(float(n), f"N = {n}", f"a sum of {n} samples not multiplied by its step (the sample "
@@ -122,20 +127,24 @@ def factor_message(k: float, causes: list[Cause], what: str) -> Diagnosis:
     lines = [f"A constant factor: {what} is {k:.4g} times the expected value ({size}). The physics is right "
              f"and one constant is wrong."]
     matched = likely_causes(k, causes)
-    if matched:
-        best = matched[0]
-        lines.append(f"The factor is {best.name}: most likely {best.mistake}.")
+    alike = [c for c in matched if math.isclose(c.factor, matched[0].factor, rel_tol=1e-9)] if matched else []
+    if alike:
+        symbols = [c.name.split(" = ")[0] for c in alike]
+        value = alike[0].name[len(symbols[0]):]
+        lines.append(f"The factor is {' = '.join(symbols)}{value}: most likely "
+                     f"{', or '.join(c.mistake for c in alike)}.")
     else:
         lines.append("It matches none of this scene's constants; the usual causes are T (a step in world units "
                      "instead of units of T), 4 pi, 1/pi, the sample weight 1/N and ESun.")
-    return Diagnosis("\n".join(lines), bool(matched))
+    # Two constants alike in this scene (T = H0 = 0.25 in the course's world) leave the cause open.
+    return Diagnosis("\n".join(lines), len(alike) == 1)
 
 
 def probe_diagnosis(actual: np.ndarray, expected: np.ndarray, tolerance: float, scene: Scene,
-                    samples: tuple[int, ...] = (), floor: float = 0.0) -> Diagnosis | None:
+                    samples: tuple[int, ...] = (), floor: float = 0.0, density: bool = True) -> Diagnosis | None:
     """The constant factor of a probe's answers, or None if there is no common factor."""
     k = constant_factor(actual, expected, tolerance, floor)
-    return None if k is None else factor_message(k, scene_causes(scene, samples), "every case")
+    return None if k is None else factor_message(k, scene_causes(scene, samples, density), "every case")
 
 
 def image_diagnosis(actual: np.ndarray, expected: np.ndarray, informative: np.ndarray, tolerance: float,

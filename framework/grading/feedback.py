@@ -150,7 +150,9 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
              f"{test.rtol:g} x |expected|)."]
     if (~finite).any():
         lines.append(f"{int((~finite).sum())} results are NaN or Inf.")
-    factor = probe_diagnosis(got, expected, factor_tolerance(test), probe.scene, (probe.light_samples,), test.atol)
+    # A probe measured in a per-case unit of length (probe.scale) is geometry: no density in it.
+    factor = probe_diagnosis(got, expected, factor_tolerance(test), probe.scene, (probe.light_samples,), test.atol,
+                             density=probe.scale is None)
     if factor:
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit
