@@ -66,15 +66,21 @@ TRAPEZOID = (
 SEED = 0      # its views include one wider than 80 px and one narrower (asserted below)
 
 
+# Frames a test's board draws in all, three views' worth of three each: the cost check compares
+# each view's fastest frame, and with one a view (frames=3) a burst of the other test process's
+# work on a single frame put the solution at over twice its own time (seen once under -n 2).
+FRAMES = 9
+
+
 def board(**changes):
     """The slow integral's board, made cheaper for a test (fewer samples and frames)."""
-    return dataclasses.replace(load_spec("scattering_slow").leaderboard, samples=(8, 8), warmup=3, frames=3,
+    return dataclasses.replace(load_spec("scattering_slow").leaderboard, samples=(8, 8), warmup=3, frames=FRAMES,
                                **changes)
 
 
 def real_board(assignment: str):
     """An assignment's board at its own method and sample counts, with fewer frames."""
-    return dataclasses.replace(load_spec(assignment).leaderboard, warmup=3, frames=3)
+    return dataclasses.replace(load_spec(assignment).leaderboard, warmup=3, frames=FRAMES)
 
 
 def edited(ctx, tmp_path, assignment: str, *replacements: tuple[str, str]) -> Renderer:
