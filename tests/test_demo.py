@@ -771,6 +771,20 @@ def test_close_race_is_decided_by_the_frame_time_at_the_windows_size():
     assert timed_at(None, scene, choices, (160, 120), {}) == choices   # no larger than TIMING_SIZE
 
 
+def test_a_close_race_at_the_windows_size_is_a_tie_the_timer_does_not_decide():
+    from framework.demo.choice import Choice, timed_at
+    scene, size = preset("sunset"), (640, 480)
+    fast, close = Method("closed", 8), Method("lut", 4)
+    choices = [Choice(fast, 0.009, 2.0, 0.01, True), Choice(close, 0.006, 2.4, 0.01, True)]
+    # Retimed 10% apart in either order (noise): the more accurate of the tie first both times.
+    for times in ({(scene, fast, size): 20.0, (scene, close, size): 22.0},
+                  {(scene, fast, size): 22.0, (scene, close, size): 20.0}):
+        assert [c.method for c in timed_at(None, scene, choices, size, times)] == [close, fast]
+    # Beyond the margin the faster wins, however accurate the other.
+    far_apart = {(scene, fast, size): 20.0, (scene, close, size): 30.0}
+    assert [c.method for c in timed_at(None, scene, choices, size, far_apart)] == [fast, close]
+
+
 def test_window_default_method_is_the_fastest_within_the_target(xvfb_run, tmp_path):
     script = tmp_path / "auto.json"
     script.write_text(json.dumps({"size": [64, 48], "step": [{"status": "auto.json"}, {"key": "e"},

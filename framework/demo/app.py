@@ -17,7 +17,7 @@ from ..methods import names as method_names
 from ..programs import view_may_see_shadow
 from ..scene import Method, Scene, SceneError, scene_to_toml
 from . import controls
-from .choice import DEFAULT_MAX_ERROR, Choice, Measured, candidates, measure, pair, ranked, timed_at
+from .choice import DEFAULT_MAX_ERROR, TIE_MARGIN, Choice, Measured, candidates, measure, pair, ranked, timed_at
 from .controls import DemoState
 from .display import split_column
 from .frames import FrameRecord, FrameStats, Recording, coarse_scale
@@ -165,7 +165,7 @@ class DemoApp:
                                                automatic_candidates(self.options.methods))
             choices = timed_at(self.compositor.own.renderer, scene,
                                ranked(self.measured[scene], state.max_error,
-                                      view_may_see_shadow(scene)),
+                                      view_may_see_shadow(scene), TIE_MARGIN),
                                self.window.framebuffer_size, self.window_times)
         self.choices = pair(choices)
         left, right = self.choices

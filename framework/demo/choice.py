@@ -11,19 +11,21 @@ camera flies, the HUD shows the one measured.
 At TIMING_SIZE a frame takes about 2 ms, and the fastest few within the target are near ties
 that the timer's noise and a frame's fixed costs put in any order; what the window pays is a
 frame at its own size. So those within CLOSE_RACE of the fastest are timed again at the
-window's size (where it is larger) and take their places by that time.
+window's size (where it is larger) and take their places by that time, times within the
+chooser's TIE_MARGIN of each other a tie (most accurate first), as in `atmos render`.
 """
 from __future__ import annotations
 
 import dataclasses
 
 from .. import accuracy
-from ..accuracy import DEFAULT_MAX_ERROR, ERROR_SIZE, TIMING_SIZE, Choice, Measured, ranked
+from ..accuracy import (DEFAULT_MAX_ERROR, ERROR_SIZE, TIE_MARGIN, TIMING_SIZE, Choice, Measured, fixed_order,
+                        ranked, tie_groups)
 from ..bench.measure import Bench
 from ..renderer import Renderer
 from ..scene import Method, Scene
 
-__all__ = ["DEFAULT_MAX_ERROR", "ERROR_SIZE", "TIMING_SIZE", "Choice", "Measured", "candidates",
+__all__ = ["DEFAULT_MAX_ERROR", "ERROR_SIZE", "TIE_MARGIN", "TIMING_SIZE", "Choice", "Measured", "candidates",
            "measure", "ranked", "pair", "next_max_error", "timed_at"]
 
 SAMPLES = (4, 8)                    # N (and M = N where the method has light samples); each
@@ -60,7 +62,10 @@ def timed_at(renderer: Renderer, scene: Scene, choices: list[Choice], size: tupl
             times[(scene, method, size)] = timed.median_ms
     retimed = [dataclasses.replace(c, ms=times[(scene, c.method, size)], timing_size=size)
                for c in racing]
-    return sorted(retimed, key=lambda c: c.ms) + choices[len(racing):]
+    # Times within TIE_MARGIN of each other are a tie, decided as `atmos render` decides one
+    # (most accurate first, then the registry's order), so the timer's noise does not pick.
+    groups = dict(zip(map(id, retimed), tie_groups([c.ms for c in retimed], TIE_MARGIN)))
+    return sorted(retimed, key=lambda c: (groups[id(c)], c.mean_error, fixed_order(c.method))) + choices[len(racing):]
 
 
 def pair(choices: list[Choice]) -> tuple[Choice, Choice]:
