@@ -53,12 +53,18 @@ def test_the_walker_finds_every_way_of_reading_the_environment():
     assert environment_reads(ast.parse("import os\nos.path.join('a', 'b')\nrelease = False")) == []
 
 
-def test_no_module_below_an_entry_point_reads_the_environment_or_asks_for_a_release():
+def by_module(finder) -> dict:
+    """What `finder` finds in each module of the framework (by path under it), where it finds anything."""
     found = {}
     for path in sorted(PACKAGE_DIR.rglob("*.py")):
-        lines = environment_reads(ast.parse(path.read_text(encoding="utf-8")))
-        if lines:
-            found[path.relative_to(PACKAGE_DIR).as_posix()] = lines
+        result = finder(ast.parse(path.read_text(encoding="utf-8")))
+        if result:
+            found[path.relative_to(PACKAGE_DIR).as_posix()] = result
+    return found
+
+
+def test_no_module_below_an_entry_point_reads_the_environment_or_asks_for_a_release():
+    found = by_module(environment_reads)
     assert {name: lines for name, lines in found.items() if name not in ALLOWED} == {}
     assert set(ALLOWED) <= set(found), "an allowed module no longer reads it: take it off the list"
 
@@ -76,12 +82,7 @@ def courses_made(tree: ast.AST) -> set[str]:
 
 
 def test_only_the_entry_points_make_the_course():
-    found = {}
-    for path in sorted(PACKAGE_DIR.rglob("*.py")):
-        made = courses_made(ast.parse(path.read_text(encoding="utf-8")))
-        if made:
-            found[path.relative_to(PACKAGE_DIR).as_posix()] = made
-    assert found == {"cli.py": {"main"}, "grading/worker.py": {"main"}, "course/gradescope.py": {"grading_course"}}
+    assert by_module(courses_made) == {"cli.py": {"main"}, "grading/worker.py": {"main"}, "course/gradescope.py": {"grading_course"}}
 
 
 @pytest.mark.parametrize("function", ["grading.runner.grade_submission", "grading.runner.run_worker",
