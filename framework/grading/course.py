@@ -11,7 +11,8 @@ course on its command line (to_json / from_json), so both grade under the same v
     ATMOS_EXPECTED            a folder of stored expected data to grade against
     ATMOS_PROBE_SEED          the course seed (a whole number >= 0; default 0)
     ATMOS_WORKER_MEMORY_GIB   a worker's address space limit in GiB (default 1.5)
-    ATMOS_CACHE               the cache folder of the solution's renders (default ~/.cache/atmos)
+    ATMOS_CACHE               the cache folder of the solution's renders and the reference's probe
+                              sets (default ~/.cache/atmos)
 """
 from __future__ import annotations
 
@@ -90,7 +91,7 @@ class Course:
         if self.expected_folder is not None:
             return ExpectedSource(self.expected_folder)
         if not self.release:
-            return ExpectedSource(None)
+            return ExpectedSource(None, self.cache_dir)
         raise ExpectedDataError("there is nothing to grade against: neither solutions/ nor the stored "
                                 f"expected data of a release ({EXPECTED_DIR / MANIFEST})")
 

@@ -38,6 +38,7 @@ import numpy as np
 from ..lut import table_texture
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
+from .probe_cache import cached_probe
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 from .reference_images import ReferenceImages
 from .spec import Standin, interface_views, load_specs
@@ -72,6 +73,9 @@ def slug(text: str) -> str:
 class ExpectedSource:
     """Where expected data comes from: `folder` None means the live reference solutions."""
     folder: Path | None = None
+    # The course's cache folder (Course.cache_dir), where the live reference's probe sets are
+    # kept for the run's other graders (probe_cache.py); None draws them afresh every time.
+    cache_dir: Path | None = None
 
     @property
     def stored(self) -> bool:
@@ -94,9 +98,10 @@ class ExpectedSource:
     def probe(self, name: str, seed: int) -> ProbeSet:
         """The probe set `name` under the course seed `seed`: drawn and computed on the spot from
         the reference, or the one a release stores (drawn at seed 0 when it was made, the only
-        seed a release grades with)."""
+        seed a release grades with). The live ones are read from the course's cache folder
+        where another grader of the run already drew them."""
         if self.folder is None:
-            return make_probe(name, seed)
+            return make_probe(name, seed) if self.cache_dir is None else cached_probe(self.cache_dir, name, seed)
         entry = read_manifest(self.folder).get("probes", {}).get(name)
         if entry is None:
             raise ExpectedDataError(f"no stored cases for the probe {name!r}: the spec and the expected data "

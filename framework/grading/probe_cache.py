@@ -1,0 +1,100 @@
+"""Probe sets drawn from the live reference, kept on disk for the other graders of a run.
+
+A probe set is a function of its probe's name, the course seed and the sources that draw and
+compute it (the framework's Python and scene files, numpy's generator and arithmetic): every
+worker that grades an assignment under the same seed would compute the same float64 cases
+again (about 1 s of CPU for each scattering assignment). So the first one stores them under a
+key of all three, in the course's cache folder beside the solution's renders
+(reference_images.py), and the others read them back.
+
+A file is written whole to a temporary name and renamed, so that two graders racing never
+read half of one; a file that cannot be read, or that holds another key than its name says,
+is ignored and drawn again; a set drawn for other sources is removed when its probe and seed
+are stored again. Only the live reference uses this cache: the stored expected data
+of a release serves its own probe sets (expected.py).
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import zipfile
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..layout import PACKAGE_DIR
+from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
+
+FOLDER = "probe-sets"
+SOURCE_SUFFIXES = (".py", ".toml")
+UNREADABLE = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile)
+
+
+def source_files(root: Path = PACKAGE_DIR) -> list[Path]:
+    """The files a probe set may depend on: every Python and TOML file of the framework (the
+    probes, the reference, the scenes and whatever they import), in a fixed order."""
+    return sorted(path for path in root.rglob("*")
+                  if path.suffix in SOURCE_SUFFIXES and "__pycache__" not in path.parts and path.is_file())
+
+
+@lru_cache(maxsize=4)
+def sources_digest(root: Path = PACKAGE_DIR) -> str:
+    """A hash of source_files(root), their names and contents, with the versions of Python and
+    numpy (which draw and compute the cases); taken once per process."""
+    digest = hashlib.sha256(f"python {sys.version}\nnumpy {np.__version__}\n".encode())
+    for path in source_files(root):
+        digest.update(f"\n{path.relative_to(root).as_posix()}\n".encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def probe_key(name: str, seed: int, sources: str) -> str:
+    return hashlib.sha256(f"{name}\n{seed}\n{sources}".encode()).hexdigest()[:32]
+
+
+def read_probe(path: Path, key: str) -> ProbeSet | None:
+    """The probe set stored at `path` under `key`; None where there is none, or it is damaged
+    or another's."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if str(data["key"]) != key:
+                return None
+            return probe_from_arrays(data)
+    except UNREADABLE:
+        return None
+
+
+def write_probe(path: Path, key: str, probe_set: ProbeSet) -> None:
+    """Store `probe_set` at `path` under `key`, atomically."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(f".{path.stem}.{os.getpid()}.partial")
+    try:
+        with open(partial, "wb") as file:
+            np.savez(file, key=np.array(key), **probe_arrays(probe_set))
+        os.replace(partial, path)
+    finally:
+        partial.unlink(missing_ok=True)
+
+
+def cached_probe(cache_dir: Path, name: str, seed: int, sources: str | None = None) -> ProbeSet:
+    """The probe `name`'s set under the course seed `seed`, as make_probe draws it, read from
+    the cache folder `cache_dir` (Course.cache_dir) where an earlier grader stored it for the
+    same `sources` (by default sources_digest()), else drawn and stored there in place of
+    the sets of the same probe and seed for other sources (one a probe and seed, however
+    often the sources change)."""
+    key = probe_key(name, seed, sources_digest() if sources is None else sources)
+    folder = cache_dir / FOLDER
+    path = folder / f"{name}-{seed}-{key}.npz"
+    probe_set = read_probe(path, key)
+    if probe_set is None:
+        probe_set = make_probe(name, seed)
+        try:
+            write_probe(path, key, probe_set)
+            for older in folder.glob(f"{name}-{seed}-*.npz"):
+                if older != path:
+                    older.unlink(missing_ok=True)
+        except OSError:
+            pass        # a cache that cannot be written only costs the next grader the time
+    return probe_set

@@ -1,0 +1,164 @@
+"""The run-wide cache of the live reference's probe sets (grading/probe_cache.py): a hit is the
+set make_probe draws, to the bit; another seed or other sources miss; a damaged or foreign
+file is drawn again; stored expected data never reads it."""
+import dataclasses
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from framework.grading import probe_cache
+from framework.grading.course import Course
+from framework.grading.expected import ExpectedSource
+from framework.grading.probe_cache import FOLDER, cached_probe, probe_key, source_files, sources_digest
+from framework.grading.probes import ProbeSet, make_probe, probe_arrays
+from framework.grading.spec import load_specs
+from framework.layout import PACKAGE_DIR
+from framework.scene import preset
+
+# Cheap probes drawn from the reference and its models: a table's scene and field, a scale
+# fit, per-case scales, roots, a note, another world's scene, in-scattering.
+ROUND_TRIP = ("density_profile", "chapman_depth_thick_atmosphere", "ray_sphere_far_camera",
+              "optical_depth_closed_form_follows_scale", "optical_depth_lut_paths", "in_scattering_slow_sunlit")
+SEED = 5
+
+
+def assert_same(got: ProbeSet, want: ProbeSet) -> None:
+    for field in dataclasses.fields(ProbeSet):
+        a, b = getattr(got, field.name), getattr(want, field.name)
+        if isinstance(b, np.ndarray) or (isinstance(b, list) and b and isinstance(b[0], np.ndarray)):
+            a_list, b_list = (a, b) if isinstance(b, list) else ([a], [b])
+            assert len(a_list) == len(b_list), field.name
+            for x, y in zip(a_list, b_list):
+                assert x.dtype == y.dtype and x.shape == y.shape, field.name
+                assert np.array_equal(x, y), field.name
+        else:
+            assert a == b, field.name
+
+
+class Draws:
+    """make_probe as the cache calls it, counted."""
+
+    def __init__(self):
+        self.names = []
+
+    def __call__(self, name, seed):
+        self.names.append(name)
+        return make_probe(name, seed)
+
+
+@pytest.fixture
+def draws(monkeypatch) -> Draws:
+    counter = Draws()
+    monkeypatch.setattr(probe_cache, "make_probe", counter)
+    return counter
+
+
+def test_every_field_of_a_probe_set_survives_the_cache(tmp_path, monkeypatch):
+    """A probe set with every field away from its default (a new field of ProbeSet fails the
+    first assertion until it is set here, and the second until probe_arrays stores it)."""
+    drawn = dataclasses.replace(make_probe("optical_depth_lut_paths", SEED), light_samples=3, sample_ladder=(2, 4, 8),
+                                scale=np.array([1.0, 2.5]), scale_name="the radius", note="a note", roots=True,
+                                scale_fit=(0.25, -0.00287, 0.459), table_scene=preset("real_earth"),
+                                scene=preset("twilight"), table_field=(0.5, 1.0, 2.0, 3.0))
+    defaults = ProbeSet([], "", [], np.zeros((0, 1)), [])
+    for field in dataclasses.fields(ProbeSet):
+        value, default = getattr(drawn, field.name), getattr(defaults, field.name)
+        if default is None:
+            assert value is not None, field.name
+        elif isinstance(default, (np.ndarray, list)):
+            assert len(value) > 0, field.name
+        else:
+            assert value != default, field.name
+    monkeypatch.setattr(probe_cache, "make_probe", lambda name, seed: drawn)
+    cached_probe(tmp_path, "optical_depth_lut_paths", SEED)
+    monkeypatch.setattr(probe_cache, "make_probe", None)        # the second call must read the file
+    assert_same(cached_probe(tmp_path, "optical_depth_lut_paths", SEED), drawn)
+
+
+@pytest.mark.parametrize("name", ROUND_TRIP)
+def test_a_cache_hit_is_the_probe_set_make_probe_draws(tmp_path, draws, name):
+    fresh = make_probe(name, SEED)
+    assert_same(cached_probe(tmp_path, name, SEED), fresh)
+    assert draws.names == [name]
+    assert_same(cached_probe(tmp_path, name, SEED), fresh)
+    assert draws.names == [name]            # read back, not drawn again
+
+
+def test_another_seed_or_other_sources_miss_and_replace_only_their_own(tmp_path, draws):
+    name = "ray_sphere_far_camera"
+    cached_probe(tmp_path, name, SEED, sources="a")
+    cached_probe(tmp_path, name, SEED + 1, sources="a")
+    cached_probe(tmp_path, name, SEED, sources="a")
+    assert draws.names == [name] * 2
+    cached_probe(tmp_path, name, SEED, sources="b")
+    assert draws.names == [name] * 3
+    kept = sorted(p.name for p in (tmp_path / FOLDER).iterdir())
+    assert kept == sorted([f"{name}-{SEED}-{probe_key(name, SEED, 'b')}.npz",
+                           f"{name}-{SEED + 1}-{probe_key(name, SEED + 1, 'a')}.npz"])
+
+
+@pytest.mark.parametrize("damage", ["truncated", "empty", "not a zip", "another key"])
+def test_a_damaged_or_foreign_file_is_drawn_again_and_replaced(tmp_path, draws, damage):
+    name, other = "ray_sphere_far_camera", "ray_sphere_inside"
+    cached_probe(tmp_path, name, SEED)
+    cached_probe(tmp_path, other, SEED)
+    [path] = (tmp_path / FOLDER).glob(f"{name}-*.npz")
+    [other_path] = (tmp_path / FOLDER).glob(f"{other}-*.npz")
+    data = path.read_bytes()
+    path.write_bytes({"truncated": data[:len(data) // 2], "empty": b"", "not a zip": b"PK\x03\x04" + data[:100],
+                      "another key": other_path.read_bytes()}[damage])
+    assert_same(cached_probe(tmp_path, name, SEED), make_probe(name, SEED))
+    assert draws.names == [name, other, name]
+    cached_probe(tmp_path, name, SEED)      # written whole again: read back
+    assert draws.names == [name, other, name]
+
+
+def test_the_sources_are_the_framework_s_python_and_scene_files(tmp_path):
+    files = {p.relative_to(PACKAGE_DIR).as_posix() for p in source_files()}
+    assert {"reference.py", "scene.py", "grading/probes/base.py", "grading/probes/cases.py",
+            "grading/probes/scattering_slow.py", "grading/closed_form.py", "scenes/noon_horizon.toml"} <= files
+    root = tmp_path / "framework"
+    shutil.copytree(PACKAGE_DIR / "grading" / "probes", root / "grading" / "probes",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    (root / "scenes").mkdir()
+    (root / "scenes" / "a.toml").write_text("x = 1\n")
+    (root / "__pycache__").mkdir()
+    digests = [sources_digest(root)]
+    (root / "__pycache__" / "cases.cpython.pyc").write_bytes(b"compiled")
+    digests.append(sources_digest.__wrapped__(root))
+    (root / "grading" / "probes" / "cases.py").write_text("# edited\n", encoding="utf-8")
+    digests.append(sources_digest.__wrapped__(root))
+    (root / "scenes" / "a.toml").write_text("x = 2\n")
+    digests.append(sources_digest.__wrapped__(root))
+    assert digests[0] == digests[1] and len(set(digests)) == 3
+
+
+def test_stored_expected_data_is_read_never_the_cache(tmp_path):
+    """A release's probe sets come from its data even where the cache holds the live ones."""
+    name = "ray_sphere_far_camera"
+    live = cached_probe(tmp_path / "cache", name, 0)
+    stored = dataclasses.replace(live, expected=live.expected + 1.0)
+    (tmp_path / "data" / "probes").mkdir(parents=True)
+    with open(tmp_path / "data" / "probes" / f"{name}.npz", "wb") as file:
+        np.savez(file, **probe_arrays(stored))
+    (tmp_path / "data" / "manifest.json").write_text(json.dumps({"format": 1, "probes": {name: f"probes/{name}.npz"}}))
+    before = sorted((tmp_path / "cache" / FOLDER).iterdir())
+    served = ExpectedSource(tmp_path / "data", tmp_path / "cache").probe(name, 0)
+    assert_same(served, stored)
+    assert sorted((tmp_path / "cache" / FOLDER).iterdir()) == before
+
+
+def test_the_course_s_live_source_caches_in_the_course_s_cache_folder(tmp_path):
+    assert Course(cache_dir=tmp_path).expected_source().cache_dir == tmp_path
+    assert Course(cache_dir=tmp_path, expected_folder=tmp_path / "data").expected_source().cache_dir is None
+
+
+def test_the_solutions_grade_stored_each_probe_in_the_run_s_cache(course, graded_solutions, reference_cache):
+    """Every worker of the session's grade (and of the run's other grades) shares one folder,
+    the one the tests point ATMOS_CACHE at, never the user's ~/.cache."""
+    assert course.cache_dir == reference_cache and graded_solutions.assignments
+    probes = {t.probe for spec in load_specs().values() for t in spec.tests if t.kind == "probe"}
+    stored = {p.name.split("-")[0] for p in (reference_cache / FOLDER).glob(f"*-{course.seed}-*.npz")}
+    assert probes and probes <= stored
