@@ -20,21 +20,23 @@ LUT = ["scattering_lut.glsl"]
 # and angle, so a LUT that reads its table follows it, and one that integrates the depths
 # itself (rescaled by a table read or not) does not. The table's depths are also multiplied by
 # a smooth field over (h, mu) that grows by half from the ground to the top, doubles from
-# straight up to straight down, and undulates with random phases drawn from the course seed
-# (table_factor), so that no atmosphere with a few parameters has it: a file that reads a few
-# texels to fit the table's scale height (and a growth) and integrates with them does not
-# follow it either. The rise with the angle is invisible to texels read straight up (mu = 1),
-# and it cannot break the fall of the depths along a ray: mu only grows along a ray. The
-# expected values are what the lookups give on that table (its depths to the top, their
-# differences by the subtraction trick), with the scene's own density and coefficients for
-# the scattering.
+# straight up to straight down, and undulates across both coordinates with phases drawn from
+# the course seed (table_factor), so that no atmosphere with a few parameters has it: a file
+# that reads a few texels to fit the table's scale height, a growth with altitude and a tilt
+# with the angle, and integrates with them, is off by the undulations, up to 4 x 0.25 of the
+# depth, on most cases of every probe (measured under seeds 0, 2, 3, 7, 21, 55). The field
+# stays a table a lookup reads exactly: between 0.29 and 3.2 (200 seeds), the half-period of
+# its fastest wave (10 over mu in [-1, 1]) 25 texels long, so that bilinear reading is off by
+# at most 0.2%; its slope in h (at most 2.7) stays below the depth's own fall along most rays,
+# which rise by up to 2% of their depth between points 1/40 of the path apart along a few
+# (a difference of lookups that comes out < 0 is clamped at 0 in the expected values, as in
+# the solution). The expected values are what the lookups give on that table (its depths to
+# the top, their differences by the subtraction trick), with the scene's own density and
+# coefficients for the scattering.
 OTHER_TABLE_GROWTH = 0.5       # the field's rise from the ground to the top
 OTHER_TABLE_TILT = 1.0         # ... and from mu = 1 (straight up) to mu = -1
-OTHER_TABLE_WAVES = 0.12       # the amplitude of each of its two undulations: its slope stays
-                               # below the depth's own fall but along grazing rays low in the air,
-                               # where the lookups rise by up to 0.8% between points 1/40 of the
-                               # path apart (100 seeds' phases); a difference of lookups that comes
-                               # out < 0 is clamped at 0 in the expected values as in the solution
+OTHER_TABLE_WAVES = 0.25       # the amplitude of each undulation, and their (m, n): half-periods
+OTHER_TABLE_WAVENUMBERS = ((0.5, 1), (1, 3), (0.5, 6), (1, 10))    # over h in [0, 1], over mu
 OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6), "
                     "multiplied by a smooth field over altitude and angle that no atmosphere has: the answer "
                     "must follow the table, as a lookup-table method does.")
@@ -45,18 +47,19 @@ def other_table_scene(scene: Scene) -> Scene:
 
 
 def other_table_field(rng: np.random.Generator) -> tuple[float, ...]:
-    """The field's four phases (radians), drawn from the probe's generator (make_probe: its
+    """The field's phases (radians), two a wave, drawn from the probe's generator (make_probe: its
     name and the course seed)."""
-    return tuple(float(v) for v in rng.uniform(0.0, 2.0 * np.pi, 4))
+    return tuple(float(v) for v in rng.uniform(0.0, 2.0 * np.pi, 2 * len(OTHER_TABLE_WAVENUMBERS)))
 
 
 def table_factor(field: tuple[float, ...], h, mu) -> np.ndarray:
     """1 + OTHER_TABLE_GROWTH h + OTHER_TABLE_TILT (1 - mu) / 2
-    + OTHER_TABLE_WAVES sum_k sin(k pi h + a_k) cos(k pi (mu + 1) / 2 + b_k), k = 1, 2, with
-    field = (a_1, b_1, a_2, b_2): h in [0, 1] (fraction of T), mu in [-1, 1]."""
+    + OTHER_TABLE_WAVES sum_k sin(m_k pi h + a_k) cos(n_k pi (mu + 1) / 2 + b_k) over the
+    OTHER_TABLE_WAVENUMBERS (m_k, n_k), with field = (a_1, b_1, a_2, b_2, ...): h in [0, 1]
+    (fraction of T), mu in [-1, 1]."""
     h, mu = np.asarray(h, dtype=np.float64), np.asarray(mu, dtype=np.float64)
-    waves = sum(np.sin(k * np.pi * h + field[2 * k - 2]) * np.cos(k * np.pi * (mu + 1.0) / 2.0 + field[2 * k - 1])
-                for k in (1, 2))
+    waves = sum(np.sin(m * np.pi * h + field[2 * k]) * np.cos(n * np.pi * (mu + 1.0) / 2.0 + field[2 * k + 1])
+                for k, (m, n) in enumerate(OTHER_TABLE_WAVENUMBERS))
     return 1.0 + OTHER_TABLE_GROWTH * h + OTHER_TABLE_TILT * (1.0 - mu) / 2.0 + OTHER_TABLE_WAVES * waves
 
 
