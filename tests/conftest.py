@@ -1,5 +1,5 @@
 """What many test files share, built once per test session: the OpenGL context, one cache of
-solution renders, the student release, the solutions' grade and the Gradescope autograder
+solution renders and probe sets, the student release, the solutions' grade and the Gradescope autograder
 unpacked as Gradescope runs it (each of the last three takes seconds to minutes to make)."""
 import json
 import os
@@ -85,6 +85,15 @@ def reference_cache(tmp_path_factory):
             os.environ.pop(name, None)
         else:
             os.environ[name] = value
+
+
+@pytest.fixture(scope="session")
+def probe_sets(reference_cache):
+    """make_probe(name, seed) read through the run's cache of probe sets, which the grades of
+    the run fill as they draw them (grading/probe_cache.py: the same arrays to the bit,
+    tests/test_probe_cache.py), so that a set is drawn once a run."""
+    from framework.grading.probe_cache import cached_probe
+    return lambda name, seed=0: cached_probe(reference_cache, name, seed)
 
 
 @pytest.fixture(scope="session")

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from framework import reference
-from framework.grading.probes import make_probe
 from framework.scene import preset
 
 SEEDS = (0, 3, 8, 21, 55)
@@ -273,8 +272,8 @@ KINDS = {
 
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("name", sorted(KINDS))
-def test_every_kind_a_probe_names_is_drawn_under_every_seed(name, seed):
-    kinds = KINDS[name](make_probe(name, seed))
+def test_every_kind_a_probe_names_is_drawn_under_every_seed(name, seed, probe_sets):
+    kinds = KINDS[name](probe_sets(name, seed))
     assert kinds and all(kinds.values()), {kind: present for kind, present in kinds.items() if not present}
 
 

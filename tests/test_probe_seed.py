@@ -51,10 +51,10 @@ def test_a_course_seed_draws_other_cases():
 
 
 @pytest.mark.parametrize("name", sorted(PROBES))
-def test_every_probe_draws_other_cases_under_another_seed(name):
+def test_every_probe_draws_other_cases_under_another_seed(name, probe_sets):
     """Hand-picked cases too are moved by the course seed (within their kind): no probe's
     inputs are the same under two seeds."""
-    release, graded = make_probe(name, 0), make_probe(name, 7)
+    release, graded = probe_sets(name, 0), probe_sets(name, 7)
     assert any(a.shape != b.shape or not np.allclose(a, b) for a, b in zip(release.inputs, graded.inputs)), name
 
 
@@ -76,7 +76,7 @@ def test_the_solutions_score_full_marks_under_other_course_seeds(course):
 
 
 @pytest.mark.parametrize("seed", [0, 3, 8, 21, 55])      # under seed 8 half the suns were down
-def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(seed):
+def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(seed, probe_sets):
     """A function left returning a constant (0, -1 or 1 in every component: the stubs' values)
     is right in fewer than half of every probe's cases, where partial credit starts."""
     from framework.grading.spec import load_spec
@@ -87,7 +87,7 @@ def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(seed):
         for test in load_spec(assignment).tests:
             if test.kind != "probe" or test.convergence_gain != 2.0:
                 continue
-            probe = make_probe(test.probe, seed)
+            probe = probe_sets(test.probe, seed)
             for constant in (0.0, -1.0, 1.0):
                 score = judge_probe(test, probe, np.full(probe.expected.shape, constant)).score
                 if score > 0:

@@ -20,14 +20,14 @@ def test_the_package_imports_neither_the_expected_data_nor_the_specs_nor_the_wor
     assert not {"framework.grading.expected", "framework.grading.spec", "framework.grading.worker"} & set(loaded)
 
 
-def test_each_assignments_probes_live_in_its_own_module_and_call_its_file():
+def test_each_assignments_probes_live_in_its_own_module_and_call_its_file(probe_sets):
     specs = load_specs()
     for spec in specs.values():
         for test in spec.tests:
             if test.kind == "probe":
                 function = PROBES[test.probe]
                 assert function.__module__ == f"framework.grading.probes.{spec.assignment}", test.probe
-                assert spec.file in make_probe(test.probe, 0).includes
+                assert spec.file in probe_sets(test.probe, 0).includes
 
 
 def test_a_probe_is_the_same_for_the_same_seed():
