@@ -14,8 +14,12 @@ A method that reads an optical-depth table names the fragment shader that builds
 The slow integral split at the shadow is the handout's bonus assignment A: its integral is
 in solutions/shadow_split.glsl (the student's own file in a release), so a release renders
 it with the student's work, as it does the course's three; the Chapman closed form for every
-ray is bonus assignment B (solutions/closed_form_all.glsl), and the sky-view table's mapping
-and lookup bonus assignment C (solutions/skyview.glsl), both rendered the same way. The other
+ray is bonus assignment B (solutions/closed_form_all.glsl), both rendered the same way. The
+sky-view table's mapping and lookup are bonus assignment C (solutions/skyview.glsl); the
+framework's sky-view method has a mapping of its own (shaders/skyview_mapping.glsl: no acos
+per pixel, and a table of 128 columns for 192), and a method in its bonus form
+(Method.bonus_form, which the grader's scene tests of a bonus use) is drawn by the bonus's
+own functions instead, the student's in a grade. The other
 splits and the fitted closed form for every ray are written out as the assignments'
 integrals improved: their GLSL would show a student the structure of assignments 4-6, so
 they stay in the staff's repository and are not in a student release (course/release.py
@@ -86,10 +90,11 @@ ALL_METHODS: tuple[MethodInfo, ...] = (
                "the atmosphere (from space), J and D together; 1 optical-depth read for lit ground",
                table_builder="lut_build.frag"),
     MethodInfo("skyview", "skyview_scattering.glsl", "METHOD_SKYVIEW",
-               "Hillaire's sky-view table, ray-marched (N samples) every frame for the camera "
-               "inside the atmosphere; from space, the ray march per pixel",
+               "Hillaire's sky-view table, ray-marched (N samples) every frame: for a camera in "
+               "the air by the framework's mapping (bonus C's in its bonus form), from space a "
+               "table of the camera's rays",
                "1 sky-view read, J and D together (the table drawn every frame over the texels "
-               "the view reads); from space: the LUT's march",
+               "the view reads; from space drawn whole); near the top of the air the LUT's march",
                table_builder="lut_build.frag", shadow_per_sample=True, bonus="skyview"),
     MethodInfo("lut_horizon", "scattering_lut_horizon.glsl", "METHOD_LUT_HORIZON",
                "a table of D / rho(h) parameterised for the horizon (Bruneton 2017), rays in "

@@ -167,7 +167,9 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
     that splits the view ray at the planet's shadow, only where a point of the view may be in
     it (view_may_see_shadow); CAMERA_TABLE where the frame reads a table drawn for the camera
     (reads_camera_table: a path, not a feature, so chosen with or without specialising), and
-    SPACE_TABLE where it reads one drawn for a camera in space (reads_space_table), likewise.
+    SPACE_TABLE where it reads one drawn for a camera in space (reads_space_table), likewise;
+    BONUS_FORM where the method is to be drawn by its bonus assignment's own functions
+    (Method.bonus_form: the sky-view table's mapping of bonus C, as the grader renders it).
     `specialise=False` gives the unspecialised program, every feature compiled in (the
     benchmark's baseline)."""
     info = method_info(method.name)
@@ -183,6 +185,8 @@ def scene_defines(scene: Scene, method: Method, aspect: float | None = None,
         defines["CAMERA_TABLE"] = 1
     if reads_space_table(scene, method):
         defines["SPACE_TABLE"] = 1
+    if method.bonus_form and info.bonus:
+        defines["BONUS_FORM"] = 1
     return defines
 
 

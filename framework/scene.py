@@ -425,6 +425,9 @@ class Method:
     light_samples: int = 16                   # M, inner samples (slow integral only)
     table_size: tuple[int, int] = (64, 256)   # LUT texels: altitude x cosine (LUT only)
     scale_fit: str = "oneil"                  # closed form: O'Neil's scale() or one fitted to the scene
+    # True: the bonus assignment's own functions where the framework's method has a form of its
+    # own (the sky-view table's mapping: bonus C's, not the framework's); the grader renders so.
+    bonus_form: bool = False
 
     def __post_init__(self):
         if self.name not in method_names():
@@ -437,6 +440,8 @@ class Method:
         if len(self.table_size) != 2 or not all(_is_count(v) and 2 <= v <= 8192
                                                 for v in self.table_size):
             raise SceneError(f"method: table size must be two integers in 2..8192, got {self.table_size!r}")
+        if not isinstance(self.bonus_form, bool):
+            raise SceneError(f"method: bonus form must be true or false, got {self.bonus_form!r}")
 
     @property
     def label(self) -> str:
@@ -444,7 +449,8 @@ class Method:
         if info.light_samples:
             return f"{self.name} N={self.view_samples} M={self.light_samples}"
         if info.needs_table:
-            return f"{self.name} N={self.view_samples} table={self.table_size[0]}x{self.table_size[1]}"
+            form = " (bonus form)" if self.bonus_form and info.bonus else ""
+            return f"{self.name} N={self.view_samples} table={self.table_size[0]}x{self.table_size[1]}{form}"
         if info.scale_fit and self.scale_fit != "oneil":
             return f"{self.name} N={self.view_samples} fit={self.scale_fit}"
         return f"{self.name} N={self.view_samples}"

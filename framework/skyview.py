@@ -1,15 +1,18 @@
 """The sky-view table (Hillaire 2020): the sky's in-scattering by direction for the current
 camera position, rendered every frame by a ray march and looked up per pixel.
 
-For a camera in the air below SKYVIEW_MAX_ALTITUDE the table maps directions by bonus
-assignment C's zenith angles (CAMERA_TABLE); for a camera outside the atmosphere it maps the
+For a camera in the air below SKYVIEW_MAX_ALTITUDE the table maps directions by the
+framework's own texel mapping (framework/shaders/skyview_mapping.glsl: bonus assignment C's
+layout, with coordinates that need no acos per pixel), or by bonus C's zenith angles for a
+method in its bonus form (Method.bonus_form, as the grader renders bonus C's scenes); for a
+camera outside the atmosphere it maps the
 camera's rays by their impact parameter and azimuth (framework/shaders/skyview_space.glsl,
 SPACE_TABLE), which resolve the small disc of a planet far away; in between, near the top of
 the air, the method falls back to the ray march of assignment 5 (in_scattering_lut) per pixel.
 Each path is a program of its own (framework/programs.py); `path(scene)` says which.
-The table's mapping between directions and texels, and the per-pixel lookup, are the handout's
-bonus assignment C (solutions/skyview.glsl; the student's own file in a release); this module
-renders and binds the table.
+Bonus C's mapping between directions and texels, and its per-pixel lookup, are the handout's
+(solutions/skyview.glsl; the student's own file in a grade); this module renders and binds the
+table.
 """
 from __future__ import annotations
 
@@ -23,6 +26,12 @@ from .scene import Method, Scene
 from .uniforms import scene_uniforms, set_uniforms
 
 SKYVIEW_SIZE = (192, 108)      # texels: longitude x latitude (Hillaire's; latitude even)
+# The framework's own camera table (skyview_mapping.glsl): texels s x latitude. Its longitude
+# resolves the sky with fewer columns: measured at 128x96 against the float64 reference on
+# noon_horizon, sunset, twilight, into_the_sun and grazing at N = 16 and N = 64, 128 columns
+# give the errors of 192 to 0.001% (and under bonus C's 192x108 on every one); fewer rows do
+# not (96 rows: 0.003-0.006% more at N = 64 on four of them).
+MAPPED_SIZE = (128, 108)
 SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth table is unit 0)
 # Highest camera altitude h (fraction of T) for the table. Near the top, the sky above the
 # camera turns black at the local horizontal (the rays upwards leave the air at once), a step
@@ -66,6 +75,35 @@ def horizon_zenith_angle(scene: Scene) -> float:
     return math.pi - math.asin(min(scene.planet.radius / distance, 1.0))
 
 
+def mapping_uniforms(scene: Scene, size: tuple[int, int] = SKYVIEW_SIZE) -> dict[str, tuple[float, ...]]:
+    """The frame's constants of the framework's mapping (skyview_mapping.glsl), in float64:
+    q = tan(Z / 2) and 1 / q, the frame's up and sunward columns (camera_frame), and the
+    texel centres as offset + scale: u's of s, the
+    direction's component towards the sun's side (u = (1 - s) / 2 onto the columns' centres),
+    and v's of x over one half of the rows (v = 0.5 +- (offset + scale x))."""
+    q = math.tan(0.5 * horizon_zenith_angle(scene))
+    columns, rows = size
+    half = 0.5 * rows
+    first, span = 0.5 / columns, 1.0 - 1.0 / columns
+    frame = camera_frame(scene)
+    return {"u_horizon_half_tangent": (q, 1.0 / q), "u_skyview_up": frame[:3], "u_skyview_sunward": frame[3:6],
+            "u_skyview_texels": (first + 0.5 * span, -0.5 * span, 0.25 / half, 0.5 * (1.0 - 1.0 / half))}
+
+
+def latitude_unit(theta: np.ndarray, horizon: float, meets_ground: bool, bonus_form: bool = False) -> np.ndarray:
+    """x in [0, 1] of zenith angles theta (radians) in their half of the table (0 at the
+    horizon's zenith angle, 1 at the zenith or the nadir): bonus C's (skyview.glsl) or, by
+    default, the framework's (skyview_mapping.glsl), which rises with tan(theta / 2)."""
+    theta = np.asarray(theta, dtype=np.float64)
+    if bonus_form:
+        ratio = (theta - horizon) / max(math.pi - horizon, 1e-6) if meets_ground else 1.0 - theta / horizon
+        return np.sqrt(np.clip(ratio, 0.0, 1.0))
+    with np.errstate(divide="ignore"):
+        tangent, q = np.tan(0.5 * theta), math.tan(0.5 * horizon)
+        ratio = q / tangent if meets_ground else tangent / q
+    return np.sqrt(np.clip(1.0 - ratio, 0.0, 1.0))
+
+
 # Texels added on every side of the part of the table a view reads: the bilinear read's
 # neighbour, and the directions between the sampled ones of the view's border.
 EXTENT_MARGIN = 2
@@ -76,16 +114,20 @@ def _unit_to_texel(x: np.ndarray, n: float) -> np.ndarray:
     return 0.5 / n + x * (1.0 - 1.0 / n)
 
 
-def view_extent(scene: Scene, aspect: float, size: tuple[int, int] = SKYVIEW_SIZE) -> tuple[int, int, int, int]:
+def view_extent(scene: Scene, aspect: float, size: tuple[int, int] = SKYVIEW_SIZE,
+                bonus_form: bool = False) -> tuple[int, int, int, int]:
     """The rectangle (x, y, width, height) of table texels that the view's pixels can read, as
     the scissor box of the table's pass: only that part of the table is drawn.
 
     The view's directions fill the frustum of the camera (camera.glsl); in the table's frame
-    their zenith angle theta and folded azimuth phi in [0, pi] take their extreme values on
-    the frustum's border, or at the zenith or nadir where these lie inside it (there every
-    azimuth is seen). Both texture coordinates are monotonic in theta (each half of v) and phi
-    (u), so the border's directions, sampled BORDER_SAMPLES to an edge, bound the texels read,
-    widened by EXTENT_MARGIN texels."""
+    their zenith angle theta takes its extreme values on the frustum's border, or at the zenith
+    or nadir where these lie inside it. So does the longitude's coordinate: bonus C's folded
+    azimuth phi in [0, pi] (`bonus_form`), every azimuth where a pole is inside, and the
+    framework's s = dot(dir, frame[1]), a linear function whose extremes on the sphere are
+    +-frame[1], where these are inside (s = 0 at the poles). Both texture coordinates are
+    monotonic in theta (each half of v) and in phi or s (u), so the border's directions,
+    sampled BORDER_SAMPLES to an edge, and those points bound the texels read, widened by
+    EXTENT_MARGIN texels."""
     columns, rows = size
     c = scene.camera
     forward = np.asarray(c.forward, dtype=np.float64)
@@ -100,26 +142,39 @@ def view_extent(scene: Scene, aspect: float, size: tuple[int, int] = SKYVIEW_SIZ
     dirs = forward + ndc[:, :1] * aspect * tan_half * right + ndc[:, 1:] * tan_half * true_up
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     frame = np.asarray(camera_frame(scene)).reshape(3, 3)        # rows: up, towards the sun, side
+
+    def in_view(direction: np.ndarray) -> bool:
+        along = (np.dot(direction, forward), np.dot(direction, right), np.dot(direction, true_up))
+        return bool(along[0] > 0.0 and abs(along[1]) <= aspect * tan_half * along[0]
+                    and abs(along[2]) <= tan_half * along[0])
+
     theta = np.arccos(np.clip(dirs @ frame[0], -1.0, 1.0))
-    phi = np.arctan2(np.abs(dirs @ frame[2]), dirs @ frame[1])
     theta_range = [theta.min(), theta.max()]
-    phi_range = [phi.min(), phi.max()]
+    if bonus_form:
+        longitude = np.arctan2(np.abs(dirs @ frame[2]), dirs @ frame[1])
+    else:
+        longitude = dirs @ frame[1]
+    longitude_range = [longitude.min(), longitude.max()]
     for pole, angle in ((frame[0], 0.0), (-frame[0], math.pi)):    # the zenith and the nadir
-        along = (np.dot(pole, forward), np.dot(pole, right), np.dot(pole, true_up))
-        if along[0] > 0.0 and abs(along[1]) <= aspect * tan_half * along[0] \
-                and abs(along[2]) <= tan_half * along[0]:
+        if in_view(pole):
             theta_range = [min(theta_range[0], angle), max(theta_range[1], angle)]
-            phi_range = [0.0, math.pi]
-    u = _unit_to_texel(np.sin(0.5 * np.asarray(phi_range)), columns) * columns
+            longitude_range = [0.0, math.pi] if bonus_form else [min(longitude_range[0], 0.0),
+                                                                 max(longitude_range[1], 0.0)]
+    if not bonus_form:
+        for sign in (1.0, -1.0):                                     # +-frame[1]: s = +-1
+            if in_view(sign * frame[1]):
+                longitude_range = [min(longitude_range[0], sign), max(longitude_range[1], sign)]
+        u = _unit_to_texel(0.5 - 0.5 * np.asarray(longitude_range), columns) * columns
+    else:
+        u = _unit_to_texel(np.sin(0.5 * np.asarray(longitude_range)), columns) * columns
     horizon = horizon_zenith_angle(scene)
     half = 0.5 * rows
     v = []
     if theta_range[0] <= horizon:          # rays above the horizon: the upper half
-        x = np.sqrt(np.clip(1.0 - np.array([theta_range[0], min(theta_range[1], horizon)]) / horizon, 0.0, 1.0))
+        x = latitude_unit([theta_range[0], min(theta_range[1], horizon)], horizon, False, bonus_form)
         v += list(rows * (0.5 + 0.5 * _unit_to_texel(x, half)))
     if theta_range[1] >= horizon:          # rays that meet the ground: the lower half
-        x = np.sqrt(np.clip((np.array([max(theta_range[0], horizon), theta_range[1]]) - horizon)
-                            / max(math.pi - horizon, 1e-6), 0.0, 1.0))
+        x = latitude_unit([max(theta_range[0], horizon), theta_range[1]], horizon, True, bonus_form)
         v += list(rows * (0.5 - 0.5 * _unit_to_texel(x, half)))
     x0 = max(int(math.floor(min(u))) - EXTENT_MARGIN, 0)
     x1 = min(int(math.ceil(max(u))) + EXTENT_MARGIN, columns)
@@ -139,15 +194,19 @@ class SkyView:
     """The per-frame pre-pass of the sky-view method. `builds` counts the tables rendered."""
 
     def __init__(self, ctx: moderngl.Context, programs: ProgramCache, optical_depth_unit: int,
-                 size: tuple[int, int] = SKYVIEW_SIZE):
-        if size[1] % 2:
-            raise ValueError(f"sky-view table: latitude size must be even, got {size[1]}")
+                 size: tuple[int, int] = SKYVIEW_SIZE, mapped_size: tuple[int, int] = MAPPED_SIZE):
+        """`size`: the table of bonus C's mapping and the table from space; `mapped_size`: the
+        table of the framework's mapping for a camera in the air."""
+        for n in (size, mapped_size):
+            if n[1] % 2:
+                raise ValueError(f"sky-view table: latitude size must be even, got {n[1]}")
         self.ctx = ctx
         self.programs = programs
         self.optical_depth_unit = optical_depth_unit
         self.size = tuple(size)
-        self._table: moderngl.Texture | None = None          # made on first use
-        self._framebuffer: moderngl.Framebuffer | None = None
+        self.mapped_size = tuple(mapped_size)
+        self._tables: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Framebuffer]] = {}
+        self.last_size = self.size                 # the size of the table bound last
         self.builds = 0
         self.last_path = ""
         self._last_bind: tuple | None = None      # what bind_with drew last, for redraw()
@@ -160,14 +219,17 @@ class SkyView:
         optical_depth_unit) and bind it to `program`; above the table's altitude, select the
         ray march."""
         in_use = path(scene) != MARCH_PATH
-        self.bind_with(self.build_program(scene) if in_use else None, program, scene, method)
+        self.bind_with(self.build_program(scene, method) if in_use else None, program, scene, method)
 
-    def build_program(self, scene: Scene) -> moderngl.Program:
-        """The table's build pass for the scene's model (HAS_MIE where it has Mie) and the
-        camera's path (SPACE_TABLE from space)."""
+    def build_program(self, scene: Scene, method: Method) -> moderngl.Program:
+        """The table's build pass for the scene's model (HAS_MIE where it has Mie), the
+        camera's path (SPACE_TABLE from space) and the method's form (BONUS_FORM: bonus C's
+        mapping)."""
         defines = {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {}
         if path(scene) == SPACE_PATH:
             defines["SPACE_TABLE"] = 1
+        elif method.bonus_form:
+            defines["BONUS_FORM"] = 1
         return self.programs.get("skyview_build.frag", defines)
 
     def bind_with(self, build: moderngl.Program | None, program: moderngl.Program, scene: Scene,
@@ -176,32 +238,36 @@ class SkyView:
         frame's GPU work, as the bench times it."""
         self.last_path = path(scene)
         self._last_bind = (build, program, scene, method)
+        size = self.last_size = self.table_size(scene, method)
         frame = {"u_skyview_frame": camera_frame(scene), "u_horizon_zenith_angle": horizon_zenith_angle(scene),
-                 "u_skyview_size": tuple(float(s) for s in self.size), **sunlight_factors(scene)}
+                 "u_skyview_size": tuple(float(s) for s in size), **sunlight_factors(scene),
+                 **mapping_uniforms(scene, size)}
         if build is not None:
-            set_uniforms(build, scene_uniforms(scene, method, *self.size))
+            set_uniforms(build, scene_uniforms(scene, method, *size))
             set_uniforms(build, {**frame, "u_optical_depth_table": self.optical_depth_unit})
-            self.table()
-            self._framebuffer.use()
-            self._framebuffer.scissor = self.extent(scene, program)
+            framebuffer = self.framebuffer(size)
+            framebuffer.use()
+            framebuffer.scissor = self.extent(scene, program, method.bonus_form)
             vao = self.ctx.vertex_array(build, [])
             vao.render(moderngl.TRIANGLES, vertices=3)
             vao.release()
-            self._framebuffer.scissor = None
+            framebuffer.scissor = None
             self.builds += 1
-        self.table().use(SKYVIEW_UNIT)
+        self.table(size).use(SKYVIEW_UNIT)
         set_uniforms(program, {**frame, "u_skyview_table": SKYVIEW_UNIT})
 
-    def extent(self, scene: Scene, program: moderngl.Program) -> tuple[int, int, int, int] | None:
+    def extent(self, scene: Scene, program: moderngl.Program,
+               bonus_form: bool = False) -> tuple[int, int, int, int] | None:
         """The texels the frame reads (view_extent, for the image size the scene's program was
-        given), or None (the whole table) with `whole_table` set, the size unknown or a camera
+        given and the method's mapping), or None (the whole table) with `whole_table` set, the size unknown or a camera
         in space (whose table's rays are all in view or nearly)."""
         if self.whole_table or "u_resolution" not in program or path(scene) == SPACE_PATH:
             return None
         width, height = program["u_resolution"].value
-        key = (scene.camera, scene.sun, scene.planet.radius, scene.atmosphere.radius, width / height)
+        size = self.size if bonus_form else self.mapped_size
+        key = (scene.camera, scene.sun, scene.planet.radius, scene.atmosphere.radius, width / height, bonus_form, size)
         if self._extent is None or self._extent[0] != key:
-            self._extent = (key, view_extent(scene, width / height, self.size))
+            self._extent = (key, view_extent(scene, width / height, size, bonus_form))
         self.last_extent = self._extent[1]
         return self.last_extent
 
@@ -213,10 +279,24 @@ class SkyView:
         self.bind_with(*self._last_bind)
         return True
 
-    def table(self) -> moderngl.Texture:
-        if self._table is None:
-            self._table = self.ctx.texture(self.size, 4, dtype="f4")
-            self._table.filter = (moderngl.LINEAR, moderngl.LINEAR)
-            self._table.repeat_x = self._table.repeat_y = False
-            self._framebuffer = self.ctx.framebuffer(color_attachments=[self._table])
-        return self._table
+    def table_size(self, scene: Scene, method: Method) -> tuple[int, int]:
+        """The size of the table the frame reads: `mapped_size` for the framework's mapping
+        (a camera in the air, not in the bonus form), else `size`."""
+        return self.mapped_size if path(scene) == TABLE_PATH and not method.bonus_form else self.size
+
+    def table(self, size: tuple[int, int] | None = None) -> moderngl.Texture:
+        """The table of that size (by default the one bound last), made on first use."""
+        return self._table_and_framebuffer(size)[0]
+
+    def framebuffer(self, size: tuple[int, int] | None = None) -> moderngl.Framebuffer:
+        """The framebuffer drawing into table(size)."""
+        return self._table_and_framebuffer(size)[1]
+
+    def _table_and_framebuffer(self, size: tuple[int, int] | None):
+        size = self.last_size if size is None else tuple(size)
+        if size not in self._tables:
+            table = self.ctx.texture(size, 4, dtype="f4")
+            table.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            table.repeat_x = table.repeat_y = False
+            self._tables[size] = (table, self.ctx.framebuffer(color_attachments=[table]))
+        return self._tables[size]

@@ -12,7 +12,7 @@ from framework.bench.profile import (OPTICAL_DEPTH_TABLES, SCATTERING_TABLES, SU
                                      partial_segments, replaced, results_name, without_reads)
 from framework.programs import ProgramCache, reads_camera_table, scene_defines
 from framework.scene import Method, preset
-from framework.skyview import TABLE_PATH, path, view_extent
+from framework.skyview import EXTENT_MARGIN, MAPPED_SIZE, TABLE_PATH, path, view_extent
 
 SIZE = (40, 30)
 
@@ -150,31 +150,42 @@ def test_programs_are_cached_by_their_defines_until_a_file_changes(ctx, tmp_path
     assert "return -f;" in cache.scene_source(scene, method, 1.0).text
 
 
+@pytest.mark.parametrize("bonus_form", [False, True])
 @pytest.mark.parametrize("name", ["noon_horizon", "sunset", "into_the_sun", "grazing"])
-def test_skyview_table_is_drawn_only_where_the_view_reads_it(solution_renderer, name):
-    """The sky-view pass draws the texels view_extent names; the rest of the table is left as
-    it was (here: 1e30 everywhere), and the image is the whole table's, bit for bit."""
-    scene = preset(name)
+def test_skyview_table_is_drawn_only_where_the_view_reads_it(solution_renderer, name, bonus_form):
+    """The sky-view pass draws the texels view_extent names, in the framework's mapping and in
+    bonus C's; the rest of the table is left as it was (here: 1e30 everywhere), and the image
+    is the whole table's, bit for bit."""
+    scene, method = preset(name), Method("skyview", bonus_form=bonus_form)
     assert path(scene) == TABLE_PATH
     sky = solution_renderer.pre_passes["skyview"]
+    size = sky.table_size(scene, method)
+    assert size == (sky.size if bonus_form else sky.mapped_size)
     for width, height in ((40, 30), (30, 40)):
         sky.whole_table = True
-        whole = solution_renderer.render(scene, Method("skyview"), width, height).hdr
+        whole = solution_renderer.render(scene, method, width, height).hdr
         sky.whole_table = False
-        sky.table()
-        sky._framebuffer.clear(1e30, 1e30, 1e30, 1e30)
-        part = solution_renderer.render(scene, Method("skyview"), width, height).hdr
+        sky.framebuffer(size).clear(1e30, 1e30, 1e30, 1e30)
+        part = solution_renderer.render(scene, method, width, height).hdr
         np.testing.assert_array_equal(part, whole)
         x, y, w, h = sky.last_extent
-        assert sky.last_extent == view_extent(scene, width / height)
-        assert 0 < w * h < 0.8 * sky.size[0] * sky.size[1] or name == "grazing"
+        assert sky.last_extent == view_extent(scene, width / height, size, bonus_form)
+        assert 0 < w * h < 0.8 * size[0] * size[1] or name == "grazing"
 
 
-def test_view_extent_of_a_view_with_the_zenith_covers_every_azimuth():
+def test_view_extent_of_a_view_with_the_zenith():
+    """Bonus C's mapping reads every azimuth's column there; the framework's reads the columns
+    of s = dot(dir, frame[1]) within sin(the frustum's half-diagonal) of 0, and the top rows."""
     scene = preset("noon_horizon").with_camera(position=(0.0, 10.002, 0.0), forward=(0.0, 1.0, 0.0),
                                                up=(0.0, 0.0, -1.0), fov_y=40.0)
-    x, y, w, h = view_extent(scene, 1.0)
+    x, y, w, h = view_extent(scene, 1.0, bonus_form=True)
     assert (x, w) == (0, 192) and y + h == 108            # the top rows (the zenith) and all columns
+    columns, rows = MAPPED_SIZE
+    x, y, w, h = view_extent(scene, 1.0, MAPPED_SIZE)
+    reach = math.sin(math.atan(math.sqrt(2.0) * math.tan(math.radians(20.0))))
+    first, last = (columns * (0.5 / columns + (0.5 - 0.5 * s) * (1 - 1 / columns)) for s in (reach, -reach))
+    assert x <= math.floor(first) and x + w >= math.ceil(last) and w <= last - first + 2 * EXTENT_MARGIN + 2
+    assert y + h == rows
 
 
 def _phase(cos_theta, g):

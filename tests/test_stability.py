@@ -328,12 +328,7 @@ def _check_sweep(renderer, method: Method, sweep: str, window) -> None:
     assert largest <= _reference_bound(sweep, *window), (method.label, sweep, window, largest)
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(name, marks=pytest.mark.xfail(
-        strict=True, reason="finding: the sky-view table is laid out about the sun's azimuth and "
-                            "rendered anew each frame, so a 1e-4 degree step of the sun moves a pixel "
-                            "by 2.4e-4, 4.5 times the bound")) if name == "skyview"
-    else name for name in SWEEP_METHODS])
+@pytest.mark.parametrize("name", SWEEP_METHODS)
 def test_sun_through_the_horizon_in_fine_steps(solution_renderer, name):
     for window in SUN_WINDOWS:
         _check_sweep(solution_renderer, SWEEP_METHODS[name], "sun", window)

@@ -98,7 +98,7 @@ def methods_figure(renderer: Renderer, scene) -> Image.Image:
 def skyview_figure(renderer: Renderer, scene) -> Image.Image:
     sky_view = renderer.pre_passes["skyview"]
     sky_view.whole_table = True          # every texel, not only those this view reads
-    renderer.render(scene, Method("skyview"), *SIZE)
+    renderer.render(scene, Method("skyview", bonus_form=True), *SIZE)        # bonus C's layout
     width, height = sky_view.size
     table = np.frombuffer(sky_view.table().read(), np.float32).reshape(height, width, 4)[..., :3]
     # Texture row 0 is the nadir: flip so that the zenith is at the top, the ground below.

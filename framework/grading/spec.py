@@ -14,7 +14,7 @@ from pathlib import Path
 from ..glsl.reader import decode
 from ..glsl_interface import defined_functions
 from ..layout import ASSIGNMENTS, SHADER_DIR
-from ..methods import GRADED_METHODS
+from ..methods import GRADED_METHODS, method_info
 from ..scene import METHODS, Method, Scene, preset
 
 SPEC_DIR = Path(__file__).parent / "specs"
@@ -60,7 +60,10 @@ class TestSpec:
 
     @cached_property
     def render_method(self) -> Method:
-        return Method(self.method, self.samples[0], self.samples[1])
+        """The method drawn in its bonus form where it is a bonus assignment's (Method.bonus_form):
+        a scene test grades the handout's functions, not the framework's own."""
+        return Method(self.method, self.samples[0], self.samples[1],
+                      bonus_form=self.method in GRADED_METHODS and bool(method_info(self.method).bonus))
 
 
 # Tests a student release ships (framework/course/release.py): the others are graded on

@@ -2,7 +2,8 @@
 // Builds the sky-view table (skyview_table.glsl) for the camera at u_eye, one texel per
 // fragment: the ray march of assignment 5 (in_scattering_lut, N = u_view_samples, optical
 // depths from the table, the planet's shadow) along the direction of the texel's centre
-// (skyview_direction, bonus assignment C), from the camera to the top of the atmosphere or to
+// (skyview_texel_direction, the framework's mapping, skyview_mapping.glsl; with BONUS_FORM
+// skyview_direction, bonus assignment C), from the camera to the top of the atmosphere or to
 // the ground, divided by its phase factor; the fourth channel is the optical depth D of the
 // same segment (optical_depth_between_lut), the pixel's transmittance. With SPACE_TABLE (a
 // camera outside the atmosphere) the texels' directions are skyview_space.glsl's, and each
@@ -18,8 +19,10 @@
 #include "skyview_table.glsl"
 #ifdef SPACE_TABLE
 #include "skyview_space.glsl"
-#else
+#elif defined(BONUS_FORM)
 #include "skyview.glsl"
+#else
+#include "skyview_mapping.glsl"
 #endif
 #include "skyview_table_texture.glsl"
 
@@ -35,8 +38,11 @@ void main() {
     vec3 dir = skyview_space_direction(coordinates, u_eye, table, p);
     // The tangent point's distance: sqrt(|eye|^2 - p^2), a difference of squares as a product.
     float to_tangent = sqrt(max((r - p) * (r + p), 0.0));
-#else
+#elif defined(BONUS_FORM)
     vec3 dir = skyview_direction(coordinates, table);
+    float to_tangent = sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
+#else
+    vec3 dir = skyview_texel_direction(coordinates, table.frame);
     float to_tangent = sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
 #endif
 

@@ -1,10 +1,12 @@
 // In-scattering from the per-frame sky-view table (Hillaire 2020; skyview_table.glsl) for a
 // camera in the lower air (below its altitude in framework/programs.py, CAMERA_TABLE), looked
-// up at the direction's coordinates of bonus assignment C (skyview_coordinates, skyview.glsl).
-// From outside the atmosphere (SPACE_TABLE) the table holds the camera's rays by their impact
-// parameter and azimuth (skyview_space.glsl), so that it resolves the small disc of a planet
-// far away. Between the table's altitude and the top of the atmosphere, where the sky above the
-// camera turns black at the local horizontal, the ray march of assignment 5 (in_scattering_lut).
+// up at the direction's coordinates of the framework's own mapping (skyview_mapping.glsl), or
+// with BONUS_FORM at those of bonus assignment C (skyview_coordinates, skyview.glsl) by the
+// handout's lookup, as the grader renders the bonus's scenes. From outside the atmosphere
+// (SPACE_TABLE) the table holds the camera's rays by their impact parameter and azimuth
+// (skyview_space.glsl), so that it resolves the small disc of a planet far away. Between the
+// table's altitude and the top of the atmosphere, where the sky above the camera turns black
+// at the local horizontal, the ray march of assignment 5 (in_scattering_lut).
 //
 // Each path is a program of its own: on a CPU driver the straight-line code of a branch is paid
 // by every pixel, taken or not, so a frame holds only the path it takes. The framework's table
@@ -15,22 +17,41 @@
 // the same in the table's build, which divides by it.
 #define SUNLIGHT_OF_THE_FRAME 1
 #include "scattering_lut.glsl"
+// Included here, not only by the files below, so that they stand outside the #ifdef (every
+// file is included once, where it is first named).
+#include "geometry.glsl"
+#include "scattered_sunlight.glsl"
+#include "skyview_table.glsl"
+#ifdef BONUS_FORM
 #include "skyview.glsl"
+#else
+#include "skyview_mapping.glsl"
+#endif
 #include "skyview_table_texture.glsl"
 
+// Iv along dir from the camera in the air (t_start = 0) to t_end, from one read of the table.
+// With BONUS_FORM, the handout's lookup (in_scattering_skyview_table, the student's own in a
+// grade): its transmittance is left unused, so the compiler drops its optical-depth reads.
+vec3 skyview_camera_radiance(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir) {
+#ifdef BONUS_FORM
+    vec3 unused_transmittance;
+    return in_scattering_skyview_table(skyview_table_of_this_frame(), eye, dir, t_start, t_end, sun_dir,
+                                       unused_transmittance);
+#else
+    bool meets_ground = ground_distance(eye, dir) >= 0.0;
+    vec3 integral = skyview_table_value(skyview_texel(dir, meets_ground));
+    return t_end > t_start ? scattered_sunlight(dir, sun_dir) * integral : vec3(0.0);
+#endif
+}
+
 // Iv and view_transmittance for the view segment eye + t dir, t in [t_start, t_end], of a
-// camera in the air (t_start = 0). Iv is the handout's lookup (in_scattering_skyview_table, the
-// student's own in a release, so that the scene tests see it); its transmittance is left unused,
-// so the compiler drops its optical-depth reads, and the transmittance comes from the fourth
-// channel of the texel the lookup read (skyview_depth_read, skyview_table_texture.glsl). A
-// segment that ends short of the ground or the top of the atmosphere gets its transmittance
-// from the optical-depth table; render.frag never draws one (WHOLE_SEGMENTS), and its programs
-// leave that out.
+// camera in the air: the transmittance from the fourth channel of the texel the lookup read
+// (skyview_depth_read, skyview_table_texture.glsl). A segment that ends short of the ground or
+// the top of the atmosphere gets its transmittance from the optical-depth table; render.frag
+// never draws one (WHOLE_SEGMENTS), and its programs leave that out.
 vec3 in_scattering_skyview_camera(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir,
                                   out vec3 view_transmittance) {
-    SkyViewTable table = skyview_table_of_this_frame();
-    vec3 unused_transmittance;
-    vec3 radiance = in_scattering_skyview_table(table, eye, dir, t_start, t_end, sun_dir, unused_transmittance);
+    vec3 radiance = skyview_camera_radiance(eye, dir, t_start, t_end, sun_dir);
     float depth = skyview_depth_read;
 #ifndef WHOLE_SEGMENTS
     float to_ground = ground_distance(eye, dir);
