@@ -43,9 +43,11 @@ def session_context_current(request):
         make_current(request.getfixturevalue("ctx"))
 
 
-# The session's course and its slow builds (a release, a grade, an archive): under
-# pytest-xdist every test that uses one runs in the same process, so that each is made once.
-SHARED_BUILDS = {"course", "student_release_summary", "student_release", "graded_solutions", "autograder",
+# The session's slow builds (a release, a grade, an archive): under pytest-xdist every test
+# that uses one runs in the same process, so that each is made once (xdist starts that group
+# first, as its largest unit of work). The course is a value each process makes for itself
+# in no time: its tests (the hint mutants among them) run in either process.
+SHARED_BUILDS = {"student_release_summary", "student_release", "graded_solutions", "autograder",
                  "autograder_without_leaderboard", "autograded_solutions"}
 
 
