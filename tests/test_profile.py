@@ -18,10 +18,15 @@ SIZE = (40, 30)
 
 
 def _image(profiler: Profiler, variant) -> np.ndarray:
+    """The variant's frame, drawn over a target filled with NaN first: a pixel the frame leaves
+    unwritten shows as NaN, not as what the texture held before."""
     variant.bind()
+    profiler.target.use()
+    profiler.target.clear(math.nan, math.nan, math.nan, math.nan)
     variant.draw()
     data = profiler.target.read(components=4, dtype="f4")
-    return np.frombuffer(data, np.float32).reshape(SIZE[1], SIZE[0], 4)
+    width, height = profiler.size
+    return np.frombuffer(data, np.float32).reshape(height, width, 4)
 
 
 @pytest.fixture(scope="module")
@@ -46,6 +51,20 @@ def test_work_no_pixel_takes_changes_no_pixel(profiler, name, method):
             np.testing.assert_array_equal(_image(profiler, variants[kind]), frame, err_msg=kind)
     # The reads the stand-ins replace are the picture's: without them it changes.
     assert not np.array_equal(_image(profiler, variants["no reads"]), frame)
+
+
+@pytest.mark.parametrize("size", [(40, 30), (37, 45), (50, 17)])
+def test_every_variant_writes_every_pixel_when_the_last_band_is_partial(solution_renderer, size):
+    """From space the frame is shaded in bands of BAND_ROWS rows and the rest cleared: with a
+    last band shorter than the others (30, 45, 17 rows), no variant leaves a pixel unwritten."""
+    from framework.renderer import BAND_ROWS
+    assert size[1] % BAND_ROWS
+    profiler = Profiler(solution_renderer, size)
+    for name in ("noon_horizon", "from_space", "far_away"):
+        for method in ("precomputed", "skyview"):
+            for kind, variant in profiler.method_variants(preset(name), Method(method)).items():
+                if not kind.endswith("pass"):
+                    assert np.isfinite(_image(profiler, variant)).all(), (size, name, method, kind)
 
 
 def test_each_path_has_a_loop_the_profile_can_find(solution_renderer):
@@ -99,13 +118,15 @@ def test_profile_writes_a_row_per_method_and_preset(ctx, tmp_path):
     for row in ("| sunset | precomputed (camera's slice) |", "| sunset | skyview (sky-view table) |",
                 "| from_space | precomputed (top slice) |", "| from_space | skyview (table from space) |"):
         assert row in text
-    floor_rows = [l for l in text.splitlines() if l.startswith("| sunset | ") and l.count("|") == 8]
+    floors = text.split("## The floor: what every method pays")[1].split("## The table methods' frames")[0]
+    floor_rows = [l for l in floors.splitlines() if l.startswith("| sunset | ")]
     assert len(floor_rows) == 1
     values = [float(v) for v in floor_rows[0].strip("|").split("|")[1:]]
     assert all(math.isfinite(v) for v in values) and values[4] > 0.0       # the floor's time
     lookup = text.split("## The sky-view lookup (a camera in the air)")[1].splitlines()
     rows = [l for l in lookup if l.startswith("| sunset | ")]
-    assert len(rows) == 1 and all(math.isfinite(float(v)) for v in rows[0].strip("|").split("|")[1:])
+    assert len(rows) == 1 and rows[0].count("|") == 8        # the bonus form's column beside the parts
+    assert all(math.isfinite(float(v)) for v in rows[0].strip("|").split("|")[1:])
     assert not [l for l in lookup if l.startswith("| from_space |")]        # a table of the camera's
 
 

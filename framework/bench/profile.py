@@ -26,8 +26,9 @@ arithmetic that leads to it):
 - the sky-view lookup (a camera in the air): the factor that turns the table's J into
   radiance (the frame with a value made from the direction in its place), what assignment 4's
   phase() per pixel would cost beside the frame's constants it uses (scattered_sunlight.glsl,
-  SUNLIGHT_OF_THE_FRAME), and the table's coordinates of bonus C (read at a value made from
-  the direction instead).
+  SUNLIGHT_OF_THE_FRAME), the table's coordinates of the framework's mapping (read at a value
+  made from the direction instead), and the frame of the method in its bonus form (bonus C's
+  mapping and lookup, the table's pass included) beside it.
 
 For a camera in space every variant but the display pass shades only the bands that
 hold the air's picture, the rest cleared, as the renderer draws such a frame
@@ -45,6 +46,7 @@ and profile-<renderer>.md on any other driver (a GPU), so each device keeps its 
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 import statistics
@@ -297,6 +299,11 @@ class Profiler:
         variants = {name: self.scene_variant(f"{method.name}: {name}", scene, method, source)
                     for name, source in method_sources(text, method, camera).items() if source is not None}
         variants["per-frame pass"] = self.frame_pass(f"{method.name}: per-frame pass", scene, method, text)
+        if method.name == "skyview" and camera:
+            bonus = dataclasses.replace(method, bonus_form=True)
+            bonus_text = self.renderer.programs.scene_source(scene, bonus, self.aspect).text
+            variants["bonus form"] = self.scene_variant("skyview: bonus form", scene, bonus, bonus_text)
+            variants["bonus form's pass"] = self.frame_pass("skyview: bonus form's pass", scene, bonus, bonus_text)
         return variants
 
     def floor_sources(self, scene: Scene) -> dict[str, str]:
@@ -381,7 +388,8 @@ class MethodProfile:
     baseline: float
     phase_factor: float | None = None        # the sky-view lookup's factor from J to radiance
     phase_per_pixel: float | None = None     # assignment 4's phase() per pixel instead, beside it
-    coordinates: float | None = None         # the sky-view table's coordinates (bonus C)
+    coordinates: float | None = None         # the sky-view table's coordinates (the framework's mapping)
+    bonus_form: float | None = None          # what bonus C's mapping and its table would add
 
     @property
     def over_floor(self) -> float:
@@ -441,7 +449,9 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
             _difference(v, "partial segments as a loop", "frame"),
             v["both paths"].ms - v["frame"].ms, f["floor"], baseline.ms,
             _difference(v, "frame", "no phase factor"), _difference(v, "phase per pixel", "frame"),
-            _difference(v, "frame", "no table coordinates")))
+            _difference(v, "frame", "no table coordinates"),
+            (v["bonus form"].ms + v["bonus form's pass"].ms - v["frame"].ms - v["per-frame pass"].ms)
+            if "bonus form" in v else None))
     return floors, rows
 
 
@@ -491,12 +501,15 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
                   "Its parts above the floor beside the table's read: the factor that turns J into "
                   "radiance, from the frame's constants (scattered_sunlight.glsl); what assignment 4's "
                   "phase() per pixel would add to the frame in their place; the table's coordinates "
-                  "(bonus C's mapping).", "",
-                  "| preset | frame | phase factor | phase() per pixel would add | table coordinates | floor |",
-                  "|---|---|---|---|---|---|"]
+                  "(the framework's mapping, skyview_mapping.glsl); what bonus C's mapping and lookup, "
+                  "with its table of 192 columns, would add to the frame, pass and lookup (the method "
+                  "in its bonus form, as the grader draws it).", "",
+                  "| preset | frame | phase factor | phase() per pixel would add | table coordinates | "
+                  "bonus C's mapping would add | floor |",
+                  "|---|---|---|---|---|---|---|"]
         for r in lookups:
             lines.append(f"| {r.preset} | {r.frame:.2f} | {_ms(r.phase_factor)} | {_ms(r.phase_per_pixel)} | "
-                         f"{_ms(r.coordinates)} | {r.floor:.2f} |")
+                         f"{_ms(r.coordinates)} | {_ms(r.bonus_form)} | {r.floor:.2f} |")
     return lines
 
 
