@@ -11,10 +11,11 @@ import pytest
 from framework.grading import probe_cache
 from framework.grading.course import Course
 from framework.grading.expected import ExpectedSource
-from framework.grading.probe_cache import FOLDER, cached_probe, probe_key, source_files, sources_digest
+from framework.grading.probe_cache import FOLDER, cached_probe, probe_key
 from framework.grading.probes import ProbeSet, make_probe, probe_arrays
 from framework.grading.spec import load_specs
 from framework.layout import PACKAGE_DIR
+from framework.source_digest import PYTHON_SUFFIXES, framework_digest, source_files
 from framework.scene import preset
 
 # Cheap probes drawn from the reference and its models: a table's scene and field, a scale
@@ -116,7 +117,7 @@ def test_a_damaged_or_foreign_file_is_drawn_again_and_replaced(tmp_path, draws, 
 
 
 def test_the_sources_are_the_framework_s_python_and_scene_files(tmp_path):
-    files = {p.relative_to(PACKAGE_DIR).as_posix() for p in source_files()}
+    files = {p.relative_to(PACKAGE_DIR).as_posix() for p in source_files(PACKAGE_DIR, PYTHON_SUFFIXES)}
     assert {"reference.py", "scene.py", "grading/probes/base.py", "grading/probes/cases.py",
             "grading/probes/scattering_slow.py", "grading/closed_form.py", "scenes/noon_horizon.toml"} <= files
     root = tmp_path / "framework"
@@ -125,13 +126,13 @@ def test_the_sources_are_the_framework_s_python_and_scene_files(tmp_path):
     (root / "scenes").mkdir()
     (root / "scenes" / "a.toml").write_text("x = 1\n")
     (root / "__pycache__").mkdir()
-    digests = [sources_digest(root)]
+    digests = [framework_digest(root)]
     (root / "__pycache__" / "cases.cpython.pyc").write_bytes(b"compiled")
-    digests.append(sources_digest.__wrapped__(root))
+    digests.append(framework_digest.__wrapped__(root))
     (root / "grading" / "probes" / "cases.py").write_text("# edited\n", encoding="utf-8")
-    digests.append(sources_digest.__wrapped__(root))
+    digests.append(framework_digest.__wrapped__(root))
     (root / "scenes" / "a.toml").write_text("x = 2\n")
-    digests.append(sources_digest.__wrapped__(root))
+    digests.append(framework_digest.__wrapped__(root))
     assert digests[0] == digests[1] and len(set(digests)) == 3
 
 

@@ -17,37 +17,16 @@ from __future__ import annotations
 
 import hashlib
 import os
-import sys
 import zipfile
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from ..layout import PACKAGE_DIR
+from ..source_digest import framework_digest
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 
 FOLDER = "probe-sets"
-SOURCE_SUFFIXES = (".py", ".toml")
 UNREADABLE = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile)
-
-
-def source_files(root: Path = PACKAGE_DIR) -> list[Path]:
-    """The files a probe set may depend on: every Python and TOML file of the framework (the
-    probes, the reference, the scenes and whatever they import), in a fixed order."""
-    return sorted(path for path in root.rglob("*")
-                  if path.suffix in SOURCE_SUFFIXES and "__pycache__" not in path.parts and path.is_file())
-
-
-@lru_cache(maxsize=4)
-def sources_digest(root: Path = PACKAGE_DIR) -> str:
-    """A hash of source_files(root), their names and contents, with the versions of Python and
-    numpy (which draw and compute the cases); taken once per process."""
-    digest = hashlib.sha256(f"python {sys.version}\nnumpy {np.__version__}\n".encode())
-    for path in source_files(root):
-        digest.update(f"\n{path.relative_to(root).as_posix()}\n".encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
 
 
 def probe_key(name: str, seed: int, sources: str) -> str:
@@ -81,10 +60,10 @@ def write_probe(path: Path, key: str, probe_set: ProbeSet) -> None:
 def cached_probe(cache_dir: Path, name: str, seed: int, sources: str | None = None) -> ProbeSet:
     """The probe `name`'s set under the course seed `seed`, as make_probe draws it, read from
     the cache folder `cache_dir` (Course.cache_dir) where an earlier grader stored it for the
-    same `sources` (by default sources_digest()), else drawn and stored there in place of
-    the sets of the same probe and seed for other sources (one a probe and seed, however
-    often the sources change)."""
-    key = probe_key(name, seed, sources_digest() if sources is None else sources)
+    same `sources` (by default source_digest.framework_digest()), else drawn and stored there
+    in place of the sets of the same probe and seed for other sources (one a probe and seed,
+    however often the sources change)."""
+    key = probe_key(name, seed, framework_digest() if sources is None else sources)
     folder = cache_dir / FOLDER
     path = folder / f"{name}-{seed}-{key}.npz"
     probe_set = read_probe(path, key)
