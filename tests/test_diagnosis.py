@@ -291,3 +291,21 @@ def test_two_constants_alike_are_both_named_and_neither_explains_the_factor():
     assert not both.explained
     one = factor_message(4.0, [t, Cause(0.25, "T = 0.25", "world units")], "every case")
     assert "The factor is 1/T = 4: most likely a length divided by T." in one.message and one.explained
+
+
+def test_a_ladder_one_sample_off_names_its_sample_counts():
+    from framework.grading.diagnosis import ladder_counts
+    assert ladder_counts([3 / 2, 9 / 8], (2, 8)) == (2, 8)          # i <= N: N + 1 samples weighted 1/N
+    assert ladder_counts([1 / 2, 7 / 8], (2, 8)) == (2, 8)          # one sample too few
+    assert ladder_counts([1.5, 1.5], (2, 8)) == ()                  # the same at every count: no count's
+
+
+def test_one_root_right_and_hits_answered_as_misses_are_told_apart():
+    from framework.grading.diagnosis import probe_evidence
+    expected = np.array([[1.0, 3.0], [2.0, 5.0], [0.5, 4.0]])
+    inverted = np.array([[1.0, 1 / 3.0], [2.0, 0.4], [0.5, 0.125]])   # q / c where c / q belongs
+    shown = probe_evidence(np.sort(inverted, axis=1), expected, np.arange(3), roots=True)
+    assert "one_root" in shown and "missed_hits" not in shown
+    missed = np.full((3, 2), -1.0)
+    shown = probe_evidence(missed, expected, np.arange(3), roots=True)
+    assert "missed_hits" in shown and "far_off" not in shown and "one_root" not in shown

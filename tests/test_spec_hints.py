@@ -21,20 +21,31 @@ LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
 # worst pixels of a picture, or a diagnosis (a constant factor, swapped roots, a turned image).
 MEASURED = ("The wrong answers are", "The largest differences:", "A constant factor",
             "Your two distances come in the wrong order", "upside down", "mirrored left-right",
-            "turned half a turn")
+            "turned half a turn", "Fix '", "one of your two distances is right", "these rays hit")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
 # Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
 # its own formula (its cases are its evidence), or a picture that every mistake fills.
 NOT_YET_WITHHELD = {
-    "camera": {"camera_ray: centre, corners and edges", "camera_ray: random cameras"},
-    "ray_sphere": {"scene: far_away (100 planet radii)", "scene: from_space",
-                   "scene: grazing (camera exactly at sea level)", "scene: top_of_atmosphere"},
-    "scattering_closed_form": {"scale: O'Neil's polynomial"},
-    "scattering_slow": {"density: exponential profile"},
-    "skyview": {"skyview_coordinates: directions to the ground", "skyview_coordinates: directions to the sky",
-                "skyview_coordinates: the horizon's rows and the sun's plane",
-                "skyview_direction: round trip from a direction", "skyview_direction: texel centres"},
-    "terrain": {"scene: from_space (continents and oceans)"},
+    'camera': {'camera_ray: centre, corners and edges'},
+    'scattering_closed_form': {"scale: O'Neil's polynomial"},
+    'scattering_slow': {'density: exponential profile'},
+    'skyview': {'skyview_coordinates: directions to the sky', 'skyview_direction: texel centres'},
+}
+
+
+# Hints that every known mistake showing their evidence also fails an earlier probe of the
+# functions their test runs (a helper, or the plain probe of the same function): the message
+# sends the student back to that probe instead (a failure it explains says "Fix '...' first").
+NOT_YET_SHOWN = {
+    'camera': {'scene: from_space (silhouette)', 'scene: into_the_sun, portrait image', 'scene: noon_horizon'},
+    'closed_form_all': {"scene: the real Earth's size"},
+    'ray_sphere': {'ray_sphere: origin inside', 'scene: far_away (100 planet radii)', 'scene: from_space'},
+    'scattering_closed_form': {'in_scattering_closed_form: follows scale()', 'in_scattering_closed_form: twilight rays',
+                               'scene: from_space', 'scene: into_the_sun', 'scene: noon_horizon', 'scene: sunset'},
+    'scattering_lut': {'scene: sunset'},
+    'scattering_slow': {'scene: into_the_sun (Mie halo)', 'scene: sunset'},
+    'skyview': {'scene: into the sun', 'scene: noon horizon', 'scene: sunset'},
+    'terrain': {'scene: from_space (continents and oceans)', 'scene: noon_horizon (ground)', 'scene: terminator'},
 }
 
 
@@ -51,13 +62,16 @@ def test_every_test_of_every_spec_has_a_hint_and_its_evidence():
 def test_every_hint_has_a_mutant_that_shows_it():
     shown = {(m["assignment"], name) for m in MUTANTS for name in m["shows"]}
     named = shown | {(m["assignment"], name) for m in MUTANTS
-                     for name in m.get("factor", []) + m.get("withholds", [])}
+                     for name in m.get("factor", []) + m.get("withholds", []) + list(m.get("fix_first", {}))}
     assert named - every_test() == set()           # no test named that the specs no longer have
-    assert every_test() - shown == set()
+    not_yet = {(a, name) for a, names in NOT_YET_SHOWN.items() for name in names}
+    assert not_yet & shown == set()
+    assert every_test() - shown == not_yet
 
 
 def test_every_hint_is_withheld_from_a_mistake_elsewhere():
-    withheld = {(m["assignment"], name) for m in MUTANTS for name in m.get("withholds", []) + m.get("factor", [])}
+    withheld = {(m["assignment"], name) for m in MUTANTS
+                for name in m.get("withholds", []) + m.get("factor", []) + list(m.get("fix_first", {}))}
     assert {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names} & withheld == set()
     assert every_test() - withheld == {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names}
 
@@ -73,14 +87,17 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
     folder.mkdir()
     (folder / spec.file).write_text(text)
     withholds, factor = mutant.get("withholds", []), mutant.get("factor", [])
-    # Only the tests the mistake is about are graded (a test's message depends on that test alone).
-    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(mutant["shows"] + factor + withholds),
-                              course=course)
+    fix_first = mutant.get("fix_first", {})
+    named = mutant["shows"] + factor + withholds + list(fix_first)
+    # The tests the mistake is about and every probe (a failing probe explains the later
+    # failures of what calls it: their messages depend on the probes before them).
+    probes = [t.name for t in spec.tests if t.probe]
+    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(named + probes), course=course)
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
     if spec.assignment not in NESTED_SUMS or mutant.get("loop_budget") is False:   # it cannot be the cause
         assert not any(LOOP_NOTE in t.output for t in tests)
-    for name in mutant["shows"] + factor + withholds:
+    for name in named:
         assert by_name[name].status == Status.FAILED, f"{name} passed"
     for name in mutant["shows"]:
         assert "Hint: " + hints[name] in by_name[name].output, f"{name}:\n{by_name[name].output}"
@@ -91,6 +108,11 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
     for name in withholds:
         output = by_name[name].output
         assert "Hint: " not in output and any(words in output for words in MEASURED), f"{name}:\n{output}"
+    for name, earlier in fix_first.items():
+        output = by_name[name].output
+        assert f"Fix '{earlier}' first" in output and "Hint: " not in output, f"{name}:\n{output}"
+    for words in mutant.get("says", []):
+        assert any(words in t.output for t in tests), f"{words!r} not said of {mutant['name']}"
     for words in mutant.get("never_says", []):
         assert not any(words in t.output for t in tests), f"{words!r} said of {mutant['name']}"
 
@@ -119,4 +141,4 @@ def test_a_hint_without_evidence_or_with_an_unknown_name_is_refused_naming_the_t
 
 def test_a_hint_with_alternative_evidence_loads():
     test = next(t for t in load_spec("ray_sphere").tests if t.name == "ray_sphere: far camera (1e3 to 1e4 radii)")
-    assert test.hint_evidence == ("misses|rounding",)
+    assert test.hint_evidence == ("rounding|hits_off",)

@@ -18,12 +18,15 @@ which of them a failing test shows, so that a hint is told only where its eviden
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import reference
+from ..glsl.declarations import declarations
 from ..scene import Scene
+from .spec import TestSpec
 
 # Expected values at most this share of the largest one say nothing about a ratio (float32
 # rounding, a shadowed channel).
@@ -53,9 +56,12 @@ class Cause:
     mistake: str         # what a student wrote to get it
 
 
-def scene_causes(scene: Scene, samples: tuple[int, ...] = (), density: bool = True) -> list[Cause]:
-    """The usual constant factors for functions run on `scene` with these sample counts; the
-    scale height's only where they may read the `density` (not in pure geometry)."""
+def scene_causes(scene: Scene, samples: tuple[int, ...] = (), density: bool = True,
+                 other_counts: tuple[int, ...] = ()) -> list[Cause]:
+    """The usual constant factors for functions run on `scene` with these sample counts (and
+    a sample too many or too few of `other_counts`, where a factor N would be ambiguous: 2 is
+    also a doubled term); the scale height's only where they may read the `density` (not in
+    pure geometry)."""
     thickness = scene.atmosphere.radius - scene.planet.radius
     sun = scene.atmosphere.sun_intensity
     causes = [
@@ -79,7 +85,21 @@ def scene_causes(scene: Scene, samples: tuple[int, ...] = (), density: bool = Tr
             causes += [Cause(float(n), f"N = {n}", f"a sum of {n} samples not multiplied by its step (the sample "
                                                     f"weight 1/N left out)"),
                        Cause(1.0 / n, f"1/N = {1.0 / n:.4g}", f"a sum of {n} samples divided by N once too often")]
+    for n in sorted(set(samples) | set(other_counts)):
+        if n > 1:
+            causes += [Cause((n + 1.0) / n, f"(N+1)/N = {(n + 1.0) / n:.4g} at N = {n}",
+                             "one sample too many: a loop to i <= N where i < N belongs (N + 1 samples, each "
+                             "weighted 1/N)"),
+                       Cause(n / (n + 1.0), f"N/(N+1) = {n / (n + 1.0):.4g} at N = {n}",
+                             "the step divided by N + 1 where N samples share the length"),
+                       Cause((n - 1.0) / n, f"(N-1)/N = {(n - 1.0) / n:.4g} at N = {n}",
+                             "one sample too few: a loop that stops at i < N - 1 or starts at i = 1")]
     return causes
+
+
+def sample_count_factors(n: int) -> tuple[float, ...]:
+    """The factors a sum of n samples is off by when its sample weight or count is wrong."""
+    return (float(n), 1.0 / n, (n + 1.0) / n, n / (n + 1.0), (n - 1.0) / n)
 
 
 def constant_factor(actual: np.ndarray, expected: np.ndarray, tolerance: float,
@@ -113,11 +133,13 @@ def likely_causes(k: float, causes: list[Cause]) -> list[Cause]:
 
 def ladder_counts(factors: list[float | None], ladder: tuple[int, ...]) -> tuple[int, ...]:
     """The sample counts a sample ladder's constant factors (one per count) may be named by:
-    the ladder where the factor is N (or 1/N) at every count N, the sample weight left out
-    (or applied twice); () where it is not (a factor the same at every count is no 1/N)."""
+    the ladder where the factor follows the count N the same way at every count (N or 1/N,
+    the sample weight left out or applied twice; (N+1)/N, N/(N+1) or (N-1)/N, a sample too
+    many or too few); () where it does not (a factor the same at every count is no 1/N)."""
     if not ladder or any(k is None for k in factors):
         return ()
-    follows = [all(abs(k / n ** sign - 1.0) <= MATCH_TOLERANCE for k, n in zip(factors, ladder)) for sign in (1, -1)]
+    ways = zip(*(sample_count_factors(n) for n in ladder))
+    follows = [all(abs(k / f - 1.0) <= MATCH_TOLERANCE for k, f in zip(factors, way)) for way in ways]
     return tuple(ladder) if any(follows) else ()
 
 
@@ -141,10 +163,11 @@ def factor_message(k: float, causes: list[Cause], what: str) -> Diagnosis:
 
 
 def probe_diagnosis(actual: np.ndarray, expected: np.ndarray, tolerance: float, scene: Scene,
-                    samples: tuple[int, ...] = (), floor: float = 0.0, density: bool = True) -> Diagnosis | None:
+                    samples: tuple[int, ...] = (), floor: float = 0.0, density: bool = True,
+                    other_counts: tuple[int, ...] = ()) -> Diagnosis | None:
     """The constant factor of a probe's answers, or None if there is no common factor."""
     k = constant_factor(actual, expected, tolerance, floor)
-    return None if k is None else factor_message(k, scene_causes(scene, samples, density), "every case")
+    return None if k is None else factor_message(k, scene_causes(scene, samples, density, other_counts), "every case")
 
 
 def image_diagnosis(actual: np.ndarray, expected: np.ndarray, informative: np.ndarray, tolerance: float,
@@ -180,6 +203,9 @@ PROBE_EVIDENCE = {
     "inaccurate": "a sample ladder's answer at its last count is outside the tolerance",
     "slow_convergence": "a sample ladder's deviation falls, but less than the test's convergence gain asks",
     "ignores_samples": "a sample ladder's answer hardly changes with the sample counts",
+    "missed_hits": "every wrong answer is a miss (-1, -1) for a ray that meets the sphere",
+    "hits_off": "some ray that meets the sphere, answered as a hit, has a distance more than ROUNDING off",
+    "one_root": "every wrong pair has one distance right and the other wrong",
 }
 # Most: the share of wrong answers that must err the same way for a sign to be evidence.
 MOST = 2.0 / 3.0
@@ -217,14 +243,37 @@ def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, uni
         if (excess < 0).mean() >= MOST:
             shown.add("too_small")
     errors = relative_errors(bad_got, bad_expected, of_wrong(floor))
-    shown.add("rounding" if (errors <= ROUNDING).all() else "far_off")
-    if roots:
-        if swapped_roots(bad_got, bad_expected, of_wrong(unit)):
-            shown.add("order")
-        missed, misses = (bad_got == -1.0).all(axis=1), (bad_expected == -1.0).all(axis=1)
-        if (missed != misses).any():
-            shown.add("misses")
+    if not roots:
+        shown.add("rounding" if (errors <= ROUNDING).all() else "far_off")
+        return shown
+    missed, misses = (bad_got == -1.0).all(axis=1), (bad_expected == -1.0).all(axis=1)
+    hit_missed = missed & ~misses
+    # A hit answered as a miss is a rejected ray, not a distance off: the distances' errors
+    # are read on the other wrong cases.
+    if hit_missed.all():
+        shown.add("missed_hits")
+    else:
+        shown.add("rounding" if (errors[~hit_missed] <= ROUNDING).all() else "far_off")
+    if ((errors > ROUNDING) & ~missed & ~misses).any():
+        shown.add("hits_off")
+    if swapped_roots(bad_got, bad_expected, of_wrong(unit)):
+        shown.add("order")
+    if (missed != misses).any():
+        shown.add("misses")
+    if one_root_right(bad_got, bad_expected, of_wrong(unit)):
+        shown.add("one_root")
     return shown
+
+
+def one_root_right(got: np.ndarray, expected: np.ndarray, unit) -> bool:
+    """Whether every one of these (wrong) pairs of distances, both finite and a hit, has one
+    distance that is one of the expected roots and one that is neither."""
+    tolerance = 1e-3 * np.broadcast_to(np.asarray(unit, dtype=np.float64).reshape(-1), len(got))[:, None]
+    hits = np.isfinite(got).all(axis=1) & ~(expected == -1.0).all(axis=1) & ~(got == -1.0).all(axis=1)
+    if not hits.any() or not hits.all():
+        return False
+    matches = np.abs(got[:, :, None] - expected[:, None, :]).min(axis=2) <= tolerance
+    return bool((matches.sum(axis=1) == 1).all())
 
 
 # -- the evidence of a failing picture -----------------------------------------------------------
@@ -332,3 +381,90 @@ def scene_evidence(required: tuple[str, ...], regions: dict[str, np.ndarray], in
 
 def evidence_names(kind: str) -> dict[str, str]:
     return PROBE_EVIDENCE if kind == "probe" else SCENE_EVIDENCE
+
+
+# -- a failure that an earlier test of the same file explains -------------------------------------
+# A later test fails for its own reason only where its wrong cases are concentrated in its own
+# class: more than this many times the share of wrong cases of the earlier test.
+CONCENTRATION = 2.0
+
+
+def call_graph(text: str) -> dict[str, frozenset[str]]:
+    """The functions a GLSL text defines, each with the names its body mentions."""
+    graph: dict[str, set[str]] = {}
+    for d in declarations(text):
+        if d.kind == "function":
+            graph.setdefault(d.name, set()).update(d.calls)
+    return {name: frozenset(calls) for name, calls in graph.items()}
+
+
+def reached(graph: dict[str, frozenset[str]], roots: frozenset[str]) -> frozenset[str]:
+    """`roots` and every function of the graph they call, directly or not."""
+    seen, pending = set(), [name for name in roots if name in graph]
+    while pending:
+        name = pending.pop()
+        if name not in seen:
+            seen.add(name)
+            pending += [other for other in graph[name] if other in graph]
+    return frozenset(seen)
+
+
+def least_wrong_share(test: TestSpec, score: float) -> float:
+    """The least share of wrong cases (a probe) or wrong pixels (a scene) that a failing test's
+    score allows: a probe scores 2 (1 - wrong / cases) - 1 of its points and nothing from
+    half its cases wrong (kinds/probe.judge_probe), a scene in proportion between its zero
+    and full marks fractions of matching pixels (kinds/scene.SceneTest)."""
+    earned = score / test.points if test.points else 0.0
+    if test.kind == "scene":
+        span = test.full_marks_fraction - test.zero_marks_fraction
+        return 1.0 - (test.zero_marks_fraction + earned * span)
+    return (1.0 - earned) / 2.0 if earned > 0.0 else 0.5
+
+
+@dataclass(frozen=True)
+class Failure:
+    name: str                    # the earlier test
+    functions: frozenset[str]    # the functions of the file it calls itself
+    share: float                 # least_wrong_share of its result
+    plain: bool                  # the file's first probe of these functions (no earlier probe tried them)
+
+
+class FailureChain:
+    """The probes of one file, in the spec's order, and which failing one explains a later
+    failure. An earlier failing probe explains it where the later test runs the probe's
+    functions (in the student's own file, itself or through the functions it calls) and
+    either the probe tried a helper the later test calls (not the function it is about: for a
+    scene, the file's functions that no other calls) or it was the plain probe of them, the
+    first that tried them; and the later test's wrong cases are not concentrated in its own
+    class (more than CONCENTRATION times the earlier probe's share; a scene's pixels are no
+    class of the probe's cases, so a scene is never concentrated). A probe of one class of
+    cases (rays into the sun, from space) thus speaks for its class only where the plain
+    probe passes, and a wrong helper sends every later test back to the helper's probe."""
+
+    def __init__(self, text: str):
+        self.graph = call_graph(text)
+        self.entry = frozenset(self.graph) - frozenset().union(*self.graph.values())
+        self.failures: list[Failure] = []
+        self.probed: set[str] = set()
+
+    def functions(self, body: str | None) -> frozenset[str]:
+        """The file's functions a probe's GLSL calls; a scene (no body) runs them all."""
+        if body is None:
+            return frozenset(self.graph)
+        return frozenset(name for name in re.findall(r"\b(\w+)\s*\(", body) if name in self.graph)
+
+    def note(self, test: TestSpec, passed: bool, score: float, body: str | None) -> Failure | None:
+        """Record a test's result (`body`: its probe's GLSL, None for a scene) and return the
+        earlier failure that explains it, if it failed and one does."""
+        functions = self.functions(body)
+        about = functions if body is not None else self.entry
+        share = least_wrong_share(test, score)
+        runs = reached(self.graph, functions)
+        cause = None if passed else next(
+            (f for f in self.failures if f.functions and f.functions <= runs and (f.plain or not f.functions <= about)
+             and not (body is not None and share > CONCENTRATION * f.share)), None)
+        if body is not None:
+            if not passed:
+                self.failures.append(Failure(test.name, functions, share, not functions & self.probed))
+            self.probed |= functions
+        return cause

@@ -6,12 +6,14 @@ shown can be traced to a number that shows it.
 """
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
-from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, brightness_sign, constant_factor,
+from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, brightness_sign, constant_factor,
                         image_diagnosis, ladder_counts, luminance, picture_regions, probe_diagnosis, probe_evidence,
                         region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
@@ -19,6 +21,11 @@ from .probes import ProbeSet, fmt
 from .spec import TestSpec
 
 MAX_SHOWN_CASES = 3
+
+
+def sample_counts(probe: ProbeSet) -> tuple[int, ...]:
+    """The sample counts a probe's call passes: the integer literals of its GLSL."""
+    return tuple(sorted({int(n) for n in re.findall(r"(?<![\w.])(\d+)(?![\w.])", probe.body)}))
 
 
 def factor_tolerance(test: TestSpec) -> float:
@@ -149,10 +156,14 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     lines = [f"{len(wrong)} of {len(expected)} cases wrong (tolerance {test.atol:g}{unit_text} + "
              f"{test.rtol:g} x |expected|)."]
     if (~finite).any():
-        lines.append(f"{int((~finite).sum())} results are NaN or Inf.")
+        lines.append(f"{int((~finite).sum())} results are not finite (NaN or Inf), first in "
+                     f"{probe.calls[int(np.flatnonzero(~finite)[0])]}.")
+    if zero_answers(got[wrong], expected[wrong]):
+        lines.append("Every wrong answer is exactly 0 where the expected value is not: nothing reaches the sum, "
+                     "or one of its factors is 0.")
     # A probe measured in a per-case unit of length (probe.scale) is geometry: no density in it.
     factor = probe_diagnosis(got, expected, factor_tolerance(test), probe.scene, (probe.light_samples,), test.atol,
-                             density=probe.scale is None)
+                             density=probe.scale is None, other_counts=sample_counts(probe))
     if factor:
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit
@@ -160,17 +171,42 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     swapped = "order" in shown
     if swapped:
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
+    if probe.roots:
+        lines += root_lines(got[wrong], expected[wrong], shown)
+    one_root = "one_root" in shown and not swapped
     errors = relative_errors(got[wrong], expected[wrong], floor if np.ndim(floor) == 0 else floor[wrong])
     for i in wrong[np.argsort(-errors, kind="stable")][:MAX_SHOWN_CASES]:
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
     if probe.note:
         lines.append(probe.note)
-    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped))
+    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root))
     return "\n".join(lines)
+
+
+def zero_answers(got: np.ndarray, expected: np.ndarray) -> bool:
+    """Whether every one of these (wrong) answers is exactly 0 and none of their expected values is."""
+    return bool(len(got)) and bool((got == 0.0).all()) and bool((np.abs(expected).max(axis=1) > 0.0).all())
+
+
+def root_lines(got: np.ndarray, expected: np.ndarray, shown: set[str]) -> list[str]:
+    """What the wrong pairs of a ray's distances show: hits answered as misses, one root right."""
+    lines = []
+    hit_missed = int(((got == -1.0).all(axis=1) & ~(expected == -1.0).all(axis=1)).sum())
+    if "missed_hits" in shown:
+        lines.append(f"All {hit_missed} wrong cases are rays that meet the sphere, and your function reports a miss "
+                     f"(-1, -1): these rays hit. A ray hits where radius^2 - |closest point|^2 >= 0.")
+    elif hit_missed:
+        lines.append(f"{hit_missed} of the wrong cases are rays that meet the sphere, and your function reports a "
+                     f"miss (-1, -1): these rays hit.")
+    if "one_root" in shown and "order" not in shown:
+        lines.append("In every wrong case one of your two distances is right and the other is not: the roots' "
+                     "product is c = |origin|^2 - radius^2, so the second root is c / q.")
+    return lines
 
 
 # What a probe's wrong answers show, in the words of a message, where no hint fits them.
 PATTERN_WORDS = {"too_large": "mostly too large", "too_small": "mostly too small",
+                 "hits_off": "some distances of rays answered as hits off",
                  "rounding": f"each within {ROUNDING:.1%} of its expected value (precision lost, not a formula)",
                  "far_off": "some far off (a formula, not rounding)", "misses": "some hits answered as misses or "
                  "misses as hits", "not_finite": "some NaN or Inf"}
@@ -193,9 +229,17 @@ def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarra
     at each count (`errors`), which of the conditions it misses, and the hint."""
     expected = probe.expected
     first, last = probe.sample_ladder[0], probe.sample_ladder[-1]
-    summary = ", ".join(f"{e:.3%} with {n} samples" for n, e in zip(probe.sample_ladder, errors))
+    summary = ", ".join(f"{e:.3%} with {n} samples" if np.isfinite(e) else
+                        f"not finite (NaN or Inf) in {int((~np.isfinite(a).all(axis=1)).sum())} of {len(a)} cases "
+                        f"with {n} samples" for n, e, a in zip(probe.sample_ladder, errors, answers))
     gain = test.convergence_gain
     lines = [f"Mean deviation from the converged float64 integral: {summary}."]
+    for n, a in zip(probe.sample_ladder, answers):
+        bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
+        if len(bad):
+            lines.append(f"With {n} samples the answers are not finite in " +
+                         "; ".join(probe.calls[i] for i in bad[:MAX_SHOWN_CASES]) + ".")
+            break
     if errors[-1] > test.rtol:
         branch = "inaccurate"
         lines.append(f"With {last} samples it should be within {test.rtol:.0%}.")
@@ -217,3 +261,18 @@ def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarra
     shown = {branch} | probe_evidence(answers[-1], expected, last_wrong, floor=test.atol)
     lines += hint_lines(test, shown, bool(factor and factor.explained))
     return "\n".join(lines)
+
+
+def fix_first(test: TestSpec, output: str, cause: Failure, functions: frozenset[str]) -> str:
+    """A failing test's message where an earlier failure of the same file explains it
+    (diagnosis.FailureChain): its hint left out, as the evidence here does not single out the
+    cause it names, and the earlier test named instead. `functions`: those this test calls."""
+    output = output.replace("\nHint: " + test.hint, "") if test.hint else output
+    names = " and ".join(f"{name}()" for name in sorted(cause.functions))
+    if test.kind == "scene":
+        why = f"this picture is drawn with {names}, which fails there; what is wrong here may all come from it"
+    elif cause.functions <= functions:
+        why = f"{names} fails there on as large a share of its cases: the cause need not be what this test is about"
+    else:
+        why = f"this test runs {names}, which fails there; what is wrong here may all come from it"
+    return f"{output}\nFix '{cause.name}' first: {why}."

@@ -34,7 +34,9 @@ from ..renderer import Renderer
 from ..shader_program import ShaderCompileError
 from ..shader_source import ShaderLoader, ShaderSourceError
 from .course import Course
+from .diagnosis import FailureChain
 from .expected import ExpectedDataError, ExpectedSource
+from .feedback import fix_first
 from .kinds import GradingContext, Status, TestResult, failed_all, kind_of, result
 from .reference_images import ReferenceImages
 from .spec import AssignmentSpec, interface_views, load_spec, load_specs
@@ -70,6 +72,8 @@ class AssignmentGrader:
         # In a release the earlier assignments' files are the student's too: their compiler
         # messages may be shown in full, as no line of a solution can be among them.
         self.shown_prefixes = ((f"{student_dir.name}/",) if source.stored else (self.student_prefix,))
+        # The file's failing probes so far: a later failure they explain says to fix them first.
+        self.failures = FailureChain((student_dir / spec.file).read_text())
 
     def run(self, only: frozenset[str] | None = None) -> list[TestResult]:
         """The results of the spec's tests, or of those named in `only`."""
@@ -81,6 +85,10 @@ class AssignmentGrader:
             try:
                 kind = kind_of(test, self.context)
                 graded = kind.run(self.context)
+                body = self.context.probe_set(test).body if test.probe else None
+                cause = self.failures.note(test, graded.status == Status.PASSED, graded.score, body)
+                if cause is not None:
+                    graded.output = fix_first(test, graded.output, cause, self.failures.functions(body))
             except (ShaderCompileError, ShaderSourceError) as exc:
                 graded = result(test, 0.0, compile_message(exc, self.student_prefix, self.stub_text,
                                                            self.shown_prefixes)
