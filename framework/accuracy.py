@@ -86,6 +86,7 @@ class Choice:
     escalations: int = 0            # checks that failed before this one
     seconds: float = 0.0            # how long choosing took
     bands: bool = False             # tests the shadow per sample, and the shadow may be in view
+    cached: bool = False            # made by an earlier run and read back (choice_cache.py)
 
     def describe(self, scene_name: str) -> str:
         """One line: what was chosen, for which target, and the error measured."""
@@ -97,7 +98,7 @@ class Choice:
                 f"float64 reference, "
                 f"{self.ms:.2f} ms a frame at {self.timing_size[0]}x{self.timing_size[1]} "
                 f"({self.configurations} configurations measured, {self.escalations} checks failed, "
-                f"{self.seconds:.1f} s)")
+                f"{self.seconds:.1f} s" + (" on an earlier run; --retime to measure again)" if self.cached else ")"))
 
 
 def holding(scene: Scene, methods: list[str]) -> list[str]:

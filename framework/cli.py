@@ -109,10 +109,10 @@ def cmd_render(args) -> int:
         renderer = Renderer(ctx, args.source, release=args.course.release)
         width, height = args.size
         if max_error is not None:
-            from .accuracy import Chooser
-            choice = Chooser(renderer).choose(scene, max_error, width, height,
-                                              [args.method] if args.method else list(names_of(args.course)),
-                                              args.table_size or method.table_size)
+            from .choice_cache import cached_choice
+            choice = cached_choice(args.course.cache_dir, renderer, scene, max_error, width, height,
+                                   [args.method] if args.method else list(names_of(args.course)),
+                                   args.table_size or method.table_size, retime=args.retime)
             print(choice.describe(scene.name), flush=True)
             method, met = choice.method, choice.met
         warning = loop_limit_warning(ctx, method)
@@ -406,7 +406,14 @@ def build_parser(course: Course) -> argparse.ArgumentParser:
                         "accurate first, so a view gets the same choice on every run; prints the "
                         "choice; exit status 1 (picture written) where nothing reaches it. "
                         "The default without --method, --samples and --source (outside a "
-                        "student's release): --max-error 1")
+                        "student's release): --max-error 1. A view's choice is kept in the cache "
+                        "folder (ATMOS_CACHE, default ~/.cache/atmos) and used again, said so, for "
+                        "the same scene, size, target, methods, table size, driver, cores and "
+                        "sources; see --retime")
+    p.add_argument("--retime", action="store_true",
+                   help="with --max-error (or its default): choose again, timing every candidate, "
+                        "instead of using the choice an earlier run made for this view (after the "
+                        "machine's load or thread count has changed), and keep the new one")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
     p.add_argument("--source", type=Path, help="folder of GLSL that shadows solutions/ (e.g. assignments)")
