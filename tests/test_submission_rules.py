@@ -10,7 +10,7 @@ import pytest
 
 from framework.glsl.declarations import declarations
 from framework.glsl.reader import lex
-from framework.glsl_interface import interface_view
+from framework.glsl_interface import functions_reaching, interface_view
 from framework.grading import worker
 from framework.grading.course import Course
 from framework.grading.runner import grade_submission
@@ -21,7 +21,9 @@ from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_L
                                                 rules_markdown, shorten)
 from framework.grading.worker import compile_message
 from framework.layout import ASSIGNMENTS_DIR, SOLUTIONS_DIR
+from framework.programs import source_roots
 from framework.shader_program import ShaderCompileError
+from framework.shader_source import ShaderLoader
 from framework.stubs import HEADER_NOTE, expected_stubs
 
 CORPUS = Path(__file__).parent / "corpus"
@@ -30,11 +32,12 @@ STUBS = expected_stubs()
 LUT_STUB = STUBS["scattering_lut.glsl"]
 DISPLAY = "assignments/scattering_lut.glsl"
 INCLUDES = '#include "scattering_slow.glsl"\n#include "optical_depth_table.glsl"\n'
+LOADER = ShaderLoader(source_roots())      # the staff's roots, as a course of this copy has them
 
 
 def check(text: str | bytes, stub: str = LUT_STUB) -> StudentSource:
     data = text if isinstance(text, bytes) else text.encode("utf-8")
-    return check_student_source(data, DISPLAY, stub)
+    return check_student_source(data, DISPLAY, stub, LOADER)
 
 
 def refusal(text: str | bytes, stub: str = LUT_STUB) -> str:
@@ -49,7 +52,7 @@ def refusal(text: str | bytes, stub: str = LUT_STUB) -> str:
 @pytest.mark.parametrize("file", sorted(STUBS))
 def test_solutions_and_stubs_pass_unchanged_far_inside_the_bounds(file):
     for text in ((SOLUTIONS_DIR / file).read_text(encoding="utf-8"), STUBS[file]):
-        checked = check_student_source(text.encode("utf-8"), file, STUBS[file])
+        checked = check_student_source(text.encode("utf-8"), file, STUBS[file], LOADER)
         assert checked == StudentSource(text, ())
         lines = text.splitlines()
         assert len(text.encode()) * 20 < MAX_BYTES and len(lines) * 20 < MAX_LINES
@@ -186,6 +189,9 @@ def test_every_kind_of_glsl_number_is_one_token():
     ("void main() { }", "main is the program's entry point"),
     ("vec2 floor(vec2 x) { return x; }", "floor is a built-in function of GLSL: the name is taken"),
     ("vec4 texelFetch(sampler2D s, ivec2 p, int l);", "texelFetch is a built-in function of GLSL"),
+    # An array return type sized in brackets: the name is the one before the parameter list.
+    ("float[(2)] floor(vec2 v) { return float[2](v.x, v.y); }", "floor is a built-in function of GLSL"),
+    ("float[int(2)] floor(vec2 v);", "floor is a built-in function of GLSL"),
     # What would run on into the framework's code after the file.
     ("const float a = 1.0", "a statement that the file does not end: outside functions only functions"),
     ("float f() { return 1.0;", "a bracket open at the file's end"),
@@ -199,6 +205,49 @@ def test_consts_structs_prototypes_precision_and_any_helper_name_are_accepted():
     check("precision highp float;\nconst float A = 1.0, B[2] = float[2](1.0, 2.0);\nstruct Ray { vec3 o; };\n"
           "float helper(float x);\nfloat helper(float x) { float local = x; return local; }\n"
           "float erfcx(float y) { return y; }\nfloat altitude_of(vec3 p) { return length(p); }\n")
+
+
+@pytest.mark.parametrize("text, name, words", [
+    ("float[(2)] pair(vec2 v) { return float[2](v.x, v.y); }", "pair", ("float", "[", "(", "2", ")", "]")),
+    ("float[2] pair(vec2 v[(2)]);", "pair", ("float", "[", "2", "]")),
+    ("vec3 f(vec3 p, float k[int(3)]) { return p; }", "f", ("vec3",)),
+])
+def test_a_function_is_named_by_the_word_before_its_parameter_list(text, name, words):
+    assert [(d.name, d.words) for d in declarations(text)] == [(name, words)]
+
+
+def skyview_solution(old: str, new: str) -> str:
+    text = (SOLUTIONS_DIR / "skyview.glsl").read_text()
+    assert old in text
+    return text.replace(old, new)
+
+
+def test_a_framework_function_that_reads_a_uniform_of_the_view_may_not_be_called():
+    # skyview_table_of_this_frame() reads the sky-view table's uniforms, which a probe does not set:
+    # a file that calls it could tell a probe from a picture.
+    text = skyview_solution("vec2 skyview_coordinates(vec3 dir, bool meets_ground, SkyViewTable table) {\n",
+                            "vec2 skyview_coordinates(vec3 dir, bool meets_ground, SkyViewTable table) {\n"
+                            "    table = skyview_table_of_this_frame();\n")
+    line = text[:text.index("    table = skyview")].count("\n") + 1
+    message = refusal(text, STUBS["skyview.glsl"])
+    assert message.startswith(f"{DISPLAY}:{line}: skyview_table_of_this_frame() reads u_"), message
+    assert "a uniform of the view or the test: only the atmosphere's and the planet's uniforms" in message
+    # What the stub's includes declare for the file to call is no uniform's reader, whatever the
+    # programs define it with (skyview_table_value reads u_skyview_table in a picture).
+    assert "skyview_table_value(" in text and check(text.replace("    table = skyview_table_of_this_frame();\n", ""),
+                                                   STUBS["skyview.glsl"])
+
+
+def test_a_function_that_calls_a_reader_of_the_view_reads_it_too():
+    text = ("float own(float x) { return x; }\nvec2 size() { return u_resolution; }\n"
+            "float aspect() { vec2 s = size(); return s.x / s.y; }\nfloat width() { return own(aspect()); }\n")
+    assert functions_reaching(text, lambda word: word == "u_resolution") == {
+        "size": "u_resolution", "aspect": "u_resolution", "width": "u_resolution"}
+
+
+def test_the_roots_that_resolve_a_submissions_includes_are_a_required_argument():
+    with pytest.raises(TypeError):
+        check_student_source(b"float f() { return 1.0; }\n", DISPLAY, LUT_STUB)      # noqa: the roots left out
 
 
 # -- walkers without recursion: chains of 100,000 --------------------------------------------------
@@ -274,7 +323,7 @@ with open(CORPUS / "alternatives.toml", "rb") as _file:
 def test_files_written_with_macros_are_refused_with_their_rewrite(entry):
     file = f"{entry['assignment']}.glsl"
     with pytest.raises(SubmissionRuleError, match=re.escape(entry["rewrite"])):
-        check_student_source(edited_solution(entry).encode(), f"assignments/{file}", STUBS[file])
+        check_student_source(edited_solution(entry).encode(), f"assignments/{file}", STUBS[file], LOADER)
 
 
 # -- end to end: the hostile corpus through the grader --------------------------------------------

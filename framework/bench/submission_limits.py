@@ -15,6 +15,8 @@ import time
 
 from ..gl_context import create_context, renderer_name
 from ..layout import SOLUTIONS_DIR
+from ..programs import source_roots
+from ..shader_source import ShaderLoader
 from ..stubs import expected_stubs
 from ..grading.submission_rules import MAX_BYTES, MAX_LINES, MAX_NESTING, SubmissionRuleError, check_student_source
 
@@ -51,7 +53,7 @@ def synthetic() -> dict[str, str]:
 def checked(text: str, name: str, stub: str) -> tuple[str | None, float]:
     start = time.perf_counter()
     try:
-        result = check_student_source(text.encode("utf-8"), name, stub).text
+        result = check_student_source(text.encode("utf-8"), name, stub, ShaderLoader(source_roots())).text
     except SubmissionRuleError as exc:
         print(f"    refused: {exc}")
         result = None

@@ -43,10 +43,10 @@ def declarations(text: str) -> tuple[Declaration, ...]:
                 found.append(Declaration("struct", name, statement[0].line, tuple(words), start=statement[0].start,
                                          end=end))
                 statement = statement + [Token("punct", "}", token.line, token.line, end - 1, end)]
-            elif statement and words[-1] == ")" and "(" in words:
-                name = statement[words.index("(") - 1].text if words.index("(") > 0 else ""
+            elif statement and (paren := parameters(words)):
+                name = statement[paren - 1].text
                 head = " ".join(text[statement[0].start:statement[-1].end].split())
-                found.append(Declaration("function", name, statement[0].line, tuple(words[:words.index("(") - 1]),
+                found.append(Declaration("function", name, statement[0].line, tuple(words[:paren - 1]),
                                          head, frozenset(t.text for t in body if t.kind == "name"),
                                          text.rfind("\n", 0, statement[0].start) + 1, end))
                 statement = []
@@ -70,8 +70,8 @@ def statement_declarations(statement: list[Token], end: int) -> list[Declaration
     first, words = statement[0], [t.text for t in statement]
     if words[0] in ("precision", ";"):
         return [Declaration("other", "", first.line, tuple(words), start=first.start, end=end)]
-    paren = words.index("(") if "(" in words else 0
-    if paren and "=" not in words[:paren] and statement[paren - 1].kind == "name" and words[paren - 1] != "layout":
+    paren = parameters(words)
+    if paren and "=" not in words[:paren] and statement[paren - 1].kind == "name":
         return [Declaration("prototype", words[paren - 1], first.line, tuple(words[:paren - 1]), start=first.start,
                             end=end)]
     qualifiers = ("struct",) if "}" in words else ()
@@ -91,6 +91,17 @@ def statement_declarations(statement: list[Token], end: int) -> list[Declaration
         else:
             segment.append(token)
     return found or [Declaration("other", "", first.line, tuple(words), start=first.start, end=end)]
+
+
+def parameters(words: list[str]) -> int:
+    """Where a statement's closing parameter list opens: the `(` of its last `)`, so that
+    `float[(2)] f(vec2 v)` declares f; 0 where it ends in none, or has no name before it."""
+    depth = 0
+    for index in range(len(words) - 1, 0, -1) if words and words[-1] == ")" else ():
+        depth += {")": 1, "(": -1}.get(words[index], 0)
+        if depth == 0:
+            return index
+    return 0
 
 
 def declarator(segment: list[Token]) -> list[Token]:

@@ -14,10 +14,11 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..glsl.declarations import declarations
-from ..glsl.reader import Decoded, ReadError, Token, decode, directive_parts, include_target, includes, lex, lines
+from ..glsl_interface import functions_reaching
+from ..glsl.reader import Decoded, ReadError, Token, decode, include_target, includes, lex, lines
 from ..layout import SHADER_DIR
-from ..programs import source_roots
 from ..shader_source import ShaderLoader, ShaderSourceError
+from .directive_rewrites import directive_rewrite
 from .glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 
 MAX_BYTES = 256 * 1024          # the largest reference solution has under 7 KB
@@ -60,7 +61,8 @@ RULES = {
                   "framework's macros (`METHOD_*`, `HAS_*`, `STANDIN_*`...)",
                   "compute from the function's arguments, and return a value instead of discarding"),
     "uniforms": Rule("only the atmosphere's and the planet's uniforms may be read", "Of the framework's uniforms "
-                     "(names beginning `u_`: yours may not) only " + ", ".join(f"`{u}`" for u in sorted(PHYSICS_UNIFORMS)),
+                     "(names beginning `u_`: yours may not) only " + ", ".join(f"`{u}`" for u in sorted(PHYSICS_UNIFORMS))
+                     + ", and no function of an included file that reads another (`skyview_table_of_this_frame()`)",
                      "take what the view or the test sets as a function argument; name yours without u_"),
     "top level": Rule("outside functions only functions, const globals and structs", "Outside functions only "
                       "function definitions, `const` globals and structs: no uniforms, inputs, outputs or buffers, "
@@ -95,8 +97,9 @@ def refuse(where: str, subject: str, rule: str, rewrite: str = "") -> Submission
     return SubmissionRuleError(f"{where}: {subject}: {RULES[rule].short}; {rewrite or RULES[rule].rewrite} ({SEE})")
 
 
-def check_student_source(data: bytes, display: str, stub_text: str, resolve=None) -> StudentSource:
-    """The text to compile of a student's file, or SubmissionRuleError; `resolve` finds an include's file."""
+def check_student_source(data: bytes, display: str, stub_text: str, loader: ShaderLoader) -> StudentSource:
+    """The text to compile of a student's file, or SubmissionRuleError; `loader` holds the roots the course
+    compiles it with (ShaderLoader(source_roots(None, course.release))), where its includes are found."""
     try:
         decoded = decode(data, display, MAX_BYTES)
     except ReadError as exc:
@@ -109,15 +112,19 @@ def check_student_source(data: bytes, display: str, stub_text: str, resolve=None
             raise refuse(f"{display}:{number}", f"a line of {len(line)} characters", "size")
         if line.endswith("\\"):
             raise refuse(f"{display}:{number}", shorten(line.strip(), 60), "backslash")
-    resolve = resolve or ShaderLoader(source_roots()).resolve
-    stub_files = {resolve(name, "stub")[0]: name for name in includes(decode(stub_text.encode(), "stub").text)}
-    check_tokens(lex(decoded.text), display, stub_files, resolve)
+    stub_files = {loader.resolve(name, "stub")[0]: name for name in includes(decode(stub_text.encode(), "stub").text)}
+    try:                        # what the stub's includes bring into the programs
+        program = loader.load_text(stub_text, "stub").text
+    except ShaderSourceError:   # a student's earlier file that does not assemble: its own grade says why
+        program = ""
+    check_tokens(lex(decoded.text), display, stub_files, loader.resolve, functions_reaching(program, view_uniform))
     check_declarations(decoded.text, display)
     return decoded
 
 
-def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, str], resolve) -> None:
-    """Directives, characters and words, in the order they come; bracket depth and statement length."""
+def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, str], resolve, readers) -> None:
+    """Directives, characters and words, in the order they come (`readers`: the functions of the stub's
+    includes that read a uniform of the view or the test); bracket depth and statement length."""
     depth, length, code = 0, 0, False       # code: whether code came before
     for index, token in enumerate(tokens):
         where, text = f"{display}:{token.line}", token.text
@@ -143,7 +150,7 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
             shown = text if text.isascii() else ascii(text)[1:-1]       # \xa0, not an invisible space
             raise refuse(where, f"`{shorten(shown, 20)}` outside a comment", "text", rewrite)
         if token.kind == "name":
-            check_word(text, where)
+            check_word(text, where, readers)
         depth += {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}.get(text, 0)
         length = 0 if text in (";", "{", "}") else length + 1
         if depth > MAX_NESTING or length > MAX_STATEMENT or depth < 0:
@@ -153,14 +160,20 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
         raise refuse(f"{display}:{tokens[-1].line}", "a bracket open at the file's end", "nesting", "close it")
 
 
-def check_word(name: str, where: str) -> None:
-    """Refuses the words that tell programs apart and the uniforms of the view or the test."""
+def check_word(name: str, where: str, readers: dict[str, str]) -> None:
+    """Refuses the words that tell programs apart, the uniforms of the view or the test, and the
+    functions that read one (`readers`: skyview_table_of_this_frame() would tell a probe from a picture)."""
     if name.startswith(RESERVED_PREFIXES) or name in NEIGHBOUR_FUNCTIONS or name == "discard":
         raise refuse(where, shorten(name, 60), "words")
     if name in framework_macros():
         raise refuse(where, f"{name}, a macro of the framework", "words", "give yours another name")
-    if name.startswith("u_") and name not in PHYSICS_UNIFORMS:
-        raise refuse(where, f"{shorten(name, 60)}, a uniform of the view or the test", "uniforms")
+    if view_uniform(name) or name in readers:
+        what = f"{name}() reads {readers[name]}" if name in readers else shorten(name, 60)
+        raise refuse(where, f"{what}, a uniform of the view or the test", "uniforms")
+
+
+def view_uniform(name: str) -> bool:
+    return name.startswith("u_") and name not in PHYSICS_UNIFORMS
 
 
 def check_declarations(text: str, display: str) -> None:
@@ -175,38 +188,6 @@ def check_declarations(text: str, display: str) -> None:
         if d.kind == "variable" and "const" not in d.words or d.kind == "unfinished":
             raise refuse(where, f"{d.name} is a global variable" if d.name else "a statement that the file does not "
                          "end", "top level", "" if d.name else "end it with ;")
-
-
-def directive_rewrite(token: Token, after: tuple[Token, ...]) -> str:
-    """What to write instead of a directive."""
-    name, rest = directive_parts(token)
-    switch = next(iter(re.findall(r"\b(?!defined\b)[A-Za-z_]\w*", rest)), "DEBUG_X")
-    if name == "define":
-        macro = re.match(r"([A-Za-z_]\w*)(\(([^)]*)\))?\s*(.*)", rest)
-        if macro is None or (macro.group(2) is not None and not macro.group(4)):
-            return "delete it"
-        macro_name, params, value = macro.group(1), macro.group(3), macro.group(4) or "true"
-        if params is not None:
-            arguments = ", ".join(f"float {p.strip()}" for p in params.split(",") if p.strip())
-            return f"write a function: float {macro_name}({arguments}) {{ return {value}; }}"
-        if re.fullmatch(r"[A-Za-z_]\w*", value) and value not in ("true", "false"):
-            return f"write {value} itself where you wrote {macro_name}"
-        kind = "int" if re.fullmatch(r"[-+]?\d+", value) else "bool" if value in ("true", "false") else \
-            (re.match(r"(vec[234]|mat[234]|ivec[234]|bool|int|float)\(", value) or [None, "float"])[1]
-        return f"write const {kind} {macro_name} = {value};"
-    if name in ("if", "ifdef", "ifndef", "elif"):
-        if switch == "GL_ES":
-            return "a precision guard: delete it with its #endif (every program is GLSL 330 core)"
-        if name == "ifndef" and ("define", switch) == next((directive_parts(t) for t in after
-                                                            if t.kind == "directive"), 0):
-            return "an include guard: delete it with its #define and #endif (each file is included once)"
-        if switch == "DEBUG_X" and name != "ifdef" and "DEBUG_X" not in rest:
-            return "delete it with the code it switches off (a switch: const bool DEBUG_X = false; and if (DEBUG_X))"
-        return f"write const bool {switch} = false; and if ({switch}) {{ ... }}"
-    return {"else": "delete it with its #if", "endif": "delete it with its #if", "line": "delete it: messages name "
-            "your file and line", "version": "delete it: every program starts with #version 330 core", "undef":
-            "delete it: a submission has no macros to undefine", "include": 'keep the stub\'s #include "..." '
-            'lines as they are, at the top'}.get(name, "delete it")
 
 
 _MACRO = re.compile(r"^#\s*(?:define|undef|ifdef|ifndef)\s+([A-Za-z_]\w*)|\bdefined\s*\(?\s*([A-Za-z_]\w*)")
