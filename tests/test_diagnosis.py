@@ -309,3 +309,56 @@ def test_one_root_right_and_hits_answered_as_misses_are_told_apart():
     missed = np.full((3, 2), -1.0)
     shown = probe_evidence(missed, expected, np.arange(3), roots=True)
     assert "missed_hits" in shown and "far_off" not in shown and "one_root" not in shown
+
+
+CHAIN_FILE = """
+float helper(float x) { return 2.0 * x; }
+float outer(float x) { return helper(x) + 1.0; }
+float other(float x) { return x; }
+"""
+
+
+def chain_test(name, kind="probe"):
+    from framework.grading.spec import TestSpec
+    return TestSpec(name, kind, 10.0)
+
+
+def test_a_failing_helper_probe_explains_the_later_failures_of_what_calls_it():
+    from framework.grading.diagnosis import FailureChain
+    chain = FailureChain(CHAIN_FILE)
+    assert chain.note(chain_test("helper"), False, 0.0, "result.x = helper(in0.x);") is None
+    assert chain.note(chain_test("outer"), False, 0.0, "result.x = outer(in0.x);").name == "helper"
+    assert chain.note(chain_test("other"), False, 0.0, "result.x = other(in0.x);") is None
+    assert chain.note(chain_test("scene", "scene"), False, 0.0, None).name == "helper"
+
+
+def test_a_class_of_cases_speaks_for_itself_only_beside_a_passing_plain_probe_or_where_it_is_concentrated():
+    from framework.grading.diagnosis import FailureChain
+    body = "result.x = outer(in0.x);"
+    plain_fails = FailureChain(CHAIN_FILE)
+    plain_fails.note(chain_test("plain"), False, 0.0, body)
+    assert plain_fails.note(chain_test("class"), False, 0.0, body).name == "plain"
+    plain_passes = FailureChain(CHAIN_FILE)
+    plain_passes.note(chain_test("plain"), True, 10.0, body)
+    plain_passes.note(chain_test("class"), False, 0.0, body)
+    # a probe of one class of cases explains neither a later class nor a picture of the same function
+    assert plain_passes.note(chain_test("another class"), False, 0.0, body) is None
+    assert plain_passes.note(chain_test("scene", "scene"), False, 0.0, None) is None
+    # 1 case in 10 of the helper's wrong (score 8 of 10): half of the later probe's are its own
+    concentrated = FailureChain(CHAIN_FILE)
+    concentrated.note(chain_test("helper"), False, 8.0, "result.x = helper(in0.x);")
+    assert concentrated.note(chain_test("outer"), False, 0.0, body) is None
+    assert concentrated.note(chain_test("scene", "scene"), False, 0.0, None).name == "helper"
+
+
+def test_answers_that_are_not_finite_are_said_so_with_their_cases():
+    from framework.grading.feedback import convergence_message
+    from framework.grading.probes import ProbeSet
+    from framework.grading.spec import TestSpec
+    probe = ProbeSet([], "", [], np.ones((3, 1)), ["f(1)", "f(2)", "f(3)"], sample_ladder=(2, 8))
+    answers = [np.full((3, 1), 0.5), np.array([[1.0], [np.nan], [np.inf]])]
+    message = convergence_message(TestSpec("ladder", "probe", 5.0, rtol=0.1), probe, answers,
+                                  [0.5, float("inf")], 1e-3, 2.0)
+    assert "not finite (NaN or Inf) in 2 of 3 cases with 8 samples" in message
+    assert "With 8 samples the answers are not finite in f(2); f(3)." in message
+    assert "inf%" not in message
