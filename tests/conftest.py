@@ -1,5 +1,5 @@
 """What many test files share, built once per test session: the OpenGL context, one cache of
-solution renders and probe sets, the student release, the solutions' grade and the Gradescope autograder
+solution renders, probe sets and float64 references, the student release, the solutions' grade and the Gradescope autograder
 unpacked as Gradescope runs it (each of the last three takes seconds to minutes to make)."""
 import json
 import os
@@ -16,6 +16,7 @@ from pathlib import Path
 # with two threads, 0.012 s with one).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import numpy as np
 import pytest
 
 from framework.gl_context import create_context, make_current
@@ -96,6 +97,32 @@ def probe_sets(reference_cache):
     tests/test_probe_cache.py), so that a set is drawn once a run."""
     from framework.grading.probe_cache import cached_probe
     return lambda name, seed=0: cached_probe(reference_cache, name, seed)
+
+
+@pytest.fixture(scope="session")
+def float64_renders(reference_cache):
+    """reference.render(scene, width, height) kept in the run's cache folder, so that a view
+    several test files compare with (the presets at 64x48 and 48x36) is rendered once a run:
+    the same float64 array (np.save), keyed by the scene, the size and the framework's
+    sources, written atomically."""
+    import hashlib
+    from framework import reference
+    from framework.scene import scene_to_toml
+    from framework.source_digest import framework_digest
+    folder = reference_cache / "float64-renders"
+    folder.mkdir(exist_ok=True)
+
+    def render(scene, width: int, height: int):
+        text = "\n".join([scene_to_toml(scene), f"{width}x{height}", framework_digest()])
+        path = folder / f"{hashlib.sha256(text.encode()).hexdigest()[:32]}.npy"
+        if path.exists():
+            return np.load(path)
+        image = reference.render(scene, width, height)
+        partial = path.with_name(f".{path.stem}.{os.getpid()}.partial.npy")
+        np.save(partial, image)
+        os.replace(partial, path)
+        return image
+    return render
 
 
 @pytest.fixture(scope="session")

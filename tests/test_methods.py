@@ -28,8 +28,8 @@ OWN = tuple(BOUND) + ("closed_all",)
 
 
 @pytest.fixture(scope="module")
-def truths():
-    return {name: reference.render(preset(name), *SIZE) for name in PRESETS}
+def truths(float64_renders):
+    return {name: float64_renders(preset(name), *SIZE) for name in PRESETS}
 
 
 def test_registry_names_files_and_defines_are_consistent():

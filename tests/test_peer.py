@@ -4,7 +4,6 @@ ray march on the framework's model renders a picture the float64 reference agree
 import numpy as np
 import pytest
 
-from framework import reference
 from framework.bench.peer import PEERS, SPEED_TARGETS, PeerRenderer, Row, regime
 from framework.metrics import compare
 from framework.scene import Method, preset
@@ -25,14 +24,12 @@ def peers(ctx):
 
 
 @pytest.fixture(scope="module")
-def truths():
-    return {}
+def truths(float64_renders):
+    return float64_renders
 
 
 def _truth(truths, scene_name):
-    if scene_name not in truths:
-        truths[scene_name] = reference.render(preset(scene_name), *SIZE)
-    return truths[scene_name]
+    return truths(preset(scene_name), *SIZE)
 
 
 @pytest.mark.parametrize("scene_name", ["noon_horizon", "twilight", "from_space"])

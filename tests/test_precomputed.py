@@ -28,9 +28,9 @@ SKYVIEW_PRESETS = tuple(SKYVIEW_BOUND)
 
 
 @pytest.fixture(scope="module")
-def truths():
+def truths(float64_renders):
     names = sorted(set(PRECOMPUTED_PRESETS) | set(SKYVIEW_PRESETS))
-    return {name: reference.render(preset(name), *SIZE) for name in names}
+    return {name: float64_renders(preset(name), *SIZE) for name in names}
 
 
 @pytest.mark.parametrize("name", PRECOMPUTED_PRESETS)

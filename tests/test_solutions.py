@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from framework import reference
 from framework.methods import names as method_names
 from framework.metrics import compare
 from framework.probe import Prober
@@ -32,8 +31,8 @@ TWILIGHT_TOLERANCE = 0.008
 
 
 @pytest.fixture(scope="module")
-def truths():
-    return {name: reference.render(preset(name), *SIZE) for name in preset_names()}
+def truths(float64_renders):
+    return {name: float64_renders(preset(name), *SIZE) for name in preset_names()}
 
 
 def test_every_preset_has_a_closed_form_tolerance():
