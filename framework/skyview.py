@@ -29,8 +29,9 @@ SKYVIEW_SIZE = (192, 108)      # texels: longitude x latitude (Hillaire's; latit
 # The framework's own camera table (skyview_mapping.glsl): texels s x latitude. Its longitude
 # resolves the sky with fewer columns: measured at 128x96 against the float64 reference on
 # noon_horizon, sunset, twilight, into_the_sun and grazing at N = 16 and N = 64, 128 columns
-# give the errors of 192 to 0.001% (and under bonus C's 192x108 on every one); fewer rows do
-# not (96 rows: 0.003-0.006% more at N = 64 on four of them).
+# give the mean errors of 192 within 0.006% (twilight at N = 64, 0.502% against 0.508%) and
+# 0.001% elsewhere, each at or under bonus C's 192x108 (N = 64: 0.031-0.079% against
+# 0.036-0.095% on the four clear presets); 96 rows give grazing 0.003% more.
 MAPPED_SIZE = (128, 108)
 SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth table is unit 0)
 # Highest camera altitude h (fraction of T) for the table. Near the top, the sky above the
@@ -75,33 +76,36 @@ def horizon_zenith_angle(scene: Scene) -> float:
     return math.pi - math.asin(min(scene.planet.radius / distance, 1.0))
 
 
-def mapping_uniforms(scene: Scene, size: tuple[int, int] = SKYVIEW_SIZE) -> dict[str, tuple[float, ...]]:
-    """The frame's constants of the framework's mapping (skyview_mapping.glsl), in float64:
-    q = tan(Z / 2) and 1 / q, the frame's up and sunward columns (camera_frame), and the
-    texel centres as offset + scale: u's of s, the
-    direction's component towards the sun's side (u = (1 - s) / 2 onto the columns' centres),
-    and v's of x over one half of the rows (v = 0.5 +- (offset + scale x))."""
-    q = math.tan(0.5 * horizon_zenith_angle(scene))
+def mapping_uniforms(scene: Scene, size: tuple[int, int] = MAPPED_SIZE) -> dict[str, tuple[float, ...]]:
+    """The frame's constants of the framework's mapping (skyview_mapping.glsl), in float64,
+    folded so that a pixel computes u = dot(dir, L.xyz) + L.w, x^2 = k c + m and v = offset +
+    scale x: L = frame[1] scaled by -(1 - 1/columns) / 2 and the middle column's centre, and
+    per half (k, m, offset, scale) from x^2 = (c - c_h) / (1 - c_h) above the horizon,
+    (c_h - c) / (1 + c_h) below, and v = 0.5 +- (0.5 / rows + x (1 - 2 / rows) / 2)."""
     columns, rows = size
-    half = 0.5 * rows
-    first, span = 0.5 / columns, 1.0 - 1.0 / columns
     frame = camera_frame(scene)
-    return {"u_horizon_half_tangent": (q, 1.0 / q), "u_skyview_up": frame[:3], "u_skyview_sunward": frame[3:6],
-            "u_skyview_texels": (first + 0.5 * span, -0.5 * span, 0.25 / half, 0.5 * (1.0 - 1.0 / half))}
+    c_h = math.cos(horizon_zenith_angle(scene))
+    span = 1.0 - 1.0 / columns
+    half = 0.5 * rows
+    first, scale = 0.25 / half, 0.5 * (1.0 - 1.0 / half)
+    return {"u_skyview_up": frame[:3],
+            "u_skyview_longitude": (*(-0.5 * span * f for f in frame[3:6]), 0.5),
+            "u_skyview_sky_rows": (1.0 / (1.0 - c_h), -c_h / (1.0 - c_h), 0.5 + first, scale),
+            "u_skyview_ground_rows": (-1.0 / (1.0 + c_h), c_h / (1.0 + c_h), 0.5 - first, -scale)}
 
 
 def latitude_unit(theta: np.ndarray, horizon: float, meets_ground: bool, bonus_form: bool = False) -> np.ndarray:
     """x in [0, 1] of zenith angles theta (radians) in their half of the table (0 at the
     horizon's zenith angle, 1 at the zenith or the nadir): bonus C's (skyview.glsl) or, by
-    default, the framework's (skyview_mapping.glsl), which rises with tan(theta / 2)."""
+    default, the framework's (skyview_mapping.glsl), which rises with the cosine's distance from
+    the horizon's."""
     theta = np.asarray(theta, dtype=np.float64)
     if bonus_form:
         ratio = (theta - horizon) / max(math.pi - horizon, 1e-6) if meets_ground else 1.0 - theta / horizon
-        return np.sqrt(np.clip(ratio, 0.0, 1.0))
-    with np.errstate(divide="ignore"):
-        tangent, q = np.tan(0.5 * theta), math.tan(0.5 * horizon)
-        ratio = q / tangent if meets_ground else tangent / q
-    return np.sqrt(np.clip(1.0 - ratio, 0.0, 1.0))
+    else:
+        c, c_h = np.cos(theta), math.cos(horizon)
+        ratio = (c_h - c) / (1.0 + c_h) if meets_ground else (c - c_h) / (1.0 - c_h)
+    return np.sqrt(np.clip(ratio, 0.0, 1.0))
 
 
 # Texels added on every side of the part of the table a view reads: the bilinear read's

@@ -28,14 +28,12 @@ def _texels(ctx, renderer, scene, dirs, meets_ground):
 
 
 def _expected_texels(scene, dirs, meets_ground, size=MAPPED_SIZE):
-    """The header's formulas in float64: u = (1 - s) / 2 and x from tan(theta / 2), each onto
-    its texel centres."""
+    """The header's formulas in float64: u = (1 - s) / 2 and x from the cosine's distance from
+    the horizon's, each onto its texel centres."""
     frame = np.asarray(camera_frame(scene)).reshape(3, 3)
-    theta = np.arccos(np.clip(dirs @ frame[0], -1.0, 1.0))
-    s = dirs @ frame[1]
-    tangent, q = np.tan(theta / 2.0), math.tan(horizon_zenith_angle(scene) / 2.0)
-    with np.errstate(divide="ignore"):                 # q / tangent at the zenith: not taken
-        x = np.sqrt(np.clip(1.0 - np.where(meets_ground, q / tangent, tangent / q), 0.0, 1.0))
+    c, s = dirs @ frame[0], dirs @ frame[1]
+    c_h = math.cos(horizon_zenith_angle(scene))
+    x = np.sqrt(np.clip(np.where(meets_ground, (c_h - c) / (1 + c_h), (c - c_h) / (1 - c_h)), 0.0, 1.0))
     columns, rows = size
     half = rows / 2
     u = 0.5 / columns + (0.5 - 0.5 * s) * (1.0 - 1.0 / columns)
@@ -114,8 +112,10 @@ def test_latitude_units_of_both_mappings_by_hand():
     np.testing.assert_allclose(latitude_unit([math.pi, horizon], horizon, True), [1.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(latitude_unit([0.3 * math.pi], horizon, False, bonus_form=True), math.sqrt(0.5))
     np.testing.assert_allclose(latitude_unit([0.8 * math.pi], horizon, True, bonus_form=True), math.sqrt(0.5))
-    half = 2.0 * math.atan(0.5 * math.tan(horizon / 2.0))      # tan(theta / 2) half tan(Z / 2)
-    np.testing.assert_allclose(latitude_unit([half], horizon, False), math.sqrt(0.5))
+    c_h = math.cos(horizon)
+    half_way = math.acos(0.5 * (1.0 + c_h))                  # the cosine half way from c_h to 1
+    np.testing.assert_allclose(latitude_unit([half_way], horizon, False), math.sqrt(0.5))
+    np.testing.assert_allclose(latitude_unit([math.acos(0.5 * (c_h - 1.0))], horizon, True), math.sqrt(0.5))
 
 
 # Mean relative error over the displayed pixels against the float64 reference at 64x48,
