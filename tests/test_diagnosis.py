@@ -303,9 +303,12 @@ def test_a_ladder_one_sample_off_names_its_sample_counts():
 def test_one_root_right_and_hits_answered_as_misses_are_told_apart():
     from framework.grading.diagnosis import probe_evidence
     expected = np.array([[1.0, 3.0], [2.0, 5.0], [0.5, 4.0]])
-    inverted = np.array([[1.0, 1 / 3.0], [2.0, 0.4], [0.5, 0.125]])   # q / c where c / q belongs
+    inverted = np.array([[1.0, 1 / 3.0], [2.0, 0.2], [0.5, 0.25]])    # q / c where c / q belongs (c = t0 t1)
     shown = probe_evidence(np.sort(inverted, axis=1), expected, np.arange(3), roots=True)
-    assert "one_root" in shown and "missed_hits" not in shown
+    assert {"one_root", "reciprocal_root"} <= shown and "missed_hits" not in shown
+    near_at_zero = np.array([[0.0, 3.0], [0.0, 5.0], [0.0, 4.0]])        # one right, the other not its reciprocal
+    shown = probe_evidence(near_at_zero, expected, np.arange(3), roots=True)
+    assert "one_root" in shown and "reciprocal_root" not in shown
     missed = np.full((3, 2), -1.0)
     shown = probe_evidence(missed, expected, np.arange(3), roots=True)
     assert "missed_hits" in shown and "far_off" not in shown and "one_root" not in shown

@@ -39,7 +39,7 @@ NOT_YET_WITHHELD = {
 NOT_YET_SHOWN = {
     'camera': {'scene: from_space (silhouette)', 'scene: into_the_sun, portrait image', 'scene: noon_horizon'},
     'closed_form_all': {"scene: the real Earth's size"},
-    'ray_sphere': {'ray_sphere: origin inside', 'scene: far_away (100 planet radii)', 'scene: from_space'},
+    'ray_sphere': {'scene: far_away (100 planet radii)', 'scene: from_space'},
     'scattering_closed_form': {'in_scattering_closed_form: follows scale()', 'in_scattering_closed_form: twilight rays',
                                'scene: from_space', 'scene: into_the_sun', 'scene: noon_horizon', 'scene: sunset'},
     'scattering_lut': {'scene: sunset'},

@@ -206,6 +206,7 @@ PROBE_EVIDENCE = {
     "missed_hits": "every wrong answer is a miss (-1, -1) for a ray that meets the sphere",
     "hits_off": "some ray that meets the sphere, answered as a hit, has a distance more than ROUNDING off",
     "one_root": "every wrong pair has one distance right and the other wrong",
+    "reciprocal_root": "every wrong pair has one distance right and the other the reciprocal of the expected one",
 }
 # Most: the share of wrong answers that must err the same way for a sign to be evidence.
 MOST = 2.0 / 3.0
@@ -260,20 +261,31 @@ def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, uni
         shown.add("order")
     if (missed != misses).any():
         shown.add("misses")
-    if one_root_right(bad_got, bad_expected, of_wrong(unit)):
+    other = other_root(bad_got, bad_expected, of_wrong(unit))
+    if other is not None:
         shown.add("one_root")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if np.allclose(other[0] * other[1], 1.0, rtol=1e-3, atol=0.0):
+                shown.add("reciprocal_root")
     return shown
 
 
-def one_root_right(got: np.ndarray, expected: np.ndarray, unit) -> bool:
-    """Whether every one of these (wrong) pairs of distances, both finite and a hit, has one
-    distance that is one of the expected roots and one that is neither."""
+def other_root(got: np.ndarray, expected: np.ndarray, unit) -> tuple[np.ndarray, np.ndarray] | None:
+    """Where every one of these (wrong) pairs of distances, each finite and a hit, has one
+    distance that is one of the expected roots and one that is neither: that wrong distance
+    and the expected root it stands for, per pair; None elsewhere."""
     tolerance = 1e-3 * np.broadcast_to(np.asarray(unit, dtype=np.float64).reshape(-1), len(got))[:, None]
     hits = np.isfinite(got).all(axis=1) & ~(expected == -1.0).all(axis=1) & ~(got == -1.0).all(axis=1)
     if not hits.any() or not hits.all():
-        return False
-    matches = np.abs(got[:, :, None] - expected[:, None, :]).min(axis=2) <= tolerance
-    return bool((matches.sum(axis=1) == 1).all())
+        return None
+    distance = np.abs(got[:, :, None] - expected[:, None, :])
+    matches = distance.min(axis=2) <= tolerance
+    if not (matches.sum(axis=1) == 1).all():
+        return None
+    rows = np.arange(len(got))
+    right = np.argmax(matches, axis=1)                      # which of got is right
+    matched = np.argmin(distance[rows, right], axis=1)      # the expected root it is
+    return got[rows, 1 - right], expected[rows, 1 - matched]
 
 
 # -- the evidence of a failing picture -----------------------------------------------------------

@@ -173,7 +173,7 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
     if probe.roots:
         lines += root_lines(got[wrong], expected[wrong], shown)
-    one_root = "one_root" in shown and not swapped
+    one_root = "reciprocal_root" in shown and not swapped
     errors = relative_errors(got[wrong], expected[wrong], floor if np.ndim(floor) == 0 else floor[wrong])
     for i in wrong[np.argsort(-errors, kind="stable")][:MAX_SHOWN_CASES]:
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
@@ -198,9 +198,13 @@ def root_lines(got: np.ndarray, expected: np.ndarray, shown: set[str]) -> list[s
     elif hit_missed:
         lines.append(f"{hit_missed} of the wrong cases are rays that meet the sphere, and your function reports a "
                      f"miss (-1, -1): these rays hit.")
-    if "one_root" in shown and "order" not in shown:
-        lines.append("In every wrong case one of your two distances is right and the other is not: the roots' "
-                     "product is c = |origin|^2 - radius^2, so the second root is c / q.")
+    if "reciprocal_root" in shown and "order" not in shown:
+        lines.append("In every wrong case one of your two distances is right and the other is the reciprocal of "
+                     "the expected one: the roots' product is c = |origin|^2 - radius^2, so the second root is "
+                     "c / q, not q / c.")
+    elif "one_root" in shown and "order" not in shown:
+        lines.append("In every wrong case one of your two distances is right and the other is not: look at how "
+                     "the other one is found.")
     return lines
 
 
