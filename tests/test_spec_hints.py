@@ -1,8 +1,9 @@
 """Every test of every spec says, when it fails, where to look, and only where the failure shows
 it: each hint names its evidence (hint_evidence) and is shown by a mistake that makes its test
 fail with that evidence, and withheld from a mistake elsewhere that fails the test without it
-(tests/hint_mutants.toml); a constant factor is told instead of a hint it explains, and a
-withheld hint leaves what was measured in its place."""
+(tests/hint_mutants.toml); a constant factor is told instead of a hint it explains, a failure
+that an earlier failing probe of the same file explains sends the student back to that probe,
+and a withheld hint leaves what was measured in its place."""
 import tomllib
 from pathlib import Path
 
@@ -27,7 +28,6 @@ MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text(
 # its own formula (its cases are its evidence), or a picture that every mistake fills.
 NOT_YET_WITHHELD = {
     'camera': {'camera_ray: centre, corners and edges'},
-    'scattering_closed_form': {"scale: O'Neil's polynomial"},
     'scattering_slow': {'density: exponential profile'},
     'skyview': {'skyview_coordinates: directions to the sky', 'skyview_direction: texel centres'},
 }
