@@ -422,14 +422,10 @@ def reached(graph: dict[str, frozenset[str]], roots: frozenset[str]) -> frozense
 
 
 def least_wrong_share(test: TestSpec, score: float) -> float:
-    """The least share of wrong cases (a probe) or wrong pixels (a scene) that a failing test's
-    score allows: a probe scores 2 (1 - wrong / cases) - 1 of its points and nothing from
-    half its cases wrong (kinds/probe.judge_probe), a scene in proportion between its zero
-    and full marks fractions of matching pixels (kinds/scene.SceneTest)."""
+    """The least share of wrong cases that a failing probe's score allows: a probe scores
+    2 (1 - wrong / cases) - 1 of its points, and nothing from half its cases wrong
+    (kinds/probe.judge_probe)."""
     earned = score / test.points if test.points else 0.0
-    if test.kind == "scene":
-        span = test.full_marks_fraction - test.zero_marks_fraction
-        return 1.0 - (test.zero_marks_fraction + earned * span)
     return (1.0 - earned) / 2.0 if earned > 0.0 else 0.5
 
 
@@ -469,12 +465,14 @@ class FailureChain:
         """Record a test's result (`body`: its probe's GLSL, None for a scene) and return the
         earlier failure that explains it, if it failed and one does."""
         functions = self.functions(body)
-        about = functions if body is not None else self.entry
-        share = least_wrong_share(test, score)
+        if body is None:        # a scene: about the file's entry functions, its pixels no class of cases
+            about, share = self.entry, 0.0
+        else:
+            about, share = functions, least_wrong_share(test, score)
         runs = reached(self.graph, functions)
         cause = None if passed else next(
             (f for f in self.failures if f.functions and f.functions <= runs and (f.plain or not f.functions <= about)
-             and not (body is not None and share > CONCENTRATION * f.share)), None)
+             and not share > CONCENTRATION * f.share), None)
         if body is not None:
             if not passed:
                 self.failures.append(Failure(test.name, functions, share, not functions & self.probed))
