@@ -274,9 +274,9 @@ def fix_first(test: TestSpec, output: str, cause: Failure, functions: frozenset[
     output = output.replace("\nHint: " + test.hint, "") if test.hint else output
     names = " and ".join(f"{name}()" for name in sorted(cause.functions))
     if test.kind == "scene":
-        why = f"this picture is drawn with {names}, which fails there; what is wrong here may all come from it"
+        why = f"this picture is drawn with {names}, which fails there, and may be wrong only through it"
     elif cause.functions <= functions:
-        why = f"{names} fails there on as large a share of its cases: the cause need not be what this test is about"
+        why = f"{names} fails there as often as here, so the cause need not be this test's own"
     else:
-        why = f"this test runs {names}, which fails there; what is wrong here may all come from it"
+        why = f"this test runs {names}, which fails there, and may fail only through it"
     return f"{output}\nFix '{cause.name}' first: {why}."
