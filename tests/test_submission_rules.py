@@ -1,6 +1,5 @@
 """What a student's GLSL file may contain (grading/submission_rules.py), on the one reading of
 it (framework/glsl): no preprocessor lines but the stub's includes, and policy on the rest."""
-import os
 import re
 import tempfile
 import tomllib
@@ -327,12 +326,6 @@ def test_files_written_with_macros_are_refused_with_their_rewrite(entry):
 
 
 # -- end to end: the hostile corpus through the grader --------------------------------------------
-@pytest.fixture(scope="session", autouse=True)
-def reference_cache(tmp_path_factory):
-    """One cache of solution renders for the whole run, shared with the worker processes."""
-    os.environ["ATMOS_CACHE"] = str(tmp_path_factory.mktemp("atmos-cache"))
-
-
 def hostile_cases() -> list[dict]:
     with open(HOSTILE / "index.toml", "rb") as file:
         return tomllib.load(file)["case"]
