@@ -3,7 +3,9 @@ set make_probe draws, to the bit; another seed or other sources miss; a damaged 
 file is drawn again; stored expected data never reads it."""
 import dataclasses
 import json
+import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -163,3 +165,12 @@ def test_the_solutions_grade_stored_each_probe_in_the_run_s_cache(course, graded
     probes = {t.probe for spec in load_specs().values() for t in spec.tests if t.kind == "probe"}
     stored = {p.name.split("-")[0] for p in (reference_cache / FOLDER).glob(f"*-{course.seed}-*.npz")}
     assert probes and probes <= stored
+
+
+def test_only_the_conftest_points_the_run_s_processes_at_a_cache_folder():
+    """A test module that set ATMOS_CACHE for its process's session would split the run's one
+    cache in two (monkeypatch.setenv, undone after its test, is the way for a test's own)."""
+    tests = Path(__file__).parent
+    setting = [path.name for path in tests.glob("*.py") if path.name != "conftest.py"
+               and re.search(r"environ\[\s*[\"']ATMOS_CACHE[\"']\s*\]\s*=", path.read_text(encoding="utf-8"))]
+    assert setting == []
