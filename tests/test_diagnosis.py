@@ -365,3 +365,11 @@ def test_answers_that_are_not_finite_are_said_so_with_their_cases():
     assert "not finite (NaN or Inf) in 2 of 3 cases with 8 samples" in message
     assert "With 8 samples the answers are not finite in f(2); f(3)." in message
     assert "inf%" not in message
+
+
+def test_a_sample_too_many_is_named_only_for_counts_whose_factor_is_far_from_one():
+    scene = preset("noon_horizon")
+    named = [c.name for c in scene_causes(scene, (), other_counts=(2,))]
+    assert "(N+1)/N = 1.5 at N = 2" in named and "(N-1)/N = 0.5 at N = 2" in named
+    assert not any("N+1" in c.name or "N-1" in c.name for c in scene_causes(scene, (8, 8)))
+    assert likely_causes(1.102, scene_causes(scene, (8, 8))) == []     # no 9/8 for a picture's 1.1

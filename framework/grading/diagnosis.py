@@ -58,10 +58,11 @@ class Cause:
 
 def scene_causes(scene: Scene, samples: tuple[int, ...] = (), density: bool = True,
                  other_counts: tuple[int, ...] = ()) -> list[Cause]:
-    """The usual constant factors for functions run on `scene` with these sample counts (and
-    a sample too many or too few of `other_counts`, where a factor N would be ambiguous: 2 is
-    also a doubled term); the scale height's only where they may read the `density` (not in
-    pure geometry)."""
+    """The usual constant factors for functions run on `scene` with these sample counts, and
+    a sample too many or too few of `other_counts` (counts whose (N+1)/N is no near-1 factor
+    that other mistakes hit by chance: a ladder's, or a probe's small ones; where a factor N
+    would be ambiguous, 2 being also a doubled term); the scale height's only where they may
+    read the `density` (not in pure geometry)."""
     thickness = scene.atmosphere.radius - scene.planet.radius
     sun = scene.atmosphere.sun_intensity
     causes = [
@@ -85,7 +86,7 @@ def scene_causes(scene: Scene, samples: tuple[int, ...] = (), density: bool = Tr
             causes += [Cause(float(n), f"N = {n}", f"a sum of {n} samples not multiplied by its step (the sample "
                                                     f"weight 1/N left out)"),
                        Cause(1.0 / n, f"1/N = {1.0 / n:.4g}", f"a sum of {n} samples divided by N once too often")]
-    for n in sorted(set(samples) | set(other_counts)):
+    for n in sorted(set(other_counts)):
         if n > 1:
             causes += [Cause((n + 1.0) / n, f"(N+1)/N = {(n + 1.0) / n:.4g} at N = {n}",
                              "one sample too many: a loop to i <= N where i < N belongs (N + 1 samples, each "

@@ -23,9 +23,16 @@ from .spec import TestSpec
 MAX_SHOWN_CASES = 3
 
 
-def sample_counts(probe: ProbeSet) -> tuple[int, ...]:
-    """The sample counts a probe's call passes: the integer literals of its GLSL."""
-    return tuple(sorted({int(n) for n in re.findall(r"(?<![\w.])(\d+)(?![\w.])", probe.body)}))
+# The largest sample count a probe's factor (N+1)/N, N/(N+1) or (N-1)/N is named for: beyond
+# it the factor is within 20% of 1, where other mistakes land by chance.
+OFF_BY_ONE_MAX_COUNT = 4
+
+
+def small_sample_counts(probe: ProbeSet) -> tuple[int, ...]:
+    """The sample counts up to OFF_BY_ONE_MAX_COUNT that a probe's call passes: the integer
+    literals of its GLSL."""
+    counts = {int(n) for n in re.findall(r"(?<![\w.])(\d+)(?![\w.])", probe.body)}
+    return tuple(sorted(n for n in counts if n <= OFF_BY_ONE_MAX_COUNT))
 
 
 def factor_tolerance(test: TestSpec) -> float:
@@ -163,7 +170,7 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
                      "or one of its factors is 0.")
     # A probe measured in a per-case unit of length (probe.scale) is geometry: no density in it.
     factor = probe_diagnosis(got, expected, factor_tolerance(test), probe.scene, (probe.light_samples,), test.atol,
-                             density=probe.scale is None, other_counts=sample_counts(probe))
+                             density=probe.scale is None, other_counts=small_sample_counts(probe))
     if factor:
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit
@@ -257,8 +264,9 @@ def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarra
         lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
                      f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")
     factors = [constant_factor(answer, expected, factor_tolerance(test), test.atol) for answer in answers]
-    factor = probe_diagnosis(answers[-1], expected, factor_tolerance(test), probe.scene,
-                             ladder_counts(factors, probe.sample_ladder), test.atol)
+    counts = ladder_counts(factors, probe.sample_ladder)
+    factor = probe_diagnosis(answers[-1], expected, factor_tolerance(test), probe.scene, counts, test.atol,
+                             other_counts=counts)
     if factor:
         lines.insert(1, factor.message)
     last_wrong = np.flatnonzero(relative_errors(answers[-1], expected, test.atol) > test.rtol)
