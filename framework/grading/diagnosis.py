@@ -14,6 +14,11 @@ A spec's hint names the evidence that shows it (spec.TestSpec.hint_evidence): fo
 its wrong answers have in common (PROBE_EVIDENCE); for a scene, where in the picture the wrong
 pixels are and which way they err (SCENE_EVIDENCE). probe_evidence and scene_evidence measure
 which of them a failing test shows, so that a hint is told only where its evidence is.
+
+A failure may have its cause in an earlier test of the same file: a helper whose own probe
+fails, or the function's plain probe failing as much as a probe of one class of its cases.
+FailureChain finds that earlier probe, and the message sends the student back to it in place
+of a hint the later test's evidence cannot single out.
 """
 from __future__ import annotations
 
