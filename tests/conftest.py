@@ -52,10 +52,22 @@ SHARED_BUILDS = {"student_release_summary", "student_release", "graded_solutions
                  "autograder_without_leaderboard", "autograded_solutions"}
 
 
+# Modules whose tests share what a fixture or cache of the module makes once (the window's
+# tours under Xvfb, the benchmark's quick run, the chooser's error models, the leaderboard's
+# float64 views): each runs in one process too, or both would make it.
+SHARED_MODULES = {"test_demo.py", "test_demo_antialias.py", "test_bench.py", "test_accuracy.py",
+                  "test_leaderboard.py"}
+
+
 def pytest_collection_modifyitems(items):
     for item in items:
         if SHARED_BUILDS & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.xdist_group("shared-builds"))
+        elif item.path.name in SHARED_MODULES:
+            item.add_marker(pytest.mark.xdist_group(item.path.stem))
+    # The slow builds' tests first: xdist hands out its units of work largest first and, of
+    # those as large, the first collected; the longest unit then starts at once.
+    items.sort(key=lambda item: not SHARED_BUILDS & set(getattr(item, "fixturenames", ())))
 
 
 def run_folder(tmp_path_factory, name: str) -> Path:
