@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from framework import reference
 from framework.banding import VISIBLE_STEP, largest_false_step
 from framework.cli import main as atmos
 from framework.scene import preset
@@ -18,15 +17,9 @@ SIZE = (128, 96)
 
 
 @pytest.fixture(scope="module")
-def truths():
-    """The float64 reference of each preset at SIZE, rendered once."""
-    cache = {}
-
-    def truth(name: str) -> np.ndarray:
-        if name not in cache:
-            cache[name] = reference.render(preset(name), *SIZE)
-        return cache[name]
-    return truth
+def truths(float64_renders):
+    """The float64 reference of each preset at SIZE, rendered once a run."""
+    return lambda name: float64_renders(preset(name), *SIZE)
 
 
 def rendered(name: str, folder, *options: str) -> np.ndarray:
