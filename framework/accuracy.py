@@ -41,7 +41,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 from .frame_timer import JobTimer
-from .measurement import Measurement
+from .measurement import Measurement, ReferenceCache
 from .methods import method_info, names, scale_height_problem
 from .programs import view_may_see_shadow
 from .renderer import Frame, Renderer, loop_limit_warning
@@ -219,9 +219,11 @@ class Chooser:
     """Chooses configurations for one renderer, keeping the float64 references it rendered."""
 
     def __init__(self, renderer: Renderer, frames: int = TIMING_ROUNDS, timer: JobTimer | None = None,
-                 blocks: int = TIMING_BLOCKS):
+                 blocks: int = TIMING_BLOCKS, references: ReferenceCache | None = None):
+        """`references`: where the float64 references come from (measurement.ReferenceCache;
+        by default rendered for this chooser alone)."""
         self.renderer = renderer
-        self.bench = Measurement(renderer, warmup=1, frames=frames, timer=timer)
+        self.bench = Measurement(renderer, warmup=1, frames=frames, timer=timer, references=references)
         self.blocks = blocks
         # Each method's model, by scene, method, thumbnail and table size: another target
         # for the same view ranks the same figures again.

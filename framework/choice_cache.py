@@ -18,12 +18,14 @@ import os
 from pathlib import Path
 
 from .accuracy import Choice, Chooser
+from .measurement import ReferenceCache
 from .gl_context import renderer_name
 from .renderer import Renderer
 from .scene import Method, Scene, SceneError, scene_to_toml
 from .source_digest import GLSL_SUFFIXES, files_digest, framework_digest
 
 FOLDER = "choices"
+REFERENCES = "float64-renders"          # the chooser's float64 references, beside the choices
 
 
 def choice_key(renderer: Renderer, scene: Scene, max_error: float, width: int, height: int,
@@ -71,7 +73,8 @@ def cached_choice(cache_dir: Path, renderer: Renderer, scene: Scene, max_error: 
     path = cache_dir / FOLDER / f"{key}.json"
     choice = None if retime else read_choice(path, key)
     if choice is None:
-        choice = Chooser(renderer).choose(scene, max_error, width, height, methods, table_size)
+        chooser = Chooser(renderer, references=ReferenceCache(cache_dir / REFERENCES))
+        choice = chooser.choose(scene, max_error, width, height, methods, table_size)
         try:
             write_choice(path, key, choice)
         except OSError:

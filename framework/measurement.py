@@ -2,39 +2,71 @@
 benchmark (framework/bench) and the method chooser (framework/accuracy.py) both measure."""
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 import numpy as np
 
 from . import reference
 from .frame_timer import FrameTimer, FrameTimes, Job, JobTimer
 from .metrics import ImageError, compare
 from .renderer import Renderer
-from .scene import Method, Scene
+from .scene import Method, Scene, scene_to_toml
+from .source_digest import framework_digest
 
 
 class ReferenceCache:
-    """Float64 reference images, rendered once per scene and size within a run."""
+    """Float64 reference images, rendered once per scene and size within a run; with a
+    `folder` (`atmos render`'s, in the course's cache folder), once for every run on the same
+    sources too: kept there as .npy files (the same float64 array), keyed by the scene, the
+    size and the framework's sources, written atomically."""
 
-    def __init__(self):
+    def __init__(self, folder: Path | None = None):
+        self.folder = folder
         self._images: dict[tuple[Scene, int, int], np.ndarray] = {}
         self.renders = 0
 
     def get(self, scene: Scene, width: int, height: int) -> np.ndarray:
         key = (scene, width, height)
         if key not in self._images:
-            self._images[key] = reference.render(scene, width, height)
-            self.renders += 1
+            self._images[key] = self._stored(scene, width, height)
         return self._images[key]
+
+    def _stored(self, scene: Scene, width: int, height: int) -> np.ndarray:
+        path = None
+        if self.folder is not None:
+            text = "\n".join([scene_to_toml(scene), f"{width}x{height}", framework_digest()])
+            path = self.folder / f"{hashlib.sha256(text.encode()).hexdigest()[:32]}.npy"
+            try:
+                image = np.load(path)
+                if image.shape == (height, width, 3):
+                    return image
+            except (OSError, ValueError, EOFError):
+                pass            # none yet, or damaged: rendered again
+        image = reference.render(scene, width, height)
+        self.renders += 1
+        if path is not None:
+            try:
+                self.folder.mkdir(parents=True, exist_ok=True)
+                partial = path.with_name(f".{path.stem}.{os.getpid()}.partial.npy")
+                np.save(partial, image)
+                os.replace(partial, path)
+            except OSError:
+                pass            # a cache that cannot be written only costs the next run the time
+        return image
 
 
 class Measurement:
     """The renderer, the frame timer and the reference cache that measurements share. `timer`
     replaces the frame timer (a test's simulated clock); by default the GL frame timer."""
 
-    def __init__(self, renderer: Renderer, warmup: int, frames: int, timer: JobTimer | None = None):
+    def __init__(self, renderer: Renderer, warmup: int, frames: int, timer: JobTimer | None = None,
+                 references: ReferenceCache | None = None):
         self.renderer = renderer
         self.ctx = renderer.ctx
         self.timer = timer or FrameTimer(self.ctx, warmup, frames)
-        self.references = ReferenceCache()
+        self.references = references or ReferenceCache()
 
     def job(self, scene: Scene, method: Method, width: int, height: int,
             renderer: Renderer | None = None) -> Job:

@@ -16,7 +16,6 @@ from pathlib import Path
 # with two threads, 0.012 s with one).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import numpy as np
 import pytest
 
 from framework.gl_context import create_context, make_current
@@ -115,26 +114,11 @@ def probe_sets(reference_cache):
 def float64_renders(reference_cache):
     """reference.render(scene, width, height) kept in the run's cache folder, so that a view
     several test files compare with (the presets at 64x48 and 48x36) is rendered once a run:
-    the same float64 array (np.save), keyed by the scene, the size and the framework's
-    sources, written atomically."""
-    import hashlib
-    from framework import reference
-    from framework.scene import scene_to_toml
-    from framework.source_digest import framework_digest
-    folder = reference_cache / "float64-renders"
-    folder.mkdir(exist_ok=True)
-
-    def render(scene, width: int, height: int):
-        text = "\n".join([scene_to_toml(scene), f"{width}x{height}", framework_digest()])
-        path = folder / f"{hashlib.sha256(text.encode()).hexdigest()[:32]}.npy"
-        if path.exists():
-            return np.load(path)
-        image = reference.render(scene, width, height)
-        partial = path.with_name(f".{path.stem}.{os.getpid()}.partial.npy")
-        np.save(partial, image)
-        os.replace(partial, path)
-        return image
-    return render
+    the same float64 array, in the folder where `atmos render`'s chooser keeps the references
+    it renders (measurement.ReferenceCache, choice_cache.REFERENCES), shared with it."""
+    from framework.choice_cache import REFERENCES
+    from framework.measurement import ReferenceCache
+    return ReferenceCache(reference_cache / REFERENCES).get
 
 
 @pytest.fixture(scope="session")

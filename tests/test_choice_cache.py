@@ -1,9 +1,11 @@
 """`atmos render`'s kept choices (framework/choice_cache.py): a view asked for again gets the
 choice made before, said so, without timing; anything the choice depends on that changes, or
 --retime, chooses again; a damaged file is chosen again. The chooser itself is replaced by a
-counted stand-in here (its choices are test_accuracy.py's)."""
+counted stand-in here (its choices are test_accuracy.py's). And the float64 references the
+chooser renders, kept beside the choices."""
 import json
 
+import numpy as np
 import pytest
 
 from framework import accuracy
@@ -95,3 +97,21 @@ def test_atmos_render_says_a_kept_choice_and_retime_measures_again(tmp_path, mon
     assert [("on an earlier run; --retime" in line) for line in lines] == [False, True, False]
     assert [line.split(" chose ")[1].split(",")[0] for line in lines] == ["closed N=4", "closed N=4", "closed N=8"]
     assert choices.calls == 2 and len(list((tmp_path / "cache" / FOLDER).glob("*.json"))) == 1
+
+
+def test_the_chooser_s_references_are_kept_to_the_bit_and_a_damaged_one_is_rendered_again(tmp_path):
+    from framework import reference
+    from framework.measurement import ReferenceCache
+    scene = preset("sunset")
+    truth = reference.render(scene, 8, 6)
+    first = ReferenceCache(tmp_path)
+    assert np.array_equal(first.get(scene, 8, 6), truth) and first.renders == 1
+    again = ReferenceCache(tmp_path)            # another run: read from the folder
+    kept = again.get(scene, 8, 6)
+    assert kept.dtype == np.float64 and np.array_equal(kept, truth) and again.renders == 0
+    assert again.get(preset("twilight"), 8, 6).shape == (6, 8, 3) and again.get(scene, 6, 8).shape == (8, 6, 3)
+    assert again.renders == 2 and len(list(tmp_path.glob("*.npy"))) == 3
+    for path in tmp_path.glob("*.npy"):
+        path.write_bytes(path.read_bytes()[:100])
+    damaged = ReferenceCache(tmp_path)
+    assert np.array_equal(damaged.get(scene, 8, 6), truth) and damaged.renders == 1
