@@ -4,6 +4,7 @@ an entry is used only by the same sources."""
 from __future__ import annotations
 
 import hashlib
+import platform
 import sys
 from functools import lru_cache
 from pathlib import Path
@@ -32,9 +33,20 @@ def files_digest(root: Path, suffixes: tuple[str, ...]) -> str:
     return digest.hexdigest()
 
 
+def numpy_cpu_features() -> str:
+    """The CPU features numpy dispatches its loops on (exp, log and sin round differently
+    with AVX-512 than without), or the machine's name where numpy does not say."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__
+    except ImportError:
+        return platform.machine()
+    return ",".join(sorted(name for name, present in __cpu_features__.items() if present))
+
+
 @lru_cache(maxsize=4)
 def framework_digest(root: Path = PACKAGE_DIR) -> str:
     """A hash of every Python and TOML file of the framework (what computes a result and the
-    scenes it is computed for) with the versions of Python and numpy; taken once a process."""
-    versions = f"python {sys.version}\nnumpy {np.__version__}\n"
+    scenes it is computed for) with the versions of Python and numpy and the CPU features
+    numpy computes with; taken once a process."""
+    versions = f"python {sys.version}\nnumpy {np.__version__}\ncpu {numpy_cpu_features()}\n"
     return hashlib.sha256((versions + files_digest(root, PYTHON_SUFFIXES)).encode()).hexdigest()
