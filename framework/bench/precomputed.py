@@ -29,12 +29,14 @@ from ..programs import scene_defines
 from ..precomputed import BUILD_SAMPLES, DEFAULT_TABLE, TableSize
 from ..renderer import TABLE_UNIT, Renderer
 from ..scene import Method, preset, preset_names
-from ..skyview import path as skyview_path
+from ..skyview import TABLE_PATH, path as skyview_path
 from ..uniforms import scene_uniforms, set_uniforms
 from .timing import repeat_frame_passes
 
 BASELINE = Method("slow", view_samples=8, light_samples=4)
-METHODS = (Method("precomputed"), Method("skyview"), Method("lut"), BASELINE)
+# The sky-view method in its bonus form (bonus C's mapping and its 192-column table, as the
+# grader draws it) beside the framework's own mapping, for their errors in one run.
+METHODS = (Method("precomputed"), Method("skyview"), Method("skyview", bonus_form=True), Method("lut"), BASELINE)
 TIMED_PRESETS = ("noon_horizon", "sunset", "twilight", "from_space")
 TIMED_SIZES = ((512, 512), (1280, 720))
 TABLE_SIZES = (TableSize(16, 32, 32, 8), TableSize(32, 64, 32, 8), TableSize(32, 128, 32, 8),
@@ -48,10 +50,13 @@ def error_table(renderer: Renderer, references: dict, names, methods) -> list[st
     for name in names:
         scene = preset(name)
         for method in methods:
+            if method.bonus_form and skyview_path(scene) != TABLE_PATH:
+                continue                     # from space and near the top the two forms are one
             frame = renderer.render(scene, method, *references[name].shape[1::-1])
             e = compare(frame.hdr, references[name], scene.exposure)
             label = {"precomputed": f"precomputed {renderer.pre_passes['precomputed'].size}",
-                     "skyview": f"skyview N={method.view_samples}, {skyview_path(scene)}"}.get(
+                     "skyview": f"skyview N={method.view_samples}, {skyview_path(scene)}"
+                                + (" (bonus C's mapping)" if method.bonus_form else "")}.get(
                          method.name, method.label)
             lines.append(f"| {name} | {label} | {e.mean_relative:.2%} | {e.mean_all_pixels:.2%} | {e.p99_relative:.2%} | "
                          f"{e.max_display_levels} | {e.non_finite} | {int((frame.hdr < 0).sum())} |")
