@@ -44,18 +44,28 @@ SPACE_PATH = "sky-view table from space"
 MARCH_PATH = "ray march (camera above the table's altitude)"
 
 
+def _unit(v) -> tuple[float, float, float]:
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / n, v[1] / n, v[2] / n)
+
+
+def _cross(a, b) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
 def camera_frame(scene: Scene) -> tuple[float, ...]:
     """The table's frame for the scene's camera, as a column-major mat3: up = eye / |eye|, the
     horizontal direction towards the sun (any horizontal direction when the sun is at the
-    zenith or nadir, where every azimuth is the same), and up x that."""
-    up = np.asarray(scene.camera.position, dtype=np.float64)
-    up /= np.linalg.norm(up)
-    sun = np.asarray(scene.sun.direction, dtype=np.float64)
-    towards_sun = sun - np.dot(sun, up) * up
-    if np.dot(towards_sun, towards_sun) < 1e-12:
-        towards_sun = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 0.0, 1.0])
-    towards_sun /= np.linalg.norm(towards_sun)
-    return tuple(float(x) for x in np.concatenate([up, towards_sun, np.cross(up, towards_sun)]))
+    zenith or nadir, where every azimuth is the same), and up x that. In float64, by plain
+    arithmetic: a frame computes it once or twice, where numpy's calls cost ten times more."""
+    up = _unit(scene.camera.position)
+    sun = scene.sun.direction
+    along = sun[0] * up[0] + sun[1] * up[1] + sun[2] * up[2]
+    towards_sun = tuple(s - along * u for s, u in zip(sun, up))
+    if sum(t * t for t in towards_sun) < 1e-12:
+        towards_sun = _cross(up, (1.0, 0.0, 0.0) if abs(up[0]) < 0.9 else (0.0, 0.0, 1.0))
+    towards_sun = _unit(towards_sun)
+    return (*up, *towards_sun, *_cross(up, towards_sun))
 
 
 def sunlight_factors(scene: Scene) -> dict[str, object]:
