@@ -111,14 +111,20 @@ def probe_sets(reference_cache):
 
 
 @pytest.fixture(scope="session")
-def float64_renders(reference_cache):
-    """reference.render(scene, width, height) kept in the run's cache folder, so that a view
-    several test files compare with (the presets at 64x48 and 48x36) is rendered once a run:
-    the same float64 array, in the folder where `atmos render`'s chooser keeps the references
-    it renders (measurement.ReferenceCache, choice_cache.REFERENCES), shared with it."""
+def float64_references(reference_cache):
+    """The float64 references of the run (measurement.ReferenceCache), kept in its cache folder
+    where `atmos render`'s chooser keeps those it renders (choice_cache.REFERENCES), so that a
+    view several test files or choosers compare with (the presets at 64x48, 48x36 and 32x24)
+    is rendered once a run: the same float64 arrays."""
     from framework.choice_cache import REFERENCES
     from framework.measurement import ReferenceCache
-    return ReferenceCache(reference_cache / REFERENCES).get
+    return ReferenceCache(reference_cache / REFERENCES)
+
+
+@pytest.fixture(scope="session")
+def float64_renders(float64_references):
+    """reference.render(scene, width, height) from the run's float64 references."""
+    return float64_references.get
 
 
 @pytest.fixture(scope="session")

@@ -1,5 +1,6 @@
 """`atmos render --max-error` and framework.accuracy: the choice meets its target against the
-float64 reference (rendered here, not by the code under test), costs no more than the slow
+float64 reference (framework.reference's render, kept for the run by the session's fixture,
+whose copies are its arrays to the bit: tests/test_choice_cache.py), costs no more than the slow
 integral's cheapest configuration within the target, is the same on repeated runs under a
 simulated noisy timer while a clearly faster candidate still wins, and bad targets are refused
 in one line."""
@@ -10,7 +11,6 @@ import statistics
 import numpy as np
 import pytest
 
-from framework import reference
 from framework.accuracy import (TIE_MARGIN, TIMING_BLOCKS, Chooser, Choice, Measured, check_order,
                                 ranked, tie_groups)
 from framework.frame_timer import FrameTimes
@@ -27,10 +27,10 @@ LADDER = (1, 2, 4, 8, 16, 32, 64)
 
 
 @pytest.fixture(scope="module")
-def chooser(solution_renderer):
+def chooser(solution_renderer, float64_references):
     # These tests check the error and the samples, not the timing (its tests below use a
     # simulated timer): one block of three rounds is enough here.
-    return Chooser(solution_renderer, frames=3, blocks=1)
+    return Chooser(solution_renderer, frames=3, blocks=1, references=float64_references)
 
 
 def _error(renderer, scene, method, truth):
@@ -54,9 +54,9 @@ def _cheapest_slow(renderer, scene, truth, target):
 
 @pytest.mark.parametrize("name", PRESETS)
 def test_choice_meets_the_target_and_costs_no_more_than_the_slow_integral(
-        solution_renderer, chooser, name):
+        solution_renderer, chooser, float64_renders, name):
     scene = preset(name)
-    truth = reference.render(scene, *SIZE)
+    truth = float64_renders(scene, *SIZE)
     for target in TARGETS:
         choice = chooser.choose(scene, target, *SIZE)
         error = _error(solution_renderer, scene, choice.method, truth)
@@ -78,11 +78,12 @@ def _displayed_error(image, truth, exposure):
 
 
 @pytest.mark.parametrize("name", preset_names())
-def test_max_error_is_met_over_the_displayed_pixels_on_every_preset(solution_renderer, chooser, name):
+def test_max_error_is_met_over_the_displayed_pixels_on_every_preset(solution_renderer, chooser, float64_renders,
+                                                                   name):
     # 96x72 is above the chooser's check thumbnail (64x48): the choice is verified at the size
     # rendered, not the size it was checked at.
     scene, size = preset(name), (96, 72)
-    truth = reference.render(scene, *size)
+    truth = float64_renders(scene, *size)
     for target in TARGETS:
         choice = chooser.choose(scene, target, *size)
         image = solution_renderer.render(scene, choice.method, *size).hdr
@@ -91,18 +92,18 @@ def test_max_error_is_met_over_the_displayed_pixels_on_every_preset(solution_ren
         assert choice.met and error <= target, (name, target, choice.method.label, error)
 
 
-def test_choice_holds_at_a_size_above_the_check_thumbnail(solution_renderer, chooser):
+def test_choice_holds_at_a_size_above_the_check_thumbnail(solution_renderer, chooser, float64_renders):
     scene, size = preset("from_space"), (96, 72)
     choice = chooser.choose(scene, 0.01, *size)
     assert choice.error_size == (64, 48)
-    assert _error(solution_renderer, scene, choice.method, reference.render(scene, *size)) <= 0.01
+    assert _error(solution_renderer, scene, choice.method, float64_renders(scene, *size)) <= 0.01
 
 
-def test_unreachable_target_gives_the_most_accurate_checked(solution_renderer, chooser):
+def test_unreachable_target_gives_the_most_accurate_checked(solution_renderer, chooser, float64_renders):
     # O'Neil's closed form fails at the limb seen from space (0.8% at 48x36 at best).
     scene = preset("from_space")
     choice = chooser.choose(scene, 0.001, *SIZE, methods=["closed"])
-    error = _error(solution_renderer, scene, choice.method, reference.render(scene, *SIZE))
+    error = _error(solution_renderer, scene, choice.method, float64_renders(scene, *SIZE))
     assert not choice.met and choice.method.name == "closed"
     assert choice.mean_error == pytest.approx(error) and error > 0.001
     assert choice.escalations >= 1
@@ -144,7 +145,7 @@ def _one_line(text: str) -> str:
     return lines[0]
 
 
-def test_cli_prints_the_choice_and_renders_it(tmp_path, capsys):
+def test_cli_prints_the_choice_and_renders_it(tmp_path, capsys, float64_renders):
     png, hdr = tmp_path / "sunset.png", tmp_path / "sunset.npy"
     assert main(["render", "--scene", "sunset", "--max-error", "1", "--size", "48x36",
                  "--out", str(png), "--hdr", str(hdr)]) == 0
@@ -155,7 +156,7 @@ def test_cli_prints_the_choice_and_renders_it(tmp_path, capsys):
     image = np.load(hdr)
     assert image.shape == (36, 48, 3)
     scene = preset("sunset")
-    assert compare(image, reference.render(scene, *SIZE), scene.exposure).mean_relative <= 0.01
+    assert compare(image, float64_renders(scene, *SIZE), scene.exposure).mean_relative <= 0.01
 
 
 def test_cli_method_constrains_the_choice_and_an_unmet_target_exits_1(tmp_path, capsys):
