@@ -196,3 +196,61 @@ def test_the_figure_command_draws_a_figure(tmp_path):
     wrong = subprocess.run([sys.executable, "-m", "framework.course.handout_figures", "--out", str(tmp_path),
                             "--only", "nothing.png"], capture_output=True, text=True, timeout=120)
     assert wrong.returncode == 2 and wrong.stdout.count("\n") == 1 and "nothing.png" in wrong.stdout
+
+
+STUB_FUNCTION = re.compile(r"^\w+\s+(\w+)\s*\(([^)]*)\)\s*\{", re.M)
+HANDOUT_CALL = re.compile(r"`(\w+)\(([^()`]*)\)`")
+
+
+def stub_parameters() -> dict[str, list[str]]:
+    """Every function a stub holds, by name: its parameters' names in order."""
+    functions = {}
+    for name in ASSIGNMENTS:
+        text = (ASSIGNMENTS_DIR / f"{name}.glsl").read_text(encoding="utf-8")
+        for function, parameters in STUB_FUNCTION.findall(text):
+            functions[function] = [part.split()[-1] for part in parameters.split(",") if part.strip()]
+    return functions
+
+
+def misnamed_parameters(text: str, functions: dict[str, list[str]]) -> list[str]:
+    """The handout's `name(a, b)` of a stub's function whose names are not the stub's
+    parameters, in order (`name(a, ...)` names the first ones; `name()` only the function)."""
+    problems = []
+    for function, listed in HANDOUT_CALL.findall(text):
+        if function not in functions or not listed.strip():
+            continue
+        names = [part.strip() for part in listed.split(",")]
+        if names[-1] == "...":
+            names, expected = names[:-1], functions[function][:len(names) - 1]
+        else:
+            expected = functions[function]
+        if names != expected:
+            problems.append(f"`{function}({listed})`: the stub's parameters are ({', '.join(functions[function])})")
+    return problems
+
+
+def test_a_misnamed_parameter_is_found():
+    functions = {"seen_through_air": ["in_scattered", "surface", "view_transmittance"], "scale": ["cos_angle"]}
+    text = ("`seen_through_air(Iv, Ie, view_transmittance)` `scale(cos_angle)` `scale()` "
+            "`seen_through_air(in_scattered, ...)` `seen_through_air(surface, ...)` `altitude(p)`")
+    assert misnamed_parameters(text, functions) == [
+        "`seen_through_air(Iv, Ie, view_transmittance)`: the stub's parameters are "
+        "(in_scattered, surface, view_transmittance)",
+        "`seen_through_air(surface, ...)`: the stub's parameters are (in_scattered, surface, view_transmittance)"]
+
+
+def test_the_handout_names_each_function_with_its_stubs_parameters():
+    functions = stub_parameters()
+    assert {"camera_ray", "seen_through_air", "scale", "skyview_direction"} <= set(functions)
+    assert misnamed_parameters(HANDOUT.read_text(encoding="utf-8"), functions) == []
+
+
+def test_the_release_readme_quotes_the_graders_fix_first_line():
+    from framework.grading.diagnosis import Failure
+    from framework.grading.feedback import fix_first
+    from framework.grading.spec import TestSpec
+    earlier = Failure(name="T", functions=frozenset({"phase"}), share=1.0, plain=True)
+    later = TestSpec(name="in_scattering_slow: sunlit rays", kind="probe", points=5.0)
+    line = fix_first(later, "5 of 40 cases wrong.", earlier, frozenset({"phase"})).splitlines()[-1]
+    quoted = re.search(r"\*\*(Fix 'T' first)\*\*", release.STUDENT_README.read_text(encoding="utf-8"))
+    assert quoted and line.startswith(quoted[1] + ":"), line
