@@ -4,7 +4,11 @@ in the release `atmos release` writes, the rest in this repository); the handout
 for every assignment, each drawn by the committed script; README.md stays short."""
 from __future__ import annotations
 
+import contextlib
+import dataclasses
+import io
 import re
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -254,3 +258,53 @@ def test_the_release_readme_quotes_the_graders_fix_first_line():
     line = fix_first(later, "5 of 40 cases wrong.", earlier, frozenset({"phase"})).splitlines()[-1]
     quoted = re.search(r"\*\*(Fix 'T' first)\*\*", release.STUDENT_README.read_text(encoding="utf-8"))
     assert quoted and line.startswith(quoted[1] + ":"), line
+
+
+ATMOS_LINE = re.compile(r"^(?:exec )?(?:\.venv/bin/)?atmos (.*)$")
+ATMOS_INLINE = re.compile(r"`((?:\.venv/bin/)?atmos [^`]+)`")
+
+
+def atmos_commands(markdown: str) -> list[str]:
+    """The `atmos` command lines of a text: in its code blocks (a trailing `# ...` is a
+    comment) and in backticks in its prose (which may wrap onto the next line)."""
+    lines = [match[1] for block in FENCE.findall(markdown) for line in block.splitlines()
+             if (match := ATMOS_LINE.match(line.strip()))]
+    inline = [" ".join(text.split()[1:]) for text in ATMOS_INLINE.findall(FENCE.sub("", markdown))]
+    return [line.split(" #")[0].strip() for line in lines] + inline
+
+
+def refused_commands(commands: list[str], parser) -> list[str]:
+    """The commands the command line refuses, each with argparse's last line."""
+    refused = []
+    for command in commands:
+        errors = io.StringIO()
+        try:
+            with contextlib.redirect_stderr(errors):
+                parser.parse_args(shlex.split(command))
+        except SystemExit:
+            refused.append(f"atmos {command}: {errors.getvalue().strip().splitlines()[-1]}")
+    return refused
+
+
+def release_parser():
+    from framework.cli import build_parser
+    from framework.grading.course import Course
+    return build_parser(dataclasses.replace(Course.from_environment(), release=True))
+
+
+def test_the_commands_of_a_text_are_found_and_a_wrong_one_is_refused():
+    text = ("```\n.venv/bin/atmos grade --html report   # a report\nexec .venv/bin/atmos grade --fail-under 50\n```\n"
+            "Try `atmos render --scene twilight\n--method slow_split` or `atmos render --method skyview`.")
+    commands = atmos_commands(text)
+    assert commands == ["grade --html report", "grade --fail-under 50",
+                        "render --scene twilight --method slow_split", "render --method skyview"]
+    refused = refused_commands(commands + ["grade --no-such-option", "render --scene sunset --method precomputed"],
+                               release_parser())
+    assert [line.split(":")[0] for line in refused] == ["atmos render --method skyview", "atmos grade --no-such-option"]
+
+
+def test_every_command_the_handout_and_the_release_readme_show_runs_in_a_release():
+    texts = (HANDOUT, release.STUDENT_README)
+    commands = [command for path in texts for command in atmos_commands(path.read_text(encoding="utf-8"))]
+    assert len(commands) >= 20
+    assert refused_commands(commands, release_parser()) == []
