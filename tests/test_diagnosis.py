@@ -314,6 +314,19 @@ def test_one_root_right_and_hits_answered_as_misses_are_told_apart():
     assert "missed_hits" in shown and "far_off" not in shown and "one_root" not in shown
 
 
+def test_misses_answered_as_hits_are_counted_apart_from_hits_answered_as_misses():
+    from framework.grading.diagnosis import probe_evidence
+    from framework.grading.feedback import root_lines
+    expected = np.array([[-1.0, -1.0], [-1.0, -1.0], [2.0, 5.0]])
+    got = np.array([[0.0, 0.0], [0.0, 0.0], [-1.0, -1.0]])      # two misses as (0, 0), one hit as a miss
+    lines = root_lines(got, expected, probe_evidence(got, expected, np.arange(3), roots=True))
+    assert "2 of the wrong cases are rays that miss the sphere, and your function reports a hit" in "\n".join(lines)
+    assert "1 of the wrong cases are rays that meet the sphere" in "\n".join(lines)
+    hits = np.array([[2.0, 5.0], [1.0, 3.0]])
+    lines = root_lines(np.full((2, 2), -1.0), hits, probe_evidence(np.full((2, 2), -1.0), hits, np.arange(2), roots=True))
+    assert not any("miss the sphere" in line for line in lines)
+
+
 CHAIN_FILE = """
 float helper(float x) { return 2.0 * x; }
 float outer(float x) { return helper(x) + 1.0; }

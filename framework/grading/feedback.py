@@ -196,15 +196,20 @@ def zero_answers(got: np.ndarray, expected: np.ndarray) -> bool:
 
 
 def root_lines(got: np.ndarray, expected: np.ndarray, shown: set[str]) -> list[str]:
-    """What the wrong pairs of a ray's distances show: hits answered as misses, one root right."""
+    """What the wrong pairs of a ray's distances show: hits answered as misses and misses as
+    hits, one root right."""
     lines = []
-    hit_missed = int(((got == -1.0).all(axis=1) & ~(expected == -1.0).all(axis=1)).sum())
+    missed, misses = (got == -1.0).all(axis=1), (expected == -1.0).all(axis=1)
+    hit_missed = int((missed & ~misses).sum())
     if "missed_hits" in shown:
         lines.append(f"All {hit_missed} wrong cases are rays that meet the sphere, and your function reports a miss "
                      f"(-1, -1): these rays hit. A ray hits where radius^2 - |closest point|^2 >= 0.")
     elif hit_missed:
         lines.append(f"{hit_missed} of the wrong cases are rays that meet the sphere, and your function reports a "
                      f"miss (-1, -1): these rays hit.")
+    if (misses & ~missed).any():
+        lines.append(f"{int((misses & ~missed).sum())} of the wrong cases are rays that miss the sphere, and your "
+                     f"function reports a hit: misses return vec2(-1.0).")
     if "reciprocal_root" in shown and "order" not in shown:
         lines.append("In every wrong case one of your two distances is right and the other is the reciprocal of "
                      "the expected one: the roots' product is c = |origin|^2 - radius^2, so the second root is "
