@@ -3,7 +3,9 @@ it: each hint names its evidence (hint_evidence) and is shown by a mistake that 
 fail with that evidence, and withheld from a mistake elsewhere that fails the test without it
 (tests/hint_mutants.toml); a constant factor is told instead of a hint it explains, a failure
 that an earlier failing probe of the same file explains sends the student back to that probe,
-and a withheld hint leaves what was measured in its place."""
+and a withheld hint leaves what was measured in its place. A scene test whose every known
+mistake also fails an earlier probe has no hint of its own (no mistake could show it): the
+probe it sends the student back to holds its words."""
 import tomllib
 from pathlib import Path
 
@@ -33,47 +35,39 @@ NOT_YET_WITHHELD = {
 }
 
 
-# Hints that every known mistake showing their evidence also fails an earlier probe of the
-# functions their test runs (a helper, or the plain probe of the same function): the message
-# sends the student back to that probe instead (a failure it explains says "Fix '...' first").
-NOT_YET_SHOWN = {
-    'camera': {'scene: from_space (silhouette)', 'scene: into_the_sun, portrait image', 'scene: noon_horizon'},
-    'closed_form_all': {"scene: the real Earth's size"},
-    'ray_sphere': {'scene: far_away (100 planet radii)', 'scene: from_space'},
-    'scattering_closed_form': {'in_scattering_closed_form: follows scale()', 'scene: from_space', 'scene: into_the_sun',
-                               'scene: noon_horizon', 'scene: sunset'},
-    'scattering_lut': {'scene: sunset'},
-    'scattering_slow': {'scene: into_the_sun (Mie halo)', 'scene: sunset'},
-    'skyview': {'scene: into the sun', 'scene: noon horizon', 'scene: sunset'},
-    'terrain': {'scene: from_space (continents and oceans)', 'scene: noon_horizon (ground)', 'scene: terminator'},
-}
-
-
 def every_test():
     return {(a, t.name) for a, spec in load_specs().items() for t in spec.tests}
 
 
-def test_every_test_of_every_spec_has_a_hint_and_its_evidence():
-    missing = [f"{assignment}: {test.name}" for assignment, spec in load_specs().items()
-               for test in spec.tests if len(test.hint.strip()) < SHORTEST_HINT or not test.hint_evidence]
-    assert missing == []
+def hinted():
+    return {(a, t.name) for a, spec in load_specs().items() for t in spec.tests if t.hint}
+
+
+def test_every_test_has_a_hint_and_its_evidence_or_is_a_scene_that_sends_the_student_to_a_probe():
+    tests = [(assignment, test) for assignment, spec in load_specs().items() for test in spec.tests]
+    short = [f"{a}: {t.name}" for a, t in tests if t.hint and (len(t.hint.strip()) < SHORTEST_HINT or not t.hint_evidence)]
+    assert short == []
+    assert [f"{a}: {t.name}" for a, t in tests if not t.hint and t.kind != "scene"] == []
+    hintless = {(a, t.name) for a, t in tests if not t.hint}
+    sent_back = {(m["assignment"], name) for m in MUTANTS for name in m.get("fix_first", {})}
+    assert hintless - sent_back == set()
 
 
 def test_every_hint_has_a_mutant_that_shows_it():
     shown = {(m["assignment"], name) for m in MUTANTS for name in m["shows"]}
+    withheld = {(m["assignment"], name) for m in MUTANTS for name in m.get("withholds", [])}
     named = shown | {(m["assignment"], name) for m in MUTANTS
                      for name in m.get("factor", []) + m.get("withholds", []) + list(m.get("fix_first", {}))}
     assert named - every_test() == set()           # no test named that the specs no longer have
-    not_yet = {(a, name) for a, names in NOT_YET_SHOWN.items() for name in names}
-    assert not_yet & shown == set()
-    assert every_test() - shown == not_yet
+    assert (shown | withheld) - hinted() == set()  # a test without a hint has none to show or withhold
+    assert hinted() - shown == set()
 
 
 def test_every_hint_is_withheld_from_a_mistake_elsewhere():
     withheld = {(m["assignment"], name) for m in MUTANTS
                 for name in m.get("withholds", []) + m.get("factor", []) + list(m.get("fix_first", {}))}
     assert {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names} & withheld == set()
-    assert every_test() - withheld == {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names}
+    assert hinted() - withheld == {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names}
 
 
 @pytest.mark.parametrize("mutant", MUTANTS, ids=lambda m: f"{m['assignment']}-{m['name']}")
