@@ -416,7 +416,9 @@ def build_parser(course: Course) -> argparse.ArgumentParser:
                         "machine's load or thread count has changed), and keep the new one")
     p.add_argument("--table-size", type=parse_size, help="LUT texels, altitude x cosine (default 64x256)")
     p.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
-    p.add_argument("--source", type=Path, help="folder of GLSL that shadows solutions/ (e.g. assignments)")
+    p.add_argument("--source", type=Path, help="folder of GLSL to render with instead of assignments/ (it must "
+                   "hold every assignment file the method uses)" if course.release else
+                   "folder of GLSL that shadows solutions/ (e.g. assignments)")
     p.add_argument("--out", type=Path, help="PNG file (default SCENE_METHOD.png)")
     p.add_argument("--hdr", type=Path, help="also write the HDR radiance as .npy (float32, H x W x 3)")
     add_picture_options(p)
@@ -465,8 +467,9 @@ def build_parser(course: Course) -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="the instructor's window: fly from the ground to space, move "
                                     "the sun, compare methods (H in the window lists the keys)")
     p.add_argument("--scene", default="noon_horizon", help="preset name or scene .toml (default noon_horizon)")
-    p.add_argument("--source", help="solutions (the default in the staff repository), assignments "
-                                    "(the default in the student release), or a folder of GLSL that "
+    p.add_argument("--source", help="assignments (the default) or a folder of GLSL to draw with instead, "
+                                    "holding every assignment file" if course.release else
+                                    "solutions (the default), assignments, or a folder of GLSL that "
                                     "shadows solutions/")
     p.add_argument("--method", choices=methods,
                    help="see `atmos methods` (default: the fastest within --max-error, measured at "

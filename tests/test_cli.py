@@ -363,3 +363,16 @@ def test_grade_watch_runs_the_grade_from_the_command_line(tmp_path, monkeypatch,
     (tmp_path / "camera.glsl").write_text(expected_stubs()["camera.glsl"])
     assert atmos(["grade", str(tmp_path), "--assignment", "camera", "--no-leaderboard", "--watch"]) == 0
     assert "not started: camera.glsl is still the stub" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("command", ["render", "demo"])
+def test_the_release_help_of_a_command_drawing_students_files_names_no_solutions_folder(command, capsys):
+    """A student's release has no solutions/: its --source help speaks of assignments/."""
+    from framework.cli import build_parser
+    from framework.grading.course import Course
+    for release in (True, False):
+        with pytest.raises(SystemExit):
+            build_parser(Course(release=release)).parse_args([command, "--help"])
+        shown = " ".join(capsys.readouterr().out.split())
+        source = shown[shown.index("--source SOURCE "):][:160]
+        assert ("solutions" in source) is not release and "assignments" in source, source
