@@ -34,7 +34,7 @@ class Answers:
 
 def context(spec: AssignmentSpec, probes: dict | None = None, prober=None, student=None, expected=None):
     source = SimpleNamespace(probe=lambda name, seed: probes[name])
-    return GradingContext(spec, 0, SimpleNamespace(info={"GL_RENDERER": "llvmpipe"}), student, expected,
+    return GradingContext(spec, 0, 0, SimpleNamespace(info={"GL_RENDERER": "llvmpipe"}), student, expected,
                           source, prober, None)
 
 

@@ -17,10 +17,12 @@ which Gradescope shows to staff only. AUTOGRADER_ROOT (or --root) replaces /auto
 archive can be tried outside Gradescope (tests/test_course.py does).
 
 The archive has a course seed of its own (autograder.json's probe_seed), in the course that
-every worker grades (grading_course): the probes' cases are drawn with it, hand-picked ones moved within their
-kind, and every scene test renders a view drawn from its preset with it (grading/scene_draws.py:
-the camera turned about its vertical, the sun moved within the preset's meaning), so that neither
-the release's stored cases nor its stored renders of the presets answer a test here.
+every worker grades (grading_course): every scene test renders a view drawn from its preset with
+it (grading/scene_draws.py: the camera turned about its vertical, the sun moved within the
+preset's meaning), and the probes' cases of a submission are drawn with a seed mixed from it and
+a digest of the assignment's file (Course.probe_seed), hand-picked ones moved within their kind,
+so that neither the release's stored cases and renders nor the expected values a failing test
+printed for an earlier upload answer a test here: any edit of a file draws its cases afresh.
 
 `python -m framework.course.gradescope selfcheck` (run by setup.sh) fails unless the solutions
 score full marks and the stubs nothing on the image under that seed, and so renders the
@@ -157,18 +159,21 @@ def failed_grade(message: str, seconds: float):
     return GradeReport("submission", reports, [message], round(seconds, 2))
 
 
-def grading_course(config: dict):
-    """The course of this process and the workers it starts (grading/course.py), the same for
-    every submission (run) and for the self-check (selfcheck): the archive's course seed, for
-    the probes' cases and the scene tests' views, and in this process's environment the
-    grader's pinned thread counts (runner.WORKER_THREADS, which owns them), whatever the
-    container sets or however many cores it grants. A worker's address space grows with
-    llvmpipe's threads: one per core would outgrow its memory limit on a many-core machine."""
+def grading_course(config: dict, per_submission: bool):
+    """The course of this process and the workers it starts (grading/course.py): the archive's
+    course seed, for the scene tests' views and the probes' cases, these drawn for each
+    submission's files from that seed (Course.cases_per_submission) with `per_submission` (a
+    student's run) and from the seed itself without (the self-check); and in this process's
+    environment the grader's pinned thread counts (runner.WORKER_THREADS, which owns them),
+    whatever the container sets or however many cores it grants. A worker's address space
+    grows with llvmpipe's threads: one per core would outgrow its memory limit on a many-core
+    machine."""
     from ..grading.course import Course
     from ..grading.runner import WORKER_THREADS
     os.environ.update(WORKER_THREADS)
     seed = config.get("probe_seed")
-    return Course.from_environment(**({"seed": seed} if isinstance(seed, int) else {}))
+    return Course.from_environment(cases_per_submission=per_submission,
+                                   **({"seed": seed} if isinstance(seed, int) else {}))
 
 
 def run(root: Path) -> int:
@@ -181,7 +186,7 @@ def run(root: Path) -> int:
     config = read_config(PROJECT_DIR)
     cores = available_cores()                 # assignments graded at once
     try:
-        course = grading_course(config)
+        course = grading_course(config, per_submission=True)
         with tempfile.TemporaryDirectory(prefix="atmos-submission-") as work:
             try:
                 prepared = prepare(root / "submission", Path(work))
@@ -213,7 +218,7 @@ def selfcheck() -> int:
     from ..grading import reports
     from ..grading.runner import grade_submission
     from ..stubs import expected_stubs
-    course = grading_course(read_config(PROJECT_DIR))
+    course = grading_course(read_config(PROJECT_DIR), per_submission=False)
     solutions = grade_submission(course.solutions_dir, leaderboard=True, course=course)
     print(reports.terminal_summary(solutions, details=False))
     with tempfile.TemporaryDirectory(prefix="atmos-stubs-") as folder:

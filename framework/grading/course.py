@@ -17,6 +17,7 @@ course on its command line (to_json / from_json), so both grade under the same v
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import os
 from dataclasses import dataclass, field
@@ -51,6 +52,10 @@ class Course:
     release: bool = False           # a student release: no solutions/, stored expected data
     expected_folder: Path | None = None     # stored expected data; None: the live solutions
     seed: int = 0                   # the course seed of the probes' cases and scene draws
+    # Whether each submission's probe cases are drawn from the course seed mixed with a digest
+    # of the file they grade (probe_seed): a student's run on Gradescope, where a failing
+    # probe's printed expected values would otherwise answer the next upload.
+    cases_per_submission: bool = False
     memory_gib: float = MEMORY_LIMIT_GIB
     wall_clock_factor: float = WALL_CLOCK_FACTOR
     cache_dir: Path = Path.home() / ".cache" / "atmos"
@@ -84,6 +89,17 @@ class Course:
     def methods(self) -> tuple[MethodInfo, ...]:
         """The methods this copy of the course has (a release has no staff-only ones)."""
         return registry(self.release)
+
+    def probe_seed(self, graded_text: str) -> int:
+        """The seed of the probes' cases for an assignment whose file compiles as `graded_text`:
+        the course seed, or with cases_per_submission one drawn from a digest of the course seed
+        and that text, so that any edit of the file draws other cases and the same file always
+        the same ones. The scene tests' views keep the course seed (their solution renders are
+        made once, in the Gradescope archive's setup step)."""
+        if not self.cases_per_submission:
+            return self.seed
+        digest = hashlib.sha256(f"{self.seed}\n".encode() + graded_text.encode("utf-8")).digest()
+        return int.from_bytes(digest[:8], "big")
 
     def expected_source(self) -> ExpectedSource:
         """Where the tests' expected data comes from; raises ExpectedDataError where there is

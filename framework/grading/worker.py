@@ -62,9 +62,12 @@ class AssignmentGrader:
         # The other assignments' files are seen through their interfaces only (spec exports).
         self.views = interface_views(spec.assignment, self.specs)
         student = Renderer(ctx, student_dir, self.views, release=course.release)
-        # The course seed: the probes' cases, and the scenes' draws where not 0; a release's
+        graded_text = (student_dir / spec.file).read_text()
+        # The probes' cases are drawn with the course's seed for this file (on Gradescope one
+        # of its own, Course.probe_seed), the scenes' views with the course seed; a release's
         # stored data was made at 0, the only seed it grades with.
-        self.context = GradingContext(spec, 0 if source.stored else course.seed, ctx, student,
+        probe_seed, scene_seed = (0, 0) if source.stored else (course.probe_seed(graded_text), course.seed)
+        self.context = GradingContext(spec, probe_seed, scene_seed, ctx, student,
                                       source.open(ctx, stub_dir, references, self.views), source,
                                       Prober(ctx, student.programs), images)
         self.student_prefix = f"{student_dir.name}/{spec.file}:"
@@ -73,7 +76,7 @@ class AssignmentGrader:
         # messages may be shown in full, as no line of a solution can be among them.
         self.shown_prefixes = ((f"{student_dir.name}/",) if source.stored else (self.student_prefix,))
         # The file's failing probes so far: a later failure they explain says to fix them first.
-        self.failures = FailureChain((student_dir / spec.file).read_text())
+        self.failures = FailureChain(graded_text)
 
     def run(self, only: frozenset[str] | None = None) -> list[TestResult]:
         """The results of the spec's tests, or of those named in `only`."""

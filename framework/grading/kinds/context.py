@@ -19,7 +19,8 @@ from ..spec import AssignmentSpec, TestSpec
 @dataclass
 class GradingContext:
     spec: AssignmentSpec
-    seed: int                   # the course seed the tests are drawn with (0 in a release)
+    probe_seed: int             # the seed the probes' cases are drawn with (Course.probe_seed; 0 in a release)
+    scene_seed: int             # the course seed the scene tests' views are drawn with (0 in a release)
     ctx: moderngl.Context
     student: Renderer           # the student's file over the reference (or their earlier files)
     expected: object            # expected.LiveExpected or StoredExpected
@@ -33,9 +34,9 @@ class GradingContext:
     _grown_tables: dict[tuple, moderngl.Texture] = field(default_factory=dict)
 
     def probe_set(self, test: TestSpec) -> ProbeSet:
-        """The cases of a probe test under the course seed, drawn once."""
+        """The cases of a probe test under the probes' seed, drawn once."""
         if test.probe not in self._probes:
-            self._probes[test.probe] = self.source.probe(test.probe, self.seed)
+            self._probes[test.probe] = self.source.probe(test.probe, self.probe_seed)
         return self._probes[test.probe]
 
     def grown_table(self, table: moderngl.Texture, field: tuple[float, ...]) -> moderngl.Texture:

@@ -28,7 +28,7 @@ class SceneTest:
 
     def run(self, context: GradingContext) -> TestResult:
         test, spec = self.test, context.spec
-        scene, method = scene_of_test(test, context.seed), test.render_method
+        scene, method = scene_of_test(test, context.scene_seed), test.render_method
         width, height = test.size
         expected, stub, baseline = context.expected.images(spec.assignment, test.name, scene, method,
                                                            width, height, spec.standin)
@@ -49,7 +49,7 @@ class SceneTest:
 
     def program_files(self, context: GradingContext) -> list[Path]:
         """The files the scene's program (and its table builder, if any) is assembled from."""
-        scene, method = scene_of_test(self.test, context.seed), self.test.render_method
+        scene, method = scene_of_test(self.test, context.scene_seed), self.test.render_method
         programs = context.student.programs
         files = list(programs.scene_source(scene, method, self.test.size[0] / self.test.size[1]).files)
         builder = method_info(method.name).table_builder
