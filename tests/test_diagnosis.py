@@ -195,6 +195,10 @@ def test_the_sign_of_the_wrong_answers_is_evidence_only_where_most_agree():
     assert "too_small" not in probe_evidence(got, expected, np.arange(5))
     mixed = np.array([[2.0], [2.0], [0.5], [0.5], [1.0], [1.0]])
     assert not {"too_large", "too_small"} & probe_evidence(mixed, expected, np.arange(4))
+    assert "both_ways" in probe_evidence(mixed, expected, np.arange(4))
+    assert "both_ways" not in probe_evidence(got, expected, np.arange(5))           # most too large
+    swapped = np.array([[3.0, 1.0], [5.0, 2.0]])                                       # each pair's sum is right
+    assert "both_ways" not in probe_evidence(swapped, np.array([[1.0, 3.0], [2.0, 5.0]]), np.arange(2))
     nan = np.array([[np.nan], [1.0], [1.0], [1.0], [1.0], [1.0]])
     assert "not_finite" in probe_evidence(nan, expected, np.array([0]))
     assert probe_evidence(expected, expected, np.array([], dtype=int)) == set()

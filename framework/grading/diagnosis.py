@@ -201,6 +201,8 @@ PROBE_EVIDENCE = {
     "wrong": "some case is wrong (the probe's cases are themselves the evidence)",
     "too_large": "most wrong answers are larger than expected",
     "too_small": "most wrong answers are smaller than expected",
+    "both_ways": "some wrong answers are too large and some too small, neither most of them (light moved, "
+                 "as a halo on the wrong side of the sky, not added or taken away)",
     "order": "a pair of distances comes far one first and is right the other way round",
     "misses": "a ray that meets the sphere answered as a miss (-1, -1), or one that misses answered a hit",
     "rounding": "every wrong answer is within ROUNDING of its expected value: precision lost, not a formula",
@@ -249,6 +251,8 @@ def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, uni
             shown.add("too_large")
         if (excess < 0).mean() >= MOST:
             shown.add("too_small")
+        if (excess > 0).any() and (excess < 0).any() and not shown & {"too_large", "too_small"}:
+            shown.add("both_ways")
     errors = relative_errors(bad_got, bad_expected, of_wrong(floor))
     if not roots:
         shown.add("rounding" if (errors <= ROUNDING).all() else "far_off")

@@ -222,6 +222,7 @@ def root_lines(got: np.ndarray, expected: np.ndarray, shown: set[str]) -> list[s
 
 # What a probe's wrong answers show, in the words of a message, where no hint fits them.
 PATTERN_WORDS = {"too_large": "mostly too large", "too_small": "mostly too small",
+                 "both_ways": "some too large and some too small",
                  "hits_off": "some distances of rays answered as hits off",
                  "rounding": f"each within {ROUNDING:.1%} of its expected value (precision lost, not a formula)",
                  "far_off": "some far off (a formula, not rounding)", "misses": "some hits answered as misses or "
