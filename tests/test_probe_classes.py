@@ -260,6 +260,7 @@ KINDS = {
     "in_scattering_slow_shadowed": lambda p: view_ray_kinds(p, True),
     "in_scattering_lut_shadowed": lambda p: view_ray_kinds(p, True),
     "in_scattering_closed_form_twilight": lambda p: view_ray_kinds(p, True),
+    "in_scattering_chapman_thick_atmosphere": lambda p: view_ray_kinds(p, True),
     "in_scattering_slow_limb": limb,
     "in_scattering_lut_limb": limb,
     "optical_depth_between_lut_upwards": towards_ground(False),

@@ -11,7 +11,8 @@ import numpy as np
 from ... import reference
 from ...scene import Scene, preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import ANOTHER_WORLD_NOTE, another_world, between_probe, in_scattering_probe, unit_vectors
+from .cases import (ANOTHER_WORLD_NOTE, another_world, between_probe, in_scattering_on_rays, in_scattering_probe,
+                    unit_vectors, view_rays)
 
 CLOSED_ALL = ["closed_form_all.glsl"]
 # Altitude rises by this many scale heights over the path that stands for "without a top".
@@ -242,3 +243,30 @@ def in_scattering_chapman_at_many_samples(rng):
     outer sum that takes N^2 samples to keep a per-sample shadow test accurate does not finish
     within the grader's shader loop budget (llvmpipe: 65535 iterations) or its CPU-time limit."""
     return in_scattering_probe(rng, "in_scattering_chapman", True, "radiance", CLOSED_ALL, 256)
+
+
+# The outer sum's nodes in the thick atmosphere's in-scattering: the closed form costs that many
+# loop iterations a ray, a file that sums its depths numerically that many times (1 + 2 M) for
+# M inner samples, so that within llvmpipe's 65535 iterations M is at most 127.
+THICK_IN_SCATTERING_SAMPLES = 256
+
+THICK_IN_SCATTERING_NOTE = (
+    "These rays are on a thick atmosphere (radii 1 and 1.5, H0 0.2: X = r / Hs = 10), under a sun near or "
+    "below the horizon, and the expected values are the in-scattering built from the Chapman function's "
+    "depths, which are about 3% off the exact integral there: both depths of every node, to the sun and "
+    "back to Pa, must come from the closed form, not from a sum.")
+
+
+@probe
+def in_scattering_chapman_thick_atmosphere(rng):
+    """Rays through the planet's shadow on the thick world at N = 256 against the in-scattering
+    with both depths of every node from the Chapman function in float64
+    (chapman_model.in_scattering_chapman): the sun's long, low paths make the depths large, so
+    that the Chapman function's 3% off the exact integral moves the radiance by 1.5% to 6%, which
+    a file that sums its depths, however finely, shows."""
+    from .. import chapman_model
+    scene = thick_world()
+    probe_set = in_scattering_on_rays(scene, view_rays(rng, scene, 40, True), "in_scattering_chapman", "radiance",
+                                      CLOSED_ALL, THICK_IN_SCATTERING_SAMPLES,
+                                      model=chapman_model.in_scattering_chapman)
+    return dataclasses.replace(probe_set, note=THICK_IN_SCATTERING_NOTE)
