@@ -3,6 +3,8 @@ its expected values, the float64 in-scattering built from the Chapman function's
 (grading/chapman_model.py), converge; and under every course seed they are far enough from the
 exact integral's that depths summed along the rays, finely or within llvmpipe's loop budget,
 do not pass for the closed form (the GLSL cheats themselves: tests/corpus/cheats.toml)."""
+import tomllib
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,7 @@ from framework import reference
 from framework.grading import chapman_model
 from framework.grading.probes.closed_form_all import THICK_IN_SCATTERING_SAMPLES
 from framework.grading.spec import load_spec
+from framework.scene import scene_from_dict, scene_to_toml
 
 PROBE = "in_scattering_chapman_thick_atmosphere"
 SEEDS = (0, 2, 3, 7, 21, 55)
@@ -112,3 +115,9 @@ def test_depths_summed_at_any_count_miss_every_case(seed, probe_sets):
     for samples in (16, 64, AFFORDABLE):
         summed = np.array([summed_depths_radiance(*ray, samples) for ray in rays])
         assert wrong(probe_set, summed).all(), samples
+
+
+def test_the_thick_atmosphere_is_a_scene_the_framework_accepts(probe_sets):
+    """A release stores the probe's scene as TOML and reads it back through the scene's checks."""
+    scene = probe_sets(PROBE).scene
+    assert scene_from_dict(tomllib.loads(scene_to_toml(scene)), "probe") == scene

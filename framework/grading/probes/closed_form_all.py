@@ -262,7 +262,7 @@ def in_scattering_chapman_thick_atmosphere(rng):
     """Rays through the planet's shadow on the thick world at N = 256 against the in-scattering
     with both depths of every node from the Chapman function in float64
     (chapman_model.in_scattering_chapman): the sun's long, low paths make the depths large, so
-    that the Chapman function's 3% off the exact integral moves the radiance by 1.5% to 6%, which
+    that the Chapman function's 3% off the exact integral moves the radiance by 1% to 5.5%, which
     a file that sums its depths, however finely, shows."""
     from .. import chapman_model
     scene = thick_world()
