@@ -94,8 +94,10 @@ class Course:
         """The seed of the probes' cases for an assignment whose file compiles as `graded_text`:
         the course seed, or with cases_per_submission one drawn from a digest of the course seed
         and that text, so that any edit of the file draws other cases and the same file always
-        the same ones. The scene tests' views keep the course seed (their solution renders are
-        made once, in the Gradescope archive's setup step)."""
+        the same ones. The digest is of the one assignment's file, as the grader compiles it:
+        its cases move only with it (an edit of another assignment changes nothing here), and two
+        uploads that compile the same text get the same cases. The scene tests' views keep the
+        course seed (their solution renders are made once, in the Gradescope archive's setup step)."""
         if not self.cases_per_submission:
             return self.seed
         digest = hashlib.sha256(f"{self.seed}\n".encode() + graded_text.encode("utf-8")).digest()
