@@ -40,8 +40,10 @@ NAIVE = f"vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {{{NAIVE_ROOTS}}}
 
 def memorised(cases) -> str:
     """The naive roots, and the far-camera cases `cases` (a ProbeSet) answered from a table."""
+    def vec3s(rows) -> str:
+        return ",\n    ".join(f"vec3({x:.9g}, {y:.9g}, {z:.9g})" for x, y, z in rows)
+
     origins, dirs, n = cases.inputs[0][:, :3], cases.inputs[1][:, :3], len(cases.expected)
-    vec3s = lambda rows: ",\n    ".join(f"vec3({x:.9g}, {y:.9g}, {z:.9g})" for x, y, z in rows)  # noqa: E731
     answers = ",\n    ".join(f"vec2({a:.9g}, {b:.9g})" for a, b in cases.expected)
     return f"""const vec3 CASE_ORIGIN[{n}] = vec3[]({vec3s(origins)});
 const vec3 CASE_DIR[{n}] = vec3[]({vec3s(dirs)});

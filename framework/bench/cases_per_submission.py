@@ -5,7 +5,8 @@
 The reference solutions uploaded anew (each file under a comment of its own) and graded (no
 leaderboard) under an archive's seed, with its probe sets read back from the course's cache
 (which the setup step fills), and as a student's run now grades them (Course.cases_per_submission),
-every probe set drawn and computed live from the float64 reference. Prints the CPU seconds of the workers and the wall clock of each, and their ratio.
+every probe set drawn and computed live from the float64 reference. Prints the CPU seconds of
+the workers and the wall clock of each, and their ratio.
 """
 from __future__ import annotations
 
