@@ -390,3 +390,18 @@ def test_a_sample_too_many_is_named_only_for_counts_whose_factor_is_far_from_one
     assert "(N+1)/N = 1.5 at N = 2" in named and "(N-1)/N = 0.5 at N = 2" in named
     assert not any("N+1" in c.name or "N-1" in c.name for c in scene_causes(scene, (8, 8)))
     assert likely_causes(1.102, scene_causes(scene, (8, 8))) == []     # no 9/8 for a picture's 1.1
+
+
+def test_answers_on_another_world_follow_the_course_only_where_they_match_its_constants_values():
+    from framework.grading.diagnosis import course_numbers
+    expected = expected_values()
+    course = {"ESun 20": 1.25 * expected, "radii 10 and 10.25": np.zeros_like(expected)}
+    wrong = np.arange(40)
+    assert course_numbers(1.25 * expected, expected, wrong, course, 1e-5, 1e-4) == ["ESun 20"]
+    # a factor pi with every constant read from its uniform is no course's number written in
+    assert course_numbers(math.pi * expected, expected, wrong, course, 1e-5, 1e-4) == []
+    # answers all 0 match a course's value of 0 for any reason: that value says nothing
+    assert course_numbers(np.zeros_like(expected), expected, wrong, course, 1e-5, 1e-4) == []
+    # fewer than most of the wrong answers matching is no evidence
+    half = np.where(np.arange(40)[:, None] < 20, 1.25 * expected, 2.0 * expected)
+    assert course_numbers(half, expected, wrong, course, 1e-5, 1e-4) == []

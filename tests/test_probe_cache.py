@@ -30,6 +30,9 @@ SEED = 5
 def assert_same(got: ProbeSet, want: ProbeSet) -> None:
     for field in dataclasses.fields(ProbeSet):
         a, b = getattr(got, field.name), getattr(want, field.name)
+        if isinstance(b, dict):
+            assert list(a) == list(b), field.name
+            a, b = list(a.values()), list(b.values())
         if isinstance(b, np.ndarray) or (isinstance(b, list) and b and isinstance(b[0], np.ndarray)):
             a_list, b_list = (a, b) if isinstance(b, list) else ([a], [b])
             assert len(a_list) == len(b_list), field.name
@@ -64,7 +67,8 @@ def test_every_field_of_a_probe_set_survives_the_cache(tmp_path, monkeypatch):
     drawn = dataclasses.replace(make_probe("optical_depth_lut_paths", SEED), light_samples=3, sample_ladder=(2, 4, 8),
                                 scale=np.array([1.0, 2.5]), scale_name="the radius", note="a note", roots=True,
                                 scale_fit=(0.25, -0.00287, 0.459), table_scene=preset("real_earth"),
-                                scene=preset("twilight"), table_field=(0.5, 1.0, 2.0, 3.0))
+                                scene=preset("twilight"), table_field=(0.5, 1.0, 2.0, 3.0),
+                                course_expected={"ESun 20": np.array([[1.0], [2.0]])})
     defaults = ProbeSet([], "", [], np.zeros((0, 1)), [])
     for field in dataclasses.fields(ProbeSet):
         value, default = getattr(drawn, field.name), getattr(defaults, field.name)

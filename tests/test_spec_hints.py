@@ -24,7 +24,8 @@ LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
 # worst pixels of a picture, or a diagnosis (a constant factor, swapped roots, a turned image).
 MEASURED = ("The wrong answers are", "The largest differences:", "A constant factor",
             "Your two distances come in the wrong order", "upside down", "mirrored left-right",
-            "turned half a turn", "Fix '", "one of your two distances is right", "these rays hit")
+            "turned half a turn", "Fix '", "one of your two distances is right", "these rays hit",
+            "your wrong answers are what it gives with the course's")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
 # Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
 # its own formula (its cases are its evidence), or a picture that every mistake fills.

@@ -280,6 +280,29 @@ def probe_evidence(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, uni
     return shown
 
 
+def course_numbers(got: np.ndarray, expected: np.ndarray, wrong: np.ndarray, course_expected: dict[str, np.ndarray],
+                   atol, rtol: float) -> list[str]:
+    """The constants of `course_expected` (a probe on another world: the expected values with
+    that constant set back to the course's) whose values MOST of the wrong answers match,
+    within the probe's tolerance (`atol` a number or a per-case (n, 1) array): the course's
+    number written in where the uniform belongs. Values that are all about 0 where the
+    expected ones are not are left out: answers 0 for any reason would match them."""
+    if not len(wrong):
+        return []
+    atol = atol if np.ndim(atol) == 0 else np.asarray(atol)[wrong]
+    largest = np.abs(expected).max()
+    matched = []
+    for name, values in course_expected.items():
+        if np.abs(values).max() <= NEGLIGIBLE_SHARE * largest:
+            continue
+        home = values[wrong]
+        with np.errstate(invalid="ignore"):
+            close = (np.abs(got[wrong] - home) <= atol + rtol * np.abs(home)).all(axis=1)
+        if close.mean() >= MOST:
+            matched.append(name)
+    return matched
+
+
 def other_root(got: np.ndarray, expected: np.ndarray, unit) -> tuple[np.ndarray, np.ndarray] | None:
     """Where every one of these (wrong) pairs of distances, each finite and a hit, has one
     distance that is one of the expected roots and one that is neither: that wrong distance

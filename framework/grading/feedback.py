@@ -14,8 +14,8 @@ from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
 from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, brightness_sign, constant_factor,
-                        image_diagnosis, ladder_counts, luminance, picture_regions, probe_diagnosis, probe_evidence,
-                        region_counts, relative_errors, scene_evidence)
+                        course_numbers, image_diagnosis, ladder_counts, luminance, picture_regions, probe_diagnosis,
+                        probe_evidence, region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
@@ -186,8 +186,21 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
     if probe.note:
         lines.append(probe.note)
-    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root))
+    written_in = course_numbers(got, expected, wrong, probe.course_expected, test.atol * unit, test.rtol)
+    if written_in:
+        lines.append(course_numbers_note(probe.scene, written_in))
+    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root or written_in))
     return "\n".join(lines)
+
+
+def course_numbers_note(world: Scene, written_in: list[str]) -> str:
+    """What answers on another world that follow the course's constants `written_in` say."""
+    atmosphere = world.atmosphere
+    return (f"These cases are on another world than the course's (radii {world.planet.radius:g} and "
+            f"{atmosphere.radius:g}, H0 {atmosphere.scale_height:g}, Kr {atmosphere.rayleigh:g}, Km {atmosphere.mie:g}, "
+            f"g {atmosphere.mie_g:g}, ESun {atmosphere.sun_intensity:g}), and your wrong answers are what it gives "
+            f"with the course's {' and '.join(written_in)} in place of its own: read every constant from its uniform "
+            f"(u_sun_intensity, u_scale_height, atmosphere_thickness(), ...), never write the course's numbers in.")
 
 
 def zero_answers(got: np.ndarray, expected: np.ndarray) -> bool:

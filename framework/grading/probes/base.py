@@ -45,6 +45,10 @@ class ProbeSet:
     # The answers are the near and far roots of a ray and a sphere (t0 <= t1): a pair that is
     # right the other way round is told as swapped roots.
     roots: bool = False
+    # Cases on another world than the course's (cases.another_world): the expected values with
+    # one of its constants set back to the course's, keyed by that constant as a message names
+    # it (cases.course_expectations). Answers that match one wrote the course's number in.
+    course_expected: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -68,8 +72,10 @@ def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
             "light_samples": probe_set.light_samples, "scale_name": probe_set.scale_name,
             "table_scene": None if probe_set.table_scene is None else scene_to_toml(probe_set.table_scene),
             "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
-            "table_field": probe_set.table_field, "roots": probe_set.roots, "inputs": len(probe_set.inputs)}
+            "table_field": probe_set.table_field, "roots": probe_set.roots, "inputs": len(probe_set.inputs),
+            "course_constants": list(probe_set.course_expected)}
     arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
+    arrays.update({f"course_expected{i}": a for i, a in enumerate(probe_set.course_expected.values())})
     arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
     if probe_set.scale is not None:
         arrays["scale"] = probe_set.scale
@@ -86,7 +92,8 @@ def probe_from_arrays(data) -> ProbeSet:
                     meta["light_samples"], data["scale"] if "scale" in data else None, meta["scale_name"],
                     scene(meta["table_scene"]), meta["note"],
                     None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]),
-                    tuple(meta.get("table_field", ())), meta.get("roots", False))
+                    tuple(meta.get("table_field", ())), meta.get("roots", False),
+                    {name: data[f"course_expected{i}"] for i, name in enumerate(meta.get("course_constants", []))})
 
 
 

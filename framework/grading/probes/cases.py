@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from typing import Callable
 
 import numpy as np
 
@@ -69,6 +70,27 @@ def another_world() -> Scene:
         atmosphere=dataclasses.replace(scene.atmosphere, radius=20.6, scale_height=0.3, rayleigh=0.003,
                                        mie=0.0015, mie_g=-0.95, sun_intensity=16.0),
         camera=dataclasses.replace(camera, position=lifted))
+
+
+def course_expectations(scene: Scene, expected_on: Callable[[Scene], np.ndarray]) -> dict[str, np.ndarray]:
+    """The expected values `expected_on` gives on another world (`scene`) with one constant at
+    a time set back to the course's (noon_horizon's), keyed by that constant in a message's
+    words: a file that writes the course's number in where it should read the uniform answers
+    these values."""
+    course = preset("noon_horizon")
+    world, home = scene.atmosphere, course.atmosphere
+    replace = dataclasses.replace
+    one_at_a_time = {
+        f"radii {course.planet.radius:g} and {home.radius:g}":
+            replace(scene, planet=replace(scene.planet, radius=course.planet.radius),
+                    atmosphere=replace(world, radius=home.radius)),
+        f"H0 {home.scale_height:g}": replace(scene, atmosphere=replace(world, scale_height=home.scale_height)),
+        f"Kr {home.rayleigh:g}": replace(scene, atmosphere=replace(world, rayleigh=home.rayleigh)),
+        f"Km {home.mie:g}": replace(scene, atmosphere=replace(world, mie=home.mie)),
+        f"g {home.mie_g:g}": replace(scene, atmosphere=replace(world, mie_g=home.mie_g)),
+        f"ESun {home.sun_intensity:g}": replace(scene, atmosphere=replace(world, sun_intensity=home.sun_intensity)),
+    }
+    return {name: expected_on(changed) for name, changed in one_at_a_time.items()}
 
 
 ANOTHER_WORLD_NOTE = ("These cases are on another world than the course's (radii 20 and 20.6, H0 0.3, Kr 0.003, "
@@ -172,9 +194,13 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
     float64 reference (or `model`). The limb rays are drawn in another world than the
     course's (another_world)."""
     scene = scene or (another_world() if limb else preset("noon_horizon"))
-    probe_set = in_scattering_on_rays(scene, view_rays(rng, scene, 40, shadowed, aligned, limb), function, output,
-                                      includes, samples, light_samples, model)
-    return dataclasses.replace(probe_set, note=ANOTHER_WORLD_NOTE if limb else "")
+    rays = view_rays(rng, scene, 40, shadowed, aligned, limb)
+    probe_set = in_scattering_on_rays(scene, rays, function, output, includes, samples, light_samples, model)
+    if not limb:
+        return probe_set
+    return dataclasses.replace(probe_set, course_expected=course_expectations(
+        scene, lambda changed: in_scattering_on_rays(changed, rays, function, output, includes, samples,
+                                                     light_samples, model).expected))
 
 
 # Where level_rays_under_a_low_sun tells swapped counts apart best (measured on the solutions

@@ -9,8 +9,8 @@ import numpy as np
 from ... import reference
 from ...scene import Scene, preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import (ANOTHER_WORLD_NOTE, LEVEL_ALTITUDES, LOW_SUN_DEG, another_world, in_scattering_on_rays, in_scattering_probe,
-                    level_rays_under_a_low_sun, segments_in_air, signed_permutation, unit_vectors)
+from .cases import (LEVEL_ALTITUDES, LOW_SUN_DEG, another_world, course_expectations, in_scattering_on_rays,
+                    in_scattering_probe, level_rays_under_a_low_sun, segments_in_air, signed_permutation, unit_vectors)
 
 SPLIT = ["shadow_split.glsl"]
 SHADOW_BODY = "result.xy = shadow_interval(in0.xyz, in1.xyz, in0.w, in2.xyz);"
@@ -67,7 +67,8 @@ def shadow_interval_random(rng):
     lit = np.flatnonzero(clear & (s_out <= s_in))[:50]
     keep = np.sort(np.concatenate([shadowed, lit]))
     probe_set = shadow_probe(scene, origin[keep], direction[keep], length[keep], sun[keep])
-    return dataclasses.replace(probe_set, note=ANOTHER_WORLD_NOTE)
+    return dataclasses.replace(probe_set, course_expected=course_expectations(
+        scene, lambda world: shadow_probe(world, origin[keep], direction[keep], length[keep], sun[keep]).expected))
 
 
 @probe
@@ -106,10 +107,12 @@ def optical_depth_split_rule_segments(rng):
     scene = another_world()
     a, u, length = segments_in_air(rng, scene, 80)
     b = a + length[:, None] * u
-    expected = reference.optical_depth(scene, a, u, length)[:, None]
     calls = [f"optical_depth_split_rule(a={fmt(p)}, b={fmt(q)}, n=64)" for p, q in zip(a, b)]
+
+    def expected_on(world):
+        return reference.optical_depth(world, a, u, length)[:, None]
     return ProbeSet(SPLIT, "result.x = optical_depth_split_rule(in0.xyz, in1.xyz, 64);", [rows(a), rows(b)],
-                    expected, calls, scene, note=ANOTHER_WORLD_NOTE)
+                    expected_on(scene), calls, scene, course_expected=course_expectations(scene, expected_on))
 
 
 def in_scattering_split_probe(rng, shadowed: bool, output: str = "radiance") -> ProbeSet:

@@ -6,7 +6,7 @@ import numpy as np
 
 from ... import reference
 from .base import ProbeSet, fmt, probe, rows
-from .cases import ANOTHER_WORLD_NOTE, another_world, unit_vectors
+from .cases import another_world, course_expectations, unit_vectors
 
 @probe
 def surface_radiance_lambert(rng):
@@ -22,12 +22,15 @@ def surface_radiance_lambert(rng):
     sun[day] *= np.where(np.sum(normal[day] * sun[day], axis=1) < 0.0, -1.0, 1.0)[:, None]
     sunlight = rng.uniform(0.05, 1.0, (n, 3))
     cos_sun = np.sum(normal * sun, axis=1)
-    expected = (reference.terrain_albedo(normal) / np.pi * scene.atmosphere.sun_intensity
+
+    def expected_on(world):
+        return (reference.terrain_albedo(normal) / np.pi * world.atmosphere.sun_intensity
                 * sunlight * np.maximum(cos_sun, 0.0)[:, None])
     calls = [f"surface_radiance(p={fmt(p)}, sun_dir={fmt(s)}, sunlight={fmt(t)})"
              for p, s, t in zip(point, sun, sunlight)]
     return ProbeSet(["terrain.glsl"], "result.xyz = surface_radiance(in0.xyz, in1.xyz, in2.xyz);",
-                    [rows(point), rows(sun), rows(sunlight)], expected, calls, scene, note=ANOTHER_WORLD_NOTE)
+                    [rows(point), rows(sun), rows(sunlight)], expected_on(scene), calls, scene,
+                    course_expected=course_expectations(scene, expected_on))
 
 
 @probe
