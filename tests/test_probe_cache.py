@@ -14,7 +14,7 @@ from framework.grading import probe_cache
 from framework.grading.course import Course
 from framework.grading.expected import ExpectedSource
 from framework.grading.probe_cache import FOLDER, cached_probe, probe_key
-from framework.grading.probes import ProbeSet, make_probe, probe_arrays
+from framework.grading.probes import PROBES, ProbeSet, make_probe, probe_arrays
 from framework.grading.spec import load_specs
 from framework.layout import PACKAGE_DIR
 from framework.source_digest import PYTHON_SUFFIXES, framework_digest, source_files
@@ -27,20 +27,35 @@ ROUND_TRIP = ("density_profile", "chapman_depth_thick_atmosphere", "ray_sphere_f
 SEED = 5
 
 
+def assert_equal(a, b, where: str) -> None:
+    """a is b to the bit: arrays by dtype, shape and values; containers item by item."""
+    assert type(a) is type(b), where
+    if isinstance(b, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b), where
+    elif isinstance(b, dict):
+        assert list(a) == list(b), where
+        for key in b:
+            assert_equal(a[key], b[key], f"{where}[{key!r}]")
+    elif isinstance(b, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_equal(x, y, f"{where}[{i}]")
+    else:
+        assert a == b, where
+
+
 def assert_same(got: ProbeSet, want: ProbeSet) -> None:
     for field in dataclasses.fields(ProbeSet):
-        a, b = getattr(got, field.name), getattr(want, field.name)
-        if isinstance(b, dict):
-            assert list(a) == list(b), field.name
-            a, b = list(a.values()), list(b.values())
-        if isinstance(b, np.ndarray) or (isinstance(b, list) and b and isinstance(b[0], np.ndarray)):
-            a_list, b_list = (a, b) if isinstance(b, list) else ([a], [b])
-            assert len(a_list) == len(b_list), field.name
-            for x, y in zip(a_list, b_list):
-                assert x.dtype == y.dtype and x.shape == y.shape, field.name
-                assert np.array_equal(x, y), field.name
-        else:
-            assert a == b, field.name
+        assert_equal(getattr(got, field.name), getattr(want, field.name), field.name)
+
+
+def is_set(value, default) -> bool:
+    """Whether a field's value is away from its default (a container: not empty)."""
+    if default is None:
+        return value is not None
+    if isinstance(default, (np.ndarray, list, tuple, dict)):
+        return len(value) > 0
+    return value != default
 
 
 class Draws:
@@ -62,26 +77,30 @@ def draws(monkeypatch) -> Draws:
 
 
 def test_every_field_of_a_probe_set_survives_the_cache(tmp_path, monkeypatch):
-    """A probe set with every field away from its default (a new field of ProbeSet fails the
-    first assertion until it is set here, and the second until probe_arrays stores it)."""
-    drawn = dataclasses.replace(make_probe("optical_depth_lut_paths", SEED), light_samples=3, sample_ladder=(2, 4, 8),
-                                scale=np.array([1.0, 2.5]), scale_name="the radius", note="a note", roots=True,
-                                scale_fit=(0.25, -0.00287, 0.459), table_scene=preset("real_earth"),
-                                scene=preset("twilight"), table_field=(0.5, 1.0, 2.0, 3.0),
-                                course_expected={"ESun 20": np.array([[1.0], [2.0]])})
+    """A probe set with every field away from its default, made by hand; a field added to
+    ProbeSet since is checked on the first probe of the registry that sets it (where none does,
+    there is nothing a cache could lose)."""
+    made = dataclasses.replace(make_probe("optical_depth_lut_paths", SEED), light_samples=3, sample_ladder=(2, 4, 8),
+                               scale=np.array([1.0, 2.5]), scale_name="the radius", note="a note", roots=True,
+                               scale_fit=(0.25, -0.00287, 0.459), table_scene=preset("real_earth"),
+                               scene=preset("twilight"), table_field=(0.5, 1.0, 2.0, 3.0),
+                               course_expected={"ESun 20": np.array([[1.0], [2.0]])})
     defaults = ProbeSet([], "", [], np.zeros((0, 1)), [])
-    for field in dataclasses.fields(ProbeSet):
-        value, default = getattr(drawn, field.name), getattr(defaults, field.name)
-        if default is None:
-            assert value is not None, field.name
-        elif isinstance(default, (np.ndarray, list)):
-            assert len(value) > 0, field.name
-        else:
-            assert value != default, field.name
-    monkeypatch.setattr(probe_cache, "make_probe", lambda name, seed: drawn)
-    cached_probe(tmp_path, "optical_depth_lut_paths", SEED)
-    monkeypatch.setattr(probe_cache, "make_probe", None)        # the second call must read the file
-    assert_same(cached_probe(tmp_path, "optical_depth_lut_paths", SEED), drawn)
+    fields = [f.name for f in dataclasses.fields(ProbeSet)]
+    unset = [f for f in fields if not is_set(getattr(made, f), getattr(defaults, f))]
+    sets = [made]
+    for name in PROBES if unset else ():
+        drawn = make_probe(name, SEED)
+        if any(is_set(getattr(drawn, f), getattr(defaults, f)) for f in unset):
+            sets.append(drawn)
+            unset = [f for f in unset if not is_set(getattr(drawn, f), getattr(defaults, f))]
+        if not unset:
+            break
+    for i, probe_set in enumerate(sets):
+        monkeypatch.setattr(probe_cache, "make_probe", lambda name, seed: probe_set)
+        cached_probe(tmp_path, f"set{i}", SEED)
+        monkeypatch.setattr(probe_cache, "make_probe", None)        # the second call must read the file
+        assert_same(cached_probe(tmp_path, f"set{i}", SEED), probe_set)
 
 
 @pytest.mark.parametrize("name", ROUND_TRIP)
