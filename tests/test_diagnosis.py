@@ -405,3 +405,43 @@ def test_answers_on_another_world_follow_the_course_only_where_they_match_its_co
     # fewer than most of the wrong answers matching is no evidence
     half = np.where(np.arange(40)[:, None] < 20, 1.25 * expected, 2.0 * expected)
     assert course_numbers(half, expected, wrong, course, 1e-5, 1e-4) == []
+
+
+def test_the_cases_shown_hold_the_worst_of_each_sign_where_the_answers_err_both_ways():
+    from framework.grading.feedback import excess_of, hint_lines, shown_cases
+    from framework.grading.spec import TestSpec
+    expected = np.ones((6, 1))
+    got = np.array([[0.5], [0.6], [0.7], [0.8], [50.0], [90.0]])    # four too small, the two furthest off too large
+    wrong = np.arange(6)
+    errors = np.abs(got - expected)[:, 0]
+    excess = excess_of(got, expected)
+    assert shown_cases(wrong, errors, excess) == [5, 4, 0]
+    assert shown_cases(wrong[:4], errors[:4], excess[:4]) == [0, 1, 2]   # one sign: the largest errors
+    test = TestSpec("probe", "probe", 5.0, hint="a hint that the answers do not bear out", hint_evidence=("too_large",))
+    assert hint_lines(test, {"too_small", "far_off"}, False, excess) == [
+        "The wrong answers are mostly too small (4 of the 6 wrong answers, 2 too large), "
+        "some far off (a formula, not rounding)."]
+
+
+def test_of_several_earlier_failures_the_one_whose_hint_was_told_explains_where_the_plain_probe_fails():
+    from framework.grading.diagnosis import FailureChain
+    body = "result.x = outer(in0.x);"
+    plain_fails = FailureChain(CHAIN_FILE)
+    plain_fails.note(chain_test("plain"), False, 9.8, body)                 # 1 case in 100 wrong
+    plain_fails.note(chain_test("class"), False, 0.0, body, hinted=True)    # half or more wrong, its hint told
+    assert plain_fails.note(chain_test("scene", "scene"), False, 0.0, None).name == "class"
+    assert plain_fails.note(chain_test("another class"), False, 4.0, body).name == "class"
+    # of two hints told, the one with the larger share of wrong cases; with none told, the first
+    two = FailureChain(CHAIN_FILE)
+    two.note(chain_test("helper"), False, 9.0, "result.x = helper(in0.x);", hinted=True)
+    two.note(chain_test("plain"), False, 0.0, body, hinted=True)
+    assert two.note(chain_test("scene", "scene"), False, 0.0, None).name == "plain"
+    unhinted = FailureChain(CHAIN_FILE)
+    unhinted.note(chain_test("helper"), False, 9.0, "result.x = helper(in0.x);")
+    unhinted.note(chain_test("plain"), False, 0.0, body)
+    assert unhinted.note(chain_test("scene", "scene"), False, 0.0, None).name == "helper"
+    # beside a passing plain probe a class's hint speaks for its class only
+    plain_passes = FailureChain(CHAIN_FILE)
+    plain_passes.note(chain_test("plain"), True, 10.0, body)
+    plain_passes.note(chain_test("class"), False, 0.0, body, hinted=True)
+    assert plain_passes.note(chain_test("scene", "scene"), False, 0.0, None) is None

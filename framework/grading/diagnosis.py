@@ -215,6 +215,9 @@ PROBE_EVIDENCE = {
     "hits_off": "some ray that meets the sphere, answered as a hit, has a distance more than ROUNDING off",
     "one_root": "every wrong pair has one distance right and the other wrong",
     "reciprocal_root": "every wrong pair has one distance right and the other the reciprocal of the expected one",
+    "eye_at_pa": "most wrong cases come out right with the camera moved to where the ray enters the air (Pa)",
+    "follows_counts": "most wrong cases of a probe at unequal sample counts come out right with both counts "
+                      "raised (cases.RAISED_COUNTS): the error follows the counts",
 }
 # Most: the share of wrong answers that must err the same way for a sign to be evidence.
 MOST = 2.0 / 3.0
@@ -468,6 +471,7 @@ class Failure:
     functions: frozenset[str]    # the functions of the file it calls itself
     share: float                 # least_wrong_share of its result
     plain: bool                  # the file's first probe of these functions (no earlier probe tried them)
+    hinted: bool                 # its hint was told (its evidence is there): it names the mistake
 
 
 class FailureChain:
@@ -480,7 +484,10 @@ class FailureChain:
     class (more than CONCENTRATION times the earlier probe's share; a scene's pixels are no
     class of the probe's cases, so a scene is never concentrated). A probe of one class of
     cases (rays into the sun, from space) thus speaks for its class only where the plain
-    probe passes, and a wrong helper sends every later test back to the helper's probe."""
+    probe passes, and a wrong helper sends every later test back to the helper's probe. Where
+    the plain probe fails too, a probe of one class whose hint was told explains as well, and
+    one whose hint was told is chosen before those whose hints were not: a plain probe with 1
+    wrong case in 160 does not stand for the class probe whose hint names the mistake."""
 
     def __init__(self, text: str):
         self.graph = call_graph(text)
@@ -494,20 +501,37 @@ class FailureChain:
             return frozenset(self.graph)
         return frozenset(name for name in re.findall(r"\b(\w+)\s*\(", body) if name in self.graph)
 
-    def note(self, test: TestSpec, passed: bool, score: float, body: str | None) -> Failure | None:
-        """Record a test's result (`body`: its probe's GLSL, None for a scene) and return the
-        earlier failure that explains it, if it failed and one does."""
+    def note(self, test: TestSpec, passed: bool, score: float, body: str | None,
+             hinted: bool = False) -> Failure | None:
+        """Record a test's result (`body`: its probe's GLSL, None for a scene; `hinted`: its
+        hint was told) and return the earlier failure that explains it, if it failed and one
+        does: of several, one whose hint was told (it names the mistake; of those, the one
+        with the largest share of wrong cases), else the first."""
         functions = self.functions(body)
         if body is None:        # a scene: about the file's entry functions, its pixels no class of cases
             about, share = self.entry, 0.0
         else:
             about, share = functions, least_wrong_share(test, score)
         runs = reached(self.graph, functions)
-        cause = None if passed else next(
-            (f for f in self.failures if f.functions and f.functions <= runs and (f.plain or not f.functions <= about)
-             and not share > CONCENTRATION * f.share), None)
+        cause = None if passed else self.explaining(runs, about, share)
         if body is not None:
             if not passed:
-                self.failures.append(Failure(test.name, functions, share, not functions & self.probed))
+                # a hint that an earlier failure replaces is not told
+                self.failures.append(Failure(test.name, functions, share, not functions & self.probed,
+                                             hinted and cause is None))
             self.probed |= functions
         return cause
+
+    def explaining(self, runs: frozenset[str], about: frozenset[str], share: float) -> Failure | None:
+        """The earlier failure that explains a later one running `runs`, about `about`, with
+        this share of wrong cases (see the class's account). Where the plain probe of a
+        function fails, a probe of one class of its cases whose hint was told explains too:
+        the mistake is not confined to its class, and that hint names it."""
+        ran = [f for f in self.failures if f.functions and f.functions <= runs]
+        sent = [f for f in ran if (f.plain or not f.functions <= about) and not share > CONCENTRATION * f.share]
+        plain_failed = any(f.plain for f in ran)
+        named = [f for f in ran if f.hinted and (f in sent or plain_failed)
+                 and not share > CONCENTRATION * f.share]
+        if named:
+            return max(named, key=lambda f: f.share)
+        return sent[0] if sent else None

@@ -153,9 +153,11 @@ def loop_budget_note(method: Method) -> str:
             f"even where its probes pass.")
 
 
-def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.ndarray) -> str:
+def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.ndarray,
+                  rechecked=frozenset()) -> str:
     """A failing probe's message: how many cases are wrong (`wrong`, their indices), what
-    they have in common, the worst of them, and the hint where its evidence is there."""
+    they have in common, the worst of them, and the hint where its evidence is there
+    (`rechecked`: the evidence of the probe's rechecks, kinds/probe.rechecked_evidence)."""
     expected = probe.expected
     unit = 1.0 if probe.scale is None else probe.scale[:, None]
     finite = np.isfinite(got).all(axis=1)
@@ -174,7 +176,7 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     if factor:
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit
-    shown = probe_evidence(got, expected, wrong, unit, floor, probe.roots)
+    shown = probe_evidence(got, expected, wrong, unit, floor, probe.roots) | set(rechecked)
     swapped = "order" in shown
     if swapped:
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
@@ -182,14 +184,15 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines += root_lines(got[wrong], expected[wrong], shown)
     one_root = "reciprocal_root" in shown and not swapped
     errors = relative_errors(got[wrong], expected[wrong], floor if np.ndim(floor) == 0 else floor[wrong])
-    for i in wrong[np.argsort(-errors, kind="stable")][:MAX_SHOWN_CASES]:
+    for i in shown_cases(wrong, errors, excess_of(got[wrong], expected[wrong])):
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
     if probe.note:
         lines.append(probe.note)
     written_in = course_numbers(got, expected, wrong, probe.course_expected, test.atol * unit, test.rtol)
     if written_in:
         lines.append(course_numbers_note(probe.scene, written_in))
-    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root or written_in))
+    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root or written_in),
+                        excess_of(got[wrong], expected[wrong]))
     return "\n".join(lines)
 
 
@@ -201,6 +204,29 @@ def course_numbers_note(world: Scene, written_in: list[str]) -> str:
             f"g {atmosphere.mie_g:g}, ESun {atmosphere.sun_intensity:g}), and your wrong answers are what it gives "
             f"with the course's {' and '.join(written_in)} in place of its own: read every constant from its uniform "
             f"(u_sun_intensity, u_scale_height, atmosphere_thickness(), ...), never write the course's numbers in.")
+
+
+def excess_of(got: np.ndarray, expected: np.ndarray) -> np.ndarray:
+    """Per (wrong) case, how much its answer's components exceed the expected ones in all
+    (the sign diagnosis.probe_evidence reads), NaN where an answer is not finite."""
+    with np.errstate(invalid="ignore"):
+        return np.where(np.isfinite(got).all(axis=1), (got - expected).sum(axis=1), np.nan)
+
+
+def shown_cases(wrong: np.ndarray, errors: np.ndarray, excess: np.ndarray) -> list[int]:
+    """The wrong cases a message shows: the largest relative errors, and among them the worst
+    too large and the worst too small where the answers err both ways, so that the cases
+    shown bear out what the message says of their signs (a too-small answer is at most 100%
+    off, a too-large one without bound: the largest errors alone would all be too large)."""
+    order = np.argsort(-errors, kind="stable")
+    worst_each_way = [next(k for k in order if side(excess[k])) for side in (lambda e: e > 0, lambda e: e < 0)
+                      if any(side(e) for e in excess)]
+    chosen = set(worst_each_way)
+    for k in order:
+        if len(chosen) >= MAX_SHOWN_CASES:
+            break
+        chosen.add(k)
+    return [int(wrong[k]) for k in order if k in chosen]
 
 
 def zero_answers(got: np.ndarray, expected: np.ndarray) -> bool:
@@ -242,14 +268,19 @@ PATTERN_WORDS = {"too_large": "mostly too large", "too_small": "mostly too small
                  "misses as hits", "not_finite": "some NaN or Inf"}
 
 
-def hint_lines(test: TestSpec, shown: set[str], explained: bool) -> list[str]:
+def hint_lines(test: TestSpec, shown: set[str], explained: bool, excess: np.ndarray) -> list[str]:
     """The hint where every item of its evidence is among `shown` and no diagnosis explains
-    the failure; where it does not fit, what the answers show instead."""
+    the failure; where it does not fit, what the answers show instead (`excess`: excess_of
+    the wrong cases, whose signs are counted)."""
     if explained or not test.hint:
         return []
     if test.hint_evidence and all(any(name in shown for name in item.split("|")) for item in test.hint_evidence):
         return ["Hint: " + test.hint]
-    pattern = [PATTERN_WORDS[name] for name in PATTERN_WORDS if name in shown]
+    larger, smaller = int((excess > 0).sum()), int((excess < 0).sum())
+    counted = {"too_large": f" ({larger} of the {len(excess)} wrong answers, {smaller} too small)",
+               "too_small": f" ({smaller} of the {len(excess)} wrong answers, {larger} too large)",
+               "both_ways": f" ({larger} too large, {smaller} too small)"}
+    pattern = [PATTERN_WORDS[name] + counted.get(name, "") for name in PATTERN_WORDS if name in shown]
     return [f"The wrong answers are {', '.join(pattern)}."] if pattern else []
 
 
@@ -290,7 +321,8 @@ def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarra
         lines.insert(1, factor.message)
     last_wrong = np.flatnonzero(relative_errors(answers[-1], expected, test.atol) > test.rtol)
     shown = {branch} | probe_evidence(answers[-1], expected, last_wrong, floor=test.atol)
-    lines += hint_lines(test, shown, bool(factor and factor.explained))
+    lines += hint_lines(test, shown, bool(factor and factor.explained), excess_of(answers[-1][last_wrong],
+                                                                                 expected[last_wrong]))
     return "\n".join(lines)
 
 

@@ -89,7 +89,8 @@ class AssignmentGrader:
                 kind = kind_of(test, self.context)
                 graded = kind.run(self.context)
                 body = self.context.probe_set(test).body if test.probe else None
-                cause = self.failures.note(test, graded.status == Status.PASSED, graded.score, body)
+                cause = self.failures.note(test, graded.status == Status.PASSED, graded.score, body,
+                                           bool(test.hint) and "Hint: " + test.hint in graded.output)
                 if cause is not None:
                     graded.output = fix_first(test, graded.output, cause, self.failures.functions(body))
             except (ShaderCompileError, ShaderSourceError) as exc:

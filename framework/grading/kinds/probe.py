@@ -2,6 +2,7 @@
 with the float64 reference's values (partial credit past half of them right)."""
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,7 @@ from ...probe import probe_source
 from ...programs import scene_defines
 from ...scene import Method
 from ...uniforms import scene_uniforms
+from ..diagnosis import MOST
 from ..feedback import probe_message
 from ..probes import ProbeSet
 from ..spec import TestSpec
@@ -35,19 +37,35 @@ def run_probe(context: GradingContext, probe: ProbeSet, body: str) -> np.ndarray
     return got[:, :probe.expected.shape[1]].astype(np.float64)
 
 
-def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> TestResult:
-    """Every case within atol + rtol |expected| (in the probe's unit) for full marks; none
-    until half the cases are right, then in proportion."""
+def wrong_cases(test: TestSpec, probe: ProbeSet, got: np.ndarray) -> np.ndarray:
+    """The indices of the cases not within atol + rtol |expected| (in the probe's unit)."""
     expected = probe.expected
     unit = 1.0 if probe.scale is None else probe.scale[:, None]
     finite = np.isfinite(got).all(axis=1)
     error = np.abs(got - expected) / unit
     close = (error <= test.atol + test.rtol * np.abs(expected) / unit).all(axis=1) & finite
-    wrong = np.flatnonzero(~close)
-    count = len(expected)
+    return np.flatnonzero(~close)
+
+
+def judge_probe(test: TestSpec, probe: ProbeSet, got: np.ndarray, rechecked=frozenset()) -> TestResult:
+    """Every case right for full marks; none until half the cases are right, then in
+    proportion. `rechecked`: the evidence the probe's rechecks showed."""
+    wrong = wrong_cases(test, probe, got)
+    count = len(probe.expected)
     if len(wrong) == 0:
         return result(test, 1.0, f"all {count} cases correct")
-    return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, probe_message(test, probe, got, wrong))
+    return result(test, 2.0 * (1.0 - len(wrong) / count) - 1.0, probe_message(test, probe, got, wrong, rechecked))
+
+
+def rechecked_evidence(context: GradingContext, test: TestSpec, probe: ProbeSet, wrong: np.ndarray) -> set[str]:
+    """The names of the probe's rechecks under which most of its wrong cases come out right."""
+    shown = set()
+    for name, (body, inputs) in probe.rechecks.items():
+        asked = dataclasses.replace(probe, inputs=inputs)
+        still_wrong = np.intersect1d(wrong_cases(test, asked, run_probe(context, asked, body)), wrong)
+        if len(wrong) - len(still_wrong) >= MOST * len(wrong):
+            shown.add(name)
+    return shown
 
 
 class ProbeTest:
@@ -56,7 +74,10 @@ class ProbeTest:
 
     def run(self, context: GradingContext) -> TestResult:
         probe = context.probe_set(self.test)
-        return judge_probe(self.test, probe, run_probe(context, probe, probe.body))
+        got = run_probe(context, probe, probe.body)
+        wrong = wrong_cases(self.test, probe, got)
+        rechecked = rechecked_evidence(context, self.test, probe, wrong) if len(wrong) else set()
+        return judge_probe(self.test, probe, got, rechecked)
 
     def program_files(self, context: GradingContext) -> list[Path]:
         """The files the probe's program is assembled from."""

@@ -49,6 +49,10 @@ class ProbeSet:
     # one of its constants set back to the course's, keyed by that constant as a message names
     # it (cases.course_expectations). Answers that match one wrote the course's number in.
     course_expected: dict[str, np.ndarray] = field(default_factory=dict)
+    # Where the probe fails, the same cases asked another way, keyed by the PROBE_EVIDENCE name
+    # they show where most wrong cases come out right there (body, inputs): the camera moved to
+    # Pa (eye_at_pa), the sample counts raised (follows_counts).
+    rechecks: dict[str, tuple[str, list[np.ndarray]]] = field(default_factory=dict)
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -73,9 +77,12 @@ def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
             "table_scene": None if probe_set.table_scene is None else scene_to_toml(probe_set.table_scene),
             "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
             "table_field": probe_set.table_field, "roots": probe_set.roots, "inputs": len(probe_set.inputs),
-            "course_constants": list(probe_set.course_expected)}
+            "course_constants": list(probe_set.course_expected),
+            "rechecks": {name: [body, len(inputs)] for name, (body, inputs) in probe_set.rechecks.items()}}
     arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
     arrays.update({f"course_expected{i}": a for i, a in enumerate(probe_set.course_expected.values())})
+    arrays.update({f"recheck{i}_{j}": a for i, (_, inputs) in enumerate(probe_set.rechecks.values())
+                   for j, a in enumerate(inputs)})
     arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
     if probe_set.scale is not None:
         arrays["scale"] = probe_set.scale
@@ -93,7 +100,9 @@ def probe_from_arrays(data) -> ProbeSet:
                     scene(meta["table_scene"]), meta["note"],
                     None if meta["scale_fit"] is None else tuple(meta["scale_fit"]), tuple(meta["sample_ladder"]),
                     tuple(meta.get("table_field", ())), meta.get("roots", False),
-                    {name: data[f"course_expected{i}"] for i, name in enumerate(meta.get("course_constants", []))})
+                    {name: data[f"course_expected{i}"] for i, name in enumerate(meta.get("course_constants", []))},
+                    {name: (body, [data[f"recheck{i}_{j}"] for j in range(count)])
+                     for i, (name, (body, count)) in enumerate(meta.get("rechecks", {}).items())})
 
 
 

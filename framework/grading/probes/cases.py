@@ -76,7 +76,8 @@ def course_expectations(scene: Scene, expected_on: Callable[[Scene], np.ndarray]
     """The expected values `expected_on` gives on another world (`scene`) with one constant at
     a time set back to the course's (noon_horizon's), keyed by that constant in a message's
     words: a file that writes the course's number in where it should read the uniform answers
-    these values."""
+    these values. Not g: away from the sun the Mie light of g = -0.99 is too faint to tell from
+    none, so that a file without the Mie term would seem to have written g in."""
     course = preset("noon_horizon")
     world, home = scene.atmosphere, course.atmosphere
     replace = dataclasses.replace
@@ -87,7 +88,6 @@ def course_expectations(scene: Scene, expected_on: Callable[[Scene], np.ndarray]
         f"H0 {home.scale_height:g}": replace(scene, atmosphere=replace(world, scale_height=home.scale_height)),
         f"Kr {home.rayleigh:g}": replace(scene, atmosphere=replace(world, rayleigh=home.rayleigh)),
         f"Km {home.mie:g}": replace(scene, atmosphere=replace(world, mie=home.mie)),
-        f"g {home.mie_g:g}": replace(scene, atmosphere=replace(world, mie_g=home.mie_g)),
         f"ESun {home.sun_intensity:g}": replace(scene, atmosphere=replace(world, sun_intensity=home.sun_intensity)),
     }
     return {name: expected_on(changed) for name, changed in one_at_a_time.items()}
@@ -198,7 +198,10 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
     probe_set = in_scattering_on_rays(scene, rays, function, output, includes, samples, light_samples, model)
     if not limb:
         return probe_set
-    return dataclasses.replace(probe_set, course_expected=course_expectations(
+    eye, d, sun, t_start, t_end = rays
+    at_pa = [rows(eye + t_start[:, None] * d, np.zeros_like(t_start)), rows(d, t_end - t_start), rows(sun)]
+    return dataclasses.replace(probe_set, rechecks={"eye_at_pa": (probe_set.body, at_pa)},
+                               course_expected=course_expectations(
         scene, lambda changed: in_scattering_on_rays(changed, rays, function, output, includes, samples,
                                                      light_samples, model).expected))
 
@@ -253,6 +256,20 @@ def in_scattering_on_rays(scene: Scene, rays, function: str, output: str, includ
     expected = radiance if output == "radiance" else transmittance
     return ProbeSet(includes, body, [rows(eye, t_start), rows(d, t_end), rows(sun)], expected, calls,
                     scene, needs_table="scattering_lut.glsl" in includes)
+
+# The counts a probe of unequal sample counts is asked again at (follows_counts): where both
+# are this large, a sum that mixes them up converges too.
+RAISED_COUNTS = 64
+
+
+def with_counts_raised(probe_set: ProbeSet, view_samples: int, light_samples: int) -> ProbeSet:
+    """An in-scattering probe at these unequal counts with the recheck follows_counts: its
+    cases at RAISED_COUNTS view and light samples, where an error that comes of the counts
+    (one used for the other) goes and an error of the formula stays."""
+    counts = f", {view_samples}, {light_samples}, view_transmittance)"
+    body = probe_set.body.replace(counts, f", {RAISED_COUNTS}, {RAISED_COUNTS}, view_transmittance)")
+    return dataclasses.replace(probe_set, rechecks={"follows_counts": (body, probe_set.inputs)})
+
 
 def grazes_the_planet(scene: Scene, origin, direction, height: float = 0.5) -> np.ndarray:
     """Rays that pass ahead of `origin` within `height` (fraction of T) above the planet

@@ -12,7 +12,7 @@ from ... import reference
 from ...scene import preset
 from .base import ProbeSet, fmt, probe, rows
 from .cases import (LEVEL_ALTITUDES, LOW_SUN_DEG, in_scattering_on_rays, in_scattering_probe, level_rays_under_a_low_sun,
-                    paths_to_top, segments_in_air)
+                    paths_to_top, segments_in_air, with_counts_raised)
 
 SLOW = ["scattering_slow.glsl"]
 
@@ -126,7 +126,8 @@ MORE_LIGHT_SAMPLES = (2, 64)
 @probe
 def in_scattering_slow_more_view_than_light_samples(rng):
     """Sunlit rays from the ground, the air and space at N = 64, M = 8."""
-    return in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW, *MORE_VIEW_SAMPLES)
+    return with_counts_raised(in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW,
+                                                  *MORE_VIEW_SAMPLES), *MORE_VIEW_SAMPLES)
 
 
 @probe
@@ -134,4 +135,5 @@ def in_scattering_slow_more_light_than_view_samples(rng):
     """Short level segments 0.02 to 0.1 T up under a sun 2 to 10 degrees high at N = 2, M = 64."""
     scene = preset("noon_horizon")
     rays = level_rays_under_a_low_sun(rng, scene, 40, LEVEL_ALTITUDES, LOW_SUN_DEG)
-    return in_scattering_on_rays(scene, rays, "in_scattering_slow", "radiance", SLOW, *MORE_LIGHT_SAMPLES)
+    return with_counts_raised(in_scattering_on_rays(scene, rays, "in_scattering_slow", "radiance", SLOW,
+                                                    *MORE_LIGHT_SAMPLES), *MORE_LIGHT_SAMPLES)

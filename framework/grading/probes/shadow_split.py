@@ -10,7 +10,8 @@ from ... import reference
 from ...scene import Scene, preset
 from .base import ProbeSet, fmt, probe, rows
 from .cases import (LEVEL_ALTITUDES, LOW_SUN_DEG, another_world, course_expectations, in_scattering_on_rays,
-                    in_scattering_probe, level_rays_under_a_low_sun, segments_in_air, signed_permutation, unit_vectors)
+                    in_scattering_probe, level_rays_under_a_low_sun, segments_in_air, signed_permutation, unit_vectors,
+                    with_counts_raised)
 
 SPLIT = ["shadow_split.glsl"]
 SHADOW_BODY = "result.xy = shadow_interval(in0.xyz, in1.xyz, in0.w, in2.xyz);"
@@ -184,4 +185,5 @@ def in_scattering_slow_split_more_light_than_view_samples(rng):
     """Short level segments 0.02 to 0.1 T up under a sun 2 to 10 degrees high at N = 2, M = 64."""
     scene = preset("noon_horizon")
     rays = level_rays_under_a_low_sun(rng, scene, 40, LEVEL_ALTITUDES, LOW_SUN_DEG)
-    return in_scattering_on_rays(scene, rays, "in_scattering_slow_split", "radiance", SPLIT, 2, 64)
+    return with_counts_raised(in_scattering_on_rays(scene, rays, "in_scattering_slow_split", "radiance", SPLIT, 2, 64),
+                              2, 64)
