@@ -93,11 +93,6 @@ def course_expectations(scene: Scene, expected_on: Callable[[Scene], np.ndarray]
     return {name: expected_on(changed) for name, changed in one_at_a_time.items()}
 
 
-ANOTHER_WORLD_NOTE = ("These cases are on another world than the course's (radii 20 and 20.6, H0 0.3, Kr 0.003, "
-                      "Km 0.0015, g -0.95, ESun 16): read every constant from its uniform (u_sun_intensity, "
-                      "u_scale_height, atmosphere_thickness(), ...), never write the course's numbers in.")
-
-
 def segments_in_air(rng, scene: Scene, n: int):
     """Random segments a -> b whose straight path stays in the air, at least 5% of the
     atmosphere's thickness long (shorter ones are below what float32 ends resolve to 1e-3)."""

@@ -11,7 +11,7 @@ import numpy as np
 from ... import reference
 from ...scene import Scene, preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import (ANOTHER_WORLD_NOTE, another_world, between_probe, in_scattering_on_rays, in_scattering_probe,
+from .cases import (another_world, course_expectations, between_probe, in_scattering_on_rays, in_scattering_probe,
                     unit_vectors, view_rays)
 
 CLOSED_ALL = ["closed_form_all.glsl"]
@@ -146,7 +146,9 @@ def optical_depth_chapman_another_world(rng):
     scene = another_world()
     p_up, u_up, _ = upward_rays(rng, scene, 40)
     p_down, u_down = downward_rays(rng, scene, 40)
-    return to_top_probe(scene, np.concatenate([p_up, p_down]), np.concatenate([u_up, u_down]), ANOTHER_WORLD_NOTE)
+    p, u = np.concatenate([p_up, p_down]), np.concatenate([u_up, u_down])
+    return dataclasses.replace(to_top_probe(scene, p, u), course_expected=course_expectations(
+        scene, lambda world: to_top_probe(world, p, u).expected))
 
 
 def thick_world() -> Scene:
