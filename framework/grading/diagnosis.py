@@ -13,7 +13,10 @@ of them are alike (1/T = 1/H0 = 4 in the course's world) both are named and neit
 A spec's hint names the evidence that shows it (spec.TestSpec.hint_evidence): for a probe, what
 its wrong answers have in common (PROBE_EVIDENCE); for a scene, where in the picture the wrong
 pixels are and which way they err (SCENE_EVIDENCE). probe_evidence and scene_evidence measure
-which of them a failing test shows, so that a hint is told only where its evidence is.
+which of them a failing test shows, so that a hint is told only where its evidence is. Some
+evidence is the probe's cases asked again another way (ProbeSet.rechecks: the camera moved to
+Pa, the sample counts raised), and answers on another world are read against the expected
+values with one of the course's constants in place of the world's (course_numbers).
 
 A failure may have its cause in an earlier test of the same file: a helper whose own probe
 fails, or the function's plain probe failing as much as a probe of one class of its cases.
