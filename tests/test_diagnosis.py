@@ -421,6 +421,8 @@ def test_the_cases_shown_hold_the_worst_of_each_sign_where_the_answers_err_both_
     assert hint_lines(test, {"too_small", "far_off"}, False, excess) == [
         "The wrong answers are mostly too small (4 of the 6 wrong answers, 2 too large), "
         "some far off (a formula, not rounding)."]
+    assert hint_lines(test, {"too_small", "far_off"}, False, excess[:4]) == [
+        "The wrong answers are all too small, some far off (a formula, not rounding)."]
 
 
 def test_of_several_earlier_failures_the_one_whose_hint_was_told_explains_where_the_plain_probe_fails():

@@ -259,10 +259,9 @@ def root_lines(got: np.ndarray, expected: np.ndarray, shown: set[str]) -> list[s
     return lines
 
 
-# What a probe's wrong answers show, in the words of a message, where no hint fits them.
-PATTERN_WORDS = {"too_large": "mostly too large", "too_small": "mostly too small",
-                 "both_ways": "some too large and some too small",
-                 "hits_off": "some distances of rays answered as hits off",
+# What a probe's wrong answers show, in the words of a message, where no hint fits them
+# (besides their signs, sign_words).
+PATTERN_WORDS = {"hits_off": "some distances of rays answered as hits off",
                  "rounding": f"each within {ROUNDING:.1%} of its expected value (precision lost, not a formula)",
                  "far_off": "some far off (a formula, not rounding)", "misses": "some hits answered as misses or "
                  "misses as hits", "not_finite": "some NaN or Inf"}
@@ -276,12 +275,23 @@ def hint_lines(test: TestSpec, shown: set[str], explained: bool, excess: np.ndar
         return []
     if test.hint_evidence and all(any(name in shown for name in item.split("|")) for item in test.hint_evidence):
         return ["Hint: " + test.hint]
-    larger, smaller = int((excess > 0).sum()), int((excess < 0).sum())
-    counted = {"too_large": f" ({larger} of the {len(excess)} wrong answers, {smaller} too small)",
-               "too_small": f" ({smaller} of the {len(excess)} wrong answers, {larger} too large)",
-               "both_ways": f" ({larger} too large, {smaller} too small)"}
-    pattern = [PATTERN_WORDS[name] + counted.get(name, "") for name in PATTERN_WORDS if name in shown]
+    pattern = sign_words(shown, excess) + [PATTERN_WORDS[name] for name in PATTERN_WORDS if name in shown]
     return [f"The wrong answers are {', '.join(pattern)}."] if pattern else []
+
+
+def sign_words(shown: set[str], excess: np.ndarray) -> list[str]:
+    """Which way the wrong answers err (the evidence too_large, too_small or both_ways), with
+    how many err each way (`excess`: excess_of the wrong cases)."""
+    larger, smaller, count = int((excess > 0).sum()), int((excess < 0).sum()), len(excess)
+    if "too_large" in shown:
+        return ["all too large" if larger == count else
+                f"mostly too large ({larger} of the {count} wrong answers, {smaller} too small)"]
+    if "too_small" in shown:
+        return ["all too small" if smaller == count else
+                f"mostly too small ({smaller} of the {count} wrong answers, {larger} too large)"]
+    if "both_ways" in shown:
+        return [f"some too large and some too small ({larger} and {smaller})"]
+    return []
 
 
 def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarray], errors: list[float],
