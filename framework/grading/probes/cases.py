@@ -138,6 +138,22 @@ def limb_direction(rng, scene: Scene, eye: np.ndarray) -> np.ndarray:
     return np.sqrt(1.0 - sin_angle ** 2) * (-eye / r) + sin_angle * side
 
 
+# How far (fraction of T) a view ray's line keeps from touching the planet ahead of the eye:
+# within float32 rounding of the tangent (|closest - Ri| ~ 1e-6 at Ri = 10) a float32 file and
+# the float64 reference decide the ray's side apart (it meets the ground, or passes above it),
+# and O'Neil's closed form, above all with other scale() coefficients, is not continuous there.
+TANGENT_MARGIN = 1e-4
+
+
+def near_a_tangent(scene: Scene, eye, direction, margin: float = TANGENT_MARGIN) -> np.ndarray:
+    """Rays whose line, ahead of the eye, passes within `margin` (fraction of T) of the
+    planet's surface, above or below it."""
+    eye, direction = np.asarray(eye, dtype=np.float64), np.asarray(direction, dtype=np.float64)
+    along = np.sum(eye * direction, axis=-1)
+    closest = np.linalg.norm(eye - along[..., None] * direction, axis=-1)
+    return (along < 0) & (np.abs(closest - scene.planet.radius) < margin * scene.thickness)
+
+
 def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, limb: bool = False):
     """Rays from cameras on the ground, in the air and in space, with their view segments
     (as render.frag computes them); `shadowed` picks rays whose segment crosses the planet's
@@ -145,7 +161,8 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, 
     sunlit rays within a few degrees of the sun or of the opposite direction (where the Mie
     phase function tells the two apart); `limb` rays from cameras in space that graze the
     planet's limb (the eye is not Pa, and the segment passes below its ends). The cameras take
-    the ground, the air and space in turn, so that every seed draws each of them."""
+    the ground, the air and space in turn, so that every seed draws each of them; no ray runs
+    within TANGENT_MARGIN of a tangent to the planet (near_a_tangent)."""
     cameras, dirs, suns, starts, ends = [], [], [], [], []
     while len(cameras) < n:
         kind = 2 if limb else len(cameras) % 3
@@ -166,7 +183,7 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, 
             d = (-1.0 if len(cameras) % 2 else 1.0) * sun + 0.05 * unit_vectors(rng, 1)[0]   # in turn
             d /= np.linalg.norm(d)
         t0, t1 = reference.ray_sphere(eye, d, scene.atmosphere.radius)
-        if t1 <= 0:
+        if t1 <= 0 or near_a_tangent(scene, eye, d):
             continue
         t_start, t_end = max(t0, 0.0), t1
         if hits_planet(scene, eye, d):

@@ -228,7 +228,13 @@ def in_scattering_chapman_limb(rng):
 
 @probe
 def in_scattering_chapman_transmittance(rng):
-    return in_scattering_chapman_probe(rng, True, "transmittance")
+    """The view transmittance of rays through the planet's shadow against exp(-(4 pi K) D(Pa Pb))
+    with D from the Chapman function in float64 (chapman_model), not the exact integral: on the
+    long rays that graze the ground (D up to 8, 4.8 in blue) the Chapman function's 0.2% off the
+    exact depth moves the blue transmittance by 1%, the whole tolerance."""
+    from .. import chapman_model
+    return in_scattering_probe(rng, "in_scattering_chapman", True, "transmittance", CLOSED_ALL, 16,
+                               model=chapman_model.in_scattering_chapman)
 
 
 @probe
