@@ -287,3 +287,27 @@ def test_the_kinds_are_told_apart_by_hand_made_cases():
     assert kinds["hits"] and kinds["misses"] and not kinds["spheres behind (both roots negative)"]
     kinds = outside(ray_sphere_probe(origin, -direction, np.array([1.0, 1.0])))
     assert kinds["spheres behind (both roots negative)"] and not kinds["hits"]
+
+
+def view_ray_probes():
+    """The probes whose cases are view rays (eye and t_start, dir and t_end, as cases.view_rays
+    draws them for the in-scattering functions)."""
+    from framework.grading.probes import PROBES
+    return sorted(name for name in PROBES if "in_scattering" in name)
+
+
+@pytest.mark.parametrize("seed", (0, 7))
+@pytest.mark.parametrize("name", view_ray_probes())
+def test_no_view_ray_runs_within_float32_rounding_of_a_tangent(name, seed, probe_sets):
+    """Every ray's line, ahead of its eye, passes the planet's surface by at least
+    cases.TANGENT_MARGIN (less 10%) in the float32 values the GLSL reads: no drawn ray is one that
+    float32 and float64 see on different sides of the ground (seeds 0 and 7, the sets the
+    suite draws anyway)."""
+    from framework.grading.probes.cases import TANGENT_MARGIN
+    probe = probe_sets(name, seed)
+    assert "in0.w, in1.w" in probe.body, f"{name}'s cases are not view rays"
+    eye, direction = f32(probe.inputs[0][:, :3]), f32(probe.inputs[1][:, :3])
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    ahead = np.sum(eye * direction, axis=1) < 0
+    gap = np.abs(closest(eye, direction) - probe.scene.planet.radius) / probe.scene.thickness
+    assert np.all(gap[ahead] > 0.9 * TANGENT_MARGIN), (name, gap[ahead].min())
