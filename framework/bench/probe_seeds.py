@@ -1,12 +1,13 @@
 """Whether the reference solutions pass every probe test under many seeds, as Gradescope draws
 them for each submission (Course.probe_seed: one seed per file and upload):
 
-    python -m framework.bench.probe_seeds [--seeds 60] [--assignments camera ...]
+    python -m framework.bench.probe_seeds [--seeds 60] [--first 0] [--assignments camera ...]
 
-Each seed is a digest of its index, so a run is repeatable; the probe sets are drawn afresh
-(a cache folder of the run's own). Prints each seed's failures (the test, the first lines of its
-message) and how many of the seeds fail the solutions somewhere: the share of honest, correct
-uploads that would lose points on Gradescope.
+Each seed is a digest of its index (from --first on, so that a run goes on where another
+ended), so a run is repeatable; the probe sets are drawn afresh (a cache folder of the run's
+own). Prints each seed's failures (the test, the first lines of its message) and how many of
+the seeds fail the solutions somewhere: the share of honest, correct uploads that would lose
+points on Gradescope.
 """
 from __future__ import annotations
 
@@ -41,12 +42,13 @@ def failures(course: Course, assignments: list[str]) -> list[tuple[str, str]]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=60, help="how many seeds to try")
+    parser.add_argument("--first", type=int, default=0, help="the index of the first seed")
     parser.add_argument("--assignments", nargs="+", default=list(load_specs()), help="by default all")
     args = parser.parse_args()
     started, failing = time.perf_counter(), 0
     with tempfile.TemporaryDirectory(prefix="atmos-seeds-") as cache:
         course = dataclasses.replace(Course.from_environment(), cache_dir=Path(cache))
-        for index in range(args.seeds):
+        for index in range(args.first, args.first + args.seeds):
             seed = seed_of(index)
             failed = failures(dataclasses.replace(course, seed=seed), args.assignments)
             failing += bool(failed)
