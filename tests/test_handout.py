@@ -253,7 +253,7 @@ def test_the_release_readme_quotes_the_graders_fix_first_line():
     from framework.grading.diagnosis import Failure
     from framework.grading.feedback import fix_first
     from framework.grading.spec import TestSpec
-    earlier = Failure(name="T", functions=frozenset({"phase"}), share=1.0, plain=True)
+    earlier = Failure(name="T", functions=frozenset({"phase"}), share=1.0, plain=True, hinted=True)
     later = TestSpec(name="in_scattering_slow: sunlit rays", kind="probe", points=5.0)
     line = fix_first(later, "5 of 40 cases wrong.", earlier, frozenset({"phase"})).splitlines()[-1]
     quoted = re.search(r"\*\*(Fix 'T' first)\*\*", release.STUDENT_README.read_text(encoding="utf-8"))
