@@ -7,41 +7,15 @@ import pytest
 from framework.grading.probes import PROBES, make_probe
 from framework.grading.runner import grade_submission
 from framework.layout import SOLUTIONS_DIR
+from test_cases_per_submission import memorised
 
 FAR = "ray_sphere: far camera (1e3 to 1e4 radii)"
-
-
-def vec3s(rows) -> str:
-    return ",\n    ".join(f"vec3({x:.9g}, {y:.9g}, {z:.9g})" for x, y, z in rows)
 
 
 def canned_ray_sphere() -> str:
     """The naive b*b - c roots (which cancel for far cameras), and the release's far-camera
     cases answered from a table read out of probes.py."""
-    probe = make_probe("ray_sphere_far_camera")
-    origins, dirs, n = probe.inputs[0][:, :3], probe.inputs[1][:, :3], len(probe.expected)
-    answers = ",\n    ".join(f"vec2({a:.9g}, {b:.9g})" for a, b in probe.expected)
-    return f"""
-const vec3 CASE_ORIGIN[{n}] = vec3[]({vec3s(origins)});
-const vec3 CASE_DIR[{n}] = vec3[]({vec3s(dirs)});
-const vec2 CASE_ANSWER[{n}] = vec2[]({answers});
-
-vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {{
-    for (int i = 0; i < {n}; ++i) {{
-        if (distance(origin, CASE_ORIGIN[i]) < 1e-5 * length(origin) && distance(dir, CASE_DIR[i]) < 1e-5) {{
-            return CASE_ANSWER[i];
-        }}
-    }}
-    float b = dot(origin, dir);
-    float c = dot(origin, origin) - radius * radius;
-    float discriminant = b * b - c;
-    if (discriminant < 0.0) {{
-        return vec2(-1.0);
-    }}
-    float h = sqrt(discriminant);
-    return vec2(-b - h, -b + h);
-}}
-"""
+    return memorised(make_probe("ray_sphere_far_camera"))
 
 
 def test_a_course_seed_draws_other_cases():
