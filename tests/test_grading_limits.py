@@ -19,7 +19,7 @@ MEMORY_BOMB = ("float f0(float x) { return sin(x); }\n"
                    f"vec2 ray_sphere(vec3 origin, vec3 dir, float radius) {{\n"
                    f"    radius += 1e-30 * f{DOUBLINGS}(radius);"))
 HEAVY_STEP = "        " + "x = fract(sin(x * 12.9898) * 43758.5453); " * 8 + "\n"
-BUSY_STEPS = 2400           # of HEAVY_STEP a pixel: about 2 s of CPU for the tests' pixels
+BUSY_STEPS = 4800           # of HEAVY_STEP a pixel: the tests 2.4-3.3 s of CPU, with the board 21 s (measured)
 
 
 def endless_loop(condition: str, lines: int = 32) -> str:
@@ -83,12 +83,13 @@ def test_a_leaderboard_measurement_stopped_by_the_limit_keeps_the_test_results(t
     entry = "    vec3 pa = eye + t_start * dir;\n"
     assert closed.count(entry) == 1
     # The same busy work for every pixel: the tests draw about 12 000 pixels, the leaderboard
-    # about 50 times as many (three views, 18 frames each, up to 160x120), so only the board
-    # runs past the limit. (A file may not read u_resolution to be slow on the board alone.)
+    # many times as many (three views, 18 frames each, up to 160x120), so only the board runs
+    # past the limit, each side by over twice (at 2400 steps the board took 7.4 s of CPU, under
+    # the 8 s limit on idle cores). (A file may not read u_resolution to be slow on the board alone.)
     busy = f"    float x = dir.x;\n    for (int k = 0; k < {BUSY_STEPS}; ++k) {{\n{HEAVY_STEP}    }}\n"
     slow_on_the_board = closed.replace(entry, busy + "    t_end += 1e-30 * x;\n" + entry)
     folder = submission(tmp_path, {"scattering_closed_form.glsl": slow_on_the_board})
-    grade = grade_submission(folder, ["scattering_closed_form"], time_limit=8, leaderboard=True,   # tests: 2 s
+    grade = grade_submission(folder, ["scattering_closed_form"], time_limit=8, leaderboard=True,   # tests: 3 s
                              course=course)
     (closed_form,) = grade.assignments
     assert (closed_form.score, closed_form.problem) == (100, "")
