@@ -18,6 +18,7 @@ import os
 from pathlib import Path
 
 from .accuracy import Choice, Chooser
+from .cache_file import write_atomically
 from .measurement import ReferenceCache
 from .gl_context import renderer_name
 from .renderer import Renderer
@@ -55,13 +56,7 @@ def write_choice(path: Path, key: str, choice: Choice) -> None:
     """Store `choice` at `path` under `key`, atomically."""
     data = {"key": key, **dataclasses.asdict(choice)}
     del data["cached"]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.stem}.{os.getpid()}.partial")
-    try:
-        partial.write_text(json.dumps(data, indent=1), encoding="utf-8")
-        os.replace(partial, path)
-    finally:
-        partial.unlink(missing_ok=True)
+    write_atomically(path, lambda file: file.write(json.dumps(data, indent=1).encode("utf-8")))
 
 
 def cached_choice(cache_dir: Path, renderer: Renderer, scene: Scene, max_error: float, width: int, height: int,

@@ -3,12 +3,12 @@ benchmark (framework/bench) and the method chooser (framework/accuracy.py) both 
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 import numpy as np
 
 from . import reference
+from .cache_file import write_atomically
 from .frame_timer import FrameTimer, FrameTimes, Job, JobTimer
 from .metrics import ImageError, compare
 from .renderer import Renderer
@@ -48,10 +48,7 @@ class ReferenceCache:
         self.renders += 1
         if path is not None:
             try:
-                self.folder.mkdir(parents=True, exist_ok=True)
-                partial = path.with_name(f".{path.stem}.{os.getpid()}.partial.npy")
-                np.save(partial, image)
-                os.replace(partial, path)
+                write_atomically(path, lambda file: np.save(file, image))
             except OSError:
                 pass            # a cache that cannot be written only costs the next run the time
         return image

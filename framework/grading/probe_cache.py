@@ -16,12 +16,12 @@ of a release serves its own probe sets (expected.py).
 from __future__ import annotations
 
 import hashlib
-import os
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from ..cache_file import write_atomically
 from ..source_digest import framework_digest
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 
@@ -47,14 +47,7 @@ def read_probe(path: Path, key: str) -> ProbeSet | None:
 
 def write_probe(path: Path, key: str, probe_set: ProbeSet) -> None:
     """Store `probe_set` at `path` under `key`, atomically."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.stem}.{os.getpid()}.partial")
-    try:
-        with open(partial, "wb") as file:
-            np.savez(file, key=np.array(key), **probe_arrays(probe_set))
-        os.replace(partial, path)
-    finally:
-        partial.unlink(missing_ok=True)
+    write_atomically(path, lambda file: np.savez(file, key=np.array(key), **probe_arrays(probe_set)))
 
 
 def cached_probe(cache_dir: Path, name: str, seed: int, sources: str | None = None) -> ProbeSet:

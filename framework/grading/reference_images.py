@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
+from ..cache_file import write_atomically
 from ..gl_context import renderer_name
 from ..methods import method_info
 from ..renderer import Renderer
@@ -39,8 +39,5 @@ class ReferenceImages:
             except (OSError, ValueError):
                 pass      # a damaged cache entry is rendered again
         hdr = renderer.render(scene, method, width, height).hdr
-        self.cache_dir.mkdir(parents=True, exist_ok=True)
-        partial = path.with_suffix(f".{os.getpid()}.tmp.npy")
-        np.save(partial, hdr)
-        os.replace(partial, path)     # atomic: parallel graders never read half a file
+        write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
         return hdr
