@@ -33,6 +33,14 @@ SKYVIEW_SIZE = (192, 108)      # texels: longitude x latitude (Hillaire's; latit
 # 0.001% elsewhere, each at or under bonus C's 192x108 (N = 64: 0.031-0.079% against
 # 0.036-0.095% on the four clear presets); 96 rows give grazing 0.003% more.
 MAPPED_SIZE = (128, 108)
+# The table from space (skyview_space.glsl): impact parameter rows, azimuth columns. Its
+# columns' diamond azimuth spaces them within 2x of even over [0, pi], so that the terminator
+# on the side away from the sun is resolved as the sun's side is, and the rows hold more of
+# the texels: measured at 256x256 against the float64 reference (N = 16), 96x144 gives
+# from_space 0.142% and far_away 0.295% over the displayed pixels in two thirds of the
+# 192x108 table's texels (0.158%, 0.319%; with bonus C's folded azimuth 0.150%, 0.336%);
+# 96x108 0.152%, 0.360%; 192x216 0.127%, 0.212%; 64x144 far_away 0.400%.
+SPACE_SIZE = (96, 144)
 SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth table is unit 0)
 # Highest camera altitude h (fraction of T) for the table. Near the top, the sky above the
 # camera turns black at the local horizontal (the rays upwards leave the air at once), a step
@@ -208,10 +216,11 @@ class SkyView:
     """The per-frame pre-pass of the sky-view method. `builds` counts the tables rendered."""
 
     def __init__(self, ctx: moderngl.Context, programs: ProgramCache, optical_depth_unit: int,
-                 size: tuple[int, int] = SKYVIEW_SIZE, mapped_size: tuple[int, int] = MAPPED_SIZE):
-        """`size`: the table of bonus C's mapping and the table from space; `mapped_size`: the
-        table of the framework's mapping for a camera in the air."""
-        for n in (size, mapped_size):
+                 size: tuple[int, int] = SKYVIEW_SIZE, mapped_size: tuple[int, int] = MAPPED_SIZE,
+                 space_size: tuple[int, int] = SPACE_SIZE):
+        """`size`: the table of bonus C's mapping; `mapped_size`: the table of the framework's
+        mapping for a camera in the air; `space_size`: the table from space."""
+        for n in (size, mapped_size, space_size):
             if n[1] % 2:
                 raise ValueError(f"sky-view table: latitude size must be even, got {n[1]}")
         self.ctx = ctx
@@ -219,6 +228,7 @@ class SkyView:
         self.optical_depth_unit = optical_depth_unit
         self.size = tuple(size)
         self.mapped_size = tuple(mapped_size)
+        self.space_size = tuple(space_size)
         self._tables: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Framebuffer]] = {}
         self.last_size = self.size                 # the size of the table bound last
         self.builds = 0
@@ -294,8 +304,10 @@ class SkyView:
         return True
 
     def table_size(self, scene: Scene, method: Method) -> tuple[int, int]:
-        """The size of the table the frame reads: `mapped_size` for the framework's mapping
-        (a camera in the air, not in the bonus form), else `size`."""
+        """The size of the table the frame reads: `space_size` from space, `mapped_size` for
+        the framework's mapping (a camera in the air, not in the bonus form), else `size`."""
+        if path(scene) == SPACE_PATH:
+            return self.space_size
         return self.mapped_size if path(scene) == TABLE_PATH and not method.bonus_form else self.size
 
     def table(self, size: tuple[int, int] | None = None) -> moderngl.Texture:

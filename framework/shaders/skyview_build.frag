@@ -25,6 +25,7 @@
 #include "skyview_mapping.glsl"
 #endif
 #include "skyview_table_texture.glsl"
+#include "skyview_march.glsl"
 
 layout(location = 0) out vec4 table_value;
 
@@ -51,13 +52,23 @@ void main() {
     vec2 air = ray_sphere(u_eye, dir, u_atmosphere_radius);
     float t_start = max(air.x, 0.0);
     float t_end = max(air.y, t_start);
+    float t_ground = meets_ground ? ground_distance(u_eye, dir) : -1.0;
     if (meets_ground) {
-        float t_ground = ground_distance(u_eye, dir);
         t_end = t_ground >= 0.0 ? t_ground : to_tangent;
     }
+#ifdef BONUS_FORM
     vec3 view_transmittance;
     vec3 radiance = in_scattering_lut(u_eye, dir, t_start, t_end, u_sun_dir, u_view_samples,
                                       view_transmittance);
     float depth = optical_depth_between_lut(u_eye + t_start * dir, u_eye + t_end * dir);
     table_value = vec4(integral_of_radiance(radiance, dir, u_sun_dir), depth);
+#else
+#ifdef SPACE_TABLE
+    const bool view_depth_by_sum = true;
+#else
+    const bool view_depth_by_sum = false;
+#endif
+    table_value = skyview_march(u_eye + t_start * dir, dir, t_end - t_start, u_sun_dir, u_view_samples,
+                                t_ground >= 0.0, view_depth_by_sum);
+#endif
 }

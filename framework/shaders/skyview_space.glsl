@@ -8,12 +8,18 @@
 // over a handful of texels. Here a ray is fixed by its impact parameter p = |eye x dir|, the
 // distance of its line from the planet's centre (world units, in [0, Ro]), and by its azimuth
 // phi about the vertical, measured from the sun's side and folded into [0, pi] (the sky is
-// symmetric about the plane of the sun and the camera), as in bonus C: u = sin(phi / 2).
+// symmetric about the plane of the sun and the camera). The columns follow the azimuth's
+// diamond angle, from the direction's components towards the sun, s = dir.frame[1], and
+// across, a = |dir.frame[2]|:
+//   u = (1 - s / (|s| + a)) / 2,
+// monotonic in phi with du/dphi between 1/4 and 1/2: within 2x of even spacing at one
+// division a pixel, where bonus C's u = sin(phi / 2) crowds the sun's side and leaves the side
+// away from it, where the terminator crosses the disc, 8 degrees a column at 192 columns.
 // The lower half of the rows holds the rays that meet the ground (p <= Ri), the upper half the
 // others (Ri < p <= Ro), each denser towards p = Ri, where the path through the air is longest
 // (the limb):
 //   lower: v = 0.5 - 0.5 x, x = sqrt(1 - p / Ri);   upper: v = 0.5 + 0.5 x, x = sqrt((p - Ri) / (Ro - Ri)),
-// each x onto the texel centres of its half (texel_centres.glsl).
+// each of u and x onto the texel centres of its range (texel_centres.glsl).
 #include "skyview_table.glsl"
 
 // p = |eye x dir|: how far the line of the ray passes from the planet's centre (world units).
@@ -24,9 +30,9 @@ float impact_parameter(vec3 eye, vec3 dir) {
 // The texture coordinates of the ray from the camera along dir, of impact parameter p, that
 // meets the ground or not.
 vec2 skyview_space_coordinates(vec3 dir, float p, bool meets_ground, SkyViewTable table) {
-    vec2 horizontal = vec2(dot(dir, table.frame[1]), dot(dir, table.frame[2]));
-    float cos_phi = dot(horizontal, horizontal) > 0.0 ? horizontal.x * inversesqrt(dot(horizontal, horizontal)) : 1.0;
-    float u = sqrt(clamp(0.5 * (1.0 - cos_phi), 0.0, 1.0));
+    float towards_sun = dot(dir, table.frame[1]);
+    float across = abs(dot(dir, table.frame[2]));
+    float u = 0.5 - 0.5 * towards_sun / max(abs(towards_sun) + across, 1e-30);
     float half_rows = 0.5 * table.size.y;
     float x = meets_ground ? sqrt(clamp(1.0 - p / u_planet_radius, 0.0, 1.0))
                            : sqrt(clamp((p - u_planet_radius) / atmosphere_thickness(), 0.0, 1.0));
@@ -44,8 +50,9 @@ vec3 skyview_space_direction(vec2 coordinates, vec3 eye, SkyViewTable table, out
     p = v < 0.5 ? u_planet_radius * (1.0 - x * x) : u_planet_radius + atmosphere_thickness() * x * x;
     float sin_alpha = p / length(eye);                  // alpha: the angle from the centre's direction
     float cos_alpha = sqrt(max(1.0 - sin_alpha * sin_alpha, 0.0));
-    float cos_phi = 1.0 - 2.0 * u * u;
-    float sin_phi = sqrt(max(1.0 - cos_phi * cos_phi, 0.0));
+    // (towards the sun, across) on the diamond |towards| + across = 1, then onto the circle.
+    float towards_sun = 1.0 - 2.0 * u;
+    vec2 azimuth = normalize(vec2(towards_sun, 1.0 - abs(towards_sun)));
     mat3 frame = table.frame;
-    return normalize(-cos_alpha * frame[0] + sin_alpha * (cos_phi * frame[1] + sin_phi * frame[2]));
+    return normalize(-cos_alpha * frame[0] + sin_alpha * (azimuth.x * frame[1] + azimuth.y * frame[2]));
 }
