@@ -1,12 +1,26 @@
-"""The grader's limits on a worker: CPU seconds and address space, the same under any load."""
+"""The grader's limits on a worker: CPU seconds and address space, the same under any load; the
+wall-clock backstop; a worker killed by a signal; the fork server that starts the workers, and
+the spawned workers that stand in when it cannot."""
+import dataclasses
+import errno
+import functools
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
+import pytest
 
+from framework.grading import fork_server, runner
 from framework.grading.runner import grade_submission
+from framework.grading.spec import load_specs
 from framework.layout import SOLUTIONS_DIR
+
+START_WORKER, RUN_LIMITED = runner.start_worker, runner.run_limited
 
 # Each function calls the one before twice: the compiler inlines 2^20 copies of sin(), which
 # needs far more memory than a worker has (2^16 copies already do, measured with llvmpipe).
@@ -96,3 +110,116 @@ def test_a_leaderboard_measurement_stopped_by_the_limit_keeps_the_test_results(t
     assert closed_form.measurement["frame_ms"] is None
     assert closed_form.measurement["note"] == ("not measured: time limit of 8 s exceeded: stopped after 8 CPU "
                                                "seconds (an endless loop, or far too much work per pixel?)")
+
+
+# -- how a worker is started: forked by the fork server, or spawned when it cannot be -------------
+
+def recorded_starts(monkeypatch) -> list:
+    """The worker handles the runner starts (a ForkedWorker or a SpawnedWorker each), in order."""
+    started = []
+
+    def start_worker(*args):
+        started.append(START_WORKER(*args))
+        return started[-1]
+
+    monkeypatch.setattr(runner, "start_worker", start_worker)
+    return started
+
+
+def waiting_course(course, tmp_path: Path) -> tuple:
+    """A course whose stored stub of camera.glsl is a FIFO nobody writes: its worker waits in
+    open() without using CPU, until the wall-clock backstop (1 s of time limit, factor 2)."""
+    stubs = tmp_path / "expected" / "stubs"
+    stubs.mkdir(parents=True)
+    os.mkfifo(stubs / "camera.glsl")
+    return dataclasses.replace(course, expected_folder=tmp_path / "expected", wall_clock_factor=2.0), stubs / "camera.glsl"
+
+
+def has_reader(fifo: Path) -> bool:
+    """Whether a process has `fifo` open for reading (or is opening it)."""
+    try:
+        os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
+    except OSError as exc:
+        assert exc.errno == errno.ENXIO
+        return False
+    return True
+
+
+def when_read(fifo: Path, started: list, action) -> threading.Thread:
+    """Runs `action()` in a thread once the runner has started a worker and it is opening
+    `fifo` (within 30 s)."""
+    def wait_and_act():
+        deadline = time.monotonic() + 30
+        while not (started and has_reader(fifo)) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        action()
+
+    thread = threading.Thread(target=wait_and_act)
+    thread.start()
+    return thread
+
+
+@pytest.mark.parametrize("forked", [True, False])
+def test_a_worker_that_waits_is_stopped_by_the_wall_clock(tmp_path, course, monkeypatch, forked):
+    waiting, fifo = waiting_course(course, tmp_path)
+    started = recorded_starts(monkeypatch)
+    if not forked:
+        monkeypatch.setattr(runner, "run_limited", functools.partial(RUN_LIMITED, forked=False))
+    graded = runner.run_worker(load_specs()["camera"], SOLUTIONS_DIR, None, 1, course=waiting)
+    assert graded.problem == ("time limit of 1 s exceeded: the assignment was stopped after 2 s of waiting "
+                              "(an endless loop, or far too much work per pixel?)")
+    assert graded.score == 0 and 2 <= graded.seconds < 20
+    assert [type(worker).__name__ for worker in started] == ["ForkedWorker" if forked else "SpawnedWorker"]
+    assert not has_reader(fifo)                  # the worker is gone: it was killed, not left waiting
+
+
+def test_a_worker_killed_by_a_signal_gets_one_line(tmp_path, course, monkeypatch):
+    waiting, fifo = waiting_course(course, tmp_path)
+    started = recorded_starts(monkeypatch)
+    thread = when_read(fifo, started, lambda: os.kill(started[0].pid, signal.SIGTERM))
+    graded = runner.run_worker(load_specs()["camera"], SOLUTIONS_DIR, None, 1, course=waiting)
+    thread.join()
+    assert graded.problem == "the grader stopped with signal SIGTERM on this assignment"
+    assert {t.output for t in graded.tests} == {graded.problem} and graded.score == 0
+    assert [type(worker).__name__ for worker in started] == ["ForkedWorker"]
+
+
+def test_a_fork_server_that_dies_under_a_worker_costs_the_grade_nothing(tmp_path, course, monkeypatch):
+    """The server killed while its worker waits: the worker is killed with it and the
+    assignment run again, spawned, until the backstop stops that one too."""
+    waiting, fifo = waiting_course(course, tmp_path)
+    started = recorded_starts(monkeypatch)
+    servers = fork_server.ForkServers()
+    monkeypatch.setattr(fork_server, "SERVERS", servers)
+    try:
+        thread = when_read(fifo, started, lambda: [s.process.kill() for s in servers.servers.values()])
+        graded = runner.run_worker(load_specs()["camera"], SOLUTIONS_DIR, None, 1, course=waiting)
+        thread.join()
+    finally:
+        servers.close_all()
+    assert [type(worker).__name__ for worker in started] == ["ForkedWorker", "SpawnedWorker"]
+    assert graded.problem.startswith("time limit of 1 s exceeded: the assignment was stopped after 2 s")
+    assert not has_reader(fifo) and not servers.servers
+
+
+def test_the_grade_is_the_same_forked_spawned_and_after_the_server_died(tmp_path, course, monkeypatch):
+    folder = submission(tmp_path, {"camera.glsl": NO_ASPECT_CAMERA})
+    started = recorded_starts(monkeypatch)
+    servers = fork_server.ForkServers()
+    monkeypatch.setattr(fork_server, "SERVERS", servers)
+    tests = lambda: [(t.name, t.score, t.status, t.output)
+                     for t in grade_submission(folder, ["camera"], course=course).assignments[0].tests]
+    try:
+        forked = tests()
+        (server,) = servers.servers.values()
+        server.process.kill()
+        server.process.wait()
+        after_its_death = tests()                   # a new server forks this one
+        monkeypatch.setattr(fork_server, "MODULE", "framework.grading.no_such_module")
+        servers.close_all()
+        spawned = tests()                           # no server starts: spawned
+    finally:
+        servers.close_all()
+    assert [type(worker).__name__ for worker in started] == ["ForkedWorker", "ForkedWorker", "SpawnedWorker"]
+    assert forked == after_its_death == spawned
+    assert 0 < sum(t[1] for t in forked) < 100                 # a grade with points won and lost

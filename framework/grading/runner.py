@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from ..layout import ASSIGNMENTS, PROJECT_DIR, is_bonus
+from . import fork_server
 from .course import Course
 from .spec import PUBLIC_VISIBILITIES, AssignmentSpec, load_specs
 from .worker import Status, TestResult, failed_all
@@ -147,45 +148,91 @@ class WorkerExit:
     stderr_tail: str
 
 
+# A worker's command: started by the fork server (grading/fork_server.py), which has already
+# imported what a worker imports; any other command, or any worker when the server cannot
+# start or dies, by a process of its own.
+WORKER_COMMAND = [sys.executable, "-m", "framework.grading.worker"]
+
+
+class SpawnedWorker:
+    """A worker started as a process of its own, with its limits set right after it starts
+    (Python's start-up is far below them), as preexec_fn is unsafe beside the grading threads."""
+
+    def __init__(self, command: list[str], env: dict, cpu_limits: tuple[int, int], memory_bytes: int, stderr):
+        self.process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                        stderr=stderr, env=env)
+        self.pid = self.process.pid
+        self.pidfd = os.pidfd_open(self.pid)      # this child's until it is reaped, below
+        try:
+            resource.prlimit(self.pid, resource.RLIMIT_CPU, cpu_limits)
+            resource.prlimit(self.pid, resource.RLIMIT_AS, (memory_bytes, memory_bytes))
+        except (ProcessLookupError, PermissionError):
+            pass          # it has already exited
+
+    def kill(self) -> None:
+        try:
+            signal.pidfd_send_signal(self.pidfd, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+    def has_exited(self) -> bool:
+        return fork_server.has_exited(self.pidfd)
+
+    def wait(self) -> tuple[int, float, int]:
+        _, status, usage = os.wait4(self.pid, 0)
+        self.process.returncode = os.waitstatus_to_exitcode(status)
+        return status, usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024
+
+    def close(self) -> None:
+        os.close(self.pidfd)
+
+
+def start_worker(command: list[str], env: dict, cpu_limits: tuple[int, int], memory_bytes: int, stderr,
+                 forked: bool):
+    """The process of `command`, forked by this environment's fork server where it is a worker's
+    (and `forked`), else spawned. A server found dead is replaced once."""
+    for _ in range(2 if forked and command[:len(WORKER_COMMAND)] == WORKER_COMMAND else 0):
+        server = fork_server.SERVERS.server(env, os.getcwd())
+        if server is None:
+            break
+        try:
+            return server.fork(command[len(WORKER_COMMAND):], stderr.fileno(), cpu_limits, memory_bytes)
+        except fork_server.ServerGone:
+            fork_server.SERVERS.discard(server)
+    return SpawnedWorker(command, env, cpu_limits, memory_bytes, stderr)
+
+
 def run_limited(command: list[str], env: dict, cpu_seconds: float, memory_bytes: int,
-                wall_seconds: float, stderr_file: Path) -> WorkerExit:
-    """Run `command` under RLIMIT_CPU and RLIMIT_AS, killed after `wall_seconds`; the limits
-    are set on the child right after it starts (Python's start-up is far below them), as
-    preexec_fn is unsafe beside the grading threads."""
-    with stderr_file.open("wb") as stderr:
-        process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                   stderr=stderr, env=env)
+                wall_seconds: float, stderr_file: Path, forked: bool = True) -> WorkerExit:
+    """Run `command` in `env` under RLIMIT_CPU and RLIMIT_AS, killed after `wall_seconds`
+    (a worker's forked by the fork server unless not `forked`, grading/fork_server.py)."""
     cpu = max(1, math.ceil(cpu_seconds))
-    try:
-        resource.prlimit(process.pid, resource.RLIMIT_CPU, (cpu, cpu + CPU_GRACE_SECONDS))
-        resource.prlimit(process.pid, resource.RLIMIT_AS, (memory_bytes, memory_bytes))
-    except (ProcessLookupError, PermissionError):
-        pass          # it has already exited
+    with stderr_file.open("wb") as stderr:
+        worker = start_worker(command, env, (cpu, cpu + CPU_GRACE_SECONDS), memory_bytes, stderr, forked)
     expired = threading.Event()
-    reaped = threading.Lock()
 
     def backstop():
-        with reaped:       # the pid is still this child's: it is reaped under the same lock
-            if process.returncode is None:
-                expired.set()
-                os.kill(process.pid, signal.SIGKILL)
+        if not worker.has_exited():
+            expired.set()
+            worker.kill()           # by its pidfd: never another process that reused the pid
 
     timer = threading.Timer(wall_seconds, backstop)
     timer.start()
     try:
-        os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOWAIT)     # exited, not yet reaped
+        status, cpu_used, peak_resident = worker.wait()
+    except fork_server.ServerGone:     # the server died while the worker ran: again, spawned
+        fork_server.SERVERS.discard(worker.server)
+        return run_limited(command, env, cpu_seconds, memory_bytes, wall_seconds, stderr_file, forked=False)
     except BaseException:          # interrupted: the worker must not outlive the grader
         backstop()
         raise
-    with reaped:
+    finally:
         timer.cancel()
-        _, status, usage = os.wait4(process.pid, 0)
-        process.returncode = os.waitstatus_to_exitcode(status)
+        worker.close()
     with stderr_file.open("rb") as stderr:
         stderr.seek(max(0, stderr_file.stat().st_size - STDERR_TAIL_BYTES))
         tail = stderr.read().decode("utf-8", "replace")
-    return WorkerExit(process.returncode, usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024,
-                      expired.is_set(), tail)
+    return WorkerExit(os.waitstatus_to_exitcode(status), cpu_used, peak_resident, expired.is_set(), tail)
 
 
 def exit_problem(end: WorkerExit, cpu_limit: float, memory_gib: float, wall_seconds: float) -> str:
@@ -219,8 +266,8 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="atmos-result-") as folder:
         result_file = Path(folder) / "result.json"
-        command = [sys.executable, "-m", "framework.grading.worker", spec.assignment,
-                   str(submission.resolve()), str(result_file), "--course", course.to_json()]
+        command = WORKER_COMMAND + [spec.assignment, str(submission.resolve()), str(result_file),
+                                    "--course", course.to_json()]
         if images is not None:
             command += ["--images", str(images.resolve())]
         measuring = leaderboard and spec.leaderboard is not None
