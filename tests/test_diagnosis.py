@@ -442,8 +442,17 @@ def test_of_several_earlier_failures_the_one_whose_hint_was_told_explains_where_
     unhinted.note(chain_test("helper"), False, 9.0, "result.x = helper(in0.x);")
     unhinted.note(chain_test("plain"), False, 0.0, body)
     assert unhinted.note(chain_test("scene", "scene"), False, 0.0, None).name == "helper"
-    # beside a passing plain probe a class's hint speaks for its class only
+    # beside a passing plain probe a class's hint speaks for its class only: not for another
+    # probe, nor for a picture whose own hint was told
     plain_passes = FailureChain(CHAIN_FILE)
     plain_passes.note(chain_test("plain"), True, 10.0, body)
     plain_passes.note(chain_test("class"), False, 0.0, body, hinted=True)
-    assert plain_passes.note(chain_test("scene", "scene"), False, 0.0, None) is None
+    assert plain_passes.note(chain_test("another class"), False, 0.0, body) is None
+    assert plain_passes.note(chain_test("scene", "scene"), False, 0.0, None, hinted=True) is None
+    # a picture whose own hint's evidence is not there goes back to it: it holds the class's rays
+    assert plain_passes.note(chain_test("scene", "scene"), False, 0.0, None).name == "class"
+    # and without a hint told before, it stays its own
+    unexplained = FailureChain(CHAIN_FILE)
+    unexplained.note(chain_test("plain"), True, 10.0, body)
+    unexplained.note(chain_test("class"), False, 0.0, body)
+    assert unexplained.note(chain_test("scene", "scene"), False, 0.0, None) is None

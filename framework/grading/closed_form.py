@@ -28,21 +28,25 @@ def optical_depth(scene: Scene, p, direction, coefficients=ONEIL_SCALE_FIT):
     return reference.density(scene, r) * scale(scene, mu, coefficients)
 
 
-def optical_depth_between(scene: Scene, a, b, coefficients=ONEIL_SCALE_FIT):
-    """D(a b) by the subtraction trick, along the direction whose path stays in the air."""
+def optical_depth_between(scene: Scene, a, b, coefficients=ONEIL_SCALE_FIT, clamped: bool = True):
+    """D(a b) by the subtraction trick, along the direction whose path stays in the air,
+    clamped at 0 (the difference of two fitted depths can come out below it) unless not `clamped`."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     u = reference._normalize(b - a)
     _, far = reference.ray_sphere(a, u, scene.planet.radius)
     towards_ground = (np.sum(a * u, axis=-1) < 0) & (far > 0)
     forward = optical_depth(scene, a, u, coefficients) - optical_depth(scene, b, u, coefficients)
     backward = optical_depth(scene, b, -u, coefficients) - optical_depth(scene, a, -u, coefficients)
-    return np.maximum(np.where(towards_ground, backward, forward), 0.0)
+    depth = np.where(towards_ground, backward, forward)
+    return np.maximum(depth, 0.0) if clamped else depth
 
 
 def in_scattering(scene: Scene, eye, direction, t_start: float, t_end: float, samples: int = 4096,
-                  coefficients=ONEIL_SCALE_FIT):
+                  coefficients=ONEIL_SCALE_FIT, view_depth_clamped: bool = True):
     """(radiance, view transmittance) of the closed form along one view segment, with a
-    converged midpoint sum; no explicit planet shadow, as in O'Neil's shaders."""
+    converged midpoint sum; no explicit planet shadow, as in O'Neil's shaders. Not
+    `view_depth_clamped`: the depth back to Pa left as the difference of two fitted depths,
+    below 0 where they come out so (a mistake's model)."""
     eye, direction = np.asarray(eye, dtype=np.float64), np.asarray(direction, dtype=np.float64)
     step = (t_end - t_start) / samples
     t = t_start + (np.arange(samples) + 0.5) * step
@@ -50,7 +54,7 @@ def in_scattering(scene: Scene, eye, direction, t_start: float, t_end: float, sa
     pa = eye + t_start * direction
     sun = np.asarray(scene.sun.direction, dtype=np.float64)
     depth = (optical_depth(scene, p, sun, coefficients)
-             + optical_depth_between(scene, np.broadcast_to(pa, p.shape), p, coefficients))
+             + optical_depth_between(scene, np.broadcast_to(pa, p.shape), p, coefficients, view_depth_clamped))
     extinction = reference.extinction(scene.atmosphere)
     rho = reference.density(scene, np.linalg.norm(p, axis=1))
     total = (rho[:, None] * np.exp(-depth[:, None] * extinction)).sum(axis=0) * step / scene.thickness

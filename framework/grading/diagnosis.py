@@ -221,6 +221,13 @@ PROBE_EVIDENCE = {
     "eye_at_pa": "most wrong cases come out right with the camera moved to where the ray enters the air (Pa)",
     "follows_counts": "most wrong cases of a probe at unequal sample counts come out right with both counts "
                       "raised (cases.RAISED_COUNTS): the error follows the counts",
+    "upside_down": "most wrong rays of a camera come out right for the pixel mirrored in y (resolution.y - y)",
+    "mirrored_left_right": "most wrong rays of a camera come out right for the pixel mirrored in x",
+    "turned_half_a_turn": "most wrong rays of a camera come out right for the pixel mirrored in x and in y",
+    "unclamped_view_depth": "most wrong answers are the closed form's with the depth back to Pa, a difference of "
+                            "two fitted depths, left unclamped below 0 (ProbeSet.mistake_expected)",
+    "half_a_pixel_added": "most wrong rays of a camera come out right for the pixel moved half a pixel down and left",
+    "half_a_pixel_taken_off": "most wrong rays of a camera come out right for the pixel moved half a pixel up and right",
 }
 # Most: the share of wrong answers that must err the same way for a sign to be evidence.
 MOST = 2.0 / 3.0
@@ -490,7 +497,11 @@ class FailureChain:
     probe passes, and a wrong helper sends every later test back to the helper's probe. Where
     the plain probe fails too, a probe of one class whose hint was told explains as well, and
     one whose hint was told is chosen before those whose hints were not: a plain probe with 1
-    wrong case in 160 does not stand for the class probe whose hint names the mistake."""
+    wrong case in 160 does not stand for the class probe whose hint names the mistake. A
+    scene whose own hint was not told (its evidence is not there) and that nothing else
+    explains goes back to a failing probe whose hint was told: the picture holds that probe's
+    class of rays (the air beyond the terminator in a view from space), and its hint names
+    the mistake where the picture cannot."""
 
     def __init__(self, text: str):
         self.graph = call_graph(text)
@@ -516,7 +527,7 @@ class FailureChain:
         else:
             about, share = functions, least_wrong_share(test, score)
         runs = reached(self.graph, functions)
-        cause = None if passed else self.explaining(runs, about, share)
+        cause = None if passed else self.explaining(runs, about, share, body is None and not hinted)
         if body is not None:
             if not passed:
                 # a hint that an earlier failure replaces is not told
@@ -525,11 +536,13 @@ class FailureChain:
             self.probed |= functions
         return cause
 
-    def explaining(self, runs: frozenset[str], about: frozenset[str], share: float) -> Failure | None:
+    def explaining(self, runs: frozenset[str], about: frozenset[str], share: float,
+                   unhinted_scene: bool = False) -> Failure | None:
         """The earlier failure that explains a later one running `runs`, about `about`, with
         this share of wrong cases (see the class's account). Where the plain probe of a
         function fails, a probe of one class of its cases whose hint was told explains too:
-        the mistake is not confined to its class, and that hint names it."""
+        the mistake is not confined to its class, and that hint names it; so does one for an
+        `unhinted_scene` that nothing else explains."""
         ran = [f for f in self.failures if f.functions and f.functions <= runs]
         sent = [f for f in ran if (f.plain or not f.functions <= about) and not share > CONCENTRATION * f.share]
         plain_failed = any(f.plain for f in ran)
@@ -537,4 +550,7 @@ class FailureChain:
                  and not share > CONCENTRATION * f.share]
         if named:
             return max(named, key=lambda f: f.share)
-        return sent[0] if sent else None
+        if sent:
+            return sent[0]
+        told = [f for f in ran if f.hinted] if unhinted_scene else []
+        return max(told, key=lambda f: f.share) if told else None

@@ -50,6 +50,35 @@ FACTOR_REGIONS = ("sky", "ground")
 TURN_CAUSES = {"upside down": "check the y axis", "mirrored left-right": "check the x axis",
                "turned half a turn": "check the sign of right"}
 FACTOR_WORDS = {"sky": "sky, the air with no ground behind it", "ground": "ground, seen through the air"}
+# What a probe's wrong answers say where they are a known mistake's (diagnosis.PROBE_EVIDENCE).
+MISTAKES = {
+    "unclamped_view_depth":
+        "Your wrong answers are what the closed form gives with the depth back to Pa left unclamped: D(Pa P) is a "
+        "difference of two fitted depths, and where scale() is off it comes out below 0, so that "
+        "exp(-(4 pi K) depth) brightens the sample beyond its sunlight. Clamp it at 0, max(view_depth, 0.0), as "
+        "optical_depth_between_closed_form does.",
+}
+# What a camera's rays say where they come out right for the pixels mirrored or moved by half a
+# pixel (the rechecks of probes/camera.py): the mistake and where it comes from, in place of the hint.
+TURNED_RAYS = {
+    "upside_down": "Your rays come out upside down: asked again with each pixel's row mirrored (pixel.y -> "
+                   "resolution.y - pixel.y), most wrong cases come right. gl_FragCoord's origin is the BOTTOM-left, "
+                   "so ndc.y = 2 pixel.y / resolution.y - 1 grows upwards, along true_up = cross(right, forward): "
+                   "check the sign of ndc.y and of the up vector.",
+    "mirrored_left_right": "Your rays come out mirrored left-right: asked again with each pixel's column mirrored "
+                           "(pixel.x -> resolution.x - pixel.x), most wrong cases come right. ndc.x grows to the "
+                           "right, along right = normalize(cross(forward, up)): check the sign of ndc.x.",
+    "turned_half_a_turn": "Your rays come out turned half a turn: asked again with each pixel mirrored in x and in y, "
+                          "most wrong cases come right. right = normalize(cross(forward, up)), not cross(up, forward), "
+                          "which reverses right and true_up = cross(right, forward) with it.",
+    "half_a_pixel_added": "Your rays are half a pixel off: asked again with each pixel half a pixel lower and to the "
+                          "left, most wrong cases come right. gl_FragCoord.xy is already the pixel's centre (x + 0.5, "
+                          "y + 0.5): map it as it is, ndc = 2 pixel / resolution - 1, without adding 0.5.",
+    "half_a_pixel_taken_off": "Your rays are half a pixel off: asked again with each pixel half a pixel higher and to "
+                              "the right, most wrong cases come right. gl_FragCoord.xy is already the pixel's centre "
+                              "(x + 0.5, y + 0.5): map it as it is, ndc = 2 pixel / resolution - 1, without taking "
+                              "0.5 off.",
+}
 
 
 def scene_message(test: TestSpec, marks_wrong_segments: bool, scene: Scene, method: Method, actual: np.ndarray,
@@ -182,6 +211,8 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
     if probe.roots:
         lines += root_lines(got[wrong], expected[wrong], shown)
+    turned = [TURNED_RAYS[name] for name in TURNED_RAYS if name in shown][:1]
+    lines += turned
     one_root = "reciprocal_root" in shown and not swapped
     errors = relative_errors(got[wrong], expected[wrong], floor if np.ndim(floor) == 0 else floor[wrong])
     for i in shown_cases(wrong, errors, excess_of(got[wrong], expected[wrong])):
@@ -191,8 +222,14 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     written_in = course_numbers(got, expected, wrong, probe.course_expected, test.atol * unit, test.rtol)
     if written_in:
         lines.append(course_numbers_note(probe.scene, written_in))
-    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root or written_in),
-                        excess_of(got[wrong], expected[wrong]))
+    # Answers that are a known mistake's (its model's, ProbeSet.mistake_expected) name it; the
+    # hints they explain are left out, all but one whose evidence names the mistake.
+    mistakes = course_numbers(got, expected, wrong, probe.mistake_expected, test.atol * unit, test.rtol)
+    lines += [MISTAKES[name] for name in mistakes]
+    shown |= set(mistakes)
+    named = {name for item in test.hint_evidence for name in item.split("|")}
+    lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root or written_in
+                                          or set(mistakes) - named or turned), excess_of(got[wrong], expected[wrong]))
     return "\n".join(lines)
 
 

@@ -53,6 +53,10 @@ class ProbeSet:
     # they show where most wrong cases come out right there (body, inputs): the camera moved to
     # Pa (eye_at_pa), the sample counts raised (follows_counts).
     rechecks: dict[str, tuple[str, list[np.ndarray]]] = field(default_factory=dict)
+    # The expected values with one known mistake made (its float64 model), keyed by the
+    # PROBE_EVIDENCE name shown where MOST of the wrong answers match them (feedback.MISTAKES
+    # words the mistake and its fix).
+    mistake_expected: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -78,11 +82,13 @@ def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
             "note": probe_set.note, "scale_fit": probe_set.scale_fit, "sample_ladder": probe_set.sample_ladder,
             "table_field": probe_set.table_field, "roots": probe_set.roots, "inputs": len(probe_set.inputs),
             "course_constants": list(probe_set.course_expected),
-            "rechecks": {name: [body, len(inputs)] for name, (body, inputs) in probe_set.rechecks.items()}}
+            "rechecks": {name: [body, len(inputs)] for name, (body, inputs) in probe_set.rechecks.items()},
+            "mistakes": list(probe_set.mistake_expected)}
     arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
     arrays.update({f"course_expected{i}": a for i, a in enumerate(probe_set.course_expected.values())})
     arrays.update({f"recheck{i}_{j}": a for i, (_, inputs) in enumerate(probe_set.rechecks.values())
                    for j, a in enumerate(inputs)})
+    arrays.update({f"mistake_expected{i}": a for i, a in enumerate(probe_set.mistake_expected.values())})
     arrays.update(expected=probe_set.expected, meta=np.array(json.dumps(meta)))
     if probe_set.scale is not None:
         arrays["scale"] = probe_set.scale
@@ -102,7 +108,8 @@ def probe_from_arrays(data) -> ProbeSet:
                     tuple(meta.get("table_field", ())), meta.get("roots", False),
                     {name: data[f"course_expected{i}"] for i, name in enumerate(meta.get("course_constants", []))},
                     {name: (body, [data[f"recheck{i}_{j}"] for j in range(count)])
-                     for i, (name, (body, count)) in enumerate(meta.get("rechecks", {}).items())})
+                     for i, (name, (body, count)) in enumerate(meta.get("rechecks", {}).items())},
+                    {name: data[f"mistake_expected{i}"] for i, name in enumerate(meta.get("mistakes", []))})
 
 
 

@@ -11,12 +11,29 @@ from .cases import rotation, unit_vectors
 CAMERA_BODY = "result.xyz = camera_ray(in0.xy, in0.zw, in1.xyz, in2.xyz, in1.w);"
 
 
+# The ways a picture comes out turned (the PROBE_EVIDENCE names of the rechecks), each as the
+# axes of the pixel it mirrors within the image: a file whose rays come out turned that way
+# answers the mirrored pixels right.
+TURNS = {"upside_down": (False, True), "mirrored_left_right": (True, False), "turned_half_a_turn": (True, True)}
+# The pixel moved by half a pixel: a file that adds 0.5 to gl_FragCoord (already the pixel's
+# centre) answers right where it is asked half a pixel lower and to the left, and one that
+# takes 0.5 off where it is asked half a pixel higher and to the right.
+HALF_PIXEL = {"half_a_pixel_added": -0.5, "half_a_pixel_taken_off": 0.5}
+
+
 def camera_probe(pixel, resolution, forward, up, fov) -> ProbeSet:
+    """camera_ray's answers for these cases, asked again with each pixel mirrored in y, in
+    x and in both (rechecks: the image upside down, mirrored left-right, turned half a turn),
+    and moved by half a pixel either way (HALF_PIXEL)."""
     expected = reference.primary_ray(pixel, resolution, forward, up, fov)
     calls = [f"camera_ray(pixel={fmt(p)}, resolution={fmt(r)}, forward={fmt(f)}, up={fmt(u)}, "
              f"fov_y={v:g})" for p, r, f, u, v in zip(pixel, resolution, forward, up, fov)]
-    return ProbeSet(["camera.glsl"], CAMERA_BODY,
-                    [rows(pixel, resolution), rows(forward, fov), rows(up)], expected, calls)
+    rest = [rows(forward, fov), rows(up)]
+    rechecks = {name: (CAMERA_BODY, [rows(np.where(axes, resolution - pixel, pixel), resolution), *rest])
+                for name, axes in TURNS.items()}
+    rechecks.update({name: (CAMERA_BODY, [rows(pixel + shift, resolution), *rest]) for name, shift in HALF_PIXEL.items()})
+    return ProbeSet(["camera.glsl"], CAMERA_BODY, [rows(pixel, resolution), *rest], expected, calls,
+                    rechecks=rechecks)
 
 
 

@@ -20,6 +20,17 @@ def closed_form():
 
 CLOSED = ["scattering_closed_form.glsl"]
 
+def with_unclamped_view_depth(probe_set: ProbeSet, coefficients=None) -> ProbeSet:
+    """An in-scattering probe (radiance) that knows the answers of a file whose depth back to
+    Pa is not clamped at 0, on its own cases (rows eye and t_start, dir and t_end, sun)."""
+    fit = {} if coefficients is None else {"coefficients": coefficients}
+    eye, t_start = probe_set.inputs[0][:, :3], probe_set.inputs[0][:, 3]
+    direction, t_end, sun = probe_set.inputs[1][:, :3], probe_set.inputs[1][:, 3], probe_set.inputs[2][:, :3]
+    unclamped = np.array([closed_form().in_scattering(probe_set.scene.with_sun(s), e, d, a, b, view_depth_clamped=False,
+                                                      **fit)[0]
+                          for e, d, a, b, s in zip(eye, direction, t_start, t_end, sun)])
+    return dataclasses.replace(probe_set, mistake_expected={"unclamped_view_depth": unclamped})
+
 
 @probe
 def scale_function(rng):
@@ -57,14 +68,14 @@ def optical_depth_between_closed_form_towards_ground(rng):
 
 @probe
 def in_scattering_closed_form_sunlit(rng):
-    return in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512,
-                               model=closed_form().in_scattering)
+    return with_unclamped_view_depth(in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED,
+                                                         512, model=closed_form().in_scattering))
 
 
 @probe
 def in_scattering_closed_form_twilight(rng):
-    return in_scattering_probe(rng, "in_scattering_closed_form", True, "radiance", CLOSED, 512,
-                               model=closed_form().in_scattering)
+    return with_unclamped_view_depth(in_scattering_probe(rng, "in_scattering_closed_form", True, "radiance", CLOSED,
+                                                         512, model=closed_form().in_scattering))
 
 
 # scale() coefficients other than O'Neil's (his c0 raised by 0.3, c2 lowered by 10%): a
@@ -85,13 +96,13 @@ def in_scattering_closed_form_follows_scale(rng):
     def model(scene, *ray):
         return closed_form().in_scattering(scene, *ray, coefficients=PERTURBED_SCALE_FIT)
     probe_set = in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512, model=model)
-    return dataclasses.replace(probe_set, scale_fit=PERTURBED_SCALE_FIT)
+    return dataclasses.replace(with_unclamped_view_depth(probe_set, PERTURBED_SCALE_FIT), scale_fit=PERTURBED_SCALE_FIT)
 
 
 @probe
 def in_scattering_closed_form_limb(rng):
-    return in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512,
-                               model=closed_form().in_scattering, limb=True)
+    return with_unclamped_view_depth(in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED,
+                                                         512, model=closed_form().in_scattering, limb=True))
 
 
 @probe

@@ -11,8 +11,9 @@ import numpy as np
 from ... import reference
 from ...scene import preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import (LEVEL_ALTITUDES, LOW_SUN_DEG, in_scattering_on_rays, in_scattering_probe, level_rays_under_a_low_sun,
-                    paths_to_top, segments_in_air, with_counts_raised)
+from .cases import (LEVEL_ALTITUDES, LOW_SUN_DEG, hits_planet, in_scattering_on_rays, in_scattering_probe,
+                    level_rays_under_a_low_sun, near_a_tangent, paths_to_top, segments_in_air, unit_vectors,
+                    with_counts_raised)
 
 SLOW = ["scattering_slow.glsl"]
 
@@ -85,6 +86,60 @@ def in_scattering_slow_sunlit(rng):
 @probe
 def in_scattering_slow_shadowed(rng):
     return in_scattering_probe(rng, "in_scattering_slow", True, "radiance", SLOW, 128, 128)
+
+
+# How far (fraction of T) the rays beyond the terminator keep from the shadow's cylinder, so
+# that float32 and float64 agree on every sample's sunlight; and the least share of each
+# segment that lies in the night half-space.
+CYLINDER_MARGIN = 0.02
+NIGHT_SHARE = 0.5
+
+
+def sunlit_rays_beyond_the_terminator(rng, scene, n: int):
+    """View segments in sunlight all along, at least NIGHT_SHARE of each behind the terminator
+    (P.sun < 0): the air beside the shadow's cylinder, which the planet hides from nothing.
+    The cameras are in the air (Pa is the eye: no mistake about Pa shows here), in that air
+    and behind it along the ray by turns (rows as cases.view_rays gives them)."""
+    inner, outer, thickness = scene.planet.radius, scene.atmosphere.radius, scene.thickness
+    cameras, dirs, suns, starts, ends = [], [], [], [], []
+    while len(cameras) < n:
+        sun = unit_vectors(rng, 1)[0]
+        across = unit_vectors(rng, 1)[0]
+        across -= np.dot(across, sun) * sun
+        across /= np.linalg.norm(across)
+        off_axis = rng.uniform(inner + 2 * CYLINDER_MARGIN * thickness, outer - 0.05 * thickness)
+        behind = rng.uniform(0.05, 0.95) * np.sqrt(outer ** 2 - off_axis ** 2)
+        point = off_axis * across - behind * sun
+        d = unit_vectors(rng, 1)[0]
+        behind_the_eye = reference.ray_sphere(point, -d, outer)[1]
+        if hits_planet(scene, point, -d):
+            behind_the_eye = min(behind_the_eye, reference.ray_sphere(point, -d, inner)[0])
+        eye = point - (len(cameras) % 2) * rng.uniform(0.0, 0.9) * behind_the_eye * d
+        if near_a_tangent(scene, eye, d):
+            continue
+        t_start, t_end = 0.0, reference.ray_sphere(eye, d, outer)[1]
+        if hits_planet(scene, eye, d):
+            t_end = max(reference.ray_sphere(eye, d, inner)[0], 0.0)
+        length = t_end - t_start
+        s_in, s_out = reference.shadow_interval(scene.with_sun(sun), eye + t_start * d, d, length)
+        samples = eye + (t_start + (np.arange(512) + 0.5) / 512 * length)[:, None] * d
+        along = samples @ sun
+        off_axis = np.linalg.norm(samples - along[:, None] * sun, axis=1)
+        near_the_cylinder = (along < 0.0) & (off_axis < inner + CYLINDER_MARGIN * thickness)
+        if (s_out > s_in or near_the_cylinder.any() or length < 0.05 * thickness
+                or np.mean(along < 0.0) < NIGHT_SHARE):
+            continue
+        cameras.append(eye), dirs.append(d), suns.append(sun), starts.append(t_start), ends.append(t_end)
+    return np.array(cameras), np.array(dirs), np.array(suns), np.array(starts), np.array(ends)
+
+
+@probe
+def in_scattering_slow_beyond_the_terminator(rng):
+    """Sunlit rays from cameras in the air through the air behind the terminator, beside the
+    shadow's cylinder (sunlit_rays_beyond_the_terminator)."""
+    scene = preset("noon_horizon")
+    rays = sunlit_rays_beyond_the_terminator(rng, scene, 40)
+    return in_scattering_on_rays(scene, rays, "in_scattering_slow", "radiance", SLOW, 128, 128)
 
 
 @probe
