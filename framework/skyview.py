@@ -212,6 +212,18 @@ def path(scene: Scene) -> str:
     return SPACE_PATH if reads_space_table(scene, Method("skyview")) else MARCH_PATH
 
 
+def build_defines(scene: Scene, method: Method) -> dict[str, int]:
+    """The defines of the table's build pass: the scene's model (HAS_MIE where it has Mie),
+    the camera's path (SPACE_TABLE from space) and the method's form (BONUS_FORM: bonus C's
+    mapping)."""
+    defines = {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {}
+    if path(scene) == SPACE_PATH:
+        defines["SPACE_TABLE"] = 1
+    elif method.bonus_form:
+        defines["BONUS_FORM"] = 1
+    return defines
+
+
 class SkyView:
     """The per-frame pre-pass of the sky-view method. `builds` counts the tables rendered."""
 
@@ -246,15 +258,8 @@ class SkyView:
         self.bind_with(self.build_program(scene, method) if in_use else None, program, scene, method)
 
     def build_program(self, scene: Scene, method: Method) -> moderngl.Program:
-        """The table's build pass for the scene's model (HAS_MIE where it has Mie), the
-        camera's path (SPACE_TABLE from space) and the method's form (BONUS_FORM: bonus C's
-        mapping)."""
-        defines = {"HAS_MIE": 1} if scene.atmosphere.mie > 0.0 else {}
-        if path(scene) == SPACE_PATH:
-            defines["SPACE_TABLE"] = 1
-        elif method.bonus_form:
-            defines["BONUS_FORM"] = 1
-        return self.programs.get("skyview_build.frag", defines)
+        """The table's build pass (skyview_build.frag with build_defines)."""
+        return self.programs.get("skyview_build.frag", build_defines(scene, method))
 
     def bind_with(self, build: moderngl.Program | None, program: moderngl.Program, scene: Scene,
                   method: Method) -> None:

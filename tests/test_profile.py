@@ -12,7 +12,7 @@ from framework.bench.profile import (OPTICAL_DEPTH_TABLES, SCATTERING_TABLES, SU
                                      partial_segments, replaced, results_name, without_reads)
 from framework.programs import ProgramCache, reads_camera_table, scene_defines
 from framework.scene import Method, preset
-from framework.skyview import EXTENT_MARGIN, MAPPED_SIZE, TABLE_PATH, path, view_extent
+from framework.skyview import EXTENT_MARGIN, MAPPED_SIZE, SPACE_SIZE, TABLE_PATH, path, view_extent
 
 SIZE = (40, 30)
 
@@ -123,11 +123,18 @@ def test_profile_writes_a_row_per_method_and_preset(ctx, tmp_path):
     assert len(floor_rows) == 1
     values = [float(v) for v in floor_rows[0].strip("|").split("|")[1:]]
     assert all(math.isfinite(v) for v in values) and values[4] > 0.0       # the floor's time
-    lookup = text.split("## The sky-view lookup (a camera in the air)")[1].splitlines()
+    lookup = text.split("## The sky-view lookup (a camera in the air)")[1].split("## ")[0].splitlines()
     rows = [l for l in lookup if l.startswith("| sunset | ")]
     assert len(rows) == 1 and rows[0].count("|") == 8        # the bonus form's column beside the parts
     assert all(math.isfinite(float(v)) for v in rows[0].strip("|").split("|")[1:])
     assert not [l for l in lookup if l.startswith("| from_space |")]        # a table of the camera's
+    passes = text.split("## The sky-view table's pass")[1].splitlines()
+    rows = {l.split("|")[1].strip(): l.strip("|").split("|") for l in passes if l.startswith("| sunset |")
+            or l.startswith("| from_space |")}
+    assert set(rows) == {"sunset", "from_space"}
+    assert int(rows["from_space"][2]) == SPACE_SIZE[0] * SPACE_SIZE[1]         # drawn whole from space
+    assert 0 < int(rows["sunset"][2]) <= MAPPED_SIZE[0] * MAPPED_SIZE[1]       # the view's extent
+    assert all(math.isfinite(float(v)) for row in rows.values() for v in row[3:])
 
 
 def test_cli_profile_refuses_an_unknown_preset_in_one_line(capsys):

@@ -22,6 +22,10 @@ arithmetic that leads to it):
   shaders write and as a loop of one iteration; beside it what the method's other path (the
   other kind of camera) adds compiled into the same program behind a uniform. llvmpipe runs
   the straight-line code of a branch for every pixel, taken or not;
+- the sky-view table's pass (skyview_build.frag, skyview_march.glsl), each part a variant of
+  the pass's own program: its optical-depth reads (replaced by the stand-in), the samples after
+  the first (the same program at N = 1: what is left is a texel's own work, its direction, its
+  segment and one sample), with the texels it draws;
 - display pass: the window's display transform (framework/demo/display.py) of the image;
 - the sky-view lookup (a camera in the air): the factor that turns the table's J into
   radiance (the frame with a value made from the direction in its place), what assignment 4's
@@ -62,6 +66,7 @@ from ..methods import method_info
 from ..programs import scene_defines
 from ..renderer import TABLE_UNIT, Renderer, air_region, draw_shaded, drawing_within
 from ..scene import Method, Scene, preset
+from ..skyview import build_defines
 from ..uniforms import scene_uniforms, set_uniforms
 from .timing import is_software_renderer, repeat_frame_passes
 
@@ -293,12 +298,41 @@ class Profiler:
             self.renderer.bind_table(program, scene, method)
         return Variant(name, bind, lambda: repeat_frame_passes(self.renderer, method))
 
+    def table_pass_variant(self, name: str, scene: Scene, method: Method, text: str, build_text: str,
+                           samples: int | None = None) -> Variant:
+        """The sky-view table's pass drawn by the build program `build_text` (a variant of
+        skyview_build.frag) with N = `samples` (None: the method's), bound after the method's
+        own, for the frame of program `text`."""
+        program = self.program(text)
+        build = self.program(build_text)
+        marched = method if samples is None else dataclasses.replace(method, view_samples=samples)
+        sky = self.renderer.pre_passes["skyview"]
+
+        def bind():
+            make_current(self.ctx)
+            self._uniforms(program, scene, method)
+            self.renderer.bind_table(program, scene, method)
+            sky.bind_with(build, program, scene, marched)
+        return Variant(name, bind, lambda: repeat_frame_passes(self.renderer, method))
+
+    def table_pass_variants(self, scene: Scene, method: Method, text: str) -> dict[str, Variant]:
+        """The sky-view table's pass, without its optical-depth reads, and at one sample."""
+        build_text = self.renderer.programs.loader.load("skyview_build.frag", build_defines(scene, method)).text
+        return {"table pass": self.table_pass_variant("skyview: table pass", scene, method, text, build_text),
+                "no-reads table pass": self.table_pass_variant(
+                    "skyview: no-reads table pass", scene, method, text,
+                    without_reads(build_text, OPTICAL_DEPTH_TABLES)),
+                "one-sample table pass": self.table_pass_variant(
+                    "skyview: one-sample table pass", scene, method, text, build_text, samples=1)}
+
     def method_variants(self, scene: Scene, method: Method) -> dict[str, Variant]:
         text = self.renderer.programs.scene_source(scene, method, self.aspect).text
         camera = bool(scene_defines(scene, method, self.aspect).get("CAMERA_TABLE"))
         variants = {name: self.scene_variant(f"{method.name}: {name}", scene, method, source)
                     for name, source in method_sources(text, method, camera).items() if source is not None}
         variants["per-frame pass"] = self.frame_pass(f"{method.name}: per-frame pass", scene, method, text)
+        if method.name == "skyview" and (camera or defines_space_table(scene, method)):
+            variants.update(self.table_pass_variants(scene, method, text))
         if method.name == "skyview" and camera:
             bonus = dataclasses.replace(method, bonus_form=True)
             bonus_text = self.renderer.programs.scene_source(scene, bonus, self.aspect).text
@@ -343,6 +377,10 @@ class Profiler:
     def baseline_variant(self, scene: Scene) -> Variant:
         text = self.renderer.programs.scene_source(scene, BASELINE, self.aspect).text
         return self.scene_variant(BASELINE.label, scene, BASELINE, text)
+
+
+def defines_space_table(scene: Scene, method: Method) -> bool:
+    return bool(scene_defines(scene, method).get("SPACE_TABLE"))
 
 
 def in_calling_thread(ctx: moderngl.Context) -> bool:
@@ -390,6 +428,7 @@ class MethodProfile:
     phase_per_pixel: float | None = None     # assignment 4's phase() per pixel instead, beside it
     coordinates: float | None = None         # the sky-view table's coordinates (the framework's mapping)
     bonus_form: float | None = None          # what bonus C's mapping and its table would add
+    table_pass: "TablePass | None" = None    # the sky-view table's pass, part by part
 
     @property
     def over_floor(self) -> float:
@@ -398,6 +437,20 @@ class MethodProfile:
     @property
     def speed_up(self) -> float:
         return self.baseline / self.frame
+
+
+@dataclass(frozen=True)
+class TablePass:
+    """The sky-view table's pass in ms, part by part, and the texels it draws."""
+    texels: int
+    frame_pass: float            # the pass as the frame draws it
+    reads: float                 # its optical-depth reads
+    later_samples: float         # the samples after the first
+    at_one_sample: float         # the pass at N = 1: a texel's own work and one sample
+
+    @property
+    def ns_per_texel(self) -> float:
+        return self.frame_pass * 1e6 / max(self.texels, 1)
 
 
 @dataclass(frozen=True)
@@ -433,6 +486,12 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
     rows = []
     for method in methods:
         v = per_method[method.name]
+        table_pass = None
+        if "table pass" in v:
+            table_pass = TablePass(table_pass_texels(profiler, scene, method), v["table pass"].ms,
+                                   v["table pass"].ms - v["no-reads table pass"].ms,
+                                   v["table pass"].ms - v["one-sample table pass"].ms,
+                                   v["one-sample table pass"].ms)
         defines = scene_defines(scene, method, profiler.aspect)
         camera = bool(defines.get("CAMERA_TABLE"))
         path = {("precomputed", True): "camera's slice", ("precomputed", False): "top slice",
@@ -451,8 +510,17 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
             _difference(v, "frame", "no phase factor"), _difference(v, "phase per pixel", "frame"),
             _difference(v, "frame", "no table coordinates"),
             (v["bonus form"].ms + v["bonus form's pass"].ms - v["frame"].ms - v["per-frame pass"].ms)
-            if "bonus form" in v else None))
+            if "bonus form" in v else None, table_pass))
     return floors, rows
+
+
+def table_pass_texels(profiler: Profiler, scene: Scene, method: Method) -> int:
+    """The texels the sky-view table's pass draws for the frame (its extent, or the whole table)."""
+    sky = profiler.renderer.pre_passes["skyview"]
+    program = profiler.program(profiler.renderer.programs.scene_source(scene, method, profiler.aspect).text)
+    extent = sky.extent(scene, program, method.bonus_form)
+    width, height = extent[2:] if extent is not None else sky.table_size(scene, method)
+    return width * height
 
 
 def _ms(value: float | None) -> str:
@@ -510,6 +578,21 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
         for r in lookups:
             lines.append(f"| {r.preset} | {r.frame:.2f} | {_ms(r.phase_factor)} | {_ms(r.phase_per_pixel)} | "
                          f"{_ms(r.coordinates)} | {_ms(r.bonus_form)} | {r.floor:.2f} |")
+    passes = [r for r in rows if r.table_pass is not None]
+    if passes:
+        lines += ["", "## The sky-view table's pass", "",
+                  "Each part a variant of the pass's own program (skyview_build.frag, "
+                  "skyview_march.glsl): its optical-depth reads (the stand-in in their place), the "
+                  "samples after the first (the pass less the same program at N = 1), and the pass at "
+                  "N = 1 (a texel's direction, its segment and one sample); texels: those the pass "
+                  "draws (the view's extent for a camera in the air, the whole table from space).", "",
+                  "| preset | path | texels | per-frame pass | optical-depth reads | samples after the first | "
+                  "pass at N = 1 | ns a texel |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in passes:
+            p = r.table_pass
+            lines.append(f"| {r.preset} | {r.path} | {p.texels} | {p.frame_pass:.2f} | {p.reads:.2f} | "
+                         f"{p.later_samples:.2f} | {p.at_one_sample:.2f} | {p.ns_per_texel:.0f} |")
     return lines
 
 
