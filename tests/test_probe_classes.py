@@ -192,6 +192,21 @@ def skyview_horizon(probe):
     return kinds
 
 
+def beyond_the_terminator(probe):
+    scene = probe.scene
+    eye, t_start, d, t_end, sun = (probe.inputs[0][:, :3], probe.inputs[0][:, 3], probe.inputs[1][:, :3],
+                                   probe.inputs[1][:, 3], probe.inputs[2][:, :3])
+    r = np.linalg.norm(eye, axis=1)
+    lit = [np.subtract(*reference.shadow_interval(scene.with_sun(s), e, v, t)[::-1]) <= 0
+           for e, v, t, s in zip(eye, d, t_end, sun)]
+    nodes = (np.arange(64) + 0.5) / 64
+    points = eye[:, None, :] + (t_end[:, None] * nodes)[..., None] * d[:, None, :]
+    behind = np.mean(np.sum(points * sun[:, None, :], axis=2) < 0, axis=1)
+    return {"cameras in the air": bool(((r > scene.planet.radius) & (r < scene.atmosphere.radius)
+                                        & (t_start == 0)).all()),
+            "in sunlight all along": all(lit), "half of each behind the terminator": bool((behind >= 0.5).all())}
+
+
 def level_segments(probe):
     scene = probe.scene
     eye, length, d, sun = probe.inputs[0][:, :3], probe.inputs[1][:, 3], probe.inputs[1][:, :3], probe.inputs[2][:, :3]
@@ -262,6 +277,7 @@ KINDS = {
     "in_scattering_closed_form_twilight": lambda p: view_ray_kinds(p, True),
     "in_scattering_chapman_thick_atmosphere": lambda p: view_ray_kinds(p, True),
     "in_scattering_slow_limb": limb,
+    "in_scattering_slow_beyond_the_terminator": beyond_the_terminator,
     "in_scattering_lut_limb": limb,
     "optical_depth_between_lut_upwards": towards_ground(False),
     "optical_depth_between_lut_towards_ground": towards_ground(True),
