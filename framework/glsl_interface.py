@@ -49,19 +49,6 @@ def interface_view(text: str, exported: frozenset[str] | set[str]) -> str:
     return "".join(parts)
 
 
-def functions_reaching(text: str, reaches) -> dict[str, str]:
-    """The top-level functions of `text` that mention a word `reaches` accepts, or call one that
-    does (transitively), each with such a word."""
-    calls = {d.name: sorted(d.calls) for d in declarations(text) if d.kind == "function"}
-    found: dict[str, str] = {}
-    while True:         # through one more call each round
-        further = {name: next(found.get(c, c) for c in called if c in found or reaches(c))
-                   for name, called in calls.items() if any(c in found or reaches(c) for c in called)}
-        if further == found:
-            return found
-        found = further
-
-
 def defined_functions(text: str) -> set[str]:
     """Names of the top-level functions `text` defines."""
     return set(function_spans(text))

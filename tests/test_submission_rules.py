@@ -1,17 +1,21 @@
 """What a student's GLSL file may contain (grading/submission_rules.py), on the one reading of
 it (framework/glsl): no preprocessor lines but the stub's includes, and policy on the rest."""
+import ast
+import io
 import re
 import tempfile
+import tokenize
 import tomllib
 from pathlib import Path
 
 import pytest
 
-from framework.glsl.declarations import declarations
+from framework.glsl.declarations import declarations, functions_reaching
 from framework.glsl.reader import lex
-from framework.glsl_interface import functions_reaching, interface_view
+from framework.glsl_interface import interface_view
 from framework.grading import worker
 from framework.grading.course import Course
+from framework.grading.glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 from framework.grading.runner import grade_submission
 from framework.grading.spec import load_spec
 from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_LINES, MAX_NESTING, MAX_STATEMENT,
@@ -19,7 +23,7 @@ from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_L
                                                 StudentSource, SubmissionRuleError, check_student_source,
                                                 rules_markdown, shorten)
 from framework.grading.worker import compile_message
-from framework.layout import ASSIGNMENTS_DIR, SOLUTIONS_DIR
+from framework.layout import ASSIGNMENTS_DIR, PROJECT_DIR, SOLUTIONS_DIR
 from framework.programs import source_roots
 from framework.shader_program import ShaderCompileError
 from framework.shader_source import ShaderLoader
@@ -67,7 +71,7 @@ def test_every_stub_says_up_front_that_it_holds_no_preprocessor_lines():
 def test_bounds_on_size_lines_and_line_length():
     assert refusal(b"//" * (MAX_BYTES // 2 + 1)).startswith(f"{DISPLAY}:1: the file is over {MAX_BYTES} bytes, the "
                                                          f"limit ({MAX_BYTES + 2})")
-    assert refusal("\n" * (MAX_LINES + 1)).startswith(f"{DISPLAY}:{MAX_LINES + 1}: {MAX_LINES + 1} lines: "
+    assert refusal("\n" * (MAX_LINES + 1)).startswith(f"{DISPLAY}:{MAX_LINES + 1}: over {MAX_LINES} lines: "
                                                       f"the file is too large")
     message = refusal("const float x = 1.0;\n" + "x" * (MAX_LINE_CHARS + 1) + "\n")
     assert message.startswith(f"{DISPLAY}:2: a line of {MAX_LINE_CHARS + 1} characters") and "xxxxx" not in message
@@ -96,7 +100,7 @@ def test_byte_order_mark_line_ends_form_feed_and_vertical_tab_are_read_once_for_
     ("const float a = 0.0;\n// x\u2028#define B 1\n".encode(), 2, "U+2028 (LINE SEPARATOR)"),
     ("// \u202e reversed\n".encode(), 1, "U+202E"),
     (b"\xef\xbb\xbf\xef\xbb\xbffloat a;\n", 1, "U+FEFF"),
-    ("const float caf\u00e9 = 1.0;\n".encode(), 1, "`\\xe9` outside a comment: not plain GLSL text; keep it in a comment"),
+    ("const float caf\u00e9 = 1.0;\n".encode(), 1, "`\\xe9` outside a comment: not plain GLSL text; delete it, or keep it in a comment"),
     ("float f() {\n\u00a0\u00a0return 1.0;\n}\n".encode(), 2, "`\\xa0` outside a comment: not plain GLSL text; type a "
                                                            "plain space"),
     (b'const float a = "x";\n', 1, '`"x"` outside a comment'),
@@ -131,7 +135,7 @@ def test_non_ascii_form_feed_and_a_trailing_backslash_and_space_in_comments_are_
     ("#line 40 7", "delete it: messages name your file and line"),
     ("  #  pragma optimize(off)", "delete it"),
     ("/* x */ #extension GL_ARB_gpu_shader5 : enable", "delete it"),
-    ("#include SCATTERING", "keep the stub's #include \"...\" lines as they are, at the top"),
+    ("#include SCATTERING", "keep the stub's #include lines as they are, at the top"),
 ])
 def test_every_directive_is_refused_in_one_line_showing_the_rewrite(lines, rewrite):
     message = refusal(INCLUDES + lines + "\nconst float a = 0.0;\n")
@@ -179,9 +183,11 @@ def test_every_kind_of_glsl_number_is_one_token():
     assert [t.text for t in lex(" + ".join(numbers))] == " + ".join(numbers).split()
 
 @pytest.mark.parametrize("text, rule", [
-    ("uniform sampler2D peek;", "uniform peek: outside functions only functions, const globals and structs"),
-    ("layout(location = 0) out vec4 colour;", "layout colour"),
-    ("in vec2 uv;", "in uv"), ("out vec4 colour;", "out colour"), ("buffer B { float x; } b;", "buffer b"),
+    # Not const: the compiler refuses const beside uniform, in, out, buffer.
+    ("uniform sampler2D peek;", "peek is a global variable: outside functions only functions, const globals"),
+    ("layout(location = 0) out vec4 colour;", "colour is a global variable"),
+    ("in vec2 uv;", "uv is a global variable"), ("out vec4 colour;", "colour is a global variable"),
+    ("buffer B { float x; } b;", "b is a global variable"), ("uniform U { float x; };", "U is a global variable"),
     ("float calls;", "calls is a global variable"),
     ("const float a = 1.0, b[2] = float[2](1.0, 2.0);\nfloat c = 2.0;", "c is a global variable"),
     ("struct Calls { int n; } calls = Calls(0);", "calls is a global variable"),
@@ -198,6 +204,32 @@ def test_every_kind_of_glsl_number_is_one_token():
 ])
 def test_the_top_level_holds_only_functions_const_globals_and_structs(text, rule):
     assert rule in refusal(text + "\n")
+
+
+# GLSL 4.50's built-in functions that a GLSL 3.30 core fragment shader does not have (the
+# specification's chapter 8 against 3.30's, and the compatibility profile's ftransform).
+NOT_IN_GLSL_330 = """fma frexp ldexp packUnorm2x16 packSnorm2x16 packUnorm4x8 packSnorm4x8 unpackUnorm2x16
+    unpackSnorm2x16 unpackUnorm4x8 unpackSnorm4x8 packHalf2x16 unpackHalf2x16 packDouble2x32 unpackDouble2x32
+    ftransform uaddCarry usubBorrow umulExtended imulExtended bitfieldExtract bitfieldInsert bitfieldReverse
+    bitCount findLSB findMSB textureQueryLod textureQueryLevels textureSamples textureGather textureGatherOffset
+    textureGatherOffsets atomicCounterIncrement atomicCounterDecrement atomicCounter atomicAdd imageLoad
+    imageStore imageSize EmitVertex EndPrimitive barrier memoryBarrier dFdxFine fwidthCoarse
+    interpolateAtCentroid interpolateAtOffset""".split()
+
+
+def test_the_built_in_names_are_those_the_programs_glsl_has(ctx):
+    """A call to each listed name finds a built-in (a wrong call, not an unknown name), and none of
+    the later versions' functions is one in the programs' GLSL 3.30 core."""
+    vertex = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n"
+
+    def unknown(name: str) -> bool:
+        fragment = f"#version 330 core\nout vec4 c;\nvoid main() {{ {name}(); c = vec4(0.0); }}\n"
+        with pytest.raises(Exception) as error:
+            ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+        return "no function with name" in str(error.value)
+    assert [name for name in sorted(BUILTIN_FUNCTIONS - NEIGHBOUR_FUNCTIONS) if unknown(name)] == []
+    assert [name for name in NOT_IN_GLSL_330 if not unknown(name)] == []
+    assert not BUILTIN_FUNCTIONS & set(NOT_IN_GLSL_330) - NEIGHBOUR_FUNCTIONS
 
 
 def test_consts_structs_prototypes_precision_and_any_helper_name_are_accepted():
@@ -278,12 +310,43 @@ def test_a_long_chain_is_refused_in_one_line_without_recursion(op, operand, coun
 
 
 # -- the one description of the rules, in a small checker ----------------------------------------
-def test_the_reader_and_the_policy_fit_in_500_lines():
-    import framework.glsl
-    import framework.grading.glsl_builtins as builtins
-    import framework.grading.submission_rules as rules
-    files = sorted(Path(framework.glsl.__file__).parent.glob("*.py")) + [Path(rules.__file__), Path(builtins.__file__)]
-    assert sum(f.read_text().count("\n") for f in files) <= 500
+# Every file the submission checks run, and what it holds. The loader they resolve includes with
+# (framework/shader_source.py) belongs to the programs: it reads every file of the framework, and
+# its own refusal of a name that another file of the same program defines (check_names) runs when
+# the programs are assembled.
+CHECKS = {
+    "framework/glsl/__init__.py": "the reader's package",
+    "framework/glsl/reader.py": "the one reading: bytes to text, lines, tokens with their bracket depth, includes",
+    "framework/glsl/declarations.py": "the top-level declarations, and the functions that reach a word by calls",
+    "framework/grading/submission_rules.py": "the policy: the rules and their texts, each rule's check",
+    "framework/grading/glsl_builtins.py": "the names of the built-in functions of the programs' GLSL",
+    "framework/grading/directive_rewrites.py": "the rewrite shown for each refused preprocessor line",
+}
+LOADER_FILES = {PROJECT_DIR / "framework/layout.py", PROJECT_DIR / "framework/shader_source.py"}
+
+
+def framework_files_imported(path: Path) -> set[Path]:
+    """The framework's files that a module imports from (the framework imports relatively)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            module = path.parents[node.level - 1].joinpath(*node.module.split("."))
+            found.add(module.with_suffix(".py") if module.with_suffix(".py").exists() else module / "__init__.py")
+    return found
+
+
+def test_the_submission_checks_fit_in_500_lines_counted_whole():
+    files = {PROJECT_DIR / name for name in CHECKS}
+    assert set((PROJECT_DIR / "framework/glsl").glob("*.py")) <= files
+    for path in files:          # nothing the checks run lives outside the files counted
+        assert framework_files_imported(path) <= files | LOADER_FILES, path
+    texts = [path.read_text() for path in files]
+    assert sum(text.count("\n") for text in texts) <= 500
+    # Simpler, not denser: short lines, one statement a line.
+    assert max(len(line) for text in texts for line in text.splitlines()) < 110
+    operators = [token.string for text in texts for token in tokenize.generate_tokens(io.StringIO(text).readline)
+                 if token.type == tokenize.OP]
+    assert ";" not in operators
 
 
 def test_the_handout_shows_exactly_the_rules_rendering():

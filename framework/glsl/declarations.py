@@ -1,116 +1,100 @@
-"""What a GLSL text declares at its top level, read from the reader's tokens in one loop."""
+"""What a GLSL text declares at its top level, read from the reader's tokens in one loop, and
+which of its functions reach a word through their calls."""
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
+from itertools import groupby, takewhile
+from typing import NamedTuple
 
 from .reader import Token, lex
 
 
-@dataclass(frozen=True)
-class Declaration:
-    kind: str                   # function (a definition), prototype, struct, variable, other, unfinished
-    name: str                   # "" where a statement declares no name (precision, a bare `;`)
+class Declaration(NamedTuple):
+    kind: str                   # function (a definition), prototype, struct, variable, unfinished
+    name: str                   # "" for an anonymous struct and where the file ends inside a statement
     line: int
-    words: tuple[str, ...]      # the statement's names outside brackets, before its name or `=`
+    words: tuple[str, ...]      # what stands before the name: a function's tokens, a variable's names
     head: str = ""              # a function's signature as written, white space collapsed
     calls: frozenset[str] = frozenset()     # the names a function's body mentions
-    start: int = 0              # offsets: the statement's first character, after its last
-    end: int = 0
+    start: int = 0              # offsets: the statement's first character (a function's: its line's)
+    end: int = 0                # ... and after its last
 
 
 @lru_cache(maxsize=512)
 def declarations(text: str) -> tuple[Declaration, ...]:
     """The top-level declarations of a decoded text, in order (directives are left out)."""
-    tokens = [t for t in lex(text) if t.kind != "directive"]
     found: list[Declaration] = []
     statement: list[Token] = []
-    closing, opened, at = {}, [], 0         # the index of the } that closes each {
-    for index, token in enumerate(tokens):
-        if token.text == "{":
-            opened.append(index)
-        elif token.text == "}" and opened:
-            closing[opened.pop()] = index
-    while at < len(tokens):
-        token = tokens[at]
-        if token.text == "{":
-            close = closing.get(at, len(tokens))
-            body = tokens[at + 1:close]
-            words = [t.text for t in statement]
-            end = tokens[min(close, len(tokens) - 1)].end
-            if "struct" in words:
-                name = words[words.index("struct") + 1] if words[-1] != "struct" else ""
-                found.append(Declaration("struct", name, statement[0].line, tuple(words), start=statement[0].start,
-                                         end=end))
-                statement = statement + [Token("punct", "}", token.line, token.line, end - 1, end)]
-            elif statement and (paren := parameters(words)):
-                name = statement[paren - 1].text
-                head = " ".join(text[statement[0].start:statement[-1].end].split())
-                found.append(Declaration("function", name, statement[0].line, tuple(words[:paren - 1]),
-                                         head, frozenset(t.text for t in body if t.kind == "name"),
-                                         text.rfind("\n", 0, statement[0].start) + 1, end))
-                statement = []
-            else:
-                statement = statement + [token]
-            at = close + 1
-            continue
-        if token.text == ";":
-            found += statement_declarations(statement or [token], token.end)
+    body: list[Token] | None = None         # the tokens of the function body being read
+    for token in (t for t in lex(text) if t.kind != "directive"):
+        if body is not None and token.depth > 0:
+            body.append(token)
+        elif body is not None:              # the } that closes it
+            found.append(function(text, statement, body, token.end))
+            statement, body = [], None
+        elif token.text == "{" and token.depth == 1 and parameters(statement) \
+                and "struct" not in (t.text for t in statement):
+            body = []
+        elif token.text == ";" and token.depth == 0:
+            found += statement_declarations(statement, token.end)
             statement = []
         else:
             statement.append(token)
-        at += 1
-    if statement:               # the file ends inside a statement
+    if statement:                           # the file ends inside a statement or a function
         found.append(Declaration("unfinished", "", statement[0].line, (), start=statement[0].start))
     return tuple(found)
 
 
+def function(text: str, head: list[Token], body: list[Token], end: int) -> Declaration:
+    paren, first = parameters(head), head[0]
+    return Declaration("function", head[paren - 1].text, first.line, tuple(t.text for t in head[:paren - 1]),
+                       " ".join(text[first.start:head[-1].end].split()),
+                       frozenset(t.text for t in body if t.kind == "name"),
+                       text.rfind("\n", 0, first.start) + 1, end)
+
+
 def statement_declarations(statement: list[Token], end: int) -> list[Declaration]:
-    """A `;`-ended statement's: a prototype, or each declarator (its last name before `=`)."""
+    """A `;`-ended statement's: a prototype, a struct, or each declarator (its last name before `=`);
+    none for a precision statement or a statement of one name."""
+    if not statement or statement[0].text == "precision":
+        return []
     first, words = statement[0], [t.text for t in statement]
-    if words[0] in ("precision", ";"):
-        return [Declaration("other", "", first.line, tuple(words), start=first.start, end=end)]
-    paren = parameters(words)
+    paren = parameters(statement)
     if paren and "=" not in words[:paren] and statement[paren - 1].kind == "name":
-        return [Declaration("prototype", words[paren - 1], first.line, tuple(words[:paren - 1]), start=first.start,
-                            end=end)]
-    qualifiers = ("struct",) if "}" in words else ()
-    if qualifiers:              # a struct's instances follow its body
-        statement = statement[words.index("}") + 1:]
-    found, depth, segment = [], 0, []
-    for token in statement + [Token("punct", ",", 0, 0, end, end)]:
-        depth += {"(": 1, "[": 1, ")": -1, "]": -1}.get(token.text, 0)
-        if token.text == "," and depth == 0:
-            names = [t for t in declarator(segment) if t.kind == "name"]
-            if names:
-                kind = "variable" if len(names) > 1 or found or qualifiers else "other"
-                prior = qualifiers + tuple(t.text for t in names[:-1]) if not found else found[0].words
-                found.append(Declaration(kind, names[-1].text if kind == "variable" else "", names[-1].line,
-                                         prior, start=first.start, end=end))
-            segment = []
-        else:
-            segment.append(token)
-    return found or [Declaration("other", "", first.line, tuple(words), start=first.start, end=end)]
+        return [Declaration("prototype", words[paren - 1], first.line, tuple(words[:paren - 1]),
+                            start=first.start, end=end)]
+    found: list[Declaration] = []
+    outside = [t for t in statement if t.depth == 0]        # names, `=`, `,` and closing brackets
+    if "struct" in words:       # a struct, and its instances after its body
+        named = statement[words.index("struct") + 1:][:1]
+        found.append(Declaration("struct", named[0].text if named and named[0].kind == "name" else "",
+                                 first.line, ("struct",), start=first.start, end=end))
+        closing = [i for i, t in enumerate(outside) if t.text == "}"]
+        outside = outside[closing[-1] + 1:] if closing else []
+    for _, declarator in groupby(outside, key=lambda t: t.text == ","):
+        names = [t for t in takewhile(lambda t: t.text != "=", declarator) if t.kind == "name"]
+        if len(names) > 1 or found and names:       # a type and a name, or a name after a comma
+            found.append(Declaration("variable", names[-1].text, names[-1].line,
+                                     found[0].words if found else tuple(t.text for t in names[:-1]),
+                                     start=first.start, end=end))
+    return found
 
 
-def parameters(words: list[str]) -> int:
+def parameters(statement: list[Token]) -> int:
     """Where a statement's closing parameter list opens: the `(` of its last `)`, so that
     `float[(2)] f(vec2 v)` declares f; 0 where it ends in none, or has no name before it."""
-    depth = 0
-    for index in range(len(words) - 1, 0, -1) if words and words[-1] == ")" else ():
-        depth += {")": 1, "(": -1}.get(words[index], 0)
-        if depth == 0:
-            return index
-    return 0
+    if not statement or statement[-1].text != ")" or statement[-1].depth != 0:
+        return 0
+    return max((i for i, t in enumerate(statement) if t.text == "(" and t.depth == 1), default=0)
 
 
-def declarator(segment: list[Token]) -> list[Token]:
-    """A declarator's tokens before its `=`, without what stands in brackets."""
-    kept, depth = [], 0
-    for token in segment:
-        if token.text == "=" and depth == 0:
-            break
-        depth += {"(": 1, "[": 1, ")": -1, "]": -1}.get(token.text, 0)
-        if depth == 0 and token.text not in (")", "]"):
-            kept.append(token)
-    return kept
+def functions_reaching(text: str, reaches) -> dict[str, str]:
+    """The top-level functions of `text` that mention a word `reaches` accepts, or call one that
+    does (transitively), each with such a word; a name defined twice (both sides of an #ifdef, an
+    overload) counts by its last definition."""
+    graph = {d.name: sorted(d.calls) for d in declarations(text) if d.kind == "function"}
+    found: dict[str, str] = {}
+    for _ in graph:     # through one more call each round: no chain of calls is longer
+        found = {name: next(found.get(c, c) for c in called if c in found or reaches(c))
+                 for name, called in graph.items() if any(c in found or reaches(c) for c in called)}
+    return found

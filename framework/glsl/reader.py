@@ -1,17 +1,15 @@
 """The one reading of a GLSL file: bytes to the text every program compiles, and its tokens.
 
-`decode` gives THE text: the byte-order mark removed, CRLF and CR read as LF, form feed and
-vertical tab as spaces; other control characters (but tab and newline), line and paragraph
-separators and bidirectional controls refused, so that no reader (str.splitlines, an editor,
-the compiler) breaks or orders lines otherwise; `lines` splits on "\\n" only. `lex` reads it as
-the compiler does, in one loop: comments, names, numbers (0x1e+a: 0x1e, +, a), punctuation, quoted
-text, and directives (a `#` first on its line, to the line's end, `\\`-newlines joined).
+`decode` gives THE text: no byte-order mark, LF line ends, form feed and vertical tab read as spaces, no
+other control character (but tab), line or paragraph separator or bidirectional control, so that no reader
+(str.splitlines, an editor, the compiler) breaks or orders lines otherwise. `lex` reads it as the compiler
+does, in one loop: comments, names, numbers (0x1e+a: 0x1e, +, a), punctuation, quoted text, and directives
+(a `#` first on its line, to the line's end, `\\`-newlines joined).
 """
 from __future__ import annotations
 
 import re
 import unicodedata
-from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -22,13 +20,13 @@ class ReadError(ValueError):
     """A file that cannot be read as GLSL; the message is one line naming the file and line."""
 
 
-@dataclass(frozen=True)
-class Decoded:
+class Decoded(NamedTuple):
     text: str                   # what every program compiles: LF line ends
     notes: tuple[str, ...]      # what reading changed (the byte-order mark, the line ends)
 
 
-_REFUSED = re.compile("[\x00-\x08\x0e-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202a-\u202e\u2066-\u2069\ufeff]")
+_REFUSED = re.compile("[\x00-\x08\x0e-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202a-\u202e\u2066-\u2069"
+                      "\ufeff]")
 
 
 def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decoded:
@@ -37,7 +35,7 @@ def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decode
         raise ReadError(f"{display}:1: the file is over {max_bytes} bytes, the limit ({len(data)})")
     if b"\0" in data:
         line = data.count(b"\n", 0, data.index(b"\0")) + 1
-        raise ReadError(f"{display}:{line}: NUL byte: a binary file, not GLSL source; save the file as plain text")
+        raise ReadError(f"{display}:{line}: NUL byte: a binary file, not GLSL; save it as plain text")
     notes = []
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]
@@ -46,7 +44,7 @@ def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decode
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
-        raise ReadError(f"{display}:{line}: not UTF-8 text (byte {exc.start}); save the file as UTF-8") from None
+        raise ReadError(f"{display}:{line}: not UTF-8 text (byte {exc.start}); save it as UTF-8") from None
     for ending, name in (("\r\n", "Windows line ends (CRLF)"), ("\r", "old Mac line ends (CR)")):
         if ending in text:
             text = text.replace(ending, "\n")
@@ -65,23 +63,27 @@ def lines(text: str) -> list[str]:
 
 
 class Token(NamedTuple):
-    kind: str       # name number punct string directive other ("/*": a comment never closed)
+    kind: str       # name number punct string directive other, unclosed (a /* comment to the file's end)
     text: str       # a directive's: its comments blanked, continuations joined, spaces collapsed
     line: int       # 1-based line of its first character
     last: int       # ... and of its last (a directive may go on)
     start: int      # offsets in the text
     end: int
+    depth: int      # brackets open after it: 1 for a top-level `{` and what it holds, 0 for its `}`
 
 
 _PIECES = [("newline", r"\n"), ("space", r"[ \t]+"), ("comment", r"//(?:\\\n|[^\n])*|/\*.*?\*/"),
-           ("name", r"[A-Za-z_][A-Za-z0-9_]*"), ("number", r"0[xX][0-9a-fA-F]+[uU]?|[0-9]+[uU]?(?![.eE])"
-                                                     r"|(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fF]?"),
+           ("unclosed", r"/\*.*"),
+           ("name", r"[A-Za-z_][A-Za-z0-9_]*"),
+           ("number", r"0[xX][0-9a-fA-F]+[uU]?|[0-9]+[uU]?(?![.eE])|(?:[0-9]+\.?[0-9]*|\.[0-9]+)"
+                      r"(?:[eE][+-]?[0-9]+)?[fF]?"),
            ("string", r'"[^"\n]*"'), ("continuation", r"\\\n"),
-           ("punct", r"<<=|>>=|\+\+|--|<<|>>|<=|>=|==|!=|&&|\|\||\^\^|[-+*/%&|^]=|[][{}();,.?:~!<>=+*/%&|^#-]"),
+           ("punct", r"<<=|>>=|\+\+|--|<<|>>|<=|>=|==|!=|&&|\|\||\^\^|[-+*/%&|^]="
+                     r"|[][{}();,.?:~!<>=+*/%&|^#-]"),
            ("other", r".")]
 _TOKEN = re.compile("|".join(f"(?P<{kind}>{pattern})" for kind, pattern in _PIECES), re.S)
-DIRECTIVE = re.compile(r"#\s*(\w*)\s*(.*)", re.S)
 _SKIPPED = ("newline", "space", "comment", "continuation")
+BRACKETS = {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}
 
 
 @lru_cache(maxsize=512)
@@ -89,50 +91,43 @@ def lex(text: str) -> tuple[Token, ...]:
     """The tokens of a decoded text, comments and white space left out (one pass, no recursion)."""
     tokens: list[Token] = []
     text = text if text.endswith("\n") else text + "\n"       # every directive ends at a newline
-    line, line_start = 1, True                # line_start: only space and comments so far on the line
+    line, line_start, depth = 1, True, 0      # line_start: only space and comments so far on the line
     directive: list[str] | None = None        # the pieces of the directive being read
-    first = (0, 0)                            # where it began: offset, line
     for match in _TOKEN.finditer(text):
         kind, piece, at = match.lastgroup, match.group(), match.start()
-        if piece == "/" and text.startswith("/*", at):
-            kind, piece = "other", "/*"       # a block comment never closed: the rest of the file is in it
-        if directive is not None and piece in ("\n", "/*"):        # a newline, or a comment never closed
-            tokens.append(Token("directive", " ".join("".join(directive).split()), first[1], line, first[0], at))
+        if directive is not None and kind in ("newline", "unclosed"):
+            text_of = " ".join("".join(directive).split())
+            tokens.append(Token("directive", text_of, first[1], line, first[0], at, depth))
             directive = None
         if directive is not None:
             directive.append(" " if kind in ("comment", "space", "continuation") else piece)
         elif kind == "punct" and piece == "#" and line_start:
-            directive, first = ["#"], (at, line)
+            directive, first = ["#"], (at, line)        # where it began: offset, line
         elif kind not in _SKIPPED:
-            tokens.append(Token(kind, piece, line, line, at, at + len(piece)))
-            if piece == "/*":
-                break
+            depth += BRACKETS.get(piece, 0)
+            tokens.append(Token(kind, piece, line, line, at, at + len(piece), depth))
         line += piece.count("\n") if kind in _SKIPPED else 0
-        line_start = kind == "newline" or line_start and (kind == "space" or kind == "comment" and "\n" not in piece)
+        inline = kind == "space" or kind == "comment" and "\n" not in piece
+        line_start = kind == "newline" or line_start and inline
     return tuple(tokens)
 
 
 def directive_parts(token: Token) -> tuple[str, str]:
     """(name, rest) of a directive token: ("include", '"geometry.glsl"')."""
-    match = DIRECTIVE.fullmatch(token.text)
-    return match.group(1), match.group(2).strip()
-
-
-_INCLUDE = re.compile(r'"([^"]*)"|([A-Za-z_]\w*)')
+    return re.fullmatch(r"#\s*(\w*)\s*(.*)", token.text).groups()
 
 
 def include_target(token: Token) -> tuple[str, str] | None:
     """For an #include directive: ("file", name) for `#include "name"`, ("alias", NAME) for
     `#include NAME`, ("malformed", rest) otherwise; None for any other token."""
     name, rest = directive_parts(token) if token.kind == "directive" else ("", "")
-    match = _INCLUDE.fullmatch(rest)
     if name != "include":
         return None
-    return ("malformed", rest) if match is None else ("alias", match.group(2)) if match.group(1) is None \
-        else ("file", match.group(1))
+    quoted = re.fullmatch(r'"([^"]*)"', rest)
+    kind = "file" if quoted else "alias" if re.fullmatch(r"[A-Za-z_]\w*", rest) else "malformed"
+    return kind, quoted.group(1) if quoted else rest
 
 
 def includes(text: str) -> list[str]:
     """The file names a decoded text includes with `#include "name"`, in order."""
-    targets = [include_target(t) for t in lex(text) if t.kind == "directive"]
-    return [target[1] for target in targets if target and target[0] == "file"]
+    return [target[1] for t in lex(text) if (target := include_target(t)) and target[0] == "file"]

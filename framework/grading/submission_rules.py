@@ -1,21 +1,20 @@
 """What a student's GLSL file may contain, checked on the one reading of it (framework/glsl).
 
-A student's file holds no preprocessor lines but the stub's own includes (which the loader
-replaces by their files), so the compiler reads exactly the tokens checked here, and the rest
-is policy on macro-free text. RULES, each rule with its rewrite, is its one description
-(rules_markdown() renders it for the handout); a refusal is one line, "<file>:<line>: <what>:
-<the rule>; <the rewrite>".
+A student's file holds no preprocessor lines but the stub's own includes (which the loader replaces by
+their files), so the compiler reads exactly the tokens checked here, and the rest is policy on macro-free
+text. RULES is its one description, rendered for the handout by rules_markdown(); a refusal is one line,
+"<file>:<line>: <what>: <the rule>; <the rewrite>".
 """
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
-from ..glsl.declarations import declarations
-from ..glsl_interface import functions_reaching
-from ..glsl.reader import Decoded, ReadError, Token, decode, include_target, includes, lex, lines
+from ..glsl.declarations import declarations, functions_reaching
+from ..glsl.reader import Decoded as StudentSource
+from ..glsl.reader import ReadError, Token, decode, include_target, includes, lex, lines
 from ..layout import SHADER_DIR
 from ..shader_source import ShaderLoader, ShaderSourceError
 from .directive_rewrites import directive_rewrite
@@ -30,49 +29,52 @@ QUOTE_CHARS = 200
 SEE = "see 'What a submission may contain' in assignments/README.md"
 # What a student's function may read: the atmosphere's and the planet's constants, the table. The
 # other uniforms differ between the probes and the pictures (u_resolution is 1 x 1 in a probe).
-PHYSICS_UNIFORMS = frozenset("u_sun_intensity u_planet_radius u_atmosphere_radius u_scale_height u_wavelength "
-                             "u_rayleigh u_mie u_mie_g u_scale_fit u_optical_depth_table".split())
+PHYSICS_UNIFORMS = frozenset("""u_sun_intensity u_planet_radius u_atmosphere_radius u_scale_height
+    u_wavelength u_rayleigh u_mie u_mie_g u_scale_fit u_optical_depth_table""".split())
 RESERVED_PREFIXES = ("gl_", "__", "GL_", "METHOD_", "HAS_", "STANDIN_")
-INTERFACE_QUALIFIERS = frozenset("uniform in out inout buffer shared attribute varying patch layout".split())
 
 
-@dataclass(frozen=True)
-class Rule:
+class Rule(NamedTuple):
     short: str          # the rule, as a refusal states it
     detail: str         # what it allows, for the handout
     rewrite: str        # what to write instead
 
 
 RULES = {
-    "size": Rule("the file is too large", f"At most {MAX_BYTES // 1024} KiB, {MAX_LINES} lines and {MAX_LINE_CHARS} "
-                 f"characters a line", "split long lines; an assignment needs a few KB"),
-    "text": Rule("not plain GLSL text", "UTF-8 without control characters but tab and newline (a byte-order mark is "
-                 "removed, CRLF and CR line ends are read as LF, form feed and vertical tab as spaces); outside "
-                 "comments only ASCII, and no quotes or backslashes", "delete it, or keep it in a comment"),
-    "backslash": Rule("a backslash at the end of a line", "No `\\` at the end of a line (the compiler would join the "
-                      "next line to it)", "remove the backslash"),
-    "directive": Rule("no preprocessor lines in a submission", "No preprocessor lines but the stub's own `#include "
-                      "\"...\"` lines, at the top before any code, each naming a file the stub includes",
-                      "`#define PI 3.14159` -> `const float PI = 3.14159;`, a `#ifdef DEBUG_X` switch -> `const bool "
-                      "DEBUG_X = false;` and `if (DEBUG_X)`, a `#ifdef GL_ES` precision guard or an include guard -> "
-                      "delete it (every program is GLSL 330 core and includes each file once)"),
-    "words": Rule("a word that tells the programs a file is compiled into apart", "No `gl_*`, `discard`, derivatives "
-                  "(`dFdx`, `dFdy`, `fwidth`...), `interpolateAt*`, names beginning `__` or `GL_`, and none of the "
-                  "framework's macros (`METHOD_*`, `HAS_*`, `STANDIN_*`...)",
+    "size": Rule("the file is too large", f"At most {MAX_BYTES // 1024} KiB, {MAX_LINES} lines and "
+                 f"{MAX_LINE_CHARS} characters a line", "split long lines; an assignment needs a few KB"),
+    "text": Rule("not plain GLSL text", "UTF-8 without control characters but tab and newline (a byte-"
+                 "order mark is removed, CRLF and CR line ends are read as LF, form feed and vertical tab "
+                 "as spaces); outside comments only ASCII, and no quotes or backslashes",
+                 "delete it, or keep it in a comment"),
+    "backslash": Rule("a backslash at the end of a line", "No `\\` at the end of a line (the compiler would "
+                      "join the next line to it)", "remove the backslash"),
+    "directive": Rule("no preprocessor lines in a submission", "No preprocessor lines but the stub's own "
+                      "`#include \"...\"` lines, at the top before any code, each naming a file the stub "
+                      "includes", "`#define PI 3.14159` -> `const float PI = 3.14159;`, a `#ifdef DEBUG_X` "
+                      "switch -> `const bool DEBUG_X = false;` and `if (DEBUG_X)`, a `#ifdef GL_ES` "
+                      "precision guard or an include guard -> delete it (every program is GLSL 330 core and "
+                      "includes each file once)"),
+    "words": Rule("a word that tells the programs a file is compiled into apart", "No `gl_*`, `discard`, "
+                  "derivatives (`dFdx`, `dFdy`, `fwidth`...), `interpolateAt*`, names beginning `__` or "
+                  "`GL_`, and none of the framework's macros (`METHOD_*`, `HAS_*`, `STANDIN_*`...)",
                   "compute from the function's arguments, and return a value instead of discarding"),
-    "uniforms": Rule("only the atmosphere's and the planet's uniforms may be read", "Of the framework's uniforms "
-                     "(names beginning `u_`: yours may not) only " + ", ".join(f"`{u}`" for u in sorted(PHYSICS_UNIFORMS))
-                     + ", and no function of an included file that reads another (`skyview_table_of_this_frame()`)",
+    "uniforms": Rule("only the atmosphere's and the planet's uniforms may be read", "Of the framework's "
+                     "uniforms (names beginning `u_`: yours may not) only "
+                     + ", ".join(f"`{u}`" for u in sorted(PHYSICS_UNIFORMS)) + ", and no function of an "
+                     "included file that reads another (`skyview_table_of_this_frame()`)",
                      "take what the view or the test sets as a function argument; name yours without u_"),
-    "top level": Rule("outside functions only functions, const globals and structs", "Outside functions only "
-                      "function definitions, `const` globals and structs: no uniforms, inputs, outputs or buffers, "
-                      "no global that is not const", "make it const, or declare it inside the function"),
-    "names": Rule("the name is taken", "No `main`, no function named like a GLSL built-in function, and no function, "
-                  "struct or global named like one of a file that the assignment's programs include",
-                  "give yours another name"),
-    "nesting": Rule(f"brackets close in the file, at most {MAX_NESTING} deep, {MAX_STATEMENT} tokens a statement",
-                    f"Every bracket closed in the file, nested at most {MAX_NESTING} deep, and at most "
-                    f"{MAX_STATEMENT} tokens (names, numbers, operators) in a statement", "split the expression"),
+    "top level": Rule("outside functions only functions, const globals and structs", "Outside functions "
+                      "only function definitions, `const` globals and structs: no uniforms, inputs, outputs "
+                      "or buffers, no global that is not const", "make it const, or declare it inside the "
+                      "function"),
+    "names": Rule("the name is taken", "No `main`, no function named like a GLSL built-in function, and no "
+                  "function, struct or global named like one of a file that the assignment's programs "
+                  "include", "give yours another name"),
+    "nesting": Rule(f"brackets close in the file, at most {MAX_NESTING} deep, {MAX_STATEMENT} tokens a "
+                    f"statement", f"Every bracket closed in the file, nested at most {MAX_NESTING} deep, "
+                    f"and at most {MAX_STATEMENT} tokens (names, numbers, operators) in a statement",
+                    "split the expression"),
 }
 
 
@@ -85,16 +87,14 @@ class SubmissionRuleError(Exception):
     """A student's file breaks a rule; the message is one line naming the file and line."""
 
 
-StudentSource = Decoded         # what gets compiled, and what reading changed (the line ends)
-
-
 def shorten(line: str, limit: int = QUOTE_CHARS) -> str:
     """`line` cut to about `limit` characters, saying how long it was."""
     return line if len(line) <= limit else f"{line[:limit]}... ({len(line)} characters)"
 
 
 def refuse(where: str, subject: str, rule: str, rewrite: str = "") -> SubmissionRuleError:
-    return SubmissionRuleError(f"{where}: {subject}: {RULES[rule].short}; {rewrite or RULES[rule].rewrite} ({SEE})")
+    rewrite = rewrite or RULES[rule].rewrite
+    return SubmissionRuleError(f"{where}: {subject}: {RULES[rule].short}; {rewrite} ({SEE})")
 
 
 def check_student_source(data: bytes, display: str, stub_text: str, loader: ShaderLoader) -> StudentSource:
@@ -104,60 +104,61 @@ def check_student_source(data: bytes, display: str, stub_text: str, loader: Shad
         decoded = decode(data, display, MAX_BYTES)
     except ReadError as exc:
         raise SubmissionRuleError(f"{exc} ({SEE})") from None
-    text_lines = lines(decoded.text)
-    if len(text_lines) > MAX_LINES:
-        raise refuse(f"{display}:{MAX_LINES + 1}", f"{len(text_lines)} lines", "size")
-    for number, line in enumerate(text_lines, start=1):
-        if len(line) > MAX_LINE_CHARS:
-            raise refuse(f"{display}:{number}", f"a line of {len(line)} characters", "size")
+    for number, line in enumerate(lines(decoded.text), start=1):
+        if number > MAX_LINES or len(line) > MAX_LINE_CHARS:
+            raise refuse(f"{display}:{number}", f"over {MAX_LINES} lines" if number > MAX_LINES
+                         else f"a line of {len(line)} characters", "size")
         if line.endswith("\\"):
             raise refuse(f"{display}:{number}", shorten(line.strip(), 60), "backslash")
-    stub_files = {loader.resolve(name, "stub")[0]: name for name in includes(decode(stub_text.encode(), "stub").text)}
+    stub_files = {loader.resolve(name, "stub")[0]: name for name in includes(stub_text)}
     try:                        # what the stub's includes bring into the programs
         program = loader.load_text(stub_text, "stub").text
     except ShaderSourceError:   # a student's earlier file that does not assemble: its own grade says why
         program = ""
-    check_tokens(lex(decoded.text), display, stub_files, loader.resolve, functions_reaching(program, view_uniform))
+    readers = functions_reaching(program, view_uniform)
+    check_tokens(lex(decoded.text), display, stub_files, loader.resolve, readers)
     check_declarations(decoded.text, display)
     return decoded
 
 
-def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, str], resolve, readers) -> None:
-    """Directives, characters and words, in the order they come (`readers`: the functions of the stub's
-    includes that read a uniform of the view or the test); bracket depth and statement length."""
-    depth, length, code = 0, 0, False       # code: whether code came before
+def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, str], resolve,
+                 readers: dict[str, str]) -> None:
+    """Directives (only the stub's includes, at the top), characters, words (`readers`: the stub's
+    includes' functions that read a uniform of the view or the test), bracket depth, statement length."""
+    length, code = 0, False       # code: whether code came before
     for index, token in enumerate(tokens):
         where, text = f"{display}:{token.line}", token.text
         if token.kind == "directive":
             target = include_target(token)
             if target is None or target[0] != "file" or code:
-                raise refuse(where, shorten(text, 60), "directive", directive_rewrite(token, tokens[index + 1:]))
+                rewrite = directive_rewrite(token, tokens[index + 1:])
+                raise refuse(where, shorten(text, 60), "directive", rewrite)
             try:
                 path = resolve(target[1], where)[0] if allowed else None
             except ShaderSourceError:
                 path = None
             if path not in allowed:
                 names = ", ".join(f'"{n}"' for n in sorted(allowed.values())) or "none"
-                raise SubmissionRuleError(f"{where}: {shorten(text, 60)}: a submission may include only the "
-                                          f"files its stub includes ({names}) ({SEE})")
+                raise SubmissionRuleError(f"{where}: {shorten(text, 60)}: a submission may include only "
+                                          f"the files its stub includes ({names}) ({SEE})")
             continue
         code = True
-        if text == "/*":
+        if token.kind == "unclosed":
             raise refuse(where, "this /* comment is not closed in the file", "text", "close it with */")
         if token.kind in ("other", "string") or text == "#":
-            rewrite = "type a plain space" if text.isspace() else "keep it in a comment" if not text.isascii() \
-                else "a # only starts the stub's #include lines: delete it" if text == "#" else ""
             shown = text if text.isascii() else ascii(text)[1:-1]       # \xa0, not an invisible space
-            raise refuse(where, f"`{shorten(shown, 20)}` outside a comment", "text", rewrite)
+            raise refuse(where, f"`{shorten(shown, 20)}` outside a comment", "text",
+                         "type a plain space" if text.isspace() else "")
         if token.kind == "name":
             check_word(text, where, readers)
-        depth += {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}.get(text, 0)
         length = 0 if text in (";", "{", "}") else length + 1
-        if depth > MAX_NESTING or length > MAX_STATEMENT or depth < 0:
-            raise refuse(where, f"a statement of over {MAX_STATEMENT} tokens" if length > MAX_STATEMENT else
-                         "a bracket that closes none" if depth < 0 else "brackets nested too deep", "nesting")
-    if depth:
-        raise refuse(f"{display}:{tokens[-1].line}", "a bracket open at the file's end", "nesting", "close it")
+        if length > MAX_STATEMENT or not 0 <= token.depth <= MAX_NESTING:
+            what = f"a statement of over {MAX_STATEMENT} tokens" if length > MAX_STATEMENT else \
+                "a bracket that closes none" if token.depth < 0 else "brackets nested too deep"
+            raise refuse(where, what, "nesting")
+    if tokens and tokens[-1].depth:
+        raise refuse(f"{display}:{tokens[-1].line}", "a bracket open at the file's end", "nesting",
+                     "close it")
 
 
 def check_word(name: str, where: str, readers: dict[str, str]) -> None:
@@ -182,12 +183,10 @@ def check_declarations(text: str, display: str) -> None:
         if d.kind in ("function", "prototype") and (d.name == "main" or d.name in BUILTIN_FUNCTIONS):
             what = "the program's entry point" if d.name == "main" else "a built-in function of GLSL"
             raise refuse(where, f"{d.name} is {what}", "names")
-        qualifiers = INTERFACE_QUALIFIERS.intersection(d.words) if d.kind == "variable" else ()
-        if qualifiers:
-            raise refuse(where, f"{min(qualifiers)} {d.name}", "top level", "use the framework's, or a const")
-        if d.kind == "variable" and "const" not in d.words or d.kind == "unfinished":
-            raise refuse(where, f"{d.name} is a global variable" if d.name else "a statement that the file does not "
-                         "end", "top level", "" if d.name else "end it with ;")
+        if d.kind == "variable" and "const" not in d.words:     # a uniform, an input or output too
+            raise refuse(where, f"{d.name} is a global variable", "top level")
+        if d.kind == "unfinished":
+            raise refuse(where, "a statement that the file does not end", "top level", "end it with ;")
 
 
 _MACRO = re.compile(r"^#\s*(?:define|undef|ifdef|ifndef)\s+([A-Za-z_]\w*)|\bdefined\s*\(?\s*([A-Za-z_]\w*)")
