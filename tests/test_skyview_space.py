@@ -105,8 +105,7 @@ def _rows_inverse(scene, v, size=SPACE_SIZE):
     return np.where(v < 0.5, ri * (1.0 - x * x), ri + (ro - ri) * x * x)
 
 
-MARCH_BY_READS = ("vec4 j = skyview_march(in0.xyz, in1.xyz, in1.w, u_sun_dir, u_view_samples, in0.w > 0.5, false);\n"
-                  "result = j;")
+MARCH = "result = skyview_march(in0.xyz, in1.xyz, in1.w, u_sun_dir, u_view_samples, in0.w > 0.5);"
 ASSIGNMENT_5 = ("vec3 view_t;\n"
                 "vec3 radiance = in_scattering_lut(in0.xyz, in1.xyz, 0.0, in1.w, u_sun_dir, u_view_samples, view_t);\n"
                 "result = vec4(integral_of_radiance(radiance, in1.xyz, u_sun_dir),"
@@ -143,26 +142,6 @@ def _segments(scene, count, seed):
     return np.c_[a, ground[keep].astype(float)], np.c_[dirs[keep], end[keep] - start[keep]]
 
 
-@pytest.mark.parametrize("name", ["sunset", "twilight", "from_space", "far_away"])
-def test_march_by_table_reads_is_assignment_5s_sum(ctx, solution_renderer, name):
-    """skyview_march reading the view's depths from the table gives in_scattering_lut's J (its
-    radiance over the phase factor) and optical_depth_between_lut's D, to float32's rounding
-    of the same sums (measured: J and D within 5e-5)."""
-    scene = preset(name)
-    starts, rays = _segments(scene, 300, seed=19)
-    assert 0.2 < starts[:, 3].mean() < 0.8                 # rays to the ground and rays past it
-    uniforms = scene_uniforms(scene, Method("skyview"), 1, 1)
-    table = solution_renderer.tables.get(scene, Method("skyview").table_size)
-    probe = Prober(ctx, solution_renderer.programs)
-    includes = ["skyview_march.glsl", "scattering_lut.glsl", "scattered_sunlight.glsl"]
-    kwargs = dict(uniforms=uniforms, textures={"u_optical_depth_table": table}, defines={"HAS_MIE": 1})
-    own = probe.run(includes, MARCH_BY_READS, [starts, rays], **kwargs)
-    expected = probe.run(includes, ASSIGNMENT_5, [starts, rays], **kwargs)
-    assert np.isfinite(own).all() and (own >= 0.0).all()
-    np.testing.assert_allclose(own[:, 3], expected[:, 3], rtol=2e-4)
-    np.testing.assert_allclose(own[:, :3], expected[:, :3], rtol=2e-4, atol=1e-6 * expected[:, :3].max())
-
-
 def _float64_integrals(scene, starts, rays):
     """J (the in-scattered radiance over ESun (K_R F_R + K_M F_M)) and D of the segments by the
     float64 reference."""
@@ -175,39 +154,43 @@ def _float64_integrals(scene, starts, rays):
     return radiance / (a.sun_intensity * scattering), -np.log(transmittance[:, 0]) / reference.extinction(a)[0]
 
 
-# Mean relative error of J against the float64 reference over 300 segments from space (N = 16),
-# about 1.5x what the march by its own sum gives (rays beside the planet: from_space 0.30%,
-# far_away 0.43%, against 0.48% and 0.56% by the reads; rays to the ground 0.20% and 0.24%,
-# by the reads 0.17% and 0.21%); D within 1.1% of the float64 depth on every segment.
-SUM_BOUND = {"beside the planet": 0.0065, "to the ground": 0.0036}
+# Mean relative error of J against the float64 reference over 300 segments (N = 16): the
+# framework's march at most this much above assignment 5's (in_scattering_lut, the view's
+# depths by the table's subtraction) on the rays to the ground and on the others. Measured
+# (march / assignment 5): sunset 0.185% / 0.181% to the ground, 0.074% / 0.093% the others;
+# noon_horizon 0.004% / 0.003%, 0.26% / 0.28%; from space beside the planet from_space 0.32% /
+# 0.48%, far_away 0.45% / 0.56%.
+MARCH_ALLOWANCE = 1e-4
 
 
-@pytest.mark.parametrize("name", ["from_space", "far_away"])
-def test_march_by_its_own_sum_from_space_against_float64(ctx, solution_renderer, name):
-    """From space the table's march sums the view's depths itself: on the rays that pass
-    through the air beside the planet it is nearer the float64 reference than the table's
-    subtraction, and its D is the reads' (the segment's two ends)."""
+@pytest.mark.parametrize("name", ["sunset", "twilight", "noon_horizon", "from_space", "far_away"])
+def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name):
+    """skyview_march's J against the float64 reference is as near as assignment 5's sum at the
+    same N, nearer from space beside the planet (where the table's subtraction loses the small
+    depth near the entry), and its D is optical_depth_between_lut's (the same two reads)."""
     scene = preset(name)
     starts, rays = _segments(scene, 300, seed=19)
+    ground = starts[:, 3] > 0.5
+    assert 0.2 < ground.mean() < 0.8                       # rays to the ground and rays past it
     table = solution_renderer.tables.get(scene, Method("skyview").table_size)
     probe = Prober(ctx, solution_renderer.programs)
-    includes = ["skyview_march.glsl"]
+    includes = ["skyview_march.glsl", "scattering_lut.glsl", "scattered_sunlight.glsl"]
     kwargs = dict(uniforms=scene_uniforms(scene, Method("skyview"), 1, 1),
                   textures={"u_optical_depth_table": table}, defines={"HAS_MIE": 1})
-    by_sum = probe.run(includes, MARCH_BY_READS.replace("in0.w > 0.5, false)", "in0.w > 0.5, true)"),
-                       [starts, rays], **kwargs)
-    by_reads = probe.run(includes, MARCH_BY_READS, [starts, rays], **kwargs)
+    own = probe.run(includes, MARCH, [starts, rays], **kwargs)
+    textbook = probe.run(includes, ASSIGNMENT_5, [starts, rays], **kwargs)
+    assert np.isfinite(own).all() and (own >= 0.0).all()
+    np.testing.assert_allclose(own[:, 3], textbook[:, 3], rtol=1e-4)
     integral, depth = _float64_integrals(scene, starts, rays)
+    np.testing.assert_allclose(own[:, 3], depth, rtol=0.02)
     floor = 1e-3 * integral.max()
 
-    def error(got):
-        return np.abs(got[:, :3] - integral) / np.maximum(integral, floor)
-    ground = starts[:, 3] > 0.5
-    beside = error(by_sum)[~ground].mean()
-    assert beside < SUM_BOUND["beside the planet"] and beside < error(by_reads)[~ground].mean()
-    assert error(by_sum)[ground].mean() < SUM_BOUND["to the ground"]
-    np.testing.assert_allclose(by_sum[:, 3], by_reads[:, 3], rtol=1e-6)
-    np.testing.assert_allclose(by_sum[:, 3], depth, rtol=0.02)
+    def error(got, group):
+        return (np.abs(got[group, :3] - integral[group]) / np.maximum(integral[group], floor)).mean()
+    for group in (ground, ~ground):
+        assert error(own, group) <= error(textbook, group) + MARCH_ALLOWANCE
+    if path(scene) == SPACE_PATH:
+        assert error(own, ~ground) < error(textbook, ~ground)
 
 
 # Mean relative error over the displayed pixels at 96x72 against the float64 reference: the

@@ -1,14 +1,14 @@
 #version 330 core
 // Builds the sky-view table (skyview_table.glsl) for the camera at u_eye, one texel per
-// fragment: the ray march of assignment 5 (in_scattering_lut, N = u_view_samples, optical
-// depths from the table, the planet's shadow) along the direction of the texel's centre
-// (skyview_texel_direction, the framework's mapping, skyview_mapping.glsl; with BONUS_FORM
-// skyview_direction, bonus assignment C), from the camera to the top of the atmosphere or to
-// the ground, divided by its phase factor; the fourth channel is the optical depth D of the
-// same segment (optical_depth_between_lut), the pixel's transmittance. With SPACE_TABLE (a
-// camera outside the atmosphere) the texels' directions are skyview_space.glsl's, and each
-// segment starts where its ray enters the air. J is divided by the factor the lookup multiplies
-// by, from the frame's constants (scattered_sunlight.glsl).
+// fragment: along the direction of the texel's centre (skyview_texel_direction, the framework's
+// mapping, skyview_mapping.glsl; with SPACE_TABLE, a camera outside the atmosphere,
+// skyview_space.glsl's, each segment starting where its ray enters the air), from the camera
+// to the top of the atmosphere or to the ground, the framework's march (skyview_march.glsl,
+// N = u_view_samples): J, without its phase factor, and in the fourth channel the optical
+// depth D of the same segment, the pixel's transmittance. With BONUS_FORM (bonus assignment
+// C's mapping, skyview_direction, as the grader draws it) the march is assignment 5's
+// (in_scattering_lut, and optical_depth_between_lut for D), its radiance divided by the factor
+// the lookup multiplies by, from the frame's constants (scattered_sunlight.glsl).
 #define SUNLIGHT_OF_THE_FRAME 1
 #include "atmosphere.glsl"
 #include "scattering_lut.glsl"
@@ -63,12 +63,7 @@ void main() {
     float depth = optical_depth_between_lut(u_eye + t_start * dir, u_eye + t_end * dir);
     table_value = vec4(integral_of_radiance(radiance, dir, u_sun_dir), depth);
 #else
-#ifdef SPACE_TABLE
-    const bool view_depth_by_sum = true;
-#else
-    const bool view_depth_by_sum = false;
-#endif
     table_value = skyview_march(u_eye + t_start * dir, dir, t_end - t_start, u_sun_dir, u_view_samples,
-                                t_ground >= 0.0, view_depth_by_sum);
+                                t_ground >= 0.0);
 #endif
 }

@@ -1,15 +1,15 @@
 // The ray march that fills the framework's sky-view tables (skyview_build.frag): assignment 5's
-// sum (in_scattering_lut, N midpoint samples, optical depths from the D(h, mu) table, the
-// planet's shadow), written for a table texel, whose ray is fixed and whose pass every frame
-// pays for each operation of each of its N samples.
+// sum (in_scattering_lut: N midpoint samples, the sun's optical depths from the D(h, mu) table,
+// the planet's shadow), written for a table texel, whose ray is fixed and whose pass every
+// frame pays for each operation of each of its N samples.
 //
 // Along the segment p(t) = a + t d, t in [0, L], everything a sample needs is a polynomial in
-// t from constants of the ray: |p|^2 = |a|^2 + t (2 a.d + t), p.s = a.s + t d.s (s the sun's
-// direction), and the same for the direction along which the view's depths are read. So a
-// sample takes one square root, the two table reads at the same altitude, and one exponential
-// per channel: rho(h) exp(-k D) = exp(-h / H0 - k D). J is the sum without the factor
-// ESun (K_R F_R + K_M F_M) that the lookup multiplies by (scattered_sunlight.glsl): the table
-// holds J, so nothing is multiplied in here to be divided out again.
+// t from constants of the ray: |p|^2 = |a|^2 + t (2 a.d + t) and p.s = a.s + t d.s (s the
+// sun's direction). So a sample takes one square root, one table read (the sun's depth), the
+// density's exponential and one per channel; the view's depth is summed on the way (below).
+// J is the sum without the factor ESun (K_R F_R + K_M F_M) that the lookup multiplies by
+// (scattered_sunlight.glsl): the table holds J, so nothing is multiplied in here to be divided
+// out again.
 #include "atmosphere.glsl"
 #include "optical_depth_table.glsl"
 
@@ -20,62 +20,59 @@ float skyview_march_depth(float h, float mu, vec2 scale, vec2 offset) {
 }
 
 // J (rgb) and the optical depth D (a) of the segment a + t d, t in [0, len], d a unit
-// direction, a in the air; towards_ground: the ray goes on into the planet, so that the view's
-// depths are read looking back along -d (the subtraction trick, whose table path stays in
-// the air). view_depth_by_sum: the depth from a to each sample is the march's own sum of
-// rho ds up to it (the midpoint rule on the samples' densities) instead of a table read: for
-// a ray grazing the limb from space both reads of the subtraction are large and their
-// difference loses the small depth near the entry (measured at 256x256 against the float64
-// reference: from_space's p99 1.27% by the reads, 0.73% by the sum, the mean 0.137% and
-// 0.142%); it also saves a read a sample. For a camera in the air the reads stay (sunset
-// 0.071% by the reads, 0.106% by the sum).
-vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool towards_ground,
-                   bool view_depth_by_sum) {
+// direction, a in the air; towards_ground: the ray goes on into the planet, so that D is read
+// looking back along -d (the subtraction trick of optical_depth_between_lut, whose table path
+// stays in the air).
+//
+// The view's depth from a to each sample is the march's own sum of rho ds, not a table read:
+// the midpoint rule over the steps before the sample, and the half step up to it as
+// rho_i (ds / 2) (1 + (h_i - h_{i-1}) / (4 H0)), the first terms of the exact integral of an
+// exponential density whose logarithm falls by (h_i - h_{i-1}) / H0 a step (h_{-1} the
+// altitude half a step before a). The table's subtraction loses the small depth near a where
+// both its reads are large (a ray grazing the limb from space), and costs a read a sample.
+// Measured at 256x256 against the float64 reference, N = 16, over the displayed pixels
+// (by the reads / by this sum): from_space 0.142% / 0.121%, far_away 0.295% / 0.277%,
+// noon_horizon 0.192% / 0.165%, sunset 0.071% / 0.067%, twilight 0.777% / 0.754%; without the
+// half step's second term sunset was 0.106%.
+vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool towards_ground) {
     vec2 size = vec2(textureSize(u_optical_depth_table, 0));
     vec2 scale = (size - 1.0) / size;
     vec2 offset = 0.5 / size;
+    float thickness = atmosphere_thickness();
     float step = len / float(samples);
+    float ds = step / thickness;                      // the step in units of T
     float a_a = dot(a, a);
     float a_d2 = 2.0 * dot(a, d);
     float a_s = dot(a, sun_dir);
     float d_s = dot(d, sun_dir);
-    float back = towards_ground ? -1.0 : 1.0;       // the view's depths are read along back * d
-    float a_v = back * dot(a, d);
-    float r_a = sqrt(a_a);
-    float thickness = atmosphere_thickness();
-    float depth_at_a = skyview_march_depth((r_a - u_planet_radius) / thickness, a_v / r_a, scale, offset);
     vec3 extinction = extinction_coefficient();
     float radius_squared = u_planet_radius * u_planet_radius;
+    float t_before = -0.5 * step;
+    float h_before = (sqrt(a_a + t_before * (a_d2 + t_before)) - u_planet_radius) / thickness;
+    float depth_before = 0.0;                         // rho ds summed over the samples before
     vec3 sum = vec3(0.0);
-    float depth_so_far = 0.0;             // rho ds summed over the samples before this one
-    float ds = step / thickness;          // the step in units of T
     for (int i = 0; i < samples; ++i) {
         float t = (float(i) + 0.5) * step;
         float r2 = a_a + t * (a_d2 + t);
         float inverse_r = inversesqrt(r2);
         float h = (r2 * inverse_r - u_planet_radius) / thickness;
+        float rho = exp(-h / u_scale_height);
+        float view_depth = depth_before + 0.5 * rho * ds * (1.0 + (h - h_before) / (4.0 * u_scale_height));
+        depth_before += rho * ds;
+        h_before = h;
         float along_sun = a_s + t * d_s;
         // In the planet's cylindrical shadow (sun_blocked): behind the planet and nearer the
         // sun's axis than Ri.
         bool shadowed = along_sun < 0.0 && r2 - along_sun * along_sun < radius_squared;
-        float view_depth;
-        vec3 lit;
-        if (view_depth_by_sum) {
-            float rho = exp(-h / u_scale_height);
-            view_depth = depth_so_far + 0.5 * rho * ds;
-            depth_so_far += rho * ds;
-            lit = rho * exp(-extinction * (skyview_march_depth(h, along_sun * inverse_r, scale, offset) + view_depth));
-        } else {
-            float depth_here = skyview_march_depth(h, (a_v + back * t) * inverse_r, scale, offset);
-            view_depth = max(towards_ground ? depth_here - depth_at_a : depth_at_a - depth_here, 0.0);
-            float sun_depth = skyview_march_depth(h, along_sun * inverse_r, scale, offset);
-            lit = exp(-h / u_scale_height - extinction * (sun_depth + view_depth));
-        }
-        sum += shadowed ? vec3(0.0) : lit;
+        float sun_depth = skyview_march_depth(h, along_sun * inverse_r, scale, offset);
+        sum += shadowed ? vec3(0.0) : rho * exp(-extinction * (sun_depth + view_depth));
     }
-    // D of the whole segment: the end's read along the same direction.
+    // D of the whole segment from the table: the reads at its two ends along the same direction.
+    float back = towards_ground ? -1.0 : 1.0;
     vec3 b = a + len * d;
+    float r_a = sqrt(a_a);
     float r_b = length(b);
+    float depth_at_a = skyview_march_depth((r_a - u_planet_radius) / thickness, back * dot(a, d) / r_a, scale, offset);
     float depth_at_b = skyview_march_depth((r_b - u_planet_radius) / thickness, back * dot(b, d) / r_b, scale, offset);
     float depth = max(towards_ground ? depth_at_b - depth_at_a : depth_at_a - depth_at_b, 0.0);
     return vec4(sum * ds, depth);
