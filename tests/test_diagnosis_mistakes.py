@@ -1,12 +1,15 @@
 """Feedback that names a mistake from evidence of its own: answers that are a known mistake's
-(a probe's mistake_expected: the closed form's depth back to Pa left unclamped), and a camera's
+(a probe's mistake_expected: the closed form's depth back to Pa left unclamped), a camera's
 rays that come right for the pixels mirrored or moved half a pixel (the camera probes'
-rechecks). Each is told in place of the hints it explains, and only where it is there."""
+rechecks), and a density whose exponent is a constant factor off. Each is told in place of the
+hints it explains, and only where it is there."""
 import numpy as np
 import pytest
 
 from framework import reference
 from framework.grading import closed_form
+from framework.grading.diagnosis import exponent_diagnosis
+from framework.grading.probes.cases import another_world
 from framework.grading.feedback import MISTAKES, TURNED_RAYS, probe_message
 from framework.grading.probes import ProbeSet, make_probe
 from framework.grading.spec import TestSpec as Spec
@@ -113,3 +116,23 @@ def test_an_upside_down_camera_answers_the_mirrored_recheck_right(name):
     # and the upside-down camera is wrong on the cases themselves, off the image's middle row
     off_middle = pixel[:, 1] != resolution[:, 1] / 2
     assert (np.abs(flipped - probe.expected).max(axis=1)[off_middle] > 1e-3).all()
+
+
+def test_a_density_whose_exponent_is_a_constant_factor_off_is_told_the_factor_and_its_units():
+    h = np.linspace(-0.1, 1.5, 40)[:, None]
+    h0 = NOON.atmosphere.scale_height
+    expected = np.exp(-h / h0)
+    # H0 in world units: the exponent 1/T times too large; in the course's world 1/T = 1/H0
+    world_units = exponent_diagnosis(np.exp(-h / (h0 * NOON.thickness)), expected, 0.02, NOON, "-h / H0")
+    assert "the exponent -h / H0 is 4 times the expected one" in world_units.message
+    assert "The factor is 1/T = 1/H0 = 4:" in world_units.message and not world_units.explained
+    # on another world the two part, and the unit alone is named
+    other = another_world()
+    there = np.exp(-h / other.atmosphere.scale_height)
+    named = exponent_diagnosis(there ** (1.0 / other.thickness), there, 0.02, other, "-h / H0")
+    assert named.explained and "H0 in world units (H0 T)" in named.message and "twice" not in named.message
+    # a factor of the density itself, answers of 0 and scattered exponents say nothing of one
+    assert exponent_diagnosis(2.0 * expected, expected, 0.02, NOON, "-h / H0") is None
+    assert exponent_diagnosis(np.zeros_like(expected), expected, 0.02, NOON, "-h / H0") is None
+    scattered = np.exp(-h / h0 * np.random.default_rng(3).uniform(1.0, 4.0, h.shape))
+    assert exponent_diagnosis(scattered, expected, 0.02, NOON, "-h / H0") is None

@@ -152,11 +152,38 @@ def ladder_counts(factors: list[float | None], ladder: tuple[int, ...]) -> tuple
     return tuple(ladder) if any(follows) else ()
 
 
-def factor_message(k: float, causes: list[Cause], what: str) -> Diagnosis:
-    """What to say where `what` (e.g. "every case") is k times the solution's, and why."""
+def exponent_causes(scene: Scene) -> list[Cause]:
+    """The usual constant factors of a density's exponent -h / H0 on `scene`: a length in world
+    units where h and H0 count in units of T, H0 applied twice or left out."""
+    thickness, h0 = scene.atmosphere.radius - scene.planet.radius, scene.atmosphere.scale_height
+    return [Cause(1.0 / thickness, f"1/T = {1.0 / thickness:.4g}",
+                  "H0 in world units (H0 T) where h counts in units of T: both are fractions of T"),
+            Cause(thickness, f"T = {thickness:g}", "h in world units (h T) where H0 counts in units of T"),
+            Cause(1.0 / h0, f"1/H0 = {1.0 / h0:.4g}", "h divided by H0 twice"),
+            Cause(h0, f"H0 = {h0:g}", "H0 left out of the exponent (exp(-h))")]
+
+
+def exponent_diagnosis(actual: np.ndarray, expected: np.ndarray, tolerance: float, scene: Scene,
+                       exponent: str) -> Diagnosis | None:
+    """The constant factor of an exponent (`exponent`, in the handout's words): where every
+    answer and expected value is above 0 and ln(answer) is k times ln(expected)."""
+    actual, expected = np.asarray(actual, dtype=np.float64), np.asarray(expected, dtype=np.float64)
+    if not (np.isfinite(actual).all() and (actual > 0.0).all() and (expected > 0.0).all()):
+        return None
+    k = constant_factor(np.log(actual), np.log(expected), tolerance)
+    return None if k is None else factor_message(k, exponent_causes(scene), "every case", exponent)
+
+
+def factor_message(k: float, causes: list[Cause], what: str, exponent: str = "") -> Diagnosis:
+    """What to say where `what` (e.g. "every case") is k times the solution's, and why; or,
+    with `exponent`, where that exponent of the answers is k times the solution's in `what`."""
     size = f"{1.0 / k:.3g} times too small" if k < 1.0 else f"{k:.3g} times too large"
-    lines = [f"A constant factor: {what} is {k:.4g} times the expected value ({size}). The physics is right "
-             f"and one constant is wrong."]
+    if exponent:
+        lines = [f"A constant factor in the exponent: in {what} the exponent {exponent} is {k:.4g} times the "
+                 f"expected one ({size}): ln of each answer is {k:.4g} times the expected value's."]
+    else:
+        lines = [f"A constant factor: {what} is {k:.4g} times the expected value ({size}). The physics is right "
+                 f"and one constant is wrong."]
     matched = likely_causes(k, causes)
     alike = [c for c in matched if math.isclose(c.factor, matched[0].factor, rel_tol=1e-9)] if matched else []
     if alike:
@@ -164,6 +191,9 @@ def factor_message(k: float, causes: list[Cause], what: str) -> Diagnosis:
         value = alike[0].name[len(symbols[0]):]
         lines.append(f"The factor is {' = '.join(symbols)}{value}: most likely "
                      f"{', or '.join(c.mistake for c in alike)}.")
+    elif exponent:
+        lines.append("It matches none of this scene's constants; the usual causes are a length in world units "
+                     "(a factor T or 1/T) and H0 applied twice or left out.")
     else:
         lines.append("It matches none of this scene's constants; the usual causes are T (a step in world units "
                      "instead of units of T), 4 pi, 1/pi, the sample weight 1/N and ESun.")

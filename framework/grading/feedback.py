@@ -14,7 +14,7 @@ from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
 from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, brightness_sign, constant_factor,
-                        course_numbers, image_diagnosis, ladder_counts, luminance, picture_regions, probe_diagnosis,
+                        course_numbers, exponent_diagnosis, image_diagnosis, ladder_counts, luminance, picture_regions, probe_diagnosis,
                         probe_evidence, region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
@@ -202,6 +202,8 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     # A probe measured in a per-case unit of length (probe.scale) is geometry: no density in it.
     factor = probe_diagnosis(got, expected, factor_tolerance(test), probe.scene, (probe.light_samples,), test.atol,
                              density=probe.scale is None, other_counts=small_sample_counts(probe))
+    if not factor and probe.exponent:
+        factor = exponent_diagnosis(got, expected, factor_tolerance(test), probe.scene, probe.exponent)
     if factor:
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit

@@ -57,6 +57,9 @@ class ProbeSet:
     # PROBE_EVIDENCE name shown where MOST of the wrong answers match them (feedback.MISTAKES
     # words the mistake and its fix).
     mistake_expected: dict[str, np.ndarray] = field(default_factory=dict)
+    # The exponent the answers are the exp of, in the handout's words ("-h / H0": a density):
+    # where its logarithms share a constant factor the message names it (diagnosis.exponent_causes).
+    exponent: str = ""
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
@@ -83,7 +86,7 @@ def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:
             "table_field": probe_set.table_field, "roots": probe_set.roots, "inputs": len(probe_set.inputs),
             "course_constants": list(probe_set.course_expected),
             "rechecks": {name: [body, len(inputs)] for name, (body, inputs) in probe_set.rechecks.items()},
-            "mistakes": list(probe_set.mistake_expected)}
+            "mistakes": list(probe_set.mistake_expected), "exponent": probe_set.exponent}
     arrays = {f"input{i}": a for i, a in enumerate(probe_set.inputs)}
     arrays.update({f"course_expected{i}": a for i, a in enumerate(probe_set.course_expected.values())})
     arrays.update({f"recheck{i}_{j}": a for i, (_, inputs) in enumerate(probe_set.rechecks.values())
@@ -109,7 +112,8 @@ def probe_from_arrays(data) -> ProbeSet:
                     {name: data[f"course_expected{i}"] for i, name in enumerate(meta.get("course_constants", []))},
                     {name: (body, [data[f"recheck{i}_{j}"] for j in range(count)])
                      for i, (name, (body, count)) in enumerate(meta.get("rechecks", {}).items())},
-                    {name: data[f"mistake_expected{i}"] for i, name in enumerate(meta.get("mistakes", []))})
+                    {name: data[f"mistake_expected{i}"] for i, name in enumerate(meta.get("mistakes", []))},
+                    meta.get("exponent", ""))
 
 
 

@@ -54,7 +54,7 @@ def density_profile(rng):
     calls = [f"density(h={v:.6g})" for v in h]
     scene = preset("noon_horizon")
     return ProbeSet(SLOW, "result.x = density(in0.x);", [rows(h)],
-                    np.exp(-h / scene.atmosphere.scale_height)[:, None], calls, scene)
+                    np.exp(-h / scene.atmosphere.scale_height)[:, None], calls, scene, exponent="-h / H0")
 
 
 @probe
