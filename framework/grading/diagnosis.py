@@ -15,8 +15,12 @@ its wrong answers have in common (PROBE_EVIDENCE); for a scene, where in the pic
 pixels are and which way they err (SCENE_EVIDENCE). probe_evidence and scene_evidence measure
 which of them a failing test shows, so that a hint is told only where its evidence is. Some
 evidence is the probe's cases asked again another way (ProbeSet.rechecks: the camera moved to
-Pa, the sample counts raised), and answers on another world are read against the expected
-values with one of the course's constants in place of the world's (course_numbers).
+Pa, the sample counts raised, a camera's pixel mirrored or moved by half a pixel), and answers
+on another world are read against the expected values with one of the course's constants in
+place of the world's (course_numbers), as answers are against a known mistake's
+(ProbeSet.mistake_expected: the closed form's depth back to Pa left unclamped). A density's
+exponent a constant factor off is told as the factor of the answers' logarithms
+(exponent_diagnosis).
 
 A failure may have its cause in an earlier test of the same file: a helper whose own probe
 fails, or the function's plain probe failing as much as a probe of one class of its cases.
