@@ -26,20 +26,22 @@ from .scene import Method, Scene
 from .uniforms import scene_uniforms, set_uniforms
 
 SKYVIEW_SIZE = (192, 108)      # texels: longitude x latitude (Hillaire's; latitude even)
-# The framework's own camera table (skyview_mapping.glsl): texels s x latitude. Its longitude
-# resolves the sky with fewer columns: measured at 128x96 against the float64 reference on
-# noon_horizon, sunset, twilight, into_the_sun and grazing at N = 16 and N = 64, 128 columns
-# give the mean errors of 192 within 0.006% (twilight at N = 64, 0.502% against 0.508%) and
-# 0.001% elsewhere, each at or under bonus C's 192x108 (N = 64: 0.031-0.079% against
-# 0.036-0.095% on the four clear presets); 96 rows give grazing 0.003% more.
-MAPPED_SIZE = (128, 108)
-# The table from space (skyview_space.glsl): impact parameter rows, azimuth columns. Its
+# The framework's own camera table (skyview_mapping.glsl): texels s x latitude. Its
+# longitude resolves the sky with fewer columns than bonus C's: measured at 256x256 against the
+# float64 reference at N = 16 (skyview_march.glsl), 96 columns give the mean errors over the
+# displayed pixels of 128 to 0.001% on noon_horizon, sunset, twilight, into_the_sun and grazing
+# (0.165%, 0.067%, 0.754%, 0.162%, 0.103%), and at 64x48, N = 64, 0.011-0.059% on the four clear
+# presets and 0.480% on twilight, against bonus C's 192x108 0.016-0.093% and 0.507%; 96 rows
+# give sunset 0.070%, 84 rows 0.076%.
+MAPPED_SIZE = (96, 108)
+# The table from space (skyview_space.glsl): azimuth columns x impact parameter rows. The
 # columns' diamond azimuth spaces them within 2x of even over [0, pi], so that the terminator
-# on the side away from the sun is resolved as the sun's side is, and the rows hold more of
-# the texels: measured at 256x256 against the float64 reference (N = 16), 96x144 gives
-# from_space 0.142% and far_away 0.295% over the displayed pixels in two thirds of the
-# 192x108 table's texels (0.158%, 0.319%; with bonus C's folded azimuth 0.150%, 0.336%);
-# 96x108 0.152%, 0.360%; 192x216 0.127%, 0.212%; 64x144 far_away 0.400%.
+# on the side away from the sun is resolved as the sun's side is, and the rows can hold more of
+# the texels: measured at 256x256 against the float64 reference (N = 16, skyview_march.glsl),
+# the mean error over the displayed pixels of from_space and far_away is 0.121% and 0.277% at
+# 96x144, in two thirds of the texels of 192x108 (0.137%, 0.300%; with bonus C's folded
+# azimuth and assignment 5's march 0.150%, 0.336%); 96x108 0.137%, 0.350%; 64x144 0.121%,
+# 0.389%; 128x144 0.121%, 0.262%.
 SPACE_SIZE = (96, 144)
 SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth table is unit 0)
 # Highest camera altitude h (fraction of T) for the table. Near the top, the sky above the
@@ -249,6 +251,7 @@ class SkyView:
         self.whole_table = False                   # True: draw every texel, not the view's only
         self.last_extent: tuple[int, int, int, int] | None = None   # the texels drawn last
         self._extent: tuple | None = None          # the last view's extent, by what decides it
+        self._vertex_arrays: dict[int, moderngl.VertexArray] = {}
 
     def bind(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
         """Render the table for the scene's camera (with the optical-depth table bound at
@@ -269,21 +272,26 @@ class SkyView:
         self._last_bind = (build, program, scene, method)
         size = self.last_size = self.table_size(scene, method)
         frame = {"u_skyview_frame": camera_frame(scene), "u_horizon_zenith_angle": horizon_zenith_angle(scene),
-                 "u_skyview_size": tuple(float(s) for s in size), **sunlight_factors(scene),
-                 **mapping_uniforms(scene, size)}
+                 "u_skyview_size": tuple(float(s) for s in size), **sunlight_factors(scene)}
+        if self.last_path == TABLE_PATH and not method.bonus_form:
+            frame.update(mapping_uniforms(scene, size))
         if build is not None:
             set_uniforms(build, scene_uniforms(scene, method, *size))
             set_uniforms(build, {**frame, "u_optical_depth_table": self.optical_depth_unit})
             framebuffer = self.framebuffer(size)
             framebuffer.use()
             framebuffer.scissor = self.extent(scene, program, method.bonus_form)
-            vao = self.ctx.vertex_array(build, [])
-            vao.render(moderngl.TRIANGLES, vertices=3)
-            vao.release()
+            self._vertex_array(build).render(moderngl.TRIANGLES, vertices=3)
             framebuffer.scissor = None
             self.builds += 1
         self.table(size).use(SKYVIEW_UNIT)
         set_uniforms(program, {**frame, "u_skyview_table": SKYVIEW_UNIT})
+
+    def _vertex_array(self, build: moderngl.Program) -> moderngl.VertexArray:
+        """The build program's vertex array (no attributes: the full-screen triangle), made once."""
+        if build.glo not in self._vertex_arrays:
+            self._vertex_arrays[build.glo] = self.ctx.vertex_array(build, [])
+        return self._vertex_arrays[build.glo]
 
     def extent(self, scene: Scene, program: moderngl.Program,
                bonus_form: bool = False) -> tuple[int, int, int, int] | None:
