@@ -5,6 +5,7 @@ import dataclasses
 import errno
 import functools
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -184,19 +185,26 @@ def test_a_worker_killed_by_a_signal_gets_one_line(tmp_path, course, monkeypatch
     assert [type(worker).__name__ for worker in started] == ["ForkedWorker"]
 
 
-def test_a_fork_server_that_dies_under_a_worker_costs_the_grade_nothing(tmp_path, course, monkeypatch):
-    """The server killed while its worker waits: the worker is killed with it and the
-    assignment run again, spawned, until the backstop stops that one too."""
+@pytest.mark.parametrize("end", [signal.SIGKILL, signal.SIGSTOP], ids=["killed", "stopped"])
+def test_a_fork_server_that_dies_or_stops_under_a_worker_costs_the_grade_nothing(tmp_path, course, monkeypatch, end):
+    """The server killed, or stopped, while its worker waits: the worker is killed (by the
+    grader as the server dies, by the backstop under a stopped one, whose report the grader
+    then waits for 1 s) and the assignment run again, spawned, until the backstop stops that
+    one too."""
     waiting, fifo = waiting_course(course, tmp_path)
     started = recorded_starts(monkeypatch)
     servers = fork_server.ForkServers()
     monkeypatch.setattr(fork_server, "SERVERS", servers)
+    monkeypatch.setattr(fork_server, "REPORT_SECONDS", 1.0)
+    signalled = []
     try:
-        thread = when_read(fifo, started, lambda: [s.process.kill() for s in servers.servers.values()])
+        thread = when_read(fifo, started, lambda: [(s.process.send_signal(end), signalled.append(s))
+                                                   for s in servers.servers.values()])
         graded = runner.run_worker(load_specs()["camera"], SOLUTIONS_DIR, None, 1, course=waiting)
         thread.join()
     finally:
         servers.close_all()
+    assert len(signalled) == 1 and signalled[0].process.returncode == -signal.SIGKILL
     assert [type(worker).__name__ for worker in started] == ["ForkedWorker", "SpawnedWorker"]
     assert graded.problem.startswith("time limit of 1 s exceeded: the assignment was stopped after 2 s")
     assert not has_reader(fifo) and not servers.servers
@@ -223,3 +231,26 @@ def test_the_grade_is_the_same_forked_spawned_and_after_the_server_died(tmp_path
     assert [type(worker).__name__ for worker in started] == ["ForkedWorker", "ForkedWorker", "SpawnedWorker"]
     assert forked == after_its_death == spawned
     assert 0 < sum(t[1] for t in forked) < 100                 # a grade with points won and lost
+
+
+# The libraries a process maps once it has made an OpenGL context (EGL, the GL dispatch, Mesa's
+# driver and its LLVM): a process must not fork after that.
+GL_LIBRARY = re.compile(r"/lib(EGL|GL\w*|LLVM[-\w]*)\.so|/dri/\w+_dri\.so")
+
+
+def gl_libraries(pid: int | str) -> set[str]:
+    return set(GL_LIBRARY.findall(Path(f"/proc/{pid}/maps").read_text()))
+
+
+def test_the_fork_server_forks_without_a_gl_library_or_a_second_thread(ctx, course, monkeypatch):
+    assert "EGL" in gl_libraries("self")                 # this process has made a context: the test sees it
+    servers = fork_server.ForkServers()
+    monkeypatch.setattr(fork_server, "SERVERS", servers)
+    try:
+        graded = grade_submission(SOLUTIONS_DIR, ["camera"], course=course).assignments[0]
+        (server,) = servers.servers.values()
+        assert gl_libraries(server.process.pid) == set()        # after it has preloaded and forked
+        assert os.listdir(f"/proc/{server.process.pid}/task") == [str(server.process.pid)]
+    finally:
+        servers.close_all()
+    assert graded.score == graded.max_score

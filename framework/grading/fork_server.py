@@ -41,6 +41,8 @@ READY = b"ready"
 # How long a starting server may take to import the worker's modules before the grader runs its
 # workers the slow way (the imports take 0.3-0.5 s on an idle core).
 START_SECONDS = 60.0
+# How long a server may take to report a worker it forked, or the end of one that has ended.
+REPORT_SECONDS = 30.0
 # Servers kept at once by a grading process: one per environment and folder its workers had.
 MAX_SERVERS = 4
 
@@ -71,8 +73,12 @@ class ForkedWorker:
 
     def wait(self) -> tuple[int, float, int]:
         """Its wait status, CPU seconds (user + system) and peak resident bytes, once it has
-        ended; raises ServerGone if the server died first (the worker is then killed)."""
+        ended; raises ServerGone if the server died first or does not report an end within
+        REPORT_SECONDS (the worker is then killed)."""
+        if self.reply not in select.select([self.reply, self.pidfd], [], [])[0]:
+            select.select([self.reply], [], [], REPORT_SECONDS)      # it has ended: the report is due
         try:
+            self.reply.setblocking(False)
             message = self.reply.recv(MAX_MESSAGE_BYTES)
         except OSError:
             message = b""
@@ -123,8 +129,10 @@ class ForkServer:
             with theirs:
                 with self.lock:
                     socket.send_fds(self.control, [request.encode()], [theirs.fileno(), stderr_fd])
+            ours.settimeout(REPORT_SECONDS)
             message, fds, _, _ = socket.recv_fds(ours, MAX_MESSAGE_BYTES, 1)
-        except OSError as exc:
+            ours.settimeout(None)
+        except OSError as exc:              # a timeout among them
             ours.close()
             raise ServerGone(f"the fork server is gone ({exc})") from None
         started = json.loads(message) if message else {}
@@ -142,8 +150,13 @@ class ForkServer:
         try:
             self.process.wait(timeout=10)
         except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
+            self.kill()
+
+    def kill(self) -> None:
+        """Ends a server that failed to answer."""
+        self.control.close()
+        self.process.kill()
+        self.process.wait()
 
 
 class ForkServers:
@@ -174,12 +187,13 @@ class ForkServers:
             return self.servers[key]
 
     def discard(self, server: ForkServer) -> None:
-        """Forgets a server that died; the next worker for its environment starts a new one."""
+        """Ends and forgets a server that died or failed to answer; the next worker for its
+        environment starts a new one."""
         with self.lock:
             for key, known in list(self.servers.items()):
                 if known is server:
                     del self.servers[key]
-        server.close()
+        server.kill()
 
     def close_all(self) -> None:
         with self.lock:
@@ -274,9 +288,10 @@ def serve(control: socket.socket) -> None:
                             os.waitpid(child.pid, 0)
                         return
                     reply, stderr_fd = socket.socket(fileno=fds[0]), fds[1]
+                    request = json.loads(message)
                     inherited = [control, selector] + [c.reply for c in children.values()] + list(children)
                     try:
-                        child = fork_child(json.loads(message), reply, stderr_fd, inherited)
+                        child = fork_child(request, reply, stderr_fd, inherited)
                     except OSError as exc:
                         os.close(stderr_fd)
                         send_quietly(reply, {"error": f"the fork server could not fork ({exc.strerror})"})
@@ -309,8 +324,8 @@ def main() -> None:
     control = socket.socket(fileno=int(sys.argv[1]))
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # Ctrl-C is the grader's: it closes the socket
     from . import worker  # noqa: F401  (the imports every child then has)
-    # The imported objects out of the collector's reach: a collection in a child would write
-    # to every one of them, copying the pages it shares with the server.
+    # The imported objects out of the collector's reach: a collection in a child would write to
+    # each of them, copying the memory pages it shares with the server.
     gc.freeze()
     serve(control)
 
