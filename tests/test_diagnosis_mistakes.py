@@ -10,7 +10,7 @@ from framework import reference
 from framework.grading import closed_form
 from framework.grading.diagnosis import exponent_diagnosis
 from framework.grading.probes.cases import another_world
-from framework.grading.feedback import MISTAKES, TURNED_RAYS, probe_message
+from framework.grading.feedback import MISTAKES, CAMERA_MISTAKES, probe_message
 from framework.grading.probes import ProbeSet, make_probe
 from framework.grading.spec import TestSpec as Spec
 from framework.scene import preset
@@ -87,7 +87,7 @@ def test_a_camera_whose_rays_come_right_mirrored_or_moved_is_told_so_in_place_of
     test = Spec("camera_ray: centre", "probe", 30.0, hint=HINT, hint_evidence=("far_off",), atol=1e-4)
     wrong = np.arange(len(got))
     told = probe_message(test, probe, got, wrong, frozenset({turn}))
-    assert TURNED_RAYS[turn] in told and words in told and "Hint: " not in told
+    assert CAMERA_MISTAKES[turn] in told and words in told and "Hint: " not in told
     assert "Hint: " + HINT in probe_message(test, probe, got, wrong)
 
 

@@ -25,8 +25,8 @@ LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
 MEASURED = ("The wrong answers are", "The largest differences:", "A constant factor",
             "Your two distances come in the wrong order", "upside down", "mirrored left-right",
             "turned half a turn", "Fix '", "one of your two distances is right", "these rays hit",
-            "your wrong answers are what it gives with the course's", "Your wrong answers are what the closed form gives",
-            "Your rays come out", "Your rays are half a pixel off")
+            "your wrong answers are what it gives with the course's",
+            "Your wrong answers are what the closed form gives", "Your rays come out", "Your rays are half a pixel off")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
 # Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
 # its own formula (its cases are its evidence), or a picture that every mistake fills.

@@ -261,7 +261,8 @@ PROBE_EVIDENCE = {
     "unclamped_view_depth": "most wrong answers are the closed form's with the depth back to Pa, a difference of "
                             "two fitted depths, left unclamped below 0 (ProbeSet.mistake_expected)",
     "half_a_pixel_added": "most wrong rays of a camera come out right for the pixel moved half a pixel down and left",
-    "half_a_pixel_taken_off": "most wrong rays of a camera come out right for the pixel moved half a pixel up and right",
+    "half_a_pixel_taken_off": "most wrong rays of a camera come out right for the pixel moved half a pixel up and "
+                              "right",
 }
 # Most: the share of wrong answers that must err the same way for a sign to be evidence.
 MOST = 2.0 / 3.0

@@ -14,8 +14,8 @@ from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
 from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, brightness_sign, constant_factor,
-                        course_numbers, exponent_diagnosis, image_diagnosis, ladder_counts, luminance, picture_regions, probe_diagnosis,
-                        probe_evidence, region_counts, relative_errors, scene_evidence)
+                        course_numbers, exponent_diagnosis, image_diagnosis, ladder_counts, luminance, picture_regions,
+                        probe_diagnosis, probe_evidence, region_counts, relative_errors, scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
@@ -60,7 +60,7 @@ MISTAKES = {
 }
 # What a camera's rays say where they come out right for the pixels mirrored or moved by half a
 # pixel (the rechecks of probes/camera.py): the mistake and where it comes from, in place of the hint.
-TURNED_RAYS = {
+CAMERA_MISTAKES = {
     "upside_down": "Your rays come out upside down: asked again with each pixel's row mirrored (pixel.y -> "
                    "resolution.y - pixel.y), most wrong cases come right. gl_FragCoord's origin is the BOTTOM-left, "
                    "so ndc.y = 2 pixel.y / resolution.y - 1 grows upwards, along true_up = cross(right, forward): "
@@ -213,8 +213,8 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")
     if probe.roots:
         lines += root_lines(got[wrong], expected[wrong], shown)
-    turned = [TURNED_RAYS[name] for name in TURNED_RAYS if name in shown][:1]
-    lines += turned
+    camera = [CAMERA_MISTAKES[name] for name in CAMERA_MISTAKES if name in shown][:1]
+    lines += camera
     one_root = "reciprocal_root" in shown and not swapped
     errors = relative_errors(got[wrong], expected[wrong], floor if np.ndim(floor) == 0 else floor[wrong])
     for i in shown_cases(wrong, errors, excess_of(got[wrong], expected[wrong])):
@@ -231,7 +231,7 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     shown |= set(mistakes)
     named = {name for item in test.hint_evidence for name in item.split("|")}
     lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root or written_in
-                                          or set(mistakes) - named or turned), excess_of(got[wrong], expected[wrong]))
+                                          or set(mistakes) - named or camera), excess_of(got[wrong], expected[wrong]))
     return "\n".join(lines)
 
 

@@ -31,7 +31,8 @@ def camera_probe(pixel, resolution, forward, up, fov) -> ProbeSet:
     rest = [rows(forward, fov), rows(up)]
     rechecks = {name: (CAMERA_BODY, [rows(np.where(axes, resolution - pixel, pixel), resolution), *rest])
                 for name, axes in TURNS.items()}
-    rechecks.update({name: (CAMERA_BODY, [rows(pixel + shift, resolution), *rest]) for name, shift in HALF_PIXEL.items()})
+    rechecks.update({name: (CAMERA_BODY, [rows(pixel + shift, resolution), *rest])
+                     for name, shift in HALF_PIXEL.items()})
     return ProbeSet(["camera.glsl"], CAMERA_BODY, [rows(pixel, resolution), *rest], expected, calls,
                     rechecks=rechecks)
 
