@@ -127,13 +127,14 @@ def recorded_starts(monkeypatch) -> list:
     return started
 
 
-def waiting_course(course, tmp_path: Path) -> tuple:
+def waiting_course(course, tmp_path: Path, wall_clock_factor: float = 2.0) -> tuple:
     """A course whose stored stub of camera.glsl is a FIFO nobody writes: its worker waits in
-    open() without using CPU, until the wall-clock backstop (1 s of time limit, factor 2)."""
+    open() without using CPU, until the wall-clock backstop (the factor times a time limit of 1 s)."""
     stubs = tmp_path / "expected" / "stubs"
     stubs.mkdir(parents=True)
     os.mkfifo(stubs / "camera.glsl")
-    return dataclasses.replace(course, expected_folder=tmp_path / "expected", wall_clock_factor=2.0), stubs / "camera.glsl"
+    waiting = dataclasses.replace(course, expected_folder=tmp_path / "expected", wall_clock_factor=wall_clock_factor)
+    return waiting, stubs / "camera.glsl"
 
 
 def has_reader(fifo: Path) -> bool:
@@ -162,14 +163,14 @@ def when_read(fifo: Path, started: list, action) -> threading.Thread:
 
 @pytest.mark.parametrize("forked", [True, False])
 def test_a_worker_that_waits_is_stopped_by_the_wall_clock(tmp_path, course, monkeypatch, forked):
-    waiting, fifo = waiting_course(course, tmp_path)
+    waiting, fifo = waiting_course(course, tmp_path, wall_clock_factor=0.5)
     started = recorded_starts(monkeypatch)
     if not forked:
         monkeypatch.setattr(runner, "run_limited", functools.partial(RUN_LIMITED, forked=False))
     graded = runner.run_worker(load_specs()["camera"], SOLUTIONS_DIR, None, 1, course=waiting)
-    assert graded.problem == ("time limit of 1 s exceeded: the assignment was stopped after 2 s of waiting "
+    assert graded.problem == ("time limit of 1 s exceeded: the assignment was stopped after 0.5 s of waiting "
                               "(an endless loop, or far too much work per pixel?)")
-    assert graded.score == 0 and 2 <= graded.seconds < 20
+    assert graded.score == 0 and 0.5 <= graded.seconds < 20
     assert [type(worker).__name__ for worker in started] == ["ForkedWorker" if forked else "SpawnedWorker"]
     assert not has_reader(fifo)                  # the worker is gone: it was killed, not left waiting
 
@@ -189,13 +190,13 @@ def test_a_worker_killed_by_a_signal_gets_one_line(tmp_path, course, monkeypatch
 def test_a_fork_server_that_dies_or_stops_under_a_worker_costs_the_grade_nothing(tmp_path, course, monkeypatch, end):
     """The server killed, or stopped, while its worker waits: the worker is killed (by the
     grader as the server dies, by the backstop under a stopped one, whose report the grader
-    then waits for 1 s) and the assignment run again, spawned, until the backstop stops that
+    then waits for 0.5 s) and the assignment run again, spawned, until the backstop stops that
     one too."""
     waiting, fifo = waiting_course(course, tmp_path)
     started = recorded_starts(monkeypatch)
     servers = fork_server.ForkServers()
     monkeypatch.setattr(fork_server, "SERVERS", servers)
-    monkeypatch.setattr(fork_server, "REPORT_SECONDS", 1.0)
+    monkeypatch.setattr(fork_server, "REPORT_SECONDS", 0.5)
     signalled = []
     try:
         thread = when_read(fifo, started, lambda: [(s.process.send_signal(end), signalled.append(s))

@@ -43,7 +43,8 @@ def test_a_table_of_the_release_cases_does_not_answer_another_seed(tmp_path, cou
 
 
 def test_the_solutions_score_full_marks_under_other_course_seeds(course):
-    for seed in (3, 5):
+    # Seeds whose probe sets the other tests here draw too: the run's cache keeps each set once.
+    for seed in (3, 7):
         grade = grade_submission(SOLUTIONS_DIR, course=dataclasses.replace(course, seed=seed))
         assert grade.score == grade.max_score, (seed, [(t.name, t.output) for a in grade.assignments
                                                        for t in a.tests if t.status != "passed"])
