@@ -105,7 +105,7 @@ def _rows_inverse(scene, v, size=SPACE_SIZE):
     return np.where(v < 0.5, ri * (1.0 - x * x), ri + (ro - ri) * x * x)
 
 
-MARCH = "result = skyview_march(in0.xyz, in1.xyz, in1.w, u_sun_dir, u_view_samples, in0.w > 0.5);"
+MARCH = "result = skyview_march(in0.xyz, in1.xyz, in1.w, u_sun_dir, u_view_samples, in0.w > 0.5, false);"
 ASSIGNMENT_5 = ("vec3 view_t;\n"
                 "vec3 radiance = in_scattering_lut(in0.xyz, in1.xyz, 0.0, in1.w, u_sun_dir, u_view_samples, view_t);\n"
                 "result = vec4(integral_of_radiance(radiance, in1.xyz, u_sun_dir),"
@@ -167,7 +167,8 @@ MARCH_ALLOWANCE = 1e-4
 def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name):
     """skyview_march's J against the float64 reference is as near as assignment 5's sum at the
     same N, nearer from space beside the planet (where the table's subtraction loses the small
-    depth near the entry), and its D is optical_depth_between_lut's (the same two reads)."""
+    depth near the entry), and its D is optical_depth_between_lut's (the same two reads; from
+    the top of the air one read)."""
     scene = preset(name)
     starts, rays = _segments(scene, 300, seed=19)
     ground = starts[:, 3] > 0.5
@@ -191,6 +192,10 @@ def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name)
         assert error(own, group) <= error(textbook, group) + MARCH_ALLOWANCE
     if path(scene) == SPACE_PATH:
         assert error(own, ~ground) < error(textbook, ~ground)
+        # From the top the far end's path holds no air: one read gives the same D.
+        from_top = probe.run(includes, MARCH.replace(", false);", ", true);"), [starts, rays], **kwargs)
+        np.testing.assert_array_equal(from_top[:, :3], own[:, :3])
+        np.testing.assert_allclose(from_top[:, 3], own[:, 3], rtol=1e-5, atol=1e-6)
 
 
 # Mean relative error over the displayed pixels at 96x72 against the float64 reference: the

@@ -32,23 +32,33 @@ layout(location = 0) out vec4 table_value;
 void main() {
     SkyViewTable table = skyview_table_of_this_frame();
     vec2 coordinates = gl_FragCoord.xy / table.size;
-    float r = length(u_eye);
     bool meets_ground = coordinates.y < 0.5;
 #ifdef SPACE_TABLE
     float p;
     vec3 dir = skyview_space_direction(coordinates, u_eye, table, p);
-    // The tangent point's distance: sqrt(|eye|^2 - p^2), a difference of squares as a product.
-    float to_tangent = sqrt(max((r - p) * (r + p), 0.0));
-#elif defined(BONUS_FORM)
+    // The segment from the ray's impact parameter: the point nearest the centre lies
+    // sqrt(|eye|^2 - p^2) along the ray, and a sphere of radius R >= p crosses the ray
+    // sqrt(R^2 - p^2) either side of it (differences of squares as products). The ray enters
+    // the air at the top; the lower half's rays (p < Ri) end on the ground, the others leave.
+    float r = length(u_eye);
+    float to_nearest = sqrt(max((r - p) * (r + p), 0.0));
+    float in_air = sqrt(max((u_atmosphere_radius - p) * (u_atmosphere_radius + p), 0.0));
+    float in_ground = sqrt(max((u_planet_radius - p) * (u_planet_radius + p), 0.0));
+    float t_start = to_nearest - in_air;
+    float t_end = to_nearest + (meets_ground ? -in_ground : in_air);
+    table_value = skyview_march(u_eye + t_start * dir, dir, t_end - t_start, u_sun_dir, u_view_samples,
+                                meets_ground, true);
+#else
+#ifdef BONUS_FORM
     vec3 dir = skyview_direction(coordinates, table);
-    float to_tangent = sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
 #else
     vec3 dir = skyview_texel_direction(coordinates, table.frame);
-    float to_tangent = sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
 #endif
-
-    // The segment as render.frag finds it; the lower half's horizon row is the limit of the
-    // rays that meet the ground (the tangent point), the upper half's that of those that do not.
+    // The segment as render.frag finds it, from the camera; the lower half's horizon row is the
+    // limit of the rays that meet the ground (the tangent point), the upper half's that of
+    // those that do not.
+    float r = length(u_eye);
+    float to_tangent = sqrt(max(r * r - u_planet_radius * u_planet_radius, 0.0));
     vec2 air = ray_sphere(u_eye, dir, u_atmosphere_radius);
     float t_start = max(air.x, 0.0);
     float t_end = max(air.y, t_start);
@@ -64,6 +74,7 @@ void main() {
     table_value = vec4(integral_of_radiance(radiance, dir, u_sun_dir), depth);
 #else
     table_value = skyview_march(u_eye + t_start * dir, dir, t_end - t_start, u_sun_dir, u_view_samples,
-                                t_ground >= 0.0);
+                                t_ground >= 0.0, false);
+#endif
 #endif
 }

@@ -22,7 +22,9 @@ float skyview_march_depth(float h, float mu, vec2 scale, vec2 offset) {
 // J (rgb) and the optical depth D (a) of the segment a + t d, t in [0, len], d a unit
 // direction, a in the air; towards_ground: the ray goes on into the planet, so that D is read
 // looking back along -d (the subtraction trick of optical_depth_between_lut, whose table path
-// stays in the air).
+// stays in the air); from_top: a is where the ray enters the air from space, so that the
+// table's path from the segment's far end (a looking out, or the top looking out where the
+// ray leaves) holds no air, and D is one read.
 //
 // The view's depth from a to each sample is the march's own sum of rho ds, not a table read:
 // the midpoint rule over the steps before the sample, and the half step up to it as
@@ -34,7 +36,8 @@ float skyview_march_depth(float h, float mu, vec2 scale, vec2 offset) {
 // (by the reads / by this sum): from_space 0.142% / 0.121%, far_away 0.295% / 0.277%,
 // noon_horizon 0.192% / 0.165%, sunset 0.071% / 0.067%, twilight 0.777% / 0.754%; without the
 // half step's second term sunset was 0.106%.
-vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool towards_ground) {
+vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool towards_ground,
+                   bool from_top) {
     vec2 size = vec2(textureSize(u_optical_depth_table, 0));
     vec2 scale = (size - 1.0) / size;
     vec2 offset = 0.5 / size;
@@ -67,13 +70,18 @@ vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool to
         float sun_depth = skyview_march_depth(h, along_sun * inverse_r, scale, offset);
         sum += shadowed ? vec3(0.0) : rho * exp(-extinction * (sun_depth + view_depth));
     }
-    // D of the whole segment from the table: the reads at its two ends along the same direction.
+    // D of the whole segment from the table, read along back * d from the end whose table path
+    // runs through the segment (b for a ray into the ground, else a), less the path from the
+    // other end, which holds no air from the top.
     float back = towards_ground ? -1.0 : 1.0;
     vec3 b = a + len * d;
-    float r_a = sqrt(a_a);
-    float r_b = length(b);
-    float depth_at_a = skyview_march_depth((r_a - u_planet_radius) / thickness, back * dot(a, d) / r_a, scale, offset);
-    float depth_at_b = skyview_march_depth((r_b - u_planet_radius) / thickness, back * dot(b, d) / r_b, scale, offset);
-    float depth = max(towards_ground ? depth_at_b - depth_at_a : depth_at_a - depth_at_b, 0.0);
-    return vec4(sum * ds, depth);
+    vec3 near = towards_ground ? b : a;
+    vec3 far = towards_ground ? a : b;
+    float r_near = length(near);
+    float depth = skyview_march_depth((r_near - u_planet_radius) / thickness, back * dot(near, d) / r_near, scale, offset);
+    if (!from_top) {
+        float r_far = length(far);
+        depth -= skyview_march_depth((r_far - u_planet_radius) / thickness, back * dot(far, d) / r_far, scale, offset);
+    }
+    return vec4(sum * ds, max(depth, 0.0));
 }
