@@ -192,10 +192,11 @@ def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name)
         assert error(own, group) <= error(textbook, group) + MARCH_ALLOWANCE
     if path(scene) == SPACE_PATH:
         assert error(own, ~ground) < error(textbook, ~ground)
-        # From the top the far end's path holds no air: one read gives the same D.
+        # From the top the far end's path holds no air: one read gives the same D, to what the
+        # table holds beside the top for a start float32 puts a rounding inside (under 1e-5).
         from_top = probe.run(includes, MARCH.replace(", false);", ", true);"), [starts, rays], **kwargs)
         np.testing.assert_array_equal(from_top[:, :3], own[:, :3])
-        np.testing.assert_allclose(from_top[:, 3], own[:, 3], rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(from_top[:, 3], own[:, 3], rtol=0.0, atol=1e-5)
 
 
 # Mean relative error over the displayed pixels at 96x72 against the float64 reference: the
