@@ -24,6 +24,21 @@ def table_texture(ctx: moderngl.Context, size: tuple[int, int],
     texture.repeat_x = texture.repeat_y = False
     return texture
 
+
+def table_grid(size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(h, mu) of each texel of a table of `size` (altitude x cosine), as (1, W) and (H, 1) arrays:
+    h = i / (W - 1), mu = 2 j / (H - 1) - 1 (optical_depth_table.glsl)."""
+    width, height = size
+    return (np.arange(width) / (width - 1))[None, :], (2.0 * np.arange(height) / (height - 1) - 1.0)[:, None]
+
+
+def scaled_table(ctx: moderngl.Context, table: moderngl.Texture, factors: np.ndarray) -> moderngl.Texture:
+    """A new table: `table`'s depths times `factors` ((H, W), at table_grid(table.size))."""
+    width, height = table.size
+    depths = np.frombuffer(table.read(), np.float32).reshape(height, width)
+    return table_texture(ctx, (width, height), depths * factors)
+
+
 class OpticalDepthTables:
     """D(h, mu) tables as float textures, keyed by the atmosphere, planet and table size."""
 

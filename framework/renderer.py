@@ -104,7 +104,8 @@ class Renderer:
             self._targets[(width, height)] = self.ctx.framebuffer(color_attachments=[color])
         return self._targets[(width, height)]
 
-    def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer) -> float:
+    def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer,
+             table: moderngl.Texture | None = None) -> float:
         """Draw the scene into `framebuffer`'s viewport (which may start anywhere in it, as the
         demo's split view does); return the GPU time in ms.
         An optical-depth table is built, once per atmosphere, only for a method that reads one.
@@ -119,7 +120,7 @@ class Renderer:
         program = self.programs.scene_program(scene, method, width / height)
         set_uniforms(program, scene_uniforms(scene, method, width, height))
         set_uniforms(program, {"u_viewport_origin": (float(x), float(y))})
-        self.bind_table(program, scene, method)
+        self.bind_table(program, scene, method, table)
         region = air_region(scene, framebuffer)
         framebuffer.use()
         vao = self.ctx.vertex_array(program, [])
@@ -133,12 +134,15 @@ class Renderer:
             return float("nan")
         return elapsed / 1e6
 
-    def bind_table(self, program: moderngl.Program, scene: Scene, method: Method) -> None:
-        """Bind the method's optical-depth table (built on first use), if it reads one, then
-        run its pre-pass, if it has one (which may draw into a framebuffer of its own)."""
+    def bind_table(self, program: moderngl.Program, scene: Scene, method: Method,
+                   table: moderngl.Texture | None = None) -> None:
+        """Bind the method's optical-depth table (built on first use; `table` instead where given,
+        as a scene test's), if it reads one, then run its pre-pass, if it has one (which may draw
+        into a framebuffer of its own)."""
         builder = method_info(method.name).table_builder
         if builder is not None:
-            self.tables.get(scene, method.table_size, builder).use(TABLE_UNIT)
+            table = table if table is not None else self.tables.get(scene, method.table_size, builder)
+            table.use(TABLE_UNIT)
             set_uniforms(program, {"u_optical_depth_table": TABLE_UNIT})
         pre_pass = self.pre_passes.get(method.name)
         if pre_pass is not None:
@@ -150,10 +154,11 @@ class Renderer:
         its own framebuffer: the caller binds its framebuffer again)."""
         return method.name == "skyview" and self.pre_passes["skyview"].redraw()
 
-    def render(self, scene: Scene, method: Method, width: int, height: int) -> Frame:
+    def render(self, scene: Scene, method: Method, width: int, height: int,
+               table: moderngl.Texture | None = None) -> Frame:
         make_current(self.ctx)
         framebuffer = self._target(width, height)
-        gpu_ms = self.draw(scene, method, framebuffer)
+        gpu_ms = self.draw(scene, method, framebuffer, table)
         return Frame(read_radiance(framebuffer, width, height), gpu_ms)
 
 

@@ -41,6 +41,7 @@ from ..scene import Method, Scene, scene_to_toml
 from .probe_cache import cached_probe
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 from .reference_images import ReferenceImages
+from .scene_draws import scene_table_field
 from .spec import Standin, interface_views, load_specs
 from .standins import RECORDS, render_record, render_standin
 
@@ -53,9 +54,12 @@ class ExpectedDataError(RuntimeError):
     """Missing, damaged or out-of-date expected data; the message says what to do."""
 
 
-def scene_fingerprint(scene: Scene, method: Method, width: int, height: int) -> str:
-    """What a stored scene image was rendered for: the scene, the method and the size."""
-    text = "\n".join([scene_to_toml(scene), repr(method), f"{width}x{height}"])
+def scene_fingerprint(scene: Scene, method: Method, width: int, height: int,
+                      table_field: tuple[float, ...] = ()) -> str:
+    """What a stored scene image was rendered for: the scene, the method, the size and the factor
+    on its table's depths (scene_draws.scene_table_field)."""
+    parts = [scene_to_toml(scene), repr(method), f"{width}x{height}"]
+    text = "\n".join(parts + [repr(table_field)] if table_field else parts)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
@@ -138,17 +142,19 @@ class LiveExpected:
             self._records[key] = render_record(self.solution, scene, method, width, height)
         return self._records[key]
 
-    def images(self, assignment: str, test_name: str, scene: Scene, method: Method,
-               width: int, height: int, standin: Standin | None = None) -> tuple[np.ndarray, np.ndarray, None]:
+    def images(self, assignment: str, test_name: str, scene: Scene, method: Method, width: int, height: int,
+               standin: Standin | None = None, table_field: tuple[float, ...] = ()
+               ) -> tuple[np.ndarray, np.ndarray, None]:
         """(the solution's render, the stub's render, no baseline), HDR float32; see
         image_compare.compare_images. An assignment with a `standin` (the first three) draws on
-        a record of the reference instead of the later assignments (standins.py)."""
+        a record of the reference instead of the later assignments (standins.py); `table_field`:
+        the factor on the depths of the table both draw with (scene_draws.scene_table_field)."""
         if standin is not None:
             records = self.records(assignment, test_name, scene, method, width, height)
             return tuple(render_standin(renderer, standin, records, scene, method, width, height)
                          for renderer in (self.solution, self.stub)) + (None,)
-        return (self.references.get(self.solution, scene, method, width, height),
-                self.references.get(self.stub, scene, method, width, height), None)
+        return (self.references.get(self.solution, scene, method, width, height, table_field),
+                self.references.get(self.stub, scene, method, width, height, table_field), None)
 
 
 class StoredExpected:
@@ -170,15 +176,17 @@ class StoredExpected:
             self._tables[key] = table_texture(self.ctx, (data.shape[1], data.shape[0]), data)
         return self._tables[key]
 
-    def images(self, assignment: str, test_name: str, scene: Scene, method: Method,
-               width: int, height: int, standin: Standin | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def images(self, assignment: str, test_name: str, scene: Scene, method: Method, width: int, height: int,
+               standin: Standin | None = None, table_field: tuple[float, ...] = ()
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(the solution's render, the stub's render, the untouched release's render), stored
-        as they were drawn (on a record where the assignment has a `standin`)."""
+        as they were drawn (on a record where the assignment has a `standin`; with the table
+        of `table_field`)."""
         entry = self.manifest["scenes"].get(assignment, {}).get(test_name)
         if entry is None:
             raise ExpectedDataError(f"no stored images for {assignment}: {test_name!r}: the spec and "
                                     f"the expected data are from different releases")
-        if entry["fingerprint"] != scene_fingerprint(scene, method, width, height):
+        if entry["fingerprint"] != scene_fingerprint(scene, method, width, height, table_field):
             raise ExpectedDataError(f"the stored images for {assignment}: {test_name!r} were made for "
                                     f"another scene, method or size than the spec now asks for")
         with np.load(self.folder / entry["file"]) as data:
@@ -275,6 +283,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                     continue
                 scene, method = test.preset_scene, test.render_method
                 width, height = test.size
+                field = scene_table_field(test, spec.file, 0)         # a release grades at seed 0
                 arrays = {}
                 if spec.standin is not None:
                     records = live.records(assignment, test.name, scene, method, width, height)
@@ -283,7 +292,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                         render_standin(renderer, spec.standin, records, scene, method, width, height)
                         for renderer in (solution, stub, untouched))
                 else:
-                    expected, stub_image, baseline = (references.get(renderer, scene, method, width, height)
+                    expected, stub_image, baseline = (references.get(renderer, scene, method, width, height, field)
                                                       for renderer in (solution, stub, untouched))
                 relative = f"scenes/{assignment}/{slug(test.name)}.npz"
                 (folder / relative).parent.mkdir(parents=True, exist_ok=True)
@@ -292,7 +301,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                                         stub=stub_image.astype(np.float32),
                                         baseline=baseline.astype(np.float32), **arrays)
                 manifest["scenes"].setdefault(assignment, {})[test.name] = {
-                    "file": relative, "fingerprint": scene_fingerprint(scene, method, width, height)}
+                    "file": relative, "fingerprint": scene_fingerprint(scene, method, width, height, field)}
     for path in sorted(folder.rglob("*")):
         if path.is_file() and path.name != MANIFEST:
             manifest["files"][path.relative_to(folder).as_posix()] = sha256_file(path)

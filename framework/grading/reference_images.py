@@ -1,5 +1,6 @@
 """The solution's renders that scene tests compare with: rendered on the grading machine,
-cached on disk by a hash of the assembled sources, the scene, the method and the driver."""
+cached on disk by a hash of the assembled sources, the scene, the method, the factor on the
+optical-depth table's depths (scene_draws.scene_table_field) and the driver."""
 from __future__ import annotations
 
 import hashlib
@@ -14,6 +15,7 @@ from ..methods import method_info
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
 from ..uniforms import scene_uniforms
+from .scene_draws import render_for_test, scene_table_factors
 
 
 class ReferenceImages:
@@ -21,7 +23,8 @@ class ReferenceImages:
         """`cache_dir`: the course's cache folder (Course.cache_dir)."""
         self.cache_dir = cache_dir / "reference-images"
 
-    def key(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int) -> str:
+    def key(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int,
+            table_field: tuple[float, ...] = ()) -> str:
         program_source = renderer.programs.scene_source(scene, method, width / height).text
         builder = method_info(method.name).table_builder
         if builder is not None:
@@ -29,15 +32,21 @@ class ReferenceImages:
         uniforms = scene_uniforms(scene, method, width, height)
         parts = [program_source, scene_to_toml(scene), json.dumps(uniforms, sort_keys=True, default=str),
                  repr(method), renderer_name(renderer.ctx)]
+        if table_field:         # the factors themselves: what the table holds, whatever drew them
+            factors = scene_table_factors(table_field, method.table_size)
+            parts.append(hashlib.sha256(factors.tobytes()).hexdigest())
         return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:32]
 
-    def get(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int) -> np.ndarray:
-        path = self.cache_dir / f"{self.key(renderer, scene, method, width, height)}.npy"
+    def get(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int,
+            table_field: tuple[float, ...] = ()) -> np.ndarray:
+        """`renderer`'s picture of the scene, with its table's depths times the factor of
+        `table_field` where that is not empty (scene_draws.render_for_test)."""
+        path = self.cache_dir / f"{self.key(renderer, scene, method, width, height, table_field)}.npy"
         if path.exists():
             try:
                 return np.load(path)
             except (OSError, ValueError):
                 pass      # a damaged cache entry is rendered again
-        hdr = renderer.render(scene, method, width, height).hdr
+        hdr = render_for_test(renderer, scene, method, width, height, table_field)
         write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
         return hdr

@@ -6,9 +6,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import moderngl
-import numpy as np
 
-from ...lut import table_texture
+from ...lut import scaled_table, table_grid
 from ...probe import Prober
 from ...renderer import Renderer
 from ..expected import ExpectedSource
@@ -47,10 +46,5 @@ class GradingContext:
             return table
         key = (table.glo, field)
         if key not in self._grown_tables:
-            width, height = table.size
-            depths = np.frombuffer(table.read(), np.float32).reshape(height, width)
-            h = np.arange(width) / (width - 1)
-            mu = 2.0 * np.arange(height) / (height - 1) - 1.0
-            self._grown_tables[key] = table_texture(self.ctx, (width, height),
-                                                    depths * table_factor(field, h[None, :], mu[:, None]))
+            self._grown_tables[key] = scaled_table(self.ctx, table, table_factor(field, *table_grid(table.size)))
         return self._grown_tables[key]

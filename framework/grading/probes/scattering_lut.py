@@ -52,15 +52,20 @@ def other_table_field(rng: np.random.Generator) -> tuple[float, ...]:
     return tuple(float(v) for v in rng.uniform(0.0, 2.0 * np.pi, 2 * len(OTHER_TABLE_WAVENUMBERS)))
 
 
+def undulations(field: tuple[float, ...], h, mu) -> np.ndarray:
+    """sum_k sin(m_k pi h + a_k) cos(n_k pi (mu + 1) / 2 + b_k) over the OTHER_TABLE_WAVENUMBERS
+    (m_k, n_k), with field = (a_1, b_1, a_2, b_2, ...): h in [0, 1] (fraction of T), mu in [-1, 1]."""
+    h, mu = np.asarray(h, dtype=np.float64), np.asarray(mu, dtype=np.float64)
+    return sum(np.sin(m * np.pi * h + field[2 * k]) * np.cos(n * np.pi * (mu + 1.0) / 2.0 + field[2 * k + 1])
+               for k, (m, n) in enumerate(OTHER_TABLE_WAVENUMBERS))
+
+
 def table_factor(field: tuple[float, ...], h, mu) -> np.ndarray:
     """1 + OTHER_TABLE_GROWTH h + OTHER_TABLE_TILT (1 - mu) / 2
-    + OTHER_TABLE_WAVES sum_k sin(m_k pi h + a_k) cos(n_k pi (mu + 1) / 2 + b_k) over the
-    OTHER_TABLE_WAVENUMBERS (m_k, n_k), with field = (a_1, b_1, a_2, b_2, ...): h in [0, 1]
-    (fraction of T), mu in [-1, 1]."""
+    + OTHER_TABLE_WAVES undulations(field, h, mu)."""
     h, mu = np.asarray(h, dtype=np.float64), np.asarray(mu, dtype=np.float64)
-    waves = sum(np.sin(m * np.pi * h + field[2 * k]) * np.cos(n * np.pi * (mu + 1.0) / 2.0 + field[2 * k + 1])
-                for k, (m, n) in enumerate(OTHER_TABLE_WAVENUMBERS))
-    return 1.0 + OTHER_TABLE_GROWTH * h + OTHER_TABLE_TILT * (1.0 - mu) / 2.0 + OTHER_TABLE_WAVES * waves
+    return (1.0 + OTHER_TABLE_GROWTH * h + OTHER_TABLE_TILT * (1.0 - mu) / 2.0
+            + OTHER_TABLE_WAVES * undulations(field, h, mu))
 
 
 def with_other_table(probe_set: ProbeSet, field: tuple[float, ...]) -> ProbeSet:
