@@ -224,20 +224,27 @@ def graded_percent(grade) -> float:
 
 
 def cmd_stubs(args) -> int:
+    from .course.handout_tests import handout_with_current_tables, write_tables
+    from .layout import ASSIGNMENTS_DIR
     from .stubs import drifted, write_stubs
     refused = staff_only("stubs", args.course)
     if refused:
         return refused
+    handout = ASSIGNMENTS_DIR / "README.md"
     if args.check:
         stale = drifted()
+        if handout_with_current_tables(handout) != handout.read_text(encoding="utf-8"):
+            stale.append("README.md (the tables of tests)")
         if stale:
-            print("assignments/ has drifted from solutions/: " + ", ".join(stale)
+            print("assignments/ has drifted from solutions/ and the specs: " + ", ".join(stale)
                   + "; run `atmos stubs` to regenerate", file=sys.stderr)
             return 1
-        print("assignments/ matches solutions/")
+        print("assignments/ matches solutions/ and the specs")
         return 0
-    changed = write_stubs(force=args.force)
-    print("wrote " + (", ".join(f"assignments/{n}" for n in changed) if changed else "nothing (up to date)"))
+    changed = [f"assignments/{n}" for n in write_stubs(force=args.force)]
+    if write_tables(handout):
+        changed.append("the tables of tests in assignments/README.md")
+    print("wrote " + (", ".join(changed) if changed else "nothing (up to date)"))
     return 0
 
 
@@ -458,7 +465,8 @@ def build_parser(course: Course) -> argparse.ArgumentParser:
                    help="grade again whenever a file in the folder changes (Ctrl-C stops)")
     p.set_defaults(run=cmd_grade)
 
-    p = sub.add_parser("stubs", help="regenerate assignments/ from the marked regions of solutions/")
+    p = sub.add_parser("stubs", help="regenerate assignments/ from the marked regions of solutions/ "
+                                     "and the handout's tables of tests from the specs")
     p.add_argument("--check", action="store_true", help="only check that assignments/ is up to date")
     p.add_argument("--force", action="store_true",
                    help="also replace files edited since they were generated (keeping NAME.bak)")
