@@ -82,11 +82,13 @@ def courses_made(tree: ast.AST) -> set[str]:
 
 
 def test_only_the_entry_points_make_the_course():
-    """The command line, the worker, Gradescope, and two `python -m` benches of the grader that
-    run as commands of their own (the solutions under many seeds, a Gradescope run's cost)."""
+    """The command line, the worker, Gradescope, and three `python -m` benches of the grader that
+    run as commands of their own (the solutions under many seeds, a Gradescope run's cost, a
+    worker's start)."""
     assert by_module(courses_made) == {"cli.py": {"main"}, "grading/worker.py": {"main"},
                                        "course/gradescope.py": {"grading_course"},
-                                       "bench/probe_seeds.py": {"main"}, "bench/cases_per_submission.py": {"main"}}
+                                       "bench/probe_seeds.py": {"main"}, "bench/cases_per_submission.py": {"main"},
+                                       "bench/worker_start.py": {"main"}}
 
 
 @pytest.mark.parametrize("function", ["grading.runner.grade_submission", "grading.runner.run_worker",
