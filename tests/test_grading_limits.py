@@ -255,3 +255,24 @@ def test_the_fork_server_forks_without_a_gl_library_or_a_second_thread(ctx, cour
     finally:
         servers.close_all()
     assert graded.score == graded.max_score
+
+
+def test_one_server_forks_for_courses_that_differ_only_in_what_no_import_reads(tmp_path, course, monkeypatch):
+    """The course's variables and pytest's test name differ between requests of one server (each
+    child sets them); a variable read when Python starts may not, and gets a server of its own."""
+    servers = fork_server.ForkServers()
+    monkeypatch.setattr(fork_server, "SERVERS", servers)
+    folder = tmp_path / "assignments"
+    folder.mkdir()
+    environment = dict(course.environment)
+    problems = []
+    try:
+        for changes in ({"PYTEST_CURRENT_TEST": "one"}, {"PYTEST_CURRENT_TEST": "two", "ATMOS_PROBE_SEED": "3"},
+                        {"PYTHONWARNINGS": "ignore"}):
+            other = dataclasses.replace(course, environment=tuple({**environment, **changes}.items()))
+            graded = runner.run_worker(load_specs()["camera"], folder, None, None, course=other)
+            problems.append(graded.tests[0].output)
+        assert len(servers.servers) == 2
+    finally:
+        servers.close_all()
+    assert problems == ["assignments/camera.glsl is missing from the submission"] * 3

@@ -11,10 +11,12 @@ child's pid at once, with a pidfd of it by which the grader's wall-clock backsto
 that process, and later its wait status and resource use, so that the grader sees the same exit
 as from a process it started itself (runner.WorkerExit).
 
-A server serves one environment and one folder, those of the requests it was started for:
-variables such as PYTHONPATH or a BLAS library's thread count take effect when Python starts,
-not later. The server is single-threaded; it leaves when its grading process closes the control
-socket (or exits), killing any child still running.
+A server serves one folder and one environment, but for the variables that its imports do not
+read (LATE_VARIABLES), which each child sets as its request has them, with the rest, before any
+GL library loads: others, such as PYTHONPATH or a BLAS library's thread count, take effect when
+Python starts, so a request that differs in one gets a server of its own. The server is
+single-threaded; it leaves when its grading process closes the control socket (or exits),
+killing any child still running.
 
     python -m framework.grading.fork_server FD     (FD: the control socket, inherited)
 """
@@ -24,6 +26,7 @@ import atexit
 import gc
 import json
 import os
+import re
 import resource
 import select
 import selectors
@@ -43,6 +46,10 @@ READY = b"ready"
 START_SECONDS = 60.0
 # How long a server may take to report a worker it forked, or the end of one that has ended.
 REPORT_SECONDS = 30.0
+# Variables no module a worker imports reads: the course's (the worker has its course from its
+# command line, Course.from_json) and the name of the test pytest runs, which differs in every
+# test; a request may differ from its server in these.
+LATE_VARIABLES = re.compile(r"ATMOS_\w*|PYTEST_CURRENT_TEST")
 # Servers kept at once by a grading process: one per environment and folder its workers had.
 MAX_SERVERS = 4
 
@@ -120,10 +127,11 @@ class ForkServer:
             self.close()
             raise ServerGone("the fork server did not start")
 
-    def fork(self, arguments: list[str], stderr_fd: int, cpu_limits: tuple[int, int],
+    def fork(self, arguments: list[str], env: dict[str, str], stderr_fd: int, cpu_limits: tuple[int, int],
              memory_bytes: int) -> ForkedWorker:
-        """A worker running `arguments` under these limits, its stderr written to `stderr_fd`."""
-        request = json.dumps({"arguments": arguments, "cpu_limits": cpu_limits, "memory_bytes": memory_bytes})
+        """A worker running `arguments` in `env` under these limits, its stderr written to `stderr_fd`."""
+        request = json.dumps({"arguments": arguments, "environment": env, "cpu_limits": cpu_limits,
+                              "memory_bytes": memory_bytes})
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         try:
             with theirs:
@@ -169,7 +177,7 @@ class ForkServers:
         self.owner = os.getpid()
 
     def server(self, env: dict[str, str], cwd: str) -> ForkServer | None:
-        key = (cwd, tuple(sorted(env.items())))
+        key = (cwd, tuple(sorted((name, value) for name, value in env.items() if not LATE_VARIABLES.fullmatch(name))))
         with self.lock:
             if os.getpid() != self.owner:           # a forked copy of the grader: not its servers
                 self.servers, self.owner = {}, os.getpid()
@@ -218,8 +226,11 @@ class Child:
 
 
 def run_child(request: dict, stderr_fd: int) -> int:
-    """In the forked child: limits, standard streams, then the worker's main; its exit code."""
+    """In the forked child: environment, limits, standard streams, then the worker's main; its
+    exit code."""
     from . import worker
+    os.environ.clear()
+    os.environ.update(request["environment"])
     signal.signal(signal.SIGINT, signal.default_int_handler)      # as in a Python started afresh
     soft, hard = request["cpu_limits"]
     resource.setrlimit(resource.RLIMIT_CPU, (soft, hard))

@@ -196,7 +196,7 @@ def start_worker(command: list[str], env: dict, cpu_limits: tuple[int, int], mem
         if server is None:
             break
         try:
-            return server.fork(command[len(WORKER_COMMAND):], stderr.fileno(), cpu_limits, memory_bytes)
+            return server.fork(command[len(WORKER_COMMAND):], env, stderr.fileno(), cpu_limits, memory_bytes)
         except fork_server.ServerGone:
             fork_server.SERVERS.discard(server)
     return SpawnedWorker(command, env, cpu_limits, memory_bytes, stderr)
