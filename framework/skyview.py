@@ -38,11 +38,12 @@ MAPPED_SIZE = (96, 108)
 # columns' diamond azimuth spaces them within 2x of even over [0, pi], so that the terminator
 # on the side away from the sun is resolved as the sun's side is, and the rows can hold more of
 # the texels: measured at 256x256 against the float64 reference (N = 16, skyview_march.glsl),
-# the mean error over the displayed pixels of from_space and far_away is 0.121% and 0.277% at
-# 96x144, in two thirds of the texels of 192x108 (0.137%, 0.300%; with bonus C's folded
-# azimuth and assignment 5's march 0.150%, 0.336%); 96x108 0.137%, 0.350%; 64x144 0.121%,
-# 0.389%; 128x144 0.121%, 0.262%.
-SPACE_SIZE = (96, 144)
+# the mean error over the displayed pixels of from_space, far_away and terminator is 0.127%,
+# 0.282% and 0.524% at 128x128, in four fifths of the texels of bonus C's 192x108 with its
+# folded azimuth and assignment 5's march (0.150%, 0.336%, 0.53%); 96x144 0.122%, 0.267%,
+# 0.579% (terminator's day-night line, at 90 degrees of azimuth, wants the columns);
+# 128x144 0.122%, 0.252%, 0.503%; 112x128 0.127%, 0.283%, 0.555%.
+SPACE_SIZE = (128, 128)
 SKYVIEW_UNIT = 2               # texture unit of the table (the optical-depth table is unit 0)
 # Highest camera altitude h (fraction of T) for the table. Near the top, the sky above the
 # camera turns black at the local horizontal (the rays upwards leave the air at once), a step
