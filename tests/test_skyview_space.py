@@ -2,6 +2,7 @@
 framework's tables (skyview_march.glsl): the columns by the header's diamond angle, every
 texel back to itself, the march against assignment 5's sum, and the frames against the
 float64 reference over the displayed pixels."""
+import dataclasses
 import math
 
 import numpy as np
@@ -197,6 +198,32 @@ def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name)
         from_top = probe.run(includes, MARCH.replace(", false);", ", true);"), [starts, rays], **kwargs)
         np.testing.assert_array_equal(from_top[:, :3], own[:, :3])
         np.testing.assert_allclose(from_top[:, 3], own[:, 3], rtol=0.0, atol=1e-5)
+
+
+@pytest.mark.parametrize("scale_height", [2e-3, 0.02])
+@pytest.mark.parametrize("name", ["sunset", "from_space"])
+def test_march_at_small_scale_heights_is_finite_and_as_near_as_assignment_5s(ctx, solution_renderer, name,
+                                                                            scale_height):
+    """Down to the smallest accepted H0, where a step falls by many scale heights and neither
+    march resolves the density (both about 50% off at 2e-3, 11-15% at 0.02), the framework's
+    march stays finite and non-negative and within a hair of assignment 5's error."""
+    base = preset(name)
+    scene = dataclasses.replace(base, atmosphere=dataclasses.replace(base.atmosphere, scale_height=scale_height))
+    starts, rays = _segments(scene, 300, seed=19)
+    table = solution_renderer.tables.get(scene, Method("skyview").table_size)
+    probe = Prober(ctx, solution_renderer.programs)
+    includes = ["skyview_march.glsl", "scattering_lut.glsl", "scattered_sunlight.glsl"]
+    kwargs = dict(uniforms=scene_uniforms(scene, Method("skyview"), 1, 1),
+                  textures={"u_optical_depth_table": table}, defines={"HAS_MIE": 1})
+    own = probe.run(includes, MARCH, [starts, rays], **kwargs)
+    textbook = probe.run(includes, ASSIGNMENT_5, [starts, rays], **kwargs)
+    assert np.isfinite(own).all() and (own >= 0.0).all()
+    integral, _ = _float64_integrals(scene, starts, rays)
+    floor = 1e-3 * integral.max()
+
+    def error(got):
+        return (np.abs(got[:, :3] - integral) / np.maximum(integral, floor)).mean()
+    assert error(own) <= error(textbook) + 0.005
 
 
 # Mean relative error over the displayed pixels at 96x72 against the float64 reference: the

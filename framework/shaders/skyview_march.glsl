@@ -30,10 +30,13 @@ float skyview_march_depth(float h, float mu, vec2 scale, vec2 offset) {
 // the midpoint rule over the steps before the sample, and the half step up to it as
 // rho_i (ds / 2) (1 + (h_i - h_{i-1}) / (4 H0)), the first terms of the exact integral of an
 // exponential density whose logarithm falls by (h_i - h_{i-1}) / H0 a step (h_{-1} the
-// altitude half a step before a). The table's subtraction loses the small depth near a where
+// altitude half a step before a), never below 0: where the density grows more than e^4 times
+// in a step (the altitude falls by more than 4 H0 a step, which no march of N samples resolves;
+// assignment 5's is as far off there, tests/test_skyview_space.py) the half step adds nothing
+// rather than a negative depth. The table's subtraction loses the small depth near a where
 // both its reads are large (a ray grazing the limb from space), and costs a read a sample.
-// Measured at 256x256 against the float64 reference, N = 16, over the displayed pixels
-// (by the reads / by this sum): from_space 0.142% / 0.121%, far_away 0.295% / 0.277%,
+// Measured at 256x256 against the float64 reference, N = 16, over the displayed pixels, on
+// tables of 128x108 and from space 96x144 (by the reads / by this sum): from_space 0.142% / 0.121%, far_away 0.295% / 0.277%,
 // noon_horizon 0.192% / 0.165%, sunset 0.071% / 0.067%, twilight 0.777% / 0.754%; without the
 // half step's second term sunset was 0.106%.
 vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool towards_ground,
@@ -60,7 +63,7 @@ vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool to
         float inverse_r = inversesqrt(r2);
         float h = (r2 * inverse_r - u_planet_radius) / thickness;
         float rho = exp(-h / u_scale_height);
-        float view_depth = depth_before + 0.5 * rho * ds * (1.0 + (h - h_before) / (4.0 * u_scale_height));
+        float view_depth = depth_before + 0.5 * rho * ds * max(1.0 + (h - h_before) / (4.0 * u_scale_height), 0.0);
         depth_before += rho * ds;
         h_before = h;
         float along_sun = a_s + t * d_s;
