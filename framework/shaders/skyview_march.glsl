@@ -45,8 +45,11 @@ vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool to
     vec2 scale = (size - 1.0) / size;
     vec2 offset = 0.5 / size;
     float thickness = atmosphere_thickness();
+    // Their reciprocals, so that a sample multiplies: llvmpipe divides at several times the cost.
+    float per_thickness = 1.0 / thickness;
+    float per_scale_height = 1.0 / u_scale_height;
     float step = len / float(samples);
-    float ds = step / thickness;                      // the step in units of T
+    float ds = step * per_thickness;                  // the step in units of T
     float a_a = dot(a, a);
     float a_d2 = 2.0 * dot(a, d);
     float a_s = dot(a, sun_dir);
@@ -54,16 +57,16 @@ vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool to
     vec3 extinction = extinction_coefficient();
     float radius_squared = u_planet_radius * u_planet_radius;
     float t_before = -0.5 * step;
-    float h_before = (sqrt(a_a + t_before * (a_d2 + t_before)) - u_planet_radius) / thickness;
+    float h_before = (sqrt(a_a + t_before * (a_d2 + t_before)) - u_planet_radius) * per_thickness;
     float depth_before = 0.0;                         // rho ds summed over the samples before
     vec3 sum = vec3(0.0);
     for (int i = 0; i < samples; ++i) {
         float t = (float(i) + 0.5) * step;
         float r2 = a_a + t * (a_d2 + t);
         float inverse_r = inversesqrt(r2);
-        float h = (r2 * inverse_r - u_planet_radius) / thickness;
-        float rho = exp(-h / u_scale_height);
-        float view_depth = depth_before + 0.5 * rho * ds * max(1.0 + (h - h_before) / (4.0 * u_scale_height), 0.0);
+        float h = (r2 * inverse_r - u_planet_radius) * per_thickness;
+        float rho = exp(-h * per_scale_height);
+        float view_depth = depth_before + 0.5 * rho * ds * max(1.0 + (h - h_before) * (0.25 * per_scale_height), 0.0);
         depth_before += rho * ds;
         h_before = h;
         float along_sun = a_s + t * d_s;
@@ -81,10 +84,10 @@ vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool to
     vec3 near = towards_ground ? b : a;
     vec3 far = towards_ground ? a : b;
     float r_near = length(near);
-    float depth = skyview_march_depth((r_near - u_planet_radius) / thickness, back * dot(near, d) / r_near, scale, offset);
+    float depth = skyview_march_depth((r_near - u_planet_radius) * per_thickness, back * dot(near, d) / r_near, scale, offset);
     if (!from_top) {
         float r_far = length(far);
-        depth -= skyview_march_depth((r_far - u_planet_radius) / thickness, back * dot(far, d) / r_far, scale, offset);
+        depth -= skyview_march_depth((r_far - u_planet_radius) * per_thickness, back * dot(far, d) / r_far, scale, offset);
     }
     return vec4(sum * ds, max(depth, 0.0));
 }
