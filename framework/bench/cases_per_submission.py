@@ -17,6 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..grading import fork_server
 from ..grading.course import Course
 from ..grading.runner import grade_submission
 from ..layout import SOLUTIONS_DIR
@@ -31,6 +32,7 @@ def timed(folder: Path, course: Course) -> tuple[float, float]:
     """CPU seconds of the workers and wall seconds of grading `folder` under `course`."""
     cpu, wall = workers_cpu(), time.perf_counter()
     grade = grade_submission(folder, course=course)
+    fork_server.SERVERS.close_all()       # the forked workers' CPU is counted once their server is reaped
     if grade.score != grade.max_score:
         raise SystemExit(f"the solutions lost points under {course.seed}: the comparison means nothing")
     return workers_cpu() - cpu, time.perf_counter() - wall

@@ -290,9 +290,9 @@ def serve(control: socket.socket) -> None:
             for key, _ in selector.select():
                 if key.fileobj is control:
                     try:
-                        message, fds, flags, _ = socket.recv_fds(control, MAX_MESSAGE_BYTES, 2)
+                        message, fds, _, _ = socket.recv_fds(control, MAX_MESSAGE_BYTES, 2)
                     except OSError:
-                        message, fds, flags = b"", [], 0
+                        message, fds = b"", []
                     if not message:
                         for child in children.values():
                             signal.pidfd_send_signal(child.pidfd, signal.SIGKILL)
