@@ -220,15 +220,18 @@ def run_limited(command: list[str], env: dict, cpu_seconds: float, memory_bytes:
     timer.start()
     try:
         status, cpu_used, peak_resident = worker.wait()
-    except fork_server.ServerGone:     # the server died while the worker ran: again, spawned
-        fork_server.SERVERS.discard(worker.server)
-        return run_limited(command, env, cpu_seconds, memory_bytes, wall_seconds, stderr_file, forked=False)
+    except fork_server.ServerGone:
+        status = None
     except BaseException:          # interrupted: the worker must not outlive the grader
         backstop()
         raise
     finally:
         timer.cancel()
+        timer.join()                # a backstop under way ends before the pidfd is closed
         worker.close()
+    if status is None:             # the server died while the worker ran: again, spawned
+        fork_server.SERVERS.discard(worker.server)
+        return run_limited(command, env, cpu_seconds, memory_bytes, wall_seconds, stderr_file, forked=False)
     with stderr_file.open("rb") as stderr:
         stderr.seek(max(0, stderr_file.stat().st_size - STDERR_TAIL_BYTES))
         tail = stderr.read().decode("utf-8", "replace")
