@@ -316,10 +316,10 @@ class Profiler:
         return Variant(name, bind, lambda: repeat_frame_passes(self.renderer, method))
 
     def table_pass_variants(self, scene: Scene, method: Method, text: str) -> dict[str, Variant]:
-        """The sky-view table's pass, without its optical-depth reads, and at one sample."""
+        """The sky-view table's pass without its optical-depth reads, and at one sample (the
+        pass itself is the method's per-frame pass)."""
         build_text = self.renderer.programs.loader.load("skyview_build.frag", build_defines(scene, method)).text
-        return {"table pass": self.table_pass_variant("skyview: table pass", scene, method, text, build_text),
-                "no-reads table pass": self.table_pass_variant(
+        return {"no-reads table pass": self.table_pass_variant(
                     "skyview: no-reads table pass", scene, method, text,
                     without_reads(build_text, OPTICAL_DEPTH_TABLES)),
                 "one-sample table pass": self.table_pass_variant(
@@ -487,10 +487,10 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
     for method in methods:
         v = per_method[method.name]
         table_pass = None
-        if "table pass" in v:
-            table_pass = TablePass(table_pass_texels(profiler, scene, method), v["table pass"].ms,
-                                   v["table pass"].ms - v["no-reads table pass"].ms,
-                                   v["table pass"].ms - v["one-sample table pass"].ms,
+        if "one-sample table pass" in v:
+            whole = v["per-frame pass"].ms
+            table_pass = TablePass(table_pass_texels(profiler, scene, method), whole,
+                                   whole - v["no-reads table pass"].ms, whole - v["one-sample table pass"].ms,
                                    v["one-sample table pass"].ms)
         defines = scene_defines(scene, method, profiler.aspect)
         camera = bool(defines.get("CAMERA_TABLE"))

@@ -36,9 +36,9 @@ float skyview_march_depth(float h, float mu, vec2 scale, vec2 offset) {
 // rather than a negative depth. The table's subtraction loses the small depth near a where
 // both its reads are large (a ray grazing the limb from space), and costs a read a sample.
 // Measured at 256x256 against the float64 reference, N = 16, over the displayed pixels, on
-// tables of 128x108 and from space 96x144 (by the reads / by this sum): from_space 0.142% / 0.121%, far_away 0.295% / 0.277%,
-// noon_horizon 0.192% / 0.165%, sunset 0.071% / 0.067%, twilight 0.777% / 0.754%; without the
-// half step's second term sunset was 0.106%.
+// tables of 128x108 and from space 96x144 (by the reads / by this sum): from_space 0.142% /
+// 0.121%, far_away 0.295% / 0.277%, noon_horizon 0.192% / 0.165%, sunset 0.071% / 0.067%,
+// twilight 0.777% / 0.754%; without the half step's slope term sunset was 0.106%.
 vec4 skyview_march(vec3 a, vec3 d, float len, vec3 sun_dir, int samples, bool towards_ground,
                    bool from_top) {
     vec2 size = vec2(textureSize(u_optical_depth_table, 0));
