@@ -68,15 +68,16 @@ class ForkedWorker:
     reply: socket.socket
     server: "ForkServer"
 
-    def kill(self) -> None:
-        """SIGKILL to this process, never to another that reused its pid."""
+    def stop(self) -> bool:
+        """SIGKILL to this process (never to another that reused its pid) unless it has ended;
+        whether it was still running."""
+        if has_exited(self.pidfd):
+            return False
         try:
             signal.pidfd_send_signal(self.pidfd, signal.SIGKILL)
         except ProcessLookupError:
-            pass              # it had already been reaped
-
-    def has_exited(self) -> bool:
-        return has_exited(self.pidfd)
+            return False          # it ended meanwhile
+        return True
 
     def wait(self) -> tuple[int, float, int]:
         """Its wait status, CPU seconds (user + system) and peak resident bytes, once it has
@@ -90,7 +91,7 @@ class ForkedWorker:
         except OSError:
             message = b""
         if not message:
-            self.kill()
+            self.stop()
             select.select([self.pidfd], [], [])          # gone before the caller starts another
             raise ServerGone("the fork server died while its worker ran")
         end = json.loads(message)
@@ -334,6 +335,10 @@ def send_quietly(reply: socket.socket, message: dict) -> None:
 def main() -> None:
     control = socket.socket(fileno=int(sys.argv[1]))
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # Ctrl-C is the grader's: it closes the socket
+    try:
+        os.close(os.pidfd_open(os.getpid()))
+    except OSError:
+        return                # no pidfds (a kernel before 5.3, a sandbox): the grader spawns its workers
     from . import worker  # noqa: F401  (the imports every child then has)
     # The imported objects out of the collector's reach: a collection in a child would write to
     # each of them, copying the memory pages it shares with the server.

@@ -162,29 +162,31 @@ class SpawnedWorker:
         self.process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                         stderr=stderr, env=env)
         self.pid = self.process.pid
-        self.pidfd = os.pidfd_open(self.pid)      # this child's until it is reaped, below
+        self.reaped = threading.Lock()
         try:
             resource.prlimit(self.pid, resource.RLIMIT_CPU, cpu_limits)
             resource.prlimit(self.pid, resource.RLIMIT_AS, (memory_bytes, memory_bytes))
         except (ProcessLookupError, PermissionError):
             pass          # it has already exited
 
-    def kill(self) -> None:
-        try:
-            signal.pidfd_send_signal(self.pidfd, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-
-    def has_exited(self) -> bool:
-        return fork_server.has_exited(self.pidfd)
+    def stop(self) -> bool:
+        """SIGKILL to it unless it has ended; whether it was still running."""
+        with self.reaped:       # the pid is still this child's: it is reaped under the same lock
+            running = (self.process.returncode is None
+                       and os.waitid(os.P_PID, self.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is None)
+            if running:
+                os.kill(self.pid, signal.SIGKILL)
+            return running
 
     def wait(self) -> tuple[int, float, int]:
-        _, status, usage = os.wait4(self.pid, 0)
-        self.process.returncode = os.waitstatus_to_exitcode(status)
+        os.waitid(os.P_PID, self.pid, os.WEXITED | os.WNOWAIT)     # ended, not yet reaped
+        with self.reaped:
+            _, status, usage = os.wait4(self.pid, 0)
+            self.process.returncode = os.waitstatus_to_exitcode(status)
         return status, usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024
 
     def close(self) -> None:
-        os.close(self.pidfd)
+        pass
 
 
 def start_worker(command: list[str], env: dict, cpu_limits: tuple[int, int], memory_bytes: int, stderr,
@@ -212,9 +214,8 @@ def run_limited(command: list[str], env: dict, cpu_seconds: float, memory_bytes:
     expired = threading.Event()
 
     def backstop():
-        if not worker.has_exited():
+        if worker.stop():           # never another process that reused the pid
             expired.set()
-            worker.kill()           # by its pidfd: never another process that reused the pid
 
     timer = threading.Timer(wall_seconds, backstop)
     timer.start()
@@ -227,7 +228,7 @@ def run_limited(command: list[str], env: dict, cpu_seconds: float, memory_bytes:
         raise
     finally:
         timer.cancel()
-        timer.join()                # a backstop under way ends before the pidfd is closed
+        timer.join()                # a backstop under way ends before the worker's pidfd is closed
         worker.close()
     if status is None:             # the server died while the worker ran: again, spawned
         fork_server.SERVERS.discard(worker.server)
