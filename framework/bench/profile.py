@@ -129,8 +129,7 @@ OTHER_UNIT = 4       # texture unit of the other path's table in the both-paths 
 # The sky-view lookup's parts: each variant one edit of the handout's lookup (or of the frame's
 # constants) in the assembled program.
 SUNLIGHT_OF_THE_FRAME = "#define SUNLIGHT_OF_THE_FRAME 1"
-LOOKUP_PHASE = ("t_end > t_start ? scattered_sunlight(dir, sun_dir) * integral",
-                "t_end > t_start ? (dir.x + 2.0) * integral")
+LOOKUP_PHASE = ("scattered_sunlight(dir, sun_dir) * integral;", "(dir.x + 2.0) * integral;")
 LOOKUP_COORDINATES = ("skyview_table_value(skyview_texel(dir, meets_ground))",
                       "skyview_table_value(0.5 + 0.5 * dir.xy)")
 

@@ -29,7 +29,8 @@
 #endif
 #include "skyview_table_texture.glsl"
 
-// Iv along dir from the camera in the air (t_start = 0) to t_end, from one read of the table.
+// Iv along dir from the camera in the air (t_start = 0) to t_end, from one read of the table
+// (the texel's segment is the pixel's: both run to the ground or the top of the atmosphere).
 // With BONUS_FORM, the handout's lookup (in_scattering_skyview_table, the student's own in a
 // grade): its transmittance is left unused, so the compiler drops its optical-depth reads.
 vec3 skyview_camera_radiance(vec3 eye, vec3 dir, float t_start, float t_end, vec3 sun_dir) {
@@ -40,7 +41,9 @@ vec3 skyview_camera_radiance(vec3 eye, vec3 dir, float t_start, float t_end, vec
 #else
     bool meets_ground = ground_distance(eye, dir) >= 0.0;
     vec3 integral = skyview_table_value(skyview_texel(dir, meets_ground));
-    return t_end > t_start ? scattered_sunlight(dir, sun_dir) * integral : vec3(0.0);
+    // No test of an empty segment (t_end <= t_start, a camera on the ground looking down):
+    // the table's texels of such rays hold J = 0 from their own empty march.
+    return scattered_sunlight(dir, sun_dir) * integral;
 #endif
 }
 
