@@ -356,7 +356,7 @@ def make_release(out: Path, replace: bool = False, project: Path = PROJECT_DIR, 
         specs = {name: spec.public() for name, spec in load_specs().items()}
         ctx = create_context()
         references = ReferenceImages(course.cache_dir)
-        manifest = write_expected(partial / EXPECTED_RELATIVE, specs, ctx, references)
+        manifest = write_expected(partial / EXPECTED_RELATIVE, specs, ctx, references, course.cache_dir)
         ctx.release()
         problems = check_release(partial, solutions)
         if problems:

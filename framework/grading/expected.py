@@ -236,10 +236,13 @@ def verify(folder: Path) -> list[str]:
     return problems
 
 
-def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references: ReferenceImages) -> dict:
+def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references: ReferenceImages,
+                   cache_dir: Path | None = None) -> dict:
     """Store what the tests of `specs` (the public tests, for a release) need in place of the
     solutions: the solution's and the stub's render of every scene test, the optical-depth
-    tables the probes bind, and the pristine stubs. Returns the manifest."""
+    tables the probes bind, and the pristine stubs. Returns the manifest. With `cache_dir` (the
+    course's cache folder) the probe sets are read through it: drawn once for the release and
+    the run's graders alike (the same arrays, probe_cache.py)."""
     import tempfile
     from ..gl_context import renderer_name
     from ..stubs import expected_stubs
@@ -263,7 +266,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
             untouched = Renderer(ctx, folder / "stubs", views)
             for test in spec.tests:
                 if test.kind == "probe":
-                    probe = make_probe(test.probe, 0)      # a release grades at seed 0
+                    probe = ExpectedSource(None, cache_dir).probe(test.probe, 0)      # a release grades at seed 0
                     relative = f"probes/{test.probe}.npz"
                     (folder / "probes").mkdir(exist_ok=True)
                     with open(folder / relative, "wb") as file:
