@@ -14,9 +14,11 @@ as from a process it started itself (runner.WorkerExit).
 A server serves one folder and one environment, but for the variables that its imports do not
 read (LATE_VARIABLES), which each child sets as its request has them, with the rest, before any
 GL library loads: others, such as PYTHONPATH or a BLAS library's thread count, take effect when
-Python starts, so a request that differs in one gets a server of its own. The server is
-single-threaded; it leaves when its grading process closes the control socket (or exits),
-killing any child still running.
+Python starts, so a request that differs in one gets a server of its own. The children run
+the framework's Python code as it was when their server started, as the grading process runs
+its own: one that outlives an edit of that code (atmos grade --watch) forks the old code, which
+reads the shaders, specs and submissions afresh. The server is single-threaded; it leaves when
+its grading process closes the control socket (or exits), killing any child still running.
 
     python -m framework.grading.fork_server FD     (FD: the control socket, inherited)
 """
