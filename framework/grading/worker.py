@@ -128,7 +128,9 @@ class AssignmentGrader:
         assignment's file but not to what this assignment may call (its exports)."""
         text = "\n".join(getattr(exc, "messages", [str(exc)]))
         notes = []
-        for name in dict.fromkeys(re.findall(r"(?:no function with name|call to) [`'](\w+)", text)):
+        # the compiler's words for a call it cannot resolve, and the linker's for a prototype never defined
+        missing = r"(?:no function with name|call to|unresolved reference to function) [`'](\w+)"
+        for name in dict.fromkeys(re.findall(missing, text)):
             for other in self.specs.values():
                 if other.file not in self.views or name in self.views[other.file]:
                     continue
