@@ -18,17 +18,13 @@ import re
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from .glsl.declarations import declarations
-from .glsl.reader import MAX_FILE_BYTES, ReadError, decode, include_target, lex, lines
+from .glsl.reader import MAX_FILE_BYTES, decode, include_target, lex, lines
+from .glsl.reader import ReadError as ShaderSourceError     # a file that cannot be read or assembled
 from .glsl_interface import interface_view
+from .grading.submission_rules import check_names
 
 MAX_PROGRAM_BYTES = 2_000_000     # an assembled program; the largest the framework makes is under 100 KB
 MAX_INCLUDE_NAME = 128            # characters of an include name
-SEE_RULES = "see 'What a submission may contain' in assignments/README.md"
-
-
-class ShaderSourceError(Exception):
-    """A file that cannot be assembled; the message names the file and line."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +64,7 @@ class ShaderLoader:
     included whole. A view belongs to the file, whatever an include calls it (`./x.glsl`).
 
     With more than one root, the files of the first (a submission, `assignments/`) may not
-    define a name that another file of the same program defines (check_names)."""
+    define a name that another file of the same program defines (the submission rules' check_names)."""
 
     def __init__(self, roots: list[SourceRoot], views: dict[str, frozenset[str]] | None = None):
         if not roots:
@@ -189,31 +185,11 @@ class _Assembly:
             self.append_file(child, child_display, [p for p in stack if p])
 
 
-def check_names(texts: list[tuple[str, Path | None, str]], submission: Path) -> None:
-    """Refuses a function, struct or global that a file of `submission` defines and another
-    file of the same program defines too: a second definition is an error at best, and an
-    overload can take the other file's calls."""
-    inside = [path is not None and path.is_relative_to(submission) for _, path, _ in texts]
-    defined: dict[str, tuple[str, str]] = {}        # name: (the file, what it is there)
-    for own in (False, True):           # the others' names first, then the submission's files'
-        for (display, _, text), is_own in zip(texts, inside):
-            for d in declarations(text) if is_own == own else ():
-                if d.kind not in ("function", "struct", "variable"):
-                    continue
-                file, what = defined.setdefault(d.name, (display, f"a {d.kind} of {display}"))
-                if own and file != display:
-                    raise ShaderSourceError(f"{display}:{d.line}: {d.name} is {what}, which this program "
-                                            f"includes; give yours another name ({SEE_RULES})")
-
-
 def read_glsl(path: Path, display: str) -> str:
-    """The text of a GLSL file as every program compiles it (framework/glsl/reader.py)."""
+    """The text of a GLSL file as every program compiles it (framework/glsl/reader.py); a file over
+    the reader's bound is refused unread."""
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise ShaderSourceError(f"{display}: file is {size} bytes; the limit is {MAX_FILE_BYTES}")
-        return decode(path.read_bytes(), display).text
+        with path.open("rb") as file:
+            return decode(file.read(MAX_FILE_BYTES + 1), display).text
     except OSError as exc:
         raise ShaderSourceError(f"{display}: cannot read ({exc.strerror})") from None
-    except ReadError as exc:
-        raise ShaderSourceError(str(exc)) from None

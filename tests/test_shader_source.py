@@ -81,7 +81,7 @@ def test_missing_circular_malformed_huge_binary(roots):
     with pytest.raises(ShaderSourceError, match=r"student/a\.glsl:1: NUL byte: a binary file"):
         loader.load("main.frag")
     (student / "a.glsl").write_text("// x\n" * (MAX_FILE_BYTES // 5 + 10))
-    with pytest.raises(ShaderSourceError, match=r"student/a\.glsl: file is \d+ bytes"):
+    with pytest.raises(ShaderSourceError, match=r"student/a\.glsl:1: the file is over \d+ bytes"):
         loader.load("main.frag")
     (student / "a.glsl").write_bytes(b"float f() { return 1.0; } // \xff\xfe\n")
     with pytest.raises(ShaderSourceError, match="not UTF-8"):

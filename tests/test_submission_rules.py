@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from framework.glsl.declarations import declarations, functions_reaching
-from framework.glsl.reader import lex
+from framework.glsl.reader import Decoded, lex
 from framework.glsl_interface import interface_view
 from framework.grading import worker
 from framework.grading.course import Course
@@ -19,13 +19,13 @@ from framework.grading.glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIO
 from framework.grading.runner import grade_submission
 from framework.grading.spec import load_spec
 from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_LINES, MAX_NESTING, MAX_STATEMENT,
-                                                QUOTE_CHARS, SEE,
-                                                StudentSource, SubmissionRuleError, check_student_source,
-                                                rules_markdown, shorten)
+                                                QUOTE_CHARS, SEE, SubmissionRuleError, check_names,
+                                                check_student_source, rules_markdown, shorten)
 from framework.grading.worker import compile_message
 from framework.layout import ASSIGNMENTS_DIR, PROJECT_DIR, SOLUTIONS_DIR
 from framework.programs import source_roots
 from framework.shader_program import ShaderCompileError
+from framework import shader_source
 from framework.shader_source import ShaderLoader
 from framework.stubs import HEADER_NOTE, expected_stubs
 
@@ -38,7 +38,7 @@ INCLUDES = '#include "scattering_slow.glsl"\n#include "optical_depth_table.glsl"
 LOADER = ShaderLoader(source_roots())      # the staff's roots, as a course of this copy has them
 
 
-def check(text: str | bytes, stub: str = LUT_STUB) -> StudentSource:
+def check(text: str | bytes, stub: str = LUT_STUB) -> Decoded:
     data = text if isinstance(text, bytes) else text.encode("utf-8")
     return check_student_source(data, DISPLAY, stub, LOADER)
 
@@ -56,7 +56,7 @@ def refusal(text: str | bytes, stub: str = LUT_STUB) -> str:
 def test_solutions_and_stubs_pass_unchanged_far_inside_the_bounds(file):
     for text in ((SOLUTIONS_DIR / file).read_text(encoding="utf-8"), STUBS[file]):
         checked = check_student_source(text.encode("utf-8"), file, STUBS[file], LOADER)
-        assert checked == StudentSource(text, ())
+        assert checked == Decoded(text, ())
         lines = text.splitlines()
         assert len(text.encode()) * 20 < MAX_BYTES and len(lines) * 20 < MAX_LINES
         assert max(len(line) for line in lines) * 5 < MAX_LINE_CHARS
@@ -69,8 +69,8 @@ def test_every_stub_says_up_front_that_it_holds_no_preprocessor_lines():
 
 # -- bounds and encoding --------------------------------------------------------------------------
 def test_bounds_on_size_lines_and_line_length():
-    assert refusal(b"//" * (MAX_BYTES // 2 + 1)).startswith(f"{DISPLAY}:1: the file is over {MAX_BYTES} bytes, the "
-                                                         f"limit ({MAX_BYTES + 2})")
+    too_large = f"{DISPLAY}:1: the file is over {MAX_BYTES} bytes; a shader needs a few KB"
+    assert refusal(b"//" * (MAX_BYTES // 2 + 1)) == too_large
     assert refusal("\n" * (MAX_LINES + 1)).startswith(f"{DISPLAY}:{MAX_LINES + 1}: over {MAX_LINES} lines: "
                                                       f"the file is too large")
     message = refusal("const float x = 1.0;\n" + "x" * (MAX_LINE_CHARS + 1) + "\n")
@@ -192,6 +192,10 @@ def test_every_kind_of_glsl_number_is_one_token():
     ("const float a = 1.0, b[2] = float[2](1.0, 2.0);\nfloat c = 2.0;", "c is a global variable"),
     ("struct Calls { int n; } calls = Calls(0);", "calls is a global variable"),
     ("void main() { }", "main is the program's entry point"),
+    # A global or a struct named like a built-in hides it from the framework's calls after the file.
+    ("const float floor = 1.0;", "floor is a built-in function of GLSL: the name is taken"),
+    ("struct mix { float a; };", "mix is a built-in function of GLSL"),
+    ("uniform struct Pinhole { float plane; } pinhole;", "pinhole is a global variable"),
     ("vec2 floor(vec2 x) { return x; }", "floor is a built-in function of GLSL: the name is taken"),
     ("vec4 texelFetch(sampler2D s, ivec2 p, int l);", "texelFetch is a built-in function of GLSL"),
     # An array return type sized in brackets: the name is the one before the parameter list.
@@ -234,6 +238,7 @@ def test_the_built_in_names_are_those_the_programs_glsl_has(ctx):
 
 def test_consts_structs_prototypes_precision_and_any_helper_name_are_accepted():
     check("precision highp float;\nconst float A = 1.0, B[2] = float[2](1.0, 2.0);\nstruct Ray { vec3 o; };\n"
+          "const struct Pinhole { float plane; } PINHOLE = Pinhole(1.0), OTHER = Pinhole(2.0);\n"
           "float helper(float x);\nfloat helper(float x) { float local = x; return local; }\n"
           "float erfcx(float y) { return y; }\nfloat altitude_of(vec3 p) { return length(p); }\n")
 
@@ -276,6 +281,29 @@ def test_a_function_that_calls_a_reader_of_the_view_reads_it_too():
         "size": "u_resolution", "aspect": "u_resolution", "width": "u_resolution"}
 
 
+def test_a_name_that_another_file_of_the_program_defines_is_refused_in_the_submissions_file(tmp_path):
+    # The loader's check of each program it assembles: (display, path, text) of every file, the main
+    # text without a path; the others' names are seen first, whatever the order of the includes.
+    own, other = tmp_path / "assignments", tmp_path / "solutions"
+    mine = ("assignments/b.glsl", own / "b.glsl",
+            "// b\nfloat f(int n) { return 0.0; }\nfloat f(vec2 v) { return v.x; }\n")
+    theirs = ("solutions/a.glsl", other / "a.glsl", "float f() { return 1.0; }\n")
+    for texts in ([mine, theirs], [theirs, mine]):
+        with pytest.raises(SubmissionRuleError) as caught:
+            check_names(texts, own)
+        assert str(caught.value) == (f"assignments/b.glsl:2: f is a function of solutions/a.glsl, which this program "
+                                     f"includes; give yours another name ({SEE})")
+    main = ("probe", None, "struct Ray { vec3 o; };\nvoid main() { }\n")
+    assert "Ray is a struct of probe" in str(pytest.raises(SubmissionRuleError, check_names, [
+        main, ("assignments/c.glsl", own / "c.glsl", "\nstruct Ray { vec3 d; };\n")], own).value)
+    assert "S is a struct of assignments/c.glsl" in str(pytest.raises(SubmissionRuleError, check_names, [
+        ("assignments/c.glsl", own / "c.glsl", "struct S { float a; };\n"),
+        ("assignments/d.glsl", own / "d.glsl", "struct S { float b; };\n")], own).value)
+    # Overloads in one file, prototypes, and a name two other files define are no clash of the submission's.
+    check_names([mine, ("solutions/e.glsl", other / "e.glsl", "float f(int n);\nconst float K = 1.0;\n"),
+                 ("solutions/g.glsl", other / "g.glsl", "const float K = 2.0;\n")], own)
+
+
 def test_the_roots_that_resolve_a_submissions_includes_are_a_required_argument():
     with pytest.raises(TypeError):
         check_student_source(b"float f() { return 1.0; }\n", DISPLAY, LUT_STUB)      # noqa: the roots left out
@@ -310,10 +338,9 @@ def test_a_long_chain_is_refused_in_one_line_without_recursion(op, operand, coun
 
 
 # -- the one description of the rules, in a small checker ----------------------------------------
-# Every file the submission checks run, and what it holds. The loader they resolve includes with
-# (framework/shader_source.py) belongs to the programs: it reads every file of the framework, and
-# its own refusal of a name that another file of the same program defines (check_names) runs when
-# the programs are assembled.
+# Every file the submission checks run, and what it holds. The loader (framework/shader_source.py)
+# belongs to the programs; it runs two of the checks on every program it assembles, from these files:
+# a name that another file of the program defines (check_names) and the size bound (the reader's).
 CHECKS = {
     "framework/glsl/__init__.py": "the reader's package",
     "framework/glsl/reader.py": "the one reading: bytes to text, lines, tokens with their bracket depth, includes",
@@ -322,7 +349,7 @@ CHECKS = {
     "framework/grading/glsl_builtins.py": "the names of the built-in functions of the programs' GLSL",
     "framework/grading/directive_rewrites.py": "the rewrite shown for each refused preprocessor line",
 }
-LOADER_FILES = {PROJECT_DIR / "framework/layout.py", PROJECT_DIR / "framework/shader_source.py"}
+LOADER_FILES = {PROJECT_DIR / "framework/layout.py"}
 
 
 def framework_files_imported(path: Path) -> set[Path]:
@@ -340,6 +367,10 @@ def test_the_submission_checks_fit_in_500_lines_counted_whole():
     assert set((PROJECT_DIR / "framework/glsl").glob("*.py")) <= files
     for path in files:          # nothing the checks run lives outside the files counted
         assert framework_files_imported(path) <= files | LOADER_FILES, path
+    loader = ast.parse((PROJECT_DIR / "framework/shader_source.py").read_text())
+    assert not [node for node in ast.walk(loader) if isinstance(node, ast.Compare)
+                and "MAX_FILE_BYTES" in ast.unparse(node)]         # the bound is the reader's
+    assert shader_source.check_names is check_names
     texts = [path.read_text() for path in files]
     assert sum(text.count("\n") for text in texts) <= 500
     # Simpler, not denser: short lines, one statement a line.

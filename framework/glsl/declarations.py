@@ -65,10 +65,11 @@ def statement_declarations(statement: list[Token], end: int) -> list[Declaration
                             start=first.start, end=end)]
     found: list[Declaration] = []
     outside = [t for t in statement if t.depth == 0]        # names, `=`, `,` and closing brackets
-    if "struct" in words:       # a struct, and its instances after its body
-        named = statement[words.index("struct") + 1:][:1]
+    if "struct" in words:       # a struct, and its instances after its body (`const struct S {...} s`)
+        at = words.index("struct") + 1
+        named = statement[at:at + 1]
         found.append(Declaration("struct", named[0].text if named and named[0].kind == "name" else "",
-                                 first.line, ("struct",), start=first.start, end=end))
+                                 first.line, tuple(words[:at]), start=first.start, end=end))
         closing = [i for i, t in enumerate(outside) if t.text == "}"]
         outside = outside[closing[-1] + 1:] if closing else []
     for _, declarator in groupby(outside, key=lambda t: t.text == ","):
@@ -81,8 +82,8 @@ def statement_declarations(statement: list[Token], end: int) -> list[Declaration
 
 
 def parameters(statement: list[Token]) -> int:
-    """Where a statement's closing parameter list opens: the `(` of its last `)`, so that
-    `float[(2)] f(vec2 v)` declares f; 0 where it ends in none, or has no name before it."""
+    """Where a statement's closing parameter list opens: the `(` of its last `)` (`float[(2)] f(vec2 v)`
+    declares f), or 0 where it ends in none."""
     if not statement or statement[-1].text != ")" or statement[-1].depth != 0:
         return 0
     return max((i for i, t in enumerate(statement) if t.text == "(" and t.depth == 1), default=0)

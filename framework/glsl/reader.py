@@ -1,11 +1,4 @@
-"""The one reading of a GLSL file: bytes to the text every program compiles, and its tokens.
-
-`decode` gives THE text: no byte-order mark, LF line ends, form feed and vertical tab read as spaces, no
-other control character (but tab), line or paragraph separator or bidirectional control, so that no reader
-(str.splitlines, an editor, the compiler) breaks or orders lines otherwise. `lex` reads it as the compiler
-does, in one loop: comments, names, numbers (0x1e+a: 0x1e, +, a), punctuation, quoted text, and directives
-(a `#` first on its line, to the line's end, `\\`-newlines joined).
-"""
+"""The one reading of a GLSL file: bytes to the text every program compiles, and its tokens."""
 from __future__ import annotations
 
 import re
@@ -17,7 +10,7 @@ MAX_FILE_BYTES = 1_000_000
 
 
 class ReadError(ValueError):
-    """A file that cannot be read as GLSL; the message is one line naming the file and line."""
+    """A file that cannot be read or assembled as GLSL; the message is one line naming the file and line."""
 
 
 class Decoded(NamedTuple):
@@ -30,9 +23,11 @@ _REFUSED = re.compile("[\x00-\x08\x0e-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202
 
 
 def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decoded:
-    """The text of a GLSL file, or ReadError."""
+    """THE text of a GLSL file, or ReadError: no byte-order mark, LF line ends, form feed and vertical tab
+    read as spaces, no other control character (but tab), line or paragraph separator or bidirectional
+    control, so that no reader (str.splitlines, an editor, the compiler) breaks or orders lines otherwise."""
     if len(data) > max_bytes:
-        raise ReadError(f"{display}:1: the file is over {max_bytes} bytes, the limit ({len(data)})")
+        raise ReadError(f"{display}:1: the file is over {max_bytes} bytes; a shader needs a few KB")
     if b"\0" in data:
         line = data.count(b"\n", 0, data.index(b"\0")) + 1
         raise ReadError(f"{display}:{line}: NUL byte: a binary file, not GLSL; save it as plain text")
@@ -73,8 +68,7 @@ class Token(NamedTuple):
 
 
 _PIECES = [("newline", r"\n"), ("space", r"[ \t]+"), ("comment", r"//(?:\\\n|[^\n])*|/\*.*?\*/"),
-           ("unclosed", r"/\*.*"),
-           ("name", r"[A-Za-z_][A-Za-z0-9_]*"),
+           ("unclosed", r"/\*.*"), ("name", r"[A-Za-z_][A-Za-z0-9_]*"),
            ("number", r"0[xX][0-9a-fA-F]+[uU]?|[0-9]+[uU]?(?![.eE])|(?:[0-9]+\.?[0-9]*|\.[0-9]+)"
                       r"(?:[eE][+-]?[0-9]+)?[fF]?"),
            ("string", r'"[^"\n]*"'), ("continuation", r"\\\n"),
@@ -88,7 +82,9 @@ BRACKETS = {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}
 
 @lru_cache(maxsize=512)
 def lex(text: str) -> tuple[Token, ...]:
-    """The tokens of a decoded text, comments and white space left out (one pass, no recursion)."""
+    """The tokens of a decoded text as the compiler reads them, in one pass without recursion: comments and
+    white space left out, names, numbers (0x1e+a: 0x1e, +, a), punctuation, quoted text, and directives (a
+    `#` first on its line, to the line's end, `\\`-newlines joined)."""
     tokens: list[Token] = []
     text = text if text.endswith("\n") else text + "\n"       # every directive ends at a newline
     line, line_start, depth = 1, True, 0      # line_start: only space and comments so far on the line

@@ -8,7 +8,6 @@ from ..glsl.reader import Token, directive_parts
 
 
 def directive_rewrite(token: Token, after: tuple[Token, ...]) -> str:
-    """What to write instead of a directive."""
     name, rest = directive_parts(token)
     switch = next(iter(re.findall(r"\b(?!defined\b)[A-Za-z_]\w*", rest)), "")
     if name == "define":

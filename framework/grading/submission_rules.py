@@ -13,10 +13,8 @@ from pathlib import Path
 from typing import NamedTuple
 
 from ..glsl.declarations import declarations, functions_reaching
-from ..glsl.reader import Decoded as StudentSource
-from ..glsl.reader import ReadError, Token, decode, include_target, includes, lex, lines
+from ..glsl.reader import Decoded, ReadError, Token, decode, include_target, includes, lex, lines
 from ..layout import SHADER_DIR
-from ..shader_source import ShaderLoader, ShaderSourceError
 from .directive_rewrites import directive_rewrite
 from .glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 
@@ -83,7 +81,7 @@ def rules_markdown() -> str:
     return "\n".join(f"- {rule.detail}. Instead: {rule.rewrite}." for rule in RULES.values()) + "\n"
 
 
-class SubmissionRuleError(Exception):
+class SubmissionRuleError(ReadError):
     """A student's file breaks a rule; the message is one line naming the file and line."""
 
 
@@ -97,7 +95,7 @@ def refuse(where: str, subject: str, rule: str, rewrite: str = "") -> Submission
     return SubmissionRuleError(f"{where}: {subject}: {RULES[rule].short}; {rewrite} ({SEE})")
 
 
-def check_student_source(data: bytes, display: str, stub_text: str, loader: ShaderLoader) -> StudentSource:
+def check_student_source(data: bytes, display: str, stub_text: str, loader) -> Decoded:
     """The text to compile of a student's file, or SubmissionRuleError; `loader` holds the roots the course
     compiles it with (ShaderLoader(source_roots(None, course.release))), where its includes are found."""
     try:
@@ -111,11 +109,10 @@ def check_student_source(data: bytes, display: str, stub_text: str, loader: Shad
         if line.endswith("\\"):
             raise refuse(f"{display}:{number}", shorten(line.strip(), 60), "backslash")
     stub_files = {loader.resolve(name, "stub")[0]: name for name in includes(stub_text)}
-    try:                        # what the stub's includes bring into the programs
-        program = loader.load_text(stub_text, "stub").text
-    except ShaderSourceError:   # a student's earlier file that does not assemble: its own grade says why
-        program = ""
-    readers = functions_reaching(program, view_uniform)
+    try:                        # the stub's includes' functions that read a uniform of the view or the test
+        readers = functions_reaching(loader.load_text(stub_text, "stub").text, view_uniform)
+    except ReadError:           # a student's earlier file that does not assemble: its own grade says why
+        readers = {}
     check_tokens(lex(decoded.text), display, stub_files, loader.resolve, readers)
     check_declarations(decoded.text, display)
     return decoded
@@ -123,8 +120,7 @@ def check_student_source(data: bytes, display: str, stub_text: str, loader: Shad
 
 def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, str], resolve,
                  readers: dict[str, str]) -> None:
-    """Directives (only the stub's includes, at the top), characters, words (`readers`: the stub's
-    includes' functions that read a uniform of the view or the test), bracket depth, statement length."""
+    """Directives (only the stub's includes, at the top), characters, words, brackets, statement length."""
     length, code = 0, False       # code: whether code came before
     for index, token in enumerate(tokens):
         where, text = f"{display}:{token.line}", token.text
@@ -135,7 +131,7 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
                 raise refuse(where, shorten(text, 60), "directive", rewrite)
             try:
                 path = resolve(target[1], where)[0] if allowed else None
-            except ShaderSourceError:
+            except ReadError:
                 path = None
             if path not in allowed:
                 names = ", ".join(f'"{n}"' for n in sorted(allowed.values())) or "none"
@@ -156,9 +152,8 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
             what = f"a statement of over {MAX_STATEMENT} tokens" if length > MAX_STATEMENT else \
                 "a bracket that closes none" if token.depth < 0 else "brackets nested too deep"
             raise refuse(where, what, "nesting")
-    if tokens and tokens[-1].depth:
-        raise refuse(f"{display}:{tokens[-1].line}", "a bracket open at the file's end", "nesting",
-                     "close it")
+    if tokens and tokens[-1].depth:     # where: the last token's
+        raise refuse(where, "a bracket open at the file's end", "nesting", "close it")
 
 
 def check_word(name: str, where: str, readers: dict[str, str]) -> None:
@@ -180,13 +175,27 @@ def view_uniform(name: str) -> bool:
 def check_declarations(text: str, display: str) -> None:
     for d in declarations(text):
         where = f"{display}:{d.line}"
-        if d.kind in ("function", "prototype") and (d.name == "main" or d.name in BUILTIN_FUNCTIONS):
+        if d.name == "main" or d.name in BUILTIN_FUNCTIONS:     # a function, a struct or a global
             what = "the program's entry point" if d.name == "main" else "a built-in function of GLSL"
             raise refuse(where, f"{d.name} is {what}", "names")
         if d.kind == "variable" and "const" not in d.words:     # a uniform, an input or output too
             raise refuse(where, f"{d.name} is a global variable", "top level")
         if d.kind == "unfinished":
             raise refuse(where, "a statement that the file does not end", "top level", "end it with ;")
+
+
+def check_names(texts: list[tuple[str, Path | None, str]], submission: Path) -> None:
+    """The loader's check of a program: a function, struct or global of a file in `submission` that another
+    file of the program defines too (a second definition, or an overload that takes the other's calls)."""
+    defined: dict[str, tuple[str, str]] = {}        # name: the file that defines it first, and as what
+    own = [path is not None and path.is_relative_to(submission) for _, path, _ in texts]
+    found = [(is_own, display, d) for is_own, (display, _, text) in zip(own, texts)
+             for d in declarations(text) if d.kind in ("function", "struct", "variable")]
+    for is_own, display, d in sorted(found, key=lambda entry: entry[0]):     # the others' first
+        file, kind = defined.setdefault(d.name, (display, d.kind))
+        if is_own and file != display:
+            raise SubmissionRuleError(f"{display}:{d.line}: {d.name} is a {kind} of {file}, which this "
+                                      f"program includes; {RULES['names'].rewrite} ({SEE})")
 
 
 _MACRO = re.compile(r"^#\s*(?:define|undef|ifdef|ifndef)\s+([A-Za-z_]\w*)|\bdefined\s*\(?\s*([A-Za-z_]\w*)")
