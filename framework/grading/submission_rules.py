@@ -66,9 +66,9 @@ RULES = {
                       "only function definitions, `const` globals and structs: no uniforms, inputs, outputs "
                       "or buffers, no global that is not const", "make it const, or declare it inside the "
                       "function"),
-    "names": Rule("the name is taken", "No `main`, no function named like a GLSL built-in function, and no "
-                  "function, struct or global named like one of a file that the assignment's programs "
-                  "include", "give yours another name"),
+    "names": Rule("the name is taken", "No `main`, and no function, struct or global named like a GLSL "
+                  "built-in function or like one of a file that the assignment's programs include",
+                  "give yours another name"),
     "nesting": Rule(f"brackets close in the file, at most {MAX_NESTING} deep, {MAX_STATEMENT} tokens a "
                     f"statement", f"Every bracket closed in the file, nested at most {MAX_NESTING} deep, "
                     f"and at most {MAX_STATEMENT} tokens (names, numbers, operators) in a statement",
