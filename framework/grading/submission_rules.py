@@ -198,12 +198,12 @@ def check_names(texts: list[tuple[str, Path | None, str]], submission: Path) -> 
                                       f"program includes; {RULES['names'].rewrite} ({SEE})")
 
 
-_MACRO = re.compile(r"^#\s*(?:define|undef|ifdef|ifndef)\s+([A-Za-z_]\w*)|\bdefined\s*\(?\s*([A-Za-z_]\w*)")
+_MACRO = re.compile(r"(?:^#\s*(?:define|undef|ifdef|ifndef)\s+|\bdefined\s*\(?\s*)([A-Za-z_]\w*)")
 
 
 @lru_cache(maxsize=1)
-def framework_macros(shader_dir: Path = SHADER_DIR) -> frozenset[str]:
+def framework_macros() -> frozenset[str]:
     """The macros the framework's shaders define or test: they differ between programs."""
-    return frozenset(name for path in sorted(shader_dir.glob("*.*"))
-                     for token in lex(decode(path.read_bytes(), path.name).text) if token.kind == "directive"
-                     for pair in _MACRO.findall(token.text) for name in pair if name)
+    texts = [decode(path.read_bytes(), path.name).text for path in SHADER_DIR.glob("*.*")]
+    return frozenset(name for text in texts for token in lex(text) if token.kind == "directive"
+                     for name in _MACRO.findall(token.text))
