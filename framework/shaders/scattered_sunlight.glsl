@@ -7,8 +7,11 @@
 #ifdef SUNLIGHT_OF_THE_FRAME
 // The sky-view method's programs (skyview_scattering.glsl, skyview_build.frag) take the same
 // factor from constants the framework computes once a frame in float64 (framework/skyview.py,
-// sunlight_factors): on a CPU driver every pixel pays for what it computes, and assignment 4's
-// phase() is a pow and a division per pixel and a branch on g whose both sides run. With
+// sunlight_factors), and so do the probes of its bonus (grading/kinds/probe.py): every program
+// that grades skyview.glsl has this definition, so a file cannot tell them apart by the last
+// bits of the factor, which differ from the formula's below. On a CPU driver every pixel pays
+// for what it computes, and assignment 4's phase() is a pow and a division per pixel and a
+// branch on g whose both sides run. With
 // 1 + g^2 - 2 g cos written without cancellation as near + slope (1 + side cos) (near = (1 + g)^2,
 // slope = -2 g, side = 1 for g <= 0; (1 - g)^2, 2 g, -1 otherwise):
 //   ESun (K_R F(theta, 0) + K_M F(theta, g)) = (1 + cos^2) (R + M (near + slope (1 + side cos))^(-3/2)),
