@@ -34,10 +34,12 @@ def scale_fit_coefficients(scene: Scene, method: Method) -> tuple[float, ...]:
 
 def set_uniforms(program: moderngl.Program, values: dict[str, object]) -> None:
     """Set the uniforms the program uses; the compiler drops unused ones, which is fine, and
-    shortens an array to the highest element read (u_scale_fit[1] alone keeps two)."""
+    shortens an array to the highest element read (u_scale_fit[1] alone keeps two). One lookup a
+    name: `name in program` walks the program's members (moderngl's Program has no __contains__),
+    a tenth of a millisecond of Python in a sky-view frame."""
     for name, value in values.items():
-        if name in program:
-            uniform = program[name]
+        uniform = program.get(name, None)
+        if uniform is not None:
             if isinstance(value, tuple) and uniform.array_length > 1:
                 value = value[:uniform.array_length]
             uniform.value = value
