@@ -143,6 +143,14 @@ def test_every_directive_is_refused_in_one_line_showing_the_rewrite(lines, rewri
     assert message.startswith(f"{DISPLAY}:3: {shown}: no preprocessor lines in a submission; ") and rewrite in message
 
 
+def test_a_hash_first_on_its_line_but_for_comments_is_a_directive_as_for_the_compiler():
+    # Mesa's preprocessor (checked): `/* a\n */ #define X` at a line's start defines X; after code it does not.
+    assert [t.kind for t in lex("/* a\n */ #define X 1.0\n")] == ["directive"]
+    assert [t.text for t in lex("const float y = 1.0; /* a\n */ #define X 1.0\n")][6:8] == ["#", "define"]
+    message = refusal(INCLUDES + "/* the method,\n   switched */ #undef METHOD_LUT\n")
+    assert message.startswith(f"{DISPLAY}:4: #undef METHOD_LUT: no preprocessor lines in a submission; delete it")
+
+
 def test_the_stubs_includes_are_compared_by_the_file_they_resolve_to():
     check('#include "./scattering_slow.glsl"\n#include ".//optical_depth_table.glsl"\nconst float a = 0.0;\n')
     check('#include "scattering_slow.glsl" // the phase function\n')

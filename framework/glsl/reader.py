@@ -103,8 +103,7 @@ def lex(text: str) -> tuple[Token, ...]:
             depth += BRACKETS.get(piece, 0)
             tokens.append(Token(kind, piece, line, line, at, at + len(piece), depth))
         line += piece.count("\n") if kind in _SKIPPED else 0
-        inline = kind == "space" or kind == "comment" and "\n" not in piece
-        line_start = kind == "newline" or line_start and inline
+        line_start = kind == "newline" or line_start and kind in ("space", "comment")
     return tuple(tokens)
 
 
