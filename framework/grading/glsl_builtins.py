@@ -14,6 +14,6 @@ BUILTIN_FUNCTIONS = NEIGHBOUR_FUNCTIONS | frozenset("""radians degrees sin cos t
     textureOffset texelFetch texelFetchOffset textureProjOffset textureLodOffset textureProjLod
     textureProjLodOffset textureGrad textureGradOffset textureProjGrad textureProjGradOffset texture1D
     texture1DProj texture1DLod texture1DProjLod texture2D texture2DProj texture2DLod texture2DProjLod
-    texture3D texture3DProj texture3DLod texture3DProjLod textureCube textureCubeLod shadow1D shadow2D
-    shadow1DProj shadow2DProj shadow1DLod shadow2DLod shadow1DProjLod shadow2DProjLod noise1 noise2
-    noise3 noise4""".split())
+    texture3D texture3DProj texture3DLod texture3DProjLod texture2DRect texture2DRectProj textureCube
+    textureCubeLod shadow1D shadow2D shadow1DProj shadow2DProj shadow1DLod shadow2DLod shadow1DProjLod
+    shadow2DProjLod shadow2DRect shadow2DRectProj noise1 noise2 noise3 noise4""".split())

@@ -72,7 +72,7 @@ RULES = {
     "nesting": Rule(f"brackets close in the file, at most {MAX_NESTING} deep, {MAX_STATEMENT} tokens a "
                     f"statement", f"Every bracket closed in the file, nested at most {MAX_NESTING} deep, "
                     f"and at most {MAX_STATEMENT} tokens (names, numbers, operators) in a statement",
-                    "split the expression"),
+                    "split the expression, or a long array into several"),
 }
 
 
