@@ -93,6 +93,7 @@ def test_byte_order_mark_line_ends_form_feed_and_vertical_tab_are_read_once_for_
 
 @pytest.mark.parametrize("data, line, message", [
     (b"const float a = 0.0;\nfloat\0 b;\n", 2, "NUL byte"),
+    ("const float a = 0.0;\n".encode("utf-16"), 1, "NUL byte: a binary file or UTF-16 text; save it as UTF-8 text"),
     (b"const float a = 0.0;\n\n// \xff\xfe\n", 3, "not UTF-8"),
     (b"const float a = 0.0; \x1b[2J\n", 1, "U+001B"),
     (b"// a\x1cb\n", 1, "U+001C"),
@@ -204,6 +205,8 @@ def test_every_kind_of_glsl_number_is_one_token():
     ("const float floor = 1.0;", "floor is a built-in function of GLSL: the name is taken"),
     ("struct mix { float a; };", "mix is a built-in function of GLSL"),
     ("uniform struct Pinhole { float plane; } pinhole;", "pinhole is a global variable"),
+    ("uniform float u_planet_radius;", "u_planet_radius is a global variable: outside functions only functions, "
+                                       "const globals and structs; delete it: the framework declares it"),
     ("vec2 floor(vec2 x) { return x; }", "floor is a built-in function of GLSL: the name is taken"),
     ("vec4 texelFetch(sampler2D s, ivec2 p, int l);", "texelFetch is a built-in function of GLSL"),
     # An array return type sized in brackets: the name is the one before the parameter list.
@@ -300,7 +303,7 @@ def test_a_name_that_another_file_of_the_program_defines_is_refused_in_the_submi
         with pytest.raises(SubmissionRuleError) as caught:
             check_names(texts, own)
         assert str(caught.value) == (f"assignments/b.glsl:2: f is a function of solutions/a.glsl, which this program "
-                                     f"includes; give yours another name ({SEE})")
+                                     f"includes; give yours another name, or delete yours ({SEE})")
     main = ("probe", None, "struct Ray { vec3 o; };\nvoid main() { }\n")
     assert "Ray is a struct of probe" in str(pytest.raises(SubmissionRuleError, check_names, [
         main, ("assignments/c.glsl", own / "c.glsl", "\nstruct Ray { vec3 d; };\n")], own).value)

@@ -28,9 +28,9 @@ def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decode
     control, so that no reader (str.splitlines, an editor, the compiler) breaks or orders lines otherwise."""
     if len(data) > max_bytes:
         raise ReadError(f"{display}:1: the file is over {max_bytes} bytes; a shader needs a few KB")
-    if b"\0" in data:
+    if b"\0" in data:           # UTF-16 text (Notepad's "Unicode") has one in every ASCII character
         line = data.count(b"\n", 0, data.index(b"\0")) + 1
-        raise ReadError(f"{display}:{line}: NUL byte: a binary file, not GLSL; save it as plain text")
+        raise ReadError(f"{display}:{line}: NUL byte: a binary file or UTF-16 text; save it as UTF-8 text")
     notes = []
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]

@@ -179,7 +179,8 @@ def check_declarations(text: str, display: str) -> None:
             what = "the program's entry point" if d.name == "main" else "a built-in function of GLSL"
             raise refuse(where, f"{d.name} is {what}", "names")
         if d.kind == "variable" and "const" not in d.words:     # a uniform, an input or output too
-            raise refuse(where, f"{d.name} is a global variable", "top level")
+            rewrite = "delete it: the framework declares it" if d.name in PHYSICS_UNIFORMS else ""
+            raise refuse(where, f"{d.name} is a global variable", "top level", rewrite)
         if d.kind == "unfinished":
             raise refuse(where, "a statement that the file does not end", "top level", "end it with ;")
 
@@ -195,7 +196,7 @@ def check_names(texts: list[tuple[str, Path | None, str]], submission: Path) -> 
         file, kind = defined.setdefault(d.name, (display, d.kind))
         if is_own and file != display:
             raise SubmissionRuleError(f"{display}:{d.line}: {d.name} is a {kind} of {file}, which this "
-                                      f"program includes; {RULES['names'].rewrite} ({SEE})")
+                                      f"program includes; give yours another name, or delete yours ({SEE})")
 
 
 _MACRO = re.compile(r"(?:^#\s*(?:define|undef|ifdef|ifndef)\s+|\bdefined\s*\(?\s*)([A-Za-z_]\w*)")
