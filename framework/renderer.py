@@ -105,9 +105,10 @@ class Renderer:
         return self._targets[(width, height)]
 
     def draw(self, scene: Scene, method: Method, framebuffer: moderngl.Framebuffer,
-             table: moderngl.Texture | None = None) -> float:
+             table: moderngl.Texture | None = None, uniforms: dict[str, object] | None = None) -> float:
         """Draw the scene into `framebuffer`'s viewport (which may start anywhere in it, as the
-        demo's split view does); return the GPU time in ms.
+        demo's split view does); return the GPU time in ms. `uniforms`: values set after the
+        scene's (a scene test's coefficients of scale(), grading/scene_draws.py).
         An optical-depth table is built, once per atmosphere, only for a method that reads one.
         A scene outside the method's range of scale heights (methods.py) is refused, and so is
         a staff-only method in a student release."""
@@ -119,7 +120,7 @@ class Renderer:
         x, y, width, height = framebuffer.viewport
         program = self.programs.scene_program(scene, method, width / height)
         set_uniforms(program, scene_uniforms(scene, method, width, height))
-        set_uniforms(program, {"u_viewport_origin": (float(x), float(y))})
+        set_uniforms(program, {"u_viewport_origin": (float(x), float(y)), **(uniforms or {})})
         self.bind_table(program, scene, method, table)
         region = air_region(scene, framebuffer)
         framebuffer.use()
@@ -155,10 +156,10 @@ class Renderer:
         return method.name == "skyview" and self.pre_passes["skyview"].redraw()
 
     def render(self, scene: Scene, method: Method, width: int, height: int,
-               table: moderngl.Texture | None = None) -> Frame:
+               table: moderngl.Texture | None = None, uniforms: dict[str, object] | None = None) -> Frame:
         make_current(self.ctx)
         framebuffer = self._target(width, height)
-        gpu_ms = self.draw(scene, method, framebuffer, table)
+        gpu_ms = self.draw(scene, method, framebuffer, table, uniforms)
         return Frame(read_radiance(framebuffer, width, height), gpu_ms)
 
 

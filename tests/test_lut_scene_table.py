@@ -15,7 +15,7 @@ from framework.grading.course import Course
 from framework.grading.expected import ExpectedSource, read_manifest, scene_fingerprint, write_expected
 from framework.grading.kinds.scene import SceneTest
 from framework.grading.reference_images import ReferenceImages
-from framework.grading.scene_draws import scene_table_factors, scene_table_field
+from framework.grading.scene_draws import CourseDraw, course_draw, scene_table_factors
 from framework.grading.spec import load_spec
 from framework.grading.worker import AssignmentGrader
 from framework.layout import SOLUTIONS_DIR
@@ -51,7 +51,7 @@ INTEGRATED = (SOLUTIONS_DIR / LUT.file).read_text().replace(
 
 
 def test_the_course_seed_draws_a_table_within_0_7_and_1_4_of_the_depths_and_never_the_exact_one():
-    fields = {(test.name, seed): scene_table_field(test, LUT.file, seed) for test in SCENES for seed in range(40)}
+    fields = {(test.name, seed): course_draw(test, LUT.file, seed).table_field for test in SCENES for seed in range(40)}
     assert len(set(fields.values())) == len(fields)                # each test and seed its own
     assert {field[0] for field in fields.values()} == {-1.0, 1.0}  # more and less than the exact depths
     for field in fields.values():
@@ -62,26 +62,28 @@ def test_the_course_seed_draws_a_table_within_0_7_and_1_4_of_the_depths_and_neve
         # smooth: a texel's neighbours within 1%, so that the bilinear lookup reads the table
         assert np.abs(np.diff(np.log(factors), axis=0)).max() < 0.01
         assert np.abs(np.diff(np.log(factors), axis=1)).max() < 0.01
-    assert scene_table_field(SCENES[0], LUT.file, 3) == scene_table_field(SCENES[0], LUT.file, 3)
+    assert course_draw(SCENES[0], LUT.file, 3) == course_draw(SCENES[0], LUT.file, 3)
+    assert all(not course_draw(test, LUT.file, 3).scale_fit for test in SCENES)    # O'Neil's fit is not read
 
 
 @pytest.mark.parametrize("assignment", ["scattering_slow", "scattering_closed_form", "skyview"])
 def test_the_other_methods_scene_tests_draw_with_the_exact_table(assignment):
     spec = load_spec(assignment)
-    assert [scene_table_field(t, spec.file, 7) for t in spec.tests if t.kind == "scene"] == \
+    assert [course_draw(t, spec.file, 7).table_field for t in spec.tests if t.kind == "scene"] == \
         [()] * sum(t.kind == "scene" for t in spec.tests)
 
 
 def scene_scores(tmp_path: Path, text: str, seed: int, source: ExpectedSource | None = None,
-                 tests=tuple(SCENES)) -> list[float]:
-    """The scores of the LUT scene `tests` for `text`, graded in this process under the course seed."""
+                 tests=tuple(SCENES), spec=LUT) -> list[float]:
+    """The scores of the scene `tests` of `spec` (the LUT's) for `text` as its file, graded in this
+    process under the course seed."""
     folder = Path(tempfile.mkdtemp(dir=tmp_path))
     (folder / "assignments").mkdir()
-    (folder / "assignments" / LUT.file).write_text(text)
+    (folder / "assignments" / spec.file).write_text(text)
     (folder / "stub").mkdir()
-    (folder / "stub" / LUT.file).write_text(expected_stubs()[LUT.file])
+    (folder / "stub" / spec.file).write_text(expected_stubs()[spec.file])
     course = Course(seed=seed, cache_dir=tmp_path / "cache")
-    grader = AssignmentGrader(LUT, folder / "assignments", folder / "stub", None,
+    grader = AssignmentGrader(spec, folder / "assignments", folder / "stub", None,
                               ReferenceImages(course.cache_dir), source or ExpectedSource(), course)
     return [SceneTest(test).run(grader.context).score for test in tests]
 
@@ -98,7 +100,7 @@ def test_the_solution_scores_full_marks_and_a_file_that_integrates_the_depth_los
 def test_with_the_exact_table_the_integrating_file_would_earn_the_scene_points(tmp_path, monkeypatch):
     # What the course's table closes: drawn with the scene's own table, the pictures of a file
     # that integrates the depths are the solution's.
-    monkeypatch.setattr(scene_kind, "scene_table_field", lambda test, file, seed: ())
+    monkeypatch.setattr(scene_kind, "course_draw", lambda test, file, seed: CourseDraw())
     scores = scene_scores(tmp_path, INTEGRATED, 0)
     assert all(score >= 0.99 * test.points for score, test in zip(scores, SCENES)), scores
 
@@ -112,8 +114,8 @@ def test_a_release_stores_the_scenes_drawn_with_the_seed_0_table_and_grades_them
     assert shown and all(test.visibility == "visible" for test in shown)
     for test in shown:
         scene, method, (width, height) = test.preset_scene, test.render_method, test.size
-        field = scene_table_field(test, LUT.file, 0)
-        assert stored[test.name]["fingerprint"] == scene_fingerprint(scene, method, width, height, field)
+        draw = course_draw(test, LUT.file, 0)
+        assert stored[test.name]["fingerprint"] == scene_fingerprint(scene, method, width, height, draw)
         assert stored[test.name]["fingerprint"] != scene_fingerprint(scene, method, width, height)
     source = ExpectedSource(folder)
     solution = scene_scores(tmp_path, (SOLUTIONS_DIR / LUT.file).read_text(), 0, source, shown)

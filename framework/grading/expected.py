@@ -41,7 +41,7 @@ from ..scene import Method, Scene, scene_to_toml
 from .probe_cache import cached_probe
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 from .reference_images import ReferenceImages
-from .scene_draws import scene_table_field
+from .scene_draws import CourseDraw, course_draw
 from .spec import Standin, interface_views, load_specs
 from .standins import RECORDS, render_record, render_standin
 
@@ -55,11 +55,14 @@ class ExpectedDataError(RuntimeError):
 
 
 def scene_fingerprint(scene: Scene, method: Method, width: int, height: int,
-                      table_field: tuple[float, ...] = ()) -> str:
-    """What a stored scene image was rendered for: the scene, the method, the size and the factor
-    on its table's depths (scene_draws.scene_table_field)."""
+                      draw: CourseDraw = CourseDraw()) -> str:
+    """What a stored scene image was rendered for: the scene, the method, the size and what it
+    was drawn with besides the scene (scene_draws.course_draw: the factor on its table's depths,
+    the coefficients of scale())."""
     parts = [scene_to_toml(scene), repr(method), f"{width}x{height}"]
-    text = "\n".join(parts + [repr(table_field)] if table_field else parts)
+    parts += [repr(draw.table_field)] if draw.table_field else []
+    parts += [repr(draw.scale_fit)] if draw.scale_fit else []
+    text = "\n".join(parts)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
@@ -143,18 +146,18 @@ class LiveExpected:
         return self._records[key]
 
     def images(self, assignment: str, test_name: str, scene: Scene, method: Method, width: int, height: int,
-               standin: Standin | None = None, table_field: tuple[float, ...] = ()
+               standin: Standin | None = None, draw: CourseDraw = CourseDraw()
                ) -> tuple[np.ndarray, np.ndarray, None]:
         """(the solution's render, the stub's render, no baseline), HDR float32; see
         image_compare.compare_images. An assignment with a `standin` (the first three) draws on
-        a record of the reference instead of the later assignments (standins.py); `table_field`:
-        the factor on the depths of the table both draw with (scene_draws.scene_table_field)."""
+        a record of the reference instead of the later assignments (standins.py); `draw`: what
+        both draw with besides the scene (scene_draws.course_draw)."""
         if standin is not None:
             records = self.records(assignment, test_name, scene, method, width, height)
             return tuple(render_standin(renderer, standin, records, scene, method, width, height)
                          for renderer in (self.solution, self.stub)) + (None,)
-        return (self.references.get(self.solution, scene, method, width, height, table_field),
-                self.references.get(self.stub, scene, method, width, height, table_field), None)
+        return (self.references.get(self.solution, scene, method, width, height, draw),
+                self.references.get(self.stub, scene, method, width, height, draw), None)
 
 
 class StoredExpected:
@@ -177,16 +180,15 @@ class StoredExpected:
         return self._tables[key]
 
     def images(self, assignment: str, test_name: str, scene: Scene, method: Method, width: int, height: int,
-               standin: Standin | None = None, table_field: tuple[float, ...] = ()
+               standin: Standin | None = None, draw: CourseDraw = CourseDraw()
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(the solution's render, the stub's render, the untouched release's render), stored
-        as they were drawn (on a record where the assignment has a `standin`; with the table
-        of `table_field`)."""
+        as they were drawn (on a record where the assignment has a `standin`; with `draw`)."""
         entry = self.manifest["scenes"].get(assignment, {}).get(test_name)
         if entry is None:
             raise ExpectedDataError(f"no stored images for {assignment}: {test_name!r}: the spec and "
                                     f"the expected data are from different releases")
-        if entry["fingerprint"] != scene_fingerprint(scene, method, width, height, table_field):
+        if entry["fingerprint"] != scene_fingerprint(scene, method, width, height, draw):
             raise ExpectedDataError(f"the stored images for {assignment}: {test_name!r} were made for "
                                     f"another scene, method or size than the spec now asks for")
         with np.load(self.folder / entry["file"]) as data:
@@ -286,7 +288,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                     continue
                 scene, method = test.preset_scene, test.render_method
                 width, height = test.size
-                field = scene_table_field(test, spec.file, 0)         # a release grades at seed 0
+                draw = course_draw(test, spec.file, 0)          # a release grades at seed 0
                 arrays = {}
                 if spec.standin is not None:
                     records = live.records(assignment, test.name, scene, method, width, height)
@@ -295,7 +297,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                         render_standin(renderer, spec.standin, records, scene, method, width, height)
                         for renderer in (solution, stub, untouched))
                 else:
-                    expected, stub_image, baseline = (references.get(renderer, scene, method, width, height, field)
+                    expected, stub_image, baseline = (references.get(renderer, scene, method, width, height, draw)
                                                       for renderer in (solution, stub, untouched))
                 relative = f"scenes/{assignment}/{slug(test.name)}.npz"
                 (folder / relative).parent.mkdir(parents=True, exist_ok=True)
@@ -304,7 +306,7 @@ def write_expected(folder: Path, specs: dict, ctx: moderngl.Context, references:
                                         stub=stub_image.astype(np.float32),
                                         baseline=baseline.astype(np.float32), **arrays)
                 manifest["scenes"].setdefault(assignment, {})[test.name] = {
-                    "file": relative, "fingerprint": scene_fingerprint(scene, method, width, height, field)}
+                    "file": relative, "fingerprint": scene_fingerprint(scene, method, width, height, draw)}
     for path in sorted(folder.rglob("*")):
         if path.is_file() and path.name != MANIFEST:
             manifest["files"][path.relative_to(folder).as_posix()] = sha256_file(path)

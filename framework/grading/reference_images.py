@@ -1,6 +1,7 @@
 """The solution's renders that scene tests compare with: rendered on the grading machine,
-cached on disk by a hash of the assembled sources, the scene, the method, the factor on the
-optical-depth table's depths (scene_draws.scene_table_field) and the driver."""
+cached on disk by a hash of the assembled sources, the scene, the method, what the scene test
+draws with besides the scene (scene_draws.course_draw: the factor on the optical-depth table's
+depths, the coefficients of scale()) and the driver."""
 from __future__ import annotations
 
 import hashlib
@@ -15,7 +16,7 @@ from ..methods import method_info
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
 from ..uniforms import scene_uniforms
-from .scene_draws import render_for_test, scene_table_factors
+from .scene_draws import CourseDraw, render_for_test, scene_table_factors
 
 
 class ReferenceImages:
@@ -24,29 +25,28 @@ class ReferenceImages:
         self.cache_dir = cache_dir / "reference-images"
 
     def key(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int,
-            table_field: tuple[float, ...] = ()) -> str:
+            draw: CourseDraw = CourseDraw()) -> str:
         program_source = renderer.programs.scene_source(scene, method, width / height).text
         builder = method_info(method.name).table_builder
         if builder is not None:
             program_source += renderer.programs.loader.load(builder).text
-        uniforms = scene_uniforms(scene, method, width, height)
+        uniforms = scene_uniforms(scene, method, width, height) | draw.uniforms()
         parts = [program_source, scene_to_toml(scene), json.dumps(uniforms, sort_keys=True, default=str),
                  repr(method), renderer_name(renderer.ctx)]
-        if table_field:         # the factors themselves: what the table holds, whatever drew them
-            factors = scene_table_factors(table_field, method.table_size)
+        if draw.table_field:        # the factors themselves: what the table holds, whatever drew them
+            factors = scene_table_factors(draw.table_field, method.table_size)
             parts.append(hashlib.sha256(factors.tobytes()).hexdigest())
         return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:32]
 
     def get(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int,
-            table_field: tuple[float, ...] = ()) -> np.ndarray:
-        """`renderer`'s picture of the scene, with its table's depths times the factor of
-        `table_field` where that is not empty (scene_draws.render_for_test)."""
-        path = self.cache_dir / f"{self.key(renderer, scene, method, width, height, table_field)}.npy"
+            draw: CourseDraw = CourseDraw()) -> np.ndarray:
+        """`renderer`'s picture of the scene drawn with `draw` (scene_draws.render_for_test)."""
+        path = self.cache_dir / f"{self.key(renderer, scene, method, width, height, draw)}.npy"
         if path.exists():
             try:
                 return np.load(path)
             except (OSError, ValueError):
                 pass      # a damaged cache entry is rendered again
-        hdr = render_for_test(renderer, scene, method, width, height, table_field)
+        hdr = render_for_test(renderer, scene, method, width, height, draw)
         write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
         return hdr

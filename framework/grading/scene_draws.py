@@ -20,11 +20,22 @@ exponential atmosphere's everywhere. The solution's pictures, drawn with the sam
 a file that reads the table draws; a file that integrates the depths itself draws another sky
 (measured: it scores 0 on every LUT scene test at half that shift, under seeds 0, 5, 11 and 23),
 and the pictures stay the presets' skies.
+
+The scene tests of a method that evaluates the assignment's own scale() (O'Neil's closed form)
+draw, likewise, with the course's coefficients of the fit in u_scale_fit: O'Neil's, moved by
+s (SCENE_FIT_SHIFT + SCENE_FIT_C0_JITTER e0, SCENE_FIT_C1_JITTER e1, SCENE_FIT_C2_JITTER e2) with
+s = +1 or -1 and e0..e2 drawn in [-1, 1], so that scale() is 13-32% more, or 11-24% less, than
+O'Neil's everywhere from 0 to 90 degrees (exp(s (0.2 + a smooth term of at most 0.08))) and the
+pictures stay the presets' skies; a file that integrates the depths itself instead of taking
+them from scale() draws O'Neil's sky, not the course's.
+
+course_draw says what a scene test draws with besides its scene; render_for_test draws it.
 """
 from __future__ import annotations
 
 import math
 import zlib
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,6 +43,7 @@ from ..lut import scaled_table, table_grid
 from ..methods import method_info
 from ..renderer import Renderer
 from ..scene import Method, Scene
+from ..uniforms import ONEIL_SCALE_FIT
 from .probes.scattering_lut import other_table_field, undulations
 
 SUN_AZIMUTH_JITTER_DEG = 10.0
@@ -40,6 +52,10 @@ SUN_ELEVATION_FLOOR_DEG = 0.25
 SUN_ELEVATION_JITTER_DEG = 2.0
 SCENE_TABLE_SHIFT = 0.2         # |log| of the factor on the scene tests' table depths, at the waves' nodes
 SCENE_TABLE_WAVES = 0.02        # ... and each undulation's amplitude in it: |log| within 0.12-0.28
+SCENE_FIT_SHIFT = 0.2           # |change| of O'Neil's c0 in the scene tests' scale() fit ...
+SCENE_FIT_C0_JITTER = 0.02      # ... give or take this much,
+SCENE_FIT_C1_JITTER = 0.04      # c1 changed by up to this much and c2 by up to this: over
+SCENE_FIT_C2_JITTER = 0.02      # 0-90 degrees (x = 1 - cos in [0, 1]) |log scale()'s factor| in 0.12-0.28
 
 
 def turned(vector, axis: np.ndarray, angle: float) -> np.ndarray:
@@ -80,16 +96,42 @@ def scene_of_test(test, seed: int) -> Scene:
     return drawn_scene(test.preset_scene, rng)
 
 
-def scene_table_field(test, file: str, seed: int) -> tuple[float, ...]:
-    """(s, a_1, b_1, ..., a_4, b_4): the sign and the undulations' phases of the factor on the depths
-    of the table a scene test (spec.TestSpec) of the assignment file `file` draws with under the
-    course seed (module docstring); () where the test draws with the exact table: its method reads
-    none, or reads it through another file than the assignment's."""
+@dataclass(frozen=True)
+class CourseDraw:
+    """What a scene test draws with besides its scene (module docstring): `table_field`, the
+    sign and phases of the factor on its optical-depth table's depths (() for the exact table);
+    `scale_fit`, c0..c4 of scale() in u_scale_fit (() for the scene's own)."""
+    table_field: tuple[float, ...] = ()
+    scale_fit: tuple[float, ...] = ()
+
+    def uniforms(self) -> dict[str, object]:
+        """The values set on the program after the scene's."""
+        return {"u_scale_fit": self.scale_fit} if self.scale_fit else {}
+
+
+def course_draw(test, file: str, seed: int) -> CourseDraw:
+    """What a scene test (spec.TestSpec) of the assignment file `file` draws with under the course
+    seed: the course's table where its method reads one through `file` (the lookup table's),
+    the course's fit of scale() where its method evaluates the scale() of `file` (the closed
+    form's), else the scene as it is."""
     info = method_info(test.method)
-    if info.table_builder is None or info.scattering_file != file:
-        return ()
-    rng = np.random.default_rng([zlib.crc32(b"table"), zlib.crc32(test.name.encode()), seed])
-    return (float(rng.choice([-1.0, 1.0])),) + other_table_field(rng)
+    if info.scattering_file != file:
+        return CourseDraw()
+    if info.table_builder is not None:
+        rng = np.random.default_rng([zlib.crc32(b"table"), zlib.crc32(test.name.encode()), seed])
+        return CourseDraw(table_field=(float(rng.choice([-1.0, 1.0])),) + other_table_field(rng))
+    if info.scale_fit and not info.fitted_scale:
+        rng = np.random.default_rng([zlib.crc32(b"scale fit"), zlib.crc32(test.name.encode()), seed])
+        return CourseDraw(scale_fit=course_scale_fit(float(rng.choice([-1.0, 1.0])), rng.uniform(-1.0, 1.0, 3)))
+    return CourseDraw()
+
+
+def course_scale_fit(sign: float, jitter) -> tuple[float, ...]:
+    """O'Neil's c0..c4 with c0, c1, c2 moved by sign (SCENE_FIT_SHIFT + SCENE_FIT_C0_JITTER e0,
+    SCENE_FIT_C1_JITTER e1, SCENE_FIT_C2_JITTER e2), jitter = (e0, e1, e2) in [-1, 1]."""
+    e0, e1, e2 = (float(e) for e in jitter)
+    moves = (SCENE_FIT_SHIFT + SCENE_FIT_C0_JITTER * e0, SCENE_FIT_C1_JITTER * e1, SCENE_FIT_C2_JITTER * e2, 0.0, 0.0)
+    return tuple(c + sign * move for c, move in zip(ONEIL_SCALE_FIT, moves))
 
 
 def scene_table_factors(field: tuple[float, ...], size: tuple[int, int]) -> np.ndarray:
@@ -100,14 +142,18 @@ def scene_table_factors(field: tuple[float, ...], size: tuple[int, int]) -> np.n
 
 
 def render_for_test(renderer: Renderer, scene: Scene, method: Method, width: int, height: int,
-                    field: tuple[float, ...]) -> np.ndarray:
-    """A scene test's picture, (H, W, 3) HDR radiance: `renderer`'s, with its optical-depth table's
-    depths times scene_table_factors(field) where the field is not empty."""
-    if not field:
+                    draw: CourseDraw) -> np.ndarray:
+    """A scene test's picture, (H, W, 3) HDR radiance: `renderer`'s, drawn with `draw`: its
+    optical-depth table's depths times scene_table_factors(draw.table_field) where that is not
+    empty, the coefficients draw.scale_fit in u_scale_fit where those are not."""
+    if draw == CourseDraw():                # the scene as it is
         return renderer.render(scene, method, width, height).hdr
-    exact = renderer.tables.get(scene, method.table_size, method_info(method.name).table_builder)
-    table = scaled_table(renderer.ctx, exact, scene_table_factors(field, exact.size))
+    table = None
+    if draw.table_field:
+        exact = renderer.tables.get(scene, method.table_size, method_info(method.name).table_builder)
+        table = scaled_table(renderer.ctx, exact, scene_table_factors(draw.table_field, exact.size))
     try:
-        return renderer.render(scene, method, width, height, table).hdr
+        return renderer.render(scene, method, width, height, table, draw.uniforms()).hdr
     finally:
-        table.release()
+        if table is not None:
+            table.release()

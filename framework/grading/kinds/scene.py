@@ -1,7 +1,8 @@
 """Scene tests: a preset (drawn by the course seed) rendered with the student's file and
 compared with the solution's render, on the pixels where the assignment decides the picture;
-the lookup table's with an optical-depth table whose depths the course seed perturbs
-(scene_draws.scene_table_field), the same for both."""
+the lookup table's with an optical-depth table whose depths the course seed perturbs, the
+closed form's with coefficients of scale() the course seed moves (scene_draws.course_draw),
+the same for both."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,7 +14,7 @@ from ...scene import Method, Scene
 from ..expected import slug
 from ..feedback import scene_message
 from ..image_compare import compare_images, geometry_edges
-from ..scene_draws import render_for_test, scene_of_test, scene_table_field
+from ..scene_draws import CourseDraw, course_draw, render_for_test, scene_of_test
 from ..spec import TestSpec
 from .context import GradingContext
 from .result import TestResult, result
@@ -23,22 +24,21 @@ class SceneTest:
     def __init__(self, test: TestSpec):
         self.test = test
 
-    def table_field(self, context: GradingContext) -> tuple[float, ...]:
-        """What the factor on the depths of the table the test draws with is drawn from (() for
-        the exact table): scene_draws.scene_table_field."""
-        return scene_table_field(self.test, context.spec.file, context.scene_seed)
+    def draw(self, context: GradingContext) -> CourseDraw:
+        """What the test draws with besides its scene: scene_draws.course_draw."""
+        return course_draw(self.test, context.spec.file, context.scene_seed)
 
     def render(self, context: GradingContext, scene: Scene, method: Method, width: int,
                height: int) -> np.ndarray:
         """The student's picture: (H, W, 3) HDR radiance, row 0 at the top."""
-        return render_for_test(context.student, scene, method, width, height, self.table_field(context))
+        return render_for_test(context.student, scene, method, width, height, self.draw(context))
 
     def run(self, context: GradingContext) -> TestResult:
         test, spec = self.test, context.spec
         scene, method = scene_of_test(test, context.scene_seed), test.render_method
         width, height = test.size
         expected, stub, baseline = context.expected.images(spec.assignment, test.name, scene, method, width,
-                                                           height, spec.standin, self.table_field(context))
+                                                           height, spec.standin, self.draw(context))
         actual = self.render(context, scene, method, width, height)
         match = compare_images(actual, expected, stub, test.tolerance, baseline, geometry_edges(scene, width, height))
         if match.informative == 0:
