@@ -9,11 +9,17 @@ that was cut out is then a compile error, which the grader explains (grading/wor
 The cut works on the text as the one reader reads it (framework/glsl): a top-level function
 definition runs from the start of its signature's line to its closing brace; everything that
 is not a function definition (declarations, constants, preprocessor lines) is kept. Removed
-text becomes empty lines, so every kept line keeps its line number.
+text becomes empty lines, so every kept line keeps its line number. A helper kept because an
+exported function calls it is renamed with the prefix `__`, which no submission may write
+(grading/submission_rules.py): a student's own earlier file, included in a release where
+Gradescope includes the solution's, cannot hand a later file more to call than the exports.
 """
 from __future__ import annotations
 
 from .glsl.declarations import declarations
+from .glsl.reader import lex
+
+HELPER_PREFIX = "__"           # a helper of the exports, which only they can call
 
 
 def function_spans(text: str) -> dict[str, list[tuple[int, int]]]:
@@ -29,17 +35,23 @@ def function_spans(text: str) -> dict[str, list[tuple[int, int]]]:
 
 def interface_view(text: str, exported: frozenset[str] | set[str]) -> str:
     """`text` with every top-level function removed except `exported` and the functions of
-    the same file those call (transitively). Line numbers are kept."""
-    functions = [d for d in declarations(text) if d.kind == "function"]
+    the same file those call (transitively), those renamed HELPER_PREFIX + name. Line numbers
+    are kept."""
     calls: dict[str, set[str]] = {}
-    for d in functions:
-        calls.setdefault(d.name, set()).update(d.calls)
+    for d in declarations(text):
+        if d.kind == "function":
+            calls.setdefault(d.name, set()).update(d.calls)
     kept, pending = set(), [name for name in exported if name in calls]
     while pending:
         name = pending.pop()
         if name not in kept:
             kept.add(name)
             pending += [other for other in calls[name] if other in calls and other not in kept]
+    helpers = kept - set(exported)
+    if helpers:
+        text = renamed(text, helpers)
+        kept = (kept - helpers) | {HELPER_PREFIX + name for name in helpers}
+    functions = [d for d in declarations(text) if d.kind == "function"]
     parts, at = [], 0
     for d in functions:
         if d.name not in kept:
@@ -47,6 +59,16 @@ def interface_view(text: str, exported: frozenset[str] | set[str]) -> str:
             at = d.end
     parts.append(text[at:])
     return "".join(parts)
+
+
+def renamed(text: str, names: set[str]) -> str:
+    """`text` with every word of `names` outside comments given HELPER_PREFIX."""
+    parts, at = [], 0
+    for token in lex(text):
+        if token.kind == "name" and token.text in names:
+            parts += [text[at:token.start], HELPER_PREFIX]
+            at = token.start
+    return "".join(parts) + text[at:]
 
 
 def defined_functions(text: str) -> set[str]:

@@ -4,6 +4,7 @@ import os
 import moderngl
 import pytest
 
+from framework.glsl.declarations import declarations
 from framework.layout import SHADER_DIR
 from framework.programs import ProgramCache, source_roots
 from framework.shader_program import ShaderCompileError, map_driver_log
@@ -157,6 +158,28 @@ def test_a_view_belongs_to_the_file_whatever_the_include_calls_it(tmp_path):
         assert "shown()" in text and "helper()" in text and "hidden" not in text, spelling
     text = loader.load_text("#include LIB\n", "main", aliases={"LIB": "./lib.glsl"}).text
     assert "hidden" not in text
+
+
+def test_a_helper_a_view_keeps_is_callable_by_its_exports_only(tmp_path, ctx):
+    """A student's earlier file in a release: its exported function may call a helper, which the
+    view keeps for it, but the later file including it cannot call that helper, as it cannot on
+    Gradescope, where the solution's file (without such a helper) is included."""
+    root = tmp_path / "shaders"
+    root.mkdir()
+    (root / "lib.glsl").write_text("float helper(float x) { return 2.0 * x; } // helper() doubles\n"
+                                   "float shown(float x) { return x < -1e30 ? helper(x) : x; }\n")
+    loader = ShaderLoader([SourceRoot.of(root)], {"lib.glsl": frozenset({"shown"})})
+    view = loader.load_text('#include "lib.glsl"\n', "main").text
+    assert [d.name for d in declarations(view)] == ["__helper", "shown"]
+    assert "? __helper(x)" in view and "float __helper(float x)" in view and "// helper() doubles" in view
+    vertex = "#version 330 core\nin vec2 p;\nvoid main() { gl_Position = vec4(p, 0.0, 1.0); }\n"
+
+    def program(call: str):
+        return ctx.program(vertex_shader=vertex, fragment_shader="#version 330 core\nout vec4 color;\n" + view
+                           + f"void main() {{ color = vec4({call}(gl_FragCoord.x)); }}\n")
+    program("shown")
+    with pytest.raises(moderngl.Error, match="no function with name 'helper'"):
+        program("helper")
 
 
 def test_a_submission_may_not_define_a_name_of_another_file_of_the_same_program(roots):
