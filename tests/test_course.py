@@ -604,3 +604,8 @@ def test_class_csv_counts_a_bonus_assignment_apart_from_the_total(tmp_path):
         return tuple(float(row[k]) for k in keys)
     assert figures(rows["ada"], "total", "max", "percent", "bonus") == (100.0, 100.0, 100.0, 50.0)
     assert figures(rows["bo"], "total", "max", "percent", "bonus") == (100.0, 100.0, 100.0, 0.0)
+
+
+def test_every_assignment_at_its_cpu_limit_one_after_another_fits_gradescopes_default_time():
+    limits = [spec.time_limit for spec in load_specs().values()]
+    assert len(limits) == 9 and sum(limits) <= gradescope.DEFAULT_LIMIT_S

@@ -46,8 +46,8 @@ from ..layout import ASSIGNMENTS, PROJECT_DIR
 
 FILES_DIR = Path(__file__).parent / "gradescope_files"
 CONFIG_NAME = "autograder.json"
-# Gradescope stops an autograder after 10 minutes by default; each assignment has its own
-# limit in its spec, and all six together stay well within this.
+# Gradescope stops an autograder after 10 minutes by default; each assignment has its own CPU
+# limit in its spec, and the nine at their limits one after another (330 s) stay within this.
 DEFAULT_LIMIT_S = 600
 ARCHIVE_TOP_LEVEL = ("pyproject.toml", "README.md")
 ARCHIVE_FOLDERS = ("framework", "solutions", "assignments")
