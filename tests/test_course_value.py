@@ -25,6 +25,7 @@ ALLOWED = {
     "bench/profile.py": "asks llvmpipe's own LP_NUM_THREADS whether frames run in the calling thread",
     "bench/submission_limits.py": "an entry point (python -m framework.bench.submission_limits)",
     "bench/demo_fps.py": "an entry point (python -m framework.bench.demo_fps)",
+    "grading/fork_server.py": "a forked worker takes the environment its request names, as a started one would",
 }
 
 
