@@ -43,6 +43,15 @@ def session_context_current(request):
         make_current(request.getfixturevalue("ctx"))
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_fixture_setup(fixturedef, request):
+    """A fixture made on the session's context is made with it current: a module's fixture is made
+    before the autouse one above, and after a test with a context of its own its GL objects would
+    belong to that one."""
+    if "ctx" in fixturedef.argnames:
+        make_current(request.getfixturevalue("ctx"))
+
+
 # The session's slow builds (a release, a grade, an archive): under pytest-xdist every test
 # that uses one runs in the same process, so that each is made once (xdist starts that group
 # first, as its largest unit of work). The course is a value each process makes for itself

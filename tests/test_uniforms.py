@@ -1,7 +1,6 @@
 """Scene values into a program's uniforms: one dictionary lookup a name, moderngl's own."""
 import pytest
 
-from framework.gl_context import make_current
 from framework.uniforms import set_uniforms
 
 VERTEX = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }"
@@ -17,9 +16,6 @@ void main() { o = vec4(u_gain * u_colour, 1.0); }
 
 @pytest.fixture(scope="module")
 def program(ctx):
-    # A module's fixture is made before the tests' autouse one makes the session's context current:
-    # made under another test's context, the program would belong to that one.
-    make_current(ctx)
     program = ctx.program(vertex_shader=VERTEX, fragment_shader=FRAGMENT)
     yield program
     program.release()
