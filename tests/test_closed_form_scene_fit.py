@@ -8,15 +8,13 @@ import pytest
 
 import framework.grading.kinds.scene as scene_kind
 from framework.grading import closed_form
-from framework.grading.expected import ExpectedSource, read_manifest, scene_fingerprint, write_expected
-from framework.grading.reference_images import ReferenceImages
 from framework.grading.scene_draws import CourseDraw, course_draw
 from framework.grading.spec import load_spec
 from framework.layout import SOLUTIONS_DIR
 from framework.scene import preset
 from framework.uniforms import ONEIL_SCALE_FIT
 from test_grading import corpus
-from test_lut_scene_table import scene_scores
+from test_lut_scene_table import release_of, scene_scores
 
 CLOSED = load_spec("scattering_closed_form")
 SCENES = [test for test in CLOSED.tests if test.kind == "scene"]
@@ -84,16 +82,6 @@ def test_with_o_neil_s_coefficients_those_files_would_earn_the_scene_points(tmp_
 
 
 def test_a_release_stores_the_scenes_drawn_with_the_seed_0_fit_and_grades_them_alike(tmp_path, ctx):
-    folder = tmp_path / "expected"
-    write_expected(folder, {"scattering_closed_form": CLOSED.public()}, ctx, ReferenceImages(tmp_path / "cache"))
-    stored = read_manifest(folder)["scenes"]["scattering_closed_form"]
-    shown = [test for test in SCENES if test.name in stored]
-    assert shown and all(test.visibility == "visible" for test in shown)
-    for test in shown:
-        scene, method, (width, height) = test.preset_scene, test.render_method, test.size
-        draw = course_draw(test, CLOSED.file, 0)
-        assert stored[test.name]["fingerprint"] == scene_fingerprint(scene, method, width, height, draw)
-        assert stored[test.name]["fingerprint"] != scene_fingerprint(scene, method, width, height)
-    source = ExpectedSource(folder)
+    source, shown = release_of(tmp_path, ctx, CLOSED)
     assert scene_scores(tmp_path, SOLUTION, 0, source, shown, CLOSED) == [test.points for test in shown]
     assert scene_scores(tmp_path, WRITTEN_IN, 0, source, shown, CLOSED) == [0.0] * len(shown)

@@ -105,19 +105,24 @@ def test_with_the_exact_table_the_integrating_file_would_earn_the_scene_points(t
     assert all(score >= 0.99 * test.points for score, test in zip(scores, SCENES)), scores
 
 
-def test_a_release_stores_the_scenes_drawn_with_the_seed_0_table_and_grades_them_alike(tmp_path, ctx):
+def release_of(tmp_path: Path, ctx, spec) -> tuple[ExpectedSource, list]:
+    """A release's stored data for `spec`, and its public scene tests, each stored with the
+    fingerprint of the course's draw at seed 0 (not of the scene's own inputs)."""
     folder = tmp_path / "expected"
-    public = LUT.public()
-    write_expected(folder, {"scattering_lut": public}, ctx, ReferenceImages(tmp_path / "cache"))
-    stored = read_manifest(folder)["scenes"]["scattering_lut"]
-    shown = [test for test in SCENES if test.name in stored]
+    write_expected(folder, {spec.assignment: spec.public()}, ctx, ReferenceImages(tmp_path / "cache"))
+    stored = read_manifest(folder)["scenes"][spec.assignment]
+    shown = [test for test in spec.tests if test.kind == "scene" and test.name in stored]
     assert shown and all(test.visibility == "visible" for test in shown)
     for test in shown:
         scene, method, (width, height) = test.preset_scene, test.render_method, test.size
-        draw = course_draw(test, LUT.file, 0)
+        draw = course_draw(test, spec.file, 0)
         assert stored[test.name]["fingerprint"] == scene_fingerprint(scene, method, width, height, draw)
         assert stored[test.name]["fingerprint"] != scene_fingerprint(scene, method, width, height)
-    source = ExpectedSource(folder)
+    return ExpectedSource(folder), shown
+
+
+def test_a_release_stores_the_scenes_drawn_with_the_seed_0_table_and_grades_them_alike(tmp_path, ctx):
+    source, shown = release_of(tmp_path, ctx, LUT)
     solution = scene_scores(tmp_path, (SOLUTIONS_DIR / LUT.file).read_text(), 0, source, shown)
     assert solution == [test.points for test in shown]
     assert scene_scores(tmp_path, INTEGRATED, 0, source, shown) == [0.0] * len(shown)

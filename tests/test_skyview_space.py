@@ -164,6 +164,17 @@ def _float64_integrals(scene, starts, rays):
 MARCH_ALLOWANCE = 1e-4
 
 
+def marches(ctx, solution_renderer, scene, starts, rays):
+    """A function that runs a march's probe body over the segments on the scene's optical-depth
+    table, with the sky-view method's uniforms."""
+    table = solution_renderer.tables.get(scene, Method("skyview").table_size)
+    probe = Prober(ctx, solution_renderer.programs)
+    includes = ["skyview_march.glsl", "scattering_lut.glsl", "scattered_sunlight.glsl"]
+    kwargs = dict(uniforms=scene_uniforms(scene, Method("skyview"), 1, 1),
+                  textures={"u_optical_depth_table": table}, defines={"HAS_MIE": 1})
+    return lambda body: probe.run(includes, body, [starts, rays], **kwargs)
+
+
 @pytest.mark.parametrize("name", ["sunset", "twilight", "noon_horizon", "from_space", "far_away"])
 def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name):
     """skyview_march's J against the float64 reference is as near as assignment 5's sum at the
@@ -174,13 +185,8 @@ def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name)
     starts, rays = _segments(scene, 300, seed=19)
     ground = starts[:, 3] > 0.5
     assert 0.2 < ground.mean() < 0.8                       # rays to the ground and rays past it
-    table = solution_renderer.tables.get(scene, Method("skyview").table_size)
-    probe = Prober(ctx, solution_renderer.programs)
-    includes = ["skyview_march.glsl", "scattering_lut.glsl", "scattered_sunlight.glsl"]
-    kwargs = dict(uniforms=scene_uniforms(scene, Method("skyview"), 1, 1),
-                  textures={"u_optical_depth_table": table}, defines={"HAS_MIE": 1})
-    own = probe.run(includes, MARCH, [starts, rays], **kwargs)
-    textbook = probe.run(includes, ASSIGNMENT_5, [starts, rays], **kwargs)
+    march = marches(ctx, solution_renderer, scene, starts, rays)
+    own, textbook = march(MARCH), march(ASSIGNMENT_5)
     assert np.isfinite(own).all() and (own >= 0.0).all()
     np.testing.assert_allclose(own[:, 3], textbook[:, 3], rtol=1e-4)
     integral, depth = _float64_integrals(scene, starts, rays)
@@ -195,7 +201,7 @@ def test_march_against_float64_beside_assignment_5(ctx, solution_renderer, name)
         assert error(own, ~ground) < error(textbook, ~ground)
         # From the top the far end's path holds no air: one read gives the same D, to what the
         # table holds beside the top for a start float32 puts a rounding inside (under 1e-5).
-        from_top = probe.run(includes, MARCH.replace(", false);", ", true);"), [starts, rays], **kwargs)
+        from_top = march(MARCH.replace(", false);", ", true);"))
         np.testing.assert_array_equal(from_top[:, :3], own[:, :3])
         np.testing.assert_allclose(from_top[:, 3], own[:, 3], rtol=0.0, atol=1e-5)
 
@@ -210,13 +216,8 @@ def test_march_at_small_scale_heights_is_finite_and_as_near_as_assignment_5s(ctx
     base = preset(name)
     scene = dataclasses.replace(base, atmosphere=dataclasses.replace(base.atmosphere, scale_height=scale_height))
     starts, rays = _segments(scene, 300, seed=19)
-    table = solution_renderer.tables.get(scene, Method("skyview").table_size)
-    probe = Prober(ctx, solution_renderer.programs)
-    includes = ["skyview_march.glsl", "scattering_lut.glsl", "scattered_sunlight.glsl"]
-    kwargs = dict(uniforms=scene_uniforms(scene, Method("skyview"), 1, 1),
-                  textures={"u_optical_depth_table": table}, defines={"HAS_MIE": 1})
-    own = probe.run(includes, MARCH, [starts, rays], **kwargs)
-    textbook = probe.run(includes, ASSIGNMENT_5, [starts, rays], **kwargs)
+    march = marches(ctx, solution_renderer, scene, starts, rays)
+    own, textbook = march(MARCH), march(ASSIGNMENT_5)
     assert np.isfinite(own).all() and (own >= 0.0).all()
     integral, _ = _float64_integrals(scene, starts, rays)
     floor = 1e-3 * integral.max()
