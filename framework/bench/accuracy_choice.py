@@ -18,6 +18,7 @@ from .. import reference
 from ..accuracy import Chooser
 from ..cli import parse_size
 from ..gl_context import create_context, renderer_name
+from ..markdown_table import head, row
 from ..metrics import compare
 from ..renderer import Renderer
 from ..scene import preset, preset_names
@@ -39,9 +40,8 @@ def main() -> int:
         chooser = Chooser(renderer)
         print(f"{renderer_name(ctx)}, load average {os.getloadavg()[0]:.1f}; render "
               f"{args.size[0]}x{args.size[1]}, verified at {args.verify[0]}x{args.verify[1]}")
-        print("| preset | target | chosen | error (check) | error (verify) | all pixels | p99 "
-              "| max levels | ms | choice took |")
-        print("|---|---|---|---|---|---|---|---|---|---|")
+        print("\n".join(head(["preset", "target", "chosen", "error (check)", "error (verify)", "all pixels", "p99",
+                              "max levels", "ms", "choice took"])))
         for name in args.scenes:
             scene = preset(name)
             truth = reference.render(scene, *args.verify)
@@ -49,11 +49,10 @@ def main() -> int:
                 choice = chooser.choose(scene, target, *args.size)
                 frame = renderer.render(scene, choice.method, *args.verify)
                 verified = compare(frame.hdr, truth, scene.exposure)
-                print(f"| {name} | {100 * target:g}% | {choice.method.label}"
-                      f"{'' if choice.met else ' (not met)'} | {choice.mean_error:.3%} | "
-                      f"{verified.mean_relative:.3%} | {verified.mean_all_pixels:.3%} | "
-                      f"{verified.p99_relative:.2%} | {verified.max_display_levels} | "
-                      f"{choice.ms:.2f} | {choice.seconds:.1f} s |", flush=True)
+                print(row([name, f"{100 * target:g}%", choice.method.label + ("" if choice.met else " (not met)"),
+                           f"{choice.mean_error:.3%}", f"{verified.mean_relative:.3%}",
+                           f"{verified.mean_all_pixels:.3%}", f"{verified.p99_relative:.2%}",
+                           verified.max_display_levels, f"{choice.ms:.2f}", f"{choice.seconds:.1f} s"]), flush=True)
     finally:
         ctx.release()
     return 0

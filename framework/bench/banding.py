@@ -19,6 +19,7 @@ from ..accuracy import DEFAULT_MAX_ERROR, Chooser
 from ..banding import VISIBLE_STEP, largest_false_step
 from ..cli import parse_size
 from ..gl_context import create_context, renderer_name
+from ..markdown_table import head, row
 from ..renderer import Renderer
 from ..scene import Method, preset, preset_names
 
@@ -37,8 +38,7 @@ def main() -> int:
         chooser = Chooser(renderer)
         print(f"{renderer_name(ctx)}, load average {os.getloadavg()[0]:.1f}; {width}x{height}; "
               f"a false step above {VISIBLE_STEP:g} display level is visible")
-        print("| preset | default (1%) | false step | choice took | slow N=16 M=16 false step |")
-        print("|---|---|---|---|---|")
+        print("\n".join(head(["preset", "default (1%)", "false step", "choice took", "slow N=16 M=16 false step"])))
         for name in args.scenes:
             scene = preset(name)
             truth = reference.render(scene, width, height)
@@ -47,8 +47,7 @@ def main() -> int:
             took = time.perf_counter() - started
             steps = [largest_false_step(renderer.render(scene, m, width, height).hdr, truth, scene)
                      for m in (choice.method, SLOW)]
-            print(f"| {name} | {choice.method.label} | {steps[0]:.2f} | {took:.1f} s | "
-                  f"{steps[1]:.2f} |", flush=True)
+            print(row([name, choice.method.label, f"{steps[0]:.2f}", f"{took:.1f} s", f"{steps[1]:.2f}"]), flush=True)
     finally:
         ctx.release()
     return 0

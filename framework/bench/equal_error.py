@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 
+from .. import markdown_table
 from ..accuracy import Chooser
 from ..cli import parse_size
 from ..gl_context import create_context, renderer_name
@@ -34,25 +35,25 @@ def cheapest_per_method(chooser: Chooser, scene, target: float, size) -> dict[st
 def table(chooser: Chooser, target: float, error_size, size) -> list[str]:
     wanted = " and ".join(f"{s:g}x" for s in TARGET_SPEEDUPS[target])
     lines = [f"At {target:.1%} mean error (measured at {error_size[0]}x{error_size[1]}), frame times at "
-             f"{size[0]}x{size[1]}; asked: the fastest at least {wanted} the slow integral's cheapest.", "",
-             "| preset | slow's cheapest | fastest | speed-up | every method within the target (speed-up) |",
-             "|---|---|---|---|---|"]
+             f"{size[0]}x{size[1]}; asked: the fastest at least {wanted} the slow integral's cheapest.", ""]
+    rows = []
     for name in PRESETS:
         scene = preset(name)
         found = cheapest_per_method(chooser, scene, target, error_size)
         methods = [m for m, _ in found.values()]
         times = dict(zip((m.name for m in methods), chooser.frame_ms(scene, methods, size)))
         if not found:
-            lines.append(f"| {name} | never | never | | |")
+            rows.append([name, "never", "never", "", ""])
             continue
         fastest = min(times, key=times.get)
         slow = f"{found['slow'][0].label}, {times['slow']:.1f} ms" if "slow" in found else "never"
         ratio = f"{times['slow'] / times[fastest]:.1f}x" if "slow" in found else "(slow never)"
         others = ", ".join(f"{m} {times['slow'] / t:.1f}x" if "slow" in found else f"{m} {t:.1f} ms"
                            for m, t in sorted(times.items(), key=lambda item: item[1]) if m != "slow")
-        lines.append(f"| {name} | {slow} | {found[fastest][0].label}, {times[fastest]:.1f} ms "
-                     f"({found[fastest][1]:.2%}) | {ratio} | {others} |")
-    return lines
+        rows.append([name, slow, f"{found[fastest][0].label}, {times[fastest]:.1f} ms ({found[fastest][1]:.2%})",
+                     ratio, others])
+    return lines + markdown_table.table(["preset", "slow's cheapest", "fastest", "speed-up",
+                                         "every method within the target (speed-up)"], rows)
 
 
 def main(argv=None) -> int:

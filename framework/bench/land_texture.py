@@ -16,6 +16,7 @@ from ..cli import parse_size
 from ..demo import controls
 from ..demo.hot_reload import LiveRenderer
 from ..gl_context import create_context, renderer_name
+from ..markdown_table import table
 from ..scene import Method
 from .measure import Bench
 
@@ -43,10 +44,10 @@ def main(argv: list[str] | None = None) -> int:
     times = bench.time(jobs)
     print(f"renderer: {renderer_name(ctx)}; load average {os.getloadavg()[0]:.1f}; {method.label}, "
           f"{args.size[0]}x{args.size[1]}, median of {args.frames} frames\n")
-    print("| view | with the land texture | without (the graded model) | ratio |\n|---|---|---|---|")
-    for (label, _), with_, without in zip(views, times[::2], times[1::2]):
-        print(f"| {label} | {with_.median_ms:.1f} ms | {without.median_ms:.1f} ms | "
-              f"{with_.median_ms / without.median_ms:.2f}x |")
+    print("\n".join(table(["view", "with the land texture", "without (the graded model)", "ratio"],
+                         [[label, f"{with_.median_ms:.1f} ms", f"{without.median_ms:.1f} ms",
+                           f"{with_.median_ms / without.median_ms:.2f}x"]
+                          for (label, _), with_, without in zip(views, times[::2], times[1::2])])))
     return 0
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import reference
+from ..markdown_table import table
 from ..methods import method_info
 from ..metrics import compare, relative_error
 from ..probe import Prober
@@ -69,22 +70,18 @@ class MethodsReport:
         presets = list(dict.fromkeys(r.preset for r in self.rows))
         cell = {(r.preset, r.method): r for r in self.rows}
         lines = [f"Every method (`atmos methods`) at N = M = {self.samples}, {w}x{h}: mean "
-                 f"relative error against the float64 reference, and frame time.", "",
-                 "| preset | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
-        for p in presets:
-            lines.append(f"| {p} | " + " | ".join(
-                f"{cell[p, m].mean_relative:.3%}, {cell[p, m].time_ms:.3g} ms"
-                + (f" ({cell[p, m].non_finite} non-finite)" if cell[p, m].non_finite else "")
-                for m in methods) + " |")
+                 f"relative error against the float64 reference, and frame time.", ""]
+        lines += table(["preset", *methods], [[p, *(
+            f"{cell[p, m].mean_relative:.3%}, {cell[p, m].time_ms:.3g} ms"
+            + (f" ({cell[p, m].non_finite} non-finite)" if cell[p, m].non_finite else "")
+            for m in methods)] for p in presets])
         if self.depth_errors:
             names = list(self.depth_errors)
             lines += ["", f"Largest relative error of D(h, mu) for rays within {TANGENT_BAND:g} "
                           f"(in mu) above the tangent to the planet, course atmosphere, 64x256 "
-                          f"tables:", "",
-                      "| h | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
-            for i, altitude in enumerate(DEPTH_ALTITUDES):
-                lines.append(f"| {altitude:g} | " + " | ".join(
-                    f"{self.depth_errors[n][i]:.2e}" for n in names) + " |")
+                          f"tables:", ""]
+            lines += table(["h", *names], [[f"{altitude:g}", *(f"{self.depth_errors[n][i]:.2e}" for n in names)]
+                                           for i, altitude in enumerate(DEPTH_ALTITUDES)])
         if self.silhouette:
             lines += ["", f"Mean relative error at the planet's silhouette ({SILHOUETTE_SCENE}, "
                           f"{self.silhouette_pixels} pixels whose ray passes less than "

@@ -26,6 +26,7 @@ import moderngl
 from ..accuracy import holding, method_configurations
 from ..cli import parse_size
 from ..gl_context import create_context, renderer_name
+from ..markdown_table import table
 from ..measurement import Measurement
 from ..methods import names
 from ..metrics import compare
@@ -156,6 +157,15 @@ def measure_preset(bench: Measurement, peers: list[PeerRenderer], name: str, siz
     return rows
 
 
+def _cells(r: Row) -> list[str]:
+    """A preset's row of the table: the peer, the fastest method at its error, every such method."""
+    fastest = ([r.fastest.label, f"{r.fastest_error:.2%}", f"{r.fastest_ms:.1f}", f"{r.speed_up:.2f}x"]
+               if r.fastest else ["none", "", "", ""])
+    others = ", ".join(f"{m} {r.peer_ms / t:.2f}x" for m, t in sorted(r.others.items(), key=lambda i: i[1]))
+    return [r.preset, r.regime, f"{r.peer_error:.2%}", f"{r.peer_ms:.1f}", *fastest, "yes" if r.holds else "NO",
+            others]
+
+
 def markdown(rows: list[Row], machine: str, size, error_size, frames: int, seconds: float) -> list[str]:
     lines = ["# The framework against the 16 x 8 peer, at the peer's error", "",
              f"- machine: {machine}",
@@ -177,17 +187,10 @@ def markdown(rows: list[Row], machine: str, size, error_size, frames: int, secon
              f"- run took {seconds:.0f} s"]
     for variant in dict.fromkeys(r.peer for r in rows):
         mine = [r for r in rows if r.peer == variant]
-        lines += ["", f"## {variant}", "",
-                  ("| preset | camera | peer error | peer ms | fastest at that error | its error | ms | "
-                  "speed-up | holds | every method at the peer's error (speed-up) |"),
-                  "|---|---|---|---|---|---|---|---|---|---|"]
-        for r in mine:
-            others = ", ".join(f"{m} {r.peer_ms / t:.2f}x"
-                               for m, t in sorted(r.others.items(), key=lambda i: i[1]))
-            fastest = (f"{r.fastest.label} | {r.fastest_error:.2%} | {r.fastest_ms:.1f} | {r.speed_up:.2f}x"
-                       if r.fastest else "none | | | ")
-            lines.append(f"| {r.preset} | {r.regime} | {r.peer_error:.2%} | {r.peer_ms:.1f} | {fastest} | "
-                         f"{'yes' if r.holds else 'NO'} | {others} |")
+        lines += ["", f"## {variant}", ""]
+        lines += table(["preset", "camera", "peer error", "peer ms", "fastest at that error", "its error", "ms",
+                        "speed-up", "holds", "every method at the peer's error (speed-up)"],
+                       [_cells(r) for r in mine])
         lines += ["", "; ".join(f"{kind}: {SPEED_TARGETS[kind]:g}x "
                                 f"{'holds' if all(r.holds for r in mine if r.regime == kind) else 'does NOT hold'}"
                                 for kind in SPEED_TARGETS if any(r.regime == kind for r in mine))]

@@ -23,6 +23,7 @@ import moderngl
 
 from .. import reference
 from ..gl_context import create_context, make_current, renderer_name
+from ..markdown_table import table
 from ..methods import method_info
 from ..metrics import compare
 from ..programs import scene_defines
@@ -45,8 +46,7 @@ SPEED_TARGET = 5.0     # precomputed and sky-view at least this much faster than
 
 
 def error_table(renderer: Renderer, references: dict, names, methods) -> list[str]:
-    lines = ["| preset | method | mean (displayed pixels) | mean (all pixels) | p99 | max levels | NaN/Inf | "
-             "negative |", "|---|---|---|---|---|---|---|---|"]
+    rows = []
     for name in names:
         scene = preset(name)
         for method in methods:
@@ -58,15 +58,15 @@ def error_table(renderer: Renderer, references: dict, names, methods) -> list[st
                      "skyview": f"skyview N={method.view_samples}, {skyview_path(scene)}"
                                 + (" (bonus C's mapping)" if method.bonus_form else "")}.get(
                          method.name, method.label)
-            lines.append(f"| {name} | {label} | {e.mean_relative:.2%} | {e.mean_all_pixels:.2%} | {e.p99_relative:.2%} | "
-                         f"{e.max_display_levels} | {e.non_finite} | {int((frame.hdr < 0).sum())} |")
-    return lines
+            rows.append([name, label, f"{e.mean_relative:.2%}", f"{e.mean_all_pixels:.2%}", f"{e.p99_relative:.2%}",
+                         e.max_display_levels, e.non_finite, int((frame.hdr < 0).sum())])
+    return table(["preset", "method", "mean (displayed pixels)", "mean (all pixels)", "p99", "max levels", "NaN/Inf",
+                  "negative"], rows)
 
 
 def table_size_table(renderer: Renderer, references: dict, names) -> list[str]:
     tables = renderer.pre_passes["precomputed"]
-    lines = ["| table r x mu x mu_s x nu | texels | build s | worst preset mean | mean over presets | "
-             + " | ".join(names) + " |", "|---" * (5 + len(names)) + "|"]
+    rows = []
     method = Method("precomputed")
     for size in TABLE_SIZES:
         tables.size = size
@@ -75,10 +75,11 @@ def table_size_table(renderer: Renderer, references: dict, names) -> list[str]:
             scene = preset(name)
             frame = renderer.render(scene, method, *references[name].shape[1::-1])
             errors.append(compare(frame.hdr, references[name], scene.exposure).mean_relative)
-        lines.append(f"| {size} | {size.texels} | {tables.last_build_s:.2f} | {max(errors):.2%} | "
-                     f"{statistics.mean(errors):.2%} | " + " | ".join(f"{e:.2%}" for e in errors) + " |")
+        rows.append([size, size.texels, f"{tables.last_build_s:.2f}", f"{max(errors):.2%}",
+                     f"{statistics.mean(errors):.2%}", *(f"{e:.2%}" for e in errors)])
     tables.size = DEFAULT_TABLE
-    return lines
+    return table(["table r x mu x mu_s x nu", "texels", "build s", "worst preset mean", "mean over presets", *names],
+                 rows)
 
 
 class RoundRobin:
@@ -146,17 +147,18 @@ class RoundRobin:
 
 def timing_table(renderer: Renderer, frames: int) -> list[str]:
     timed = (Method("precomputed"), Method("skyview"), BASELINE, None)
-    lines = ["| preset | size | precomputed ms | skyview ms | slow N=8 M=4 ms | floor ms | slow / precomputed | "
-             "slow / skyview | slow / floor | skyview path |", "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = []
     for width, height in TIMED_SIZES:
         robin = RoundRobin(renderer, width, height)
         jobs = [(preset(name), m) for name in TIMED_PRESETS for m in timed]
         medians = robin.median_ms(jobs, frames)
         for k, name in enumerate(TIMED_PRESETS):
             pre, sky, slow, floor = medians[4 * k:4 * k + 4]
-            lines.append(f"| {name} | {width}x{height} | {pre:.1f} | {sky:.1f} | {slow:.1f} | {floor:.1f} | "
-                         f"{slow / pre:.1f}x | {slow / sky:.1f}x | {slow / floor:.1f}x | {skyview_path(preset(name))} |")
-    return lines
+            rows.append([name, f"{width}x{height}", f"{pre:.1f}", f"{sky:.1f}", f"{slow:.1f}", f"{floor:.1f}",
+                         f"{slow / pre:.1f}x", f"{slow / sky:.1f}x", f"{slow / floor:.1f}x",
+                         skyview_path(preset(name))])
+    return table(["preset", "size", "precomputed ms", "skyview ms", "slow N=8 M=4 ms", "floor ms", "slow / precomputed",
+                  "slow / skyview", "slow / floor", "skyview path"], rows)
 
 
 def main(argv=None) -> int:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..markdown_table import table
 from ..metrics import compare
 from ..scale_fit import ONEIL_COEFFICIENTS, curve_error, fit_scale
 from ..scene import Method, preset
@@ -46,22 +47,18 @@ class ScaleFitReport:
     def markdown(self) -> list[str]:
         lines = ["Optical depth from sea level over 0..90 degrees, relative error against the float64 "
                  "integral (mean / max), with O'Neil's coefficients and with coefficients fitted "
-                 "to the atmosphere (framework/scale_fit.py):", "",
-                 "| atmosphere | H0 | T/Ri | fitted c0..c4 | O'Neil mean / max | fitted mean / max |",
-                 "|---|---|---|---|---|---|"]
-        for c in self.curves:
-            coefficients = ", ".join(f"{v:.4g}" for v in c.coefficients)
-            lines.append(f"| {c.atmosphere} | {c.scale_height:.4g} | {c.thickness_ratio:.4g} | "
-                         f"{coefficients} | {c.oneil_mean:.2%} / {c.oneil_max:.1%} | "
-                         f"{c.fitted_mean:.2%} / {c.fitted_max:.1%} |")
+                 "to the atmosphere (framework/scale_fit.py):", ""]
+        lines += table(["atmosphere", "H0", "T/Ri", "fitted c0..c4", "O'Neil mean / max", "fitted mean / max"],
+                       [[c.atmosphere, f"{c.scale_height:.4g}", f"{c.thickness_ratio:.4g}",
+                         ", ".join(f"{v:.4g}" for v in c.coefficients), f"{c.oneil_mean:.2%} / {c.oneil_max:.1%}",
+                         f"{c.fitted_mean:.2%} / {c.fitted_max:.1%}"] for c in self.curves])
         w, h = self.size
         lines += ["", f"Rendered images, closed form at N = {SAMPLES}, {w}x{h}, mean / p99 relative "
                       f"error against the float64 reference (slow integral at N = M = {SAMPLES} "
-                      f"for the floor):", "",
-                  "| atmosphere | scene | O'Neil | fitted | slow |", "|---|---|---|---|---|"]
-        for r in self.images:
-            lines.append(f"| {r.atmosphere} | {r.scene} | {r.oneil_mean:.2%} / {r.oneil_p99:.1%} | "
-                         f"{r.fitted_mean:.2%} / {r.fitted_p99:.1%} | {r.slow_mean:.3%} |")
+                      f"for the floor):", ""]
+        lines += table(["atmosphere", "scene", "O'Neil", "fitted", "slow"],
+                       [[r.atmosphere, r.scene, f"{r.oneil_mean:.2%} / {r.oneil_p99:.1%}",
+                         f"{r.fitted_mean:.2%} / {r.fitted_p99:.1%}", f"{r.slow_mean:.3%}"] for r in self.images])
         return lines
 
 

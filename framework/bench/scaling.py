@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..markdown_table import table
 from ..scene import Method, preset
 from .analysis import affine_fit, growth_exponent
 from .config import BenchPlan
@@ -93,11 +94,8 @@ def scaling_markdown(series: list[Series], plan: BenchPlan) -> list[str]:
              f"largest three points (expected 1 in every row: pixels, N, M or N*M); fixed: the "
              f"per-frame cost a of the affine fit time = a + b work; query k: the same exponent "
              f"from the timer query alone (on llvmpipe only draws after a switch of framebuffer, "
-             f"as in the image-size series, get a query of the whole frame: framework/bench/timing.py).", "",
-             "| series | work | times (ms) | k | fixed (ms) | query k |", "|---|---|---|---|---|---|"]
-    for s in series:
-        work = ", ".join(f"{v:g}" for v in s.work)
-        times = ", ".join(f"{v:.3g}" for v in s.times)
-        lines.append(f"| {s.label} | {s.axis} = {work} | {times} | {s.exponent:.2f} | "
-                     f"{s.fixed_ms:.2f} | {s.query_exponent:.2f} |")
-    return lines
+             f"as in the image-size series, get a query of the whole frame: framework/bench/timing.py).", ""]
+    return lines + table(["series", "work", "times (ms)", "k", "fixed (ms)", "query k"],
+                         [[s.label, f"{s.axis} = " + ", ".join(f"{v:g}" for v in s.work),
+                           ", ".join(f"{v:.3g}" for v in s.times), f"{s.exponent:.2f}", f"{s.fixed_ms:.2f}",
+                           f"{s.query_exponent:.2f}"] for s in series])

@@ -31,6 +31,7 @@ import time
 
 from ..cli import parse_size
 from ..gl_context import create_context, make_current, renderer_name
+from ..markdown_table import head, row
 from ..metrics import compare
 from ..reference import render as reference_render
 from ..renderer import Renderer
@@ -131,8 +132,8 @@ def main(argv=None) -> int:
     renderer = Renderer(ctx)
     timing, errors = Profiler(renderer, tuple(args.size)), Profiler(renderer, tuple(args.error_size))
     print(f"{renderer_name(ctx)}; load average {os.getloadavg()[0]:.1f} at start")
-    print("| preset | variant | frame ms | / current | over the floor | error (displayed pixels) |")
-    print("|---|---|---|---|---|---|")
+    print("\n".join(head(["preset", "variant", "frame ms", "/ current", "over the floor", "error (displayed pixels)",
+                          "preset's round robin"])))
     for name in args.presets:
         scene = preset(name)
         truth = reference_render(scene, *args.error_size)
@@ -144,9 +145,10 @@ def main(argv=None) -> int:
         time_round_robin(ctx, [floor, *variants.values()], args.frames)
         current = variants["current"].ms
         for k, v in variants.items():
-            print(f"| {name} | {k} | {v.ms:.2f} | {v.ms / current:.3f} | {v.ms / floor.ms:.2f}x | {err[k]:.3%} |")
-        print(f"| {name} | floor | {floor.ms:.2f} | {floor.ms / current:.3f} | 1.00x | |  "
-              f"({time.perf_counter() - started:.0f} s, load {os.getloadavg()[0]:.1f})")
+            print(row([name, k, f"{v.ms:.2f}", f"{v.ms / current:.3f}", f"{v.ms / floor.ms:.2f}x", f"{err[k]:.3%}",
+                       ""]))
+        print(row([name, "floor", f"{floor.ms:.2f}", f"{floor.ms / current:.3f}", "1.00x", "",
+                   f"{time.perf_counter() - started:.0f} s, load {os.getloadavg()[0]:.1f}"]))
     ctx.release()
     return 0
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..lut import OpticalDepthTables
+from ..markdown_table import table
 from ..programs import scene_defines
 from ..renderer import Renderer
 from ..scene import Method, Scene, preset
@@ -70,13 +71,11 @@ class Specialisation:
         w, h = self.size
         lines = [f"Sky-only view (noon_horizon turned {SKY_ELEVATION_DEG:g} degrees up, fov "
                  f"{SKY_FOV_DEG:g}), {w}x{h}, N = M = 16: unspecialised program (every feature) "
-                 f"against the one specialised to the scene. Images must be identical.", "",
-                 "| scene | method | unspecialised | specialised | saving | max difference |",
-                 "|---|---|---|---|---|---|"]
-        for r in self.rows:
-            lines.append(f"| {r.scene} | {r.method} | {r.generic_ms:.3g} ms ({r.generic_defines}) | "
-                         f"{r.specialised_ms:.3g} ms ({r.specialised_defines}) | {r.saving:+.1%} | "
-                         f"{r.max_difference:.3g} |")
+                 f"against the one specialised to the scene. Images must be identical.", ""]
+        lines += table(["scene", "method", "unspecialised", "specialised", "saving", "max difference"],
+                       [[r.scene, r.method, f"{r.generic_ms:.3g} ms ({r.generic_defines})",
+                         f"{r.specialised_ms:.3g} ms ({r.specialised_defines})", f"{r.saving:+.1%}",
+                         f"{r.max_difference:.3g}"] for r in self.rows])
         builds = ", ".join(f"{a}x{b}: {ms:.3g} ms" for (a, b), ms in self.table_build_ms.items())
         lines += ["", f"LUT pass (once per atmosphere, LUT method only): {builds}. Tables built "
                       f"while rendering with the slow integral and the closed form: "

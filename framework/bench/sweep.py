@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..markdown_table import table
 from ..scene import Method, preset
 from .analysis import cheapest_reaching, pareto_front
 from .config import CURVES, BenchPlan
@@ -60,11 +61,11 @@ class SweepSummary:
         lines = [f"Cheapest configuration of each method that reaches {target} mean relative error "
                  f"({self.plan.size[0]}x{self.plan.size[1]}, median frame time, the error in "
                  f"brackets); speed-up = time of the slow integral's cheapest / this method's "
-                 f"cheapest.", "",
-                 "| method | " + " | ".join(presets) + " |", "|---" * (1 + len(presets)) + "|"]
+                 f"cheapest.", ""]
         slow = {name: self.cheapest(name, "slow", target_error) for name in presets}
+        rows = []
         for c in curves:
-            cells = []
+            cells = [c]
             for name in presets:
                 b = self.cheapest(name, c, target_error)
                 if b is None:
@@ -72,35 +73,28 @@ class SweepSummary:
                     continue
                 up = f", {slow[name].time_ms / b.time_ms:.1f}x" if slow[name] and c != "slow" else ""
                 cells.append(f"{_config(b)}: {_fmt_ms(b.time_ms)} ({b.mean_relative:.2%}){up}")
-            lines.append(f"| {c} | " + " | ".join(cells) + " |")
-        return lines
+            rows.append(cells)
+        return lines + table(["method", *presets], rows)
 
     def converged_markdown(self) -> list[str]:
         lines = [f"Slow integral at N = M = {SLOW_CONVERGED[0]} against the float64 reference "
-                 f"(must be under {SLOW_CONVERGED_BOUND:.1%} mean relative error):", "",
-                 "| preset | mean (displayed) | mean (all pixels) | p99 | max levels | holds |",
-                 "|---|---|---|---|---|---|"]
-        for name in self.plan.presets:
-            row = self.converged_slow(name)
-            if row is None:
-                continue
-            ok = "yes" if row.mean_relative < SLOW_CONVERGED_BOUND else "**no**"
-            lines.append(f"| {name} | {row.mean_relative:.3%} | {row.mean_all_pixels:.3%} | "
-                         f"{row.p99_relative:.2%} | {row.max_display_levels} | {ok} |")
-        return lines
+                 f"(must be under {SLOW_CONVERGED_BOUND:.1%} mean relative error):", ""]
+        converged = ((name, self.converged_slow(name)) for name in self.plan.presets)
+        return lines + table(["preset", "mean (displayed)", "mean (all pixels)", "p99", "max levels", "holds"],
+                             [[name, f"{row.mean_relative:.3%}", f"{row.mean_all_pixels:.3%}",
+                               f"{row.p99_relative:.2%}", row.max_display_levels,
+                               "yes" if row.mean_relative < SLOW_CONVERGED_BOUND else "**no**"]
+                              for name, row in converged if row is not None])
 
     def pareto_markdown(self) -> list[str]:
         lines = ["Pareto fronts (no other configuration of the method is both faster and more "
-                 "accurate), fastest first:", "",
-                 "| preset | method | configuration | time | mean (displayed) | mean (all pixels) "
-                 "| p99 | max levels |", "|---|---|---|---|---|---|---|---|"]
-        for name in self.plan.presets:
-            for curve in CURVES:
-                for row in pareto_front(self.of(name, curve)):
-                    lines.append(f"| {name} | {curve} | {_config(row)} | {_fmt_ms(row.time_ms)} | "
-                                 f"{row.mean_relative:.3%} | {row.mean_all_pixels:.3%} | "
-                                 f"{row.p99_relative:.2%} | {row.max_display_levels} |")
-        return lines
+                 "accurate), fastest first:", ""]
+        return lines + table(["preset", "method", "configuration", "time", "mean (displayed)", "mean (all pixels)",
+                              "p99", "max levels"],
+                             [[name, curve, _config(row), _fmt_ms(row.time_ms), f"{row.mean_relative:.3%}",
+                               f"{row.mean_all_pixels:.3%}", f"{row.p99_relative:.2%}", row.max_display_levels]
+                              for name in self.plan.presets for curve in CURVES
+                              for row in pareto_front(self.of(name, curve))])
 
 
 @dataclass(frozen=True)
@@ -122,18 +116,17 @@ class Headline:
         w, h = self.size
         n = self.samples
         lines = [f"Frame time at N = M = {n}, {w}x{h} (median, [min, max]); must hold: the LUT "
-                 f"and the closed form at least {HEADLINE_SPEEDUP:g}x faster than the slow integral.", "",
-                 "| preset | slow | lut | closed | slow / lut | slow / closed | holds |",
-                 "|---|---|---|---|---|---|---|"]
+                 f"and the closed form at least {HEADLINE_SPEEDUP:g}x faster than the slow integral.", ""]
+        rows = []
         for name in presets:
-            cells = []
+            cells = [name]
             for m in ("slow", "lut", "closed"):
                 lo, hi = self.spreads[(name, m)]
                 cells.append(f"{_fmt_ms(self.times[(name, m)])} [{lo:.3g}, {hi:.3g}]")
             ok = all(self.ratio(name, m) >= HEADLINE_SPEEDUP for m in ("lut", "closed"))
-            lines.append(f"| {name} | " + " | ".join(cells) + f" | {self.ratio(name, 'lut'):.1f}x | "
-                         f"{self.ratio(name, 'closed'):.1f}x | {'yes' if ok else '**no**'} |")
-        return lines
+            rows.append(cells + [f"{self.ratio(name, 'lut'):.1f}x", f"{self.ratio(name, 'closed'):.1f}x",
+                                 "yes" if ok else "**no**"])
+        return lines + table(["preset", "slow", "lut", "closed", "slow / lut", "slow / closed", "holds"], rows)
 
 
 def headline_steps(plan: BenchPlan) -> int:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import reference
+from ..markdown_table import table
 from ..methods import names as method_names
 from ..metrics import relative_error
 from ..scene import Method, Scene, preset, sun_direction
@@ -67,17 +68,18 @@ class ValidityMap:
                  f"(mean of R, G, B) reaches {THRESHOLD:.0%}, beside the elevation of the planet's "
                  f"silhouette, and the largest error."]
         for method, grids in self.errors.items():
-            lines += ["", f"`{method}` ({CLOSED_FORMS[method]}):", "",
-                      "| h | silhouette | " + " | ".join(f"{s}: {THRESHOLD:.0%} or more | worst" for s in suns)
-                      + " |", "|---" * (2 + 2 * len(suns)) + "|"]
+            lines += ["", f"`{method}` ({CLOSED_FORMS[method]}):", ""]
+            header = ["h", "silhouette", *(c for s in suns for c in (f"{s}: {THRESHOLD:.0%} or more", "worst"))]
+            rows = []
             for i, h in enumerate(self.altitudes):
-                cells = [f"{0.0 - self.horizon_dip(h):+.1f}" if h > 0 else "0.0"]
+                cells = [f"{h:g}", f"{0.0 - self.horizon_dip(h):+.1f}" if h > 0 else "0.0"]
                 for s in suns:
                     band = self.failing_band(method, s, i)
                     cells.append("none" if band is None else f"{band[0]:+.1f} .. {band[1]:+.1f}")
                     worst = int(np.argmax(grids[s][i]))
                     cells.append(f"{grids[s][i][worst]:.1%} at {self.elevations[worst]:+.1f}")
-                lines.append(f"| {h:g} | " + " | ".join(cells) + " |")
+                rows.append(cells)
+            lines += table(header, rows)
         control = ", ".join(f"{s}: {v:.2%}" for s, v in self.slow_max.items())
         lines += ["", f"Control: the slow integral at N = M = {self.samples} on the same rays has a "
                       f"largest error of {control}."]

@@ -12,6 +12,8 @@ import statistics
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..markdown_table import table
+
 BINS = 10
 TOP_FAILING = 15
 
@@ -109,17 +111,25 @@ def _bar(count: int, most: int, width: int = 20) -> str:
     return "#" * (round(width * count / most) if most else 0)
 
 
+def _scores_cells(s: AssignmentStats) -> list:
+    r = s.row()
+    return [s.assignment, r["students"], f"{r['mean']} / {s.max_score:g}", r["median"], r["min"],
+            r["max_scored"], r["full_marks"], r["zero"]]
+
+
+def _failing_cells(t: FailingTest) -> list:
+    r = t.row()
+    return [t.assignment, t.test, f"{t.failed} of {t.students}", f"{r['share']:.0%}", r["mean_points_lost"],
+            t.blocked]
+
+
 def markdown(stats: list[AssignmentStats], failing: list[FailingTest], ungraded: list[tuple[str, str]],
              students: int) -> str:
     lines = ["# Class summary", "",
              f"{students} submissions: {students - len(ungraded)} graded, {len(ungraded)} could not be graded.", "",
-             "## Scores per assignment", "",
-             "| assignment | students | mean | median | min | max | full marks | zero |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for s in stats:
-        r = s.row()
-        lines.append(f"| {s.assignment} | {r['students']} | {r['mean']} / {s.max_score:g} | {r['median']} | "
-                     f"{r['min']} | {r['max_scored']} | {r['full_marks']} | {r['zero']} |")
+             "## Scores per assignment", ""]
+    lines += table(["assignment", "students", "mean", "median", "min", "max", "full marks", "zero"],
+                   [_scores_cells(s) for s in stats], align="<>>>>>>>")
     for s in stats:
         hist = s.histogram
         most = max(hist) if hist else 0
@@ -129,13 +139,9 @@ def markdown(stats: list[AssignmentStats], failing: list[FailingTest], ungraded:
             lines.append(f"{label} {n:4d} {_bar(n, most)}")
         lines.append("```")
     lines += ["", f"## Most common failing tests (top {TOP_FAILING}, of the real attempts: stubs and "
-              f"missing files left out)", "",
-              "| assignment | test | students failing | share | mean points lost | blocked |",
-              "|---|---|---:|---:|---:|---:|"]
-    for t in failing[:TOP_FAILING]:
-        r = t.row()
-        lines.append(f"| {t.assignment} | {t.test} | {t.failed} of {t.students} | {r['share']:.0%} | "
-                     f"{r['mean_points_lost']} | {t.blocked} |")
+              f"missing files left out)", ""]
+    lines += table(["assignment", "test", "students failing", "share", "mean points lost", "blocked"],
+                   [_failing_cells(t) for t in failing[:TOP_FAILING]], align="<<>>>>")
     if ungraded:
         lines += ["", "## Not graded", ""] + [f"- {student}: {why}" for student, why in ungraded]
     return "\n".join(lines) + "\n"
