@@ -7,6 +7,7 @@ import dataclasses
 import re
 
 from framework.course.handout_tests import listed_assignments, passes_within, table_of_tests, with_current_tables
+from framework.grading.probes import LADDERS
 from framework.grading.runner import AssignmentReport, numbered
 from framework.grading.spec import TestSpec as Spec, load_specs
 from framework.grading.worker import failed_all
@@ -62,3 +63,22 @@ def test_the_checks_prose_of_the_six_assignments_states_no_points():
     assert len(paragraphs) == 6
     for paragraph in paragraphs:
         assert not re.search(r"\d+ points|\d+ each|\(\d+(, \d+)*\)", paragraph), paragraph
+
+
+def test_a_convergence_test_says_what_its_ladder_allows_not_a_relative_tolerance():
+    ladder = Spec("l", "probe", 5, probe="in_scattering_slow_follows_its_samples", rtol=0.1, atol=1e-4)
+    assert passes_within(ladder) == ("mean deviation (error over expected + 0.0001) at most 10% with 8 samples; "
+                                     "with 2 at least 2x that and at least 0.1%")
+    steeper = Spec("l", "probe", 5, probe="in_scattering_slow_split_follows_its_samples", rtol=0.01,
+                   convergence_gain=10)
+    assert passes_within(steeper) == ("mean deviation (error over expected) at most 1% with 8 samples; "
+                                      "with 2 at least 10x that and at least 0.1%")
+
+
+def test_the_ladder_a_table_reads_is_the_one_the_grader_runs(probe_sets):
+    ladders = {t.probe: LADDERS[t.probe] for spec in load_specs().values() for t in spec.tests if t.probe in LADDERS}
+    assert set(ladders) == set(LADDERS) >= {"in_scattering_slow_follows_its_samples",
+                                            "in_scattering_slow_split_follows_its_samples"}
+    for name, ladder in ladders.items():
+        probe_set = probe_sets(name, 0)
+        assert probe_set.sample_ladder == ladder and "{samples}" in probe_set.body, name

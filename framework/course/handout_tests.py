@@ -13,6 +13,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from ..grading.kinds.convergence import COARSE_ERROR
+from ..grading.probes import LADDERS
 from ..grading.runner import handout_order
 from ..grading.spec import PUBLIC_VISIBILITIES, AssignmentSpec, TestSpec, load_specs
 from ..layout import ASSIGNMENTS, ASSIGNMENTS_DIR
@@ -31,11 +33,23 @@ def percent(share: float) -> str:
     return f"{share * 100:g}%"
 
 
+def ladder_allows(test: TestSpec, ladder: tuple[int, ...]) -> str:
+    """What a convergence test allows (kinds/convergence.judge_convergence): the mean deviation
+    at the ladder's last count within rtol, at its first at least convergence_gain times that
+    and at least COARSE_ERROR."""
+    offset = f" + {number_format(test.atol)}" if test.atol else ""
+    return (f"mean deviation (error over expected{offset}) at most {percent(test.rtol)} with {ladder[-1]} "
+            f"samples; with {ladder[0]} at least {test.convergence_gain:g}x that and at least "
+            f"{percent(COARSE_ERROR)}")
+
+
 def passes_within(test: TestSpec) -> str:
     """What a test's comparison allows, in the words of the handout's "Scores"."""
     if test.kind == "scene":
         return (f"{percent(test.tolerance)} a pixel on {percent(test.full_marks_fraction)} "
                 f"of the pixels ({test.scene}, {test.size[0]}x{test.size[1]})")
+    if test.probe in LADDERS:
+        return ladder_allows(test, LADDERS[test.probe])
     parts = [f"{percent(test.rtol)} relative"] if test.rtol else []
     if test.atol:
         parts.append(f"{number_format(test.atol)} absolute")

@@ -9,6 +9,7 @@ out of the release and answered from a table.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import tomllib
 import zlib
@@ -37,7 +38,8 @@ class ProbeSet:
     note: str = ""                    # said when the probe fails, before the hint
     scale_fit: tuple[float, ...] | None = None   # u_scale_fit other than the scene's
     # Sample counts to run the body with ("{samples}" in it): the answers must converge
-    # towards `expected` as a quadrature does, not be the same at every count.
+    # towards `expected` as a quadrature does, not be the same at every count (the probe's
+    # declared ladder, LADDERS, filled in by make_probe).
     sample_ladder: tuple[int, ...] = ()
     # The bound table's depths times table_factor(table_field, h, mu) at each texel: a table
     # that no exponential atmosphere has (with_other_table); () leaves the table as it is.
@@ -63,17 +65,29 @@ class ProbeSet:
 
 
 PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
+# The sample counts of a convergence probe (its body's "{samples}"), declared with the probe,
+# @probe(ladder=(2, 8)): make_probe gives its set this ladder, which the grader runs
+# (kinds/convergence.py), and the handout's table of tests says what its test allows from the
+# same declaration (course/handout_tests.py).
+LADDERS: dict[str, tuple[int, ...]] = {}
 
 
-def probe(function: Callable[[np.random.Generator], ProbeSet]):
-    PROBES[function.__name__] = function
-    return function
+def probe(function: Callable[[np.random.Generator], ProbeSet] | None = None, *, ladder: tuple[int, ...] = ()):
+    """Register a probe, `@probe`, or a convergence probe with its sample counts, `@probe(ladder=(2, 8))`."""
+    def register(function):
+        PROBES[function.__name__] = function
+        if ladder:
+            LADDERS[function.__name__] = tuple(ladder)
+        return function
+    return register if function is None else register(function)
 
 
 def make_probe(name: str, seed: int = 0) -> ProbeSet:
-    """The probe `name`'s cases drawn under the course seed `seed`, with their expected values."""
+    """The probe `name`'s cases drawn under the course seed `seed`, with their expected values
+    (and its declared ladder)."""
     name_seed = zlib.crc32(name.encode())
-    return PROBES[name](np.random.default_rng([name_seed, seed] if seed else name_seed))
+    probe_set = PROBES[name](np.random.default_rng([name_seed, seed] if seed else name_seed))
+    return dataclasses.replace(probe_set, sample_ladder=LADDERS[name]) if name in LADDERS else probe_set
 
 
 def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:

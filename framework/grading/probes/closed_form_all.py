@@ -237,12 +237,12 @@ def in_scattering_chapman_transmittance(rng):
                                model=chapman_model.in_scattering_chapman)
 
 
-@probe
+@probe(ladder=(2, 8))
 def in_scattering_chapman_follows_its_samples(rng):
     """Rays through the shadow at N = 2 and N = 8 against the converged float64 integral."""
     probe_set = in_scattering_chapman_probe(rng, True)
     body = probe_set.body.replace("in2.xyz, 16, view_transmittance", "in2.xyz, {samples}, view_transmittance")
-    return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
+    return dataclasses.replace(probe_set, body=body)
 
 
 @probe

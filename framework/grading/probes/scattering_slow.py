@@ -154,12 +154,12 @@ def in_scattering_slow_limb(rng):
                                limb=True)
 
 
-@probe
+@probe(ladder=(2, 8))
 def in_scattering_slow_follows_its_samples(rng):
     """Sunlit rays at N = M = 2 and N = M = 8 against the converged float64 integral."""
     probe_set = in_scattering_probe(rng, "in_scattering_slow", False, "radiance", SLOW, 0)
     body = probe_set.body.replace("in2.xyz, 0, view_transmittance", "in2.xyz, {samples}, {samples}, view_transmittance")
-    return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
+    return dataclasses.replace(probe_set, body=body)
 
 
 @probe

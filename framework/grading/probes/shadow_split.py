@@ -137,14 +137,14 @@ def in_scattering_slow_split_transmittance(rng):
     return in_scattering_split_probe(rng, True, "transmittance")
 
 
-@probe
+@probe(ladder=(2, 8))
 def in_scattering_slow_split_follows_its_samples(rng):
     """Rays through the shadow at N = 2 and N = 8 view samples (M = 16) against the converged
     float64 integral: the outer sum's order of convergence, which the split is for."""
     probe_set = in_scattering_split_probe(rng, True)
     body = probe_set.body.replace("in2.xyz, 16, 16, view_transmittance",
                                   "in2.xyz, {samples}, 16, view_transmittance")
-    return dataclasses.replace(probe_set, body=body, sample_ladder=(2, 8))
+    return dataclasses.replace(probe_set, body=body)
 
 
 def even_air() -> Scene:
