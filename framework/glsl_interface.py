@@ -1,4 +1,4 @@
-"""A GLSL file seen through its interface: only the functions another file may call.
+"""A GLSL file seen through its interface: only the functions another file may call, and what they use.
 
 When the grader assembles a program for one assignment, the other assignments' files it
 includes are cut down to what that assignment is allowed to use: `scattering_lut.glsl`
@@ -6,17 +6,21 @@ includes `scattering_slow.glsl` for `phase()` and `density()`, and gets those tw
 (and the helpers they call) without the slow integrators beside them. A call to a function
 that was cut out is then a compile error, which the grader explains (grading/worker.py).
 
-The cut works on the text as the one reader reads it (framework/glsl): a top-level function
-definition runs from the start of its signature's line to its closing brace; everything that
-is not a function definition (declarations, constants, preprocessor lines) is kept. Removed
-text becomes empty lines, so every kept line keeps its line number. A helper kept because an
-exported function calls it is renamed with the prefix `__`, which no submission may write
+The cut works on the text as the one reader reads it (framework/glsl): a top-level
+declaration (a function definition from the start of its signature's line to its closing brace,
+a prototype, a `const` global, a struct) is kept only where the exports need it, and the rest
+(preprocessor lines, precision statements) is kept as it is. Removed text becomes empty lines,
+so every kept line keeps its line number. A helper kept because an exported function uses it (a
+function, a constant, a struct) is renamed with the prefix `__`, which no submission may write
 (grading/submission_rules.py): a student's own earlier file, included in a release where
-Gradescope includes the solution's, cannot hand a later file more to call than the exports.
+Gradescope includes the solution's, cannot hand a later file more to use than the exports, and
+a name of it cannot clash with the later file's own.
 """
 from __future__ import annotations
 
-from .glsl.declarations import declarations
+from bisect import bisect_left
+
+from .glsl.declarations import Declaration, declarations
 from .glsl.reader import lex
 
 HELPER_PREFIX = "__"           # a helper of the exports, which only they can call
@@ -34,31 +38,47 @@ def function_spans(text: str) -> dict[str, list[tuple[int, int]]]:
 
 
 def interface_view(text: str, exported: frozenset[str] | set[str]) -> str:
-    """`text` with every top-level function removed except `exported` and the functions of
-    the same file those call (transitively), those renamed HELPER_PREFIX + name. Line numbers
-    are kept."""
-    calls: dict[str, set[str]] = {}
-    for d in declarations(text):
-        if d.kind == "function":
-            calls.setdefault(d.name, set()).update(d.calls)
-    kept, pending = set(), [name for name in exported if name in calls]
+    """`text` with every top-level function, prototype, struct and `const` global removed except
+    `exported` and what of the same file those use (transitively), that renamed HELPER_PREFIX +
+    name; uniforms, inputs and outputs stay as they are. Line numbers are kept."""
+    uses: dict[str, set[str]] = {}      # a declared name: the names its declarations mention
+    for d, names in removable(text):
+        uses.setdefault(d.name, set()).update(names)
+    kept, pending = set(), [name for name in exported if name in uses]
     while pending:
         name = pending.pop()
         if name not in kept:
             kept.add(name)
-            pending += [other for other in calls[name] if other in calls and other not in kept]
+            pending += [other for other in uses[name] if other in uses and other not in kept]
     helpers = kept - set(exported)
     if helpers:
         text = renamed(text, helpers)
         kept = (kept - helpers) | {HELPER_PREFIX + name for name in helpers}
-    functions = [d for d in declarations(text) if d.kind == "function"]
+    spans: dict[tuple[int, int], bool] = {}     # a statement of several declarators goes if none is kept
+    for d, _ in removable(text):
+        spans[d.start, d.end] = spans.get((d.start, d.end), False) or d.name in kept
     parts, at = [], 0
-    for d in functions:
-        if d.name not in kept:
-            parts += [text[at:d.start], "\n" * text.count("\n", d.start, d.end)]
-            at = d.end
+    for (start, end), keep in sorted(spans.items()):
+        if not keep:
+            parts += [text[at:start], "\n" * text.count("\n", start, end)]
+            at = end
     parts.append(text[at:])
     return "".join(parts)
+
+
+def removable(text: str) -> list[tuple[Declaration, list[str]]]:
+    """The declarations a view may leave out, each from its first token to its last (two on one
+    line are apart), with the names it mentions."""
+    tokens = lex(text)
+    starts = [t.start for t in tokens]
+    found, after = [], 0        # after: the end of the declaration before
+    for d in declarations(text):
+        first, last = bisect_left(starts, max(d.start, after)), bisect_left(starts, d.end)
+        if d.kind in ("function", "prototype", "struct") or d.kind == "variable" and "const" in d.words:
+            found.append((d._replace(start=tokens[first].start),
+                          [t.text for t in tokens[first:last] if t.kind == "name"]))
+        after = max(after, d.end)
+    return found
 
 
 def renamed(text: str, names: set[str]) -> str:

@@ -315,6 +315,23 @@ def test_a_name_that_another_file_of_the_program_defines_is_refused_in_the_submi
                  ("solutions/g.glsl", other / "g.glsl", "const float K = 2.0;\n")], own)
 
 
+def test_a_view_keeps_of_another_file_only_what_its_exports_use_under_names_no_file_can_write():
+    # A student's own scattering_slow.glsl in a release, where Gradescope includes the solution's: its
+    # constants and structs are no more the LUT's to use (or to clash with) than its other functions.
+    slow = ('#include "geometry.glsl"\nconst float LN_E = 1.0, UNUSED_TOO = 2.0;\nconst float SHARE = 0.5;\n'
+            "struct Sample { float h; };  const float NOT_USED = 3.0; float phase(float c, float g) { return c; }\n"
+            "float density(float h) { Sample s = Sample(h); return exp(-s.h / u_scale_height) * LN_E; }\n"
+            "float optical_depth_slow(vec3 a) { return SHARE; }\nuniform vec3 u_unread;\nprecision highp float;\n")
+    view = interface_view(slow, {"phase", "density"})
+    assert view.split("\n") == [
+        '#include "geometry.glsl"', "const float __LN_E = 1.0, __UNUSED_TOO = 2.0;", "",
+        "struct __Sample { float h; };   float phase(float c, float g) { return c; }",
+        "float density(float h) { __Sample s = __Sample(h); return exp(-s.h / u_scale_height) * __LN_E; }",
+        "", "uniform vec3 u_unread;", "precision highp float;", ""]
+    assert interface_view("float f() { return 1.0; } float g() { return 2.0; }\n", {"g"}) == \
+        " float g() { return 2.0; }\n"
+
+
 def test_the_roots_that_resolve_a_submissions_includes_are_a_required_argument():
     with pytest.raises(TypeError):
         check_student_source(b"float f() { return 1.0; }\n", DISPLAY, LUT_STUB)      # noqa: the roots left out
