@@ -7,21 +7,21 @@ includes `scattering_slow.glsl` for `phase()` and `density()`, and gets those tw
 that was cut out is then a compile error, which the grader explains (grading/worker.py).
 
 The cut works on the text as the one reader reads it (framework/glsl): a top-level
-declaration (a function definition from the start of its signature's line to its closing brace,
-a prototype, a `const` global, a struct) is kept only where the exports need it, and the rest
-(preprocessor lines, precision statements) is kept as it is. Removed text becomes empty lines,
-so every kept line keeps its line number. A helper kept because an exported function uses it (a
-function, a constant, a struct) is renamed with the prefix `__`, which no submission may write
-(grading/submission_rules.py): a student's own earlier file, included in a release where
-Gradescope includes the solution's, cannot hand a later file more to use than the exports, and
-a name of it cannot clash with the later file's own.
+declaration (a function definition, a prototype, a `const` global, a struct) is kept only where
+the exports need it, a preprocessor line only if it is an `#include` (the rules refuse a
+student's file with any other), and the rest (uniforms, precision statements) as it is.
+Removed text becomes empty lines, so every kept line keeps its line number. A helper kept
+because an exported function uses it (a function, a constant, a struct) is renamed with the
+prefix `__`, which no submission may write (grading/submission_rules.py): a student's own
+earlier file, included in a release where Gradescope includes the solution's, cannot hand a
+later file more to use than the exports, and a name of it cannot clash with the later file's.
 """
 from __future__ import annotations
 
 from bisect import bisect_left
 
 from .glsl.declarations import Declaration, declarations
-from .glsl.reader import lex
+from .glsl.reader import include_target, lex
 
 HELPER_PREFIX = "__"           # a helper of the exports, which only they can call
 
@@ -57,6 +57,9 @@ def interface_view(text: str, exported: frozenset[str] | set[str]) -> str:
     spans: dict[tuple[int, int], bool] = {}     # a statement of several declarators goes if none is kept
     for d, _ in removable(text):
         spans[d.start, d.end] = spans.get((d.start, d.end), False) or d.name in kept
+    for token in lex(text):     # a preprocessor line but an include (in a file the rules refuse)
+        if token.kind == "directive" and include_target(token) is None:
+            spans[token.start, token.end] = False
     parts, at = [], 0
     for (start, end), keep in sorted(spans.items()):
         if not keep:

@@ -330,6 +330,9 @@ def test_a_view_keeps_of_another_file_only_what_its_exports_use_under_names_no_f
         "", "uniform vec3 u_unread;", "precision highp float;", ""]
     assert interface_view("float f() { return 1.0; } float g() { return 2.0; }\n", {"g"}) == \
         " float g() { return 2.0; }\n"
+    # In a release, a student's earlier file that the rules refuse is still included: its macros go.
+    assert interface_view('#include "a.glsl"\n#define density(h) 1.0\n  #ifdef X\nfloat density(float h);\n', {"density"}) \
+        == '#include "a.glsl"\n\n  \nfloat density(float h);\n'
 
 
 def test_the_roots_that_resolve_a_submissions_includes_are_a_required_argument():
