@@ -8,7 +8,7 @@ import pytest
 
 from framework import reference
 from framework.grading import closed_form
-from framework.grading.diagnosis import exponent_diagnosis
+from framework.grading.diagnosis import exponent_diagnosis, exponent_factor
 from framework.grading.probes.cases import another_world
 from framework.grading.feedback import MISTAKES, CAMERA_MISTAKES, probe_message
 from framework.grading.probes import ProbeSet, make_probe
@@ -136,3 +136,16 @@ def test_a_density_whose_exponent_is_a_constant_factor_off_is_told_the_factor_an
     assert exponent_diagnosis(np.zeros_like(expected), expected, 0.02, NOON, "-h / H0") is None
     scattered = np.exp(-h / h0 * np.random.default_rng(3).uniform(1.0, 4.0, h.shape))
     assert exponent_diagnosis(scattered, expected, 0.02, NOON, "-h / H0") is None
+
+
+def test_an_exponent_scaled_in_every_case_is_the_density_hints_evidence_a_profile_cut_off_is_not():
+    h = np.linspace(-0.1, 1.5, 40)
+    h0 = NOON.atmosphere.scale_height
+    expected = np.exp(-h / h0)
+    assert exponent_factor(np.exp(-h / (h0 * NOON.thickness)), expected, 0.02) == pytest.approx(4.0)
+    assert exponent_factor(np.exp(-h * h0), expected, 0.02) == pytest.approx(h0 * h0)
+    assert exponent_factor(np.exp(h / h0), expected, 0.02) == pytest.approx(-1.0)     # the sign left out
+    # right inside the air, cut off below the ground or above the top: no scaled exponent
+    assert exponent_factor(np.exp(-np.maximum(h, 0.0) / h0), expected, 0.02) is None
+    assert exponent_factor(np.where(h > 1.0, 0.0, expected), expected, 0.02) is None
+    assert exponent_factor(expected * (1.0 + 1e-7), expected, 0.02) is None            # rounding

@@ -26,14 +26,12 @@ MEASURED = ("The wrong answers are", "The largest differences:", "A constant fac
             "Your two distances come in the wrong order", "upside down", "mirrored left-right",
             "turned half a turn", "Fix '", "one of your two distances is right", "these rays hit",
             "your wrong answers are what it gives with the course's",
-            "Your wrong answers are what the closed form gives", "Your rays come out", "Your rays are half a pixel off")
+            "Your wrong answers are what the closed form gives", "Your rays come out", "Your rays are half a pixel off",
+            "Your wrong answers are the coordinates of", "Your wrong answers are the expected directions")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
 # Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
 # its own formula (its cases are its evidence), or a picture that every mistake fills.
-NOT_YET_WITHHELD = {
-    'scattering_slow': {'density: exponential profile'},
-    'skyview': {'skyview_coordinates: directions to the sky', 'skyview_direction: texel centres'},
-}
+NOT_YET_WITHHELD: dict[str, set[str]] = {}
 
 
 def every_test():

@@ -167,6 +167,24 @@ def exponent_causes(scene: Scene) -> list[Cause]:
             Cause(h0, f"H0 = {h0:g}", "H0 left out of the exponent (exp(-h))")]
 
 
+def exponent_factor(actual: np.ndarray, expected: np.ndarray, tolerance: float) -> float | None:
+    """k where ln(actual) is k ln(expected) in (nearly) every informative value, as
+    constant_factor reads a factor but of either sign (exp(+h / H0) is k = -1): None where some
+    answer or expected value is not above 0, or where no such k differs from 1 by MIN_DEPARTURE."""
+    actual, expected = np.asarray(actual, dtype=np.float64).ravel(), np.asarray(expected, dtype=np.float64).ravel()
+    if not (expected.size and np.isfinite(actual).all() and (actual > 0.0).all() and (expected > 0.0).all()):
+        return None
+    logs, expected_logs = np.log(actual), np.log(expected)
+    informative = np.abs(expected_logs) > NEGLIGIBLE_SHARE * float(np.max(np.abs(expected_logs)))
+    if informative.sum() < MIN_VALUES:
+        return None
+    ratios = logs[informative] / expected_logs[informative]
+    k = float(np.median(ratios))
+    if abs(k - 1.0) <= MIN_DEPARTURE:
+        return None
+    return k if (np.abs(ratios - k) <= tolerance * abs(k)).mean() >= MIN_AGREEING else None
+
+
 def exponent_diagnosis(actual: np.ndarray, expected: np.ndarray, tolerance: float, scene: Scene,
                        exponent: str) -> Diagnosis | None:
     """The constant factor of an exponent (`exponent`, in the handout's words): where every
@@ -260,6 +278,13 @@ PROBE_EVIDENCE = {
     "turned_half_a_turn": "most wrong rays of a camera come out right for the pixel mirrored in x and in y",
     "unclamped_view_depth": "most wrong answers are the closed form's with the depth back to Pa, a difference of "
                             "two fitted depths, left unclamped below 0 (ProbeSet.mistake_expected)",
+    "scaled_exponent": "the answers are exponentials (ProbeSet.exponent) whose exponent is one constant k != 1 "
+                       "times the expected one in nearly every case, k of either sign: ln(answer) = k ln(expected), "
+                       "a unit, the scale height or the sign of the exponent wrong (exponent_factor)",
+    "azimuth_from_across": "most wrong coordinates are those of the azimuth measured from frame[2], across the "
+                           "sun's vertical plane, in place of frame[1], towards the sun (ProbeSet.mistake_expected)",
+    "mirrored_in_the_sun_plane": "most wrong directions are the expected ones mirrored in the sun's vertical "
+                                 "plane, sin(phi) < 0 (ProbeSet.mistake_expected)",
     "half_a_pixel_added": "most wrong rays of a camera come out right for the pixel moved half a pixel down and left",
     "half_a_pixel_taken_off": "most wrong rays of a camera come out right for the pixel moved half a pixel up and "
                               "right",

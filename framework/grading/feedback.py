@@ -14,8 +14,9 @@ from ..metrics import RADIANCE_FLOOR, relative_error
 from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
 from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, brightness_sign, constant_factor,
-                        course_numbers, exponent_diagnosis, image_diagnosis, ladder_counts, luminance, picture_regions,
-                        probe_diagnosis, probe_evidence, region_counts, relative_errors, scene_evidence)
+                        course_numbers, exponent_diagnosis, exponent_factor, image_diagnosis, ladder_counts, luminance,
+                        picture_regions, probe_diagnosis, probe_evidence, region_counts, relative_errors,
+                        scene_evidence)
 from .image_compare import ImageMatch
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
@@ -57,6 +58,13 @@ MISTAKES = {
         "difference of two fitted depths, and where scale() is off it comes out below 0, so that "
         "exp(-(4 pi K) depth) brightens the sample beyond its sunlight. Clamp it at 0, max(view_depth, 0.0), as "
         "optical_depth_between_closed_form does.",
+    "azimuth_from_across":
+        "Your wrong answers are the coordinates of an azimuth measured from frame[2], the direction across the "
+        "sun's vertical plane: phi is measured from frame[1], the horizontal direction towards the sun, so its "
+        "cosine is the first component of normalize(vec2(dot(dir, frame[1]), dot(dir, frame[2]))).",
+    "mirrored_in_the_sun_plane":
+        "Your wrong answers are the expected directions mirrored in the sun's vertical plane: the table holds phi in "
+        "[0, pi], on frame[2]'s side of the plane, so sin(phi) = sqrt(1 - cos(phi)^2) is at least 0.",
 }
 # What a camera's rays say where they come out right for the pixels mirrored or moved by half a
 # pixel (the rechecks of probes/camera.py): the mistake and where it comes from, in place of the hint.
@@ -208,6 +216,8 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit
     shown = probe_evidence(got, expected, wrong, unit, floor, probe.roots) | set(rechecked)
+    if probe.exponent and exponent_factor(got, expected, factor_tolerance(test)) is not None:
+        shown.add("scaled_exponent")
     swapped = "order" in shown
     if swapped:
         lines.append("Your two distances come in the wrong order: return the near one first (t0 <= t1).")

@@ -82,9 +82,12 @@ def coordinates_probe(up, towards_sun, horizon, size, theta, phi) -> ProbeSet:
     ground = theta > horizon
     calls = [f"skyview_coordinates(dir={fmt(d)}, meets_ground={str(g).lower()}, {table_text(*t)})"
              for d, g, *t in zip(dirs, ground, up, towards_sun, horizon, size)]
+    # The azimuth measured from frame[2] (across) in place of frame[1]: its cosine is sin(phi).
+    from_across = np.arccos(np.clip(np.sin(phi), -1.0, 1.0))
     return ProbeSet(SKYVIEW, COORDINATES_BODY, [rows(dirs, ground), rows(up, horizon), rows(towards_sun), rows(size)],
                     coordinates(theta, phi, horizon, size), calls, scale=coordinates_per_radian(theta, phi, horizon, size),
-                    scale_name="rad of view angle")
+                    scale_name="rad of view angle",
+                    mistake_expected={"azimuth_from_across": coordinates(theta, from_across, horizon, size)})
 
 
 def coordinates_per_radian(theta, phi, horizon, size):
@@ -150,11 +153,12 @@ def skyview_direction_texel_centres(rng):
     row[edges] = np.choose(rng.integers(0, 4, n), [np.zeros(n), size[:, 1] / 2 - 1, size[:, 1] / 2,
                                                    size[:, 1] - 1])[edges]
     u, v = (column + 0.5) / size[:, 0], (row + 0.5) / size[:, 1]
-    dirs = direction(up, towards_sun, *angles(u, v, horizon, size))
     calls = [f"skyview_direction(coordinates={fmt((a, b))}, {table_text(*t)}) (column {c:g}, row {r:g})"
              for a, b, c, r, *t in zip(u, v, column, row, up, towards_sun, horizon, size)]
+    theta, phi = angles(u, v, horizon, size)
     return ProbeSet(SKYVIEW, DIRECTION_BODY, [rows(u, v), rows(up, horizon), rows(towards_sun), rows(size)],
-                    dirs, calls)
+                    direction(up, towards_sun, theta, phi), calls,
+                    mistake_expected={"mirrored_in_the_sun_plane": direction(up, towards_sun, theta, -phi)})
 
 
 @probe
