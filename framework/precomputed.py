@@ -20,7 +20,7 @@ import numpy as np
 
 from .programs import ProgramCache, reads_camera_table
 from .scene import Method, SceneError, Scene
-from .uniforms import set_uniforms
+from .uniforms import set_uniforms, sunlight_factors
 
 
 @dataclass(frozen=True)
@@ -191,7 +191,7 @@ class ScatteringTables:
             "u_planet_radius": scene.planet.radius, "u_atmosphere_radius": a.radius,
             "u_scale_height": a.scale_height, "u_wavelength": a.wavelengths,
             "u_rayleigh": a.rayleigh, "u_mie": a.mie, "u_mie_g": a.mie_g,
-            "u_sun_intensity": a.sun_intensity,
+            "u_sun_intensity": a.sun_intensity, **sunlight_factors(scene),
             "u_build_samples": build_samples,
             **table_uniforms(scene, size),
         })

@@ -79,18 +79,6 @@ def camera_frame(scene: Scene) -> tuple[float, ...]:
     return (*up, *towards_sun, *_cross(up, towards_sun))
 
 
-def sunlight_factors(scene: Scene) -> dict[str, object]:
-    """The frame's constants of ESun (K_R F(theta, 0) + K_M F(theta, g)) (scattered_sunlight.glsl,
-    SUNLIGHT_OF_THE_FRAME), in float64: R = ESun K_R 3/4 per channel, M = ESun K_M 3 (1 - g^2) /
-    (2 (2 + g^2)) (0 without Mie), and the Mie denominator's (near, slope, side)."""
-    a = scene.atmosphere
-    rayleigh = tuple(0.75 * a.sun_intensity * a.rayleigh / w ** 4 for w in a.wavelengths)
-    g = a.mie_g
-    mie = a.sun_intensity * a.mie * 1.5 * (1.0 - g * g) / (2.0 + g * g) if a.mie > 0.0 else 0.0
-    denominator = ((1.0 + g) ** 2, -2.0 * g, 1.0) if g <= 0.0 else ((1.0 - g) ** 2, 2.0 * g, -1.0)
-    return {"u_sunlight_rayleigh": rayleigh, "u_sunlight_mie": mie, "u_mie_denominator": denominator}
-
-
 def horizon_zenith_angle(scene: Scene) -> float:
     """Z = pi - asin(Ri / |eye|): the zenith angle of the horizon seen from the camera."""
     distance = float(np.linalg.norm(scene.camera.position))
@@ -273,7 +261,7 @@ class SkyView:
         self._last_bind = (build, program, scene, method)
         size = self.last_size = self.table_size(scene, method)
         frame = {"u_skyview_frame": camera_frame(scene), "u_horizon_zenith_angle": horizon_zenith_angle(scene),
-                 "u_skyview_size": tuple(float(s) for s in size), **sunlight_factors(scene)}
+                 "u_skyview_size": tuple(float(s) for s in size)}
         if self.last_path == TABLE_PATH and not method.bonus_form:
             frame.update(mapping_uniforms(scene, size))
         if build is not None:

@@ -20,7 +20,20 @@ def scene_uniforms(scene: Scene, method: Method, width: int, height: int) -> dic
         "u_rayleigh": a.rayleigh, "u_mie": a.mie, "u_mie_g": a.mie_g,
         "u_scale_fit": scale_fit_coefficients(scene, method),
         "u_view_samples": method.view_samples, "u_light_samples": method.light_samples,
+        **sunlight_factors(scene),
     }
+
+
+def sunlight_factors(scene: Scene) -> dict[str, object]:
+    """The constants of ESun (K_R F(theta, 0) + K_M F(theta, g)) in scattered_sunlight.glsl,
+    in float64: R = ESun K_R 3/4 per channel, M = ESun K_M 3 (1 - g^2) / (2 (2 + g^2)) (0
+    without Mie), and the Mie denominator's (near, slope, side)."""
+    a = scene.atmosphere
+    rayleigh = tuple(0.75 * a.sun_intensity * a.rayleigh / w ** 4 for w in a.wavelengths)
+    g = a.mie_g
+    mie = a.sun_intensity * a.mie * 1.5 * (1.0 - g * g) / (2.0 + g * g) if a.mie > 0.0 else 0.0
+    denominator = ((1.0 + g) ** 2, -2.0 * g, 1.0) if g <= 0.0 else ((1.0 - g) ** 2, 2.0 * g, -1.0)
+    return {"u_sunlight_rayleigh": rayleigh, "u_sunlight_mie": mie, "u_mie_denominator": denominator}
 
 
 def scale_fit_coefficients(scene: Scene, method: Method) -> tuple[float, ...]:

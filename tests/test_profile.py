@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from framework.bench import profile
-from framework.bench.profile import (OPTICAL_DEPTH_TABLES, SCATTERING_TABLES, SUNLIGHT_OF_THE_FRAME,
+from framework.bench.profile import (OPTICAL_DEPTH_TABLES, PHASE_PER_PIXEL, SCATTERING_TABLES,
                                      Profiler, ProfileError, both_paths, method_sources,
                                      partial_segments, replaced, results_name, without_reads)
 from framework.programs import ProgramCache, reads_camera_table, scene_defines
@@ -123,11 +123,17 @@ def test_profile_writes_a_row_per_method_and_preset(ctx, tmp_path):
     assert len(floor_rows) == 1
     values = [float(v) for v in floor_rows[0].strip("|").split("|")[1:]]
     assert all(math.isfinite(v) for v in values) and values[4] > 0.0       # the floor's time
-    lookup = text.split("## The sky-view lookup (a camera in the air)")[1].split("## ")[0].splitlines()
-    rows = [l for l in lookup if l.startswith("| sunset | ")]
-    assert len(rows) == 1 and rows[0].count("|") == 8        # the bonus form's column beside the parts
-    assert all(math.isfinite(float(v)) for v in rows[0].strip("|").split("|")[1:])
-    assert not [l for l in lookup if l.startswith("| from_space |")]        # a table of the camera's
+    lookup = text.split("## The lookup")[1].split("## ")[0].splitlines()
+    rows = {l.split("|")[2].strip(): l.strip("|").split("|")[2:] for l in lookup
+            if l.startswith("| sunset | ") or l.startswith("| from_space | ")}
+    assert set(rows) == {"precomputed (camera's slice)", "skyview (sky-view table)", "precomputed (top slice)",
+                         "skyview (table from space)"}
+    for row in rows.values():                 # the frame, the phase factor, what phase() would add
+        assert all(math.isfinite(float(v)) for v in row[:3]) and len(row) == 6
+    sky = rows["skyview (sky-view table)"]    # the bonus form's column beside the coordinates
+    assert all(math.isfinite(float(v)) for v in sky[3:])
+    # Coordinates and a bonus form only for the sky-view table of a camera in the air.
+    assert [v.strip() for v in rows["skyview (table from space)"][3:5]] == ["-", "-"]
     passes = text.split("## The sky-view table's pass")[1].splitlines()
     rows = {l.split("|")[1].strip(): l.strip("|").split("|") for l in passes if l.startswith("| sunset |")
             or l.startswith("| from_space |")}
@@ -226,7 +232,7 @@ def _phase(cos_theta, g):
 def test_the_frames_sunlight_constants_give_the_phase_factor(g):
     """sunlight_factors' constants in scattered_sunlight.glsl's formula (evaluated here in
     float64) equal ESun (K_R F(theta, 0) + K_M F(theta, g)) from F's definition."""
-    from framework.skyview import sunlight_factors
+    from framework.uniforms import sunlight_factors
     scene = preset("sunset").with_atmosphere(mie_g=g)
     a = scene.atmosphere
     c = np.linspace(-1.0, 1.0, 2001)
@@ -239,22 +245,28 @@ def test_the_frames_sunlight_constants_give_the_phase_factor(g):
     np.testing.assert_allclose(got, expected, rtol=1e-9)
 
 
-@pytest.mark.parametrize("name", ["noon_horizon", "twilight", "far_away"])
-def test_the_frames_sunlight_draws_what_assignment_4s_phase_draws(profiler, name):
-    """The sky-view program with the frame's constants and the same program with the phase
-    factor computed per pixel by assignment 4's phase() give the same picture to float32."""
-    scene, method = preset(name), Method("skyview")
+@pytest.mark.parametrize("name,method", [("noon_horizon", "skyview"), ("twilight", "skyview"),
+                                         ("far_away", "skyview"), ("twilight", "precomputed"),
+                                         ("from_space", "precomputed")])
+def test_the_atmospheres_constants_draw_what_assignment_4s_phase_draws(profiler, name, method):
+    """The table methods' programs with scattered_sunlight.glsl's constants and the same
+    programs with the factor computed per pixel by assignment 4's phase() (the textbook
+    formula, the profile's variant) give the same picture to float32; the tables are built
+    with the constants (their builds divide by the factor) in both."""
+    scene, method = preset(name), Method(method)
     text = profiler.renderer.programs.scene_source(scene, method, profiler.aspect).text
     frame = _image(profiler, profiler.scene_variant("frame", scene, method, text))
-    per_pixel = replaced(text, (SUNLIGHT_OF_THE_FRAME, ""))
+    per_pixel = replaced(text, PHASE_PER_PIXEL)
+    assert per_pixel.count("phase(cos_theta, u_mie_g)") == text.count("phase(cos_theta, u_mie_g)") + 1
     assert np.isfinite(frame).all() and frame[..., :3].max() > 0.0
     np.testing.assert_allclose(_image(profiler, profiler.scene_variant("phase", scene, method, per_pixel)),
                                frame, rtol=2e-6, atol=1e-7)
     variants = profiler.method_variants(scene, method)
-    lookup = ("phase per pixel", "no phase factor", "no table coordinates")
-    if not reads_camera_table(scene, method):          # from space: no lookup of bonus C's
-        assert not set(lookup) & set(variants)
-        return
     np.testing.assert_allclose(_image(profiler, variants["phase per pixel"]), frame, rtol=2e-6, atol=1e-7)
-    for kind in lookup[1:]:                                            # each changes the picture
+    changing = ["no phase factor"]
+    if reads_camera_table(scene, method) and method.name == "skyview":
+        changing.append("no table coordinates")
+    else:                                      # only the sky-view table in the air has coordinates
+        assert "no table coordinates" not in variants
+    for kind in changing:                                              # each changes the picture
         assert not np.allclose(_image(profiler, variants[kind]), frame, rtol=1e-3), kind

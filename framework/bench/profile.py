@@ -27,12 +27,12 @@ arithmetic that leads to it):
   the first (the same program at N = 1: what is left is a texel's own work, its direction, its
   segment and one sample), with the texels it draws;
 - display pass: the window's display transform (framework/demo/display.py) of the image;
-- the sky-view lookup (a camera in the air): the factor that turns the table's J into
-  radiance (the frame with a value made from the direction in its place), what assignment 4's
-  phase() per pixel would cost beside the frame's constants it uses (scattered_sunlight.glsl,
-  SUNLIGHT_OF_THE_FRAME), the table's coordinates of the framework's mapping (read at a value
-  made from the direction instead), and the frame of the method in its bonus form (bonus C's
-  mapping and lookup, the table's pass included) beside it.
+- the lookup: the factor that turns the table's J into radiance (scattered_sunlight.glsl; the
+  frame with a value made from the direction in its place), what assignment 4's phase() per
+  pixel would cost beside the atmosphere's constants it uses (the textbook formula in the
+  factor's place), and for the sky-view table of a camera in the air the table's coordinates of
+  the framework's mapping (read at a value made from the direction instead) and the frame of the
+  method in its bonus form (bonus C's mapping and lookup, the table's pass included) beside it.
 
 For a camera in space every variant but the display pass shades only the bands that
 hold the air's picture, the rest cleared, as the renderer draws such a frame
@@ -126,10 +126,12 @@ void main() {
 }
 """
 OTHER_UNIT = 4       # texture unit of the other path's table in the both-paths variant
-# The sky-view lookup's parts: each variant one edit of the handout's lookup (or of the frame's
-# constants) in the assembled program.
-SUNLIGHT_OF_THE_FRAME = "#define SUNLIGHT_OF_THE_FRAME 1"
-LOOKUP_PHASE = ("scattered_sunlight(dir, sun_dir) * integral;", "(dir.x + 2.0) * integral;")
+# The lookup's parts: each variant one edit of scattered_sunlight.glsl's factor, or of the sky-view
+# lookup, in the assembled program.
+PHASE_FACTOR = "    return (1.0 + cos_theta * cos_theta) * (u_sunlight_rayleigh + u_sunlight_mie * (r * r * r));"
+LOOKUP_PHASE = (PHASE_FACTOR, "    return vec3(dir.x + 2.0);")
+PHASE_PER_PIXEL = (PHASE_FACTOR, "    return u_sun_intensity * (rayleigh_coefficient() * phase(cos_theta, 0.0)\n"
+                                 "                              + mie_coefficient() * phase(cos_theta, u_mie_g));")
 LOOKUP_COORDINATES = ("skyview_table_value(skyview_texel(dir, meets_ground))",
                       "skyview_table_value(0.5 + 0.5 * dir.xy)")
 
@@ -203,8 +205,8 @@ def method_sources(text: str, method: Method, camera_table: bool) -> dict[str, s
         "partial segments as a branch": optional(lambda: partial_segments(text, "branch")),
         "partial segments as a loop": optional(lambda: partial_segments(text, "loop")),
         "both paths": both_paths(text, OTHER_PATH[(method.name, camera_table)]),
-        "phase per pixel": optional(lambda: replaced(text, (SUNLIGHT_OF_THE_FRAME, ""))) if sky else None,
-        "no phase factor": optional(lambda: replaced(text, LOOKUP_PHASE)) if sky else None,
+        "phase per pixel": optional(lambda: replaced(text, PHASE_PER_PIXEL)),
+        "no phase factor": optional(lambda: replaced(text, LOOKUP_PHASE)),
         "no table coordinates": optional(lambda: replaced(text, LOOKUP_COORDINATES)) if sky else None,
     }
 
@@ -423,7 +425,7 @@ class MethodProfile:
     other_path: float
     floor: float
     baseline: float
-    phase_factor: float | None = None        # the sky-view lookup's factor from J to radiance
+    phase_factor: float | None = None        # the lookup's factor from J to radiance
     phase_per_pixel: float | None = None     # assignment 4's phase() per pixel instead, beside it
     coordinates: float | None = None         # the sky-view table's coordinates (the framework's mapping)
     bonus_form: float | None = None          # what bonus C's mapping and its table would add
@@ -562,21 +564,21 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
                      f"{r.arithmetic:.2f} | {_ms(r.untaken)} | {_ms(r.untaken_as_loop)} | "
                      f"{r.other_path:+.2f} | {r.floor:.2f} | {r.over_floor:.2f}x | {r.baseline:.2f} | "
                      f"{r.speed_up:.2f}x |")
-    lookups = [r for r in rows if r.coordinates is not None]
+    lookups = [r for r in rows if r.phase_factor is not None]
     if lookups:
-        lines += ["", "## The sky-view lookup (a camera in the air)", "",
+        lines += ["", "## The lookup", "",
                   "Its parts above the floor beside the table's read: the factor that turns J into "
-                  "radiance, from the frame's constants (scattered_sunlight.glsl); what assignment 4's "
-                  "phase() per pixel would add to the frame in their place; the table's coordinates "
-                  "(the framework's mapping, skyview_mapping.glsl); what bonus C's mapping and lookup, "
-                  "with its table of 192 columns, would add to the frame, pass and lookup (the method "
-                  "in its bonus form, as the grader draws it).", "",
-                  "| preset | frame | phase factor | phase() per pixel would add | table coordinates | "
-                  "bonus C's mapping would add | floor |",
-                  "|---|---|---|---|---|---|---|"]
+                  "radiance, from the atmosphere's constants (scattered_sunlight.glsl); what assignment 4's "
+                  "phase() per pixel would add to the frame in their place; for the sky-view table of a "
+                  "camera in the air, the table's coordinates (the framework's mapping, skyview_mapping.glsl) "
+                  "and what bonus C's mapping and lookup, with its table of 192 columns, would add to the "
+                  "frame, pass and lookup (the method in its bonus form, as the grader draws it).", "",
+                  "| preset | method (path) | frame | phase factor | phase() per pixel would add | "
+                  "table coordinates | bonus C's mapping would add | floor |",
+                  "|---|---|---|---|---|---|---|---|"]
         for r in lookups:
-            lines.append(f"| {r.preset} | {r.frame:.2f} | {_ms(r.phase_factor)} | {_ms(r.phase_per_pixel)} | "
-                         f"{_ms(r.coordinates)} | {_ms(r.bonus_form)} | {r.floor:.2f} |")
+            lines.append(f"| {r.preset} | {r.method} ({r.path}) | {r.frame:.2f} | {_ms(r.phase_factor)} | "
+                         f"{_ms(r.phase_per_pixel)} | {_ms(r.coordinates)} | {_ms(r.bonus_form)} | {r.floor:.2f} |")
     passes = [r for r in rows if r.table_pass is not None]
     if passes:
         lines += ["", "## The sky-view table's pass", "",

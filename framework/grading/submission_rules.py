@@ -25,10 +25,12 @@ MAX_NESTING = 64                # brackets open at once; the solutions need unde
 MAX_STATEMENT = 2000            # tokens a statement (Mesa 22.3's compiler recurses: 20,000 `+ a` crashed it)
 QUOTE_CHARS = 200
 SEE = "see 'What a submission may contain' in assignments/README.md"
-# What a student's function may read: the atmosphere's and the planet's constants, the table. The
-# other uniforms differ between the probes and the pictures (u_resolution is 1 x 1 in a probe).
+# What a student's function may read: the atmosphere's and the planet's constants (scattered_sunlight.glsl's
+# among them), the table. The other uniforms differ between the probes and the pictures (u_resolution is
+# 1 x 1 in a probe).
 PHYSICS_UNIFORMS = frozenset("""u_sun_intensity u_planet_radius u_atmosphere_radius u_scale_height
-    u_wavelength u_rayleigh u_mie u_mie_g u_scale_fit u_optical_depth_table""".split())
+    u_wavelength u_rayleigh u_mie u_mie_g u_scale_fit u_optical_depth_table
+    u_sunlight_rayleigh u_sunlight_mie u_mie_denominator""".split())
 RESERVED_PREFIXES = ("gl_", "__", "GL_", "METHOD_", "HAS_", "STANDIN_")
 
 

@@ -8,8 +8,7 @@
 // depth D of the same segment, the pixel's transmittance. With BONUS_FORM (bonus assignment
 // C's mapping, skyview_direction, as the grader draws it) the march is assignment 5's
 // (in_scattering_lut, and optical_depth_between_lut for D), its radiance divided by the factor
-// the lookup multiplies by, from the frame's constants (scattered_sunlight.glsl).
-#define SUNLIGHT_OF_THE_FRAME 1
+// the lookup multiplies by (scattered_sunlight.glsl).
 #include "atmosphere.glsl"
 #include "scattering_lut.glsl"
 #include "scattered_sunlight.glsl"

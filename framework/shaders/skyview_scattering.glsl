@@ -13,9 +13,8 @@
 // also holds, in its fourth channel, the optical depth D from the camera to where the texel's
 // ray ends (skyview_build.frag), so that one read gives a pixel both J and its transmittance
 // (the handout's lookup reads the optical-depth table for it, and the grader probes that).
-// The factor that turns J into radiance comes from constants of the frame (scattered_sunlight.glsl),
-// the same in the table's build, which divides by it.
-#define SUNLIGHT_OF_THE_FRAME 1
+// The factor that turns J into radiance (scattered_sunlight.glsl) is the one the table's build
+// divides by.
 #include "scattering_lut.glsl"
 // Included here, not only by the files below, so that they stand outside the #ifdef (every
 // file is included once, where it is first named).

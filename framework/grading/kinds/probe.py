@@ -7,11 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ...methods import method_info
 from ...probe import probe_source
 from ...programs import scene_defines
 from ...scene import Method
-from ...skyview import sunlight_factors
 from ...uniforms import scene_uniforms
 from ..diagnosis import MOST
 from ..feedback import probe_message
@@ -19,13 +17,6 @@ from ..probes import ProbeSet
 from ..spec import TestSpec
 from .context import GradingContext
 from .result import TestResult, result
-
-# The assignments whose pictures take scattered_sunlight() from the frame's constants (the sky-view
-# method's programs, SUNLIGHT_OF_THE_FRAME in scattered_sunlight.glsl): their probes' programs do
-# too, so that a file cannot tell a probe from a picture by the last bits of the factor. The
-# constants are the atmosphere's (ESun, K_R, K_M, g), the same in a probe as in a picture.
-FRAME_SUNLIGHT = frozenset({method_info("skyview").bonus})
-
 
 def run_probe(context: GradingContext, probe: ProbeSet, body: str) -> np.ndarray:
     """The answers of the student's program to the probe's cases (`body`: the probe's code,
@@ -41,9 +32,6 @@ def run_probe(context: GradingContext, probe: ProbeSet, body: str) -> np.ndarray
     if probe.scale_fit is not None:
         uniforms["u_scale_fit"] = probe.scale_fit
     defines = scene_defines(probe.scene, method)
-    if context.spec.assignment in FRAME_SUNLIGHT:
-        defines["SUNLIGHT_OF_THE_FRAME"] = 1
-        uniforms.update(sunlight_factors(probe.scene))
     got = context.prober.run(probe.includes, body, probe.inputs, uniforms, textures, defines)
     return got[:, :probe.expected.shape[1]].astype(np.float64)
 
