@@ -62,6 +62,7 @@ from typing import Callable
 import moderngl
 
 from ..gl_context import create_context, make_current, renderer_name
+from ..markdown_table import table
 from ..methods import method_info
 from ..programs import scene_defines
 from ..renderer import TABLE_UNIT, Renderer, air_region, draw_shaded, drawing_within
@@ -539,12 +540,11 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
              f"can come out slightly negative. Absolute times move with the machine's load: compare ratios "
              f"within this run.",
              f"- run time {seconds:.0f} s", "",
-             "## The floor: what every method pays", "",
-             "| preset | raster and write | camera and spheres | terrain | sunlight read | floor | display pass |",
-             "|---|---|---|---|---|---|---|"]
-    for f in floors:
-        lines.append(f"| {f.preset} | {f.raster:.2f} | {f.camera_and_spheres:.2f} | {f.terrain:.2f} | "
-                     f"{f.sunlight_read:.2f} | {f.floor:.2f} | {f.display:.2f} |")
+             "## The floor: what every method pays", ""]
+    lines += table(["preset", "raster and write", "camera and spheres", "terrain", "sunlight read", "floor",
+                    "display pass"],
+                   [[f.preset, f"{f.raster:.2f}", f"{f.camera_and_spheres:.2f}", f"{f.terrain:.2f}",
+                     f"{f.sunlight_read:.2f}", f"{f.floor:.2f}", f"{f.display:.2f}"] for f in floors])
     lines += ["", "## The table methods' frames", "",
               f"Targets: precomputed at least {SPEED_TARGETS['precomputed']:g}x faster than "
               f"{BASELINE.label} and skyview {SPEED_TARGETS['skyview']:g}x (on the ground presets), "
@@ -553,17 +553,14 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
               f"would add to the frame compiled in, as a branch and as a loop of one iteration. "
               f"Other path: what the method's other path (the other kind of camera) would add "
               f"compiled in behind a uniform, as one program for every camera would hold. Both "
-              f"leave the image bit for bit the same (tests/test_profile.py).", "",
-              "| preset | method (path) | frame | per-frame pass | scene pass | scattering-table reads | "
-              "optical-depth reads | arithmetic | untaken: as a branch | untaken: as a loop | other path | "
-              f"floor | frame / floor | {BASELINE.label} | speed-up |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r.preset} | {r.method} ({r.path}) | {r.frame:.2f} | {r.frame_pass:.2f} | "
-                     f"{r.scene_pass:.2f} | {_ms(r.scattering_reads)} | {_ms(r.optical_depth_reads)} | "
-                     f"{r.arithmetic:.2f} | {_ms(r.untaken)} | {_ms(r.untaken_as_loop)} | "
-                     f"{r.other_path:+.2f} | {r.floor:.2f} | {r.over_floor:.2f}x | {r.baseline:.2f} | "
-                     f"{r.speed_up:.2f}x |")
+              f"leave the image bit for bit the same (tests/test_profile.py).", ""]
+    lines += table(["preset", "method (path)", "frame", "per-frame pass", "scene pass", "scattering-table reads",
+                    "optical-depth reads", "arithmetic", "untaken: as a branch", "untaken: as a loop", "other path",
+                    "floor", "frame / floor", BASELINE.label, "speed-up"],
+                   [[r.preset, f"{r.method} ({r.path})", f"{r.frame:.2f}", f"{r.frame_pass:.2f}", f"{r.scene_pass:.2f}",
+                     _ms(r.scattering_reads), _ms(r.optical_depth_reads), f"{r.arithmetic:.2f}", _ms(r.untaken),
+                     _ms(r.untaken_as_loop), f"{r.other_path:+.2f}", f"{r.floor:.2f}", f"{r.over_floor:.2f}x",
+                     f"{r.baseline:.2f}", f"{r.speed_up:.2f}x"] for r in rows])
     lookups = [r for r in rows if r.phase_factor is not None]
     if lookups:
         lines += ["", "## The lookup", "",
@@ -572,13 +569,12 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
                   "phase() per pixel would add to the frame in their place; for the sky-view table of a "
                   "camera in the air, the table's coordinates (the framework's mapping, skyview_mapping.glsl) "
                   "and what bonus C's mapping and lookup, with its table of 192 columns, would add to the "
-                  "frame, pass and lookup (the method in its bonus form, as the grader draws it).", "",
-                  "| preset | method (path) | frame | phase factor | phase() per pixel would add | "
-                  "table coordinates | bonus C's mapping would add | floor |",
-                  "|---|---|---|---|---|---|---|---|"]
-        for r in lookups:
-            lines.append(f"| {r.preset} | {r.method} ({r.path}) | {r.frame:.2f} | {_ms(r.phase_factor)} | "
-                         f"{_ms(r.phase_per_pixel)} | {_ms(r.coordinates)} | {_ms(r.bonus_form)} | {r.floor:.2f} |")
+                  "frame, pass and lookup (the method in its bonus form, as the grader draws it).", ""]
+        lines += table(["preset", "method (path)", "frame", "phase factor", "phase() per pixel would add",
+                        "table coordinates", "bonus C's mapping would add", "floor"],
+                       [[r.preset, f"{r.method} ({r.path})", f"{r.frame:.2f}", _ms(r.phase_factor),
+                         _ms(r.phase_per_pixel), _ms(r.coordinates), _ms(r.bonus_form), f"{r.floor:.2f}"]
+                        for r in lookups])
     passes = [r for r in rows if r.table_pass is not None]
     if passes:
         lines += ["", "## The sky-view table's pass", "",
@@ -586,14 +582,12 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
                   "skyview_march.glsl): its optical-depth reads (the stand-in in their place), the "
                   "samples after the first (the pass less the same program at N = 1), and the pass at "
                   "N = 1 (a texel's direction, its segment and one sample); texels: those the pass "
-                  "draws (the view's extent for a camera in the air, the whole table from space).", "",
-                  "| preset | path | texels | per-frame pass | optical-depth reads | samples after the first | "
-                  "pass at N = 1 | ns a texel |",
-                  "|---|---|---|---|---|---|---|---|"]
-        for r in passes:
-            p = r.table_pass
-            lines.append(f"| {r.preset} | {r.path} | {p.texels} | {p.frame_pass:.2f} | {p.reads:.2f} | "
-                         f"{p.later_samples:.2f} | {p.at_one_sample:.2f} | {p.ns_per_texel:.0f} |")
+                  "draws (the view's extent for a camera in the air, the whole table from space).", ""]
+        lines += table(["preset", "path", "texels", "per-frame pass", "optical-depth reads", "samples after the first",
+                        "pass at N = 1", "ns a texel"],
+                       [[r.preset, r.path, r.table_pass.texels, f"{r.table_pass.frame_pass:.2f}",
+                         f"{r.table_pass.reads:.2f}", f"{r.table_pass.later_samples:.2f}",
+                         f"{r.table_pass.at_one_sample:.2f}", f"{r.table_pass.ns_per_texel:.0f}"] for r in passes])
     return lines
 
 
