@@ -13,6 +13,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from .. import markdown_table
 from ..grading.kinds.convergence import COARSE_ERROR
 from ..grading.probes import LADDERS
 from ..grading.runner import handout_order
@@ -60,13 +61,13 @@ def table_of_tests(spec: AssignmentSpec) -> str:
     """The assignment's tests in the order and with the numbers its grade shows them."""
     prefix = f"{ASSIGNMENTS.index(spec.assignment) + 1}."
     order = handout_order([t.visibility for t in spec.tests])
-    rows = ["| test | points | passes within | graded |", "|---|---|---|---|"]
+    rows = []
     for rank, index in enumerate(order, start=1):
         test = spec.tests[index]
         when = "now" if test.visibility in PUBLIC_VISIBILITIES else "on Gradescope, after the due date"
-        rows.append(f"| {prefix}{rank} {test.name} | {test.points:g} | {passes_within(test)} | {when} |")
-    rows.append(f"| **total** | **{spec.max_score:g}** | | |")
-    return "\n".join(rows) + "\n"
+        rows.append([f"{prefix}{rank} {test.name}", f"{test.points:g}", passes_within(test), when])
+    rows.append(["**total**", f"**{spec.max_score:g}**", "", ""])
+    return "\n".join(markdown_table.table(["test", "points", "passes within", "graded"], rows)) + "\n"
 
 
 def with_current_tables(handout: str, specs: dict[str, AssignmentSpec]) -> str:
