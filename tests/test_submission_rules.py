@@ -121,7 +121,8 @@ def test_non_ascii_form_feed_and_a_trailing_backslash_and_space_in_comments_are_
 
 # -- no preprocessor lines: each refused with its rewrite ------------------------------------------
 @pytest.mark.parametrize("lines, rewrite", [
-    ("#define PI 3.14159", "write const float PI = 3.14159;"),
+    ("#define PI 3.14159", "delete it: the framework's atmosphere.glsl has PI, in every program"),
+    ("#define TWO_PI 6.28318", "write const float TWO_PI = 6.28318;"),
     ("#define STEPS 16", "write const int STEPS = 16;"),
     ("#define UP vec3(0.0, 1.0, 0.0)", "write const vec3 UP = vec3(0.0, 1.0, 0.0);"),
     ("#define SQUARE(x) ((x) * (x))", "write a function: float SQUARE(float x) { return ((x) * (x)); }"),
@@ -416,7 +417,7 @@ def test_the_handout_shows_exactly_the_rules_rendering():
     section = re.search(r"## What a submission may contain\n(?:.*\n)*?<!-- submission-rules:begin -->\n"
                         r"((?:.*\n)*?)<!-- submission-rules:end -->", handout)
     assert section and section.group(1) == rules_markdown()
-    assert rules_markdown().count("\n- ") == 8 and "const float PI = 3.14159;" in rules_markdown()
+    assert rules_markdown().count("\n- ") == 8 and "`const int STEPS = 16;`" in rules_markdown()
 
 
 def test_an_internal_error_of_the_checker_is_a_one_line_message_on_the_assignment(tmp_path, monkeypatch):

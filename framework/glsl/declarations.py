@@ -1,7 +1,5 @@
 """What a GLSL text declares at its top level, read from the reader's tokens in one loop, and
 which of its functions reach a word through their calls."""
-from __future__ import annotations
-
 from functools import lru_cache
 from itertools import groupby, takewhile
 from typing import NamedTuple

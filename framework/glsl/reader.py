@@ -1,6 +1,4 @@
 """The one reading of a GLSL file: bytes to the text every program compiles, and its tokens."""
-from __future__ import annotations
-
 import re
 import unicodedata
 from functools import lru_cache

@@ -1,10 +1,13 @@
-"""What to write instead of a preprocessor line, for the one-line refusal of a submission that
-holds one (submission_rules.check_tokens): the rewrite without macros, for the line as written."""
-from __future__ import annotations
-
+"""What to write instead of a preprocessor line, for the one-line refusal of a submission that holds
+one (submission_rules.check_tokens): the rewrite without macros, for the line as written."""
 import re
 
+from ..glsl.declarations import declarations
 from ..glsl.reader import Token, directive_parts
+from ..layout import SHADER_DIR
+
+# What atmosphere.glsl declares, which every program includes: a `#define PI` is the framework's PI.
+EVERY_PROGRAMS = frozenset(d.name for d in declarations((SHADER_DIR / "atmosphere.glsl").read_text()))
 
 
 def directive_rewrite(token: Token, after: tuple[Token, ...]) -> str:
@@ -15,6 +18,8 @@ def directive_rewrite(token: Token, after: tuple[Token, ...]) -> str:
         if macro is None or macro[2] is not None and not macro[3]:
             return "delete it"
         macro_name, params, value = macro[1], macro[2], macro[3] or "true"
+        if macro_name in EVERY_PROGRAMS:
+            return f"delete it: the framework's atmosphere.glsl has {macro_name}, in every program"
         if params is not None:
             arguments = ", ".join(f"float {p.strip()}" for p in params.split(",") if p.strip())
             return f"write a function: float {macro_name}({arguments}) {{ return {value}; }}"

@@ -1,6 +1,5 @@
-"""The built-in functions of the programs' GLSL 3.30 core fragment shaders as Mesa compiles them (with
-the deprecated textures and noise). Mesa lets a shader define its own, which the framework's calls
-compiled after it then run: a submission may declare none of them (submission_rules.check_declarations)."""
+"""The built-in functions of the programs' GLSL 3.30 core as Mesa compiles it (deprecated textures, noise):
+Mesa lets a shader define its own, which the framework then calls, so a submission may declare none."""
 # Built-ins that read other fragments: a probe's neighbouring cases are unrelated, a picture's not.
 NEIGHBOUR_FUNCTIONS = frozenset("""dFdx dFdy dFdxFine dFdyFine dFdxCoarse dFdyCoarse fwidth fwidthFine
     fwidthCoarse interpolateAtCentroid interpolateAtSample interpolateAtOffset""".split())

@@ -1,12 +1,8 @@
-"""What a student's GLSL file may contain, checked on the one reading of it (framework/glsl).
-
-A student's file holds no preprocessor lines but the stub's own includes (which the loader replaces by
-their files), so the compiler reads exactly the tokens checked here, and the rest is policy on macro-free
-text. RULES is its one description, rendered for the handout by rules_markdown(); a refusal is one line,
-"<file>:<line>: <what>: <the rule>; <the rewrite>".
-"""
-from __future__ import annotations
-
+"""What a student's GLSL file may contain, checked on the one reading of it (framework/glsl). It holds no
+preprocessor lines but the stub's own includes (which the loader replaces by their files), so the compiler
+reads exactly the tokens checked here, and the rest is policy on macro-free text. RULES is its one
+description, rendered for the handout by rules_markdown(); a refusal is one line, "<file>:<line>: <what>:
+<the rule>; <the rewrite>"."""
 import re
 from functools import lru_cache
 from pathlib import Path
@@ -51,7 +47,7 @@ RULES = {
                       "join the next line to it)", "remove the backslash"),
     "directive": Rule("no preprocessor lines in a submission", "No preprocessor lines but the stub's own "
                       "`#include \"...\"` lines, at the top before any code, each naming a file the stub "
-                      "includes", "`#define PI 3.14159` -> `const float PI = 3.14159;`, a `#ifdef DEBUG_X` "
+                      "includes", "`#define STEPS 16` -> `const int STEPS = 16;`, a `#ifdef DEBUG_X` "
                       "switch -> `const bool DEBUG_X = false;` and `if (DEBUG_X)`, a `#ifdef GL_ES` "
                       "precision guard or an include guard -> delete it (every program is GLSL 330 core and "
                       "includes each file once)"),
