@@ -371,6 +371,21 @@ def test_a_class_of_cases_speaks_for_itself_only_beside_a_passing_plain_probe_or
     assert concentrated.note(chain_test("scene", "scene"), False, 0.0, None).name == "helper"
 
 
+def test_a_picture_whose_hint_was_told_and_that_is_wrong_far_more_often_than_the_earlier_probe_is_its_own():
+    from framework.grading.diagnosis import FailureChain
+    scene = chain_test("scene", "scene")
+
+    def after_a_helper_with_one_case_in_16_wrong():
+        chain = FailureChain(CHAIN_FILE)
+        chain.note(chain_test("helper"), False, 8.75, "result.x = helper(in0.x);")    # (1 - 0.875) / 2 wrong
+        return chain
+    # half the picture's pixels or more wrong (score 0) beside 1/16 of the probe's cases: its own
+    assert after_a_helper_with_one_case_in_16_wrong().note(scene, False, 0.0, None, hinted=True) is None
+    # without its hint told, or with 1 - 0.5 - 0.9 x 0.49 = 5.9% of its pixels wrong, the probe's
+    assert after_a_helper_with_one_case_in_16_wrong().note(scene, False, 0.0, None).name == "helper"
+    assert after_a_helper_with_one_case_in_16_wrong().note(scene, False, 9.0, None, hinted=True).name == "helper"
+
+
 def test_answers_that_are_not_finite_are_said_so_with_their_cases():
     from framework.grading.feedback import convergence_message
     from framework.grading.probes import ProbeSet

@@ -505,6 +505,9 @@ def evidence_names(kind: str) -> dict[str, str]:
 # A later test fails for its own reason only where its wrong cases are concentrated in its own
 # class: more than this many times the share of wrong cases of the earlier test.
 CONCENTRATION = 2.0
+# A failing picture whose hint was told is its own failure where its share of wrong pixels is
+# more than this many times the earlier probe's share of wrong cases.
+PICTURE_CONCENTRATION = 4.0
 
 
 def call_graph(text: str) -> dict[str, frozenset[str]]:
@@ -530,8 +533,12 @@ def reached(graph: dict[str, frozenset[str]], roots: frozenset[str]) -> frozense
 def least_wrong_share(test: TestSpec, score: float) -> float:
     """The least share of wrong cases that a failing probe's score allows: a probe scores
     2 (1 - wrong / cases) - 1 of its points, and nothing from half its cases wrong
-    (kinds/probe.judge_probe)."""
+    (kinds/probe.judge_probe); of a scene's, the least share of wrong pixels: it scores in
+    proportion from zero_marks_fraction right to full_marks_fraction (kinds/scene.py)."""
     earned = score / test.points if test.points else 0.0
+    if test.kind == "scene":
+        span = test.full_marks_fraction - test.zero_marks_fraction
+        return 1.0 - test.zero_marks_fraction - max(earned, 0.0) * span
     return (1.0 - earned) / 2.0 if earned > 0.0 else 0.5
 
 
@@ -552,7 +559,10 @@ class FailureChain:
     scene, the file's functions that no other calls) or it was the plain probe of them, the
     first that tried them; and the later test's wrong cases are not concentrated in its own
     class (more than CONCENTRATION times the earlier probe's share; a scene's pixels are no
-    class of the probe's cases, so a scene is never concentrated). A probe of one class of
+    class of the probe's cases, so a scene is concentrated only where its own hint was told
+    and its least share of wrong pixels is over PICTURE_CONCENTRATION times the probe's share
+    of wrong cases: a sunset's long sun paths magnify a depth error that few of the probe's
+    cases show). A probe of one class of
     cases (rays into the sun, from space) thus speaks for its class only where the plain
     probe passes, and a wrong helper sends every later test back to the helper's probe. Where
     the plain probe fails too, a probe of one class whose hint was told explains as well, and
@@ -582,12 +592,16 @@ class FailureChain:
         does: of several, one whose hint was told (it names the mistake; of those, the one
         with the largest share of wrong cases), else the first."""
         functions = self.functions(body)
-        if body is None:        # a scene: about the file's entry functions, its pixels no class of cases
-            about, share = self.entry, 0.0
+        if body is None:
+            # A scene is about the file's entry functions, its pixels no class of cases; but a
+            # picture whose own hint was told, wrong in far more of its pixels than the earlier
+            # probe in its cases, is not explained by that probe's few wrong cases.
+            about, concentration = self.entry, PICTURE_CONCENTRATION
+            share = least_wrong_share(test, score) if hinted and not passed else 0.0
         else:
-            about, share = functions, least_wrong_share(test, score)
+            about, share, concentration = functions, least_wrong_share(test, score), CONCENTRATION
         runs = reached(self.graph, functions)
-        cause = None if passed else self.explaining(runs, about, share, body is None and not hinted)
+        cause = None if passed else self.explaining(runs, about, share, body is None and not hinted, concentration)
         if body is not None:
             if not passed:
                 # a hint that an earlier failure replaces is not told
@@ -597,17 +611,18 @@ class FailureChain:
         return cause
 
     def explaining(self, runs: frozenset[str], about: frozenset[str], share: float,
-                   unhinted_scene: bool = False) -> Failure | None:
+                   unhinted_scene: bool = False, concentration: float = CONCENTRATION) -> Failure | None:
         """The earlier failure that explains a later one running `runs`, about `about`, with
-        this share of wrong cases (see the class's account). Where the plain probe of a
-        function fails, a probe of one class of its cases whose hint was told explains too:
-        the mistake is not confined to its class, and that hint names it; so does one for an
-        `unhinted_scene` that nothing else explains."""
+        this share of wrong cases (see the class's account; concentrated beyond
+        `concentration` times an earlier failure's share, it is not that failure's). Where the
+        plain probe of a function fails, a probe of one class of its cases whose hint was told
+        explains too: the mistake is not confined to its class, and that hint names it; so does
+        one for an `unhinted_scene` that nothing else explains."""
         ran = [f for f in self.failures if f.functions and f.functions <= runs]
-        sent = [f for f in ran if (f.plain or not f.functions <= about) and not share > CONCENTRATION * f.share]
+        sent = [f for f in ran if (f.plain or not f.functions <= about) and not share > concentration * f.share]
         plain_failed = any(f.plain for f in ran)
         named = [f for f in ran if f.hinted and (f in sent or plain_failed)
-                 and not share > CONCENTRATION * f.share]
+                 and not share > concentration * f.share]
         if named:
             return max(named, key=lambda f: f.share)
         if sent:
