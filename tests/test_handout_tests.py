@@ -68,11 +68,11 @@ def test_the_checks_prose_of_the_six_assignments_states_no_points():
 def test_a_convergence_test_says_what_its_ladder_allows_not_a_relative_tolerance():
     ladder = Spec("l", "probe", 5, probe="in_scattering_slow_follows_its_samples", rtol=0.1, atol=1e-4)
     assert passes_within(ladder) == ("mean deviation (error over expected + 0.0001) at most 10% with 8 samples; "
-                                     "with 2 at least 2x that and at least 0.1%")
+                                     "with 2 at least 2x that and at least 0.1% (all or nothing)")
     steeper = Spec("l", "probe", 5, probe="in_scattering_slow_split_follows_its_samples", rtol=0.01,
                    convergence_gain=10)
     assert passes_within(steeper) == ("mean deviation (error over expected) at most 1% with 8 samples; "
-                                      "with 2 at least 10x that and at least 0.1%")
+                                      "with 2 at least 10x that and at least 0.1% (all or nothing)")
 
 
 def test_the_ladder_a_table_reads_is_the_one_the_grader_runs(probe_sets):

@@ -37,11 +37,11 @@ def percent(share: float) -> str:
 def ladder_allows(test: TestSpec, ladder: tuple[int, ...]) -> str:
     """What a convergence test allows (kinds/convergence.judge_convergence): the mean deviation
     at the ladder's last count within rtol, at its first at least convergence_gain times that
-    and at least COARSE_ERROR."""
+    and at least COARSE_ERROR; full marks or none."""
     offset = f" + {number_format(test.atol)}" if test.atol else ""
     return (f"mean deviation (error over expected{offset}) at most {percent(test.rtol)} with {ladder[-1]} "
             f"samples; with {ladder[0]} at least {test.convergence_gain:g}x that and at least "
-            f"{percent(COARSE_ERROR)}")
+            f"{percent(COARSE_ERROR)} (all or nothing)")
 
 
 def passes_within(test: TestSpec) -> str:
