@@ -29,9 +29,6 @@ MEASURED = ("The wrong answers are", "The largest differences:", "A constant fac
             "Your wrong answers are what the closed form gives", "Your rays come out", "Your rays are half a pixel off",
             "Your wrong answers are the coordinates of", "Your wrong answers are the expected directions")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
-# Hints no mistake elsewhere is yet known to withhold: a probe whose every plausible mistake is
-# its own formula (its cases are its evidence), or a picture that every mistake fills.
-NOT_YET_WITHHELD: dict[str, set[str]] = {}
 
 
 def every_test():
@@ -65,8 +62,7 @@ def test_every_hint_has_a_mutant_that_shows_it():
 def test_every_hint_is_withheld_from_a_mistake_elsewhere():
     withheld = {(m["assignment"], name) for m in MUTANTS
                 for name in m.get("withholds", []) + m.get("factor", []) + list(m.get("fix_first", {}))}
-    assert {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names} & withheld == set()
-    assert hinted() - withheld == {(a, name) for a, names in NOT_YET_WITHHELD.items() for name in names}
+    assert hinted() - withheld == set()
 
 
 @pytest.mark.parametrize("mutant", MUTANTS, ids=lambda m: f"{m['assignment']}-{m['name']}")
