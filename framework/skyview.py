@@ -87,9 +87,9 @@ def horizon_zenith_angle(scene: Scene) -> float:
 
 def mapping_uniforms(scene: Scene, size: tuple[int, int] = MAPPED_SIZE) -> dict[str, tuple[float, ...]]:
     """The frame's constants of the framework's mapping (skyview_mapping.glsl), in float64,
-    folded so that a pixel computes u = dot(dir, L.xyz) + L.w, x^2 = k c + m and v = offset +
-    scale x: L = frame[1] scaled by -(1 - 1/columns) / 2 and the middle column's centre, and
-    per half (k, m, offset, scale) from x^2 = (c - c_h) / (1 - c_h) above the horizon,
+    folded so that a pixel computes u = dot(dir, L.xyz) + L.w, a = k c + m, x^2 = a (ratio a
+    below the horizon, where a < 0) and v = 0.5 +- (first + scale x): L = frame[1] scaled by
+    -(1 - 1/columns) / 2 and the middle column's centre, a = (c - c_h) / (1 - c_h), x^2 =
     (c_h - c) / (1 + c_h) below, and v = 0.5 +- (0.5 / rows + x (1 - 2 / rows) / 2)."""
     columns, rows = size
     frame = camera_frame(scene)
@@ -99,8 +99,8 @@ def mapping_uniforms(scene: Scene, size: tuple[int, int] = MAPPED_SIZE) -> dict[
     first, scale = 0.25 / half, 0.5 * (1.0 - 1.0 / half)
     return {"u_skyview_up": frame[:3],
             "u_skyview_longitude": (*(-0.5 * span * f for f in frame[3:6]), 0.5),
-            "u_skyview_sky_rows": (1.0 / (1.0 - c_h), -c_h / (1.0 - c_h), 0.5 + first, scale),
-            "u_skyview_ground_rows": (-1.0 / (1.0 + c_h), c_h / (1.0 + c_h), 0.5 - first, -scale)}
+            "u_skyview_rows": (1.0 / (1.0 - c_h), -c_h / (1.0 - c_h), first, scale),
+            "u_skyview_ground_ratio": -(1.0 - c_h) / (1.0 + c_h)}
 
 
 def latitude_unit(theta: np.ndarray, horizon: float, meets_ground: bool, bonus_form: bool = False) -> np.ndarray:

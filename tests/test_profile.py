@@ -129,11 +129,11 @@ def test_profile_writes_a_row_per_method_and_preset(ctx, tmp_path):
     assert set(rows) == {"precomputed (camera's slice)", "skyview (sky-view table)", "precomputed (top slice)",
                          "skyview (table from space)"}
     for row in rows.values():                 # the frame, the phase factor, what phase() would add
-        assert all(math.isfinite(float(v)) for v in row[:3]) and len(row) == 6
-    sky = rows["skyview (sky-view table)"]    # the bonus form's column beside the coordinates
+        assert all(math.isfinite(float(v)) for v in row[:3]) and len(row) == 7
+    sky = rows["skyview (sky-view table)"]    # the coordinates, the half, the bonus form's column
     assert all(math.isfinite(float(v)) for v in sky[3:])
-    # Coordinates and a bonus form only for the sky-view table of a camera in the air.
-    assert [v.strip() for v in rows["skyview (table from space)"][3:5]] == ["-", "-"]
+    # Coordinates, their half and a bonus form only for the sky-view table of a camera in the air.
+    assert [v.strip() for v in rows["skyview (table from space)"][3:6]] == ["-", "-", "-"]
     passes = text.split("## The sky-view table's pass")[1].splitlines()
     rows = {l.split("|")[1].strip(): l.strip("|").split("|") for l in passes if l.startswith("| sunset |")
             or l.startswith("| from_space |")}

@@ -20,11 +20,10 @@ def _uniforms(scene, size=MAPPED_SIZE):
     return {**scene_uniforms(scene, Method("skyview"), 1, 1), **mapping_uniforms(scene, size)}
 
 
-def _texels(ctx, renderer, scene, dirs, meets_ground):
-    rows = np.c_[dirs, meets_ground.astype(float)]
+def _texels(ctx, renderer, scene, dirs):
+    rows = np.c_[dirs, np.zeros(len(dirs))]
     return Prober(ctx, renderer.programs).run(
-        ["skyview_mapping.glsl"], "result.xy = skyview_texel(in0.xyz, in0.w > 0.5);", [rows],
-        _uniforms(scene))[:, :2]
+        ["skyview_mapping.glsl"], "result.xy = skyview_texel(in0.xyz);", [rows], _uniforms(scene))[:, :2]
 
 
 def _expected_texels(scene, dirs, meets_ground, size=MAPPED_SIZE):
@@ -51,7 +50,7 @@ def test_texels_of_the_poles_the_horizon_and_the_suns_plane(ctx, solution_render
                      math.cos(above) * up + math.sin(above) * sunward,
                      math.cos(below) * up + math.sin(below) * side])
     ground = np.array([False, True, False, False, False, False, True])
-    got = _texels(ctx, solution_renderer, scene, dirs, ground)
+    got = _texels(ctx, solution_renderer, scene, dirs)
     columns, rows = MAPPED_SIZE
     # By hand: the zenith and nadir are the outer rows' centres in the middle column (s = 0);
     # the horizontal towards the sun the first column, away from it the last.
@@ -72,11 +71,44 @@ def test_texels_of_random_directions_follow_the_header(ctx, solution_renderer, n
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     up = np.asarray(camera_frame(scene)[:3])
     ground = np.arccos(np.clip(dirs @ up, -1, 1)) > horizon_zenith_angle(scene)
-    got = _texels(ctx, solution_renderer, scene, dirs, ground)
+    got = _texels(ctx, solution_renderer, scene, dirs)
     expected = _expected_texels(scene, dirs, ground)
     # float32 against float64: the square root beside the horizon multiplies the rounding of c.
     np.testing.assert_allclose(got, expected, atol=2e-4)
     assert np.all((ground & (got[:, 1] < 0.5)) | (~ground & (got[:, 1] > 0.5)))
+
+
+@pytest.mark.parametrize("name,altitude", [("noon_horizon", None), ("twilight", None), ("grazing", None),
+                                           ("real_earth", None), ("sunset", 0.7)])
+def test_the_half_a_direction_reads_is_the_side_of_its_horizon(ctx, solution_renderer, name, altitude):
+    """skyview_texel chooses the half by the cosine's side of the horizon's: as float64 geometry
+    says on random directions and on directions 1e-5 rad (in the zenith angle) either side of the
+    horizon at every azimuth, for the presets' cameras (grazing's at sea level, the real Earth's
+    size) and one high in the table's range. render.frag's float32 ground_distance() agrees
+    wherever a direction is 1e-3 rad or more from the horizon; nearer, at sea level and at the
+    real Earth's size, it can miss the ground or meet it on the wrong side (a pixel at 512x512
+    on real_earth, where the table's half by the cosine is 1.7% from the float64 reference and
+    the other 94%)."""
+    scene = preset(name)
+    if altitude is not None:
+        up = np.asarray(scene.camera.position) / np.linalg.norm(scene.camera.position)
+        scene = scene.with_camera(position=tuple(up * (scene.planet.radius + altitude * scene.thickness)))
+    frame = np.asarray(camera_frame(scene)).reshape(3, 3)
+    horizon = horizon_zenith_angle(scene)
+    rng = np.random.default_rng(5)
+    zenith = np.r_[np.arccos(rng.uniform(-1.0, 1.0, 2000)), horizon + np.repeat([-1e-5, 1e-5], 500)]
+    azimuth = rng.uniform(0.0, 2.0 * math.pi, len(zenith))
+    dirs = (np.cos(zenith)[:, None] * frame[0] + np.sin(zenith)[:, None]
+            * (np.cos(azimuth)[:, None] * frame[1] + np.sin(azimuth)[:, None] * frame[2]))
+    got = Prober(ctx, solution_renderer.programs).run(
+        ["skyview_mapping.glsl", "geometry.glsl"],
+        "result = vec4(skyview_texel(in0.xyz), ground_distance(u_eye, in0.xyz) >= 0.0 ? 1.0 : 0.0, 0.0);",
+        [np.c_[dirs, np.zeros(len(dirs))]], _uniforms(scene))
+    below = zenith > horizon
+    np.testing.assert_array_equal(got[:, 1] < 0.5, below)
+    away = np.abs(zenith - horizon) >= 1e-3
+    assert away.sum() > 1900
+    np.testing.assert_array_equal(got[away, 2] > 0.5, below[away])
 
 
 def test_every_texel_centre_maps_back_to_itself(ctx, solution_renderer):
@@ -89,16 +121,18 @@ def test_every_texel_centre_maps_back_to_itself(ctx, solution_renderer):
     got = Prober(ctx, solution_renderer.programs).run(
         ["skyview_mapping.glsl"],
         "vec3 dir = skyview_texel_direction(in0.xy, u_skyview_frame);\n"
-        "result = vec4(skyview_texel(dir, in0.y < 0.5), length(dir), dot(dir, u_skyview_frame[2]));",
+        "result = vec4(skyview_texel(dir), length(dir), dot(dir, u_skyview_frame[2]));",
         [np.c_[u, v, np.zeros_like(u), np.zeros_like(u)]],
         {**_uniforms(scene), "u_skyview_frame": camera_frame(scene)})
     np.testing.assert_allclose(got[:, 2], 1.0, atol=1e-6)
     assert (got[:, 3] >= -1e-6).all()                         # frame[2]'s side of the sun's plane
     # Beside the horizon the square root turns float32's rounding of c (a few 1e-7) into up to
     # sqrt(3e-7) of x: the horizon's rows within 5e-4 (half a tenth of a row), the rest 1e-4.
+    # The horizon's rows hold the horizon itself (x = 0, c = c_h), where either half is the
+    # direction's by a rounding of c: there the distance from the middle is the texel's.
     horizon_rows = np.abs(np.abs(v - 0.5) - 0.5 / rows) < 1e-9
     np.testing.assert_allclose(got[~horizon_rows, 1], v[~horizon_rows], atol=1e-4)
-    np.testing.assert_allclose(got[horizon_rows, 1], v[horizon_rows], atol=5e-4)
+    np.testing.assert_allclose(np.abs(got[horizon_rows, 1] - 0.5), np.abs(v[horizon_rows] - 0.5), atol=5e-4)
     inside = got[:, 3] > 1e-3
     np.testing.assert_allclose(got[inside, 0], u[inside], atol=1e-4)
     # Beyond the disc: the edge, where s is as far towards the texel's side as the row allows.

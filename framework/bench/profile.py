@@ -31,8 +31,8 @@ arithmetic that leads to it):
   frame with a value made from the direction in its place), what assignment 4's phase() per
   pixel would cost beside the atmosphere's constants it uses (the textbook formula in the
   factor's place), and for the sky-view table of a camera in the air the table's coordinates of
-  the framework's mapping (read at a value made from the direction instead) and the frame of the
-  method in its bonus form (bonus C's mapping and lookup, the table's pass included) beside it.
+  the framework's mapping (read at a value made from the direction instead), the table's half
+  chosen by ground_distance() instead of by the cosine, and the frame of the method in its bonus form (bonus C's mapping and lookup, the table's pass included) beside it.
 
 For a camera in space every variant but the display pass shades only the bands that
 hold the air's picture, the rest cleared, as the renderer draws such a frame
@@ -133,7 +133,10 @@ PHASE_FACTOR = "    return (1.0 + cos_theta * cos_theta) * (u_sunlight_rayleigh 
 LOOKUP_PHASE = (PHASE_FACTOR, "    return vec3(dir.x + 2.0);")
 PHASE_PER_PIXEL = (PHASE_FACTOR, "    return u_sun_intensity * (rayleigh_coefficient() * phase(cos_theta, 0.0)\n"
                                  "                              + mie_coefficient() * phase(cos_theta, u_mie_g));")
-LOOKUP_COORDINATES = ("skyview_table_value(skyview_texel(dir, meets_ground))",
+# The half of the table by the ray's intersection with the ground (ground_distance), as render.frag
+# finds it, instead of by the cosine's side of the horizon's (skyview_mapping.glsl).
+LOOKUP_HALF = ("bool meets_ground = a < 0.0;", "bool meets_ground = ground_distance(u_eye, dir) >= 0.0;")
+LOOKUP_COORDINATES = ("skyview_table_value(skyview_texel(dir))",
                       "skyview_table_value(0.5 + 0.5 * dir.xy)")
 
 
@@ -209,6 +212,7 @@ def method_sources(text: str, method: Method, camera_table: bool) -> dict[str, s
         "phase per pixel": optional(lambda: replaced(text, PHASE_PER_PIXEL)),
         "no phase factor": optional(lambda: replaced(text, LOOKUP_PHASE)),
         "no table coordinates": optional(lambda: replaced(text, LOOKUP_COORDINATES)) if sky else None,
+        "half by the ground's distance": optional(lambda: replaced(text, LOOKUP_HALF)) if sky else None,
     }
 
 
@@ -429,6 +433,7 @@ class MethodProfile:
     phase_factor: float | None = None        # the lookup's factor from J to radiance
     phase_per_pixel: float | None = None     # assignment 4's phase() per pixel instead, beside it
     coordinates: float | None = None         # the sky-view table's coordinates (the framework's mapping)
+    half_by_ground: float | None = None      # what choosing the table's half by ground_distance() would add
     bonus_form: float | None = None          # what bonus C's mapping and its table would add
     table_pass: "TablePass | None" = None    # the sky-view table's pass, part by part
 
@@ -509,10 +514,12 @@ def profile_preset(profiler: Profiler, name: str, methods, frames: int) -> tuple
             _difference(v, "partial segments as a branch", "frame"),
             _difference(v, "partial segments as a loop", "frame"),
             v["both paths"].ms - v["frame"].ms, f["floor"], baseline.ms,
-            _difference(v, "frame", "no phase factor"), _difference(v, "phase per pixel", "frame"),
-            _difference(v, "frame", "no table coordinates"),
-            (v["bonus form"].ms + v["bonus form's pass"].ms - v["frame"].ms - v["per-frame pass"].ms)
-            if "bonus form" in v else None, table_pass))
+            phase_factor=_difference(v, "frame", "no phase factor"),
+            phase_per_pixel=_difference(v, "phase per pixel", "frame"),
+            coordinates=_difference(v, "frame", "no table coordinates"),
+            half_by_ground=_difference(v, "half by the ground's distance", "frame"),
+            bonus_form=(v["bonus form"].ms + v["bonus form's pass"].ms - v["frame"].ms - v["per-frame pass"].ms)
+            if "bonus form" in v else None, table_pass=table_pass))
     return floors, rows
 
 
@@ -567,14 +574,17 @@ def markdown(floors: list[FloorProfile], rows: list[MethodProfile], machine: str
                   "Its parts above the floor beside the table's read: the factor that turns J into "
                   "radiance, from the atmosphere's constants (scattered_sunlight.glsl); what assignment 4's "
                   "phase() per pixel would add to the frame in their place; for the sky-view table of a "
-                  "camera in the air, the table's coordinates (the framework's mapping, skyview_mapping.glsl) "
-                  "and what bonus C's mapping and lookup, with its table of 192 columns, would add to the "
-                  "frame, pass and lookup (the method in its bonus form, as the grader draws it).", ""]
+                  "camera in the air, the table's coordinates (the framework's mapping, skyview_mapping.glsl), "
+                  "what choosing the table's half by the ray's intersection with the ground (ground_distance) "
+                  "instead of by the cosine's side of the horizon's would add, and what bonus C's mapping and "
+                  "lookup, with its table of 192 columns, would add to the frame, pass and lookup (the "
+                  "method in its bonus form, as the grader draws it).", ""]
         lines += table(["preset", "method (path)", "frame", "phase factor", "phase() per pixel would add",
-                        "table coordinates", "bonus C's mapping would add", "floor"],
+                        "table coordinates", "half by ground_distance would add", "bonus C's mapping would add",
+                        "floor"],
                        [[r.preset, f"{r.method} ({r.path})", f"{r.frame:.2f}", _ms(r.phase_factor),
-                         _ms(r.phase_per_pixel), _ms(r.coordinates), _ms(r.bonus_form), f"{r.floor:.2f}"]
-                        for r in lookups])
+                         _ms(r.phase_per_pixel), _ms(r.coordinates), _ms(r.half_by_ground), _ms(r.bonus_form),
+                         f"{r.floor:.2f}"] for r in lookups])
     passes = [r for r in rows if r.table_pass is not None]
     if passes:
         lines += ["", "## The sky-view table's pass", "",

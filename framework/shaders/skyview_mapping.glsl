@@ -20,35 +20,48 @@
 // repeat the ray at its edge (skyview_texel_direction). Both coordinates go onto texel centres
 // (texel_centres.glsl) through the frame's constants (framework/skyview.py, mapping_uniforms),
 // folded so that a pixel computes u = dot(dir, u_skyview_longitude.xyz) + u_skyview_longitude.w,
-// x^2 = k c + m and v = offset + scale x, with (k, m, offset, scale) its half's.
+// a = k c + m (the upper half's x^2, negative below the horizon), x^2 = a, or ratio a below,
+// and v = 1/2 +- (first + scale x).
+//
+// Which half a direction's texel is in comes from a's sign, not from the ray's intersection
+// with the ground: for a camera above the ground a ray meets it exactly where its zenith angle
+// is past the horizon's (c < c_h), and the test is one comparison of what the rows need
+// anyway. Measured on llvmpipe at 512x512 (one thread's CPU time, round robin), the lookup by
+// ground_distance() and each half's four constants cost 0.4-0.6 ms more of twilight's
+// 8 ms frame and 0.4 ms of the ground presets' 13 ms (framework/bench/profile.py, the lookup's
+// section, "by the ground's distance").
 #include "skyview_table.glsl"
 
 // The frame's up column, frame[0], as a vector of its own.
 uniform vec3 u_skyview_up;
 // u = dot(dir, xyz) + w: frame[1] scaled onto the columns' centres, and their offset.
 uniform vec4 u_skyview_longitude;
-// (k, m, offset, scale) of the upper half and of the lower half.
-uniform vec4 u_skyview_sky_rows;
-uniform vec4 u_skyview_ground_rows;
+// (k, m, first, scale): a = k c + m, and v = 1/2 +- (first + scale x).
+uniform vec4 u_skyview_rows;
+// x^2 = ratio a below the horizon: ratio = -(1 - c_h) / (1 + c_h).
+uniform float u_skyview_ground_ratio;
 
-// Texture coordinates of the unit view direction dir in the frame's table; meets_ground says
-// which half holds it (the ray meets the ground).
-vec2 skyview_texel(vec3 dir, bool meets_ground) {
-    float c = dot(dir, u_skyview_up);
-    vec4 rows = meets_ground ? u_skyview_ground_rows : u_skyview_sky_rows;
-    // At least 0 where float32 puts c a rounding on the other side of the horizon's cosine.
-    float x = sqrt(max(rows.x * c + rows.y, 0.0));
-    return vec2(dot(dir, u_skyview_longitude.xyz) + u_skyview_longitude.w, rows.z + rows.w * x);
+// Texture coordinates of the unit view direction dir in the frame's table, in the half of the
+// rays that meet the ground where c < c_h.
+vec2 skyview_texel(vec3 dir) {
+    float a = u_skyview_rows.x * dot(dir, u_skyview_up) + u_skyview_rows.y;
+    bool meets_ground = a < 0.0;
+    // a and ratio a are both at least 0 on their side of the horizon.
+    float x = sqrt(a * (meets_ground ? u_skyview_ground_ratio : 1.0));
+    return vec2(dot(dir, u_skyview_longitude.xyz) + u_skyview_longitude.w,
+                0.5 + (meets_ground ? -1.0 : 1.0) * (u_skyview_rows.z + u_skyview_rows.w * x));
 }
 
 // The unit direction at texture coordinates `coordinates` of the frame's table, the inverse of
 // skyview_texel on the side of the sun's vertical plane towards frame[2]; a texel beyond the
 // disc s^2 + c^2 <= 1 gets the ray at the disc's edge, in the sun's plane.
 vec3 skyview_texel_direction(vec2 coordinates, mat3 frame) {
-    vec4 rows = coordinates.y < 0.5 ? u_skyview_ground_rows : u_skyview_sky_rows;
+    bool meets_ground = coordinates.y < 0.5;
+    vec4 rows = u_skyview_rows;
     vec4 longitude = u_skyview_longitude;
-    float x = (coordinates.y - rows.z) / rows.w;
-    float c = clamp((x * x - rows.y) / rows.x, -1.0, 1.0);
+    float x = (abs(coordinates.y - 0.5) - rows.z) / rows.w;
+    float a = x * x / (meets_ground ? u_skyview_ground_ratio : 1.0);
+    float c = clamp((a - rows.y) / rows.x, -1.0, 1.0);
     float horizontal = sqrt(max(1.0 - c * c, 0.0));
     // s from u: u = (1 - s) / 2 onto the columns' centres, which longitude.xyz holds scaled.
     float s = clamp((coordinates.x - longitude.w) / dot(longitude.xyz, frame[1]), -horizontal, horizontal);

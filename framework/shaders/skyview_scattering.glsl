@@ -38,8 +38,7 @@ vec3 skyview_camera_radiance(vec3 eye, vec3 dir, float t_start, float t_end, vec
     return in_scattering_skyview_table(skyview_table_of_this_frame(), eye, dir, t_start, t_end, sun_dir,
                                        unused_transmittance);
 #else
-    bool meets_ground = ground_distance(eye, dir) >= 0.0;
-    vec3 integral = skyview_table_value(skyview_texel(dir, meets_ground));
+    vec3 integral = skyview_table_value(skyview_texel(dir));
     // No test of an empty segment (t_end <= t_start, a camera on the ground looking down):
     // the table's texels of such rays hold J = 0 from their own empty march.
     return scattered_sunlight(dir, sun_dir) * integral;
