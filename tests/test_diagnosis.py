@@ -7,7 +7,7 @@ import pytest
 
 from framework.grading.diagnosis import (constant_factor, image_diagnosis, likely_causes, probe_diagnosis, scene_causes,
                                          swapped_roots)
-from framework.grading.image_compare import worst_band
+from framework.grading.image_compare import where_in_rows
 from framework.grading.runner import AssignmentReport, handout_order, mark_blocked, numbered
 from framework.grading import worker
 from framework.grading.worker import Status
@@ -86,15 +86,58 @@ def test_a_picture_uniformly_scaled_over_its_informative_pixels():
     assert image_diagnosis(actual, expected, informative, 0.03, scene) is None
 
 
-def test_the_worst_band_is_the_one_with_most_differences_and_a_full_sky_is_spread():
-    informative = np.ones((48, 64), dtype=bool)
-    mismatch = np.zeros((48, 64), dtype=bool)
-    mismatch[0, :3] = True                   # a few in the first band
-    mismatch[30:36, :40] = True              # most of them in rows 30-35
-    assert worst_band(mismatch, informative) == ((30, 35), False)
+def rows_said(mismatch: np.ndarray, parts=None) -> str:
+    """where_in_rows of a 48x64 picture whose every pixel the assignment decides (8 bands of 6 rows)."""
+    return where_in_rows(mismatch, np.ones((48, 64), dtype=bool), parts)
+
+
+def test_differences_in_every_row_are_spread_across_the_picture():
     everywhere = np.ones((48, 64), dtype=bool)
-    everywhere[0] = False                    # the first band a little better than the rest
-    assert worst_band(everywhere, informative)[1] is True
+    assert rows_said(everywhere) == "The differences are spread across the picture, not gathered in a few rows."
+    every_other_row = np.zeros((48, 64), dtype=bool)
+    every_other_row[::2] = True
+    assert rows_said(every_other_row) == rows_said(everywhere)
+
+
+def test_differences_in_one_band_name_its_rows_and_share():
+    mismatch = np.zeros((48, 64), dtype=bool)
+    mismatch[30:36, :40] = True                  # the band of rows 30-35 (48 / 8 rows a band)
+    assert rows_said(mismatch) == "Most differences (100%) are in rows 30-35 of 48 (row 0 is the top)."
+
+
+def test_of_two_bands_the_one_with_more_differences_is_named_not_the_first():
+    mismatch = np.zeros((48, 64), dtype=bool)
+    mismatch[6:12, :20] = True                   # 120 in rows 6-11
+    mismatch[30:36, :50] = True                  # 300 in rows 30-35: 300 / 420 = 71%
+    assert rows_said(mismatch) == "Most differences (71%) are in rows 30-35 of 48 (row 0 is the top)."
+    mismatch[6:12, :50] = True                   # 300 and 300: neither band holds most, both together
+    assert rows_said(mismatch) == "The differences are spread across the picture, not gathered in a few rows."
+
+
+def test_differences_across_a_band_edge_name_the_two_bands_that_hold_them():
+    mismatch = np.zeros((48, 64), dtype=bool)
+    mismatch[9:15] = True                        # rows 9-11 and 12-14: half in each band of 6 rows
+    assert rows_said(mismatch) == "Most differences (100%) are in rows 6-17 of 48 (row 0 is the top)."
+
+
+def test_a_wrong_sky_over_a_right_ground_is_spread_across_the_sky():
+    sky = np.zeros((48, 64), dtype=bool)
+    sky[:32] = True                              # the sky above row 32, the ground below
+    parts = {"sky": sky, "ground": ~sky}
+    mismatch = sky.copy()
+    mismatch[:32:3] = False                      # 2 of 3 sky rows wrong, each band alike
+    assert rows_said(mismatch, parts) == "The differences are spread across the sky, not gathered in a few rows."
+    assert rows_said(mismatch) == "The differences are spread across the picture, not gathered in a few rows."
+    only_sky_decided = where_in_rows(mismatch, sky, parts)   # nothing outside the sky to set it apart
+    assert only_sky_decided == "The differences are spread across the picture, not gathered in a few rows."
+
+
+def test_a_band_that_holds_all_the_decided_pixels_is_not_where_the_differences_gather():
+    decided = np.zeros((48, 64), dtype=bool)
+    decided[:6] = True                           # only the first band is the assignment's
+    mismatch = decided.copy()
+    mismatch[:, ::2] = False
+    assert where_in_rows(mismatch, decided) == "The differences are spread across the picture, not gathered in a few rows."
 
 
 def test_swapped_roots_only_where_they_come_far_one_first():

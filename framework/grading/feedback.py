@@ -17,7 +17,7 @@ from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, b
                         course_numbers, exponent_diagnosis, exponent_factor, image_diagnosis, ladder_counts, luminance,
                         picture_regions, probe_diagnosis, probe_evidence, region_counts, relative_errors,
                         scene_evidence)
-from .image_compare import ImageMatch
+from .image_compare import ImageMatch, where_in_rows
 from .probes import ProbeSet, fmt
 from .spec import TestSpec
 
@@ -107,11 +107,7 @@ def scene_message(test: TestSpec, marks_wrong_segments: bool, scene: Scene, meth
         flipped = bool(turns)
         if factor:
             lines.append(factor.message)
-        if match.spread:
-            lines.append(f"The differences are spread over most of the picture's {height} rows.")
-        else:
-            lines.append(f"Most differences are in rows {match.worst_rows[0]}-{match.worst_rows[1]} "
-                         f"of {height} (row 0 is the top).")
+        lines.append(where_in_rows(match.mismatch, match.decided, regions))
         lines.append(where_wrong(regions, match, actual, expected))
         if flipped:
             lines.append(f"Your image matches the solution's {' and '.join(turns)}: "

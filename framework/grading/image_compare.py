@@ -16,11 +16,9 @@ class ImageMatch:
     fraction: float          # share of informative pixels within tolerance
     informative: int         # pixels the assignment decides (see compare_images)
     non_finite: int          # NaN or Inf pixels in the student's image
-    worst_rows: tuple[int, int]   # the band of rows with the most mismatches (for the message)
-    mismatch: np.ndarray     # (H, W) bool, for the heat map
+    mismatch: np.ndarray     # (H, W) bool, for the heat map and where_in_rows
     turned_fractions: dict[str, float]  # the same measure with the student's image turned (TURNS)
     decided: np.ndarray | None = None   # (H, W) bool: the informative pixels
-    spread: bool = False     # the mismatches fill most bands of rows: no band is the place to look
 
 
 # How close to tangent a ray's line may pass the planet or the top of the atmosphere for
@@ -94,8 +92,7 @@ def compare_images(image: np.ndarray, expected: np.ndarray, stub: np.ndarray,
     turned = {name: 1.0 if count == 0 else
               float((pixel_matches(turn(image), expected, tolerance, edges) & informative).sum()) / count
               for name, turn in TURNS.items()}
-    worst, spread = worst_band(mismatch, informative)
-    return ImageMatch(fraction, count, int((~finite).sum()), worst, mismatch, turned, informative, spread)
+    return ImageMatch(fraction, count, int((~finite).sum()), mismatch, turned, informative)
 
 
 # The ways a camera's picture comes out turned: its y axis, its x axis or both reversed.
@@ -103,26 +100,47 @@ TURNS = {"upside down": lambda image: image[::-1], "mirrored left-right": lambda
          "turned half a turn": lambda image: image[::-1, ::-1]}
 
 
-# The picture's rows are cut into this many bands for the message on where the differences are;
-# they are "spread" where at least SPREAD_SHARE of the bands holding informative pixels each have
-# at least half as many mismatches as the worst band.
+# Where a failing picture's differences are, said by bands of rows: the rows are cut into
+# ROW_BANDS bands, and the differences are gathered in a place where one band, or up to
+# GATHERED_BANDS side by side, holds more than GATHERED_SHARE of them and at least
+# GATHERED_DENSITY times its share of the pixels the assignment decides. Otherwise they are
+# spread: across the one part of the picture (PARTS) that holds at least PART_SHARE of them
+# where the assignment decides pixels outside it too, else across the picture.
 ROW_BANDS = 8
-SPREAD_SHARE = 0.75
+GATHERED_BANDS = 2
+GATHERED_SHARE = 0.5
+GATHERED_DENSITY = 2.0
+PART_SHARE = 0.9
+PARTS = {"sky": "the sky", "ground": "the ground", "space": "the space around the planet"}
 
 
-def worst_band(mismatch: np.ndarray, informative: np.ndarray) -> tuple[tuple[int, int], bool]:
-    """The first and last row of the band with the most mismatching pixels, and whether the
-    mismatches are spread over most of the picture instead (see SPREAD_SHARE)."""
+def where_in_rows(mismatch: np.ndarray, informative: np.ndarray,
+                  parts: dict[str, np.ndarray] | None = None) -> str:
+    """The sentence on where a picture's differences are (`mismatch`, at least one, among the
+    `informative` pixels): the rows of the band, or of the bands side by side, that hold most
+    of them where they are gathered there (the fewest bands, then the largest share), else the
+    part of the picture (`parts`: PARTS' masks, diagnosis.picture_regions) they are spread
+    across. Row 0 is the top."""
     height = mismatch.shape[0]
-    band = max(1, -(-height // ROW_BANDS))
-    starts = range(0, height, band)
-    wrong = np.array([mismatch[i:i + band].sum() for i in starts])
-    seen = np.array([informative[i:i + band].any() for i in starts])
-    worst = int(np.argmax(wrong))
-    first = worst * band
-    spread = bool(wrong[worst] > 0 and (wrong[seen] * 2 >= wrong[worst]).mean() >= SPREAD_SHARE
-                  and seen.sum() >= 2)
-    return (first, min(first + band, height) - 1), spread
+    band = -(-height // ROW_BANDS)
+    starts = np.arange(0, height, band)
+    wrong = np.add.reduceat(mismatch.sum(axis=1), starts).astype(np.float64)
+    decided = np.add.reduceat(informative.sum(axis=1), starts).astype(np.float64)
+    for bands in range(1, GATHERED_BANDS + 1):
+        held = np.convolve(wrong, np.ones(bands), "valid") / wrong.sum()
+        seen = np.convolve(decided, np.ones(bands), "valid") / decided.sum()
+        gathered = (held > GATHERED_SHARE) & (held >= GATHERED_DENSITY * seen)
+        if gathered.any():
+            first = int(np.argmax(np.where(gathered, held, -1.0)))
+            last = min((first + bands) * band, height) - 1
+            return (f"Most differences ({held[first]:.0%}) are in rows {first * band}-{last} of {height} "
+                    f"(row 0 is the top).")
+    where = "the picture"
+    for name, words in PARTS.items():
+        part = (parts or {}).get(name)
+        if part is not None and (mismatch & part).sum() >= PART_SHARE * mismatch.sum() and (informative & ~part).any():
+            where = words
+    return f"The differences are spread across {where}, not gathered in a few rows."
 
 
 def heat_map(image: np.ndarray, expected: np.ndarray) -> np.ndarray:
