@@ -213,6 +213,10 @@ def test_every_kind_of_glsl_number_is_one_token():
     # An array return type sized in brackets: the name is the one before the parameter list.
     ("float[(2)] floor(vec2 v) { return float[2](v.x, v.y); }", "floor is a built-in function of GLSL"),
     ("float[int(2)] floor(vec2 v);", "floor is a built-in function of GLSL"),
+    # A later assignment's program holds the stub's function of that name (on Gradescope the solution's):
+    # an overload of it would be there in a release only.
+    ("float optical_depth_lut(vec3 p, vec3 d) { return 0.0; }\nfloat optical_depth_lut(vec3 p) { return 0.0; }",
+     "optical_depth_lut() is defined twice (an overload): the name is taken; rename one"),
     # What would run on into the framework's code after the file.
     ("const float a = 1.0", "a statement that the file does not end: outside functions only functions"),
     ("float f() { return 1.0;", "a bracket open at the file's end"),

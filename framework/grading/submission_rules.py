@@ -64,9 +64,9 @@ RULES = {
                       "only function definitions, `const` globals and structs: no uniforms, inputs, outputs "
                       "or buffers, no global that is not const", "make it const, or declare it inside the "
                       "function"),
-    "names": Rule("the name is taken", "No `main`, and no function, struct or global named like a GLSL "
-                  "built-in function or like one of a file that the assignment's programs include",
-                  "give yours another name"),
+    "names": Rule("the name is taken", "No `main`, no function, struct or global named like a GLSL built-in "
+                  "function or like one of a file that the assignment's programs include, and no "
+                  "overload of the stub's functions", "give yours another name"),
     "nesting": Rule(f"brackets close in the file, at most {MAX_NESTING} deep, {MAX_STATEMENT} tokens a "
                     f"statement", f"Every bracket closed in the file, nested at most {MAX_NESTING} deep, "
                     f"and at most {MAX_STATEMENT} tokens (names, numbers, operators) in a statement",
@@ -112,7 +112,7 @@ def check_student_source(data: bytes, display: str, stub_text: str, loader) -> D
     except ReadError:           # a student's earlier file that does not assemble: its own grade says why
         readers = {}
     check_tokens(lex(decoded.text), display, stub_files, loader.resolve, readers)
-    check_declarations(decoded.text, display)
+    check_declarations(decoded.text, display, stub_text)
     return decoded
 
 
@@ -170,9 +170,13 @@ def view_uniform(name: str) -> bool:
     return name.startswith("u_") and name not in PHYSICS_UNIFORMS
 
 
-def check_declarations(text: str, display: str) -> None:
+def check_declarations(text: str, display: str, stub: str) -> None:
+    graded = [d.name for d in declarations(stub) if d.kind == "function"]
+    defined = [d.name for d in declarations(text) if d.kind == "function"]
     for d in declarations(text):
         where = f"{display}:{d.line}"
+        if d.name in graded and defined.count(d.name) > 1:     # later programs see the stub's one
+            raise refuse(where, f"{d.name}() is defined twice (an overload)", "names", "rename one")
         if d.name == "main" or d.name in BUILTIN_FUNCTIONS:     # a function, a struct or a global
             what = "the program's entry point" if d.name == "main" else "a built-in function of GLSL"
             raise refuse(where, f"{d.name} is {what}", "names")
