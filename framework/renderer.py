@@ -10,6 +10,7 @@ import moderngl
 import numpy as np
 
 from .gl_context import make_current
+from .layout import SOLUTIONS_DIR
 from .lut import OpticalDepthTables
 from .methods import method_info, scale_height_problem
 from .precomputed import ScatteringTables
@@ -78,6 +79,14 @@ class Frame:
     gpu_ms: float          # GPU time of the scene pass, from a timer query
 
 
+def solutions_skyview(source: Path | None, release: bool) -> bool:
+    """Whether the skyview.glsl these sources draw with (programs.source_roots) is the
+    solution's: none of the source's own where solutions/ is there."""
+    if release:
+        return False
+    return source is None or Path(source).resolve() == SOLUTIONS_DIR or not (Path(source) / "skyview.glsl").exists()
+
+
 class Renderer:
     """Renders scenes from one set of GLSL sources (a submission, `assignments/`, or None for
     the reference solutions)."""
@@ -95,6 +104,10 @@ class Renderer:
         # The passes some methods run before the scene pass (their own tables), by method name.
         self.pre_passes = {"precomputed": ScatteringTables(ctx, self.programs, TABLE_UNIT),
                            "skyview": SkyView(ctx, self.programs, TABLE_UNIT)}
+        # SkyView.extent bounds the texels that the solution's skyview_coordinates() reads. Any
+        # other bonus C file (a student's) may read others, which an extent would leave at 0 or
+        # at an earlier frame's values: its table is drawn whole.
+        self.pre_passes["skyview"].whole_table = not solutions_skyview(source, release)
         self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
         self._query = ctx.query(time=True)
 
