@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import io
+import math
 import re
 import shlex
 import subprocess
@@ -308,3 +309,54 @@ def test_every_command_the_handout_and_the_release_readme_show_runs_in_a_release
     commands = [command for path in texts for command in atmos_commands(path.read_text(encoding="utf-8"))]
     assert len(commands) >= 20
     assert refused_commands(commands, release_parser()) == []
+
+
+# A test's tolerance quoted in an assignment's prose: "within 0.6% + 1e-4" (relative +
+# absolute), "within 1%", "within 1e-3 rad" (absolute), and a convergence test's gain, "at least
+# 10-fold". Figures measured rather than allowed are written otherwise ("at most 0.4% off").
+NUMBER = r"\d[\d.]*(?:e-?\d+)?"
+QUOTED_TOLERANCE = re.compile(rf"within ({NUMBER})(%?)(?: \+ ({NUMBER}))?|at least (\d+)-fold")
+
+
+def unheld_tolerances(prose: str, tests) -> list[str]:
+    """The tolerances `prose` quotes that none of `tests` (an assignment's TestSpecs) holds."""
+    from framework.grading.probes import LADDERS
+    relative = [t.tolerance if t.kind == "scene" else t.rtol for t in tests]
+    pairs = [(t.rtol, t.atol) for t in tests]
+    gains = [t.convergence_gain for t in tests if t.probe in LADDERS]
+    unheld = []
+    for quoted in QUOTED_TOLERANCE.finditer(" ".join(prose.split())):
+        number, percent, absolute, gain = quoted.groups()
+        if gain is not None:
+            held = float(gain) in gains
+        elif absolute is not None:
+            held = any(math.isclose(float(number) / 100, r) and math.isclose(float(absolute), a) for r, a in pairs)
+        elif percent:
+            held = any(math.isclose(float(number) / 100, r) for r in relative)
+        else:
+            held = any(math.isclose(float(number), a) for _, a in pairs)
+        if not held:
+            unheld.append(quoted.group(0))
+    return unheld
+
+
+def test_a_tolerance_the_tests_do_not_hold_is_found():
+    from framework.grading.spec import TestSpec
+    depths = TestSpec("depths", "probe", 1.0, probe="chapman_depth_thick", rtol=2e-3, atol=1e-4)
+    directions = TestSpec("directions", "probe", 1.0, probe="skyview_direction_texel_centres", atol=1.5e-3)
+    prose = ("the depths within 0.6% + 1e-4, the directions within 1e-3 rad; the depths within\n"
+             "0.2% + 1e-4, within 0.2%, the directions within 1.5e-3 in each component, at least 10-fold")
+    assert unheld_tolerances(prose, [depths, directions]) == ["within 0.6% + 1e-4", "within 1e-3", "at least 10-fold"]
+
+
+def test_every_tolerance_the_handout_quotes_is_one_its_assignments_tests_hold():
+    from framework.grading.spec import load_specs
+    specs = load_specs()
+    unheld = {}
+    for heading, body in _sections(HANDOUT.read_text(encoding="utf-8")).items():
+        prose, marker, rest = body.partition("<!-- tests: ")
+        assert marker, f"no table of tests in {heading}"
+        spec = specs[rest.split(" ")[0]]
+        if unheld_tolerances(prose, spec.tests):
+            unheld[heading] = unheld_tolerances(prose, spec.tests)
+    assert unheld == {}
