@@ -31,10 +31,13 @@ def _normalize(v: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=None)
-def _gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Legendre nodes on [0, 1] and their weights (summing to 1)."""
+def gauss_legendre(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes on [0, 1] and their weights (summing to 1), computed once an order
+    (an eigenvalue problem of the order's size) and shared read-only."""
     x, w = np.polynomial.legendre.leggauss(order)
-    return 0.5 * (x + 1.0), 0.5 * w
+    nodes, weights = 0.5 * (x + 1.0), 0.5 * w
+    nodes.flags.writeable = weights.flags.writeable = False
+    return nodes, weights
 
 
 def primary_ray(pixel, resolution, forward, up, fov_y):
@@ -134,7 +137,7 @@ def optical_depth(scene: Scene, origin, direction, length, order: int = 64):
 
     |o + s d|^2 = |o|^2 + 2 s (o.d) + s^2, so only two dot products per ray are needed.
     Broadcasts over leading dimensions of origin, direction and length."""
-    nodes, weights = _gauss_legendre(order)
+    nodes, weights = gauss_legendre(order)
     origin = np.asarray(origin, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
     r2 = np.sum(origin * origin, axis=-1)[..., None]
@@ -194,7 +197,7 @@ def _in_scattering_chunk(scene: Scene, eye, dirs, t_a, t_b, orders):
     start = eye + t_a[:, None] * dirs
     length = np.maximum(t_b - t_a, 0.0)
     s_in, s_out = shadow_interval(scene, start, dirs, length)
-    nodes, weights = _gauss_legendre(orders[0])
+    nodes, weights = gauss_legendre(orders[0])
     lit_from = np.stack([np.zeros_like(length), s_out], axis=-1)[..., None]     # (n, 2, 1)
     lit_width = np.stack([s_in, length - s_out], axis=-1)[..., None]
     s = (lit_from + lit_width * nodes).reshape(len(length), -1)                  # (n, 2k)

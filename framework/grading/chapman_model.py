@@ -78,8 +78,7 @@ def in_scattering_chapman(scene: Scene, eye, direction, t_start: float, t_end: f
     towards_ground = _meets_ground(scene, pa, direction)
     away = -direction if towards_ground else direction
     depth_at_camera = optical_depth_chapman(scene, pa, away)
-    nodes, weights = np.polynomial.legendre.leggauss(order)
-    nodes, weights = (nodes + 1.0) / 2.0, weights / 2.0
+    nodes, weights = reference.gauss_legendre(order)
     ext = reference.extinction(scene.atmosphere)
     integral = np.zeros(3)
     for start, width in ((0.0, float(s_in)), (float(s_out), length - float(s_out))):

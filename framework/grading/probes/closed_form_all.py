@@ -23,11 +23,11 @@ def exponential_depth(scene: Scene, origin, direction, length, order: int = 256)
     """The optical depth (units of T) along o + s d, 0 <= s <= length, of the exponential
     density rho = exp(-h / H0) continued below the ground too (where framework.reference takes
     the ground's density), by Gauss-Legendre quadrature with `order` nodes."""
-    x, w = np.polynomial.legendre.leggauss(order)
-    s = np.asarray(length, dtype=np.float64)[:, None] * (x + 1.0) / 2.0
+    nodes, weights = reference.gauss_legendre(order)
+    s = np.asarray(length, dtype=np.float64)[:, None] * nodes
     r = np.linalg.norm(origin[:, None, :] + s[..., None] * direction[:, None, :], axis=-1)
     rho = np.exp((scene.planet.radius - r) / (scene.thickness * scene.atmosphere.scale_height))
-    return (rho @ (w / 2.0)) * length / scene.thickness
+    return (rho @ weights) * length / scene.thickness
 
 
 def unbounded_depth(scene: Scene, r, mu) -> np.ndarray:
