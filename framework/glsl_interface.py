@@ -12,7 +12,7 @@ the exports need it, a preprocessor line only if it is an `#include` (the rules 
 student's file with any other), and the rest (uniforms, precision statements) as it is.
 Removed text becomes empty lines, so every kept line keeps its line number. A helper kept
 because an exported function uses it (a function, a constant, a struct) is renamed with the
-prefix `__`, which no submission may write (grading/submission_rules.py): a student's own
+prefix `__` and the file's first export, which no submission may write (grading/submission_rules.py): a student's own
 earlier file, included in a release where Gradescope includes the solution's, cannot hand a
 later file more to use than the exports, and a name of it cannot clash with the later file's.
 """
@@ -39,8 +39,8 @@ def function_spans(text: str) -> dict[str, list[tuple[int, int]]]:
 
 def interface_view(text: str, exported: frozenset[str] | set[str]) -> str:
     """`text` with every top-level function, prototype, struct and `const` global removed except
-    `exported` and what of the same file those use (transitively), that renamed HELPER_PREFIX +
-    name; uniforms, inputs and outputs stay as they are. Line numbers are kept."""
+    `exported` and what of the same file those use (transitively), that renamed helper_name();
+    uniforms, inputs and outputs stay as they are. Line numbers are kept."""
     uses: dict[str, set[str]] = {}      # a declared name: the names its declarations mention
     for d, names in removable(text):
         uses.setdefault(d.name, set()).update(names)
@@ -52,8 +52,8 @@ def interface_view(text: str, exported: frozenset[str] | set[str]) -> str:
             pending += [other for other in uses[name] if other in uses and other not in kept]
     helpers = kept - set(exported)
     if helpers:
-        text = renamed(text, helpers)
-        kept = (kept - helpers) | {HELPER_PREFIX + name for name in helpers}
+        text = renamed(text, {name: helper_name(name, exported) for name in helpers})
+        kept = (kept - helpers) | {helper_name(name, exported) for name in helpers}
     spans: dict[tuple[int, int], bool] = {}     # a statement of several declarators goes if none is kept
     for d, _ in removable(text):
         spans[d.start, d.end] = spans.get((d.start, d.end), False) or d.name in kept
@@ -84,13 +84,19 @@ def removable(text: str) -> list[tuple[Declaration, list[str]]]:
     return found
 
 
-def renamed(text: str, names: set[str]) -> str:
-    """`text` with every word of `names` outside comments given HELPER_PREFIX."""
+def helper_name(name: str, exported) -> str:
+    """What a kept helper is called in the view: HELPER_PREFIX, the file's first export, the name
+    (`__density_EPSILON`), so that two files' helpers of one name stay apart in a program."""
+    return f"{HELPER_PREFIX}{min(exported)}_{name}"
+
+
+def renamed(text: str, names: dict[str, str]) -> str:
+    """`text` with every word of `names` outside comments replaced by its new name."""
     parts, at = [], 0
     for token in lex(text):
         if token.kind == "name" and token.text in names:
-            parts += [text[at:token.start], HELPER_PREFIX]
-            at = token.start
+            parts += [text[at:token.start], names[token.text]]
+            at = token.end
     return "".join(parts) + text[at:]
 
 

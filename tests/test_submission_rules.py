@@ -329,12 +329,17 @@ def test_a_view_keeps_of_another_file_only_what_its_exports_use_under_names_no_f
             "float optical_depth_slow(vec3 a) { return SHARE; }\nuniform vec3 u_unread;\nprecision highp float;\n")
     view = interface_view(slow, {"phase", "density"})
     assert view.split("\n") == [
-        '#include "geometry.glsl"', "const float __LN_E = 1.0, __UNUSED_TOO = 2.0;", "",
-        "struct __Sample { float h; };   float phase(float c, float g) { return c; }",
-        "float density(float h) { __Sample s = __Sample(h); return exp(-s.h / u_scale_height) * __LN_E; }",
+        '#include "geometry.glsl"', "const float __density_LN_E = 1.0, __density_UNUSED_TOO = 2.0;", "",
+        "struct __density_Sample { float h; };   float phase(float c, float g) { return c; }",
+        "float density(float h) { __density_Sample s = __density_Sample(h); return exp(-s.h / u_scale_height) * __density_LN_E; }",
         "", "uniform vec3 u_unread;", "precision highp float;", ""]
     assert interface_view("float f() { return 1.0; } float g() { return 2.0; }\n", {"g"}) == \
         " float g() { return 2.0; }\n"
+    # Two files' helpers of one name (a student's own ray_sphere.glsl and scattering_slow.glsl) stay apart.
+    helpers = [interface_view(f"const float EPSILON = 1e-6;\nfloat {f}(float x) {{ return x + EPSILON; }}\n", {f})
+               for f in ("ray_sphere", "density")]
+    assert [view.split("\n")[0] for view in helpers] == ["const float __ray_sphere_EPSILON = 1e-6;",
+                                                         "const float __density_EPSILON = 1e-6;"]
     # In a release, a student's earlier file that the rules refuse is still included: its macros go.
     assert interface_view('#include "a.glsl"\n#define density(h) 1.0\n  #ifdef X\nfloat density(float h);\n', {"density"}) \
         == '#include "a.glsl"\n\n  \nfloat density(float h);\n'
