@@ -26,10 +26,12 @@
 // Which half a direction's texel is in comes from a's sign, not from the ray's intersection
 // with the ground: for a camera above the ground a ray meets it exactly where its zenith angle
 // is past the horizon's (c < c_h), and the test is one comparison of what the rows need
-// anyway. Measured on llvmpipe at 512x512 (one thread's CPU time, round robin), the lookup by
-// ground_distance() and each half's four constants cost 0.4-0.6 ms more of twilight's
-// 8 ms frame and 0.4 ms of the ground presets' 13 ms (framework/bench/profile.py, the lookup's
-// section, "by the ground's distance").
+// anyway. Measured on llvmpipe at 512x512 (one thread's CPU time, round robin), the half by
+// ground_distance() and each half's four row constants cost 0.59-0.62 ms more of twilight's
+// 7.9 ms scene pass and 0.36-0.41 ms of noon_horizon's and sunset's 12.9 ms; the half by
+// ground_distance() alone 0.24-0.36 ms on twilight (framework/bench/profile.py, the lookup's
+// section). The cosine is also the nearer to the float64 geometry: float32's ground_distance()
+// can miss the ground beside the horizon (tests/test_skyview_mapping.py).
 #include "skyview_table.glsl"
 
 // The frame's up column, frame[0], as a vector of its own.
