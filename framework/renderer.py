@@ -104,10 +104,9 @@ class Renderer:
         # The passes some methods run before the scene pass (their own tables), by method name.
         self.pre_passes = {"precomputed": ScatteringTables(ctx, self.programs, TABLE_UNIT),
                            "skyview": SkyView(ctx, self.programs, TABLE_UNIT)}
-        # SkyView.extent bounds the texels that the solution's skyview_coordinates() reads. Any
-        # other bonus C file (a student's) may read others, which an extent would leave at 0 or
-        # at an earlier frame's values: its table is drawn whole.
-        self.pre_passes["skyview"].whole_table = not solutions_skyview(source, release)
+        # Bonus C's table is cut to the texels the solution's mapping reads only for the
+        # solution's own file: another (a student's) may read elsewhere.
+        self.pre_passes["skyview"].solutions_bonus_mapping = solutions_skyview(source, release)
         self._targets: dict[tuple[int, int], moderngl.Framebuffer] = {}
         self._query = ctx.query(time=True)
 

@@ -238,6 +238,9 @@ class SkyView:
         self.last_path = ""
         self._last_bind: tuple | None = None      # what bind_with drew last, for redraw()
         self.whole_table = False                   # True: draw every texel, not the view's only
+        # False where bonus C's skyview.glsl is not the solution's: view_extent bounds the texels
+        # the solution's mapping reads, another may read any, so its table is drawn whole.
+        self.solutions_bonus_mapping = True
         self.last_extent: tuple[int, int, int, int] | None = None   # the texels drawn last
         self._extent: tuple | None = None          # the last view's extent, by what decides it
         self._vertex_arrays: dict[int, moderngl.VertexArray] = {}
@@ -285,9 +288,11 @@ class SkyView:
     def extent(self, scene: Scene, program: moderngl.Program,
                bonus_form: bool = False) -> tuple[int, int, int, int] | None:
         """The texels the frame reads (view_extent, for the image size the scene's program was
-        given and the method's mapping), or None (the whole table) with `whole_table` set, the size unknown or a camera
-        in space (whose table's rays are all in view or nearly)."""
-        if self.whole_table or "u_resolution" not in program or path(scene) == SPACE_PATH:
+        given and the method's mapping), or None (the whole table) with `whole_table` set, for
+        bonus C's mapping where it is not the solution's (`solutions_bonus_mapping`), the size
+        unknown or a camera in space (whose table's rays are all in view or nearly)."""
+        if (self.whole_table or (bonus_form and not self.solutions_bonus_mapping) or "u_resolution" not in program
+                or path(scene) == SPACE_PATH):
             return None
         width, height = program["u_resolution"].value
         size = self.size if bonus_form else self.mapped_size

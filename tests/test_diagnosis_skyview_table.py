@@ -55,3 +55,14 @@ def test_a_students_picture_does_not_depend_on_the_picture_drawn_before(ctx, fir
     after_sunset = Renderer(ctx, first_column_file)
     after_sunset.render(sunset, BONUS, WIDTH, HEIGHT)
     assert np.array_equal(after_sunset.render(noon, BONUS, WIDTH, HEIGHT).hdr, alone)
+
+
+def test_the_frameworks_own_mapping_keeps_its_cut_table_beside_a_students_file(ctx, first_column_file):
+    noon = preset("noon_horizon")
+    student = Renderer(ctx, first_column_file)
+    sky = student.pre_passes["skyview"]
+    student.render(noon, Method("skyview", 16, 16), WIDTH, HEIGHT)
+    assert sky.last_extent == view_extent(noon, WIDTH / HEIGHT, sky.mapped_size)
+    sky.last_extent = None
+    student.render(noon, BONUS, WIDTH, HEIGHT)
+    assert sky.last_extent is None               # the student's bonus mapping: the whole table
