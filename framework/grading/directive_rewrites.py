@@ -7,7 +7,7 @@ from ..glsl.reader import Token, directive_parts
 from ..layout import SHADER_DIR
 
 # What atmosphere.glsl declares, which every program includes: a `#define PI` is the framework's PI.
-EVERY_PROGRAMS = frozenset(d.name for d in declarations((SHADER_DIR / "atmosphere.glsl").read_text()))
+IN_EVERY_PROGRAM = frozenset(d.name for d in declarations((SHADER_DIR / "atmosphere.glsl").read_text("utf-8")))
 
 
 def directive_rewrite(token: Token, after: tuple[Token, ...]) -> str:
@@ -18,7 +18,7 @@ def directive_rewrite(token: Token, after: tuple[Token, ...]) -> str:
         if macro is None or macro[2] is not None and not macro[3]:
             return "delete it"
         macro_name, params, value = macro[1], macro[2], macro[3] or "true"
-        if macro_name in EVERY_PROGRAMS:
+        if macro_name in IN_EVERY_PROGRAM:
             return f"delete it: the framework's atmosphere.glsl has {macro_name}, in every program"
         if params is not None:
             arguments = ", ".join(f"float {p.strip()}" for p in params.split(",") if p.strip())
