@@ -7,7 +7,7 @@ from ..glsl.reader import Token, directive_parts
 from ..layout import SHADER_DIR
 
 # What atmosphere.glsl declares, which every program includes: a `#define PI` is the framework's PI.
-IN_EVERY_PROGRAM = frozenset(d.name for d in declarations((SHADER_DIR / "atmosphere.glsl").read_text("utf-8")))
+IN_EVERY_PROGRAM = frozenset(d.name for d in declarations((SHADER_DIR / "atmosphere.glsl").read_text()))
 
 
 def directive_rewrite(token: Token, after: tuple[Token, ...]) -> str:
