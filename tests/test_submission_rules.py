@@ -17,7 +17,7 @@ from framework.grading import worker
 from framework.grading.course import Course
 from framework.grading.glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 from framework.grading.runner import grade_submission
-from framework.grading.spec import load_spec
+from framework.grading.spec import load_spec, load_specs
 from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_LINES, MAX_NESTING, MAX_STATEMENT,
                                                 QUOTE_CHARS, SEE, SubmissionRuleError, check_names,
                                                 check_student_source, rules_markdown, shorten)
@@ -343,6 +343,11 @@ def test_a_view_keeps_of_another_file_only_what_its_exports_use_under_names_no_f
     # In a release, a student's earlier file that the rules refuse is still included: its macros go.
     assert interface_view('#include "a.glsl"\n#define density(h) 1.0\n  #ifdef X\nfloat density(float h);\n', {"density"}) \
         == '#include "a.glsl"\n\n  \nfloat density(float h);\n'
+
+
+def test_every_assignments_file_is_seen_by_the_others_through_its_interface():
+    # A file included whole would hand a later file its helpers in a release and not on Gradescope.
+    assert [name for name, spec in load_specs().items() if spec.exports is None] == []
 
 
 def test_the_roots_that_resolve_a_submissions_includes_are_a_required_argument():
