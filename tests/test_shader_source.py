@@ -170,8 +170,9 @@ def test_a_helper_a_view_keeps_is_callable_by_its_exports_only(tmp_path, ctx):
                                    "float shown(float x) { return x < -1e30 ? helper(x) : x; }\n")
     loader = ShaderLoader([SourceRoot.of(root)], {"lib.glsl": frozenset({"shown"})})
     view = loader.load_text('#include "lib.glsl"\n', "main").text
-    assert [d.name for d in declarations(view)] == ["__helper", "shown"]
-    assert "? __helper(x)" in view and "float __helper(float x)" in view and "// helper() doubles" in view
+    # named by the file's first export too, so that two files' helpers of one name stay apart
+    assert [d.name for d in declarations(view)] == ["__shown_helper", "shown"]
+    assert "? __shown_helper(x)" in view and "float __shown_helper(float x)" in view and "// helper() doubles" in view
     vertex = "#version 330 core\nin vec2 p;\nvoid main() { gl_Position = vec4(p, 0.0, 1.0); }\n"
 
     def program(call: str):
