@@ -14,6 +14,7 @@ import math
 import numbers
 import tomllib
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -353,12 +354,19 @@ def load_scene(path: str | Path) -> Scene:
     if len(raw) > MAX_SCENE_FILE_BYTES:
         raise SceneError(f"{path}: larger than {MAX_SCENE_FILE_BYTES // 1024} KiB, too large for a "
                          f"scene file (a few dozen numbers)")
+    return _scene_of_bytes(raw, str(path), path.stem)
+
+
+@lru_cache(maxsize=256)
+def _scene_of_bytes(raw: bytes, where: str, stem: str) -> Scene:
+    """The scene a file at `where` holding `raw` describes; the same bytes are parsed once (a
+    Scene is frozen)."""
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except (ValueError, RecursionError) as exc:   # TOML or UTF-8 errors, huge ints, deep nesting
-        raise SceneError(f"{path}: not valid TOML ({_short(str(exc))})") from None
-    data.setdefault("name", path.stem)
-    return scene_from_dict(data, str(path))
+        raise SceneError(f"{where}: not valid TOML ({_short(str(exc))})") from None
+    data.setdefault("name", stem)
+    return scene_from_dict(data, where)
 
 
 def preset_names() -> list[str]:

@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path, PurePosixPath
 
-from .glsl.reader import MAX_FILE_BYTES, decode, include_target, lex, lines
+from .glsl.reader import MAX_FILE_BYTES, Token, decode, include_target, lex, lines
 from .glsl.reader import ReadError as ShaderSourceError     # a file that cannot be read or assembled
 from .glsl_interface import interface_view
 from .grading.submission_rules import check_names
@@ -162,17 +163,11 @@ class _Assembly:
 
     def append_text(self, text: str, display: str, stack: list[Path]) -> None:
         self.texts.append((display, stack[-1] if stack and stack[-1] else None, text))
-        includes = {t.line: t for t in lex(text) if t.kind == "directive" and include_target(t)}
-        skip_to = 0
-        for number, line in enumerate(lines(text), start=1):
-            if number <= skip_to:
-                continue
-            token = includes.get(number)
+        for origins, token in _pieces(text, display):
+            self.out.extend(origins)
             if token is None:
-                self.out.append(Origin(display, number, line))
                 continue
-            skip_to = token.last
-            where = f"{display}:{number}"
+            where = f"{display}:{token.line}"
             kind, name = include_target(token)
             if kind == "alias":
                 if name not in self.aliases:
@@ -183,6 +178,27 @@ class _Assembly:
                 raise ShaderSourceError(f'{where}: malformed #include; write #include "file.glsl"')
             child, child_display = self.loader.resolve(name, where)
             self.append_file(child, child_display, [p for p in stack if p])
+
+
+@lru_cache(maxsize=512)
+def _pieces(text: str, display: str) -> tuple[tuple[tuple[Origin, ...], Token | None], ...]:
+    """The lines of a file's text as Origins, cut at its #include directives: (the lines before
+    one, its token), ..., (the lines after the last, None). A directive continued over several
+    lines takes them all. Pure, so each text of a run (a framework file, a submission) is cut once."""
+    directives = {t.line: t for t in lex(text) if t.kind == "directive" and include_target(t)}
+    pieces, run, skip_to = [], [], 0
+    for number, line in enumerate(lines(text), start=1):
+        if number <= skip_to:
+            continue
+        token = directives.get(number)
+        if token is None:
+            run.append(Origin(display, number, line))
+            continue
+        skip_to = token.last
+        pieces.append((tuple(run), token))
+        run = []
+    pieces.append((tuple(run), None))
+    return tuple(pieces)
 
 
 def read_glsl(path: Path, display: str) -> str:

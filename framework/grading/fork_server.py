@@ -341,7 +341,11 @@ def main() -> None:
         os.close(os.pidfd_open(os.getpid()))
     except OSError:
         return                # no pidfds (a kernel before 5.3, a sandbox): the grader spawns its workers
-    from . import worker  # noqa: F401  (the imports every child then has)
+    from . import worker        # the imports every child then has, and what it parses alike
+    try:
+        worker.read_ahead()
+    except (OSError, ValueError):   # a file that cannot be read is each worker's to report
+        pass
     # The imported objects out of the collector's reach: a collection in a child would write to
     # each of them, copying the memory pages it shares with the server.
     gc.freeze()

@@ -8,7 +8,7 @@ from __future__ import annotations
 import dataclasses
 import tomllib
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 from ..glsl.reader import decode
@@ -230,10 +230,21 @@ def _standin(table: dict, where: str) -> Standin:
 
 
 def load_spec(assignment: str, spec_dir: Path = SPEC_DIR) -> AssignmentSpec:
+    """The spec of `assignment` as its file in `spec_dir` says now; a file read before with the
+    same text gives the same (frozen) spec without parsing it again."""
     path = spec_dir / f"{assignment}.toml"
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as exc:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SpecError(f"{path}: {exc}") from None
+    return _spec_of_text(assignment, path, text)
+
+
+@lru_cache(maxsize=256)
+def _spec_of_text(assignment: str, path: Path, text: str) -> AssignmentSpec:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{path}: {exc}") from None
     tests = tuple(_test(t, f"{path.name}: test {i + 1}") for i, t in enumerate(data.get("test", [])))
     names = [t.name for t in tests]

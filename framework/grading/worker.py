@@ -26,6 +26,7 @@ from pathlib import Path
 
 from ..gl_context import ContextUnavailable, create_context
 from ..glsl.declarations import declarations
+from ..glsl.reader import lex
 from ..glsl_interface import defined_functions
 from ..layout import ASSIGNMENTS
 from ..probe import Prober
@@ -276,6 +277,23 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
         if not (leaderboard and spec.leaderboard):
             return results, None
         return results, grader.measure()
+
+
+def read_ahead() -> None:
+    """Parse what every worker reads the same way, once, in a process that forks workers
+    (fork_server.py): the specs, the presets and the framework's and solutions' shaders. The
+    caches are keyed by content (spec._spec_of_text, scene._scene_of_bytes, reader.lex), so a
+    child still reads each file and parses only a text its server has not seen."""
+    from ..layout import SHADER_DIR, SOLUTIONS_DIR
+    from ..scene import preset, preset_names
+    from ..shader_source import read_glsl
+    from .submission_rules import framework_macros
+    load_specs()
+    for name in preset_names():
+        preset(name)
+    framework_macros()
+    for path in sorted(SHADER_DIR.glob("*.glsl")) + sorted(SOLUTIONS_DIR.glob("*.glsl")):
+        lex(read_glsl(path, path.name))
 
 
 def write_atomically(path: Path, data: dict) -> None:
