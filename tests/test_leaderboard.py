@@ -6,7 +6,6 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from framework import reference
 from framework.grading import leaderboard
 from framework.grading.spec import load_spec, load_specs
 from framework.layout import SOLUTIONS_DIR
@@ -104,22 +103,23 @@ def errors_by_view(renderer, rng) -> tuple[list[str], float]:
     return m.views, m.error
 
 
-@lru_cache(maxsize=None)
-def truths(assignment: str) -> tuple:
+def truths(assignment: str, float64_renders) -> tuple:
+    """The views of SEED with their float64 references (full orders), rendered once a run
+    (conftest's float64_renders)."""
     views = leaderboard.draw_views(real_board(assignment), np.random.default_rng(SEED))
-    return tuple((v, reference.render(v.scene, v.width, v.height)) for v in views)
+    return tuple((v, float64_renders(v.scene, v.width, v.height)) for v in views)
 
 
-def float64_errors(renderer: Renderer, assignment: str) -> np.ndarray:
+def float64_errors(renderer: Renderer, assignment: str, float64_renders) -> np.ndarray:
     """Mean relative error against the float64 reference (full orders) of each view of SEED."""
     method = leaderboard.board_method(real_board(assignment))
     return np.array([compare(renderer.render(v.scene, method, v.width, v.height).hdr, truth,
-                             v.scene.exposure).mean_relative for v, truth in truths(assignment)])
+                             v.scene.exposure).mean_relative for v, truth in truths(assignment, float64_renders)])
 
 
 @lru_cache(maxsize=None)
-def solution_errors(ctx, assignment: str) -> np.ndarray:
-    return float64_errors(Renderer(ctx), assignment)
+def solution_errors(ctx, assignment: str, float64_renders) -> np.ndarray:
+    return float64_errors(Renderer(ctx), assignment, float64_renders)
 
 
 def test_views_change_every_run_and_stay_near_the_spec():
@@ -173,13 +173,14 @@ def test_a_shader_that_recognises_the_old_board_view_never_takes_its_cheap_path(
 
 
 @pytest.mark.parametrize("name", CHEATS)
-def test_fewer_samples_than_labelled_get_no_time(ctx, tmp_path, name):
+def test_fewer_samples_than_labelled_get_no_time(ctx, tmp_path, name, float64_renders):
     assignment, cheat = CHEATS[name]
-    views = [v for v, _ in truths(assignment)]
+    views = [v for v, _ in truths(assignment, float64_renders)]
     assert max(v.width for v in views) > 80 and min(v.width for v in views) <= 80
     cheater = edited(ctx, tmp_path, assignment, (ENTRY, cheat + ENTRY))
     # The cheat is coarser than the label on these views, by the float64 reference.
-    assert (float64_errors(cheater, assignment) / solution_errors(ctx, assignment)).mean() > 1.1
+    assert (float64_errors(cheater, assignment, float64_renders)
+            / solution_errors(ctx, assignment, float64_renders)).mean() > 1.1
     measured = leaderboard.measure(cheater, real_board(assignment), np.random.default_rng(SEED))
     assert measured.views == [v.label for v in views]
     assert measured.frame_ms is None and measured.accuracy_ratio > 1.0
@@ -189,13 +190,14 @@ def test_fewer_samples_than_labelled_get_no_time(ctx, tmp_path, name):
 
 @pytest.mark.parametrize("assignment", ["scattering_slow", "scattering_lut", "scattering_closed_form"])
 @pytest.mark.parametrize("outer_sum", ["solution", "gauss_pairs", "reversed"])
-def test_work_as_accurate_as_its_label_is_posted(ctx, tmp_path, assignment, outer_sum):
+def test_work_as_accurate_as_its_label_is_posted(ctx, tmp_path, assignment, outer_sum, float64_renders):
     sums = {"gauss_pairs": GAUSS_PAIRS, "reversed": REVERSED}
     renderer = (Renderer(ctx) if outer_sum == "solution"
                 else edited(ctx, tmp_path, assignment, (SAMPLE, sums[outer_sum])))
     if outer_sum == "gauss_pairs":
         # A different quadrature, more accurate than the solution's on these views as a whole.
-        assert float64_errors(renderer, assignment).sum() < solution_errors(ctx, assignment).sum()
+        assert (float64_errors(renderer, assignment, float64_renders).sum()
+                < solution_errors(ctx, assignment, float64_renders).sum())
     measured = leaderboard.measure(renderer, real_board(assignment), np.random.default_rng(SEED))
     assert measured.frame_ms > 0 and measured.note == ""
     assert measured.accuracy_ratio <= 1.0 and measured.error <= measured.max_error
@@ -209,7 +211,7 @@ def test_work_as_accurate_as_its_label_is_posted(ctx, tmp_path, assignment, oute
     ("scattering_slow", "    view_samples *= 3; light_samples *= 3;\n"),
     ("scattering_slow", "    view_samples *= 8;\n"),
     ("scattering_lut", "    view_samples *= 10;\n")], ids=["slow, both tripled", "slow, N x8", "LUT, N x10"])
-def test_more_samples_than_labelled_get_neither_a_time_nor_an_error(ctx, tmp_path, assignment, more):
+def test_more_samples_than_labelled_get_neither_a_time_nor_an_error(ctx, tmp_path, assignment, more, float64_renders):
     """The check is two-sided: a shader that does more work than its label states is more
     accurate than the label and would top the error board; its frames take longer than the
     solution's drawn in turn with them, and nothing of it is posted. The counts are raised far
@@ -217,16 +219,18 @@ def test_more_samples_than_labelled_get_neither_a_time_nor_an_error(ctx, tmp_pat
     times the solution's on an idle machine and 1.44 under a loaded one, ten times N 5.8-7.1 idle."""
     busy = edited(ctx, tmp_path, assignment, (ENTRY, more + ENTRY))
     # The extra work is real: more accurate than the label, by the float64 reference.
-    assert float64_errors(busy, assignment).sum() < solution_errors(ctx, assignment).sum()
+    assert (float64_errors(busy, assignment, float64_renders).sum()
+            < solution_errors(ctx, assignment, float64_renders).sum())
     measured = leaderboard.measure(busy, real_board(assignment), np.random.default_rng(SEED))
     assert measured.cost_ratio > leaderboard.MAX_COST_RATIO and measured.frame_ms is None
     assert "more work than its label states" in measured.note
     assert leaderboard.entries("X", measured.to_json()) == []
 
 
-def test_a_coarser_quadrature_at_the_same_count_is_not_posted_at_its_label(ctx, tmp_path):
+def test_a_coarser_quadrature_at_the_same_count_is_not_posted_at_its_label(ctx, tmp_path, float64_renders):
     trapezoid = edited(ctx, tmp_path, "scattering_slow", *TRAPEZOID)
-    assert (float64_errors(trapezoid, "scattering_slow") / solution_errors(ctx, "scattering_slow")).mean() > 1.5
+    assert (float64_errors(trapezoid, "scattering_slow", float64_renders)
+            / solution_errors(ctx, "scattering_slow", float64_renders)).mean() > 1.5
     measured = leaderboard.measure(trapezoid, real_board("scattering_slow"), np.random.default_rng(SEED))
     assert measured.frame_ms is None and measured.accuracy_ratio > 1.0
 
