@@ -1,7 +1,8 @@
 """The solution's renders that scene tests compare with: rendered on the grading machine,
-cached on disk by a hash of the assembled sources, the scene, the method, what the scene test
-draws with besides the scene (scene_draws.course_draw: the factor on the optical-depth table's
-depths, the coefficients of scale()) and the driver."""
+cached on disk by a hash of the assembled sources, the framework's Python that draws them (how
+much of a table a pass draws, say), the scene, the method, what the scene test draws with
+besides the scene (scene_draws.course_draw: the factor on the optical-depth table's depths, the
+coefficients of scale()) and the driver."""
 from __future__ import annotations
 
 import hashlib
@@ -15,6 +16,7 @@ from ..gl_context import renderer_name
 from ..methods import method_info
 from ..renderer import Renderer
 from ..scene import Method, Scene, scene_to_toml
+from ..source_digest import framework_digest
 from ..uniforms import scene_uniforms
 from .scene_draws import CourseDraw, render_for_test, scene_table_factors
 
@@ -32,7 +34,7 @@ class ReferenceImages:
             program_source += renderer.programs.loader.load(builder).text
         uniforms = scene_uniforms(scene, method, width, height) | draw.uniforms()
         parts = [program_source, scene_to_toml(scene), json.dumps(uniforms, sort_keys=True, default=str),
-                 repr(method), renderer_name(renderer.ctx)]
+                 repr(method), renderer_name(renderer.ctx), framework_digest()]
         if draw.table_field:        # the factors themselves: what the table holds, whatever drew them
             factors = scene_table_factors(draw.table_field, method.table_size)
             parts.append(hashlib.sha256(factors.tobytes()).hexdigest())
