@@ -17,7 +17,9 @@ GL library loads: others, such as PYTHONPATH or a BLAS library's thread count, t
 Python starts, so a request that differs in one gets a server of its own. The children run
 the framework's Python code as it was when their server started, as the grading process runs
 its own: one that outlives an edit of that code (atmos grade --watch) forks the old code, which
-reads the shaders, specs and submissions afresh. The server is single-threaded; it leaves when
+reads the shaders, specs and submissions afresh. Before its first fork it parses what every worker
+reads alike (worker.read_ahead: the specs, presets and shaders, in caches keyed by their content),
+so a child parses only what differs. The server is single-threaded; it leaves when
 its grading process closes the control socket (or exits), killing any child still running.
 
     python -m framework.grading.fork_server FD     (FD: the control socket, inherited)
