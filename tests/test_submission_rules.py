@@ -4,6 +4,7 @@ import ast
 import io
 import re
 import tempfile
+import time
 import tokenize
 import tomllib
 from pathlib import Path
@@ -213,10 +214,6 @@ def test_every_kind_of_glsl_number_is_one_token():
     # An array return type sized in brackets: the name is the one before the parameter list.
     ("float[(2)] floor(vec2 v) { return float[2](v.x, v.y); }", "floor is a built-in function of GLSL"),
     ("float[int(2)] floor(vec2 v);", "floor is a built-in function of GLSL"),
-    # A later assignment's program holds the stub's function of that name (on Gradescope the solution's):
-    # an overload of it would be there in a release only.
-    ("float optical_depth_lut(vec3 p, vec3 d) { return 0.0; }\nfloat optical_depth_lut(vec3 p) { return 0.0; }",
-     "optical_depth_lut() is defined twice (an overload): the name is taken; rename one"),
     # What would run on into the framework's code after the file.
     ("const float a = 1.0", "a statement that the file does not end: outside functions only functions"),
     ("float f() { return 1.0;", "a bracket open at the file's end"),
@@ -224,6 +221,23 @@ def test_every_kind_of_glsl_number_is_one_token():
 ])
 def test_the_top_level_holds_only_functions_const_globals_and_structs(text, rule):
     assert rule in refusal(text + "\n")
+
+
+def test_an_overload_of_a_stubs_function_is_refused_at_yours_and_of_another_function_accepted():
+    # A later assignment's program holds the stub's function of that name (on Gradescope the solution's):
+    # an overload of it would be there in a release only. Yours is the one whose head is not the stub's.
+    stub = "float optical_depth_lut(vec3 p, vec3 dir)"
+    mine = "float optical_depth_lut(vec3 p) { return 0.0; }\n"
+    for text, line in ((f"{stub} {{ return 0.0; }}\n\n{mine}", 3), (f"{mine}{stub} {{ return 0.0; }}\n", 1),
+                       (f"{stub} {{ return 0.0; }}\n{stub} {{ return 1.0; }}\n", 2)):
+        shown = "float optical_depth_lut(vec3 p)" if line != 2 else stub
+        assert refusal(text) == (f"{DISPLAY}:{line}: {shown}, an overload of the stub's {stub}: the name is "
+                                 f"taken; rename yours")
+    # One definition under other parameter names is no overload; the file's own functions may have them.
+    check("float optical_depth_lut(vec3 a, vec3 b) { return 0.0; }\n")
+    check(f"float square(float x) {{ return x * x; }}\nvec3 square(vec3 v) {{ return v * v; }}\n{stub} "
+          f"{{ return square(1.0) + square(p).x; }}\n")
+    assert "no overload of the stub's functions" in rules_markdown()
 
 
 # GLSL 4.50's built-in functions that a GLSL 3.30 core fragment shader does not have (the
@@ -295,6 +309,9 @@ def test_a_function_that_calls_a_reader_of_the_view_reads_it_too():
             "float aspect() { vec2 s = size(); return s.x / s.y; }\nfloat width() { return own(aspect()); }\n")
     assert functions_reaching(text, lambda word: word == "u_resolution") == {
         "size": "u_resolution", "aspect": "u_resolution", "width": "u_resolution"}
+    # A name defined twice (an overload, both sides of an #ifdef in a framework file) reaches what either does.
+    twice = "float f(int n) { return u_resolution.x; }\nfloat f(float x) { return x; }\nfloat g() { return f(1.0); }\n"
+    assert functions_reaching(twice, lambda word: word == "u_resolution") == {"f": "u_resolution", "g": "u_resolution"}
 
 
 def test_a_name_that_another_file_of_the_program_defines_is_refused_in_the_submissions_file(tmp_path):
@@ -490,7 +507,7 @@ def case_bytes(case: dict) -> bytes:
     return data
 
 
-@pytest.mark.parametrize("case", hostile_cases(), ids=lambda case: case["name"])
+@pytest.mark.parametrize("case", [c for c in hostile_cases() if "earlier" not in c], ids=lambda case: case["name"])
 def test_hostile_submissions_score_as_listed_with_a_clear_message(tmp_path, case, course):
     spec = load_spec(case["assignment"])
     folder = tmp_path / "assignments"
@@ -505,6 +522,34 @@ def test_hostile_submissions_score_as_listed_with_a_clear_message(tmp_path, case
     for line in data.decode("utf-8", "replace").splitlines():
         assert line[:QUOTE_CHARS + 10] not in everything or len(line) <= QUOTE_CHARS + 10
     assert "atmos-grade" not in everything and tempfile.gettempdir() + "/" not in everything
+
+
+def chain_of_functions(count: int) -> str:
+    """The ray_sphere solution whose function calls link{count - 1}(), which calls the link before it,
+    down to link0(), which reads u_resolution."""
+    links = ["float link0(float x) { return x * u_resolution.x; }\n"]
+    links += [f"float link{i}(float x) {{ return link{i - 1}(x); }}\n" for i in range(1, count)]
+    text = (SOLUTIONS_DIR / "ray_sphere.glsl").read_text()
+    return text.replace("vec2 ray_sphere(", "".join(links) + "vec2 ray_sphere(").replace(
+        "float b = dot(origin, dir);", f"float b = link{count - 1}(dot(origin, dir));")
+
+
+@pytest.mark.parametrize("case", [c for c in hostile_cases() if "earlier" in c], ids=lambda case: case["name"])
+def test_a_long_chain_of_calls_in_an_earlier_file_is_walked_in_bounded_time(tmp_path, case):
+    # In a release the check reads the student's own earlier files, which the walker that finds the
+    # readers of the view's uniforms goes through: linear in the calls, not a round a call.
+    file, count = case["earlier"]
+    (tmp_path / file).write_text(chain_of_functions(count))
+    assert len([d for d in declarations((tmp_path / file).read_text()) if d.kind == "function"]) == count + 1
+    loader = ShaderLoader(source_roots(tmp_path, release=True))
+    assert loader.resolve(file, "test")[0] == (tmp_path / file).resolve()
+    graded = load_spec(case["assignment"]).file
+    start = time.process_time()
+    with pytest.raises(SubmissionRuleError) as caught:
+        check_student_source(case_bytes(case), f"assignments/{graded}", STUBS[graded], loader)
+    seconds = time.process_time() - start
+    assert case["score"] == 0 and seconds < case["cpu_seconds"], seconds
+    assert all(fragment in str(caught.value) for fragment in case["messages"]), caught.value
 
 
 # -- compile messages -----------------------------------------------------------------------------

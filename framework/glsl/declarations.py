@@ -1,5 +1,4 @@
-"""What a GLSL text declares at its top level, read from the reader's tokens in one loop, and
-which of its functions reach a word through their calls."""
+"""What a GLSL text declares at its top level, in one loop, and which of its functions reach a word."""
 from functools import lru_cache
 from itertools import groupby, takewhile
 from typing import NamedTuple
@@ -88,12 +87,17 @@ def parameters(statement: list[Token]) -> int:
 
 
 def functions_reaching(text: str, reaches) -> dict[str, str]:
-    """The top-level functions of `text` that mention a word `reaches` accepts, or call one that
-    does (transitively), each with such a word; a name defined twice (both sides of an #ifdef, an
-    overload) counts by its last definition."""
-    graph = {d.name: sorted(d.calls) for d in declarations(text) if d.kind == "function"}
+    """The top-level functions of `text` that mention a word `reaches` accepts or call one that does, each
+    with such a word (a name defined twice: by either definition), walked back from the words: linear."""
+    callers: dict[str, set[str]] = {}
+    for d in declarations(text):
+        for called in d.calls:
+            callers.setdefault(called, set()).add(d.name)
     found: dict[str, str] = {}
-    for _ in graph:     # through one more call each round: no chain of calls is longer
-        found = {name: next(found.get(c, c) for c in called if c in found or reaches(c))
-                 for name, called in graph.items() if any(c in found or reaches(c) for c in called)}
+    pending = [(word, word) for word in sorted(callers) if reaches(word)]
+    while pending:
+        name, word = pending.pop()
+        for caller in sorted(c for c in callers.get(name, ()) if c not in found):
+            found[caller] = word
+            pending.append((caller, word))
     return found

@@ -21,9 +21,8 @@ _REFUSED = re.compile("[\x00-\x08\x0e-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202
 
 
 def decode(data: bytes, display: str, max_bytes: int = MAX_FILE_BYTES) -> Decoded:
-    """THE text of a GLSL file, or ReadError: no byte-order mark, LF line ends, form feed and vertical tab
-    read as spaces, no other control character (but tab), line or paragraph separator or bidirectional
-    control, so that no reader (str.splitlines, an editor, the compiler) breaks or orders lines otherwise."""
+    """THE text of a GLSL file, or ReadError: LF line ends, no byte-order mark, form feed and vertical tab as
+    spaces, and no character by which another reader (str.splitlines, an editor) breaks or orders lines."""
     if len(data) > max_bytes:
         raise ReadError(f"{display}:1: the file is over {max_bytes} bytes; a shader needs a few KB")
     if b"\0" in data:           # UTF-16 text (Notepad's "Unicode") has one in every ASCII character

@@ -1,5 +1,4 @@
-"""What to write instead of a preprocessor line, for the one-line refusal of a submission that holds
-one (submission_rules.check_tokens): the rewrite without macros, for the line as written."""
+"""What to write without macros instead of a refused preprocessor line, as submission_rules shows it."""
 import re
 
 from ..glsl.declarations import declarations

@@ -1,8 +1,7 @@
-"""What a student's GLSL file may contain, checked on the one reading of it (framework/glsl). It holds no
-preprocessor lines but the stub's own includes (which the loader replaces by their files), so the compiler
-reads exactly the tokens checked here, and the rest is policy on macro-free text. RULES is its one
-description, rendered for the handout by rules_markdown(); a refusal is one line, "<file>:<line>: <what>:
-<the rule>; <the rewrite>"."""
+"""What a student's GLSL file may contain, checked on the one reading of it (framework/glsl): no preprocessor
+lines but the stub's own includes, so the compiler reads exactly the tokens checked here, and policy on the
+rest. RULES, its one description, is the handout's (rules_markdown()); a refusal is one line, "<file>:<line>:
+<what>: <the rule>; <the rewrite>"."""
 import re
 from functools import lru_cache
 from pathlib import Path
@@ -22,8 +21,7 @@ MAX_STATEMENT = 2000            # tokens a statement (Mesa 22.3's compiler recur
 QUOTE_CHARS = 200
 SEE = "see 'What a submission may contain' in assignments/README.md"
 # What a student's function may read: the atmosphere's and the planet's constants (scattered_sunlight.glsl's
-# among them), the table. The other uniforms differ between the probes and the pictures (u_resolution is
-# 1 x 1 in a probe).
+# among them), the table. The others differ between the probes and the pictures (u_resolution is 1 x 1).
 PHYSICS_UNIFORMS = frozenset("""u_sun_intensity u_planet_radius u_atmosphere_radius u_scale_height
     u_wavelength u_rayleigh u_mie u_mie_g u_scale_fit u_optical_depth_table
     u_sunlight_rayleigh u_sunlight_mie u_mie_denominator""".split())
@@ -155,8 +153,7 @@ def check_tokens(tokens: tuple[Token, ...], display: str, allowed: dict[Path, st
 
 
 def check_word(name: str, where: str, readers: dict[str, str]) -> None:
-    """Refuses the words that tell programs apart, the uniforms of the view or the test, and the
-    functions that read one (`readers`: skyview_table_of_this_frame() would tell a probe from a picture)."""
+    """Refuses the words that tell programs apart, the uniforms of the view or the test, and `readers`."""
     if name.startswith(RESERVED_PREFIXES) or name in NEIGHBOUR_FUNCTIONS or name == "discard":
         raise refuse(where, shorten(name, 60), "words")
     if name in framework_macros():
@@ -171,12 +168,14 @@ def view_uniform(name: str) -> bool:
 
 
 def check_declarations(text: str, display: str, stub: str) -> None:
-    graded = [d.name for d in declarations(stub) if d.kind == "function"]
-    defined = [d.name for d in declarations(text) if d.kind == "function"]
+    for graded in (d for d in declarations(stub) if d.kind == "function"):      # later programs see it alone
+        same = [d for d in declarations(text) if d.kind == "function" and d.name == graded.name]
+        yours = [d for d in same if d.head != graded.head] or same[1:]
+        if len(same) > 1:
+            raise refuse(f"{display}:{yours[0].line}", f"{yours[0].head}, an overload of the stub's "
+                         f"{graded.head}", "names", "rename yours")
     for d in declarations(text):
         where = f"{display}:{d.line}"
-        if d.name in graded and defined.count(d.name) > 1:     # later programs see the stub's one
-            raise refuse(where, f"{d.name}() is defined twice (an overload)", "names", "rename one")
         if d.name == "main" or d.name in BUILTIN_FUNCTIONS:     # a function, a struct or a global
             what = "the program's entry point" if d.name == "main" else "a built-in function of GLSL"
             raise refuse(where, f"{d.name} is {what}", "names")
@@ -191,8 +190,7 @@ def check_names(texts: list[tuple[str, Path | None, str]], submission: Path) -> 
     """The loader's check of a program: a function, struct or global of a file in `submission` that another
     file of the program defines too (a second definition, or an overload that takes the other's calls)."""
     defined: dict[str, tuple[str, str]] = {}        # name: the file that defines it first, and as what
-    own = [path is not None and path.is_relative_to(submission) for _, path, _ in texts]
-    found = [(is_own, display, d) for is_own, (display, _, text) in zip(own, texts)
+    found = [(path is not None and path.is_relative_to(submission), shown, d) for shown, path, text in texts
              for d in declarations(text) if d.kind in ("function", "struct", "variable")]
     for is_own, display, d in sorted(found, key=lambda entry: entry[0]):     # the others' first
         file, kind = defined.setdefault(d.name, (display, d.kind))
