@@ -228,9 +228,10 @@ def test_an_overload_of_a_stubs_function_is_refused_at_yours_and_of_another_func
     # an overload of it would be there in a release only. Yours is the one whose head is not the stub's.
     stub = "float optical_depth_lut(vec3 p, vec3 dir)"
     mine = "float optical_depth_lut(vec3 p) { return 0.0; }\n"
+    renamed = "float optical_depth_lut(vec3 origin, vec3 d) { return 0.0; }\n"       # the stub's, by its types
     for text, line in ((f"{stub} {{ return 0.0; }}\n\n{mine}", 3), (f"{mine}{stub} {{ return 0.0; }}\n", 1),
-                       (f"{stub} {{ return 0.0; }}\n{stub} {{ return 1.0; }}\n", 2)):
-        shown = "float optical_depth_lut(vec3 p)" if line != 2 else stub
+                       (f"{renamed}{mine}", 2), (f"{stub} {{ return 0.0; }}\n{stub} {{ return 1.0; }}\n", 2)):
+        shown = stub if text.count(stub) == 2 else "float optical_depth_lut(vec3 p)"
         assert refusal(text) == (f"{DISPLAY}:{line}: {shown}, an overload of the stub's {stub}: the name is "
                                  f"taken; rename yours")
     # One definition under other parameter names is no overload; the file's own functions may have them.

@@ -74,7 +74,6 @@ _PIECES = [("newline", r"\n"), ("space", r"[ \t]+"), ("comment", r"//(?:\\\n|[^\
            ("other", r".")]
 _TOKEN = re.compile("|".join(f"(?P<{kind}>{pattern})" for kind, pattern in _PIECES), re.S)
 _SKIPPED = ("newline", "space", "comment", "continuation")
-BRACKETS = {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}
 
 
 @lru_cache(maxsize=512)
@@ -97,7 +96,7 @@ def lex(text: str) -> tuple[Token, ...]:
         elif kind == "punct" and piece == "#" and line_start:
             directive, first = ["#"], (at, line)        # where it began: offset, line
         elif kind not in _SKIPPED:
-            depth += BRACKETS.get(piece, 0)
+            depth += (piece in "([{") - (piece in ")]}")      # a one-character token opens or closes
             tokens.append(Token(kind, piece, line, line, at, at + len(piece), depth))
         line += piece.count("\n") if kind in _SKIPPED else 0
         line_start = kind == "newline" or line_start and kind in ("space", "comment")

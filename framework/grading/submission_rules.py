@@ -26,6 +26,7 @@ PHYSICS_UNIFORMS = frozenset("""u_sun_intensity u_planet_radius u_atmosphere_rad
     u_wavelength u_rayleigh u_mie u_mie_g u_scale_fit u_optical_depth_table
     u_sunlight_rayleigh u_sunlight_mie u_mie_denominator""".split())
 RESERVED_PREFIXES = ("gl_", "__", "GL_", "METHOD_", "HAS_", "STANDIN_")
+PARAMETER = re.compile(r"\w+(?=\s*[,)])")     # a parameter's name: `h` of `float density(float h)`
 
 
 class Rule(NamedTuple):
@@ -170,7 +171,7 @@ def view_uniform(name: str) -> bool:
 def check_declarations(text: str, display: str, stub: str) -> None:
     for graded in (d for d in declarations(stub) if d.kind == "function"):      # later programs see it alone
         same = [d for d in declarations(text) if d.kind == "function" and d.name == graded.name]
-        yours = [d for d in same if d.head != graded.head] or same[1:]
+        yours = [d for d in same if PARAMETER.sub("", d.head) != PARAMETER.sub("", graded.head)] or same[1:]
         if len(same) > 1:
             raise refuse(f"{display}:{yours[0].line}", f"{yours[0].head}, an overload of the stub's "
                          f"{graded.head}", "names", "rename yours")
