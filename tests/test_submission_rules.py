@@ -305,6 +305,26 @@ def test_a_framework_function_that_reads_a_uniform_of_the_view_may_not_be_called
                                                    STUBS["skyview.glsl"])
 
 
+def test_the_readers_of_the_view_are_found_in_what_the_programs_compile(tmp_path, monkeypatch):
+    # In a release the stub's includes are the student's own earlier files, read through their views as
+    # the programs read them: a helper of their LUT named like a function of scattered_sunlight.glsl (which
+    # no program of the LUT includes) clashed in the whole file, and the readers went unchecked.
+    release, submission = tmp_path / "assignments", tmp_path / "upload"
+    submission.mkdir()
+    release.mkdir()
+    for file in ("ray_sphere.glsl", "scattering_slow.glsl", "scattering_lut.glsl"):
+        (release / file).write_text((SOLUTIONS_DIR / file).read_text())
+    with open(release / "scattering_lut.glsl", "a") as lut:
+        lut.write("vec3 integral_of_radiance(vec3 x) { return x; }\n")
+    text = skyview_solution("vec2 skyview_coordinates(vec3 dir, bool meets_ground, SkyViewTable table) {\n",
+                            "vec2 skyview_coordinates(vec3 dir, bool meets_ground, SkyViewTable table) {\n"
+                            "    table = skyview_table_of_this_frame();\n")
+    (submission / "skyview.glsl").write_text(text)
+    monkeypatch.setattr(worker, "source_roots", lambda source, release_: source_roots(release, release=True))
+    checked, problem = worker.student_file(load_spec("skyview"), submission, Course())
+    assert checked is None and "skyview_table_of_this_frame() reads u_" in problem, problem
+
+
 def test_a_function_that_calls_a_reader_of_the_view_reads_it_too():
     text = ("float own(float x) { return x; }\nvec2 size() { return u_resolution; }\n"
             "float aspect() { vec2 s = size(); return s.x / s.y; }\nfloat width() { return own(aspect()); }\n")

@@ -93,8 +93,8 @@ def refuse(where: str, subject: str, rule: str, rewrite: str = "") -> Submission
 
 
 def check_student_source(data: bytes, display: str, stub_text: str, loader) -> Decoded:
-    """The text to compile of a student's file, or SubmissionRuleError; `loader` holds the roots the course
-    compiles it with (ShaderLoader(source_roots(None, course.release))), where its includes are found."""
+    """The text to compile of a student's file, or SubmissionRuleError; `loader`: the roots and views the
+    course compiles it with (ShaderLoader(source_roots(None, course.release), views))."""
     try:
         decoded = decode(data, display, MAX_BYTES)
     except ReadError as exc:

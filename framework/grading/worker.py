@@ -205,8 +205,8 @@ def student_file(spec: AssignmentSpec, submission: Path, course: Course) -> tupl
     try:
         with path.open("rb") as file:
             data = file.read(MAX_BYTES + 1)         # a larger file is refused unread
-        checked = check_student_source(data, display, course.expected_source().stub_text(spec.file),
-                                       ShaderLoader(source_roots(None, course.release)))
+        checked = check_student_source(data, display, course.expected_source().stub_text(spec.file), ShaderLoader(
+            source_roots(None, course.release), interface_views(spec.assignment, load_specs())))
     except OSError as exc:
         return None, f"{display}: cannot read ({exc.strerror})"
     except (SubmissionRuleError, ExpectedDataError) as exc:
