@@ -18,7 +18,7 @@ from framework.grading import worker
 from framework.grading.course import Course
 from framework.grading.glsl_builtins import BUILTIN_FUNCTIONS, NEIGHBOUR_FUNCTIONS
 from framework.grading.runner import grade_submission
-from framework.grading.spec import load_spec, load_specs
+from framework.grading.spec import interface_views, load_spec, load_specs
 from framework.grading.submission_rules import (MAX_BYTES, MAX_LINE_CHARS, MAX_LINES, MAX_NESTING, MAX_STATEMENT,
                                                 QUOTE_CHARS, SEE, SubmissionRuleError, check_names,
                                                 check_student_source, rules_markdown, shorten)
@@ -562,13 +562,14 @@ def test_a_long_chain_of_calls_in_an_earlier_file_is_walked_in_bounded_time(tmp_
     file, count = case["earlier"]
     (tmp_path / file).write_text(chain_of_functions(count))
     assert len([d for d in declarations((tmp_path / file).read_text()) if d.kind == "function"]) == count + 1
-    loader = ShaderLoader(source_roots(tmp_path, release=True))
+    loader = ShaderLoader(source_roots(tmp_path, release=True), interface_views(case["assignment"], load_specs()))
     assert loader.resolve(file, "test")[0] == (tmp_path / file).resolve()
     graded = load_spec(case["assignment"]).file
     start = time.process_time()
     with pytest.raises(SubmissionRuleError) as caught:
         check_student_source(case_bytes(case), f"assignments/{graded}", STUBS[graded], loader)
     seconds = time.process_time() - start
+    print(f"{case['name']}: {seconds:.2f} s of CPU")
     assert case["score"] == 0 and seconds < case["cpu_seconds"], seconds
     assert all(fragment in str(caught.value) for fragment in case["messages"]), caught.value
 
