@@ -8,6 +8,7 @@ import pytest
 from framework.grading.kinds import (ConvergenceTest, GradingContext, ProbeTest, SceneTest, StandinSceneTest,
                                      Status, kind_of)
 from framework.grading.kinds import standin as standin_kind
+from framework.grading.kinds.probe import COUNT_SPARE_PASSES, SPARE_PASSES
 from framework.grading.probes import ProbeSet
 import framework.grading.spec as specs
 from framework.grading.spec import AssignmentSpec, SpecError, Standin, load_spec, load_specs
@@ -22,14 +23,20 @@ def probe_set(**changes) -> ProbeSet:
 
 
 class Answers:
-    """A prober whose program answers `answers[body]` (n x 4), whatever the inputs."""
+    """A prober whose program answers `answers[body]` (n x 4), whatever the inputs; its loops
+    leave every pass that a probe's count of them asks for (probe.COUNT_SPARE_PASSES)."""
 
     def __init__(self, answers: dict[str, np.ndarray]):
         self.answers, self.bodies = answers, []
 
     def run(self, includes, body, inputs, uniforms, textures, defines):
+        counted = body.endswith(COUNT_SPARE_PASSES)
+        body = body.removesuffix(COUNT_SPARE_PASSES)
         self.bodies.append(body)
-        return np.pad(self.answers[body], ((0, 0), (0, 4 - self.answers[body].shape[1])))
+        answers = np.pad(self.answers[body], ((0, 0), (0, 4 - self.answers[body].shape[1])))
+        if counted:
+            answers[:, 3] = SPARE_PASSES
+        return answers
 
 
 def context(spec: AssignmentSpec, probes: dict | None = None, prober=None, student=None, expected=None):

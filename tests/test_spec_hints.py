@@ -16,9 +16,8 @@ from framework.grading.worker import Status, run_assignment
 from framework.layout import SOLUTIONS_DIR
 
 SHORTEST_HINT = 30     # characters: a cause and where it is, not a word
-# The assignments whose own file runs the nested sums: only their pictures may be cut short by
-# llvmpipe's loop budget (worker.AssignmentGrader.loop_budget_may_be_the_cause).
-NESTED_SUMS = {"scattering_slow", "shadow_split"}
+# llvmpipe's loop budget is blamed only where a probe measured it used up (kinds/probe.COUNT_SPARE_PASSES)
+# or a picture of the nested sums fails beside probes that pass (kinds/scene.loop_budget_may_be_the_cause).
 LOOP_NOTE = "Note: this grader's renderer (llvmpipe) stops a pixel's loops"
 # What a failing test says where no hint fits: the pattern of a probe's wrong answers, the
 # worst pixels of a picture, or a diagnosis (a constant factor, swapped roots, a turned image).
@@ -27,7 +26,8 @@ MEASURED = ("The wrong answers are", "The largest differences:", "A constant fac
             "turned half a turn", "Fix '", "one of your two distances is right", "these rays hit",
             "your wrong answers are what it gives with the course's",
             "Your wrong answers are what the closed form gives", "Your rays come out", "Your rays are half a pixel off",
-            "Your wrong answers are the coordinates of", "Your wrong answers are the expected directions")
+            "Your wrong answers are the coordinates of", "Your wrong answers are the expected directions",
+            "and your loops used all of them in")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
 
 
@@ -84,8 +84,8 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
     tests, _ = run_assignment(spec.assignment, folder, only=frozenset(named + probes), course=course)
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
-    if spec.assignment not in NESTED_SUMS or mutant.get("loop_budget") is False:   # it cannot be the cause
-        assert not any(LOOP_NOTE in t.output for t in tests)
+    blamed = [t.name for t in tests if LOOP_NOTE in t.output]
+    assert bool(blamed) == mutant.get("loop_budget", False), f"{mutant['name']}: the loop budget blamed in {blamed}"
     for name in named:
         assert by_name[name].status == Status.FAILED, f"{name} passed"
     for name in mutant["shows"]:

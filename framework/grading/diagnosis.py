@@ -288,6 +288,8 @@ PROBE_EVIDENCE = {
     "half_a_pixel_added": "most wrong rays of a camera come out right for the pixel moved half a pixel down and left",
     "half_a_pixel_taken_off": "most wrong rays of a camera come out right for the pixel moved half a pixel up and "
                               "right",
+    "loops_cut": "most wrong cases ran out of llvmpipe's loop budget: a loop run after the call had no passes left "
+                 "(kinds/probe.COUNT_SPARE_PASSES), so the function's loops stopped short",
 }
 # Most: the share of wrong answers that must err the same way for a sign to be evidence.
 MOST = 2.0 / 3.0

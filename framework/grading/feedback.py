@@ -186,11 +186,26 @@ def loop_budget_note(method: Method) -> str:
             f"even where its probes pass.")
 
 
+def loops_cut_note(cut: int, wrong: int) -> str:
+    """What a probe whose function ran out of llvmpipe's loop budget in `cut` of its `wrong`
+    cases says (measured: kinds/probe.COUNT_SPARE_PASSES)."""
+    return (f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after {LLVMPIPE_LOOP_LIMIT} loop "
+            f"passes in all (each loop's iterations and one more for its exit test), and your loops used all of "
+            f"them in {cut} of the {wrong} wrong cases (a loop run after the call had no passes left): their sums "
+            f"stopped short. A function that loops far more often than its sample counts ask (a depth computed "
+            f"again in a loop of its own, a sum repeated) passes at small counts and is cut short at large ones: "
+            f"loop as often as the counts ask, each optical depth once per sample.")
+
+
 def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.ndarray,
-                  rechecked=frozenset()) -> str:
+                  rechecked=frozenset(), loops_cut: int = 0) -> str:
     """A failing probe's message: how many cases are wrong (`wrong`, their indices), what
     they have in common, the worst of them, and the hint where its evidence is there
-    (`rechecked`: the evidence of the probe's rechecks, kinds/probe.rechecked_evidence)."""
+    (`rechecked`: the evidence of the probe's rechecks, kinds/probe.rechecked_evidence;
+    `loops_cut`: how many wrong cases ran out of llvmpipe's loop budget, where most did the
+    evidence loops_cut, which explains the failure: no constant factor is named, and no hint
+    but one that names that evidence)."""
+    cut_short = loops_cut > 0 and loops_cut >= MOST * len(wrong)
     expected = probe.expected
     unit = 1.0 if probe.scale is None else probe.scale[:, None]
     finite = np.isfinite(got).all(axis=1)
@@ -204,14 +219,17 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines.append("Every wrong answer is exactly 0 where the expected value is not: nothing reaches the sum, "
                      "or one of its factors is 0.")
     # A probe measured in a per-case unit of length (probe.scale) is geometry: no density in it.
-    factor = probe_diagnosis(got, expected, factor_tolerance(test), probe.scene, (probe.light_samples,), test.atol,
-                             density=probe.scale is None, other_counts=small_sample_counts(probe))
-    if not factor and probe.exponent:
+    factor = None if cut_short else probe_diagnosis(got, expected, factor_tolerance(test), probe.scene,
+                                                    (probe.light_samples,), test.atol, density=probe.scale is None,
+                                                    other_counts=small_sample_counts(probe))
+    if not factor and probe.exponent and not cut_short:
         factor = exponent_diagnosis(got, expected, factor_tolerance(test), probe.scene, probe.exponent)
     if factor:
         lines.append(factor.message)
     floor = test.atol if probe.scale is None else unit
     shown = probe_evidence(got, expected, wrong, unit, floor, probe.roots) | set(rechecked)
+    if cut_short:
+        shown.add("loops_cut")
     if probe.exponent and exponent_factor(got, expected, factor_tolerance(test)) is not None:
         shown.add("scaled_exponent")
     swapped = "order" in shown
@@ -227,6 +245,8 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
         lines.append(f"  {probe.calls[i]}: expected {fmt(expected[i])}, got {fmt(got[i])}")
     if probe.note:
         lines.append(probe.note)
+    if loops_cut:
+        lines.append(loops_cut_note(loops_cut, len(wrong)))
     written_in = course_numbers(got, expected, wrong, probe.course_expected, test.atol * unit, test.rtol)
     if written_in:
         lines.append(course_numbers_note(probe.scene, written_in))
@@ -237,7 +257,8 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     shown |= set(mistakes)
     named = {name for item in test.hint_evidence for name in item.split("|")}
     lines += hint_lines(test, shown, bool((factor and factor.explained) or swapped or one_root or written_in
-                                          or set(mistakes) - named or camera), excess_of(got[wrong], expected[wrong]))
+                                          or set(mistakes) - named or camera or (cut_short and "loops_cut" not in named)),
+                        excess_of(got[wrong], expected[wrong]))
     return "\n".join(lines)
 
 

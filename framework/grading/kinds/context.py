@@ -29,6 +29,9 @@ class GradingContext:
     # Whether a probe test of this assignment has failed so far (the worker runs the spec's
     # tests in order): a scene test's loop-budget note needs probes that pass.
     probes_failed: bool = False
+    # Whether a failing probe measured its function's loops cut short by llvmpipe's loop budget
+    # (kinds/probe.COUNT_SPARE_PASSES): a scene test's loop-budget note then needs no passing probes.
+    loops_cut: bool = False
     _probes: dict[str, ProbeSet] = field(default_factory=dict)
     _grown_tables: dict[tuple, moderngl.Texture] = field(default_factory=dict)
 

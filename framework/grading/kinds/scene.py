@@ -68,11 +68,11 @@ class SceneTest:
 def loop_budget_may_be_the_cause(context: GradingContext, method: Method) -> bool:
     """Whether a scene test that fails may fail because llvmpipe cut its loops short: the
     scene runs nested sums in this assignment's own file, and its probes, which loop far
-    less, all passed."""
+    less, all passed, or a failing probe measured its loops cut short (kinds/probe.COUNT_SPARE_PASSES)."""
     info = method_info(method.name)
     own = context.spec.file in (info.scattering_file, f"{info.bonus}.glsl")
     return bool("llvmpipe" in context.ctx.info["GL_RENDERER"] and info.light_samples and own
-                and not context.probes_failed)
+                and (context.loops_cut or not context.probes_failed))
 
 
 def save_comparison(folder: Path, stem: str, actual, expected, exposure: float) -> dict[str, str]:
