@@ -373,6 +373,10 @@ def test_a_view_keeps_of_another_file_only_what_its_exports_use_under_names_no_f
         "", "uniform vec3 u_unread;", "precision highp float;", ""]
     assert interface_view("float f() { return 1.0; } float g() { return 2.0; }\n", {"g"}) == \
         " float g() { return 2.0; }\n"
+    # A helper's overloads (which the rules allow: it is not the stub's) are kept together, both renamed.
+    square = "float sq(float x) { return x * x; }\nvec3 sq(vec3 v) { return v * v; }\n"
+    uses = "float density(float h) { return sq(h) + sq(vec3(h)).x; }\n"
+    assert interface_view(square + uses, {"density"}) == (square + uses).replace("sq(", "__density_sq(")
     # Two files' helpers of one name (a student's own ray_sphere.glsl and scattering_slow.glsl) stay apart.
     helpers = [interface_view(f"const float EPSILON = 1e-6;\nfloat {f}(float x) {{ return x + EPSILON; }}\n", {f})
                for f in ("ray_sphere", "density")]
