@@ -549,6 +549,17 @@ def test_hostile_submissions_score_as_listed_with_a_clear_message(tmp_path, case
     assert "atmos-grade" not in everything and tempfile.gettempdir() + "/" not in everything
 
 
+def test_a_top_level_run_of_brackets_is_read_in_linear_time():
+    # `[)` ends at depth 0 as a parameter list does: each `{` after one had its statement searched whole for
+    # a `(`, quadratic (32 KB of `[){}` took 11 s of CPU; 64 KB 45 s), now back to the bracket that opens it.
+    text = ("[){}" * 200 + "\n") * 80          # 64 KB, a quarter of the largest file allowed
+    start = time.process_time()
+    message = refusal(text, STUBS["camera.glsl"])
+    seconds = time.process_time() - start
+    assert message.startswith(f"{DISPLAY}:1: a statement that the file does not end") and seconds < 2.0, seconds
+    assert [d.kind for d in declarations("float[(2)] f(vec2 v) { return float[2](v.x, v.y); }\n")] == ["function"]
+
+
 def chain_of_functions(count: int) -> str:
     """The ray_sphere solution whose function calls link{count - 1}(), which calls the link before it,
     down to link0(), which reads u_resolution."""

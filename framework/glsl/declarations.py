@@ -79,11 +79,11 @@ def statement_declarations(statement: list[Token], end: int) -> list[Declaration
 
 
 def parameters(statement: list[Token]) -> int:
-    """Where a statement's closing parameter list opens: the `(` of its last `)` (`float[(2)] f(vec2 v)`
-    declares f), or 0 where it ends in none."""
+    """Where the `(` of a statement's last `)` is (`float[(2)] f(vec2 v)`: f's), or 0; read back to it."""
     if not statement or statement[-1].text != ")" or statement[-1].depth != 0:
         return 0
-    return max((i for i, t in enumerate(statement) if t.text == "(" and t.depth == 1), default=0)
+    before = next((i for i in range(len(statement) - 2, -1, -1) if statement[i].depth == 0), -1)
+    return before + 1 if statement[before + 1].text == "(" else 0
 
 
 def functions_reaching(text: str, reaches) -> dict[str, str]:
