@@ -190,7 +190,8 @@ def test_a_word_after_a_number_is_read_as_the_compiler_reads_it(number, name):
 
 
 def test_every_kind_of_glsl_number_is_one_token():
-    numbers = ["0", "17", "017", "0x1F", "0X1eu", "42u", "1.", ".5", "1.5", "1.5f", "1e5", "1E-5", "1.5e+3F", ".5e2"]
+    numbers = ["0", "17", "017", "0x1F", "0X1eu", "42u", "1.", ".5", "1.5", "1.5f", "1e5", "1E-5", "1.5e+3F", ".5e2",
+               "17.5", "123.0", "10e3", "1000.0f", "25.e-2"]       # an integer's digits are not one of them
     assert [t.text for t in lex(" + ".join(numbers))] == " + ".join(numbers).split()
 
 @pytest.mark.parametrize("text, rule", [
