@@ -53,8 +53,13 @@ class AssignmentGrader:
     compile error is that test's message, the student's other files a test ran are recorded."""
 
     def __init__(self, spec: AssignmentSpec, student_dir: Path, stub_dir: Path, images: Path | None,
-                 references: ReferenceImages, source: ExpectedSource, course: Course):
+                 references: ReferenceImages, source: ExpectedSource, course: Course,
+                 submission: Path | None = None):
+        """`submission`: the student's folder, whose files of other assignments a compiler
+        message may name (outside_interface_note)."""
         self.spec = spec
+        self.submission = submission
+        self.other_texts: dict[str, str] = {}     # other_file_text's, by file name
         self.course = course
         self.source = source
         ctx = create_context()
@@ -63,7 +68,7 @@ class AssignmentGrader:
         # The other assignments' files are seen through their interfaces only (spec exports).
         self.views = interface_views(spec.assignment, self.specs)
         student = Renderer(ctx, student_dir, self.views, release=course.release)
-        graded_text = (student_dir / spec.file).read_text()
+        graded_text = self.graded_text = (student_dir / spec.file).read_text()
         # The probes' cases are drawn with the course's seed for this file (on Gradescope one
         # of its own, Course.probe_seed), the scenes' views with the course seed; a release's
         # stored data was made at 0, the only seed it grades with.
@@ -125,13 +130,16 @@ class AssignmentGrader:
                 for name in sorted({p.name for p in files if p.parent == own and p.name != self.spec.file})]
 
     def outside_interface_note(self, exc: Exception) -> str:
-        """Why a function the compiler cannot find is missing, when it belongs to another
-        assignment's file but not to what this assignment may call (its exports)."""
-        text = "\n".join(getattr(exc, "messages", [str(exc)]))
+        """Why a name the compiler cannot find is missing, when it belongs to another
+        assignment's file but not to what this assignment may use (its exports): a function
+        of its stub, or a function, const, struct or global variable of the student's own file."""
+        messages = getattr(exc, "messages", [str(exc)])
+        text = "\n".join(messages)
         notes = []
         # the compiler's words for a call it cannot resolve, and the linker's for a prototype never defined
         missing = r"(?:no function with name|call to|unresolved reference to function) [`'](\w+)"
-        for name in dict.fromkeys(re.findall(missing, text)):
+        called = list(dict.fromkeys(re.findall(missing, text)))
+        for name in called:
             for other in self.specs.values():
                 if other.file not in self.views or name in self.views[other.file]:
                     continue
@@ -148,7 +156,48 @@ class AssignmentGrader:
                 if name in hidden:
                     notes.append(f"{name}() of framework/shaders/{file} is not available to {self.spec.file}: "
                                  f"this assignment does without it (the handout says how).")
+        told = {name for name in called if any(note.startswith(f"{name}()") for note in notes)}
+        notes += self.own_declarations_notes(messages, [name for name in called if name not in told])
         return "".join("\n" + note for note in notes)
+
+    def own_declarations_notes(self, messages: list[str], called: list[str]) -> list[str]:
+        """The names this file uses that the compiler cannot find and the student's own file of
+        another assignment declares (a helper function, a const, a struct, a global variable):
+        a later file sees of an earlier one only its interface (the spec's exports), and a
+        release's views rename the rest, so the name is not there. Looked for among the names
+        the compiler calls undeclared or cannot call (`called`), and, for a struct, the names on
+        the lines of this file where it meets an unknown type (a syntax error that names none)."""
+        named = re.findall(r"`(\w+)' undeclared", "\n".join(messages)) + called
+        on_bad_lines = [name for m in messages if m.startswith(self.student_prefix) and "syntax error" in m
+                        and " | " in m for name in re.findall(r"[A-Za-z_]\w*", m.split(" | ", 1)[1])]
+        own = {d.name for d in declarations(self.graded_text)}
+        notes = []
+        for name in dict.fromkeys(named + on_bad_lines):
+            for other in (o for o in self.specs.values() if o.file in self.views and name not in own):
+                kind = own_declaration_kind(self.other_file_text(other), name)
+                if kind is None or name in self.views[other.file] or not (name in named or kind == "struct"):
+                    continue
+                allowed = ", ".join(sorted(self.views[other.file])) or "none of its functions"
+                notes.append(f"{name} is a {kind} of your {other.file} (assignment '{other.assignment}'), and not "
+                             f"part of what {self.spec.file} may use from it ({allowed}): a later file sees only an "
+                             f"earlier one's graded functions. Define your own {kind} in {self.spec.file}, under "
+                             f"another name.")
+                break
+        return notes
+
+    def other_file_text(self, other: AssignmentSpec) -> str:
+        """The student's own file for another assignment as the submission rules read it: the
+        private copy of a release, else the submission's, read once; "" where there is none."""
+        if other.file not in self.other_texts:
+            copy = self.student_dir / other.file
+            if copy.exists():
+                text = copy.read_text(encoding="utf-8")
+            elif self.submission is None:
+                text = ""
+            else:
+                text = student_file(other, self.submission, self.course)[0] or ""
+            self.other_texts[other.file] = text
+        return self.other_texts[other.file]
 
     # -- the leaderboard --------------------------------------------------------------------
     def measure(self) -> dict:
@@ -161,6 +210,20 @@ class AssignmentGrader:
             note = "not on the leaderboard: the program does not compile (see the tests)"
         return Measurement(board.scene, board_method(board).label, board.size, None, None,
                            board.max_error, note).to_json()
+
+
+def own_declaration_kind(text: str, name: str) -> str | None:
+    """What a GLSL text declares `name` as at its top level, in a message's words (function,
+    const, struct, global variable), or None; uniforms and shader inputs and outputs are the
+    framework's, not a file's own."""
+    for d in declarations(text):
+        if d.name != name:
+            continue
+        if d.kind in ("function", "struct"):
+            return d.kind
+        if d.kind == "variable" and not {"uniform", "in", "out"} & set(d.words):
+            return "const" if "const" in d.words else "global variable"
+    return None
 
 
 def compile_message(exc: Exception, student_prefix: str, stub: str,
@@ -264,7 +327,7 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
             return failed_all(spec, f"the grader cannot run: {exc}"), None
         try:
             grader = AssignmentGrader(spec, student_dir, stub_dir, images,
-                                      references or ReferenceImages(course.cache_dir), source, course)
+                                      references or ReferenceImages(course.cache_dir), source, course, submission)
         except ContextUnavailable as exc:
             return failed_all(spec, f"the grader could not start: {exc}"), None
         except ExpectedDataError as exc:
