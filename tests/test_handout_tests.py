@@ -7,7 +7,7 @@ import dataclasses
 import re
 
 from framework.course.handout_tests import listed_assignments, passes_within, table_of_tests, with_current_tables
-from framework.grading.probes import LADDERS
+from framework.grading.probes import LADDERS, UNITS
 from framework.grading.runner import AssignmentReport, numbered
 from framework.grading.spec import TestSpec as Spec, load_specs
 from framework.grading.worker import failed_all
@@ -82,3 +82,21 @@ def test_the_ladder_a_table_reads_is_the_one_the_grader_runs(probe_sets):
     for name, ladder in ladders.items():
         probe_set = probe_sets(name, 0)
         assert probe_set.sample_ladder == ladder and "{samples}" in probe_set.body, name
+
+
+def test_an_absolute_tolerance_is_said_in_the_unit_its_probe_declares():
+    coordinates = Spec("c", "probe", 8, probe="skyview_coordinates_sky", atol=1e-3)
+    assert passes_within(coordinates) == "0.001 rad of view angle"
+    roots = Spec("r", "probe", 20, probe="ray_sphere_outside", rtol=1e-5, atol=1e-5)
+    assert passes_within(roots) == "0.001% relative + 1e-5 radii"
+    assert "0.001 rad of view angle" in HANDOUT.read_text(encoding="utf-8")
+
+
+def test_every_probe_whose_tolerance_is_in_a_unit_of_its_cases_declares_the_unit(probe_sets):
+    """A per-case scale (a sphere's radius, how fast the sky-view coordinates change with the
+    view angle) makes the absolute tolerance a length or an angle: the unit is declared."""
+    probes = {t.probe for spec in load_specs().values() for t in spec.tests if t.kind == "probe"}
+    scaled = {name for name in probes if probe_sets(name, 0).scale is not None}
+    assert scaled >= {"ray_sphere_outside", "skyview_coordinates_sky", "shadow_interval_random"}
+    assert scaled - set(UNITS) == set()
+    assert all(probe_sets(name, 0).scale_name == UNITS[name] for name in scaled)

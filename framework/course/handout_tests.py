@@ -15,7 +15,7 @@ from pathlib import Path
 
 from .. import markdown_table
 from ..grading.kinds.convergence import COARSE_ERROR
-from ..grading.probes import LADDERS
+from ..grading.probes import LADDERS, UNITS
 from ..grading.runner import handout_order
 from ..grading.spec import PUBLIC_VISIBILITIES, AssignmentSpec, TestSpec, load_specs
 from ..layout import ASSIGNMENTS, ASSIGNMENTS_DIR
@@ -52,8 +52,8 @@ def passes_within(test: TestSpec) -> str:
     if test.probe in LADDERS:
         return ladder_allows(test, LADDERS[test.probe])
     parts = [f"{percent(test.rtol)} relative"] if test.rtol else []
-    if test.atol:
-        parts.append(f"{number_format(test.atol)} absolute")
+    if test.atol:       # in the unit its probe declares (probes.UNITS)
+        parts.append(f"{number_format(test.atol)} {UNITS.get(test.probe, 'absolute')}")
     return " + ".join(parts) or "exact"
 
 

@@ -209,7 +209,7 @@ def probe_message(test: TestSpec, probe: ProbeSet, got: np.ndarray, wrong: np.nd
     expected = probe.expected
     unit = 1.0 if probe.scale is None else probe.scale[:, None]
     finite = np.isfinite(got).all(axis=1)
-    unit_text = "" if probe.scale is None else f" {probe.scale_name}"
+    unit_text = f" {probe.scale_name}" if probe.scale_name else ""
     lines = [f"{len(wrong)} of {len(expected)} cases wrong (tolerance {test.atol:g}{unit_text} + "
              f"{test.rtol:g} x |expected|)."]
     if (~finite).any():

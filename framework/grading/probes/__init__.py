@@ -11,9 +11,9 @@ package, never the reverse.
 """
 from . import (camera, closed_form_all, ray_sphere, scattering_closed_form, scattering_lut,  # noqa: F401
                scattering_slow, shadow_split, skyview, terrain)
-from .base import (LADDERS, PROBES, ProbeSet, fmt, make_probe, probe, probe_arrays,
+from .base import (LADDERS, PROBES, UNITS, ProbeSet, fmt, make_probe, probe, probe_arrays,
                    probe_from_arrays, rows)
 from .scattering_lut import table_factor
 
-__all__ = ["LADDERS", "PROBES", "ProbeSet", "fmt", "make_probe", "probe", "probe_arrays",
+__all__ = ["LADDERS", "PROBES", "UNITS", "ProbeSet", "fmt", "make_probe", "probe", "probe_arrays",
            "probe_from_arrays", "rows", "table_factor"]

@@ -32,7 +32,7 @@ class ProbeSet:
     needs_table: bool = False      # bind the optical-depth table (LUT probes)
     light_samples: int = 0         # M for in-scattering probes (u_light_samples)
     scale: np.ndarray | None = None   # (n,) per-case unit of error (e.g. the sphere's radius)
-    scale_name: str = ""              # that unit in words
+    scale_name: str = ""              # the unit of the absolute tolerance in words (the probe's declared unit)
     # Metamorphic probes change what the method reads and expect its answer to follow:
     table_scene: Scene | None = None  # whose optical-depth table is bound (None: `scene`'s)
     note: str = ""                    # said when the probe fails, before the hint
@@ -70,24 +70,33 @@ PROBES: dict[str, Callable[[np.random.Generator], ProbeSet]] = {}
 # (kinds/convergence.py), and the handout's table of tests says what its test allows from the
 # same declaration (course/handout_tests.py).
 LADDERS: dict[str, tuple[int, ...]] = {}
+# The unit of a probe's absolute tolerance where its answers are measured in one (with a per-case
+# scale, the scale's: "radii"), declared with the probe, @probe(unit="radii"): make_probe gives
+# its set this scale_name, which its messages say, and the handout's table of tests says it too.
+UNITS: dict[str, str] = {}
 
 
-def probe(function: Callable[[np.random.Generator], ProbeSet] | None = None, *, ladder: tuple[int, ...] = ()):
-    """Register a probe, `@probe`, or a convergence probe with its sample counts, `@probe(ladder=(2, 8))`."""
+def probe(function: Callable[[np.random.Generator], ProbeSet] | None = None, *, ladder: tuple[int, ...] = (),
+          unit: str = ""):
+    """Register a probe, `@probe`, or a convergence probe with its sample counts, `@probe(ladder=(2, 8))`,
+    or a probe whose tolerance has a unit, `@probe(unit="radii")`."""
     def register(function):
         PROBES[function.__name__] = function
         if ladder:
             LADDERS[function.__name__] = tuple(ladder)
+        if unit:
+            UNITS[function.__name__] = unit
         return function
     return register if function is None else register(function)
 
 
 def make_probe(name: str, seed: int = 0) -> ProbeSet:
     """The probe `name`'s cases drawn under the course seed `seed`, with their expected values
-    (and its declared ladder)."""
+    (and its declared ladder and unit)."""
     name_seed = zlib.crc32(name.encode())
     probe_set = PROBES[name](np.random.default_rng([name_seed, seed] if seed else name_seed))
-    return dataclasses.replace(probe_set, sample_ladder=LADDERS[name]) if name in LADDERS else probe_set
+    declared = {"sample_ladder": LADDERS.get(name), "scale_name": UNITS.get(name)}
+    return dataclasses.replace(probe_set, **{key: value for key, value in declared.items() if value})
 
 
 def probe_arrays(probe_set: ProbeSet) -> dict[str, np.ndarray]:

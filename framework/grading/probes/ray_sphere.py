@@ -17,7 +17,7 @@ def ray_sphere_probe(origin, direction, radius) -> ProbeSet:
              for o, d, r in zip(origin, direction, radius)]
     return ProbeSet(["ray_sphere.glsl"], RAY_SPHERE_BODY, [rows(origin, radius), rows(direction)],
                     np.stack([t0, t1], axis=1), calls, scale=np.asarray(radius, dtype=np.float64),
-                    scale_name="radii", roots=True)
+                    roots=True)
 
 
 def well_conditioned(origin, direction, radius) -> np.ndarray:
@@ -35,7 +35,7 @@ def closest_approach(origin, direction) -> np.ndarray:
     return np.linalg.norm(origin - b[:, None] * direction, axis=1)
 
 
-@probe
+@probe(unit="radii")
 def ray_sphere_outside(rng):
     """Origins outside the sphere (1.2 to 50 radii): hits, misses and spheres behind (a line
     that meets the sphere behind the origin: both roots negative), 60, 50 and 50 of them."""
@@ -56,7 +56,7 @@ def ray_sphere_outside(rng):
     return ray_sphere_probe(origin[picked], direction[picked], radius[picked])
 
 
-@probe
+@probe(unit="radii")
 def ray_sphere_inside(rng):
     """Origins inside the sphere (four at its centre): one root behind, one ahead."""
     n = 120
@@ -74,7 +74,7 @@ def exact_radius(rng, size: float) -> float:
     return float(np.round(r / step) * step)
 
 
-@probe
+@probe(unit="radii")
 def ray_sphere_tangent_and_surface(rng):
     """Exactly tangent rays (two heading for the tangent point, one leaving it behind), and
     origins exactly on the sphere looking in, out and along it, on spheres of radii near 1, 4,
@@ -93,7 +93,7 @@ def ray_sphere_tangent_and_surface(rng):
     return ray_sphere_probe(origin, direction, np.array([c[2] for c in cases], dtype=np.float64))
 
 
-@probe
+@probe(unit="radii")
 def ray_sphere_far_camera(rng):
     """A camera 1e3 to 1e4 radii away aimed at the sphere: b^2 - c cancels catastrophically
     in float32 there, so only a stable discriminant gets the distances right."""

@@ -23,7 +23,7 @@ def shadow_probe(scene: Scene, origin, direction, length, sun) -> ProbeSet:
     calls = [f"shadow_interval(origin={fmt(o)}, dir={fmt(d)}, length_={l:.6g}, sun_dir={fmt(s)})"
              for o, d, l, s in zip(origin, direction, length, sun)]
     return ProbeSet(SPLIT, SHADOW_BODY, [rows(origin, length), rows(direction), rows(sun)], expected, calls,
-                    scene, scale=np.linalg.norm(origin, axis=1) + length, scale_name="x (|origin| + length_)")
+                    scene, scale=np.linalg.norm(origin, axis=1) + length)
 
 
 def clear_of_the_shadow_edge(scene: Scene, origin, direction, sun) -> np.ndarray:
@@ -41,7 +41,7 @@ def clear_of_the_shadow_edge(scene: Scene, origin, direction, sun) -> np.ndarray
         & (np.abs(d_sun) > 0.05)
 
 
-@probe
+@probe(unit="x (|origin| + length_)")
 def shadow_interval_random(rng):
     """Segments from points in the air and in space, most of them aimed into the planet's
     shadow, under random suns, on another world than the course's: the shadowed part against
@@ -72,7 +72,7 @@ def shadow_interval_random(rng):
         scene, lambda world: shadow_probe(world, origin[keep], direction[keep], length[keep], sun[keep]).expected))
 
 
-@probe
+@probe(unit="x (|origin| + length_)")
 def shadow_interval_special_lines(rng):
     """Hand-made lines: along the sun axis (inside and outside the cylinder, towards and away
     from the sun), across it, on the terminator's plane, starting in the shadow, wholly in

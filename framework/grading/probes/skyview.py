@@ -86,7 +86,6 @@ def coordinates_probe(up, towards_sun, horizon, size, theta, phi) -> ProbeSet:
     from_across = np.arccos(np.clip(np.sin(phi), -1.0, 1.0))
     return ProbeSet(SKYVIEW, COORDINATES_BODY, [rows(dirs, ground), rows(up, horizon), rows(towards_sun), rows(size)],
                     coordinates(theta, phi, horizon, size), calls, scale=coordinates_per_radian(theta, phi, horizon, size),
-                    scale_name="rad of view angle",
                     mistake_expected={"azimuth_from_across": coordinates(theta, from_across, horizon, size)})
 
 
@@ -110,21 +109,21 @@ def random_angles(rng, horizon, ground: bool):
     return theta, rng.uniform(-np.pi, np.pi, n)
 
 
-@probe
+@probe(unit="rad of view angle")
 def skyview_coordinates_sky(rng):
     """Directions that leave the atmosphere, on random tables."""
     tables = random_tables(rng, 120)
     return coordinates_probe(*tables, *random_angles(rng, tables[2], ground=False))
 
 
-@probe
+@probe(unit="rad of view angle")
 def skyview_coordinates_ground(rng):
     """Directions that meet the ground, on random tables."""
     tables = random_tables(rng, 120)
     return coordinates_probe(*tables, *random_angles(rng, tables[2], ground=True))
 
 
-@probe
+@probe(unit="rad of view angle")
 def skyview_coordinates_horizon_and_sun_plane(rng):
     """Directions 1e-4 to 0.1 rad above and below the horizon, near the zenith and the nadir,
     in the sun's vertical plane (towards and away from the sun) and across it, on either side;
@@ -140,7 +139,7 @@ def skyview_coordinates_horizon_and_sun_plane(rng):
     return coordinates_probe(up[pick], towards_sun[pick], horizon[pick], size[pick], theta, phi)
 
 
-@probe
+@probe(unit="in each component of the unit vector")
 def skyview_direction_texel_centres(rng):
     """The direction of texel centres, the edges' included (the sun's plane on both sides,
     the two rows beside the horizon, the zenith's and the nadir's rows), on random tables."""
@@ -161,7 +160,7 @@ def skyview_direction_texel_centres(rng):
                     mistake_expected={"mirrored_in_the_sun_plane": direction(up, towards_sun, theta, -phi)})
 
 
-@probe
+@probe(unit="in each component of the unit vector")
 def skyview_direction_round_trip(rng):
     """skyview_direction(skyview_coordinates(dir)) on random directions: dir itself, mirrored
     across the sun's vertical plane where it lies on the side away from frame[2]."""
