@@ -91,10 +91,20 @@ def helper_name(name: str, exported) -> str:
 
 
 def renamed(text: str, names: dict[str, str]) -> str:
-    """`text` with every word of `names` outside comments replaced by its new name."""
-    parts, at = [], 0
-    for token in lex(text):
-        if token.kind == "name" and token.text in names:
+    """`text` with every word of `names` outside comments replaced by its new name, but for the names
+    of fields: a member selected after `.` (a swizzle `v.x`, a member of any struct) and a member
+    declared in a struct of the file (`struct Hit { float t; }`), which a helper's name may match."""
+    tokens = lex(text)
+    parts, at, members = [], 0, None       # members: the depth of the struct body being read
+    for index, token in enumerate(tokens):
+        before = tokens[index - 1].text if index else ""
+        after = tokens[index + 1].text if index + 1 < len(tokens) else ""
+        if token.text == "{" and "struct" in (before, tokens[index - 2].text if index > 1 else ""):
+            members = token.depth
+        elif token.text == "}" and members is not None and token.depth < members:
+            members = None
+        field = before == "." or members == token.depth and after in (";", ",", "[")
+        if token.kind == "name" and token.text in names and not field:
             parts += [text[at:token.start], names[token.text]]
             at = token.end
     return "".join(parts) + text[at:]

@@ -378,6 +378,13 @@ def test_a_view_keeps_of_another_file_only_what_its_exports_use_under_names_no_f
     square = "float sq(float x) { return x * x; }\nvec3 sq(vec3 v) { return v * v; }\n"
     uses = "float density(float h) { return sq(h) + sq(vec3(h)).x; }\n"
     assert interface_view(square + uses, {"density"}) == (square + uses).replace("sq(", "__density_sq(")
+    # A helper named like a field keeps the field: a swizzle, a member of a struct, one declared in the file.
+    fields = ("const float x = 2.0;\nstruct Hit { float x; float t[2]; };\nfloat t(float a) { return a; }\n"
+              "float density(float h) { vec2 v = vec2(h); Hit s = Hit(h, float[2](h, h)); return v.x * x + s.x + t(s.t[0]); }\n")
+    assert interface_view(fields, {"density"}).split("\n") == [
+        "const float __density_x = 2.0;", "struct __density_Hit { float x; float t[2]; };",
+        "float __density_t(float a) { return a; }", "float density(float h) { vec2 v = vec2(h); __density_Hit s = "
+        "__density_Hit(h, float[2](h, h)); return v.x * __density_x + s.x + __density_t(s.t[0]); }", ""]
     # Two files' helpers of one name (a student's own ray_sphere.glsl and scattering_slow.glsl) stay apart.
     helpers = [interface_view(f"const float EPSILON = 1e-6;\nfloat {f}(float x) {{ return x + EPSILON; }}\n", {f})
                for f in ("ray_sphere", "density")]
