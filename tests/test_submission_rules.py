@@ -326,6 +326,20 @@ def test_the_readers_of_the_view_are_found_in_what_the_programs_compile(tmp_path
     assert checked is None and "skyview_table_of_this_frame() reads u_" in problem, problem
 
 
+def test_a_file_whose_includes_do_not_assemble_is_refused_naming_the_include(tmp_path):
+    # A release's earlier file that cannot be assembled: the readers of the view's uniforms cannot be found
+    # (they had been taken for none), and no program of this file could compile it.
+    for file in ("ray_sphere.glsl", "scattering_slow.glsl"):
+        (tmp_path / file).write_text((SOLUTIONS_DIR / file).read_text())
+    slow = tmp_path / "scattering_slow.glsl"
+    slow.write_text('#include "missing.glsl"\n' + slow.read_text())
+    loader = ShaderLoader(source_roots(tmp_path, release=True), interface_views("scattering_lut", load_specs()))
+    with pytest.raises(SubmissionRuleError) as caught:
+        check_student_source((SOLUTIONS_DIR / "scattering_lut.glsl").read_bytes(), DISPLAY, LUT_STUB, loader)
+    assert str(caught.value).startswith(f'{DISPLAY}:1: fix what it includes first: {tmp_path.name}/scattering_slow.glsl:1: '
+                                        f'#include "missing.glsl": no such file'), caught.value
+
+
 def test_a_function_that_calls_a_reader_of_the_view_reads_it_too():
     text = ("float own(float x) { return x; }\nvec2 size() { return u_resolution; }\n"
             "float aspect() { vec2 s = size(); return s.x / s.y; }\nfloat width() { return own(aspect()); }\n")
