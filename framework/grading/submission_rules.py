@@ -108,7 +108,7 @@ def check_student_source(data: bytes, display: str, stub_text: str, loader) -> D
     stub_files = {loader.resolve(name, "stub")[0]: name for name in includes(stub_text)}
     try:                        # the stub's includes' functions that read a uniform of the view or the test
         readers = functions_reaching(loader.load_text(stub_text, "stub").text, view_uniform)
-    except ReadError as exc:    # a student's earlier file that does not assemble: no program of this one can
+    except ReadError as exc:    # a student's earlier file that does not assemble: its readers are unknown
         raise SubmissionRuleError(f"{display}:1: fix what it includes first: {exc}") from None
     check_tokens(lex(decoded.text), display, stub_files, loader.resolve, readers)
     check_declarations(decoded.text, display, stub_text)
