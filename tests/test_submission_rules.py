@@ -307,23 +307,32 @@ def test_a_framework_function_that_reads_a_uniform_of_the_view_may_not_be_called
 
 
 def test_the_readers_of_the_view_are_found_in_what_the_programs_compile(tmp_path, monkeypatch):
-    # In a release the stub's includes are the student's own earlier files, read through their views as
-    # the programs read them: a helper of their LUT named like a function of scattered_sunlight.glsl (which
-    # no program of the LUT includes) clashed in the whole file, and the readers went unchecked.
-    release, submission = tmp_path / "assignments", tmp_path / "upload"
+    # In a release the stub's includes are the student's own earlier files of the submission, read through
+    # their views as the programs read them: a helper of their LUT named like a function of
+    # scattered_sunlight.glsl (which no program of the LUT includes) clashed in the whole file, and the
+    # readers went unchecked.
+    submission = tmp_path / "assignments"
     submission.mkdir()
-    release.mkdir()
     for file in ("ray_sphere.glsl", "scattering_slow.glsl", "scattering_lut.glsl"):
-        (release / file).write_text((SOLUTIONS_DIR / file).read_text())
-    with open(release / "scattering_lut.glsl", "a") as lut:
+        (submission / file).write_text((SOLUTIONS_DIR / file).read_text())
+    with open(submission / "scattering_lut.glsl", "a") as lut:
         lut.write("vec3 integral_of_radiance(vec3 x) { return x; }\n")
     text = skyview_solution("vec2 skyview_coordinates(vec3 dir, bool meets_ground, SkyViewTable table) {\n",
                             "vec2 skyview_coordinates(vec3 dir, bool meets_ground, SkyViewTable table) {\n"
                             "    table = skyview_table_of_this_frame();\n")
     (submission / "skyview.glsl").write_text(text)
-    monkeypatch.setattr(worker, "source_roots", lambda source, release_: source_roots(release, release=True))
-    checked, problem = worker.student_file(load_spec("skyview"), submission, Course())
+
+    class Stubs:        # a release's stored expected data, as far as the check reads it
+        def stub_text(self, file):
+            return STUBS[file]
+    monkeypatch.setattr(Course, "expected_source", lambda course: Stubs())
+    checked, problem = worker.student_file(load_spec("skyview"), submission, Course(release=True))
     assert checked is None and "skyview_table_of_this_frame() reads u_" in problem, problem
+    # The earlier files it reads are the submission's (a release's own assignments/ holds the stubs here).
+    (submission / "skyview.glsl").write_text((SOLUTIONS_DIR / "skyview.glsl").read_text())
+    (submission / "scattering_slow.glsl").write_text('#include "missing.glsl"\n')
+    checked, problem = worker.student_file(load_spec("skyview"), submission, Course(release=True))
+    assert problem.startswith("assignments/skyview.glsl:1: fix what it includes first: assignments/scattering_slow"), problem
 
 
 def test_a_file_whose_includes_do_not_assemble_is_refused_naming_the_include(tmp_path):

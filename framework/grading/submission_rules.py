@@ -94,7 +94,7 @@ def refuse(where: str, subject: str, rule: str, rewrite: str = "") -> Submission
 
 def check_student_source(data: bytes, display: str, stub_text: str, loader) -> Decoded:
     """The text to compile of a student's file, or SubmissionRuleError; `loader`: the roots and views the
-    course compiles it with (ShaderLoader(source_roots(None, course.release), views))."""
+    course compiles it with (in a release the submission's earlier files, not the solutions)."""
     try:
         decoded = decode(data, display, MAX_BYTES)
     except ReadError as exc:

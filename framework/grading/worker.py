@@ -269,7 +269,8 @@ def student_file(spec: AssignmentSpec, submission: Path, course: Course) -> tupl
         with path.open("rb") as file:
             data = file.read(MAX_BYTES + 1)         # a larger file is refused unread
         checked = check_student_source(data, display, course.expected_source().stub_text(spec.file), ShaderLoader(
-            source_roots(None, course.release), interface_views(spec.assignment, load_specs())))
+            source_roots(submission if course.release else None, course.release),
+            interface_views(spec.assignment, load_specs())))
     except OSError as exc:
         return None, f"{display}: cannot read ({exc.strerror})"
     except (SubmissionRuleError, ExpectedDataError) as exc:
