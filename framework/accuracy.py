@@ -52,8 +52,8 @@ ERROR_SIZE = (64, 48)               # the reference costs about 0.7 s on the CPU
 TIMING_SIZE = (160, 120)            # large enough that a frame's fixed costs do not dominate
 MODEL_PIXELS = 32 * 24              # the thumbnail of the error model (reference about 0.2 s)
 CHECK_PIXELS = ERROR_SIZE[0] * ERROR_SIZE[1]
-SAMPLE_LADDER = (2, 4, 8, 16, 32, 64)   # N, and M for the nested sums (8,514 loop passes a
-                                        # pixel at most as llvmpipe counts them, renderer.py:
+SAMPLE_LADDER = (2, 4, 8, 16, 32, 64)   # N, and M for the nested sums (8,516 loop passes a
+                                        # block of pixels at most as llvmpipe counts them, renderer.py:
                                         # within its limit of 65,535)
 ESCALATION_STEPS = 3                # more-sample configurations checked per method before the next
 TIMING_ROUNDS = 5                   # round-robin frames of each timed candidate in a block

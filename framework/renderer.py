@@ -23,12 +23,14 @@ from .uniforms import scene_uniforms, set_uniforms
 TABLE_UNIT = 0
 READ_BYTES = 16 * 2 ** 20       # framebuffer read-back strip size
 # Mesa's llvmpipe stops a shader invocation's loops after LLVMPIPE_LOOP_LIMIT loop passes,
-# counted as it counts them (measured on Mesa 22.3, pinned by tests/test_loop_limit.py): one
-# count per invocation, shared by every loop of the program, nested or in sequence; a loop of n
-# iterations takes n + 1 passes (the last one fails the loop's test), a loop no pixel enters
-# or one behind a branch no pixel takes 1 pass. Once the count reaches the limit, each loop
-# stops at the end of the pass it is in: later iterations and the following loops' second
-# and further passes are skipped, silently (a GPU has no such limit).
+# counted as it counts them (measured on Mesa 22.3, pinned by tests/test_loop_limit.py). An
+# invocation is a block of pixels, the lanes of one SIMD call (4 x 2 pixels at 256 bits), with
+# one count shared by every loop of the program, nested or in sequence. A loop takes as many
+# passes as its lanes' most iterations, plus one (the last one fails the loop's test for every
+# lane); a loop no lane enters, or one behind a branch no lane takes, 1 pass; a loop holding
+# loops runs each of them once more, masked, in its exit pass. Once the count reaches the
+# limit, each loop stops at the end of the pass it is in: later iterations and the following
+# loops' second and further passes are skipped, silently (a GPU has no such limit).
 LLVMPIPE_LOOP_LIMIT = 65535
 # The sphere whose picture atmosphere_outline holds is the atmosphere's, grown by this
 # fraction of its radius, and the outline by this many pixels: float32 rays that graze the
@@ -49,17 +51,22 @@ def loop_iterations(method: Method) -> int:
 
 
 def llvmpipe_loop_passes(method: Method) -> int:
-    """llvmpipe's count of loop passes a pixel needs for its last loop iteration to run.
+    """llvmpipe's count of loop passes a block of pixels needs for its last loop iteration to run.
 
+    The count is the block's (renderer note above), the most of its lanes'. Every method's
+    loops run N and M samples, uniforms, so every lane runs the same iterations and the
+    count is the one a single pixel needs: a bound, reached wherever one lane of the block
+    takes every branch (a block whose lanes all skip a view sample, the sun blocked, pays less).
     The nested sums (slow, slow_split) run N outer passes, each with two inner loops of M
-    iterations (towards the sun, back to the camera: M + 1 passes each), then the view
-    transmittance's loop (M + 1) and the sunlight at the ground's (its M iterations: the last
-    loop's final test is not needed): N (2M + 3) + 1 + (M + 1) + M = (N + 1)(2M + 3) - 1.
+    iterations (towards the sun, back to the camera: M + 1 passes each), the outer exit with
+    one masked pass of each inner loop (3), then the view transmittance's loop (M + 1) and the
+    sunlight at the ground's (its M iterations: the last loop's final test is not needed):
+    N (2M + 3) + 3 + (M + 1) + M = (N + 1)(2M + 3) + 1.
     The other methods' one loop of N samples needs N passes (a loop of at most one iteration
     beside it in some: a few more)."""
     n, m = method.view_samples, method.light_samples
     if method_info(method.name).light_samples:
-        return (n + 1) * (2 * m + 3) - 1
+        return (n + 1) * (2 * m + 3) + 1
     return n
 
 
@@ -67,9 +74,10 @@ def loop_limit_warning(ctx: moderngl.Context, method: Method) -> str | None:
     """A warning where this driver would cut the method's loops short, else None."""
     passes = llvmpipe_loop_passes(method)
     if "llvmpipe" in ctx.info["GL_RENDERER"] and passes > LLVMPIPE_LOOP_LIMIT:
-        return (f"warning: {method.label} needs {passes} loop passes per pixel as llvmpipe counts "
-                f"them (each loop's iterations and one more for its exit, all loops together); "
-                f"llvmpipe stops at {LLVMPIPE_LOOP_LIMIT}, so the result is cut short")
+        return (f"warning: {method.label} needs {passes} loop passes per block of pixels as llvmpipe "
+                f"counts them (each loop's iterations and one more for its exit, all loops together, "
+                f"shared by the pixels of one SIMD call); llvmpipe stops at {LLVMPIPE_LOOP_LIMIT}, "
+                f"so the result is cut short")
     return None
 
 

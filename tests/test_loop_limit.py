@@ -1,6 +1,9 @@
 """llvmpipe's loop limit, found by measurement and pinned here: one count per shader invocation,
 shared by all its loops; a loop of n iterations takes n + 1 passes (its last pass fails the
 test), one behind a branch no pixel takes 1; once the count reaches 65535 every loop stops.
+An invocation is a block of pixels run as the lanes of one SIMD call (at 256 bits: 4 x 2
+pixels, aligned to multiples of 4 in x and 2 in y): a loop's passes are the most any lane
+needs, and a loop that holds loops runs each of them once more, masked, in its exit pass.
 Small programs count their iterations into the output at and just past the limit; the slow
 integral's warning (framework/renderer.py) uses the same count."""
 import moderngl
@@ -81,10 +84,11 @@ def test_a_loop_behind_a_branch_no_pixel_takes_costs_one_pass(counts):
 
 
 def test_the_nested_sums_count():
-    # N outer passes with two inner loops of M + 1 each, the outer exit, the transmittance's
-    # M + 1, the ground's sunlight M: N (2M + 3) + 1 + (M + 1) + M.
+    # N outer passes with two inner loops of M + 1 each, the outer exit with its two inner
+    # loops' masked passes (3), the transmittance's M + 1, the ground's sunlight M:
+    # N (2M + 3) + 3 + (M + 1) + M.
     for n, m in ((180, 180), (255, 127), (1000, 32), (16, 16)):
-        expected = n * (2 * m + 3) + 1 + (m + 1) + m
+        expected = n * (2 * m + 3) + 3 + (m + 1) + m
         assert llvmpipe_loop_passes(Method("slow", n, m)) == expected
         assert llvmpipe_loop_passes(Method("slow_split", n, m)) == expected
     assert llvmpipe_loop_passes(Method("lut", 4096)) == 4096
@@ -109,3 +113,111 @@ def test_the_warning_is_given_where_the_picture_is_cut(solution_renderer, ctx, n
     warning = loop_limit_warning(ctx, Method(name, view, light + 1))
     assert warning is not None and "cut short" in warning
     assert view * (2 * (light + 1) + 1) <= LLVMPIPE_LOOP_LIMIT
+
+
+@pytest.fixture
+def lanes(ctx):
+    """lanes(body, per_pixel, **uniforms) -> (H, W, 3) int counters a, b, c a loop program wrote
+    at every pixel of a target the size of per_pixel ((H, W), row 0 at the bottom, as
+    gl_FragCoord counts), whose value at a pixel the body reads as m."""
+    if "llvmpipe" not in ctx.info["GL_RENDERER"]:
+        pytest.skip("the limit is llvmpipe's")
+    if "256 bits" not in ctx.info["GL_RENDERER"]:
+        pytest.skip("the block of pixels measured is that of llvmpipe's 256-bit vectors")
+    released = []
+
+    def run(body: str, per_pixel: np.ndarray, **uniforms: int) -> np.ndarray:
+        height, width = per_pixel.shape
+        counts = ctx.texture((width, height), 1, data=per_pixel.astype(np.float32).tobytes(), dtype="f4")
+        framebuffer = ctx.framebuffer(color_attachments=[ctx.texture((width, height), 4, dtype="f4")])
+        program = ctx.program(vertex_shader=VERTEX, fragment_shader=(
+            "#version 330\nuniform sampler2D counts;\n" + "".join(f"uniform int {name};\n" for name in uniforms)
+            + "out vec4 color;\nvoid main() {\nint m = int(texelFetch(counts, ivec2(gl_FragCoord.xy), 0).r);\n"
+            "float a = 0.0; float b = 0.0; float c = 0.0;\n" + body + "\ncolor = vec4(a, b, c, 1.0);\n}"))
+        counts.use(0)
+        for name, value in (("counts", 0), *uniforms.items()):
+            if name in program:            # a sampler or count the body does not read is dropped
+                program[name].value = value
+        framebuffer.use()
+        vao = ctx.vertex_array(program, [])
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        out = np.frombuffer(framebuffer.read(components=4, dtype="f4"), np.float32).reshape(height, width, 4)
+        released.extend((vao, program, framebuffer, counts))
+        return out[..., :3].astype(int)
+    yield run
+    for resource in released:
+        resource.release()
+
+
+PER_PIXEL_THEN_UNIFORM = "for (int i = 0; i < m; ++i) a += 1.0; for (int j = 0; j < n; ++j) c += 1.0;"
+# The slow integral's loops (solutions/scattering_slow.glsl, render.frag): N view samples, each
+# with two loops of M (towards the sun, back to the camera; skipped where the sun is blocked),
+# the view transmittance's M, the ground's sunlight M; then a loop that counts what is left.
+NESTED_SUMS = ("for (int i = 0; i < n; ++i) { a += 1.0; if (a < 0.0) continue;"
+               " for (int j = 0; j < l; ++j) b += 1.0; for (int j = 0; j < l; ++j) b += 1.0; }"
+               " for (int j = 0; j < l; ++j) b += 1.0; for (int j = 0; j < l; ++j) b += 1.0;"
+               " for (int k = 0; k < rest; ++k) c += 1.0;")
+
+
+def block_expected(per_pixel: np.ndarray, second: int) -> np.ndarray:
+    """The second loop's count at every pixel by the rule: the first loop takes the most
+    iterations of the 4 x 2 block's lanes, plus one, of the block's 65535 passes."""
+    expected = np.empty_like(per_pixel)
+    for y in range(0, per_pixel.shape[0], 2):
+        for x in range(0, per_pixel.shape[1], 4):
+            first = int(per_pixel[y:y + 2, x:x + 4].max()) + 1
+            expected[y:y + 2, x:x + 4] = min(second, 65535 - first)
+    return expected
+
+
+@pytest.mark.parametrize("size, pixels", [
+    ((8, 16), [(0, 0), (3, 5), (6, 13), (1, 7)]),
+    ((64, 64), [(45, 37), (62, 1), (0, 63), (31, 32)]),
+])
+def test_a_count_is_shared_by_a_block_of_4_by_2_pixels(lanes, size, pixels):
+    # 65034 iterations in one pixel (row, column) leave 500 passes to the second loop of
+    # 1000 in the 8 pixels of its block, at columns 4k..4k+3 and rows 2j, 2j+1; the rest run 1000.
+    per_pixel = np.zeros(size, int)
+    for row, column in pixels:
+        per_pixel[row, column] = 65034
+    second = lanes(PER_PIXEL_THEN_UNIFORM, per_pixel, n=1000)[..., 2]
+    assert (second == 500).sum() == 8 * len(pixels)
+    np.testing.assert_array_equal(second, block_expected(per_pixel, 1000))
+
+
+def test_a_loop_takes_the_most_iterations_of_its_lanes_not_their_sum(lanes):
+    per_pixel = np.zeros((8, 16), int)
+    per_pixel[0, 4], per_pixel[1, 7] = 20000, 40000        # one block: 40001 passes
+    per_pixel[2, 8], per_pixel[3, 9] = 30000, 30000        # another: 30001, not 60002
+    per_pixel[6, 0] = 64000                                 # a third: 1534 left
+    out = lanes(PER_PIXEL_THEN_UNIFORM, per_pixel, n=40000)
+    np.testing.assert_array_equal(out[..., 0], per_pixel)  # every lane ran its own iterations
+    second = out[..., 2]
+    assert (second[0:2, 4:8] == 65535 - 40001).all()
+    assert (second[2:4, 8:12] == 65535 - 30001).all()
+    assert (second[6:8, 0:4] == 65535 - 64001).all()
+    np.testing.assert_array_equal(second, block_expected(per_pixel, 40000))
+
+
+def test_an_inner_loop_takes_the_most_of_its_lanes_at_every_outer_pass(lanes):
+    # 300 outer passes, each with an inner loop of at most 200 in the block (201 passes) and
+    # the outer pass: 300 x 202; the outer exit and its inner loop's masked pass: 2 more.
+    per_pixel = np.zeros((2, 8), int)
+    per_pixel[0, 0], per_pixel[1, 3] = 100, 200
+    body = ("for (int i = 0; i < n; ++i) { a += 1.0; for (int j = 0; j < m; ++j) b += 1.0; }"
+            " for (int k = 0; k < rest; ++k) c += 1.0;")
+    out = lanes(body, per_pixel, n=300, rest=70000)
+    assert out[0, 0, 1] == 300 * 100 and out[1, 3, 1] == 300 * 200
+    assert (out[:, :4, 2] == 65535 - (300 * 202 + 2)).all()
+    assert (out[:, 4:, 2] == 65535 - (300 * 2 + 2)).all()
+
+
+@pytest.mark.parametrize("n, m", [(1, 1), (10, 5), (100, 100), (254, 126)])
+def test_the_nested_sums_as_the_driver_counts_them(lanes, n, m):
+    # The count renderer.llvmpipe_loop_passes gives for the slow integral is the passes before
+    # the last loop's last iteration; the loop after it, one more, gets the rest of the 65535.
+    # By hand: (N + 1)(2M + 3) + 2 passes before the counting loop.
+    out = lanes(NESTED_SUMS, np.zeros((2, 4), int), n=n, l=m, rest=70000)
+    assert (out[..., 1] == 2 * m * (n + 1)).all()
+    assert (out[..., 2] == 65535 - ((n + 1) * (2 * m + 3) + 2)).all()
+    assert (out[..., 2] == 65535 - (llvmpipe_loop_passes(Method("slow", n, m)) + 1)).all()
