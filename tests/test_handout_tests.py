@@ -92,6 +92,16 @@ def test_an_absolute_tolerance_is_said_in_the_unit_its_probe_declares():
     assert "0.001 rad of view angle" in HANDOUT.read_text(encoding="utf-8")
 
 
+def test_the_cameras_tolerance_is_said_in_a_component_of_its_unit_vectors(probe_sets):
+    for name in ("camera_ray_hand_picked", "camera_ray_random"):
+        assert passes_within(Spec("c", "probe", 30, probe=name, atol=1e-4)) == \
+            "0.0001 in each component of the unit vector"
+        assert probe_sets(name, 0).scale_name == "in each component of the unit vector"
+    rows = [line for line in HANDOUT.read_text(encoding="utf-8").splitlines()
+            if line.startswith("| 1.") and "camera_ray:" in line]
+    assert rows and all("0.0001 in each component of the unit vector" in row for row in rows)
+
+
 def test_every_probe_whose_tolerance_is_in_a_unit_of_its_cases_declares_the_unit(probe_sets):
     """A per-case scale (a sphere's radius, how fast the sky-view coordinates change with the
     view angle) makes the absolute tolerance a length or an angle: the unit is declared."""

@@ -9,6 +9,8 @@ from .base import ProbeSet, fmt, probe, rows
 from .cases import rotation, unit_vectors
 
 CAMERA_BODY = "result.xyz = camera_ray(in0.xy, in0.zw, in1.xyz, in2.xyz, in1.w);"
+# camera_ray's answers are directions, unit vectors: its absolute tolerance is a component's.
+DIRECTION_UNIT = "in each component of the unit vector"
 
 
 # The ways a picture comes out turned (the PROBE_EVIDENCE names of the rechecks), each as the
@@ -47,7 +49,7 @@ def image_sizes(rng) -> tuple[tuple[int, int], ...]:
     return (width, height), (height, width), (side, side)
 
 
-@probe
+@probe(unit=DIRECTION_UNIT)
 def camera_ray_hand_picked(rng):
     """Centre, corners and edges of a landscape, a portrait and a square image; cameras looking
     level (fields of view near 45, 60 and 90 degrees) and down with an up that is not
@@ -66,7 +68,7 @@ def camera_ray_hand_picked(rng):
     return camera_probe(*(np.array([c[i] for c in cases], dtype=np.float64) for i in range(5)))
 
 
-@probe
+@probe(unit=DIRECTION_UNIT)
 def camera_ray_random(rng):
     """Random cameras: any forward, an up that is not orthogonal to it, any fov and image."""
     n = 160
