@@ -1,5 +1,5 @@
 """A later file that uses a name of the student's own earlier file beyond its interface (a
-helper function, a const, a struct) gets, beside the compiler's words, a note naming it, whose
+helper function, a const, a struct; a global variable refuses the earlier file) gets, beside the compiler's words, a note naming it, whose
 file it is, that it is not part of what this file may use, and what to do: the program holds
 the earlier file only through its interface (the spec's exports), so the name is not there."""
 import json
@@ -92,3 +92,22 @@ def test_in_a_release_the_students_own_earlier_file_is_the_one_named(student_rel
     assert report.is_file(), run.stdout + run.stderr
     first = json.loads(report.read_text())["assignments"][0]["tests"][0]["output"]
     assert f"HALF_STEP is a const of your scattering_slow.glsl (assignment 'scattering_slow'), and {ALLOWED}" in first
+
+
+
+def test_a_global_variable_of_the_earlier_file_refuses_that_file_and_no_note_sends_the_later_one_to_it(
+        tmp_path, course):
+    """A global that is not const is refused by the submission rules, at its own file's line,
+    so the later file's note finds no such name in the earlier file as the rules read it
+    (refused: none, in a release the stub in its place): the compiler's words, and no note
+    that calls the name the earlier file's."""
+    line = "return sun_weight * optical_depth_table(altitude(p), dot(normalize(p), dir));"
+    message = first_message(tmp_path, course, line, SLOW_EXTRAS + "float sun_weight = 1.0;\n")
+    assert "`sun_weight' undeclared" in message
+    assert "sun_weight is a" not in message and "Define your own" not in message
+    tests, _ = run_assignment("scattering_slow", tmp_path / "submission",
+                              only=frozenset({"phase: Rayleigh and Mie"}), course=course)
+    slow_lines = (SOLUTIONS_DIR / "scattering_slow.glsl").read_text().split("\n")
+    global_line = slow_lines.index('#include "geometry.glsl"') + 1 + SLOW_EXTRAS.count("\n") + 1
+    assert tests[0].output.startswith(f"submission/scattering_slow.glsl:{global_line}: sun_weight is a global "
+                                      f"variable: outside functions only functions, const globals and structs")

@@ -132,7 +132,7 @@ class AssignmentGrader:
     def outside_interface_note(self, exc: Exception) -> str:
         """Why a name the compiler cannot find is missing, when it belongs to another
         assignment's file but not to what this assignment may use (its exports): a function
-        of its stub, or a function, const, struct or global variable of the student's own file."""
+        of its stub, or a function, const or struct of the student's own file."""
         messages = getattr(exc, "messages", [str(exc)])
         text = "\n".join(messages)
         notes = []
@@ -162,7 +162,7 @@ class AssignmentGrader:
 
     def own_declarations_notes(self, messages: list[str], called: list[str]) -> list[str]:
         """The names this file uses that the compiler cannot find and the student's own file of
-        another assignment declares (a helper function, a const, a struct, a global variable):
+        another assignment declares (a helper function, a const, a struct):
         a later file sees of an earlier one only its interface (the spec's exports), and a
         release's views rename the rest, so the name is not there. Looked for among the names
         the compiler calls undeclared or cannot call (`called`), and, for a struct, the names on
@@ -214,15 +214,15 @@ class AssignmentGrader:
 
 def own_declaration_kind(text: str, name: str) -> str | None:
     """What a GLSL text declares `name` as at its top level, in a message's words (function,
-    const, struct, global variable), or None; uniforms and shader inputs and outputs are the
-    framework's, not a file's own."""
+    const, struct), or None: a file with any other global (a variable, a uniform, an input or
+    output) is refused by the submission rules, so its text is never the one read here."""
     for d in declarations(text):
         if d.name != name:
             continue
         if d.kind in ("function", "struct"):
             return d.kind
-        if d.kind == "variable" and not {"uniform", "in", "out"} & set(d.words):
-            return "const" if "const" in d.words else "global variable"
+        if d.kind == "variable" and "const" in d.words:
+            return "const"
     return None
 
 
