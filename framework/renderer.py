@@ -24,7 +24,8 @@ TABLE_UNIT = 0
 READ_BYTES = 16 * 2 ** 20       # framebuffer read-back strip size
 # Mesa's llvmpipe stops a shader invocation's loops after LLVMPIPE_LOOP_LIMIT loop passes,
 # counted as it counts them (measured on Mesa 22.3, pinned by tests/test_loop_limit.py). An
-# invocation is a block of pixels, the lanes of one SIMD call (4 x 2 pixels at 256 bits), with
+# invocation is a block of pixels, the lanes of one SIMD call (4 x 2 pixels at 128 and 256
+# bits, at multiples of 4 in x and 2 in y of the framebuffer, whatever the viewport), with
 # one count shared by every loop of the program, nested or in sequence. A loop takes as many
 # passes as its lanes' most iterations, plus one (the last one fails the loop's test for every
 # lane); a loop no lane enters, or one behind a branch no lane takes, 1 pass; a loop holding

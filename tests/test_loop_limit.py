@@ -1,9 +1,10 @@
 """llvmpipe's loop limit, found by measurement and pinned here: one count per shader invocation,
 shared by all its loops; a loop of n iterations takes n + 1 passes (its last pass fails the
 test), one behind a branch no pixel takes 1; once the count reaches 65535 every loop stops.
-An invocation is a block of pixels run as the lanes of one SIMD call (at 256 bits: 4 x 2
-pixels, aligned to multiples of 4 in x and 2 in y): a loop's passes are the most any lane
-needs, and a loop that holds loops runs each of them once more, masked, in its exit pass.
+An invocation is a block of pixels run as the lanes of one SIMD call (4 x 2 pixels at 128 and
+256 bits, aligned to multiples of 4 in x and 2 in y of the framebuffer): a loop's passes are
+the most any lane needs, and a loop that holds loops runs each of them once more, masked, in
+its exit pass.
 Small programs count their iterations into the output at and just past the limit; the slow
 integral's warning (framework/renderer.py) uses the same count."""
 import moderngl
@@ -117,16 +118,17 @@ def test_the_warning_is_given_where_the_picture_is_cut(solution_renderer, ctx, n
 
 @pytest.fixture
 def lanes(ctx):
-    """lanes(body, per_pixel, **uniforms) -> (H, W, 3) int counters a, b, c a loop program wrote
-    at every pixel of a target the size of per_pixel ((H, W), row 0 at the bottom, as
-    gl_FragCoord counts), whose value at a pixel the body reads as m."""
+    """lanes(body, per_pixel, viewport, **uniforms) -> (H, W, 3) int counters a, b, c a loop
+    program wrote at every pixel of a target the size of per_pixel ((H, W), row 0 at the bottom,
+    as gl_FragCoord counts), drawn into `viewport` (x, y, width, height; None: all of it),
+    whose value at a pixel the body reads as m."""
     if "llvmpipe" not in ctx.info["GL_RENDERER"]:
         pytest.skip("the limit is llvmpipe's")
-    if "256 bits" not in ctx.info["GL_RENDERER"]:
-        pytest.skip("the block of pixels measured is that of llvmpipe's 256-bit vectors")
+    if not any(f" {bits} bits)" in ctx.info["GL_RENDERER"] for bits in (128, 256)):
+        pytest.skip("the block of pixels was measured with llvmpipe's 128- and 256-bit vectors")
     released = []
 
-    def run(body: str, per_pixel: np.ndarray, **uniforms: int) -> np.ndarray:
+    def run(body: str, per_pixel: np.ndarray, viewport=None, **uniforms: int) -> np.ndarray:
         height, width = per_pixel.shape
         counts = ctx.texture((width, height), 1, data=per_pixel.astype(np.float32).tobytes(), dtype="f4")
         framebuffer = ctx.framebuffer(color_attachments=[ctx.texture((width, height), 4, dtype="f4")])
@@ -139,8 +141,11 @@ def lanes(ctx):
             if name in program:            # a sampler or count the body does not read is dropped
                 program[name].value = value
         framebuffer.use()
+        framebuffer.clear()
+        framebuffer.viewport = viewport or (0, 0, width, height)
         vao = ctx.vertex_array(program, [])
         vao.render(moderngl.TRIANGLES, vertices=3)
+        framebuffer.viewport = (0, 0, width, height)
         out = np.frombuffer(framebuffer.read(components=4, dtype="f4"), np.float32).reshape(height, width, 4)
         released.extend((vao, program, framebuffer, counts))
         return out[..., :3].astype(int)
@@ -183,6 +188,17 @@ def test_a_count_is_shared_by_a_block_of_4_by_2_pixels(lanes, size, pixels):
     second = lanes(PER_PIXEL_THEN_UNIFORM, per_pixel, n=1000)[..., 2]
     assert (second == 500).sum() == 8 * len(pixels)
     np.testing.assert_array_equal(second, block_expected(per_pixel, 1000))
+
+
+def test_the_blocks_are_the_framebuffers_whatever_the_viewport(lanes):
+    # Drawn into columns 3..13 and rows 1..6: the pixel at row 3, column 6 still shares its
+    # count with columns 4..7 of rows 2 and 3, not with the viewport's 3..6 of rows 1 and 2.
+    per_pixel = np.zeros((8, 16), int)
+    per_pixel[3, 6] = 65034
+    second = lanes(PER_PIXEL_THEN_UNIFORM, per_pixel, (3, 1, 11, 6), n=1000)[..., 2]
+    np.testing.assert_array_equal(second[1:7, 3:14], block_expected(per_pixel, 1000)[1:7, 3:14])
+    assert (second[2:4, 4:8] == 500).all() and (second[1, 3:14] == 1000).all()
+    assert (second[0] == 0).all() and (second[:, :3] == 0).all()        # outside: not drawn
 
 
 def test_a_loop_takes_the_most_iterations_of_its_lanes_not_their_sum(lanes):
