@@ -64,7 +64,8 @@ def llvmpipe_loop_passes(method: Method) -> int:
     sunlight at the ground's (its M iterations: the last loop's final test is not needed):
     N (2M + 3) + 3 + (M + 1) + M = (N + 1)(2M + 3) + 1.
     The other methods' one loop of N samples needs N passes (a loop of at most one iteration
-    beside it in some: a few more)."""
+    beside it in some: a few more). The window's land texture (TERRAIN_DETAIL, never in these
+    programs) adds a loop of up to 14 passes after the ground's sunlight."""
     n, m = method.view_samples, method.light_samples
     if method_info(method.name).light_samples:
         return (n + 1) * (2 * m + 3) + 1

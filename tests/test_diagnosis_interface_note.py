@@ -1,7 +1,8 @@
 """A later file that uses a name of the student's own earlier file beyond its interface (a
-helper function, a const, a struct; a global variable refuses the earlier file) gets, beside the compiler's words, a note naming it, whose
-file it is, that it is not part of what this file may use, and what to do: the program holds
-the earlier file only through its interface (the spec's exports), so the name is not there."""
+helper function, a const, a struct; a global variable refuses the earlier file) gets, beside
+the compiler's words, a note naming it, whose file it is, that it is not part of what this file
+may use, and what to do: the program holds the earlier file only through its interface (the
+spec's exports), so the name is not there."""
 import json
 import os
 import subprocess

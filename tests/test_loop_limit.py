@@ -11,6 +11,7 @@ import moderngl
 import numpy as np
 import pytest
 
+from framework.layout import SHADER_DIR
 from framework.renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes, loop_limit_warning
 from framework.scene import Method, preset
 
@@ -121,20 +122,21 @@ def lanes(ctx):
     """lanes(body, per_pixel, viewport, **uniforms) -> (H, W, 3) int counters a, b, c a loop
     program wrote at every pixel of a target the size of per_pixel ((H, W), row 0 at the bottom,
     as gl_FragCoord counts), drawn into `viewport` (x, y, width, height; None: all of it),
-    whose value at a pixel the body reads as m."""
+    whose value at a pixel the body reads as m, beside `functions`."""
     if "llvmpipe" not in ctx.info["GL_RENDERER"]:
         pytest.skip("the limit is llvmpipe's")
     if not any(f" {bits} bits)" in ctx.info["GL_RENDERER"] for bits in (128, 256)):
         pytest.skip("the block of pixels was measured with llvmpipe's 128- and 256-bit vectors")
     released = []
 
-    def run(body: str, per_pixel: np.ndarray, viewport=None, **uniforms: int) -> np.ndarray:
+    def run(body: str, per_pixel: np.ndarray, viewport=None, functions: str = "", **uniforms: int) -> np.ndarray:
         height, width = per_pixel.shape
         counts = ctx.texture((width, height), 1, data=per_pixel.astype(np.float32).tobytes(), dtype="f4")
         framebuffer = ctx.framebuffer(color_attachments=[ctx.texture((width, height), 4, dtype="f4")])
         program = ctx.program(vertex_shader=VERTEX, fragment_shader=(
             "#version 330\nuniform sampler2D counts;\n" + "".join(f"uniform int {name};\n" for name in uniforms)
-            + "out vec4 color;\nvoid main() {\nint m = int(texelFetch(counts, ivec2(gl_FragCoord.xy), 0).r);\n"
+            + functions + "out vec4 color;\nvoid main() {\n"
+            "int m = int(texelFetch(counts, ivec2(gl_FragCoord.xy), 0).r);\n"
             "float a = 0.0; float b = 0.0; float c = 0.0;\n" + body + "\ncolor = vec4(a, b, c, 1.0);\n}"))
         counts.use(0)
         for name, value in (("counts", 0), *uniforms.items()):
@@ -237,3 +239,19 @@ def test_the_nested_sums_as_the_driver_counts_them(lanes, n, m):
     assert (out[..., 1] == 2 * m * (n + 1)).all()
     assert (out[..., 2] == 65535 - ((n + 1) * (2 * m + 3) + 2)).all()
     assert (out[..., 2] == 65535 - (llvmpipe_loop_passes(Method("slow", n, m)) + 1)).all()
+
+
+def test_the_windows_land_texture_takes_at_most_its_octaves_and_one_pass(lanes):
+    """The window's land texture (TERRAIN_DETAIL, its programs only) keeps its loop of 13
+    octaves, a loop the compiler does not unroll: up to 14 passes after the ground's sunlight,
+    which renderer.llvmpipe_loop_passes does not count (`atmos render` never draws it)."""
+    text = (SHADER_DIR / "terrain_albedo.glsl").read_text()
+    detail = text[text.index("#ifdef TERRAIN_DETAIL"):text.index("#endif") + len("#endif")]
+    assert "const int DETAIL_OCTAVES = 13;" in detail
+    passes = []
+    for spread in (1.0, 1e-3, 1e-6):     # how far apart the pixels' normals are: the octaves' footprint
+        body = (f"a = terrain_detail(normalize(vec3(gl_FragCoord.xy * {spread:.0e}, 1.0)));"
+                " for (int k = 0; k < rest; ++k) c += 1.0;")
+        out = lanes(body, np.zeros((4, 8), int), functions="#define TERRAIN_DETAIL\n" + detail + "\n", rest=70000)
+        passes.append(int(65535 - out[..., 2].min()))
+    assert passes == sorted(passes) and passes[0] >= 1 and passes[-1] > 2 and passes[-1] <= 13 + 1, passes
