@@ -55,9 +55,10 @@ def llvmpipe_loop_passes(method: Method) -> int:
     """llvmpipe's count of loop passes a block of pixels needs for its last loop iteration to run.
 
     The count is the block's (renderer note above), the most of its lanes'. Every method's
-    loops run N and M samples, uniforms, so every lane runs the same iterations and the
-    count is the one a single pixel needs: a bound, reached wherever one lane of the block
-    takes every branch (a block whose lanes all skip a view sample, the sun blocked, pays less).
+    loops run N and M samples, uniforms (a literal count would let the compiler unroll a short
+    loop), so every lane runs the same iterations and the count is the one a single pixel
+    needs: a bound, reached wherever one lane of the block takes every branch (a block whose
+    lanes all skip a view sample, the sun blocked, pays less).
     The nested sums (slow, slow_split) run N outer passes, each with two inner loops of M
     iterations (towards the sun, back to the camera: M + 1 passes each), the outer exit with
     one masked pass of each inner loop (3), then the view transmittance's loop (M + 1) and the
