@@ -262,20 +262,21 @@ def test_the_windows_land_texture_takes_at_most_its_octaves_and_one_pass(lanes):
     assert passes == sorted(passes) and passes[0] >= 1 and passes[-1] > 2 and passes[-1] <= 13 + 1, passes
 
 
+@pytest.mark.parametrize("name, file", [("slow", "scattering_slow.glsl"), ("slow_split", "shadow_split.glsl")])
 @pytest.mark.parametrize("n, m", [(180, 179), (1000, 31), (255, 126), (254, 127)])
-def test_the_solutions_nested_sums_take_what_the_count_says(ctx, n, m):
-    """The solution's in_scattering_slow itself, N and M read from the probe's input as the
+def test_the_solutions_nested_sums_take_what_the_count_says(ctx, name, file, n, m):
+    """The solutions' in_scattering_slow and in_scattering_slow_split themselves, N and M read from the probe's input as the
     renderer's uniforms are (literal counts let the compiler unroll a short inner loop): the
     grader's counting loop after it (kinds/probe.COUNT_SPARE_PASSES) gets 65535 less
     N (2M + 3) + 3 + (M + 1) passes, the renderer's count less the ground's sunlight (M)."""
     if "llvmpipe" not in ctx.info["GL_RENDERER"]:
         pytest.skip("the limit is llvmpipe's")
     prober = Prober(ctx, ProgramCache(ctx, ShaderLoader(source_roots())))
-    body = ("vec3 view_transmittance;\nresult.xyz = in_scattering_slow(in0.xyz, in1.xyz, 0.0, in0.w, in1.xyz, "
+    body = (f"vec3 view_transmittance;\nresult.xyz = in_scattering_{name}(in0.xyz, in1.xyz, 0.0, in0.w, in1.xyz, "
             "int(in2.x), int(in2.y), view_transmittance) + view_transmittance;\n")
     rays = [np.array([[0.0, 10.001, 0.0, 0.2]]), np.array([[0.0, 1.0, 0.0, 0.0]]), np.array([[n, m, 0.0, 0.0]])]
-    method = Method("slow", n, m)
-    result = prober.run(["scattering_slow.glsl"], body + COUNT_SPARE_PASSES, rays,
+    method = Method(name, n, m)
+    result = prober.run([file], body + COUNT_SPARE_PASSES, rays,
                         uniforms=scene_uniforms(preset("noon_horizon"), method, 1, 1))[0]
     spare = 65535 - (n * (2 * m + 3) + 3 + (m + 1))
     assert 0 < spare < SPARE_PASSES and np.isfinite(result[:3]).all()
