@@ -177,10 +177,14 @@ def worst_pixels(actual: np.ndarray, expected: np.ndarray, match: ImageMatch) ->
     return "The largest differences: " + "; ".join(shown) + "."
 
 
+# What both loop notes say first: the driver's budget, as the student meets it.
+LOOP_BUDGET_SENTENCE = (f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after "
+                        f"{LLVMPIPE_LOOP_LIMIT} loop passes in all (each loop's iterations and one more "
+                        f"for its exit test)")
+
+
 def loop_budget_note(method: Method) -> str:
-    return (f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after "
-            f"{LLVMPIPE_LOOP_LIMIT} loop passes in all (each loop's iterations and one more "
-            f"for its exit test); this scene asks {method.label}, "
+    return (f"{LOOP_BUDGET_SENTENCE}; this scene asks {method.label}, "
             f"{llvmpipe_loop_passes(method)} for the nested sums. A function that loops far more "
             f"often than its sample counts ask is cut short here, and its picture is wrong "
             f"even where its probes pass.")
@@ -189,8 +193,7 @@ def loop_budget_note(method: Method) -> str:
 def loops_cut_note(cut: int, wrong: int) -> str:
     """What a probe whose function ran out of llvmpipe's loop budget in `cut` of its `wrong`
     cases says (measured: kinds/probe.COUNT_SPARE_PASSES)."""
-    return (f"Note: this grader's renderer (llvmpipe) stops a pixel's loops after {LLVMPIPE_LOOP_LIMIT} loop "
-            f"passes in all (each loop's iterations and one more for its exit test), and your loops used all of "
+    return (f"{LOOP_BUDGET_SENTENCE}, and your loops used all of "
             f"them in {cut} of the {wrong} wrong cases (a loop run after the call had no passes left): their sums "
             f"stopped short. A function that loops far more often than its sample counts ask (a depth computed "
             f"again in a loop of its own, a sum repeated) passes at small counts and is cut short at large ones: "
