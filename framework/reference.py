@@ -122,13 +122,14 @@ def extinction(atmosphere: Atmosphere) -> np.ndarray:
     return 4.0 * np.pi * (rayleigh_coefficients(atmosphere) + atmosphere.mie)
 
 
-def density(scene: Scene, r):
+def density(scene: Scene, r, out: np.ndarray | None = None):
     """Relative air density rho = exp(-h / H0) at distance r from the planet's centre, with
     the altitude h = (r - Ri) / T as a fraction of the atmosphere's thickness. Points below
     the ground take the ground's density: only nodes of weight 0 lie there (an empty sunlit
-    piece placed on the night side), whose sun path through the planet would overflow."""
-    return np.exp(np.minimum(scene.planet.radius - r, 0.0)
-                  / (scene.thickness * scene.atmosphere.scale_height))
+    piece placed on the night side), whose sun path through the planet would overflow.
+    `out`: an array of r's shape to compute it in (r itself where r is not needed after)."""
+    exponent = np.minimum(np.subtract(scene.planet.radius, r, out=out), 0.0, out=out)
+    return np.exp(np.divide(exponent, scene.thickness * scene.atmosphere.scale_height, out=out), out=out)
 
 
 def optical_depth(scene: Scene, origin, direction, length, order: int = 64):
@@ -144,8 +145,13 @@ def optical_depth(scene: Scene, origin, direction, length, order: int = 64):
     rb2 = 2.0 * np.sum(origin * direction, axis=-1)[..., None]
     length = np.asarray(length, dtype=np.float64)
     s = length[..., None] * nodes
-    r = np.sqrt(np.maximum(r2 + s * (rb2 + s), 0.0))
-    return (density(scene, r) @ weights) * length / scene.thickness
+    # r = sqrt(max(r2 + s (rb2 + s), 0)) and its density, each step in one buffer: these
+    # (rays, nodes) arrays are the reference's largest, and every pass over them counts.
+    r = s + rb2
+    r *= s
+    r += r2
+    np.sqrt(np.maximum(r, 0.0, out=r), out=r)
+    return (density(scene, r, out=r) @ weights) * length / scene.thickness
 
 
 def optical_depth_to_top(scene: Scene, origin, direction, order: int = 64):
