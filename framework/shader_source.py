@@ -14,6 +14,7 @@ are the directive lines its lexer finds.
 """
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from functools import lru_cache
@@ -91,21 +92,24 @@ class ShaderLoader:
         if ".." in pure.parts or "\\" in name:
             raise ShaderSourceError(f"{where}: #include \"{name}\": '..' and backslashes are not "
                                     f"allowed in include names")
+        # os.path on strings, not pathlib: a program resolves each of its includes, and
+        # pathlib's objects cost more than the file system's calls here.
         for root in self.roots:
-            candidate = root.path.joinpath(*pure.parts)
+            folder = str(root.path)
+            candidate = os.path.join(folder, *pure.parts)
             try:
-                if not (candidate.exists() or candidate.is_symlink()):
+                if not os.path.lexists(candidate):
                     continue
-                real = candidate.resolve()
-            except OSError as exc:      # e.g. a name too long for the file system; no path shown
+                real = os.path.realpath(candidate)
+            except (OSError, ValueError) as exc:      # e.g. a name too long for the file system; no path shown
                 raise ShaderSourceError(f"{where}: #include \"{name}\": cannot be read "
-                                        f"({exc.strerror or 'invalid name'})") from None
-            if not real.is_relative_to(root.path):
+                                        f"({getattr(exc, 'strerror', None) or 'invalid name'})") from None
+            if not (real == folder or real.startswith(folder.rstrip(os.sep) + os.sep)):
                 raise ShaderSourceError(f"{where}: #include \"{name}\": {root.label}/{name} is a "
                                         f"link that leads outside {root.label}/; refused")
-            if not real.is_file():
+            if not os.path.isfile(real):
                 raise ShaderSourceError(f"{where}: #include \"{name}\": not a file")
-            return real, f"{root.label}/{pure}"
+            return Path(real), f"{root.label}/{pure}"
         searched = ", ".join(f"{r.label}/" for r in self.roots)
         raise ShaderSourceError(f"{where}: #include \"{name}\": no such file in {searched}")
 
@@ -158,7 +162,7 @@ class _Assembly:
         self.files.append(path)
         text = read_glsl(path, display)
         if path in self.views:
-            text = interface_view(text, self.views[path])
+            text = _viewed(text, self.views[path])
         self.append_text(text, display, stack + [path])
 
     def append_text(self, text: str, display: str, stack: list[Path]) -> None:
@@ -201,11 +205,23 @@ def _pieces(text: str, display: str) -> tuple[tuple[tuple[Origin, ...], Token | 
     return tuple(pieces)
 
 
+@lru_cache(maxsize=512)
+def _viewed(text: str, view: frozenset[str]) -> str:
+    """interface_view, pure: a file's view is made once a process for every program that includes it."""
+    return interface_view(text, view)
+
+
 def read_glsl(path: Path, display: str) -> str:
     """The text of a GLSL file as every program compiles it (framework/glsl/reader.py); a file over
     the reader's bound is refused unread."""
     try:
         with path.open("rb") as file:
-            return decode(file.read(MAX_FILE_BYTES + 1), display).text
+            return _decoded(file.read(MAX_FILE_BYTES + 1), display)
     except OSError as exc:
         raise ShaderSourceError(f"{display}: cannot read ({exc.strerror})") from None
+
+
+@lru_cache(maxsize=512)
+def _decoded(data: bytes, display: str) -> str:
+    """decode's text, pure: each file of a run is decoded once however many programs read it."""
+    return decode(data, display).text

@@ -188,10 +188,10 @@ def check_declarations(text: str, display: str, stub: str) -> None:
 
 
 def check_names(texts: list[tuple[str, Path | None, str]], submission: Path) -> None:
-    """The loader's check of a program: a function, struct or global of a file in `submission` that another
-    file of the program defines too (a second definition, or an overload that takes the other's calls)."""
+    """Refuses a function, struct or global of a `submission` file that another of the program defines."""
     defined: dict[str, tuple[str, str]] = {}        # name: the file that defines it first, and as what
-    found = [(path is not None and path.is_relative_to(submission), shown, d) for shown, path, text in texts
+    found = [(own, shown, d) for shown, path, text in texts
+             for own in [path is not None and path.is_relative_to(submission)]      # once a file
              for d in declarations(text) if d.kind in ("function", "struct", "variable")]
     for is_own, display, d in sorted(found, key=lambda entry: entry[0]):     # the others' first
         file, kind = defined.setdefault(d.name, (display, d.kind))
