@@ -15,7 +15,7 @@ from framework.grading.spec import load_spec
 from framework.scene import scene_from_dict, scene_to_toml
 
 PROBE = "in_scattering_chapman_thick_atmosphere"
-SEEDS = (0, 2, 3, 7, 21, 55)
+SEEDS = (0, 3, 7, 8, 21)          # the seeds the other probe tests draw too
 # The most samples each of a node's two summed depths can take at the probe's N within
 # llvmpipe's 65535 loop iterations a ray: N (1 + 2 M) <= 65535.
 AFFORDABLE = (65535 // THICK_IN_SCATTERING_SAMPLES - 1) // 2

@@ -76,10 +76,10 @@ def draws(monkeypatch) -> Draws:
     return counter
 
 
-def test_every_field_of_a_probe_set_survives_the_cache(tmp_path, monkeypatch):
+def test_every_field_of_a_probe_set_survives_the_cache(tmp_path, monkeypatch, probe_sets):
     """A probe set with every field away from its default, made by hand; a field added to
     ProbeSet since is checked on the first probe of the registry that sets it (where none does,
-    there is nothing a cache could lose)."""
+    there is nothing a cache could lose), as the run draws it under seed 7 for the seed tests."""
     made = dataclasses.replace(make_probe("optical_depth_lut_paths", SEED), light_samples=3, sample_ladder=(2, 4, 8),
                                scale=np.array([1.0, 2.5]), scale_name="the radius", note="a note", roots=True,
                                scale_fit=(0.25, -0.00287, 0.459), table_scene=preset("real_earth"),
@@ -90,7 +90,7 @@ def test_every_field_of_a_probe_set_survives_the_cache(tmp_path, monkeypatch):
     unset = [f for f in fields if not is_set(getattr(made, f), getattr(defaults, f))]
     sets = [made]
     for name in PROBES if unset else ():
-        drawn = make_probe(name, SEED)
+        drawn = probe_sets(name, 7)
         if any(is_set(getattr(drawn, f), getattr(defaults, f)) for f in unset):
             sets.append(drawn)
             unset = [f for f in unset if not is_set(getattr(drawn, f), getattr(defaults, f))]

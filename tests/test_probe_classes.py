@@ -9,7 +9,7 @@ import pytest
 from framework import reference
 from framework.scene import preset
 
-SEEDS = (0, 3, 8, 21, 55)
+SEEDS = (0, 3, 7, 8, 21)          # as the other seed tests: the run draws each set once (conftest.probe_sets)
 NOON = preset("noon_horizon")
 
 

@@ -50,7 +50,7 @@ def test_the_solutions_score_full_marks_under_other_course_seeds(course):
                                                        for t in a.tests if t.status != "passed"])
 
 
-@pytest.mark.parametrize("seed", [0, 3, 8, 21, 55])      # under seed 8 half the suns were down
+@pytest.mark.parametrize("seed", [0, 3, 7, 8, 21])      # under seed 8 half the suns were down
 def test_a_constant_answer_earns_nothing_on_any_probe_under_any_seed(seed, probe_sets):
     """A function left returning a constant (0, -1 or 1 in every component: the stubs' values)
     is right in fewer than half of every probe's cases, where partial credit starts."""
