@@ -28,11 +28,14 @@ def optical_depth(scene: Scene, p, direction, coefficients=ONEIL_SCALE_FIT):
     return reference.density(scene, r) * scale(scene, mu, coefficients)
 
 
-def optical_depth_between(scene: Scene, a, b, coefficients=ONEIL_SCALE_FIT, clamped: bool = True):
+def optical_depth_between(scene: Scene, a, b, coefficients=ONEIL_SCALE_FIT, clamped: bool = True,
+                          direction=None):
     """D(a b) by the subtraction trick, along the direction whose path stays in the air,
-    clamped at 0 (the difference of two fitted depths can come out below it) unless not `clamped`."""
+    clamped at 0 (the difference of two fitted depths can come out below it) unless not `clamped`.
+    `direction`: the unit direction from a to b where the caller knows it (points b along one ray
+    from a: its depth from a and whether it heads into the ground are then found once)."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    u = reference._normalize(b - a)
+    u = reference._normalize(b - a) if direction is None else np.asarray(direction, dtype=np.float64)
     _, far = reference.ray_sphere(a, u, scene.planet.radius)
     towards_ground = (np.sum(a * u, axis=-1) < 0) & (far > 0)
     forward = optical_depth(scene, a, u, coefficients) - optical_depth(scene, b, u, coefficients)
@@ -54,7 +57,7 @@ def in_scattering(scene: Scene, eye, direction, t_start: float, t_end: float, sa
     pa = eye + t_start * direction
     sun = np.asarray(scene.sun.direction, dtype=np.float64)
     depth = (optical_depth(scene, p, sun, coefficients)
-             + optical_depth_between(scene, np.broadcast_to(pa, p.shape), p, coefficients, view_depth_clamped))
+             + optical_depth_between(scene, pa, p, coefficients, view_depth_clamped, direction))
     extinction = reference.extinction(scene.atmosphere)
     rho = reference.density(scene, np.linalg.norm(p, axis=1))
     total = (rho[:, None] * np.exp(-depth[:, None] * extinction)).sum(axis=0) * step / scene.thickness

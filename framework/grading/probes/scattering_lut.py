@@ -4,7 +4,7 @@ with the table's depths (the other table's functions are shared with the sky-vie
 from __future__ import annotations
 
 import dataclasses
-from functools import partial
+from functools import lru_cache, partial
 
 import numpy as np
 
@@ -42,6 +42,7 @@ OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another at
                     "must follow the table, as a lookup-table method does.")
 
 
+@lru_cache(maxsize=16)
 def other_table_scene(scene: Scene) -> Scene:
     return dataclasses.replace(scene, atmosphere=dataclasses.replace(scene.atmosphere, scale_height=0.6))
 
