@@ -6,6 +6,7 @@ that an earlier failing probe of the same file explains sends the student back t
 and a withheld hint leaves what was measured in its place. A scene test whose every known
 mistake also fails an earlier probe has no hint of its own (no mistake could show it): the
 probe it sends the student back to holds its words."""
+import dataclasses
 import tomllib
 from pathlib import Path
 
@@ -131,3 +132,20 @@ def test_a_hint_without_evidence_or_with_an_unknown_name_is_refused_naming_the_t
 def test_a_hint_with_alternative_evidence_loads():
     test = next(t for t in load_spec("ray_sphere").tests if t.name == "ray_sphere: far camera (1e3 to 1e4 radii)")
     assert test.hint_evidence == ("rounding|hits_off",)
+
+
+@pytest.mark.parametrize("seed", [3, 7])
+def test_a_depth_back_from_the_eye_is_told_the_view_transmittance_hint_under_other_seeds(tmp_path, course, seed):
+    """Under seeds 3 and 7 the wrong answers of a view transmittance taken from the eye come out both
+    ways (from a camera in space the sum spans the vacuum too, and errs either side), so that
+    `too_small` alone withheld the hint; they come out right with the camera moved to Pa (eye_at_pa)."""
+    mutant = next(m for m in MUTANTS if (m["assignment"], m["name"]) == ("scattering_slow", "transmittance_from_the_eye"))
+    spec = load_specs()["scattering_slow"]
+    (folder := tmp_path / "assignments").mkdir()
+    text = (SOLUTIONS_DIR / spec.file).read_text()
+    (folder / spec.file).write_text(text.replace(mutant["replace"][0]["old"], mutant["replace"][0]["new"]))
+    name = "in_scattering_slow: view transmittance"
+    only = frozenset([name] + [t.name for t in spec.tests if t.probe])
+    tests, _ = run_assignment("scattering_slow", folder, only=only, course=dataclasses.replace(course, seed=seed))
+    graded = next(t for t in tests if t.name == name)
+    assert graded.status == Status.FAILED and "Hint: " + next(t.hint for t in spec.tests if t.name == name) in graded.output, graded.output

@@ -204,16 +204,17 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
     """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
     function on random rays (see view_rays) of `scene` (default: noon_horizon's), against the
     float64 reference (or `model`). The limb rays are drawn in another world than the
-    course's (another_world)."""
+    course's (another_world). Every set is asked again with the cameras moved to Pa (the
+    recheck eye_at_pa: cameras in space are not at Pa)."""
     scene = scene or (another_world() if limb else preset("noon_horizon"))
     rays = view_rays(rng, scene, 40, shadowed, aligned, limb)
     probe_set = in_scattering_on_rays(scene, rays, function, output, includes, samples, light_samples, model)
-    if not limb:
-        return probe_set
     eye, d, sun, t_start, t_end = rays
     at_pa = [rows(eye + t_start[:, None] * d, np.zeros_like(t_start)), rows(d, t_end - t_start), rows(sun)]
-    return dataclasses.replace(probe_set, rechecks={"eye_at_pa": (probe_set.body, at_pa)},
-                               course_expected=course_expectations(
+    probe_set = dataclasses.replace(probe_set, rechecks={"eye_at_pa": (probe_set.body, at_pa)})
+    if not limb:
+        return probe_set
+    return dataclasses.replace(probe_set, course_expected=course_expectations(
         scene, lambda changed: in_scattering_on_rays(changed, rays, function, output, includes, samples,
                                                      light_samples, model).expected))
 
@@ -280,7 +281,7 @@ def with_counts_raised(probe_set: ProbeSet, view_samples: int, light_samples: in
     (one used for the other) goes and an error of the formula stays."""
     counts = f", {view_samples}, {light_samples}, view_transmittance)"
     body = probe_set.body.replace(counts, f", {RAISED_COUNTS}, {RAISED_COUNTS}, view_transmittance)")
-    return dataclasses.replace(probe_set, rechecks={"follows_counts": (body, probe_set.inputs)})
+    return dataclasses.replace(probe_set, rechecks={**probe_set.rechecks, "follows_counts": (body, probe_set.inputs)})
 
 
 def grazes_the_planet(scene: Scene, origin, direction, height: float = 0.5) -> np.ndarray:
