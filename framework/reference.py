@@ -161,16 +161,17 @@ def optical_depth_to_top(scene: Scene, origin, direction, order: int = 64):
     return optical_depth(scene, origin, direction, np.maximum(t_exit, 0.0), order)
 
 
-def shadow_interval(scene: Scene, origin, direction, length):
+def shadow_interval(scene: Scene, origin, direction, length, sun=None):
     """The planet's shadow on the segment o + s d, 0 <= s <= length, as (s_in, s_out) with
-    0 <= s_in <= s_out <= length; the sunlit parts are [0, s_in] and [s_out, length].
+    0 <= s_in <= s_out <= length; the sunlit parts are [0, s_in] and [s_out, length]; `sun`:
+    unit directions towards the sun, one a segment (default the scene's).
 
     P is in shadow iff its sun ray hits the planet: P.sun < 0 and |P - (P.sun) sun| < Ri,
     i.e. P lies in the half of the cylinder of radius Ri about the sun axis behind the
     planet. Both sets are convex, so their intersection with the line is one interval,
     from a quadratic (cylinder) and a linear (half-space) condition in s. An empty shadow
     is returned as (length, length)."""
-    sun = np.asarray(scene.sun.direction, dtype=np.float64)
+    sun = np.asarray(scene.sun.direction if sun is None else sun, dtype=np.float64)
     radius = scene.planet.radius
     o_sun = np.sum(origin * sun, axis=-1)
     d_sun = np.sum(direction * sun, axis=-1)

@@ -76,18 +76,18 @@ def test_the_closed_form_no_longer_draws_the_ground_cameras_tangent_ray():
 
 
 def test_bonus_b_view_transmittance_expects_the_chapman_functions_depth():
-    """Under seed 16078799314275050192 a twilight ray grazing the ground (D = 7.7, 4.8 in blue)
-    has an exact transmittance 1.1% below the Chapman function's in blue; bonus B's solution
-    answered (0.235167, 0.0924535, 0.00795638) in float32 on llvmpipe. That answer is within
-    the test's tolerance of the expected value, the exact one is not."""
+    """A twilight ray grazing the ground (D = 7.7, 4.8 in blue), once drawn by the probe (under
+    seed 16078799314275050192), has an exact transmittance 1.1% below the Chapman function's in
+    blue; bonus B's solution answered (0.235167, 0.0924535, 0.00795638) in float32 on llvmpipe.
+    That answer is within the test's tolerance of the value the probe expects (the Chapman
+    function's depth, chapman_model), the exact one is not."""
+    from framework.grading.chapman_model import in_scattering_chapman
     test = next(t for t in load_specs()["closed_form_all"].tests if t.name == "in_scattering_chapman: view transmittance")
-    probe_set = make_probe("in_scattering_chapman_transmittance", 16078799314275050192)
-    eye, direction = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
-    case = int(np.argmin(np.linalg.norm(eye - [-7.88915, -6.12931, -1.719], axis=1)))
-    assert np.allclose(direction[case], [0.699505, -0.481865, -0.52773], atol=1e-5)
+    eye, direction = np.array([-7.889149077295692, -6.129310261234652, -1.7189950487166747]), \
+        np.array([0.6995047520104744, -0.48186536027526466, -0.5277299275970182])
+    t_end, scene = 3.9047918670389694, SCENE.with_sun([-0.5658719429258228, 0.577579119957418, 0.5883802379402022])
+    expected = in_scattering_chapman(scene, eye, direction, 0.0, t_end)[1]
     solution = np.array([0.235167, 0.0924535, 0.00795638])
-    tolerance = test.atol + test.rtol * np.abs(probe_set.expected[case])
-    assert np.all(np.abs(solution - probe_set.expected[case]) <= tolerance)
-    t_start, t_end, sun = probe_set.inputs[0][case, 3], probe_set.inputs[1][case, 3], probe_set.inputs[2][case, :3]
-    exact = reference.in_scattering(SCENE.with_sun(sun), eye[case], direction[case], t_start, t_end)[1]
+    assert np.all(np.abs(solution - expected) <= test.atol + test.rtol * np.abs(expected))
+    exact = reference.in_scattering(scene, eye, direction, 0.0, t_end)[1]
     assert np.abs(solution[2] - exact[2]) > test.atol + test.rtol * exact[2]

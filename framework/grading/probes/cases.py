@@ -126,14 +126,15 @@ def paths_to_top(rng, function: str, includes: list[str], count: int, extra: str
                     expected, calls, scene, needs_table="scattering_lut.glsl" in includes)
 
 
-def limb_direction(rng, scene: Scene, eye: np.ndarray) -> np.ndarray:
-    """A unit direction from `eye` (outside the atmosphere) whose line passes the planet's
-    centre at a distance between Ri and Ro: a ray that grazes the limb through the air."""
-    r = np.linalg.norm(eye)
-    closest = rng.uniform(scene.planet.radius + 0.01 * scene.thickness, scene.atmosphere.radius - 0.01 * scene.thickness)
-    side = unit_vectors(rng, 1)[0]
-    side -= np.dot(side, eye) / r * eye / r
-    side /= np.linalg.norm(side)
+def limb_directions(rng, scene: Scene, eye: np.ndarray) -> np.ndarray:
+    """Unit directions from the eyes (m, 3), outside the atmosphere, whose lines pass the planet's
+    centre at a distance between Ri and Ro: rays that graze the limb through the air."""
+    r = np.linalg.norm(eye, axis=1, keepdims=True)
+    closest = rng.uniform(scene.planet.radius + 0.01 * scene.thickness,
+                          scene.atmosphere.radius - 0.01 * scene.thickness, (len(eye), 1))
+    side = unit_vectors(rng, len(eye))
+    side -= np.sum(side * eye, axis=1, keepdims=True) / r * eye / r
+    side /= np.linalg.norm(side, axis=1, keepdims=True)
     sin_angle = closest / r
     return np.sqrt(1.0 - sin_angle ** 2) * (-eye / r) + sin_angle * side
 
@@ -160,42 +161,55 @@ def view_rays(rng, scene: Scene, n: int, shadowed: bool, aligned: bool = False, 
     shadow, with suns near and below the horizon, or rays entirely in sunlight; `aligned`
     sunlit rays within a few degrees of the sun or of the opposite direction (where the Mie
     phase function tells the two apart); `limb` rays from cameras in space that graze the
-    planet's limb (the eye is not Pa, and the segment passes below its ends). The cameras take
-    the ground, the air and space in turn, so that every seed draws each of them; no ray runs
-    within TANGENT_MARGIN of a tangent to the planet (near_a_tangent)."""
-    cameras, dirs, suns, starts, ends = [], [], [], [], []
-    while len(cameras) < n:
-        kind = 2 if limb else len(cameras) % 3
-        altitude = (0.0005, rng.uniform(0.01, 0.9), rng.uniform(1.5, 40))[kind]
-        up = unit_vectors(rng, 1)[0]
-        eye = up * (scene.planet.radius + altitude * scene.thickness)
-        d = unit_vectors(rng, 1)[0]
-        if limb:
-            d = limb_direction(rng, scene, eye)
-        elif kind == 2:
-            d = -up + 0.3 * unit_vectors(rng, 1)[0]
-            d /= np.linalg.norm(d)
-        sun = unit_vectors(rng, 1)[0]
-        if shadowed:
-            sun = sun - (np.dot(sun, up) + rng.uniform(0.0, 0.3)) * up
-            sun /= np.linalg.norm(sun)
-        if aligned:
-            d = (-1.0 if len(cameras) % 2 else 1.0) * sun + 0.05 * unit_vectors(rng, 1)[0]   # in turn
-            d /= np.linalg.norm(d)
-        t0, t1 = reference.ray_sphere(eye, d, scene.atmosphere.radius)
-        if t1 <= 0 or near_a_tangent(scene, eye, d):
-            continue
-        t_start, t_end = max(t0, 0.0), t1
-        if hits_planet(scene, eye, d):
-            t_end = max(reference.ray_sphere(eye, d, scene.planet.radius)[0], 0.0)
-        length = t_end - t_start
-        s_in, s_out = reference.shadow_interval(scene.with_sun(sun), eye + t_start * d, d, length)
-        lit = length - (s_out - s_in)
-        # Shadowed rays are partly lit (20% to 80%), so that both parts count.
-        if (0.2 * length < lit < 0.8 * length) != shadowed or (not shadowed and lit < length) or length < 1e-2:
-            continue
-        cameras.append(eye), dirs.append(d), suns.append(sun), starts.append(t_start), ends.append(t_end)
-    return np.array(cameras), np.array(dirs), np.array(suns), np.array(starts), np.array(ends)
+    planet's limb (the eye is not Pa, and the segment passes below its ends). Ray i has the
+    camera of kind i % 3 (ground, air, space) and, aligned, looks towards the sun for even i
+    and away for odd i, so that every seed draws each of them; no ray runs within
+    TANGENT_MARGIN of a tangent to the planet (near_a_tangent). Candidates are drawn and
+    tested a batch at a time, for one class (kind and side) after another."""
+    classes = 6 if aligned else 3
+    rays = [np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty(n), np.empty(n)]
+    for c in range(classes):
+        index = np.arange(c, n, classes)
+        found = [[] for _ in rays]
+        while sum(len(part) for part in found[0]) < len(index):
+            for part, drawn in zip(found, view_ray_candidates(rng, scene, 64, shadowed, aligned, limb, c)):
+                part.append(drawn)
+        for whole, part in zip(rays, found):
+            whole[index] = np.concatenate(part)[:len(index)]
+    return tuple(rays)
+
+
+def view_ray_candidates(rng, scene: Scene, m: int, shadowed: bool, aligned: bool, limb: bool, c: int):
+    """Of m candidate rays of class c (view_rays: camera kind c % 3, aligned towards the sun for even
+    c), those that pass its tests, as (eyes, dirs, suns, t_starts, t_ends)."""
+    kind = 2 if limb else c % 3
+    altitude = (np.full(m, 0.0005), rng.uniform(0.01, 0.9, m), rng.uniform(1.5, 40, m))[kind]
+    up = unit_vectors(rng, m)
+    eye = up * (scene.planet.radius + altitude * scene.thickness)[:, None]
+    d = unit_vectors(rng, m)
+    if limb:
+        d = limb_directions(rng, scene, eye)
+    elif kind == 2:
+        d = -up + 0.3 * unit_vectors(rng, m)
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+    sun = unit_vectors(rng, m)
+    if shadowed:
+        sun = sun - (np.sum(sun * up, axis=1) + rng.uniform(0.0, 0.3, m))[:, None] * up
+        sun /= np.linalg.norm(sun, axis=1, keepdims=True)
+    if aligned:
+        d = (-1.0 if c % 2 else 1.0) * sun + 0.05 * unit_vectors(rng, m)
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+    t0, t1 = reference.ray_sphere(eye, d, scene.atmosphere.radius)
+    t_start = np.maximum(t0, 0.0)
+    ground = np.maximum(reference.ray_sphere(eye, d, scene.planet.radius)[0], 0.0)
+    t_end = np.where(hits_planet(scene, eye, d), ground, t1)
+    length = t_end - t_start
+    s_in, s_out = reference.shadow_interval(scene, eye + t_start[:, None] * d, d, length, sun)
+    lit = length - (s_out - s_in)
+    # Shadowed rays are partly lit (20% to 80%), so that both parts count.
+    partly = (0.2 * length < lit) & (lit < 0.8 * length)
+    keep = (t1 > 0) & ~near_a_tangent(scene, eye, d) & (length >= 1e-2) & (partly if shadowed else lit >= length)
+    return eye[keep], d[keep], sun[keep], t_start[keep], t_end[keep]
 
 
 def in_scattering_probe(rng, function: str, shadowed: bool, output: str, includes: list[str],
@@ -204,14 +218,10 @@ def in_scattering_probe(rng, function: str, shadowed: bool, output: str, include
     """Radiance (output "radiance") or view transmittance ("transmittance") of an in-scattering
     function on random rays (see view_rays) of `scene` (default: noon_horizon's), against the
     float64 reference (or `model`). The limb rays are drawn in another world than the
-    course's (another_world). Every set is asked again with the cameras moved to Pa (the
-    recheck eye_at_pa: cameras in space are not at Pa)."""
+    course's (another_world)."""
     scene = scene or (another_world() if limb else preset("noon_horizon"))
     rays = view_rays(rng, scene, 40, shadowed, aligned, limb)
     probe_set = in_scattering_on_rays(scene, rays, function, output, includes, samples, light_samples, model)
-    eye, d, sun, t_start, t_end = rays
-    at_pa = [rows(eye + t_start[:, None] * d, np.zeros_like(t_start)), rows(d, t_end - t_start), rows(sun)]
-    probe_set = dataclasses.replace(probe_set, rechecks={"eye_at_pa": (probe_set.body, at_pa)})
     if not limb:
         return probe_set
     return dataclasses.replace(probe_set, course_expected=course_expectations(
@@ -252,7 +262,8 @@ def level_rays_under_a_low_sun(rng, scene: Scene, n: int, altitudes: tuple[float
 def in_scattering_on_rays(scene: Scene, rays, function: str, output: str, includes: list[str], samples: int,
                           light_samples: int = 0, model=None) -> ProbeSet:
     """An in-scattering function's radiance or view transmittance on the rays (eye, dir, sun,
-    t_start, t_end) against the float64 reference (or `model`)."""
+    t_start, t_end) against the float64 reference (or `model`); asked again with the cameras
+    moved to Pa where it fails (the recheck eye_at_pa: a camera in space is not at Pa)."""
     eye, d, sun, t_start, t_end = rays
     n = len(eye)
     radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
@@ -267,8 +278,9 @@ def in_scattering_on_rays(scene: Scene, rays, function: str, output: str, includ
     calls = [f"{call} with eye={fmt(e)}, dir={fmt(v)}, t_start={a:.6g}, t_end={b:.6g}, sun_dir={fmt(s)}"
              for e, v, a, b, s in zip(eye, d, t_start, t_end, sun)]
     expected = radiance if output == "radiance" else transmittance
+    at_pa = [rows(eye + t_start[:, None] * d, np.zeros_like(t_start)), rows(d, t_end - t_start), rows(sun)]
     return ProbeSet(includes, body, [rows(eye, t_start), rows(d, t_end), rows(sun)], expected, calls,
-                    scene, needs_table="scattering_lut.glsl" in includes)
+                    scene, needs_table="scattering_lut.glsl" in includes, rechecks={"eye_at_pa": (body, at_pa)})
 
 # The counts a probe of unequal sample counts is asked again at (follows_counts): where both
 # are this large, a sum that mixes them up converges too.

@@ -7,9 +7,11 @@ import dataclasses
 
 import numpy as np
 
+from ... import reference
 from ...scene import preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import between_probe, in_scattering_probe, points_in_air, unit_vectors
+from .cases import (between_probe, in_scattering_on_rays, in_scattering_probe, near_a_tangent, points_in_air,
+                    unit_vectors, view_rays)
 
 
 def closed_form():
@@ -66,16 +68,68 @@ def optical_depth_between_closed_form_towards_ground(rng):
     return between_probe(rng, "optical_depth_between_closed_form", CLOSED, True, closed_form().optical_depth_between)
 
 
+# Rays on which a depth back to Pa left unclamped (a difference of two fitted depths below 0) is
+# at least this many tolerances (1e-5 + 1e-3 |expected|) off the closed form's radiance.
+TELLS_THE_CLAMP = 10.0
+
+
+def rays_that_tell_the_clamp(rng, scene, n: int, shadowed: bool, coefficients=None):
+    """n rays (rows as view_rays gives them) from cameras 0.3 to 0.8 T up, 0.5 to 4.5 degrees
+    above the tangent to the planet (down past the ground and out of the air), `shadowed` 20% to
+    80% lit under a sun 1 to 13 degrees below their horizon, else in sunlight all along under a
+    sun above it, on which the closed form with scale()'s `coefficients` (O'Neil's by default)
+    and its depth back to Pa unclamped is TELLS_THE_CLAMP tolerances off: where the clamp
+    matters. Random rays rarely are: of the twilight probe's 40, 0 or 1 under seeds 0-7 (none
+    under 2 and 4); of those of the sunlit probe that follows another scale(), none under 1, 2,
+    5, 6 and 7. About 3 in 4 candidates here are."""
+    fit = {} if coefficients is None else {"coefficients": coefficients}
+    radius, thickness = scene.planet.radius, scene.thickness
+    rays = []
+    while len(rays) < n:
+        up = unit_vectors(rng, 1)[0]
+        r = radius + rng.uniform(0.3, 0.8) * thickness
+        level = unit_vectors(rng, 2)
+        level -= np.outer(level @ up, up)
+        level /= np.linalg.norm(level, axis=1, keepdims=True)
+        below = np.arccos(radius / r) - np.radians(rng.uniform(0.5, 4.5))
+        d = np.cos(below) * level[0] - np.sin(below) * up
+        elevation = -np.radians(rng.uniform(1.0, 13.0)) if shadowed else np.radians(rng.uniform(0.0, 90.0))
+        lit = scene.with_sun(np.cos(elevation) * level[1] + np.sin(elevation) * up)
+        eye, t_end = up * r, reference.ray_sphere(up * r, d, scene.atmosphere.radius)[1]
+        s_in, s_out = reference.shadow_interval(lit, eye, d, t_end)
+        share = 1.0 - (s_out - s_in) / t_end
+        if near_a_tangent(scene, eye, d) or not (0.2 < share < 0.8 if shadowed else share == 1.0):
+            continue
+        clamped = closed_form().in_scattering(lit, eye, d, 0.0, t_end, **fit)[0]
+        unclamped = closed_form().in_scattering(lit, eye, d, 0.0, t_end, view_depth_clamped=False, **fit)[0]
+        if np.any(np.abs(unclamped - clamped) > TELLS_THE_CLAMP * (1e-5 + 1e-3 * np.abs(clamped))):
+            rays.append((eye, d, np.array(lit.sun.direction), 0.0, t_end))
+    return tuple(np.array(column) for column in zip(*rays))
+
+
+def rays_with_two_that_tell_the_clamp(rng, scene, shadowed: bool, coefficients=None):
+    """40 rays: 38 of view_rays, then two of rays_that_tell_the_clamp."""
+    return [np.concatenate(parts) for parts in zip(view_rays(rng, scene, 38, shadowed),
+                                                  rays_that_tell_the_clamp(rng, scene, 2, shadowed, coefficients))]
+
+
+def in_scattering_closed_form_probe(rng, shadowed: bool) -> ProbeSet:
+    """Rays in sunlight or through the planet's shadow, the last two of them rays that tell the
+    clamp of the depth back to Pa."""
+    scene = preset("noon_horizon")
+    rays = rays_with_two_that_tell_the_clamp(rng, scene, shadowed)
+    return with_unclamped_view_depth(in_scattering_on_rays(scene, rays, "in_scattering_closed_form", "radiance",
+                                                           CLOSED, 512, model=closed_form().in_scattering))
+
+
 @probe
 def in_scattering_closed_form_sunlit(rng):
-    return with_unclamped_view_depth(in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED,
-                                                         512, model=closed_form().in_scattering))
+    return in_scattering_closed_form_probe(rng, shadowed=False)
 
 
 @probe
 def in_scattering_closed_form_twilight(rng):
-    return with_unclamped_view_depth(in_scattering_probe(rng, "in_scattering_closed_form", True, "radiance", CLOSED,
-                                                         512, model=closed_form().in_scattering))
+    return in_scattering_closed_form_probe(rng, shadowed=True)
 
 
 # scale() coefficients other than O'Neil's (his c0 raised by 0.3, c2 lowered by 10%): a
@@ -95,7 +149,9 @@ def optical_depth_closed_form_follows_scale(rng):
 def in_scattering_closed_form_follows_scale(rng):
     def model(scene, *ray):
         return closed_form().in_scattering(scene, *ray, coefficients=PERTURBED_SCALE_FIT)
-    probe_set = in_scattering_probe(rng, "in_scattering_closed_form", False, "radiance", CLOSED, 512, model=model)
+    scene = preset("noon_horizon")
+    rays = rays_with_two_that_tell_the_clamp(rng, scene, False, PERTURBED_SCALE_FIT)
+    probe_set = in_scattering_on_rays(scene, rays, "in_scattering_closed_form", "radiance", CLOSED, 512, model=model)
     return dataclasses.replace(with_unclamped_view_depth(probe_set, PERTURBED_SCALE_FIT), scale_fit=PERTURBED_SCALE_FIT)
 
 
