@@ -83,8 +83,10 @@ def test_without_matplotlib_it_says_so_in_one_line_and_still_writes_the_tables(c
     assert not list(tmp_path.glob("*.png"))
 
 
-def test_errors_are_identical_on_a_rerun(ctx, quick_run, tmp_path):
-    """On a fresh renderer (programs compiled again, tables built again)."""
+def test_errors_are_identical_on_a_rerun(ctx, quick_run, tmp_path, monkeypatch):
+    """On a fresh renderer (programs compiled again, tables built again); the rerun's tables only
+    (its pictures, half its time, are drawn as if matplotlib were missing)."""
+    monkeypatch.setattr(plot, "matplotlib_missing", lambda: "matplotlib is not installed")
     out, _, _ = quick_run
     run_bench(tmp_path, dataclasses.replace(QUICK, sections=("sweep",)), progress=False,
               log=lambda _: None, ctx=ctx)
