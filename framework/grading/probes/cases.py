@@ -51,6 +51,13 @@ def rotation(rng: np.random.Generator) -> np.ndarray:
     return q if np.linalg.det(q) > 0 else -q
 
 
+def level_directions(rng: np.random.Generator, up: np.ndarray, n: int) -> np.ndarray:
+    """n random unit directions in the local horizontal at `up` (the plane normal to it)."""
+    level = unit_vectors(rng, n)
+    level -= np.outer(level @ up, up)
+    return level / np.linalg.norm(level, axis=1, keepdims=True)
+
+
 def jittered(rng: np.random.Generator, values, fraction: float) -> np.ndarray:
     """Each value times a factor drawn from [1 - fraction, 1 + fraction] (its sign and, for
     fraction < 1, its side of 0 kept)."""
@@ -246,9 +253,7 @@ def level_rays_under_a_low_sun(rng, scene: Scene, n: int, altitudes: tuple[float
     while len(cameras) < n:
         up = unit_vectors(rng, 1)[0]
         eye = up * (scene.planet.radius + rng.uniform(*altitudes) * scene.thickness)
-        level = unit_vectors(rng, 2)
-        level -= np.outer(level @ up, up)
-        level /= np.linalg.norm(level, axis=1, keepdims=True)
+        level = level_directions(rng, up, 2)
         elevation = np.radians(rng.uniform(*sun_elevations_deg))
         sun = np.sin(elevation) * up + np.cos(elevation) * level[1]
         length = rng.uniform(0.02, 0.1) * scene.thickness

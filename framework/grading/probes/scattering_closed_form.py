@@ -10,8 +10,8 @@ import numpy as np
 from ... import reference
 from ...scene import preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import (between_probe, in_scattering_on_rays, in_scattering_probe, near_a_tangent, points_in_air,
-                    unit_vectors, view_rays)
+from .cases import (between_probe, in_scattering_on_rays, in_scattering_probe, level_directions, near_a_tangent,
+                    points_in_air, unit_vectors, view_rays)
 
 
 def closed_form():
@@ -88,9 +88,7 @@ def rays_that_tell_the_clamp(rng, scene, n: int, shadowed: bool, coefficients=No
     while len(rays) < n:
         up = unit_vectors(rng, 1)[0]
         r = radius + rng.uniform(0.3, 0.8) * thickness
-        level = unit_vectors(rng, 2)
-        level -= np.outer(level @ up, up)
-        level /= np.linalg.norm(level, axis=1, keepdims=True)
+        level = level_directions(rng, up, 2)
         below = np.arccos(radius / r) - np.radians(rng.uniform(0.5, 4.5))
         d = np.cos(below) * level[0] - np.sin(below) * up
         elevation = -np.radians(rng.uniform(1.0, 13.0)) if shadowed else np.radians(rng.uniform(0.0, 90.0))
