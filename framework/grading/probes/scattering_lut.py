@@ -37,6 +37,10 @@ OTHER_TABLE_GROWTH = 0.5       # the field's rise from the ground to the top
 OTHER_TABLE_TILT = 1.0         # ... and from mu = 1 (straight up) to mu = -1
 OTHER_TABLE_WAVES = 0.25       # the amplitude of each undulation, and their (m, n): half-periods
 OTHER_TABLE_WAVENUMBERS = ((0.5, 1), (1, 3), (0.5, 6), (1, 10))    # over h in [0, 1], over mu
+# Gauss-Legendre nodes for the other table's depths: under a scale height of 0.6 the density
+# changes by at most e^(1/0.6) along a path in the air, and 16 nodes give every in-air depth to
+# the top to 1e-14 of 96 nodes' (2e5 random paths on noon_horizon, real_earth and another_world).
+OTHER_TABLE_ORDER = 16
 OTHER_TABLE_NOTE = ("The table bound in this test holds the depths of another atmosphere (scale height 0.6), "
                     "multiplied by a smooth field over altitude and angle that no atmosphere has: the answer "
                     "must follow the table, as a lookup-table method does.")
@@ -82,7 +86,7 @@ def other_table_to_top(scene: Scene, p, u, field: tuple[float, ...]) -> np.ndarr
     r = np.linalg.norm(p, axis=-1)
     h = (r - scene.planet.radius) / scene.thickness
     mu = np.sum(p * u, axis=-1) / r
-    return (reference.optical_depth_to_top(other_table_scene(scene), p, u, order=96)
+    return (reference.optical_depth_to_top(other_table_scene(scene), p, u, order=OTHER_TABLE_ORDER)
             * table_factor(field, h, mu))
 
 
