@@ -196,6 +196,29 @@ def shadow_interval(scene: Scene, origin, direction, length, sun=None):
     return np.where(empty, length, s_in), np.where(empty, length, s_out)
 
 
+# Gauss-Legendre nodes for each piece of the depth back to Pa between consecutive samples:
+# the widest gap between the outer sum's 48 nodes is 3.3% of a lit part, and 6 nodes there give
+# every preset's picture within 1e-14 of one integral of 48 nodes from Pa to each sample.
+PIECE_ORDER = 6
+
+
+def _depths_from_pa(scene: Scene, start, dirs, s, s_in, s_out, order: int):
+    """D(Pa -> Pa + s d) at the samples s (n, 2k): the k nodes of the lit part [0, s_in], then
+    the k of [s_out, length], each part's ascending. Summed piece by piece between consecutive
+    samples (PIECE_ORDER nodes a piece); the shadow [s_in, s_out], as long as it may be, is
+    one piece of `order` nodes."""
+    k = s.shape[1] // 2
+    before = np.empty_like(s)               # where each sample's piece starts
+    before[:, 0], before[:, 1:k], before[:, k], before[:, k + 1:] = 0.0, s[:, :k - 1], s_out, s[:, k:-1]
+    pieces = optical_depth(scene, start[:, None, :] + before[..., None] * dirs[:, None, :], dirs[:, None, :],
+                           s - before, PIECE_ORDER)
+    first = np.cumsum(pieces[:, :k], axis=1)
+    last = s[:, k - 1]
+    to_shadow = first[:, -1] + optical_depth(scene, start + last[:, None] * dirs, dirs, s_in - last, PIECE_ORDER)
+    to_sunlight = to_shadow + optical_depth(scene, start + s_in[:, None] * dirs, dirs, s_out - s_in, order)
+    return np.concatenate([first, to_sunlight[:, None] + np.cumsum(pieces[:, k:], axis=1)], axis=1)
+
+
 def _in_scattering_chunk(scene: Scene, eye, dirs, t_a, t_b, orders):
     """in_scattering for flat arrays: eye and dirs (n, 3), t_a and t_b (n,)."""
     atmosphere = scene.atmosphere
@@ -211,7 +234,7 @@ def _in_scattering_chunk(scene: Scene, eye, dirs, t_a, t_b, orders):
     ds = (lit_width * weights).reshape(len(length), -1) / scene.thickness
     points = start[:, None, :] + s[..., None] * dirs[:, None, :]
     depth = (optical_depth_to_top(scene, points, sun, orders[1])
-             + optical_depth(scene, start[:, None, :], dirs[:, None, :], s, orders[1]))
+             + _depths_from_pa(scene, start, dirs, s, s_in, s_out, orders[1]))
     rho_ds = density(scene, np.linalg.norm(points, axis=-1)) * ds
     integral = np.einsum("nk,nkc->nc", rho_ds, np.exp(-depth[..., None] * ext))
     cos_theta = -(dirs @ sun)
@@ -232,7 +255,8 @@ def in_scattering(scene: Scene, eye, dirs, t_a, t_b, orders=(48, 48)):
 
     with Pa = P(t_a), Pb = P(t_b), cos theta = sun . (-d), ext = extinction(atmosphere).
     The outer integral takes orders[0] Gauss-Legendre nodes on each sunlit interval (see
-    shadow_interval); the optical depths D take orders[1] nodes."""
+    shadow_interval); the optical depths D take orders[1] nodes, but for D(Pa -> P), summed
+    between consecutive samples (_depths_from_pa)."""
     eye = np.asarray(eye, dtype=np.float64)
     dirs = np.asarray(dirs, dtype=np.float64)
     t_a, t_b = np.asarray(t_a, dtype=np.float64), np.asarray(t_b, dtype=np.float64)
