@@ -219,25 +219,24 @@ def _depths_from_pa(scene: Scene, start, dirs, s, s_in, s_out, order: int):
     return np.concatenate([first, to_sunlight[:, None] + np.cumsum(pieces[:, k:], axis=1)], axis=1)
 
 
-def _in_scattering_chunk(scene: Scene, eye, dirs, t_a, t_b, orders):
-    """in_scattering for flat arrays: eye and dirs (n, 3), t_a and t_b (n,)."""
+def _in_scattering_chunk(scene: Scene, eye, dirs, t_a, t_b, orders, sun):
+    """in_scattering for flat arrays: eye, dirs and sun (n, 3), t_a and t_b (n,)."""
     atmosphere = scene.atmosphere
-    sun = np.asarray(scene.sun.direction, dtype=np.float64)
     ext = extinction(atmosphere)
     start = eye + t_a[:, None] * dirs
     length = np.maximum(t_b - t_a, 0.0)
-    s_in, s_out = shadow_interval(scene, start, dirs, length)
+    s_in, s_out = shadow_interval(scene, start, dirs, length, sun=sun)
     nodes, weights = gauss_legendre(orders[0])
     lit_from = np.stack([np.zeros_like(length), s_out], axis=-1)[..., None]     # (n, 2, 1)
     lit_width = np.stack([s_in, length - s_out], axis=-1)[..., None]
     s = (lit_from + lit_width * nodes).reshape(len(length), -1)                  # (n, 2k)
     ds = (lit_width * weights).reshape(len(length), -1) / scene.thickness
     points = start[:, None, :] + s[..., None] * dirs[:, None, :]
-    depth = (optical_depth_to_top(scene, points, sun, orders[1])
+    depth = (optical_depth_to_top(scene, points, sun[:, None, :], orders[1])
              + _depths_from_pa(scene, start, dirs, s, s_in, s_out, orders[1]))
     rho_ds = density(scene, np.linalg.norm(points, axis=-1)) * ds
     integral = np.einsum("nk,nkc->nc", rho_ds, np.exp(-depth[..., None] * ext))
-    cos_theta = -(dirs @ sun)
+    cos_theta = -np.sum(dirs * sun, axis=-1)
     scattering = (rayleigh_coefficients(atmosphere) * phase(cos_theta, 0.0)[:, None]
                   + atmosphere.mie * phase(cos_theta, atmosphere.mie_g)[:, None])
     radiance = atmosphere.sun_intensity * scattering * integral
@@ -245,7 +244,7 @@ def _in_scattering_chunk(scene: Scene, eye, dirs, t_a, t_b, orders):
     return radiance, np.exp(-view_depth[:, None] * ext)
 
 
-def in_scattering(scene: Scene, eye, dirs, t_a, t_b, orders=(48, 48)):
+def in_scattering(scene: Scene, eye, dirs, t_a, t_b, orders=(48, 48), sun=None):
     """Single-scattered radiance along P(t) = eye + t d for t_a <= t <= t_b, and the view
     transmittance of that segment, both shape (..., 3) (red, green, blue):
 
@@ -253,21 +252,23 @@ def in_scattering(scene: Scene, eye, dirs, t_a, t_b, orders=(48, 48)):
            * integral_{t_a}^{t_b} rho(P) lit(P) exp(-ext (D(P -> sun exit) + D(Pa -> P))) dt / T,
       view_transmittance = exp(-ext D(Pa -> Pb)),
 
-    with Pa = P(t_a), Pb = P(t_b), cos theta = sun . (-d), ext = extinction(atmosphere).
+    with Pa = P(t_a), Pb = P(t_b), cos theta = sun . (-d), ext = extinction(atmosphere);
+    `sun`: unit directions towards the sun, one a ray (default the scene's).
     The outer integral takes orders[0] Gauss-Legendre nodes on each sunlit interval (see
     shadow_interval); the optical depths D take orders[1] nodes, but for D(Pa -> P), summed
     between consecutive samples (_depths_from_pa)."""
     eye = np.asarray(eye, dtype=np.float64)
     dirs = np.asarray(dirs, dtype=np.float64)
     t_a, t_b = np.asarray(t_a, dtype=np.float64), np.asarray(t_b, dtype=np.float64)
-    shape = np.broadcast_shapes(eye.shape[:-1], dirs.shape[:-1], t_a.shape, t_b.shape)
-    eye, dirs = (np.broadcast_to(v, shape + (3,)).reshape(-1, 3) for v in (eye, dirs))
+    sun = np.asarray(scene.sun.direction if sun is None else sun, dtype=np.float64)
+    shape = np.broadcast_shapes(eye.shape[:-1], dirs.shape[:-1], sun.shape[:-1], t_a.shape, t_b.shape)
+    eye, dirs, sun = (np.broadcast_to(v, shape + (3,)).reshape(-1, 3) for v in (eye, dirs, sun))
     t_a, t_b = (np.broadcast_to(t, shape).reshape(-1) for t in (t_a, t_b))
     radiance, transmittance = np.empty((len(t_a), 3)), np.empty((len(t_a), 3))
     for i in range(0, len(t_a), RAYS_PER_CHUNK):
         chunk = slice(i, i + RAYS_PER_CHUNK)
         radiance[chunk], transmittance[chunk] = _in_scattering_chunk(
-            scene, eye[chunk], dirs[chunk], t_a[chunk], t_b[chunk], orders)
+            scene, eye[chunk], dirs[chunk], t_a[chunk], t_b[chunk], orders, sun[chunk])
     return radiance.reshape(shape + (3,)), transmittance.reshape(shape + (3,))
 
 

@@ -271,10 +271,12 @@ def in_scattering_on_rays(scene: Scene, rays, function: str, output: str, includ
     moved to Pa where it fails (the recheck eye_at_pa: a camera in space is not at Pa)."""
     eye, d, sun, t_start, t_end = rays
     n = len(eye)
-    radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
-    for i in range(n):
-        evaluate = model or reference.in_scattering
-        radiance[i], transmittance[i] = evaluate(scene.with_sun(sun[i]), eye[i], d[i], t_start[i], t_end[i])
+    if model is None:
+        radiance, transmittance = reference.in_scattering(scene, eye, d, t_start, t_end, sun=sun)
+    else:
+        radiance, transmittance = np.empty((n, 3)), np.empty((n, 3))
+        for i in range(n):
+            radiance[i], transmittance[i] = model(scene.with_sun(sun[i]), eye[i], d[i], t_start[i], t_end[i])
     extra = f", {light_samples}" if light_samples else ""
     call = f"{function}(eye, dir, t_start, t_end, sun_dir, {samples}{extra}, view_transmittance)"
     target = "result.xyz = " + ("value;" if output == "radiance" else "view_transmittance;")
