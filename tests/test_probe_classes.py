@@ -248,6 +248,14 @@ def chapman_upwards(probe):
             "above the horizon": bool((mu >= -1e-12).all()), "between": bool(((mu > 0.01) & (mu < 0.99)).any())}
 
 
+def lut_paths(probe):
+    p, u = probe.inputs[0][:, :3], probe.inputs[1][:, :3]
+    r = np.linalg.norm(p, axis=1)
+    h, mu = (r - NOON.planet.radius) / NOON.thickness, np.sum(p * u, axis=1) / r
+    near_the_top = (h >= 0.9) & (h <= 0.95) & (mu >= 0.015) & (mu <= 0.06)
+    return {"in the air": bool((h > 0).all()), "two level paths near the table's top, last": bool(near_the_top[-2:].all())}
+
+
 def shadow_random(probe):
     s_in, s_out = probe.expected.T
     return {"three in four cross the shadow": bool(abs((s_out > s_in).mean() - 0.75) < 0.01)}
@@ -258,6 +266,7 @@ KINDS = {
     "optical_depth_chapman_downwards": chapman_downwards,
     "optical_depth_chapman_upwards": chapman_upwards,
     "shadow_interval_random": shadow_random,
+    "optical_depth_lut_paths": lut_paths,
     "in_scattering_slow_more_light_than_view_samples": level_segments,
     "in_scattering_slow_split_more_light_than_view_samples": level_segments,
     "in_scattering_slow_more_view_than_light_samples": lambda p: view_ray_kinds(p, False),

@@ -134,18 +134,43 @@ def test_a_hint_with_alternative_evidence_loads():
     assert test.hint_evidence == ("rounding|hits_off",)
 
 
+def graded_mutant(tmp_path, course, seed: int, assignment: str, mutant_name: str, names: list[str]) -> dict:
+    """A mutant of the corpus graded under another course seed on these tests and every probe of
+    its file: the results by name."""
+    mutant = next(m for m in MUTANTS if (m["assignment"], m["name"]) == (assignment, mutant_name))
+    spec = load_specs()[assignment]
+    (folder := tmp_path / "assignments").mkdir()
+    text = (SOLUTIONS_DIR / spec.file).read_text()
+    for edit in mutant["replace"]:
+        text = text.replace(edit["old"], edit["new"])
+    (folder / spec.file).write_text(text)
+    only = frozenset(names + [t.name for t in spec.tests if t.probe])
+    tests, _ = run_assignment(assignment, folder, only=only, course=dataclasses.replace(course, seed=seed))
+    return {t.name: t for t in tests}
+
+
+def hint_of(assignment: str, name: str) -> str:
+    return next(t.hint for t in load_specs()[assignment].tests if t.name == name)
+
+
 @pytest.mark.parametrize("seed", [3, 7])
 def test_a_depth_back_from_the_eye_is_told_the_view_transmittance_hint_under_other_seeds(tmp_path, course, seed):
     """Under seeds 3 and 7 the wrong answers of a view transmittance taken from the eye come out both
     ways (from a camera in space the sum spans the vacuum too, and errs either side), so that
     `too_small` alone withheld the hint; they come out right with the camera moved to Pa (eye_at_pa)."""
-    mutant = next(m for m in MUTANTS if (m["assignment"], m["name"]) == ("scattering_slow", "transmittance_from_the_eye"))
-    spec = load_specs()["scattering_slow"]
-    (folder := tmp_path / "assignments").mkdir()
-    text = (SOLUTIONS_DIR / spec.file).read_text()
-    (folder / spec.file).write_text(text.replace(mutant["replace"][0]["old"], mutant["replace"][0]["new"]))
     name = "in_scattering_slow: view transmittance"
-    only = frozenset([name] + [t.name for t in spec.tests if t.probe])
-    tests, _ = run_assignment("scattering_slow", folder, only=only, course=dataclasses.replace(course, seed=seed))
-    graded = next(t for t in tests if t.name == name)
-    assert graded.status == Status.FAILED and "Hint: " + next(t.hint for t in spec.tests if t.name == name) in graded.output, graded.output
+    graded = graded_mutant(tmp_path, course, seed, "scattering_slow", "transmittance_from_the_eye", [name])[name]
+    assert graded.status == Status.FAILED and "Hint: " + hint_of("scattering_slow", name) in graded.output, graded.output
+
+
+@pytest.mark.parametrize("seed", [7, 8, 21])
+def test_a_table_read_off_its_texel_centres_is_sent_to_the_paths_probe_under_other_seeds(tmp_path, course, seed):
+    """Under seeds 7, 8 and 21 the paths probe passed a texture() read of the table's own (its
+    depths 1-3% off, the probe's tolerance), and the noon picture told its hint about rays towards
+    the ground instead. The probe ends with paths that tell the texel centres now, and the noon
+    hint's evidence is the ground with the sky right (ground_alone): this mistake errs in both."""
+    paths, noon = "optical_depth_lut: paths to the top", "scene: noon_horizon (ground and sky)"
+    graded = graded_mutant(tmp_path, course, seed, "scattering_lut", "table_read_off_its_texel_centres", [noon])
+    assert graded[paths].status == Status.FAILED, graded[paths].output
+    assert "Hint: " + hint_of("scattering_lut", paths) in graded[paths].output, graded[paths].output
+    assert graded[noon].status == Status.FAILED and f"Fix '{paths}' first" in graded[noon].output, graded[noon].output

@@ -401,6 +401,7 @@ SCENE_EVIDENCE = {
     "decided": "some pixel the assignment decides is wrong (the scene itself is the evidence)",
     "sky": "the air seen against space or the sky (rays that meet the air, not the ground)",
     "ground": "the ground (rays that meet the planet)",
+    "ground_alone": "the ground, with the sky right: under SKY_RIGHT of its pixels wrong (a mistake on rays towards the ground alone)",
     "space": "pixels whose ray misses the atmosphere",
     "horizon": "rays that pass within T of tangent to the planet: the horizon from the air, the limb from space",
     "sun": "the sky within SUN_NEIGHBOURHOOD_DEG degrees of the sun's direction",
@@ -410,6 +411,10 @@ SCENE_EVIDENCE = {
     "brighter": "most wrong pixels (of the hint's regions) are brighter than the solution's",
 }
 SUN_NEIGHBOURHOOD_DEG = 10.0
+# The share of the sky's informative pixels under which the sky is right for "ground_alone": a
+# mistake on rays towards the ground leaves every sky pixel right (0%), while a depth read off the
+# table's texel centres errs on 10-22% of noon's sky and on its ground as well (seeds 0-21).
+SKY_RIGHT = 0.05
 # A region shows its evidence where at least REGION_SHARE of its informative pixels are wrong,
 # or where it holds at least REGION_HOLDS of all the wrong pixels (a few wrong pixels, all of
 # them there); in either case at least MIN_REGION_PIXELS of its pixels are informative.
@@ -485,7 +490,8 @@ def region_counts(regions: dict[str, np.ndarray], informative: np.ndarray,
 def scene_evidence(required: tuple[str, ...], regions: dict[str, np.ndarray], informative: np.ndarray,
                    mismatch: np.ndarray, actual: np.ndarray, expected: np.ndarray) -> bool:
     """Whether a failing picture shows every item of `required` (SCENE_EVIDENCE names; an item
-    "a|b" is shown by either): a region where RegionCount.shows, a sign where MOST of the
+    "a|b" is shown by either): a region where RegionCount.shows (ground_alone: the ground's, with
+    under SKY_RIGHT of the sky wrong), a sign where MOST of the
     wrong pixels of the regions required (of the whole picture where none is) err that way."""
     counts = {c.name: c for c in region_counts(regions, informative, mismatch)}
     named = [name for item in required for name in item.split("|") if name in regions]
@@ -493,6 +499,8 @@ def scene_evidence(required: tuple[str, ...], regions: dict[str, np.ndarray], in
     sign = brightness_sign(actual, expected, where)
 
     def shown(name):
+        if name == "ground_alone":
+            return counts["ground"].shows and counts["sky"].share < SKY_RIGHT
         if name in counts:
             return counts[name].shows
         return bool(mismatch.any()) if name == "decided" else name == sign

@@ -9,9 +9,9 @@ from functools import lru_cache, partial
 import numpy as np
 
 from ... import reference
-from ...scene import Scene
-from .base import ProbeSet, probe
-from .cases import between_probe, hits_planet, in_scattering_probe, paths_to_top
+from ...scene import Method, Scene
+from .base import ProbeSet, fmt, probe, rows
+from .cases import TABLE_TOP, between_probe, hits_planet, in_scattering_probe, paths_to_top, unit_vectors
 
 LUT = ["scattering_lut.glsl"]
 
@@ -131,14 +131,65 @@ def lut_reading_another_table(scene: Scene, eye, direction, t_start: float, t_en
     return a.sun_intensity * scattering * total, transmittance
 
 
+# A texture() read of the table at (h, 0.5 mu + 0.5) of a file's own takes texel i's depth, made
+# for h = i / (W - 1), at (i + 0.5) / W: it is off by (h - 0.5) / (W - 1) in h and mu / (H - 1) in
+# mu, half a texel at the table's ends, and its depths by 1-3% on most paths, the tolerance of the
+# paths probe (which then passed it under seeds 7, 8 and 21). Level paths near the table's top,
+# where a short path's depth changes fastest with the altitude, show it best: 2 to 4 tolerances
+# there (2e-2 |D| + 5e-3, the spec's) under 12 seeds' fields, on 74% to 99% of the candidates.
+TELLS_THE_TEXEL_CENTRES = 2       # such paths at the end of the probe
+TEXEL_MARGIN = 2.0                # tolerances off, each
+PATHS_TOLERANCE = (2e-2, 5e-3)    # rtol and atol of "optical_depth_lut: paths to the top"
+
+
+def read_off_the_texel_centres(scene: Scene, p, u, field: tuple[float, ...]) -> np.ndarray:
+    """D(p -> top) along u as a texture() read of the other table (Method.table_size, texel
+    (i, j) holding h = i / (W - 1), mu = 2 j / (H - 1) - 1) at (h, 0.5 mu + 0.5) gives it."""
+    width, height = Method.table_size
+    r = np.linalg.norm(p, axis=-1, keepdims=True)
+    up = p / r
+    h = (r - scene.planet.radius) / scene.thickness
+    mu = np.sum(up * u, axis=-1, keepdims=True)
+    h_read = np.clip((h * width - 0.5) / (width - 1), 0.0, 1.0)
+    mu_read = 2.0 * np.clip(((mu + 1.0) / 2.0 * height - 0.5) / (height - 1), 0.0, 1.0) - 1.0
+    level = u - mu * up
+    level /= np.linalg.norm(level, axis=-1, keepdims=True)
+    return other_table_to_top(scene, up * (scene.planet.radius + h_read * scene.thickness),
+                              mu_read * up + np.sqrt(1.0 - mu_read ** 2) * level, field)
+
+
+def paths_that_tell_the_texel_centres(rng, scene: Scene, field: tuple[float, ...], n: int):
+    """n points 0.9 to 0.95 T up (TABLE_TOP) with directions 0.015 to 0.06 in cosine above
+    their horizon, on which a read off the texel centres is TEXEL_MARGIN tolerances off."""
+    rtol, atol = PATHS_TOLERANCE
+    points, directions = np.empty((0, 3)), np.empty((0, 3))
+    while len(points) < n:
+        up = unit_vectors(rng, 16)
+        mu = rng.uniform(0.015, 0.06, (16, 1))
+        level = unit_vectors(rng, 16)
+        level -= np.sum(level * up, axis=1, keepdims=True) * up
+        u = mu * up + np.sqrt(1.0 - mu ** 2) * level / np.linalg.norm(level, axis=1, keepdims=True)
+        p = up * (scene.planet.radius + rng.uniform(0.9, TABLE_TOP, (16, 1)) * scene.thickness)
+        exact = other_table_to_top(scene, p, u, field)
+        tells = np.abs(read_off_the_texel_centres(scene, p, u, field) - exact) >= TEXEL_MARGIN * (
+            rtol * np.abs(exact) + atol)
+        points, directions = np.concatenate([points, p[tells]]), np.concatenate([directions, u[tells]])
+    return points[:n], directions[:n]
+
+
 @probe
 def optical_depth_lut_paths(rng):
-    """D(p -> top) from the table, for paths that stay in the air."""
+    """D(p -> top) from the table, for paths that stay in the air, the last two of them paths
+    that tell a read off the texel centres."""
     field = other_table_field(rng)
-    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 80, clear_of_tangent=True)
-    p, u = probe_set.inputs[0][:, :3], probe_set.inputs[1][:, :3]
+    probe_set = paths_to_top(rng, "optical_depth_lut", LUT, 80 - TELLS_THE_TEXEL_CENTRES, clear_of_tangent=True)
+    p, u = paths_that_tell_the_texel_centres(rng, probe_set.scene, field, TELLS_THE_TEXEL_CENTRES)
+    p = np.concatenate([probe_set.inputs[0][:, :3], p])
+    u = np.concatenate([probe_set.inputs[1][:, :3], u])
+    calls = [f"optical_depth_lut(p={fmt(a)}, dir={fmt(b)})" for a, b in zip(p, u)]
     expected = other_table_to_top(probe_set.scene, p, u, field)[:, None]
-    return with_other_table(dataclasses.replace(probe_set, expected=expected), field)
+    return with_other_table(dataclasses.replace(probe_set, inputs=[rows(p), rows(u)], expected=expected,
+                                                calls=calls), field)
 
 
 @probe
