@@ -50,8 +50,12 @@ def test_every_test_has_a_hint_and_its_evidence_or_is_a_scene_that_sends_the_stu
     assert hintless - sent_back == set()
 
 
+def shown_by_some_mutant() -> set[tuple[str, str]]:
+    return {(m["assignment"], name) for m in MUTANTS for name in m["shows"] + list(m.get("shown_or_sent_to", {}))}
+
+
 def test_every_hint_has_a_mutant_that_shows_it():
-    shown = {(m["assignment"], name) for m in MUTANTS for name in m["shows"]}
+    shown = shown_by_some_mutant()
     withheld = {(m["assignment"], name) for m in MUTANTS for name in m.get("withholds", [])}
     named = shown | {(m["assignment"], name) for m in MUTANTS
                      for name in m.get("factor", []) + m.get("withholds", []) + list(m.get("fix_first", {}))}
@@ -77,8 +81,8 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
     folder.mkdir()
     (folder / spec.file).write_text(text)
     withholds, factor = mutant.get("withholds", []), mutant.get("factor", [])
-    fix_first = mutant.get("fix_first", {})
-    named = mutant["shows"] + factor + withholds + list(fix_first)
+    fix_first, either = mutant.get("fix_first", {}), mutant.get("shown_or_sent_to", {})
+    named = mutant["shows"] + factor + withholds + list(fix_first) + list(either)
     # The tests the mistake is about and every probe (a failing probe explains the later
     # failures of what calls it: their messages depend on the probes before them).
     probes = [t.name for t in spec.tests if t.probe]
@@ -100,7 +104,12 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
         assert "Hint: " not in output and any(words in output for words in MEASURED), f"{name}:\n{output}"
     for name, earlier in fix_first.items():
         output = by_name[name].output
-        assert f"Fix '{earlier}' first" in output and "Hint: " not in output, f"{name}:\n{output}"
+        sent_to = [earlier] if isinstance(earlier, str) else earlier
+        assert any(f"Fix '{probe}' first" in output for probe in sent_to), f"{name}:\n{output}"
+        assert "Hint: " not in output, f"{name}:\n{output}"
+    for name, earlier in either.items():
+        output = by_name[name].output
+        assert ("Hint: " + hints[name] in output) != (f"Fix '{earlier}' first" in output), f"{name}:\n{output}"
     for words in mutant.get("says", []):
         assert any(words in t.output for t in tests), f"{words!r} not said of {mutant['name']}"
     for words in mutant.get("never_says", []):

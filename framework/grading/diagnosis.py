@@ -116,9 +116,10 @@ def sample_count_factors(n: int) -> tuple[float, ...]:
 
 
 def constant_factor(actual: np.ndarray, expected: np.ndarray, tolerance: float,
-                    floor: float = 0.0, agreeing_share: float = MIN_AGREEING) -> float | None:
+                    floor: float = 0.0, agreeing_share: float = MIN_AGREEING,
+                    negligible: float = NEGLIGIBLE_SHARE) -> float | None:
     """k where actual is k times expected in (nearly) every informative value: the values
-    whose |expected| exceeds `floor` and NEGLIGIBLE_SHARE of the largest; each agrees when
+    whose |expected| exceeds `floor` and `negligible` of the largest; each agrees when
     |actual - k expected| <= tolerance |k expected|. None where there is no such k, where
     fewer than MIN_VALUES values inform, or where k is within MIN_DEPARTURE of 1; at least
     `agreeing_share` of the informative values must agree."""
@@ -127,7 +128,7 @@ def constant_factor(actual: np.ndarray, expected: np.ndarray, tolerance: float,
     if not np.isfinite(expected).all() or expected.size == 0:
         return None
     largest = float(np.max(np.abs(expected)))
-    informative = (np.abs(expected) > max(floor, NEGLIGIBLE_SHARE * largest)) & np.isfinite(actual)
+    informative = (np.abs(expected) > max(floor, negligible * largest)) & np.isfinite(actual)
     if informative.sum() < MIN_VALUES:
         return None
     ratios = actual[informative] / expected[informative]
@@ -223,11 +224,19 @@ def factor_message(k: float, causes: list[Cause], what: str, exponent: str = "")
     return Diagnosis("\n".join(lines), len(alike) == 1)
 
 
+def negligible_share(floor: float) -> float:
+    """The share of the largest expected value below which a probe's values say nothing about
+    a ratio: NEGLIGIBLE_SHARE where its tolerance has an absolute part (`floor`, its atol); 0
+    where it is relative alone, as float32 holds every value to its own scale (scale() straight
+    down is 1e10 and more, and left no other case informative under some seeds)."""
+    return NEGLIGIBLE_SHARE if floor > 0.0 else 0.0
+
+
 def probe_diagnosis(actual: np.ndarray, expected: np.ndarray, tolerance: float, scene: Scene,
                     samples: tuple[int, ...] = (), floor: float = 0.0, density: bool = True,
                     other_counts: tuple[int, ...] = ()) -> Diagnosis | None:
     """The constant factor of a probe's answers, or None if there is no common factor."""
-    k = constant_factor(actual, expected, tolerance, floor)
+    k = constant_factor(actual, expected, tolerance, floor, negligible=negligible_share(floor))
     return None if k is None else factor_message(k, scene_causes(scene, samples, density, other_counts), "every case")
 
 

@@ -15,7 +15,7 @@ from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
 from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, brightness_sign, constant_factor,
                         course_numbers, exponent_diagnosis, exponent_factor, image_diagnosis, ladder_counts, luminance,
-                        picture_regions, probe_diagnosis, probe_evidence, region_counts, relative_errors,
+                        negligible_share, picture_regions, probe_diagnosis, probe_evidence, region_counts, relative_errors,
                         scene_evidence)
 from .image_compare import ImageMatch, where_in_rows
 from .probes import ProbeSet, fmt
@@ -392,7 +392,8 @@ def convergence_message(test: TestSpec, probe: ProbeSet, answers: list[np.ndarra
         branch = "ignores_samples"
         lines.append(f"The answer hardly changes between {first} and {last} samples: it must come from "
                      f"the sample counts it is given (view_samples, light_samples), not a fixed or exact formula.")
-    factors = [constant_factor(answer, expected, factor_tolerance(test), test.atol) for answer in answers]
+    factors = [constant_factor(answer, expected, factor_tolerance(test), test.atol,
+                               negligible=negligible_share(test.atol)) for answer in answers]
     counts = ladder_counts(factors, probe.sample_ladder)
     factor = probe_diagnosis(answers[-1], expected, factor_tolerance(test), probe.scene, counts, test.atol,
                              other_counts=counts)

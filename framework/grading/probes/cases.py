@@ -264,6 +264,32 @@ def level_rays_under_a_low_sun(rng, scene: Scene, n: int, altitudes: tuple[float
     return np.array(cameras), np.array(dirs), np.array(suns), np.zeros(n), np.array(lengths)
 
 
+def rays_past_the_planet(rng, scene: Scene, n: int, shadowed: bool, keep=None):
+    """n rays (rows as view_rays gives them) from cameras 0.3 to 0.8 T up, 0.5 to 4.5 degrees
+    above the tangent to the planet (down past the ground and out of the air: their depth from
+    Pa runs below the horizon), `shadowed` 20% to 80% lit under a sun 1 to 13 degrees below their
+    horizon, else in sunlight all along under a sun above it; of the candidates, those
+    keep(scene under its sun, eye, dir, t_end) is true of (default all)."""
+    radius, thickness = scene.planet.radius, scene.thickness
+    rays = []
+    while len(rays) < n:
+        up = unit_vectors(rng, 1)[0]
+        r = radius + rng.uniform(0.3, 0.8) * thickness
+        level = level_directions(rng, up, 2)
+        below = np.arccos(radius / r) - np.radians(rng.uniform(0.5, 4.5))
+        d = np.cos(below) * level[0] - np.sin(below) * up
+        elevation = -np.radians(rng.uniform(1.0, 13.0)) if shadowed else np.radians(rng.uniform(0.0, 90.0))
+        lit = scene.with_sun(np.cos(elevation) * level[1] + np.sin(elevation) * up)
+        eye, t_end = up * r, reference.ray_sphere(up * r, d, scene.atmosphere.radius)[1]
+        s_in, s_out = reference.shadow_interval(lit, eye, d, t_end)
+        share = 1.0 - (s_out - s_in) / t_end
+        if near_a_tangent(scene, eye, d) or not (0.2 < share < 0.8 if shadowed else share == 1.0):
+            continue
+        if keep is None or keep(lit, eye, d, t_end):
+            rays.append((eye, d, np.array(lit.sun.direction), 0.0, t_end))
+    return tuple(np.array(column) for column in zip(*rays))
+
+
 def in_scattering_on_rays(scene: Scene, rays, function: str, output: str, includes: list[str], samples: int,
                           light_samples: int = 0, model=None) -> ProbeSet:
     """An in-scattering function's radiance or view transmittance on the rays (eye, dir, sun,

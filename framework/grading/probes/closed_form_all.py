@@ -12,7 +12,7 @@ from ... import reference
 from ...scene import Scene, preset
 from .base import ProbeSet, fmt, probe, rows
 from .cases import (another_world, course_expectations, between_probe, in_scattering_on_rays, in_scattering_probe,
-                    unit_vectors, view_rays)
+                    rays_past_the_planet, unit_vectors, view_rays)
 
 CLOSED_ALL = ["closed_form_all.glsl"]
 # Altitude rises by this many scale heights over the path that stands for "without a top".
@@ -231,10 +231,15 @@ def in_scattering_chapman_transmittance(rng):
     """The view transmittance of rays through the planet's shadow against exp(-(4 pi K) D(Pa Pb))
     with D from the Chapman function in float64 (chapman_model), not the exact integral: on the
     long rays that graze the ground (D up to 8, 4.8 in blue) the Chapman function's 0.2% off the
-    exact depth moves the blue transmittance by 1%, the whole tolerance."""
+    exact depth moves the blue transmittance by 1%, the whole tolerance. The last two rays pass
+    below their camera's horizon and miss the planet, where D(Pa, dir) takes the Chapman
+    function of a ray heading down (random rays had none under seed 8)."""
     from .. import chapman_model
-    return in_scattering_probe(rng, "in_scattering_chapman", True, "transmittance", CLOSED_ALL, 16,
-                               model=chapman_model.in_scattering_chapman)
+    scene = preset("noon_horizon")
+    rays = [np.concatenate(parts) for parts in zip(view_rays(rng, scene, 38, True),
+                                                  rays_past_the_planet(rng, scene, 2, True))]
+    return in_scattering_on_rays(scene, rays, "in_scattering_chapman", "transmittance", CLOSED_ALL, 16,
+                                 model=chapman_model.in_scattering_chapman)
 
 
 @probe(ladder=(2, 8))

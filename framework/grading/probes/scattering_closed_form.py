@@ -10,7 +10,7 @@ import numpy as np
 from ... import reference
 from ...scene import preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import (between_probe, in_scattering_on_rays, in_scattering_probe, level_directions, near_a_tangent,
+from .cases import (between_probe, in_scattering_on_rays, in_scattering_probe, near_a_tangent, rays_past_the_planet,
                     points_in_air, unit_vectors, view_rays)
 
 
@@ -74,35 +74,18 @@ TELLS_THE_CLAMP = 10.0
 
 
 def rays_that_tell_the_clamp(rng, scene, n: int, shadowed: bool, coefficients=None):
-    """n rays (rows as view_rays gives them) from cameras 0.3 to 0.8 T up, 0.5 to 4.5 degrees
-    above the tangent to the planet (down past the ground and out of the air), `shadowed` 20% to
-    80% lit under a sun 1 to 13 degrees below their horizon, else in sunlight all along under a
-    sun above it, on which the closed form with scale()'s `coefficients` (O'Neil's by default)
-    and its depth back to Pa unclamped is TELLS_THE_CLAMP tolerances off: where the clamp
-    matters. Random rays rarely are: of the twilight probe's 40, 0 or 1 under seeds 0-7 (none
-    under 2 and 4); of those of the sunlit probe that follows another scale(), none under 1, 2,
-    5, 6 and 7. About 3 in 4 candidates here are."""
+    """n rays past the planet (cases.rays_past_the_planet) on which the closed form with scale()'s
+    `coefficients` (O'Neil's by default) and its depth back to Pa unclamped is TELLS_THE_CLAMP
+    tolerances off: where the clamp matters. Random rays rarely are: of the twilight probe's 40,
+    0 or 1 under seeds 0-7 (none under 2 and 4); of those of the sunlit probe that follows
+    another scale(), none under 1, 2, 5, 6 and 7. About 3 in 4 candidates here are."""
     fit = {} if coefficients is None else {"coefficients": coefficients}
-    radius, thickness = scene.planet.radius, scene.thickness
-    rays = []
-    while len(rays) < n:
-        up = unit_vectors(rng, 1)[0]
-        r = radius + rng.uniform(0.3, 0.8) * thickness
-        level = level_directions(rng, up, 2)
-        below = np.arccos(radius / r) - np.radians(rng.uniform(0.5, 4.5))
-        d = np.cos(below) * level[0] - np.sin(below) * up
-        elevation = -np.radians(rng.uniform(1.0, 13.0)) if shadowed else np.radians(rng.uniform(0.0, 90.0))
-        lit = scene.with_sun(np.cos(elevation) * level[1] + np.sin(elevation) * up)
-        eye, t_end = up * r, reference.ray_sphere(up * r, d, scene.atmosphere.radius)[1]
-        s_in, s_out = reference.shadow_interval(lit, eye, d, t_end)
-        share = 1.0 - (s_out - s_in) / t_end
-        if near_a_tangent(scene, eye, d) or not (0.2 < share < 0.8 if shadowed else share == 1.0):
-            continue
+
+    def tells(lit, eye, d, t_end):
         clamped = closed_form().in_scattering(lit, eye, d, 0.0, t_end, **fit)[0]
         unclamped = closed_form().in_scattering(lit, eye, d, 0.0, t_end, view_depth_clamped=False, **fit)[0]
-        if np.any(np.abs(unclamped - clamped) > TELLS_THE_CLAMP * (1e-5 + 1e-3 * np.abs(clamped))):
-            rays.append((eye, d, np.array(lit.sun.direction), 0.0, t_end))
-    return tuple(np.array(column) for column in zip(*rays))
+        return np.any(np.abs(unclamped - clamped) > TELLS_THE_CLAMP * (1e-5 + 1e-3 * np.abs(clamped)))
+    return rays_past_the_planet(rng, scene, n, shadowed, tells)
 
 
 def rays_with_two_that_tell_the_clamp(rng, scene, shadowed: bool, coefficients=None):
