@@ -5,7 +5,8 @@ fail with that evidence, and withheld from a mistake elsewhere that fails the te
 that an earlier failing probe of the same file explains sends the student back to that probe,
 and a withheld hint leaves what was measured in its place. A scene test whose every known
 mistake also fails an earlier probe has no hint of its own (no mistake could show it): the
-probe it sends the student back to holds its words."""
+probe it sends the student back to holds its words. Each mutant is graded under a seed of its
+own (MUTANT_SEEDS), as Gradescope grades each file."""
 import dataclasses
 import tomllib
 from pathlib import Path
@@ -30,6 +31,11 @@ MEASURED = ("The wrong answers are", "The largest differences:", "A constant fac
             "Your wrong answers are the coordinates of", "Your wrong answers are the expected directions",
             "and your loops used all of them in")
 MUTANTS = tomllib.loads((Path(__file__).parent / "hint_mutants.toml").read_text())["mutant"]
+# Gradescope draws each file's cases from a seed of its own, so a hint must hold under any: each
+# mutant is graded under the course seed plus one of these, in turn (the seeds the other probe
+# tests draw, conftest.probe_sets), so that one run meets five seeds' cases. The corpus holds
+# under each of 0-13 and 21 for every mutant (ATMOS_PROBE_SEED=N runs it under N + these).
+MUTANT_SEEDS = (0, 3, 7, 8, 21)
 
 
 def every_test():
@@ -70,8 +76,9 @@ def test_every_hint_is_withheld_from_a_mistake_elsewhere():
     assert hinted() - withheld == set()
 
 
-@pytest.mark.parametrize("mutant", MUTANTS, ids=lambda m: f"{m['assignment']}-{m['name']}")
-def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course):
+@pytest.mark.parametrize("mutant, seed", [(m, MUTANT_SEEDS[i % len(MUTANT_SEEDS)]) for i, m in enumerate(MUTANTS)],
+                         ids=lambda v: f"{v['assignment']}-{v['name']}" if isinstance(v, dict) else f"seed+{v}")
+def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, seed, course):
     spec = load_specs()[mutant["assignment"]]
     text = (SOLUTIONS_DIR / spec.file).read_text()
     for edit in mutant["replace"]:
@@ -86,7 +93,8 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, course
     # The tests the mistake is about and every probe (a failing probe explains the later
     # failures of what calls it: their messages depend on the probes before them).
     probes = [t.name for t in spec.tests if t.probe]
-    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(named + probes), course=course)
+    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(named + probes),
+                              course=dataclasses.replace(course, seed=course.seed + seed))
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
     blamed = [t.name for t in tests if LOOP_NOTE in t.output]
