@@ -331,7 +331,9 @@ def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(t
     files = solutions()
     root = tmp_path / "class"
     folder_of(root / "alice", files)
-    make_zip(root / "bob.zip", [(f"assignments/{n}", t.encode(), None) for n, t in expected_stubs().items()])
+    # bob's camera is the stub with a line of his own (graded: its failing scenes pictured), the rest untouched.
+    bob = {**expected_stubs(), "camera.glsl": expected_stubs()["camera.glsl"] + "// started\n"}
+    make_zip(root / "bob.zip", [(f"assignments/{n}", t.encode(), None) for n, t in bob.items()])
     folder_of(root / "carol", {**files, "camera.glsl": ENDLESS_CAMERA})
     folder_of(root / "dave", files)
     folder_of(root / "erin", {"essay.txt": "no code"})
@@ -370,8 +372,9 @@ def test_grade_class_records_every_kind_of_submission_and_skips_what_it_graded(t
     summary = (out / "summary.md").read_text()
     assert "| camera | 4 |" in summary and "## Most common failing tests" in summary and "- erin:" in summary
     failing = list(csv.DictReader((out / "summary_failing_tests.csv").open()))
-    # camera fails for carol (the time limit) and dave (the grader's crash); bob's stubs are no attempt.
-    assert failing[0]["assignment"] == "camera" and int(failing[0]["failed"]) == 2
+    # camera fails for bob (his started stub), carol (the time limit) and dave (the grader's crash);
+    # bob's untouched ray_sphere stub is no attempt.
+    assert failing[0]["assignment"] == "camera" and int(failing[0]["failed"]) == 3
     assert {r["assignment"] for r in csv.DictReader((out / "summary_assignments.csv").open())} == set(chosen)
 
     # A rerun grades only what changed; --regrade grades everything again.

@@ -11,6 +11,7 @@ from PIL import Image
 from framework.cli import main as atmos
 from framework.grading.course import Course
 from framework.grading.runner import grade_submission
+from framework.grading.worker import Status, run_assignment
 from framework.grading.spec import SpecError, load_spec, load_specs
 from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, BONUS_ASSIGNMENTS, SOLUTIONS_DIR, is_bonus
 from framework.stubs import drifted, make_stub
@@ -50,12 +51,18 @@ def test_solutions_score_full_marks_twice_identically(tmp_path, course, graded_s
 
 
 def test_stubs_score_zero_and_are_up_to_date(course):
+    """Graded, each stub compiles, renders and scores nothing; `atmos grade` does not grade an
+    untouched stub, and says so in each of its tests."""
     assert drifted() == []
+    for name in ASSIGNMENTS:
+        tests, _ = run_assignment(name, ASSIGNMENTS_DIR, course=course)
+        assert sum(t.score for t in tests) == 0.0 and all(t.status == Status.FAILED for t in tests), name
+        assert all("error" not in t.output for t in tests), name
     grade = grade_submission(ASSIGNMENTS_DIR, course=course)
     assert scores(grade) == {name: 0.0 for name in ASSIGNMENTS}
     for a in grade.assignments:
-        assert a.problem == f"not started: {a.file} is still the stub"     # compiled and rendered
-        assert all("error" not in t.output for t in a.tests), a.assignment
+        assert a.problem == f"not started: {a.file} is still the stub"
+        assert all(t.output.startswith(a.problem + ": fill in its functions") for t in a.tests), a.assignment
 
 
 def test_stub_generation_detects_drift(tmp_path):

@@ -264,7 +264,13 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
     process limited to `time_limit` (else the spec's) CPU seconds and the course's
     memory_gib of address space, so that its grade does not depend on what else the machine
     runs. A worker stopped by a limit scores 0 with a one-line problem; one stopped while
-    measuring for the leaderboard keeps the test results it had written."""
+    measuring for the leaderboard keeps the test results it had written. A file still the
+    untouched stub is not graded: each test fails saying so (a stub scores nothing graded:
+    tests/test_grading.py and the release's walks grade every stub)."""
+    untouched = not_started(spec, submission, course)
+    if untouched:
+        return report(spec, failed_all(spec, f"{untouched}: fill in its functions; no test of it was run."),
+                      0.0, untouched)
     limit = time_limit or spec.time_limit
     memory_gib, wall_seconds = course.memory_gib, course.wall_clock_factor * limit
     started = time.perf_counter()
@@ -284,8 +290,7 @@ def run_worker(spec: AssignmentSpec, submission: Path, images: Path | None,
                           Path(folder) / "stderr.txt")
         written = read_result(result_file)
         if end.code == 0 and written is not None:
-            return report(spec, written[0], time.perf_counter() - started, not_started(spec, submission, course),
-                          written[1])
+            return report(spec, written[0], time.perf_counter() - started, "", written[1])
         problem = exit_problem(end, limit, memory_gib, wall_seconds)
         if written is not None and measuring:     # the tests were done; the measurement was not
             from .leaderboard import Measurement, board_method
