@@ -307,7 +307,7 @@ def test_a_framework_function_that_reads_a_uniform_of_the_view_may_not_be_called
 
 
 def test_the_readers_of_the_view_are_found_in_what_the_programs_compile(tmp_path, monkeypatch):
-    # In a release the stub's includes are the student's own earlier files of the submission, read through
+    # In a release the stub's includes are the student's own earlier files as its programs compile them, read through
     # their views as the programs read them: a helper of their LUT named like a function of
     # scattered_sunlight.glsl (which no program of the LUT includes) clashed in the whole file, and the
     # readers went unchecked.
@@ -323,16 +323,22 @@ def test_the_readers_of_the_view_are_found_in_what_the_programs_compile(tmp_path
     (submission / "skyview.glsl").write_text(text)
 
     class Stubs:        # a release's stored expected data, as far as the check reads it
+        stored = True
+
         def stub_text(self, file):
             return STUBS[file]
     monkeypatch.setattr(Course, "expected_source", lambda course: Stubs())
-    checked, problem = worker.student_file(load_spec("skyview"), submission, Course(release=True))
+    course, skyview = Course(release=True), load_spec("skyview")
+    checked, problem = worker.private_copy(skyview, submission, tmp_path / "copy", Stubs(), course)
     assert checked is None and "skyview_table_of_this_frame() reads u_" in problem, problem
-    # The earlier files it reads are the submission's (a release's own assignments/ holds the stubs here).
+    # The earlier files it is checked beside are the ones its programs compile: the submission's, or the
+    # stub where the submission's is refused (here an include of nothing), never the refused text.
     (submission / "skyview.glsl").write_text((SOLUTIONS_DIR / "skyview.glsl").read_text())
     (submission / "scattering_slow.glsl").write_text('#include "missing.glsl"\n')
-    checked, problem = worker.student_file(load_spec("skyview"), submission, Course(release=True))
-    assert problem.startswith("assignments/skyview.glsl:1: fix what it includes first: assignments/scattering_slow"), problem
+    checked, problem = worker.private_copy(skyview, submission, tmp_path / "again", Stubs(), course)
+    assert checked == (SOLUTIONS_DIR / "skyview.glsl").read_text() and problem == "", problem
+    assert (tmp_path / "again" / "scattering_slow.glsl").read_text() == STUBS["scattering_slow.glsl"]
+    assert (tmp_path / "again" / "scattering_lut.glsl").read_text() == (submission / "scattering_lut.glsl").read_text()
 
 
 def test_a_file_whose_includes_do_not_assemble_is_refused_naming_the_include(tmp_path):

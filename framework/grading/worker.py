@@ -254,9 +254,12 @@ def compile_message(exc: Exception, student_prefix: str, stub: str,
     return text
 
 
-def student_file(spec: AssignmentSpec, submission: Path, course: Course) -> tuple[str | None, str]:
+def student_file(spec: AssignmentSpec, submission: Path, course: Course,
+                 beside: Path | None = None) -> tuple[str | None, str]:
     """The student's source text as the submission rules let it be compiled, with their notes
-    on what reading it changed (lines of text, "" if none); or None and why not."""
+    on what reading it changed (lines of text, "" if none); or None and why not. In a release
+    its includes are read from `beside` (the folder its program is assembled from, where the
+    earlier files are the ones it compiles with; default the submission)."""
     path = submission / spec.file
     display = f"{submission.name}/{spec.file}"
     if path.is_symlink():
@@ -269,7 +272,7 @@ def student_file(spec: AssignmentSpec, submission: Path, course: Course) -> tupl
         with path.open("rb") as file:
             data = file.read(MAX_BYTES + 1)         # a larger file is refused unread
         checked = check_student_source(data, display, course.expected_source().stub_text(spec.file), ShaderLoader(
-            source_roots(submission if course.release else None, course.release),
+            source_roots((beside or submission) if course.release else None, course.release),
             interface_views(spec.assignment, load_specs())))
     except OSError as exc:
         return None, f"{display}: cannot read ({exc.strerror})"
@@ -281,23 +284,26 @@ def student_file(spec: AssignmentSpec, submission: Path, course: Course) -> tupl
     return checked.text, "\n".join(checked.notes)
 
 
-def private_copy(spec: AssignmentSpec, text: str, submission: Path, student_dir: Path,
-                 source: ExpectedSource, course: Course) -> None:
-    """The folder the student's program is assembled from: their file for this assignment,
-    and, in a release (no solutions to fall back on), their files for the assignments before
-    it in the handout (the pristine stub where theirs is missing or unreadable). The later
-    assignments' files are never in it: nothing graded here can run them."""
+def private_copy(spec: AssignmentSpec, submission: Path, student_dir: Path, source: ExpectedSource,
+                 course: Course) -> tuple[str | None, str]:
+    """The folder the student's program is assembled from: in a release (no solutions to fall
+    back on) their files for the assignments before this one in the handout, then their file
+    for this one; student_file's answer for it. Each file is checked beside the ones before it
+    as they are written here, the pristine stub where the student's is missing or refused: the
+    check reads what the program compiles. The later assignments' files are never in it:
+    nothing graded here can run them."""
     student_dir.mkdir(parents=True)
-    (student_dir / spec.file).write_text(text, encoding="utf-8")
-    if not source.stored:
-        return
-    specs = load_specs()
-    for name in ASSIGNMENTS[:ASSIGNMENTS.index(spec.assignment)]:
-        other = specs[name]
-        other_text, _ = student_file(other, submission, course)
-        if other_text is None:
-            other_text = source.stub_text(other.file)
-        (student_dir / other.file).write_text(other_text, encoding="utf-8")
+    if source.stored:
+        specs = load_specs()
+        for name in ASSIGNMENTS[:ASSIGNMENTS.index(spec.assignment)]:
+            other = specs[name]
+            other_text, _ = student_file(other, submission, course, beside=student_dir)
+            (student_dir / other.file).write_text(other_text if other_text is not None else source.stub_text(other.file),
+                                                  encoding="utf-8")
+    text, problem = student_file(spec, submission, course, beside=student_dir)
+    if text is not None:
+        (student_dir / spec.file).write_text(text, encoding="utf-8")
+    return text, problem
 
 
 def run_assignment(assignment: str, submission: Path, images: Path | None = None,
@@ -310,9 +316,6 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
     is called before the measurement starts, so that a measurement cut short by the time limit
     costs no points."""
     spec = load_spec(assignment)
-    text, problem = student_file(spec, submission, course)
-    if text is None:
-        return failed_all(spec, problem), None
     try:
         source = source or course.expected_source()
     except ExpectedDataError as exc:
@@ -321,7 +324,9 @@ def run_assignment(assignment: str, submission: Path, images: Path | None = None
         student_dir = Path(private) / "student" / submission.resolve().name
         stub_dir = Path(private) / "stub"
         try:
-            private_copy(spec, text, submission, student_dir, source, course)
+            text, problem = private_copy(spec, submission, student_dir, source, course)
+            if text is None:
+                return failed_all(spec, problem), None
             stub_dir.mkdir(parents=True)
             (stub_dir / spec.file).write_text(source.stub_text(spec.file), encoding="utf-8")
         except ExpectedDataError as exc:
