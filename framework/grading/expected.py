@@ -102,6 +102,18 @@ class ExpectedSource:
         except OSError:
             raise ExpectedDataError(f"{path} is missing: the expected data is incomplete") from None
 
+    def is_stub(self, file: str, text: str) -> bool:
+        """Whether `text` is the pristine stub of `file`. The grading process asks it before it
+        starts a worker, so it opens only a stored stub that is a regular file of text's size."""
+        if self.folder is None:
+            return text == self.stub_text(file)
+        path = self.folder / "stubs" / file
+        try:
+            return (path.is_file() and path.stat().st_size == len(text.encode("utf-8"))
+                    and path.read_text(encoding="utf-8") == text)
+        except (OSError, UnicodeDecodeError):
+            return False
+
     def probe(self, name: str, seed: int) -> ProbeSet:
         """The probe set `name` under the course seed `seed`: drawn and computed on the spot from
         the reference, or the one a release stores (drawn at seed 0 when it was made, the only

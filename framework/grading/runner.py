@@ -311,7 +311,7 @@ def not_started(spec: AssignmentSpec, submission: Path, course: Course) -> str:
     try:
         if path.is_symlink() or not path.is_file() or path.stat().st_size > 1_000_000:
             return ""
-        untouched = path.read_text(encoding="utf-8") == course.expected_source().stub_text(spec.file)
+        untouched = course.expected_source().is_stub(spec.file, path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ExpectedDataError):
         return ""
     return f"{NOT_STARTED}: {spec.file} is still the stub" if untouched else ""
