@@ -52,9 +52,10 @@ def rotation(rng: np.random.Generator) -> np.ndarray:
 
 
 def level_directions(rng: np.random.Generator, up: np.ndarray, n: int) -> np.ndarray:
-    """n random unit directions in the local horizontal at `up` (the plane normal to it)."""
+    """n random unit directions in the local horizontal at `up` (the plane normal to it; one
+    unit vector, or n of them, one a direction)."""
     level = unit_vectors(rng, n)
-    level -= np.outer(level @ up, up)
+    level -= np.sum(level * up, axis=-1, keepdims=True) * up
     return level / np.linalg.norm(level, axis=1, keepdims=True)
 
 

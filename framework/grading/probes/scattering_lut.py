@@ -11,7 +11,8 @@ import numpy as np
 from ... import reference
 from ...scene import Method, Scene
 from .base import ProbeSet, fmt, probe, rows
-from .cases import TABLE_TOP, between_probe, hits_planet, in_scattering_probe, paths_to_top, unit_vectors
+from .cases import (TABLE_TOP, between_probe, hits_planet, in_scattering_probe, level_directions, paths_to_top,
+                    unit_vectors)
 
 LUT = ["scattering_lut.glsl"]
 
@@ -166,9 +167,7 @@ def paths_that_tell_the_texel_centres(rng, scene: Scene, field: tuple[float, ...
     while len(points) < n:
         up = unit_vectors(rng, 16)
         mu = rng.uniform(0.015, 0.06, (16, 1))
-        level = unit_vectors(rng, 16)
-        level -= np.sum(level * up, axis=1, keepdims=True) * up
-        u = mu * up + np.sqrt(1.0 - mu ** 2) * level / np.linalg.norm(level, axis=1, keepdims=True)
+        u = mu * up + np.sqrt(1.0 - mu ** 2) * level_directions(rng, up, 16)
         p = up * (scene.planet.radius + rng.uniform(0.9, TABLE_TOP, (16, 1)) * scene.thickness)
         exact = other_table_to_top(scene, p, u, field)
         tells = np.abs(read_off_the_texel_centres(scene, p, u, field) - exact) >= TEXEL_MARGIN * (
