@@ -5,6 +5,8 @@ import dataclasses
 import json
 import re
 import shutil
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -123,6 +125,23 @@ def test_another_seed_or_other_sources_miss_and_replace_only_their_own(tmp_path,
     kept = sorted(p.name for p in (tmp_path / FOLDER).iterdir())
     assert kept == sorted([f"{name}-{SEED}-{probe_key(name, SEED, 'b')}.npz",
                            f"{name}-{SEED + 1}-{probe_key(name, SEED + 1, 'a')}.npz"])
+
+
+def test_a_set_being_drawn_is_waited_for_not_drawn_again(tmp_path, monkeypatch):
+    """Two graders asking for the same set at once: the second waits for the first's and reads
+    it (each open of the lock file is locked apart, as another process's would be)."""
+    names = []
+
+    def slow_draw(name, seed):
+        names.append(name)
+        time.sleep(0.3)                 # long enough that the other asks while this one draws
+        return make_probe(name, seed)
+    monkeypatch.setattr(probe_cache, "make_probe", slow_draw)
+    name = "ray_sphere_far_camera"
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        first, second = pool.map(lambda _: cached_probe(tmp_path, name, SEED, sources="a"), range(2))
+    assert names == [name]
+    assert_same(first, second)
 
 
 @pytest.mark.parametrize("damage", ["truncated", "empty", "not a zip", "another key"])
