@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from . import reference
-from .cache_file import write_atomically
+from .cache_file import made_alone, write_atomically
 from .frame_timer import FrameTimer, FrameTimes, Job, JobTimer
 from .metrics import ImageError, compare
 from .renderer import Renderer
@@ -20,7 +20,8 @@ class ReferenceCache:
     """Float64 reference images, rendered once per scene and size within a run; with a
     `folder` (`atmos render`'s, in the course's cache folder), once for every run on the same
     sources too: kept there as .npy files (the same float64 array), keyed by the scene, the
-    size and the framework's sources, written atomically."""
+    size and the framework's sources, written atomically, rendered by one process at a time
+    (cache_file.made_alone)."""
 
     def __init__(self, folder: Path | None = None):
         self.folder = folder
@@ -34,24 +35,28 @@ class ReferenceCache:
         return self._images[key]
 
     def _stored(self, scene: Scene, width: int, height: int) -> np.ndarray:
-        path = None
-        if self.folder is not None:
-            text = "\n".join([scene_to_toml(scene), f"{width}x{height}", framework_digest()])
-            path = self.folder / f"{hashlib.sha256(text.encode()).hexdigest()[:32]}.npy"
+        if self.folder is None:
+            return self._rendered(scene, width, height)
+        text = "\n".join([scene_to_toml(scene), f"{width}x{height}", framework_digest()])
+        name = hashlib.sha256(text.encode()).hexdigest()[:32]
+        path = self.folder / f"{name}.npy"
+        with made_alone(self.folder, name):         # another process rendering it: wait and read
             try:
                 image = np.load(path)
                 if image.shape == (height, width, 3):
                     return image
             except (OSError, ValueError, EOFError):
                 pass            # none yet, or damaged: rendered again
-        image = reference.render(scene, width, height)
-        self.renders += 1
-        if path is not None:
+            image = self._rendered(scene, width, height)
             try:
                 write_atomically(path, lambda file: np.save(file, image))
             except OSError:
                 pass            # a cache that cannot be written only costs the next run the time
-        return image
+            return image
+
+    def _rendered(self, scene: Scene, width: int, height: int) -> np.ndarray:
+        self.renders += 1
+        return reference.render(scene, width, height)
 
 
 class Measurement:

@@ -8,8 +8,8 @@ key of all three, in the course's cache folder beside the solution's renders
 (reference_images.py), and the others read them back.
 
 A file is written whole to a temporary name and renamed, so that two graders racing never
-read half of one; a grader that finds a set being drawn by another waits for it (a lock file a
-probe and seed) instead of drawing it too (the tests' two processes drew the same sets at once,
+read half of one; a grader that finds a set being drawn by another waits for it (a lock a
+probe and seed, cache_file.made_alone) instead of drawing it too (the tests' two processes drew the same sets at once,
 some 20 s of CPU a run); a file that cannot be read, or that holds another key than its name says,
 is ignored and drawn again; a set drawn for other sources is removed when its probe and seed
 are stored again. Only the live reference uses this cache: the stored expected data
@@ -17,20 +17,17 @@ of a release serves its own probe sets (expected.py).
 """
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import zipfile
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from ..cache_file import write_atomically
+from ..cache_file import made_alone, write_atomically
 from ..source_digest import framework_digest
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 
 FOLDER = "probe-sets"
-LOCKS = "probe-set-locks"       # beside FOLDER: a lock file a probe and seed
 UNREADABLE = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile)
 
 
@@ -55,21 +52,6 @@ def write_probe(path: Path, key: str, probe_set: ProbeSet) -> None:
     write_atomically(path, lambda file: np.savez(file, key=np.array(key), **probe_arrays(probe_set)))
 
 
-@contextmanager
-def drawn_alone(lock: Path):
-    """Hold `lock` (an exclusive flock, released by the system if the holder dies) while a set
-    is looked up and drawn; without a lock where the folder cannot hold one."""
-    try:
-        lock.parent.mkdir(parents=True, exist_ok=True)
-        file = open(lock, "a")
-    except OSError:
-        yield
-        return
-    with file:
-        fcntl.flock(file, fcntl.LOCK_EX)
-        yield
-
-
 def cached_probe(cache_dir: Path, name: str, seed: int, sources: str | None = None) -> ProbeSet:
     """The probe `name`'s set under the course seed `seed`, as make_probe draws it, read from
     the cache folder `cache_dir` (Course.cache_dir) where an earlier grader stored it for the
@@ -82,7 +64,7 @@ def cached_probe(cache_dir: Path, name: str, seed: int, sources: str | None = No
     probe_set = read_probe(path, key)
     if probe_set is not None:
         return probe_set
-    with drawn_alone(cache_dir / LOCKS / f"{name}-{seed}.lock"):
+    with made_alone(folder, f"{name}-{seed}"):
         probe_set = read_probe(path, key)       # drawn while this one waited
         if probe_set is None:
             probe_set = make_probe(name, seed)

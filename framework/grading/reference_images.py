@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cache_file import write_atomically
+from ..cache_file import made_alone, write_atomically
 from ..gl_context import renderer_name
 from ..methods import method_info
 from ..renderer import Renderer
@@ -43,12 +43,14 @@ class ReferenceImages:
     def get(self, renderer: Renderer, scene: Scene, method: Method, width: int, height: int,
             draw: CourseDraw = CourseDraw()) -> np.ndarray:
         """`renderer`'s picture of the scene drawn with `draw` (scene_draws.render_for_test)."""
-        path = self.cache_dir / f"{self.key(renderer, scene, method, width, height, draw)}.npy"
-        if path.exists():
-            try:
-                return np.load(path)
-            except (OSError, ValueError):
-                pass      # a damaged cache entry is rendered again
-        hdr = render_for_test(renderer, scene, method, width, height, draw)
-        write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
-        return hdr
+        key = self.key(renderer, scene, method, width, height, draw)
+        path = self.cache_dir / f"{key}.npy"
+        with made_alone(self.cache_dir, key):       # another grader rendering it: wait and read
+            if path.exists():
+                try:
+                    return np.load(path)
+                except (OSError, ValueError):
+                    pass      # a damaged cache entry is rendered again
+            hdr = render_for_test(renderer, scene, method, width, height, draw)
+            write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
+            return hdr
