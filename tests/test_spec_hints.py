@@ -191,3 +191,11 @@ def test_a_table_read_off_its_texel_centres_is_sent_to_the_paths_probe_under_oth
     assert graded[paths].status == Status.FAILED, graded[paths].output
     assert "Hint: " + hint_of("scattering_lut", paths) in graded[paths].output, graded[paths].output
     assert graded[noon].status == Status.FAILED and f"Fix '{paths}' first" in graded[noon].output, graded[noon].output
+
+
+def test_the_paths_that_tell_the_texel_centres_are_drawn_for_the_specs_tolerance():
+    """The paths probe's last cases are drawn 2 tolerances off for a read off the texel centres
+    with the tolerance the probe module holds: the spec's."""
+    from framework.grading.probes.scattering_lut import PATHS_TOLERANCE
+    test = next(t for t in load_specs()["scattering_lut"].tests if t.name == "optical_depth_lut: paths to the top")
+    assert (test.rtol, test.atol) == PATHS_TOLERANCE
