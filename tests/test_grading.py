@@ -5,16 +5,18 @@ import shutil
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 from PIL import Image
 
 from framework.cli import main as atmos
 from framework.grading.course import Course
-from framework.grading.runner import grade_submission
+from framework.grading.expected import ExpectedSource
+from framework.grading.runner import grade_submission, not_started
 from framework.grading.worker import Status, run_assignment
 from framework.grading.spec import SpecError, load_spec, load_specs
 from framework.layout import ASSIGNMENTS, ASSIGNMENTS_DIR, BONUS_ASSIGNMENTS, SOLUTIONS_DIR, is_bonus
-from framework.stubs import drifted, make_stub
+from framework.stubs import drifted, expected_stubs, make_stub
 
 CORPUS = Path(__file__).parent / "corpus"
 PASSWD = Path("/etc/passwd")
@@ -63,6 +65,33 @@ def test_stubs_score_zero_and_are_up_to_date(course):
     for a in grade.assignments:
         assert a.problem == f"not started: {a.file} is still the stub"
         assert all(t.output.startswith(a.problem + ": fill in its functions") for t in a.tests), a.assignment
+
+
+@pytest.mark.parametrize("encoding", ["byte-order mark", "CRLF", "CR"])
+def test_a_stub_read_with_another_encoding_is_still_not_started(tmp_path, course, encoding):
+    """The upload is read as the submission rules read it (glsl.reader.decode), and so is a
+    release's stored stub (a checkout with CRLF line ends): what would compile is the stub."""
+    stub = expected_stubs()["camera.glsl"]
+    data = {"byte-order mark": b"\xef\xbb\xbf" + stub.encode(), "CRLF": stub.replace("\n", "\r\n").encode(),
+            "CR": stub.replace("\n", "\r").encode()}[encoding]
+    (folder := tmp_path / "assignments").mkdir()
+    (folder / "camera.glsl").write_bytes(data)
+    assert not_started(load_spec("camera"), folder, course) == "not started: camera.glsl is still the stub"
+    (stored := tmp_path / "expected" / "stubs").mkdir(parents=True)
+    (stored / "camera.glsl").write_bytes(data)
+    assert ExpectedSource(tmp_path / "expected").is_stub("camera.glsl", stub)
+    (folder / "camera.glsl").write_bytes(data + b" ")
+    assert not_started(load_spec("camera"), folder, course) == ""
+
+
+def test_a_cache_folder_that_cannot_hold_the_solutions_renders_costs_only_the_time(tmp_path, solution_renderer):
+    """Under a path through a file: each render made again, none stored, no error."""
+    from framework.grading.reference_images import ReferenceImages
+    from framework.scene import Method, preset
+    (tmp_path / "a file").write_text("")
+    images = ReferenceImages(tmp_path / "a file" / "cache")
+    first, again = (images.get(solution_renderer, preset("noon_horizon"), Method("slow", 4, 4), 16, 12) for _ in "ab")
+    assert first.shape == (12, 16, 3) and np.array_equal(first, again)
 
 
 def test_stub_generation_detects_drift(tmp_path):

@@ -144,6 +144,32 @@ def test_a_set_being_drawn_is_waited_for_not_drawn_again(tmp_path, monkeypatch):
     assert_same(first, second)
 
 
+def test_a_lock_held_too_long_is_waited_for_a_bounded_time_then_the_set_is_drawn(tmp_path, monkeypatch, draws):
+    """A holder stopped or stuck (another grader suspended with Ctrl-Z) costs the others at most
+    MAKER_WAIT_S: then each draws the set itself."""
+    import fcntl
+    from framework import cache_file
+    monkeypatch.setattr(cache_file, "MAKER_WAIT_S", 0.2)
+    name = "ray_sphere_far_camera"
+    locks = tmp_path / f"{FOLDER}-locks"
+    locks.mkdir()
+    with open(locks / f"{name}-{SEED}.lock", "a") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        started = time.monotonic()
+        assert_same(cached_probe(tmp_path, name, SEED, sources="a"), make_probe(name, SEED))
+        assert 0.2 <= time.monotonic() - started < 5.0 and draws.names == [name]
+
+
+def test_a_cache_folder_that_cannot_hold_files_costs_only_the_time(tmp_path, draws):
+    """Under a path through a file: no lock, no stored set, the set drawn each time."""
+    (tmp_path / "a file").write_text("")
+    cache = tmp_path / "a file" / "cache"
+    name = "ray_sphere_far_camera"
+    for _ in range(2):
+        assert_same(cached_probe(cache, name, SEED, sources="a"), make_probe(name, SEED))
+    assert draws.names == [name, name]
+
+
 @pytest.mark.parametrize("damage", ["truncated", "empty", "not a zip", "another key"])
 def test_a_damaged_or_foreign_file_is_drawn_again_and_replaced(tmp_path, draws, damage):
     name, other = "ray_sphere_far_camera", "ray_sphere_inside"

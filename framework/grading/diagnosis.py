@@ -503,7 +503,8 @@ def scene_evidence(required: tuple[str, ...], regions: dict[str, np.ndarray], in
     under SKY_RIGHT of the sky wrong), a sign where MOST of the
     wrong pixels of the regions required (of the whole picture where none is) err that way."""
     counts = {c.name: c for c in region_counts(regions, informative, mismatch)}
-    named = [name for item in required for name in item.split("|") if name in regions]
+    named = [name.removesuffix("_alone") for item in required for name in item.split("|")
+             if name.removesuffix("_alone") in regions]
     where = mismatch & np.logical_or.reduce([regions[name] for name in named]) if named else mismatch
     sign = brightness_sign(actual, expected, where)
 

@@ -103,15 +103,16 @@ class ExpectedSource:
             raise ExpectedDataError(f"{path} is missing: the expected data is incomplete") from None
 
     def is_stub(self, file: str, text: str) -> bool:
-        """Whether `text` is the pristine stub of `file`. The grading process asks it before it
-        starts a worker, so it opens only a stored stub that is a regular file of text's size."""
+        """Whether `text` (a file as glsl.reader.decode reads it) is the pristine stub of `file`,
+        read the same way. The grading process asks it before it starts a worker, so it opens
+        only a stored stub that is a regular file."""
+        from ..glsl.reader import ReadError, decode
         if self.folder is None:
             return text == self.stub_text(file)
         path = self.folder / "stubs" / file
         try:
-            return (path.is_file() and path.stat().st_size == len(text.encode("utf-8"))
-                    and path.read_text(encoding="utf-8") == text)
-        except (OSError, UnicodeDecodeError):
+            return path.is_file() and decode(path.read_bytes(), file).text == text
+        except (OSError, ReadError):
             return False
 
     def probe(self, name: str, seed: int) -> ProbeSet:

@@ -52,5 +52,8 @@ class ReferenceImages:
                 except (OSError, ValueError):
                     pass      # a damaged cache entry is rendered again
             hdr = render_for_test(renderer, scene, method, width, height, draw)
-            write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
+            try:
+                write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
+            except OSError:
+                pass        # a cache that cannot be written only costs the next grader the time
             return hdr

@@ -305,14 +305,17 @@ NOT_STARTED = "not started"
 
 
 def not_started(spec: AssignmentSpec, submission: Path, course: Course) -> str:
-    """A note when the student's file is still the untouched stub, else ""."""
+    """A note when the student's file, read as the submission rules read it (glsl.reader.decode:
+    a byte-order mark, CRLF or CR line ends change nothing), is still the untouched stub, else ""."""
+    from ..glsl.reader import ReadError, decode
     from .expected import ExpectedDataError
     path = submission / spec.file
     try:
-        if path.is_symlink() or not path.is_file() or path.stat().st_size > 1_000_000:
+        if path.is_symlink() or not path.is_file():
             return ""
-        untouched = course.expected_source().is_stub(spec.file, path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ExpectedDataError):
+        text = decode(path.read_bytes(), spec.file).text      # as every program would compile it
+        untouched = course.expected_source().is_stub(spec.file, text)
+    except (OSError, ReadError, ExpectedDataError):
         return ""
     return f"{NOT_STARTED}: {spec.file} is still the stub" if untouched else ""
 
