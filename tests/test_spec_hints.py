@@ -117,7 +117,8 @@ def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, seed, 
         assert "Hint: " not in output, f"{name}:\n{output}"
     for name, earlier in either.items():
         output = by_name[name].output
-        assert ("Hint: " + hints[name] in output) != (f"Fix '{earlier}' first" in output), f"{name}:\n{output}"
+        sent = any(f"Fix '{probe}' first" in output for probe in ([earlier] if isinstance(earlier, str) else earlier))
+        assert ("Hint: " + hints[name] in output) != sent, f"{name}:\n{output}"
     for words in mutant.get("says", []):
         assert any(words in t.output for t in tests), f"{words!r} not said of {mutant['name']}"
     for words in mutant.get("never_says", []):

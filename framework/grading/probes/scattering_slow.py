@@ -49,8 +49,9 @@ def phase_near_g_minus_one(rng):
 @probe
 def density_profile(rng):
     """rho(h) = exp(-h / H0) over altitudes below, inside and above the atmosphere, the ground
-    (h = 0) and the top (h = 1) among them."""
-    h = np.concatenate([[0.0, 1.0, rng.uniform(0.2, 0.3)], rng.uniform(-0.1, 1.5, 37)])
+    (h = 0), the top (h = 1) and one below the ground among them (random ones were all above it
+    in 1 seed of 11)."""
+    h = np.concatenate([[0.0, 1.0, rng.uniform(0.2, 0.3), rng.uniform(-0.1, -0.01)], rng.uniform(-0.1, 1.5, 36)])
     calls = [f"density(h={v:.6g})" for v in h]
     scene = preset("noon_horizon")
     return ProbeSet(SLOW, "result.x = density(in0.x);", [rows(h)],
