@@ -7,10 +7,9 @@ import dataclasses
 
 import numpy as np
 
-from ... import reference
 from ...scene import preset
 from .base import ProbeSet, fmt, probe, rows
-from .cases import (between_probe, in_scattering_on_rays, in_scattering_probe, near_a_tangent, rays_past_the_planet,
+from .cases import (between_probe, in_scattering_on_rays, in_scattering_probe, rays_past_the_planet,
                     points_in_air, unit_vectors, view_rays)
 
 
