@@ -410,7 +410,8 @@ SCENE_EVIDENCE = {
     "decided": "some pixel the assignment decides is wrong (the scene itself is the evidence)",
     "sky": "the air seen against space or the sky (rays that meet the air, not the ground)",
     "ground": "the ground (rays that meet the planet)",
-    "ground_alone": "the ground, with the sky right: under SKY_RIGHT of its pixels wrong (a mistake on rays towards the ground alone)",
+    "ground_alone": ("the ground, with the sky right: under SKY_RIGHT of its pixels wrong "
+                     "(a mistake on rays towards the ground alone)"),
     "space": "pixels whose ray misses the atmosphere",
     "horizon": "rays that pass within T of tangent to the planet: the horizon from the air, the limb from space",
     "sun": "the sky within SUN_NEIGHBOURHOOD_DEG degrees of the sun's direction",
@@ -500,8 +501,8 @@ def scene_evidence(required: tuple[str, ...], regions: dict[str, np.ndarray], in
                    mismatch: np.ndarray, actual: np.ndarray, expected: np.ndarray) -> bool:
     """Whether a failing picture shows every item of `required` (SCENE_EVIDENCE names; an item
     "a|b" is shown by either): a region where RegionCount.shows (ground_alone: the ground's, with
-    under SKY_RIGHT of the sky wrong), a sign where MOST of the
-    wrong pixels of the regions required (of the whole picture where none is) err that way."""
+    under SKY_RIGHT of the sky wrong), a sign where MOST of the wrong pixels of the regions
+    required (of the whole picture where none is) err that way."""
     counts = {c.name: c for c in region_counts(regions, informative, mismatch)}
     named = [name.removesuffix("_alone") for item in required for name in item.split("|")
              if name.removesuffix("_alone") in regions]

@@ -15,8 +15,8 @@ from ..renderer import LLVMPIPE_LOOP_LIMIT, llvmpipe_loop_passes
 from ..scene import Method, Scene
 from .diagnosis import (MIN_REGION_PIXELS, MOST, ROUNDING, Diagnosis, Failure, brightness_sign, constant_factor,
                         course_numbers, exponent_diagnosis, exponent_factor, image_diagnosis, ladder_counts, luminance,
-                        negligible_share, picture_regions, probe_diagnosis, probe_evidence, region_counts, relative_errors,
-                        scene_evidence)
+                        negligible_share, picture_regions, probe_diagnosis, probe_evidence, region_counts,
+                        relative_errors, scene_evidence)
 from .image_compare import ImageMatch, where_in_rows
 from .probes import ProbeSet, fmt
 from .spec import TestSpec

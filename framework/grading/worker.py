@@ -298,8 +298,9 @@ def private_copy(spec: AssignmentSpec, submission: Path, student_dir: Path, sour
         for name in ASSIGNMENTS[:ASSIGNMENTS.index(spec.assignment)]:
             other = specs[name]
             other_text, _ = student_file(other, submission, course, beside=student_dir)
-            (student_dir / other.file).write_text(other_text if other_text is not None else source.stub_text(other.file),
-                                                  encoding="utf-8")
+            if other_text is None:
+                other_text = source.stub_text(other.file)
+            (student_dir / other.file).write_text(other_text, encoding="utf-8")
     text, problem = student_file(spec, submission, course, beside=student_dir)
     if text is not None:
         (student_dir / spec.file).write_text(text, encoding="utf-8")
