@@ -7,7 +7,7 @@ import os
 import time
 from contextlib import contextmanager
 from pathlib import Path
-from typing import BinaryIO, Callable
+from typing import BinaryIO, Callable, TypeVar
 
 try:
     import fcntl
@@ -18,6 +18,8 @@ except ImportError:             # Windows: every process makes its own
 # render a few seconds) before it makes the file itself: a holder stopped (Ctrl-Z) or stuck must
 # not hold up every grader of the machine, whose wall-clock limits count the wait.
 MAKER_WAIT_S = 20.0
+
+Made = TypeVar("Made")
 
 
 def write_atomically(path: Path, write: Callable[[BinaryIO], object]) -> None:
@@ -62,3 +64,23 @@ def made_alone(folder: Path, name: str):
             except OSError:
                 break
         yield
+
+
+def made_once(folder: Path, name: str, read: Callable[[], Made | None], make: Callable[[], Made],
+              store: Callable[[Made], object]) -> Made:
+    """The cache file `name` of `folder` as read() finds it (None: none yet, or damaged); else,
+    holding its lock (made_alone), as read() finds it made while this process waited, or make()
+    stored by store() (a cache that cannot be written only costs the next process the time)."""
+    found = read()
+    if found is not None:
+        return found
+    with made_alone(folder, name):
+        found = read()
+        if found is not None:
+            return found
+        made = make()
+        try:
+            store(made)
+        except OSError:
+            pass
+        return made

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from . import reference
-from .cache_file import made_alone, write_atomically
+from .cache_file import made_once, write_atomically
 from .frame_timer import FrameTimer, FrameTimes, Job, JobTimer
 from .metrics import ImageError, compare
 from .renderer import Renderer
@@ -21,7 +21,7 @@ class ReferenceCache:
     `folder` (`atmos render`'s, in the course's cache folder), once for every run on the same
     sources too: kept there as .npy files (the same float64 array), keyed by the scene, the
     size and the framework's sources, written atomically, rendered by one process at a time
-    (cache_file.made_alone)."""
+    (cache_file.made_once)."""
 
     def __init__(self, folder: Path | None = None):
         self.folder = folder
@@ -40,19 +40,15 @@ class ReferenceCache:
         text = "\n".join([scene_to_toml(scene), f"{width}x{height}", framework_digest()])
         name = hashlib.sha256(text.encode()).hexdigest()[:32]
         path = self.folder / f"{name}.npy"
-        with made_alone(self.folder, name):         # another process rendering it: wait and read
+
+        def read() -> np.ndarray | None:
             try:
                 image = np.load(path)
-                if image.shape == (height, width, 3):
-                    return image
+                return image if image.shape == (height, width, 3) else None
             except (OSError, ValueError, EOFError):
-                pass            # none yet, or damaged: rendered again
-            image = self._rendered(scene, width, height)
-            try:
-                write_atomically(path, lambda file: np.save(file, image))
-            except OSError:
-                pass            # a cache that cannot be written only costs the next run the time
-            return image
+                return None     # none yet, or damaged: rendered again
+        return made_once(self.folder, name, read, lambda: self._rendered(scene, width, height),
+                         lambda image: write_atomically(path, lambda file: np.save(file, image)))
 
     def _rendered(self, scene: Scene, width: int, height: int) -> np.ndarray:
         self.renders += 1

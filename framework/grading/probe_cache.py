@@ -9,8 +9,9 @@ key of all three, in the course's cache folder beside the solution's renders
 
 A file is written whole to a temporary name and renamed, so that two graders racing never
 read half of one; a grader that finds a set being drawn by another waits for it (a lock a
-probe and seed, cache_file.made_alone) instead of drawing it too (the tests' two processes drew the same sets at once,
-some 20 s of CPU a run); a file that cannot be read, or that holds another key than its name says,
+probe and seed, cache_file.made_once) instead of drawing it too (the tests' two processes had
+drawn the same sets at once, some 20 s of CPU a run); a file that cannot be read, or that holds
+another key than its name says,
 is ignored and drawn again; a set drawn for other sources is removed when its probe and seed
 are stored again. Only the live reference uses this cache: the stored expected data
 of a release serves its own probe sets (expected.py).
@@ -23,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cache_file import made_alone, write_atomically
+from ..cache_file import made_once, write_atomically
 from ..source_digest import framework_digest
 from .probes import ProbeSet, make_probe, probe_arrays, probe_from_arrays
 
@@ -61,18 +62,11 @@ def cached_probe(cache_dir: Path, name: str, seed: int, sources: str | None = No
     key = probe_key(name, seed, framework_digest() if sources is None else sources)
     folder = cache_dir / FOLDER
     path = folder / f"{name}-{seed}-{key}.npz"
-    probe_set = read_probe(path, key)
-    if probe_set is not None:
-        return probe_set
-    with made_alone(folder, f"{name}-{seed}"):
-        probe_set = read_probe(path, key)       # drawn while this one waited
-        if probe_set is None:
-            probe_set = make_probe(name, seed)
-            try:
-                write_probe(path, key, probe_set)
-                for older in folder.glob(f"{name}-{seed}-*.npz"):
-                    if older != path:
-                        older.unlink(missing_ok=True)
-            except OSError:
-                pass        # a cache that cannot be written only costs the next grader the time
-    return probe_set
+
+    def store(probe_set: ProbeSet) -> None:
+        write_probe(path, key, probe_set)
+        for older in folder.glob(f"{name}-{seed}-*.npz"):
+            if older != path:
+                older.unlink(missing_ok=True)
+    return made_once(folder, f"{name}-{seed}", lambda: read_probe(path, key), lambda: make_probe(name, seed),
+                     store)

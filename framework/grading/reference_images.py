@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cache_file import made_alone, write_atomically
+from ..cache_file import made_once, write_atomically
 from ..gl_context import renderer_name
 from ..methods import method_info
 from ..renderer import Renderer
@@ -45,15 +45,12 @@ class ReferenceImages:
         """`renderer`'s picture of the scene drawn with `draw` (scene_draws.render_for_test)."""
         key = self.key(renderer, scene, method, width, height, draw)
         path = self.cache_dir / f"{key}.npy"
-        with made_alone(self.cache_dir, key):       # another grader rendering it: wait and read
-            if path.exists():
-                try:
-                    return np.load(path)
-                except (OSError, ValueError):
-                    pass      # a damaged cache entry is rendered again
-            hdr = render_for_test(renderer, scene, method, width, height, draw)
+
+        def read() -> np.ndarray | None:
             try:
-                write_atomically(path, lambda file: np.save(file, hdr))     # parallel graders never read half a file
-            except OSError:
-                pass        # a cache that cannot be written only costs the next grader the time
-            return hdr
+                return np.load(path) if path.exists() else None
+            except (OSError, ValueError):
+                return None     # a damaged cache entry is rendered again
+        return made_once(self.cache_dir, key, read,
+                         lambda: render_for_test(renderer, scene, method, width, height, draw),
+                         lambda hdr: write_atomically(path, lambda file: np.save(file, hdr)))
