@@ -76,25 +76,34 @@ def test_every_hint_is_withheld_from_a_mistake_elsewhere():
     assert hinted() - withheld == set()
 
 
-@pytest.mark.parametrize("mutant, seed", [(m, MUTANT_SEEDS[i % len(MUTANT_SEEDS)]) for i, m in enumerate(MUTANTS)],
-                         ids=lambda v: f"{v['assignment']}-{v['name']}" if isinstance(v, dict) else f"seed+{v}")
-def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, seed, course):
+def mutant_named(assignment: str, name: str) -> dict:
+    return next(m for m in MUTANTS if (m["assignment"], m["name"]) == (assignment, name))
+
+
+def graded_mutant(tmp_path, course, seed: int, mutant: dict, names: list[str]) -> list:
+    """A mutant of the corpus (each edit once in the solution) graded under the course seed `seed`
+    on these tests and every probe of its file (a failing probe explains the later failures of
+    what calls it: their messages depend on the probes before them)."""
     spec = load_specs()[mutant["assignment"]]
     text = (SOLUTIONS_DIR / spec.file).read_text()
     for edit in mutant["replace"]:
         assert text.count(edit["old"]) == 1, f"{mutant['name']}: {edit['old']!r} is not once in the solution"
         text = text.replace(edit["old"], edit["new"])
-    folder = tmp_path / "assignments"
-    folder.mkdir()
+    (folder := tmp_path / "assignments").mkdir()
     (folder / spec.file).write_text(text)
+    only = frozenset(names + [t.name for t in spec.tests if t.probe])
+    tests, _ = run_assignment(spec.assignment, folder, only=only, course=dataclasses.replace(course, seed=seed))
+    return tests
+
+
+@pytest.mark.parametrize("mutant, seed", [(m, MUTANT_SEEDS[i % len(MUTANT_SEEDS)]) for i, m in enumerate(MUTANTS)],
+                         ids=lambda v: f"{v['assignment']}-{v['name']}" if isinstance(v, dict) else f"seed+{v}")
+def test_a_mistake_shows_the_hint_of_each_test_it_fails(tmp_path, mutant, seed, course):
+    spec = load_specs()[mutant["assignment"]]
     withholds, factor = mutant.get("withholds", []), mutant.get("factor", [])
     fix_first, either = mutant.get("fix_first", {}), mutant.get("shown_or_sent_to", {})
     named = mutant["shows"] + factor + withholds + list(fix_first) + list(either)
-    # The tests the mistake is about and every probe (a failing probe explains the later
-    # failures of what calls it: their messages depend on the probes before them).
-    probes = [t.name for t in spec.tests if t.probe]
-    tests, _ = run_assignment(spec.assignment, folder, only=frozenset(named + probes),
-                              course=dataclasses.replace(course, seed=course.seed + seed))
+    tests = graded_mutant(tmp_path, course, course.seed + seed, mutant, named)
     by_name = {t.name: t for t in tests}
     hints = {t.name: t.hint for t in spec.tests}
     blamed = [t.name for t in tests if LOOP_NOTE in t.output]
@@ -152,21 +161,6 @@ def test_a_hint_with_alternative_evidence_loads():
     assert test.hint_evidence == ("rounding|hits_off",)
 
 
-def graded_mutant(tmp_path, course, seed: int, assignment: str, mutant_name: str, names: list[str]) -> dict:
-    """A mutant of the corpus graded under another course seed on these tests and every probe of
-    its file: the results by name."""
-    mutant = next(m for m in MUTANTS if (m["assignment"], m["name"]) == (assignment, mutant_name))
-    spec = load_specs()[assignment]
-    (folder := tmp_path / "assignments").mkdir()
-    text = (SOLUTIONS_DIR / spec.file).read_text()
-    for edit in mutant["replace"]:
-        text = text.replace(edit["old"], edit["new"])
-    (folder / spec.file).write_text(text)
-    only = frozenset(names + [t.name for t in spec.tests if t.probe])
-    tests, _ = run_assignment(assignment, folder, only=only, course=dataclasses.replace(course, seed=seed))
-    return {t.name: t for t in tests}
-
-
 def hint_of(assignment: str, name: str) -> str:
     return next(t.hint for t in load_specs()[assignment].tests if t.name == name)
 
@@ -177,7 +171,8 @@ def test_a_depth_back_from_the_eye_is_told_the_view_transmittance_hint_under_oth
     ways (from a camera in space the sum spans the vacuum too, and errs either side), so that
     `too_small` alone withheld the hint; they come out right with the camera moved to Pa (eye_at_pa)."""
     name = "in_scattering_slow: view transmittance"
-    graded = graded_mutant(tmp_path, course, seed, "scattering_slow", "transmittance_from_the_eye", [name])[name]
+    tests = graded_mutant(tmp_path, course, seed, mutant_named("scattering_slow", "transmittance_from_the_eye"), [name])
+    graded = next(t for t in tests if t.name == name)
     assert graded.status == Status.FAILED and "Hint: " + hint_of("scattering_slow", name) in graded.output, graded.output
 
 
@@ -188,7 +183,9 @@ def test_a_table_read_off_its_texel_centres_is_sent_to_the_paths_probe_under_oth
     the ground instead. The probe ends with paths that tell the texel centres now, and the noon
     hint's evidence is the ground with the sky right (ground_alone): this mistake errs in both."""
     paths, noon = "optical_depth_lut: paths to the top", "scene: noon_horizon (ground and sky)"
-    graded = graded_mutant(tmp_path, course, seed, "scattering_lut", "table_read_off_its_texel_centres", [noon])
+    graded = {t.name: t for t in graded_mutant(tmp_path, course, seed,
+                                               mutant_named("scattering_lut", "table_read_off_its_texel_centres"),
+                                               [noon])}
     assert graded[paths].status == Status.FAILED, graded[paths].output
     assert "Hint: " + hint_of("scattering_lut", paths) in graded[paths].output, graded[paths].output
     assert graded[noon].status == Status.FAILED and f"Fix '{paths}' first" in graded[noon].output, graded[noon].output
